@@ -1,0 +1,12 @@
+# cli/: the one program, `fabrica`, which wires the modules together.
+add_executable(fabrica
+  main.cpp
+  args.cpp
+  progress.cpp
+  info_command.cpp
+  extract_command.cpp
+)
+target_link_libraries(fabrica PRIVATE fabrica::extract fabrica::illustrate)
+fabrica_module(fabrica)
+# The program lands at build/fabrica.
+set_target_properties(fabrica PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,10 @@
+#pragma once
+// The subcommands of `fabrica`. Each returns the process exit code and throws Error for
+// bad input, which main() reports as one line.
+
+namespace fabrica::cli {
+
+int info_command(int argc, char** argv);
+int extract_command(int argc, char** argv);
+
+}  // namespace fabrica::cli

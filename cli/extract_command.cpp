@@ -1,0 +1,197 @@
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <set>
+
+#include "args.h"
+#include "commands.h"
+#include "fabrica/extract/label_table.h"
+#include "fabrica/extract/selection.h"
+#include "fabrica/extract/subsample.h"
+#include "fabrica/extract/surface.h"
+#include "fabrica/extract/volume.h"
+#include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
+#include "fabrica/illustrate/ply.h"
+#include "progress.h"
+
+namespace fabrica::cli {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kHelp = R"(usage: fabrica extract VOLUME -o OUT.ply [selection] [options]
+
+Surface points and outward normals of segmented structures, in RAS millimetres, written
+as binary PLY (float x y z nx ny nz; spacing and provenance in the header).
+
+selection (one of):
+  --label N|NAME       a label number, or a name from the label table beside the volume;
+                       repeat for the union of several labels
+  --all-labels         one point set per non-zero label: -o names a folder, files are
+                       named after the labels
+  --threshold LO[:HI]  voxels with LO <= value <= HI (e.g. bone in CT: --threshold 300)
+
+options:
+  --labels-file FILE   label table to use instead of the one found beside the volume
+  --smooth MM          Gaussian sigma for normals (default: the largest voxel spacing)
+  --normals METHOD     smoothed (default) or binary (the raw mask gradient, for comparison)
+  --no-subvoxel        keep points at voxel centres (default: on the smoothed surface)
+  --spacing MM         subsample to at most one point per MM cube
+  --subsample K        subsample to at most one point per K voxels
+  --threads N          worker threads (default: one per core)
+  --quiet, -q          print nothing but errors
+  --verbose, -v        print timings
+)";
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Output of one structure: its points, name, and where they go.
+struct Output {
+  Structure structure;
+  PointSet points;
+};
+
+std::string unique_name(const std::string& base, std::set<std::string>& used, std::int32_t label) {
+  std::string name = safe_file_name(base);
+  if (used.count(name)) name += "_" + std::to_string(label);
+  used.insert(name);
+  return name + ".ply";
+}
+
+}  // namespace
+
+int extract_command(int argc, char** argv) {
+  Args args;
+  args.flag("--help", "-h");
+  args.value("--output", "-o");
+  args.value("--label", "-l");
+  args.flag("--all-labels");
+  args.value("--threshold");
+  args.value("--labels-file");
+  args.value("--smooth");
+  args.value("--normals");
+  args.flag("--no-subvoxel");
+  args.value("--spacing");
+  args.value("--subsample");
+  args.value("--threads");
+  args.flag("--quiet", "-q");
+  args.flag("--verbose", "-v");
+  args.parse(argc, argv, 2);
+  if (args.has("--help")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  const FileLoc cmd("command line");
+  if (args.positional().size() != 1) throw Error(cmd, "fabrica extract takes one input volume (see --help)");
+  const fs::path input = args.positional()[0];
+  const auto out_arg = args.get("--output");
+  if (!out_arg) throw Error(cmd, "missing -o OUT");
+  const fs::path out = *out_arg;
+  const bool quiet = args.has("--quiet"), verbose = args.has("--verbose") && !quiet;
+  const bool all = args.has("--all-labels");
+  const auto threshold = args.get("--threshold");
+  if (threshold && (all || args.has("--label"))) throw Error(cmd, "--threshold cannot be combined with --label or --all-labels");
+  if (args.has("--spacing") && args.has("--subsample")) throw Error(cmd, "give --spacing or --subsample, not both");
+
+  SurfaceOptions options;
+  if (auto m = args.get("--normals")) {
+    if (*m == "smoothed") options.normals = NormalMethod::smoothed;
+    else if (*m == "binary") options.normals = NormalMethod::binary_gradient;
+    else throw Error(cmd, "--normals must be 'smoothed' or 'binary', got '" + *m + "'");
+  }
+  options.smooth_mm = args.number("--smooth", 0.0);
+  if (args.has("--smooth") && !(options.smooth_mm > 0)) throw Error(cmd, "--smooth must be positive");
+  options.subvoxel = !args.has("--no-subvoxel");
+  options.threads = static_cast<int>(args.integer("--threads", 0));
+  if (options.threads < 0) throw Error(cmd, "--threads must be positive");
+  const double spacing = args.number("--spacing", 0.0);
+  if (args.has("--spacing") && !(spacing > 0)) throw Error(cmd, "--spacing must be positive");
+  const long subsample_k = args.integer("--subsample", 0);
+  if (args.has("--subsample") && subsample_k < 1) throw Error(cmd, "--subsample must be at least 1");
+
+  // Claim the output before any work, so an unwritable destination fails at once.
+  std::unique_ptr<AtomicFile> file;
+  std::unique_ptr<AtomicFolder> folder;
+  if (all) folder = std::make_unique<AtomicFolder>(out);
+  else file = std::make_unique<AtomicFile>(out);
+
+  auto t0 = std::chrono::steady_clock::now();
+  ProgressBar bar("extracting " + input.filename().string(), !quiet);
+  options.progress = [&](double f) { bar.update(f); };
+
+  std::vector<Output> outputs;
+  Grid grid;
+  if (threshold) {
+    auto [lo, hi] = parse_threshold(*threshold);
+    IntensityVolume v = read_intensity_volume(input);
+    grid = v.grid;
+    double read_s = seconds_since(t0);
+    auto mask = threshold_mask(v, lo, hi);
+    std::int64_t voxels = 0;
+    for (auto m : mask) voxels += m;
+    auto t1 = std::chrono::steady_clock::now();
+    PointSet p = surface_points(mask, v.grid, options);
+    if (verbose) std::fprintf(stderr, "read %.3f s, surface %.3f s\n", read_s, seconds_since(t1));
+    outputs.push_back({Structure{"threshold " + *threshold, {}, voxels}, std::move(p)});
+  } else {
+    LabelVolume v = read_label_volume(input);
+    if (auto t = args.get("--labels-file")) v.table = read_label_table(*t);
+    grid = v.grid;
+    double read_s = seconds_since(t0);
+    Selection sel;
+    sel.labels = args.all("--label");
+    sel.all_labels = all;
+    auto counts = label_counts(v.labels);
+    LabelSets sets;
+    auto structures = resolve(sel, v, counts, sets);
+    auto t1 = std::chrono::steady_clock::now();
+    auto points = surface_points(v.labels, v.grid, sets, options);
+    if (verbose) std::fprintf(stderr, "read %.3f s, surface %.3f s for %zu structures\n", read_s, seconds_since(t1), structures.size());
+    for (std::size_t n = 0; n < structures.size(); ++n) outputs.push_back({std::move(structures[n]), std::move(points[n])});
+  }
+  bar.finish();
+
+  std::string method = options.normals == NormalMethod::binary_gradient
+                           ? "binary mask gradient"
+                           : "smoothed mask gradient, sigma " +
+                                 std::to_string(options.smooth_mm > 0 ? options.smooth_mm
+                                                                      : std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z})) +
+                                 " mm" + (options.subvoxel ? ", subvoxel" : "");
+  std::set<std::string> used;
+  for (auto& o : outputs) {
+    if (spacing > 0) o.points = subsample(o.points, spacing);
+    else if (subsample_k > 1) o.points = subsample(o.points, subsample_k * o.points.spacing);
+    std::string labels;
+    for (auto l : o.structure.labels) labels += (labels.empty() ? "" : " ") + std::to_string(l);
+    o.points.provenance = {"source " + fs::absolute(input).lexically_normal().string(),
+                           "structure " + o.structure.name + (labels.empty() ? "" : " labels " + labels),
+                           "frame RAS mm", "normals " + method, "version 0.1.0"};
+    if (o.points.empty()) throw Error(FileLoc(input), "structure " + o.structure.name + " has no surface points");
+    const std::string bytes = ply_bytes(o.points);
+    if (file) {
+      file->stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    } else {
+      std::ofstream f(folder->staging_path(unique_name(o.structure.name, used, o.structure.labels.front())), std::ios::binary);
+      f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      if (!f) throw Error(FileLoc(out), "write failed (disk full?)");
+    }
+  }
+  if (file) file->commit();
+  else folder->commit();
+
+  if (!quiet) {
+    std::printf("%s: %zu structure%s -> %s\n", input.c_str(), outputs.size(), outputs.size() == 1 ? "" : "s", out.c_str());
+    for (const auto& o : outputs) {
+      Bounds b = o.points.bounds();
+      std::printf("  %-28s %9lld voxels %9zu points  spacing %.3g mm  bounds (%.1f, %.1f, %.1f)..(%.1f, %.1f, %.1f)\n",
+                  o.structure.name.c_str(), (long long)o.structure.voxels, o.points.size(), o.points.spacing, b.lo.x, b.lo.y,
+                  b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+    }
+  }
+  if (verbose) std::fprintf(stderr, "total %.3f s\n", seconds_since(t0));
+  return 0;
+}
+
+}  // namespace fabrica::cli

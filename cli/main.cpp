@@ -1,0 +1,53 @@
+// fabrica: segmented scans and anatomical meshes to textbook-style illustrations.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <new>
+#include <string>
+
+#include "commands.h"
+#include "fabrica/illustrate/errors.h"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: fabrica <command> [options]
+
+commands:
+  info FILE                     what a volume or point set holds
+  extract INPUT -o OUT.ply      surface points and normals of segmented structures
+
+Run 'fabrica <command> --help' for a command's options.
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  const std::string command = argv[1];
+  try {
+    if (command == "info") return fabrica::cli::info_command(argc, argv);
+    if (command == "extract") return fabrica::cli::extract_command(argc, argv);
+    if (command == "--help" || command == "-h" || command == "help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (command == "--version") {
+      std::puts("fabrica 0.1.0");
+      return 0;
+    }
+    std::fprintf(stderr, "fabrica: unknown command '%s'\n%s", command.c_str(), kUsage);
+    return 2;
+  } catch (const fabrica::Error& e) {
+    std::fprintf(stderr, "fabrica: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "fabrica: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fabrica: %s\n", fabrica::one_line(e.what()).c_str());
+    return 1;
+  }
+}

@@ -1,0 +1,40 @@
+#pragma once
+// Names of the labels in a label image, from the tables that ship beside atlases and
+// segmentations.
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fabrica {
+
+struct LabelTable {
+  std::filesystem::path source;            // where the names came from
+  std::map<std::int64_t, std::string> names;
+
+  // The label of a name: exact match first, then case-insensitive. nullopt if none.
+  std::optional<std::int64_t> find(const std::string& name) const;
+  // Up to `count` names closest to `name` (edit distance, case-insensitive), best first.
+  std::vector<std::string> near(const std::string& name, std::size_t count = 4) const;
+  // The name of a label, or "" if the table has none.
+  std::string name_of(std::int64_t label) const;
+};
+
+// Reads a label table, detecting its format from its lines:
+// - MRIcron's atlas tables (`aal.nii.txt`): "index name [code]" per line;
+// - ITK-SNAP label description files: "index r g b a visible mesh \"name\"";
+// - 3D Slicer colour tables (.ctbl, .txt): "index name r g b a", '#' comments.
+// Throws Error naming file:line for a line that fits no format.
+LabelTable read_label_table(const std::filesystem::path& path);
+
+// The label table that sits beside a volume, if any: for `aal.nii.gz` it tries
+// `aal.nii.txt`, `aal.txt`, `aal.nii.gz.txt`, `aal.label`, `aal.ctbl`, `aal.label.txt`.
+std::optional<std::filesystem::path> find_label_table(const std::filesystem::path& volume);
+
+// The file name without medical-image extensions: "aal" for "aal.nii.gz" and "a.seg.nrrd".
+std::string volume_stem(const std::filesystem::path& volume);
+
+}  // namespace fabrica

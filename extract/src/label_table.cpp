@@ -1,0 +1,126 @@
+#include "fabrica/extract/label_table.h"
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <sstream>
+
+#include "fabrica/illustrate/errors.h"
+
+namespace fabrica {
+namespace fs = std::filesystem;
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+}  // namespace
+
+std::optional<std::int64_t> LabelTable::find(const std::string& name) const {
+  for (const auto& [label, n] : names)
+    if (n == name) return label;
+  const std::string l = lower(name);
+  for (const auto& [label, n] : names)
+    if (lower(n) == l) return label;
+  return std::nullopt;
+}
+
+std::vector<std::string> LabelTable::near(const std::string& name, std::size_t count) const {
+  const std::string l = lower(name);
+  std::vector<std::pair<std::size_t, std::string>> scored;
+  for (const auto& [label, n] : names) {
+    std::string ln = lower(n);
+    std::size_t d = edit_distance(l, ln);
+    if (ln.find(l) != std::string::npos || l.find(ln) != std::string::npos) d = std::min<std::size_t>(d, 1);
+    scored.emplace_back(d, n);
+  }
+  std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::string> out;
+  for (const auto& [d, n] : scored) {
+    if (out.size() >= count) break;
+    if (d > std::max<std::size_t>(3, l.size() / 3)) break;
+    out.push_back(n);
+  }
+  return out;
+}
+
+std::string LabelTable::name_of(std::int64_t label) const {
+  auto it = names.find(label);
+  return it == names.end() ? std::string() : it->second;
+}
+
+LabelTable read_label_table(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(FileLoc(path), "cannot open label table");
+  LabelTable table;
+  table.source = path;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream ls(line);
+    long long index = 0;
+    if (!(ls >> index)) throw Error(FileLoc(path, line_no, static_cast<int>(first) + 1), "expected a label number");
+    std::string name;
+    std::size_t q = line.find('"');
+    if (q != std::string::npos) {  // ITK-SNAP: index r g b a visible mesh "name"
+      std::size_t e = line.find('"', q + 1);
+      if (e == std::string::npos) throw Error(FileLoc(path, line_no, static_cast<int>(q) + 1), "unterminated label name");
+      name = line.substr(q + 1, e - q - 1);
+    } else if (!(ls >> name)) {  // MRIcron "index name code", Slicer "index name r g b a"
+      throw Error(FileLoc(path, line_no), "expected a label name after the number");
+    }
+    if (table.names.count(index))
+      throw Error(FileLoc(path, line_no), "label " + std::to_string(index) + " is named twice");
+    table.names[index] = name;
+  }
+  if (table.names.empty()) throw Error(FileLoc(path), "label table names no labels");
+  return table;
+}
+
+std::string volume_stem(const fs::path& volume) {
+  std::string name = volume.filename().string();
+  if (name.empty()) name = volume.parent_path().filename().string();
+  for (const char* ext : {".seg.nrrd", ".nii.gz", ".nii", ".nrrd", ".nhdr", ".mha", ".mhd", ".gz"}) {
+    std::string e = ext;
+    if (name.size() > e.size() && lower(name.substr(name.size() - e.size())) == e)
+      return name.substr(0, name.size() - e.size());
+  }
+  return name;
+}
+
+std::optional<fs::path> find_label_table(const fs::path& volume) {
+  const fs::path dir = volume.parent_path();
+  const std::string file = volume.filename().string();
+  const std::string stem = volume_stem(volume);
+  std::vector<std::string> candidates;
+  // "aal.nii.gz" -> "aal.nii.txt" (MRIcron), then stem-based names.
+  if (file.size() > 3 && file.substr(file.size() - 3) == ".gz") candidates.push_back(file.substr(0, file.size() - 3) + ".txt");
+  candidates.insert(candidates.end(), {stem + ".txt", file + ".txt", stem + ".label", stem + ".ctbl",
+                                       stem + ".label.txt", stem + "_labels.txt", stem + ".lut.txt"});
+  for (const auto& c : candidates) {
+    fs::path p = dir.empty() ? fs::path(c) : dir / c;
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) return p;
+  }
+  return std::nullopt;
+}
+
+}  // namespace fabrica

@@ -1,0 +1,314 @@
+#include "fabrica/extract/surface.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+#include <thread>
+
+#include "fabrica/illustrate/errors.h"
+
+namespace fabrica {
+
+void LabelSets::add(std::int32_t label, int set) {
+  map_[label] = set;
+  sets_ = std::max(sets_, set + 1);
+}
+
+int LabelSets::set_of(std::int32_t label) const {
+  auto it = map_.find(label);
+  return it == map_.end() ? -1 : it->second;
+}
+
+namespace {
+
+// label -> set, as a dense table over the selected labels' range.
+class SetLookup {
+ public:
+  explicit SetLookup(const LabelSets& sets) {
+    if (sets.empty()) return;
+    lo_ = sets.map().begin()->first;
+    std::int64_t hi = sets.map().rbegin()->first;
+    if (hi - lo_ >= (std::int64_t{1} << 24))
+      throw Error(FileLoc(), "selected labels span " + std::to_string(hi - lo_ + 1) +
+                                 " values; Fabrica handles label ranges up to 16777216");
+    table_.assign(static_cast<std::size_t>(hi - lo_ + 1), -1);
+    for (const auto& [label, set] : sets.map()) table_[static_cast<std::size_t>(label - lo_)] = set;
+  }
+  int operator()(std::int32_t label) const {
+    std::uint64_t off = static_cast<std::uint64_t>(static_cast<std::int64_t>(label) - lo_);
+    return off < table_.size() ? table_[off] : -1;
+  }
+
+ private:
+  std::int64_t lo_ = 0;
+  std::vector<int> table_;
+};
+
+struct MaskLookup {
+  int operator()(std::uint8_t v) const { return v ? 0 : -1; }
+};
+
+// Sampled Gaussian and its derivative on [-r, r], normalised so that the smoothing weights
+// sum to 1 and the derivative of a unit ramp is 1.
+struct Kernel {
+  int r = 0;
+  std::vector<double> w, d;  // index i + r
+  explicit Kernel(double sigma) {
+    r = std::max(1, static_cast<int>(std::ceil(2.5 * sigma)));
+    w.resize(2 * r + 1);
+    d.resize(2 * r + 1);
+    double sw = 0, sd = 0;
+    for (int i = -r; i <= r; ++i) {
+      w[i + r] = std::exp(-0.5 * i * i / (sigma * sigma));
+      sw += w[i + r];
+    }
+    for (int i = -r; i <= r; ++i) {
+      w[i + r] /= sw;
+      sd += double(i) * i * w[i + r];
+    }
+    for (int i = -r; i <= r; ++i) d[i + r] = i * w[i + r] / sd;
+  }
+};
+
+struct Chunk {
+  std::int64_t k0, k1;
+  std::vector<PointSet> sets;
+};
+
+template <class T, class Lookup>
+class Extractor {
+ public:
+  Extractor(const T* voxels, const Grid& grid, const Lookup& lookup, int sets, const SurfaceOptions& options)
+      : v_(voxels),
+        g_(grid),
+        cls_(lookup),
+        sets_(sets),
+        opt_(options),
+        nx_(grid.size[0]),
+        ny_(grid.size[1]),
+        nz_(grid.size[2]),
+        plane_(nx_ * ny_) {
+    glm::dmat3 a = grid.direction;
+    for (int c = 0; c < 3; ++c) a[c] *= grid.spacing[c];
+    to_world_ = a;
+    covector_ = glm::transpose(glm::inverse(a));
+    half_diagonal_ = 0.5 * glm::length(grid.spacing);
+    double sigma = options.smooth_mm > 0 ? options.smooth_mm
+                                         : std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+    for (int c = 0; c < 3; ++c) kernels_.emplace_back(std::max(0.6, sigma / grid.spacing[c]));
+  }
+
+  // Calls emit(set, i, j, k) for every shell voxel of slices [k0, k1), in voxel order.
+  template <class Emit>
+  void scan(std::int64_t k0, std::int64_t k1, Emit&& emit) const {
+    std::vector<int> c[3];
+    std::vector<std::uint8_t> p[3], row(plane_);
+    for (int b = 0; b < 3; ++b) {
+      c[b].resize(plane_);
+      p[b].resize(plane_);
+    }
+    auto fill = [&](std::int64_t k, std::vector<int>& cs, std::vector<std::uint8_t>& ps) {
+      if (k < 0 || k >= nz_) {
+        std::fill(cs.begin(), cs.end(), -1);
+        std::fill(ps.begin(), ps.end(), 0);
+        return;
+      }
+      const T* s = v_ + k * plane_;
+      for (std::int64_t n = 0; n < plane_; ++n) cs[n] = cls_(s[n]);
+      // row[n]: voxel n equals both neighbours along i; ps[n]: its whole 3x3 in-plane block is equal.
+      for (std::int64_t j = 0; j < ny_; ++j) {
+        const int* cr = cs.data() + j * nx_;
+        std::uint8_t* rr = row.data() + j * nx_;
+        rr[0] = rr[nx_ - 1] = 0;
+        for (std::int64_t i = 1; i + 1 < nx_; ++i) rr[i] = (cr[i - 1] == cr[i]) & (cr[i + 1] == cr[i]);
+      }
+      std::fill(ps.begin(), ps.begin() + nx_, 0);
+      std::fill(ps.end() - nx_, ps.end(), 0);
+      for (std::int64_t j = 1; j + 1 < ny_; ++j) {
+        const std::int64_t o = j * nx_;
+        for (std::int64_t i = 0; i < nx_; ++i) {
+          const std::int64_t n = o + i;
+          ps[n] = row[n - nx_] & row[n] & row[n + nx_] & (cs[n - nx_] == cs[n]) & (cs[n + nx_] == cs[n]);
+        }
+      }
+    };
+    int below = 0, here = 1, above = 2;
+    fill(k0 - 1, c[below], p[below]);
+    fill(k0, c[here], p[here]);
+    for (std::int64_t k = k0; k < k1; ++k) {
+      fill(k + 1, c[above], p[above]);
+      const int *cb = c[below].data(), *ch = c[here].data(), *ca = c[above].data();
+      const std::uint8_t *pb = p[below].data(), *ph = p[here].data(), *pa = p[above].data();
+      for (std::int64_t n = 0; n < plane_; ++n) {
+        const int s = ch[n];
+        if (s < 0) continue;
+        if (pb[n] & ph[n] & pa[n] & (cb[n] == s) & (ca[n] == s)) continue;
+        emit(s, n % nx_, n / nx_, k);
+      }
+      int t = below;
+      below = here;
+      here = above;
+      above = t;
+    }
+  }
+
+  void point(int s, std::int64_t i, std::int64_t j, std::int64_t k, PointSet& out) const {
+    auto inside = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      if (x < 0 || y < 0 || z < 0 || x >= nx_ || y >= ny_ || z >= nz_) return false;
+      return cls_(v_[x + nx_ * (y + ny_ * z)]) == s;
+    };
+    const glm::dvec3 centre(i, j, k);
+    glm::dvec3 g(0), delta(0);
+    double f = 1.0;
+    if (opt_.normals == NormalMethod::binary_gradient) {
+      g = 0.5 * glm::dvec3(double(inside(i + 1, j, k)) - double(inside(i - 1, j, k)),
+                           double(inside(i, j + 1, k)) - double(inside(i, j - 1, k)),
+                           double(inside(i, j, k + 1)) - double(inside(i, j, k - 1)));
+    } else {
+      smoothed(s, i, j, k, f, g);
+    }
+    const double glen = glm::length(g);
+    const bool weak = opt_.normals == NormalMethod::binary_gradient ? glen == 0 : glen < 0.02;
+    if (weak) {  // one voxel thin: a point on each exposed face
+      static const int step[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+      for (const auto& st : step) {
+        if (inside(i + st[0], j + st[1], k + st[2])) continue;
+        glm::dvec3 e(st[0], st[1], st[2]);
+        push(out, g_.world(centre + 0.5 * e), glm::normalize(covector_ * e));
+      }
+      return;
+    }
+    glm::dvec3 n = glm::normalize(covector_ * -g);
+    glm::dvec3 p = g_.world(centre);
+    if (opt_.normals == NormalMethod::smoothed && opt_.subvoxel) {
+      // One Newton step toward the 0.5 level of the smoothed mask, in world millimetres.
+      glm::dvec3 gw = covector_ * g;
+      glm::dvec3 step = (0.5 - f) * gw / glm::dot(gw, gw);
+      double len = glm::length(step);
+      if (len > half_diagonal_) step *= half_diagonal_ / len;
+      p += step;
+    }
+    push(out, p, n);
+  }
+
+  std::vector<PointSet> run() const {
+    int threads = opt_.threads > 0 ? opt_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const std::int64_t per = std::max<std::int64_t>(4, nz_ / (8 * threads));
+    std::vector<Chunk> chunks;
+    for (std::int64_t k = 0; k < nz_; k += per) chunks.push_back({k, std::min(nz_, k + per), {}});
+    std::atomic<std::size_t> next{0};
+    std::atomic<std::int64_t> done{0};
+    auto work = [&](bool reporter) {
+      for (std::size_t c; (c = next++) < chunks.size();) {
+        Chunk& ch = chunks[c];
+        ch.sets.resize(sets_);
+        scan(ch.k0, ch.k1, [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) { point(s, i, j, k, ch.sets[s]); });
+        std::int64_t d = done += ch.k1 - ch.k0;
+        if (reporter && opt_.progress) opt_.progress(double(d) / double(nz_));
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < std::min<int>(threads, static_cast<int>(chunks.size())); ++t) pool.emplace_back(work, false);
+    work(true);
+    for (auto& t : pool) t.join();
+    if (opt_.progress) opt_.progress(1.0);
+
+    std::vector<PointSet> result(sets_);
+    const float spacing = static_cast<float>(std::max({g_.spacing.x, g_.spacing.y, g_.spacing.z}));
+    for (int s = 0; s < sets_; ++s) {
+      std::size_t total = 0;
+      for (const auto& ch : chunks) total += ch.sets[s].size();
+      result[s].positions.reserve(total);
+      result[s].normals.reserve(total);
+      for (const auto& ch : chunks) result[s].append(ch.sets[s]);
+      result[s].spacing = spacing;
+    }
+    return result;
+  }
+
+ private:
+  static void push(PointSet& out, const glm::dvec3& p, const glm::dvec3& n) {
+    out.positions.emplace_back(p);
+    out.normals.emplace_back(n);
+  }
+
+  // The mask of set s smoothed by the Gaussian, and its gradient in index space, at (i, j, k).
+  void smoothed(int s, std::int64_t i, std::int64_t j, std::int64_t k, double& f, glm::dvec3& g) const {
+    const Kernel &kx = kernels_[0], &ky = kernels_[1], &kz = kernels_[2];
+    const std::int64_t x0 = std::max<std::int64_t>(0, i - kx.r), x1 = std::min<std::int64_t>(nx_ - 1, i + kx.r);
+    const std::int64_t y0 = std::max<std::int64_t>(0, j - ky.r), y1 = std::min<std::int64_t>(ny_ - 1, j + ky.r);
+    const std::int64_t z0 = std::max<std::int64_t>(0, k - kz.r), z1 = std::min<std::int64_t>(nz_ - 1, k + kz.r);
+    double fsum = 0, gx = 0, gy = 0, gz = 0;
+    for (std::int64_t z = z0; z <= z1; ++z) {
+      double a0 = 0, a1 = 0, a2 = 0;  // over y: smooth(smooth_x), deriv_y(smooth_x), smooth(deriv_x)
+      for (std::int64_t y = y0; y <= y1; ++y) {
+        const T* r = v_ + nx_ * (y + ny_ * z);
+        double sw = 0, sd = 0;
+        for (std::int64_t x = x0; x <= x1; ++x) {
+          if (cls_(r[x]) != s) continue;
+          sw += kx.w[x - i + kx.r];
+          sd += kx.d[x - i + kx.r];
+        }
+        const double wy = ky.w[y - j + ky.r], dy = ky.d[y - j + ky.r];
+        a0 += wy * sw;
+        a1 += dy * sw;
+        a2 += wy * sd;
+      }
+      const double wz = kz.w[z - k + kz.r], dz = kz.d[z - k + kz.r];
+      fsum += wz * a0;
+      gz += dz * a0;
+      gy += wz * a1;
+      gx += wz * a2;
+    }
+    f = fsum;
+    g = glm::dvec3(gx, gy, gz);
+  }
+
+  const T* v_;
+  const Grid& g_;
+  const Lookup& cls_;
+  int sets_;
+  const SurfaceOptions& opt_;
+  std::int64_t nx_, ny_, nz_, plane_;
+  glm::dmat3 to_world_, covector_;
+  double half_diagonal_ = 0;
+  std::vector<Kernel> kernels_;
+};
+
+void check_size(const Grid& grid, std::size_t voxels) {
+  if (grid.voxels() != static_cast<std::int64_t>(voxels))
+    throw Error(FileLoc(), "volume has " + std::to_string(voxels) + " voxels but its grid " +
+                               std::to_string(grid.voxels()));
+}
+
+}  // namespace
+
+std::vector<PointSet> surface_points(const std::vector<std::int32_t>& labels, const Grid& grid, const LabelSets& sets,
+                                     const SurfaceOptions& options) {
+  check_size(grid, labels.size());
+  SetLookup lookup(sets);
+  return Extractor<std::int32_t, SetLookup>(labels.data(), grid, lookup, sets.sets(), options).run();
+}
+
+PointSet surface_points(const std::vector<std::uint8_t>& mask, const Grid& grid, const SurfaceOptions& options) {
+  check_size(grid, mask.size());
+  MaskLookup lookup;
+  auto sets = Extractor<std::uint8_t, MaskLookup>(mask.data(), grid, lookup, 1, options).run();
+  return std::move(sets[0]);
+}
+
+std::vector<std::vector<std::int64_t>> shell_voxels(const std::vector<std::int32_t>& labels, const Grid& grid,
+                                                    const LabelSets& sets) {
+  check_size(grid, labels.size());
+  SetLookup lookup(sets);
+  SurfaceOptions options;
+  Extractor<std::int32_t, SetLookup> x(labels.data(), grid, lookup, sets.sets(), options);
+  std::vector<std::vector<std::int64_t>> out(sets.sets());
+  const std::int64_t nx = grid.size[0], ny = grid.size[1];
+  x.scan(0, grid.size[2], [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) { out[s].push_back(i + nx * (j + ny * k)); });
+  return out;
+}
+
+}  // namespace fabrica

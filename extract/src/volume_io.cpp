@@ -1,0 +1,319 @@
+// The one translation unit of extract/ that includes ITK's image IO.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <iomanip>
+#include <sstream>
+
+#include <itkGDCMImageIO.h>
+#include <itkGDCMImageIOFactory.h>
+#include <itkGDCMSeriesFileNames.h>
+#include <itkImageFileReader.h>
+#include <itkImageIOFactory.h>
+#include <itkImageSeriesReader.h>
+#include <itkMetaDataObject.h>
+#include <itkMetaImageIOFactory.h>
+#include <itkNiftiImageIOFactory.h>
+#include <itkNrrdImageIOFactory.h>
+
+#include "fabrica/extract/volume.h"
+#include "fabrica/illustrate/errors.h"
+
+namespace fabrica {
+namespace fs = std::filesystem;
+namespace {
+
+void register_io() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    itk::Object::GlobalWarningDisplayOff();
+    itk::NiftiImageIOFactory::RegisterOneFactory();
+    itk::NrrdImageIOFactory::RegisterOneFactory();
+    itk::MetaImageIOFactory::RegisterOneFactory();
+    itk::GDCMImageIOFactory::RegisterOneFactory();
+  });
+}
+
+// Third-party readers (niftilib, GDCM) print to stderr on their own; Fabrica reports one line
+// of its own instead, so their chatter is held back while a file is read.
+class QuietStderr {
+ public:
+  QuietStderr() {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    if (std::FILE* null = std::fopen("/dev/null", "w")) {
+      ::dup2(::fileno(null), 2);
+      std::fclose(null);
+    }
+  }
+  ~QuietStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, 2);
+      ::close(saved_);
+    }
+  }
+
+ private:
+  int saved_ = -1;
+};
+
+bool is_dicom_folder(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec);
+}
+
+// A DICOM folder's file names, slices in order; throws when the folder holds no series.
+std::vector<std::string> dicom_files(const fs::path& dir) {
+  auto names = itk::GDCMSeriesFileNames::New();
+  names->SetUseSeriesDetails(true);
+  names->SetDirectory(dir.string());
+  const auto& uids = names->GetSeriesUIDs();
+  if (uids.empty()) throw Error(FileLoc(dir), "folder holds no DICOM series");
+  std::vector<std::string> best;
+  for (const auto& uid : uids) {
+    auto files = names->GetFileNames(uid);
+    if (files.size() > best.size()) best = files;
+  }
+  return best;
+}
+
+struct Header {
+  Grid grid;
+  itk::IOComponentEnum component = itk::IOComponentEnum::UNKNOWNCOMPONENTTYPE;
+  unsigned components = 1;
+  itk::MetaDataDictionary dictionary;
+};
+
+Grid grid_from_lps(const std::array<std::int64_t, 3>& size, const double spacing[3], const double origin[3],
+                   const double direction[3][3]) {
+  Grid g;
+  g.size = size;
+  const glm::dvec3 flip(-1, -1, 1);  // LPS -> RAS
+  for (int a = 0; a < 3; ++a) {
+    g.spacing[a] = spacing[a];
+    g.origin[a] = origin[a] * flip[a];
+    for (int r = 0; r < 3; ++r) g.direction[a][r] = direction[r][a] * flip[r];  // column a = axis a
+  }
+  return g;
+}
+
+std::string component_name(itk::IOComponentEnum c) { return itk::ImageIOBase::GetComponentTypeAsString(c); }
+
+bool component_integral(itk::IOComponentEnum c) {
+  using C = itk::IOComponentEnum;
+  return c != C::FLOAT && c != C::DOUBLE && c != C::UNKNOWNCOMPONENTTYPE;
+}
+
+void check_grid(const fs::path& path, const Grid& g) {
+  for (int a = 0; a < 3; ++a) {
+    if (!(g.spacing[a] > 0) || !std::isfinite(g.spacing[a]))
+      throw Error(FileLoc(path), "voxel spacing along axis " + std::to_string(a) + " is not positive: " +
+                                     std::to_string(g.spacing[a]));
+    if (!std::isfinite(g.origin[a])) throw Error(FileLoc(path), "origin is not finite");
+  }
+  if (std::abs(glm::determinant(g.direction)) < 1e-6) throw Error(FileLoc(path), "direction matrix is singular");
+}
+
+Header read_header(const fs::path& path) {
+  register_io();
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file or folder");
+  Header h;
+  std::size_t dims = 0;
+  std::vector<std::int64_t> sizes;
+  double spacing[3] = {1, 1, 1}, origin[3] = {0, 0, 0}, direction[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  try {
+    QuietStderr quiet;
+    itk::ImageIOBase::Pointer io;
+    if (is_dicom_folder(path)) {
+      auto files = dicom_files(path);
+      auto reader = itk::ImageSeriesReader<itk::Image<float, 3>>::New();
+      auto gdcm = itk::GDCMImageIO::New();
+      reader->SetImageIO(gdcm);
+      reader->SetFileNames(files);
+      reader->UpdateOutputInformation();
+      auto* out = reader->GetOutput();
+      auto region = out->GetLargestPossibleRegion().GetSize();
+      dims = 3;
+      for (int a = 0; a < 3; ++a) {
+        sizes.push_back(static_cast<std::int64_t>(region[a]));
+        spacing[a] = out->GetSpacing()[a];
+        origin[a] = out->GetOrigin()[a];
+        for (int r = 0; r < 3; ++r) direction[r][a] = out->GetDirection()[r][a];
+      }
+      h.component = gdcm->GetComponentType();
+      h.components = gdcm->GetNumberOfComponents();
+      h.dictionary = gdcm->GetMetaDataDictionary();
+    } else {
+      io = itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
+      if (!io) throw Error(FileLoc(path), "not an image file Fabrica can read (NIfTI, NRRD, MetaImage, DICOM folder)");
+      io->SetFileName(path.string());
+      io->ReadImageInformation();
+      dims = io->GetNumberOfDimensions();
+      for (std::size_t a = 0; a < dims; ++a) sizes.push_back(static_cast<std::int64_t>(io->GetDimensions(a)));
+      for (std::size_t a = 0; a < std::min<std::size_t>(dims, 3); ++a) {
+        spacing[a] = io->GetSpacing(a);
+        origin[a] = io->GetOrigin(a);
+        auto d = io->GetDirection(a);
+        for (std::size_t r = 0; r < std::min<std::size_t>(d.size(), 3); ++r) direction[r][a] = d[r];
+      }
+      h.component = io->GetComponentType();
+      h.components = io->GetNumberOfComponents();
+      h.dictionary = io->GetMetaDataDictionary();
+    }
+  } catch (const itk::ExceptionObject& e) {
+    throw Error(FileLoc(path), "cannot read image header: " + std::string(e.GetDescription()));
+  }
+  // Trailing axes of length 1 (a 4D file with one time point) are not extra dimensions.
+  while (sizes.size() > 3 && sizes.back() == 1) sizes.pop_back();
+  if (sizes.size() > 3) {
+    std::ostringstream s;
+    s << sizes.size() << "D image (";
+    for (std::size_t a = 0; a < sizes.size(); ++a) s << (a ? " x " : "") << sizes[a];
+    s << "); Fabrica needs a 3D volume";
+    throw Error(FileLoc(path), s.str());
+  }
+  if (sizes.size() < 3 || std::count(sizes.begin(), sizes.end(), 1) > 0) {
+    std::ostringstream s;
+    s << "2D image (";
+    for (std::size_t a = 0; a < sizes.size(); ++a) s << (a ? " x " : "") << sizes[a];
+    s << "); Fabrica needs a 3D volume";
+    throw Error(FileLoc(path), s.str());
+  }
+  std::array<std::int64_t, 3> size{sizes[0], sizes[1], sizes[2]};
+  for (auto s : size)
+    if (s <= 0) throw Error(FileLoc(path), "image has an empty axis");
+  // Multiply in long double: a corrupt header must not overflow the check itself.
+  long double voxels = static_cast<long double>(size[0]) * size[1] * size[2];
+  if (voxels > static_cast<long double>(max_voxels())) {
+    std::ostringstream s;
+    s << "header claims " << size[0] << " x " << size[1] << " x " << size[2] << " = " << std::fixed
+      << std::setprecision(0) << voxels << " voxels, more than this machine can hold (" << max_voxels() << ")";
+    throw Error(FileLoc(path), s.str());
+  }
+  h.grid = grid_from_lps(size, spacing, origin, direction);
+  check_grid(path, h.grid);
+  if (h.components != 1)
+    throw Error(FileLoc(path), "image has " + std::to_string(h.components) + " components per voxel; Fabrica needs a scalar volume");
+  return h;
+}
+
+template <class Pixel>
+std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid) {
+  using Image = itk::Image<Pixel, 3>;
+  typename Image::Pointer image;
+  try {
+    QuietStderr quiet;
+    if (is_dicom_folder(path)) {
+      auto reader = itk::ImageSeriesReader<Image>::New();
+      reader->SetImageIO(itk::GDCMImageIO::New());
+      reader->SetFileNames(dicom_files(path));
+      reader->Update();
+      image = reader->GetOutput();
+    } else {
+      auto reader = itk::ImageFileReader<Image>::New();
+      reader->SetFileName(path.string());
+      reader->Update();
+      image = reader->GetOutput();
+    }
+  } catch (const itk::ExceptionObject& e) {
+    std::string why = one_line(e.GetDescription());
+    throw Error(FileLoc(path), "cannot read voxels (file truncated or corrupt?): " + why);
+  } catch (const std::bad_alloc&) {
+    throw Error(FileLoc(path), "out of memory reading " + std::to_string(grid.voxels()) + " voxels");
+  }
+  auto region = image->GetLargestPossibleRegion().GetSize();
+  if (static_cast<std::int64_t>(region[0]) != grid.size[0] || static_cast<std::int64_t>(region[1]) != grid.size[1] ||
+      static_cast<std::int64_t>(region[2]) != grid.size[2])
+    throw Error(FileLoc(path), "voxel data does not match the header's size");
+  const Pixel* data = image->GetBufferPointer();
+  return std::vector<Pixel>(data, data + grid.voxels());
+}
+
+std::string voxel_string(const Grid& g, std::int64_t index) {
+  std::int64_t i = index % g.size[0], j = (index / g.size[0]) % g.size[1], k = index / (g.size[0] * g.size[1]);
+  return "(" + std::to_string(i) + ", " + std::to_string(j) + ", " + std::to_string(k) + ")";
+}
+
+// 3D Slicer's .seg.nrrd names its segments in the header: SegmentN_Name, SegmentN_LabelValue.
+std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDataDictionary& dict) {
+  LabelTable table;
+  table.source = path;
+  for (int n = 0;; ++n) {
+    std::string prefix = "Segment" + std::to_string(n) + "_";
+    std::string name, value;
+    if (!itk::ExposeMetaData<std::string>(dict, prefix + "Name", name)) break;
+    if (!itk::ExposeMetaData<std::string>(dict, prefix + "LabelValue", value)) value = std::to_string(n + 1);
+    try {
+      table.names[std::stoll(value)] = name;
+    } catch (const std::exception&) {
+      throw Error(FileLoc(path), prefix + "LabelValue is not a number: '" + value + "'");
+    }
+  }
+  if (table.names.empty()) return std::nullopt;
+  return table;
+}
+
+}  // namespace
+
+std::int64_t max_voxels() {
+  long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  std::int64_t memory = (pages > 0 && page > 0) ? static_cast<std::int64_t>(pages) * page : (std::int64_t{8} << 30);
+  // A label voxel takes 4 bytes in Fabrica and up to 8 while ITK converts it: keep to a third.
+  return memory / 24;
+}
+
+ImageInfo read_image_info(const fs::path& path) {
+  Header h = read_header(path);
+  ImageInfo info;
+  info.path = path;
+  info.grid = h.grid;
+  info.component = component_name(h.component);
+  info.components = static_cast<int>(h.components);
+  info.integral = component_integral(h.component);
+  return info;
+}
+
+LabelVolume read_label_volume(const fs::path& path) {
+  Header h = read_header(path);
+  LabelVolume v;
+  v.path = path;
+  v.grid = h.grid;
+  using C = itk::IOComponentEnum;
+  const C c = h.component;
+  if (c == C::UCHAR || c == C::CHAR || c == C::USHORT || c == C::SHORT || c == C::INT) {
+    v.labels = read_voxels<std::int32_t>(path, v.grid);
+  } else {
+    // Wide or floating-point labels: read exactly, then check that each is an int32 value.
+    std::vector<double> wide = read_voxels<double>(path, v.grid);
+    v.labels.resize(wide.size());
+    for (std::size_t n = 0; n < wide.size(); ++n) {
+      double x = wide[n];
+      if (std::isnan(x)) throw Error(FileLoc(path), "NaN at voxel " + voxel_string(v.grid, static_cast<std::int64_t>(n)) + " of a label image");
+      if (x != std::floor(x) || x < -2147483648.0 || x > 2147483647.0)
+        throw Error(FileLoc(path), "value " + std::to_string(x) + " at voxel " + voxel_string(v.grid, static_cast<std::int64_t>(n)) +
+                                       " is not a label (an integer); for an intensity image use --threshold");
+      v.labels[n] = static_cast<std::int32_t>(x);
+    }
+  }
+  v.table = segment_names(path, h.dictionary);
+  if (!v.table) {
+    if (auto table_path = find_label_table(path)) v.table = read_label_table(*table_path);
+  }
+  return v;
+}
+
+IntensityVolume read_intensity_volume(const fs::path& path) {
+  Header h = read_header(path);
+  IntensityVolume v;
+  v.path = path;
+  v.grid = h.grid;
+  v.values = read_voxels<float>(path, v.grid);
+  return v;
+}
+
+}  // namespace fabrica

@@ -1,0 +1,11 @@
+# illustrate/: the core. Plain C++ and GLM only: no OpenGL, ITK, CGAL or OpenMesh.
+add_library(fabrica_illustrate
+  src/errors.cpp
+  src/files.cpp
+  src/point_set.cpp
+  src/ply.cpp
+)
+add_library(fabrica::illustrate ALIAS fabrica_illustrate)
+target_include_directories(fabrica_illustrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fabrica_illustrate PUBLIC glm::glm)
+fabrica_module(fabrica_illustrate)

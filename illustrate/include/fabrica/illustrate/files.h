@@ -1,0 +1,56 @@
+#pragma once
+// Outputs that appear whole or not at all: everything is written under a temporary name
+// beside the destination and renamed into place on commit(), so a failure never leaves a
+// half-written file or clobbers a good one.
+
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+namespace fabrica {
+
+// One output file. The temporary file is created by the constructor (so an unwritable
+// destination fails before any work is done) and removed if commit() is never reached.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path destination);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  std::ofstream& stream() { return out_; }
+  const std::filesystem::path& destination() const { return dest_; }
+  // Flushes, checks for write errors and renames onto the destination. Throws Error.
+  void commit();
+
+ private:
+  std::filesystem::path dest_, tmp_;
+  std::ofstream out_;
+  bool done_ = false;
+};
+
+// A folder of outputs: files are written into a temporary folder beside the destination;
+// commit() moves them into the destination folder (created if needed), replacing files of
+// the same name and leaving other files there alone.
+class AtomicFolder {
+ public:
+  explicit AtomicFolder(std::filesystem::path destination);
+  ~AtomicFolder();
+  AtomicFolder(const AtomicFolder&) = delete;
+  AtomicFolder& operator=(const AtomicFolder&) = delete;
+
+  // Where to write the file that will be `name` in the destination folder.
+  std::filesystem::path staging_path(const std::string& name) const { return tmp_ / name; }
+  const std::filesystem::path& destination() const { return dest_; }
+  void commit();
+
+ private:
+  std::filesystem::path dest_, tmp_;
+  bool done_ = false;
+};
+
+// A file name made safe from a label or structure name: letters, digits, '-', '_' and '.'
+// kept, every other run of characters becomes '_'; never empty, never "." or "..".
+std::string safe_file_name(const std::string& name);
+
+}  // namespace fabrica

@@ -1,0 +1,26 @@
+#pragma once
+// Point sets as PLY files (http://paulbourke.net/dataformats/ply/): the cache format between
+// extraction and illustration, readable by CGAL, MeshLab, CloudCompare and Blender.
+//
+// Written: binary_little_endian 1.0, one `vertex` element with float32 x y z nx ny nz;
+// the spacing as "comment fabrica spacing <mm>", provenance as "comment fabrica <line>".
+// Read: ascii or binary (either endianness) PLY whose vertex element has x, y, z and
+// optionally nx, ny, nz, in any numeric type; other elements and properties are skipped.
+
+#include <filesystem>
+#include <string>
+
+#include "fabrica/illustrate/point_set.h"
+
+namespace fabrica {
+
+// Writes atomically (temporary name, then rename). Throws Error.
+void write_ply(const PointSet& points, const std::filesystem::path& path);
+// The exact bytes write_ply would write.
+std::string ply_bytes(const PointSet& points);
+
+// Throws Error naming the file and the header line or vertex that is wrong. Normals that
+// are missing are left empty; spacing without a fabrica comment is 0.
+PointSet read_ply(const std::filesystem::path& path);
+
+}  // namespace fabrica

@@ -1,0 +1,46 @@
+#pragma once
+// Oriented surface samples: the input of the point-based method.
+
+#include <glm/vec3.hpp>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace fabrica {
+
+// An axis-aligned box in world millimetres. Empty when lo > hi on any axis.
+struct Bounds {
+  glm::vec3 lo{1e30f}, hi{-1e30f};
+  bool empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
+  void add(const glm::vec3& p);
+  glm::vec3 size() const { return empty() ? glm::vec3(0) : hi - lo; }
+};
+std::ostream& operator<<(std::ostream& os, const Bounds& b);
+
+// #P positions in world millimetres (RAS, see docs/coordinates.md), #P unit outward
+// normals, and the typical distance between neighbouring samples in millimetres, which
+// sizes the disks drawn at them. Move-only: copy explicitly with clone().
+class PointSet {
+ public:
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;
+  float spacing = 0.0f;
+  // Free-text lines saying where the points came from (source file, selection, options).
+  std::vector<std::string> provenance;
+
+  PointSet() = default;
+  PointSet(PointSet&&) noexcept = default;
+  PointSet& operator=(PointSet&&) noexcept = default;
+  PointSet(const PointSet&) = delete;
+  PointSet& operator=(const PointSet&) = delete;
+  PointSet clone() const;
+
+  std::size_t size() const { return positions.size(); }
+  bool empty() const { return positions.empty(); }
+  Bounds bounds() const;
+  // Appends every point of `other` (spacing becomes the larger of the two).
+  void append(const PointSet& other);
+};
+std::ostream& operator<<(std::ostream& os, const PointSet& p);
+
+}  // namespace fabrica

@@ -1,0 +1,114 @@
+#include "fabrica/illustrate/files.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
+
+#include "fabrica/illustrate/errors.h"
+
+namespace fabrica {
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temporary_beside(const fs::path& dest) {
+  static std::atomic<int> counter{0};
+  fs::path dir = dest.parent_path();
+  std::string name = "." + dest.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                     std::to_string(counter++);
+  return dir.empty() ? fs::path(name) : dir / name;
+}
+
+void check_destination_folder(const fs::path& dest) {
+  fs::path dir = dest.parent_path();
+  if (dir.empty()) return;
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) throw Error(FileLoc(dest), "cannot write: folder " + dir.string() + " does not exist");
+  if (!fs::is_directory(dir, ec)) throw Error(FileLoc(dest), "cannot write: " + dir.string() + " is not a folder");
+}
+
+}  // namespace
+
+AtomicFile::AtomicFile(fs::path destination) : dest_(std::move(destination)) {
+  if (dest_.filename().empty()) throw Error(FileLoc(dest_), "cannot write: not a file name");
+  std::error_code ec;
+  if (fs::is_directory(dest_, ec)) throw Error(FileLoc(dest_), "cannot write: is a folder");
+  check_destination_folder(dest_);
+  tmp_ = temporary_beside(dest_);
+  out_.open(tmp_, std::ios::binary | std::ios::trunc);
+  if (!out_) throw Error(FileLoc(dest_), std::string("cannot write: ") + std::strerror(errno));
+}
+
+AtomicFile::~AtomicFile() {
+  if (!done_) {
+    out_.close();
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+  }
+}
+
+void AtomicFile::commit() {
+  out_.flush();
+  bool ok = static_cast<bool>(out_);
+  out_.close();
+  if (!ok || out_.fail()) throw Error(FileLoc(dest_), "write failed (disk full?)");
+  std::error_code ec;
+  fs::rename(tmp_, dest_, ec);
+  if (ec) throw Error(FileLoc(dest_), "cannot write: " + ec.message());
+  done_ = true;
+}
+
+AtomicFolder::AtomicFolder(fs::path destination) : dest_(std::move(destination)) {
+  if (dest_.filename().empty()) dest_ = dest_.parent_path();
+  std::error_code ec;
+  if (fs::exists(dest_, ec) && !fs::is_directory(dest_, ec))
+    throw Error(FileLoc(dest_), "cannot write: exists and is not a folder");
+  check_destination_folder(dest_);
+  tmp_ = temporary_beside(dest_);
+  if (!fs::create_directory(tmp_, ec) || ec)
+    throw Error(FileLoc(dest_), "cannot write: " + (ec ? ec.message() : std::string("cannot create folder")));
+}
+
+AtomicFolder::~AtomicFolder() {
+  if (!done_) {
+    std::error_code ec;
+    fs::remove_all(tmp_, ec);
+  }
+}
+
+void AtomicFolder::commit() {
+  std::error_code ec;
+  if (!fs::exists(dest_, ec)) {
+    fs::rename(tmp_, dest_, ec);
+    if (ec) throw Error(FileLoc(dest_), "cannot write: " + ec.message());
+  } else {
+    for (const auto& entry : fs::directory_iterator(tmp_)) {
+      fs::rename(entry.path(), dest_ / entry.path().filename(), ec);
+      if (ec) throw Error(FileLoc(dest_ / entry.path().filename()), "cannot write: " + ec.message());
+    }
+    fs::remove(tmp_, ec);
+  }
+  done_ = true;
+}
+
+std::string safe_file_name(const std::string& name) {
+  std::string out;
+  bool pending = false;
+  for (unsigned char c : name) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.') {
+      if (pending && !out.empty()) out += '_';
+      pending = false;
+      out += static_cast<char>(c);
+    } else {
+      pending = true;
+    }
+  }
+  if (out.empty() || out == "." || out == "..") out = "_" + out;
+  if (out.front() == '.') out = "_" + out;
+  return out;
+}
+
+}  // namespace fabrica
