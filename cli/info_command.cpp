@@ -76,7 +76,7 @@ int info_command(int argc, char** argv) {
     auto counts = label_counts(v.labels);
     std::printf("value range  %d .. %d\n", counts.begin()->first, counts.rbegin()->first);
     std::printf("label table  %s\n", v.table ? v.table->source.c_str() : "(none found beside the volume)");
-    std::printf("labels       %zu values present\n", counts.size());
+    std::printf("labels       %zu non-zero labels present\n", counts.size() - counts.count(0));
     const double voxel_mm3 = info.grid.spacing.x * info.grid.spacing.y * info.grid.spacing.z;
     for (const auto& [label, count] : counts) {
       std::string name = v.table ? v.table->name_of(label) : "";

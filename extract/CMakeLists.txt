@@ -1,10 +1,12 @@
 # extract/: inputs to geometry in world millimetres. The only module that sees ITK; ITK's
 # headers stay in src/volume_io.cpp.
+find_package(ZLIB REQUIRED)
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta ITKIOGDCM)
 
 add_library(fabrica_extract
   src/grid.cpp
   src/label_table.cpp
+  src/nifti_check.cpp
   src/selection.cpp
   src/subsample.cpp
   src/surface.cpp
@@ -12,6 +14,6 @@ add_library(fabrica_extract
 )
 add_library(fabrica::extract ALIAS fabrica_extract)
 target_include_directories(fabrica_extract PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} Threads::Threads)
+target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB Threads::Threads)
 target_include_directories(fabrica_extract SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 fabrica_module(fabrica_extract)

@@ -1,2 +1,43 @@
+# One test binary per module, mirroring the source tree.
 find_package(GTest REQUIRED)
 include(GoogleTest)
+
+set(FABRICA_AAL "/usr/share/mricron/templates/aal.nii.gz" CACHE FILEPATH "AAL atlas from Debian's mricron-data")
+
+add_executable(fabrica_illustrate_tests
+  illustrate/files_test.cpp
+  illustrate/ply_test.cpp
+)
+target_link_libraries(fabrica_illustrate_tests PRIVATE fabrica::illustrate GTest::gtest_main)
+fabrica_module(fabrica_illustrate_tests)
+gtest_discover_tests(fabrica_illustrate_tests DISCOVERY_TIMEOUT 60)
+
+# ITK is the oracle here (erosion, file writing); its headers stay in itk_support.cpp.
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta ITKIOGDCM
+  ITKBinaryMathematicalMorphology ITKMathematicalMorphology ITKImageIntensity)
+add_executable(fabrica_extract_tests
+  extract/itk_support.cpp
+  extract/phantoms.cpp
+  extract/label_table_test.cpp
+  extract/shell_test.cpp
+  extract/normals_test.cpp
+  extract/volume_io_test.cpp
+  extract/aal_test.cpp
+  extract/subsample_test.cpp
+)
+target_include_directories(fabrica_extract_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_link_libraries(fabrica_extract_tests PRIVATE fabrica::extract ${ITK_LIBRARIES} GTest::gtest_main)
+target_compile_definitions(fabrica_extract_tests PRIVATE FABRICA_AAL="${FABRICA_AAL}")
+fabrica_module(fabrica_extract_tests)
+gtest_discover_tests(fabrica_extract_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(fabrica_cli_tests
+  cli/nifti_writer.cpp
+  cli/bad_input_test.cpp
+  cli/extract_cli_test.cpp
+)
+target_link_libraries(fabrica_cli_tests PRIVATE fabrica::illustrate GTest::gtest_main)
+target_compile_definitions(fabrica_cli_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>" FABRICA_AAL="${FABRICA_AAL}")
+add_dependencies(fabrica_cli_tests fabrica)
+fabrica_module(fabrica_cli_tests)
+gtest_discover_tests(fabrica_cli_tests DISCOVERY_TIMEOUT 60)

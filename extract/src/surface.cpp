@@ -160,19 +160,39 @@ class Extractor {
       return cls_(v_[x + nx_ * (y + ny_ * z)]) == s;
     };
     const glm::dvec3 centre(i, j, k);
-    glm::dvec3 g(0), delta(0);
+    static const int step[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    glm::dvec3 g(0);
     double f = 1.0;
     if (opt_.normals == NormalMethod::binary_gradient) {
       g = 0.5 * glm::dvec3(double(inside(i + 1, j, k)) - double(inside(i - 1, j, k)),
                            double(inside(i, j + 1, k)) - double(inside(i, j - 1, k)),
                            double(inside(i, j, k + 1)) - double(inside(i, j, k - 1)));
     } else {
+      // One voxel thin along an axis (outside on both sides): the mask has no gradient across
+      // it, so each side gets its own point, on the face, with the normal taken from the
+      // smoothed gradient one voxel out on that side, which points back at the sheet.
+      bool thin = false;
+      for (int a = 0; a < 3; ++a) {
+        const int* p = step[2 * a];
+        if (inside(i + p[0], j + p[1], k + p[2]) || inside(i - p[0], j - p[1], k - p[2])) continue;
+        thin = true;
+        for (int side = 2 * a; side < 2 * a + 2; ++side) {
+          const glm::dvec3 e(step[side][0], step[side][1], step[side][2]);
+          glm::dvec3 gq;
+          double fq;
+          smoothed(s, i + step[side][0], j + step[side][1], k + step[side][2], fq, gq);
+          const glm::dvec3 face = glm::normalize(covector_ * e);
+          glm::dvec3 n = glm::length(gq) > 1e-9 ? glm::normalize(covector_ * -gq) : face;
+          if (glm::dot(n, face) <= 0.0) n = face;
+          push(out, g_.world(centre + 0.5 * e), n);
+        }
+      }
+      if (thin) return;
       smoothed(s, i, j, k, f, g);
     }
     const double glen = glm::length(g);
     const bool weak = opt_.normals == NormalMethod::binary_gradient ? glen == 0 : glen < 0.02;
-    if (weak) {  // one voxel thin: a point on each exposed face
-      static const int step[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    if (weak) {  // no direction to be had: a point on each exposed face
       for (const auto& st : step) {
         if (inside(i + st[0], j + st[1], k + st[2])) continue;
         glm::dvec3 e(st[0], st[1], st[2]);

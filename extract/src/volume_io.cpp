@@ -21,6 +21,7 @@
 
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
+#include "nifti_check.h"
 
 namespace fabrica {
 namespace fs = std::filesystem;
@@ -230,6 +231,8 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid) {
   if (static_cast<std::int64_t>(region[0]) != grid.size[0] || static_cast<std::int64_t>(region[1]) != grid.size[1] ||
       static_cast<std::int64_t>(region[2]) != grid.size[2])
     throw Error(FileLoc(path), "voxel data does not match the header's size");
+  // ITK 5.2 hides short NIfTI data and NaN voxels; see nifti_check.h.
+  if (!is_dicom_folder(path)) detail::check_nifti_data(path, true);
   const Pixel* data = image->GetBufferPointer();
   return std::vector<Pixel>(data, data + grid.voxels());
 }

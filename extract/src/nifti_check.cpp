@@ -1,0 +1,135 @@
+#include "nifti_check.h"
+
+#include <zlib.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "fabrica/illustrate/errors.h"
+
+namespace fabrica::detail {
+namespace {
+
+template <class T>
+T swapped(T v) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof v);
+  for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
+  std::memcpy(&v, b, sizeof v);
+  return v;
+}
+
+template <class T>
+T field(const unsigned char* h, std::size_t offset, bool swap) {
+  T v;
+  std::memcpy(&v, h + offset, sizeof v);
+  return swap ? swapped(v) : v;
+}
+
+struct GzFile {
+  gzFile f = nullptr;
+  explicit GzFile(const std::filesystem::path& p) : f(gzopen(p.c_str(), "rb")) {}
+  ~GzFile() {
+    if (f) gzclose(f);
+  }
+};
+
+}  // namespace
+
+void check_nifti_data(const std::filesystem::path& path, bool nan_check) {
+  std::string name = path.filename().string();
+  auto ends = [&](const char* s) {
+    std::size_t n = std::strlen(s);
+    return name.size() >= n && name.compare(name.size() - n, n, s) == 0;
+  };
+  if (!ends(".nii") && !ends(".nii.gz")) return;
+  GzFile file(path);
+  if (!file.f) return;  // ITK already read it; nothing more to check.
+  unsigned char h[540];
+  int got = gzread(file.f, h, sizeof h);
+  if (got < 348) return;
+  std::int32_t size = field<std::int32_t>(h, 0, false);
+  bool swap = false;
+  if (size != 348 && size != 540) {
+    swap = true;
+    size = swapped(size);
+  }
+  std::int64_t dims[8] = {};
+  std::int16_t datatype = 0;
+  std::int64_t bitpix = 0, offset = 0;
+  if (size == 348) {
+    for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
+    datatype = field<std::int16_t>(h, 70, swap);
+    bitpix = field<std::int16_t>(h, 72, swap);
+    offset = static_cast<std::int64_t>(field<float>(h, 108, swap));
+  } else if (size == 540 && got >= 540) {
+    datatype = field<std::int16_t>(h, 12, swap);
+    bitpix = field<std::int16_t>(h, 14, swap);
+    for (int d = 0; d < 8; ++d) dims[d] = field<std::int64_t>(h, 16 + 8 * d, swap);
+    offset = field<std::int64_t>(h, 168, swap);
+  } else {
+    return;
+  }
+  if (dims[0] < 1 || dims[0] > 7 || bitpix <= 0 || offset < size) return;
+  std::int64_t voxels = 1;
+  for (int d = 1; d <= dims[0]; ++d) voxels *= std::max<std::int64_t>(dims[d], 1);
+  const std::int64_t bytes = voxels * (bitpix / 8);
+  const bool is_float = datatype == 16 || datatype == 64;
+  const int width = datatype == 64 ? 8 : 4;
+
+  const std::int64_t expected = offset + bytes;
+  std::error_code ec;
+  const auto file_size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
+  if (ec) return;
+  const bool gz = ends(".gz");
+  const bool scan_values = nan_check && is_float;
+  if (!scan_values) {
+    if (!gz) {
+      if (file_size < expected)
+        throw Error(FileLoc(path), "file holds " + std::to_string(file_size) + " bytes but its header needs " +
+                                       std::to_string(expected) + " (truncated?)");
+      return;
+    }
+    // gzip's trailer keeps the uncompressed size (mod 2^32): when it agrees, the stream is whole
+    // and decompressing it a second time would only cost time.
+    if (std::FILE* raw = std::fopen(path.c_str(), "rb")) {
+      unsigned char t[4] = {};
+      bool read = std::fseek(raw, -4, SEEK_END) == 0 && std::fread(t, 1, 4, raw) == 4;
+      std::fclose(raw);
+      const std::uint32_t isize = t[0] | (t[1] << 8) | (t[2] << 16) | (std::uint32_t(t[3]) << 24);
+      if (read && isize == static_cast<std::uint32_t>(expected)) return;
+    }
+  }
+  if (gzseek(file.f, static_cast<z_off_t>(offset), SEEK_SET) < 0)
+    throw Error(FileLoc(path), "file ends before its voxel data (truncated?)");
+  std::vector<unsigned char> buf(1 << 20);  // a multiple of 8: values never straddle chunks
+  std::int64_t done = 0;
+  while (done < bytes) {
+    const int want = static_cast<int>(std::min<std::int64_t>(static_cast<std::int64_t>(buf.size()), bytes - done));
+    const int n = gzread(file.f, buf.data(), static_cast<unsigned>(want));
+    if (n <= 0) {
+      int code = 0;
+      const char* why = gzerror(file.f, &code);
+      throw Error(FileLoc(path), "voxel data ends after " + std::to_string(done) + " of " + std::to_string(bytes) +
+                                     " bytes (truncated or corrupt" + (code ? std::string(": ") + why : "") + ")");
+    }
+    if (scan_values) {
+      for (int i = 0; i + width <= n; i += width) {
+        double v = width == 4 ? static_cast<double>(field<float>(buf.data(), i, swap)) : field<double>(buf.data(), i, swap);
+        if (std::isnan(v)) {
+          std::int64_t index = (done + i) / width;
+          const std::int64_t nx = std::max<std::int64_t>(dims[1], 1), ny = std::max<std::int64_t>(dims[2], 1);
+          throw Error(FileLoc(path), "NaN intensity at voxel (" + std::to_string(index % nx) + ", " +
+                                         std::to_string((index / nx) % ny) + ", " + std::to_string(index / (nx * ny)) + ")");
+        }
+      }
+    }
+    done += n;
+  }
+}
+
+}  // namespace fabrica::detail

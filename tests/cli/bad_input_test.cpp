@@ -1,0 +1,130 @@
+// The bad-input catalogue: each case gives one line naming the file and the problem, a
+// non-zero exit, no output file, and leaves an existing output file as it was.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "nifti_writer.h"
+
+namespace fabrica::test {
+namespace {
+namespace fs = std::filesystem;
+
+class BadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fabrica_bad_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs `fabrica extract ARGS -o OUT` twice: once with no OUT and once with a good OUT in
+  // place. Both must fail with one line that mentions `names`, leave no output and keep the old.
+  void expect_rejected(std::vector<std::string> args, const std::vector<std::string>& names,
+                       const std::string& out_name = "out.ply") {
+    fs::path out = dir_ / "outputs" / out_name;
+    fs::create_directories(out.parent_path());
+    for (bool existing : {false, true}) {
+      if (existing) std::ofstream(out) << "precious";
+      std::vector<std::string> argv = {FABRICA_BIN, "extract"};
+      argv.insert(argv.end(), args.begin(), args.end());
+      argv.insert(argv.end(), {"-o", out.string()});
+      ProcessResult r = run(argv);
+      EXPECT_NE(r.code, 0) << r.err;
+      EXPECT_LT(r.code, 128) << "crashed: " << r.err;
+      ASSERT_FALSE(r.err.empty());
+      EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "not one line: " << r.err;
+      for (const auto& n : names) EXPECT_NE(r.err.find(n), std::string::npos) << "'" << n << "' not in: " << r.err;
+      if (existing) {
+        std::ifstream in(out);
+        std::stringstream s;
+        s << in.rdbuf();
+        EXPECT_EQ(s.str(), "precious");
+        fs::remove(out);
+      }
+      // Nothing written: no output, no temporary left behind.
+      EXPECT_TRUE(fs::is_empty(out.parent_path())) << fs::directory_iterator(out.parent_path())->path();
+    }
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(BadInput, MissingFile) { expect_rejected({(dir_ / "nope.nii.gz").string(), "--label", "1"}, {"nope.nii.gz", "no such file"}); }
+
+TEST_F(BadInput, TruncatedNiftiGz) {
+  std::ifstream in(FABRICA_AAL, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fs::path f = dir_ / "truncated.nii.gz";
+  std::ofstream(f, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  expect_rejected({f.string(), "--label", "37"}, {"truncated.nii.gz"});
+}
+
+TEST_F(BadInput, HeaderClaimingATrillionVoxels) {
+  fs::path f = dir_ / "huge.nii";
+  write_nifti(f, {{10000, 10000, 10000}, 2, std::string(64, '\1')});
+  expect_rejected({f.string(), "--label", "1"}, {"huge.nii", "1000000000000 voxels"});
+}
+
+TEST_F(BadInput, SelectionMatchingNothing) {
+  expect_rejected({FABRICA_AAL, "--label", "200"}, {"aal.nii.gz", "matches nothing"});
+  fs::path f = dir_ / "dark.nii";
+  write_nifti(f, {{8, 8, 8}, 16, std::string(8 * 8 * 8 * 4, '\0')});
+  expect_rejected({f.string(), "--threshold", "100"}, {"dark.nii", "matches nothing"});
+}
+
+TEST_F(BadInput, UnknownLabelNameListsNearNames) {
+  expect_rejected({FABRICA_AAL, "--label", "Hipocampus_L"}, {"aal.nii.gz", "Hipocampus_L", "Hippocampus_L", "Hippocampus_R"});
+}
+
+TEST_F(BadInput, NanIntensities) {
+  std::vector<float> v(8 * 8 * 8, 500.0f);
+  v[3 + 8 * (4 + 8 * 5)] = std::numeric_limits<float>::quiet_NaN();
+  fs::path f = dir_ / "nan.nii";
+  write_nifti(f, {{8, 8, 8}, 16, std::string(reinterpret_cast<const char*>(v.data()), v.size() * 4)});
+  expect_rejected({f.string(), "--threshold", "100"}, {"nan.nii", "NaN", "(3, 4, 5)"});
+}
+
+TEST_F(BadInput, TwoDimensionalImage) {
+  fs::path f = dir_ / "flat.nii";
+  write_nifti(f, {{16, 16}, 2, std::string(256, '\1')});
+  expect_rejected({f.string(), "--label", "1"}, {"flat.nii", "2D image"});
+}
+
+TEST_F(BadInput, FourDimensionalImage) {
+  fs::path f = dir_ / "time.nii";
+  write_nifti(f, {{4, 4, 4, 3}, 2, std::string(192, '\1')});
+  expect_rejected({f.string(), "--label", "1"}, {"time.nii", "4D image"});
+}
+
+TEST_F(BadInput, OutputFolderThatCannotBeWritten) {
+  ProcessResult r = run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-o", "/nonexistent-fabrica/out.ply"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("/nonexistent-fabrica"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  fs::path file = dir_ / "plain";
+  std::ofstream(file) << "x";
+  r = run({FABRICA_BIN, "extract", FABRICA_AAL, "--all-labels", "-o", (file / "sub").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("not a folder"), std::string::npos) << r.err;
+}
+
+TEST_F(BadInput, NotAnImage) {
+  fs::path f = dir_ / "notes.nii";
+  std::ofstream(f) << "these are not voxels";
+  expect_rejected({f.string(), "--label", "1"}, {"notes.nii"});
+}
+
+TEST_F(BadInput, UnknownOption) {
+  ProcessResult r = run({FABRICA_BIN, "extract", FABRICA_AAL, "--lable", "37", "-o", (dir_ / "o.ply").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--lable"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o.ply"));
+}
+
+}  // namespace
+}  // namespace fabrica::test

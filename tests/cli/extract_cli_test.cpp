@@ -1,0 +1,86 @@
+// `fabrica extract` and `fabrica info` end to end, on the AAL atlas.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "fabrica/illustrate/ply.h"
+#include "nifti_writer.h"
+
+namespace fabrica::test {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path temp(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("fabrica_cli_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+TEST(ExtractCli, ByNameAndByNumberWriteTheSameFile) {
+  fs::path a = temp("a.ply"), b = temp("b.ply");
+  ProcessResult ra = run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "Hippocampus_L", "-o", a.string()});
+  ProcessResult rb = run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-o", b.string()});
+  ASSERT_EQ(ra.code, 0) << ra.err;
+  ASSERT_EQ(rb.code, 0) << rb.err;
+  EXPECT_TRUE(ra.err.empty()) << "no progress bar when stderr is not a terminal: " << ra.err;
+  EXPECT_NE(ra.out.find("Hippocampus_L"), std::string::npos) << ra.out;
+  PointSet pa = read_ply(a), pb = read_ply(b);
+  EXPECT_GT(pa.size(), 1000u);
+  EXPECT_EQ(pa.positions, pb.positions);
+  EXPECT_FLOAT_EQ(pa.spacing, 1.0f);
+  EXPECT_NE(pa.provenance.at(1).find("labels 37"), std::string::npos);
+  fs::remove(a);
+  fs::remove(b);
+}
+
+TEST(ExtractCli, AllLabelsWritesOneFileNamedAfterEachLabel) {
+  fs::path dir = temp("all");
+  ProcessResult r = run({FABRICA_BIN, "extract", FABRICA_AAL, "--all-labels", "-q", "-o", dir.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.path().extension() == ".ply";
+  EXPECT_EQ(files, 116u);
+  PointSet h = read_ply(dir / "Hippocampus_L.ply");
+  fs::path one = temp("one.ply");
+  ASSERT_EQ(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "Hippocampus_L", "-q", "-o", one.string()}).code, 0);
+  EXPECT_EQ(h.positions, read_ply(one).positions);
+  fs::remove_all(dir);
+  fs::remove(one);
+}
+
+TEST(ExtractCli, SpacingSubsamples) {
+  fs::path a = temp("sub.ply");
+  ASSERT_EQ(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "--spacing", "3", "-q", "-o", a.string()}).code, 0);
+  PointSet p = read_ply(a);
+  EXPECT_FLOAT_EQ(p.spacing, 3.0f);
+  EXPECT_LT(p.size(), 1000u);
+  fs::remove(a);
+}
+
+TEST(ExtractCli, ThresholdSelectsIntensities) {
+  std::vector<float> v(20 * 20 * 20, 0.0f);
+  for (int k = 5; k < 15; ++k)
+    for (int j = 5; j < 15; ++j)
+      for (int i = 5; i < 15; ++i) v[i + 20 * (j + 20 * k)] = 700.0f;
+  fs::path f = temp("ct.nii"), out = temp("bone.ply");
+  write_nifti(f, {{20, 20, 20}, 16, std::string(reinterpret_cast<const char*>(v.data()), v.size() * 4)});
+  ProcessResult r = run({FABRICA_BIN, "extract", f.string(), "--threshold", "300:2000", "-o", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  PointSet p = read_ply(out);
+  EXPECT_EQ(p.size(), 10u * 10u * 10u - 8u * 8u * 8u);  // the shell of a 10^3 cube
+  fs::remove(f);
+  fs::remove(out);
+}
+
+TEST(InfoCli, NamesLabelsWithCounts) {
+  ProcessResult r = run({FABRICA_BIN, "info", FABRICA_AAL});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("181 x 217 x 181"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Hippocampus_L"), std::string::npos);
+  EXPECT_NE(r.out.find("RAS"), std::string::npos);
+  EXPECT_NE(r.out.find("116 non-zero labels present"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace fabrica::test

@@ -1,0 +1,28 @@
+#pragma once
+// A minimal NIfTI-1 (.nii) writer for crafting inputs that no library would write: headers
+// that lie about their size, 2D and 4D images, NaN voxels.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace fabrica::test {
+
+struct NiftiSpec {
+  std::vector<std::int64_t> dims;  // 1 to 7 sizes
+  short datatype = 2;              // 2 uint8, 4 int16, 16 float32
+  std::string data;                // raw voxel bytes (may be shorter than the header claims)
+};
+
+void write_nifti(const std::filesystem::path& path, const NiftiSpec& spec);
+
+// A runnable process: exit code and what it printed.
+struct ProcessResult {
+  int code = -1;
+  std::string out, err;
+};
+// Runs the program with these arguments (argv, no shell), stdin closed.
+ProcessResult run(const std::vector<std::string>& args);
+
+}  // namespace fabrica::test

@@ -1,0 +1,72 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "fabrica/extract/label_table.h"
+#include "fabrica/illustrate/errors.h"
+
+namespace fabrica::test {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path write(const std::string& name, const std::string& text) {
+  fs::path p = fs::temp_directory_path() / ("fabrica_lt_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(p) << text;
+  return p;
+}
+
+TEST(LabelTable, ReadsMricronAtlasTables) {
+  auto t = read_label_table(write("aal.nii.txt", "1 Precentral_L 2001\r\n2 Precentral_R 2002\r\n37 Hippocampus_L 4101\r\n\r\n"));
+  EXPECT_EQ(t.names.size(), 3u);
+  EXPECT_EQ(t.find("Hippocampus_L"), 37);
+  EXPECT_EQ(t.find("hippocampus_l"), 37);
+  EXPECT_EQ(t.find("Hippocampus"), std::nullopt);
+  EXPECT_EQ(t.name_of(2), "Precentral_R");
+}
+
+TEST(LabelTable, ReadsItkSnapLabelFiles) {
+  auto t = read_label_table(write("snap.label",
+                                  "# ITK-SNAP Label Description File\n"
+                                  "    0     0    0    0        0  0  0    \"Clear Label\"\n"
+                                  "    5   255    0    0        1  1  1    \"Left kidney\"\n"));
+  EXPECT_EQ(t.find("Left kidney"), 5);
+  EXPECT_EQ(t.find("Clear Label"), 0);
+}
+
+TEST(LabelTable, ReadsSlicerColourTables) {
+  auto t = read_label_table(write("slicer.ctbl", "# Color table file\n# 3 values\n0 Background 0 0 0 0\n1 liver 221 130 101 255\n"));
+  EXPECT_EQ(t.find("liver"), 1);
+}
+
+TEST(LabelTable, SuggestsNearNames) {
+  auto t = read_label_table(write("near.txt", "37 Hippocampus_L 1\n38 Hippocampus_R 2\n1 Precentral_L 3\n"));
+  auto near = t.near("Hipocampus_L");
+  ASSERT_GE(near.size(), 2u);
+  EXPECT_EQ(near[0], "Hippocampus_L");
+  EXPECT_EQ(near[1], "Hippocampus_R");
+}
+
+TEST(LabelTable, ABadLineIsNamedByFileAndLine) {
+  fs::path p = write("bad.txt", "1 a\nzz b\n");
+  try {
+    read_label_table(p);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.loc().line, 2);
+    EXPECT_NE(std::string(e.what()).find(p.string() + ":2"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_label_table(write("dup.txt", "1 a\n1 b\n")), Error);
+}
+
+TEST(LabelTable, IsFoundBesideTheVolume) {
+  fs::path dir = fs::temp_directory_path() / ("fabrica_lt_dir_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "atlas.nii.txt") << "1 x\n";
+  EXPECT_EQ(find_label_table(dir / "atlas.nii.gz"), dir / "atlas.nii.txt");
+  EXPECT_EQ(find_label_table(dir / "other.nii.gz"), std::nullopt);
+  EXPECT_EQ(volume_stem("a/b/seg.seg.nrrd"), "seg");
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace fabrica::test

@@ -1,0 +1,36 @@
+#pragma once
+// Analytic phantoms voxelised in the tests: a voxel is inside when its centre is.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "fabrica/extract/volume.h"
+
+namespace fabrica::test {
+
+struct Phantom {
+  std::string name;
+  Grid grid;
+  std::vector<std::int32_t> labels;
+  // Distance in mm from a world point to the analytic surface (exact or first-order).
+  std::function<double(const glm::dvec3&)> distance;
+  // Outward unit normal of the analytic surface nearest a world point.
+  std::function<glm::dvec3(const glm::dvec3&)> normal;
+};
+
+Phantom sphere(double radius_voxels, glm::dvec3 spacing = glm::dvec3(1));
+Phantom ellipsoid(glm::dvec3 semi_axes_mm, glm::dvec3 spacing);
+Phantom torus(double major_voxels, double minor_voxels);
+// Material between two concentric spheres: outer surface faces out, inner faces in.
+Phantom nested_shells(double inner_voxels, double outer_voxels);
+// One voxel thick in k, `extent` voxels wide in i and j.
+Phantom plate(int extent);
+
+// Every phantom above, with the spacings the tests use.
+std::vector<Phantom> all_phantoms();
+
+// The grid of n^3 voxels centred on the world origin.
+Grid centred_grid(std::array<std::int64_t, 3> size, glm::dvec3 spacing);
+
+}  // namespace fabrica::test
