@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 #include <thread>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "fabrica/illustrate/errors.h"
 
@@ -23,6 +27,10 @@ int LabelSets::set_of(std::int32_t label) const {
 
 namespace {
 
+// How the extractor asks about voxels: set_of(v) gives a voxel's set (-1 for none); in(v, s)
+// whether it belongs to set s; bits(p, taps, s) the pattern of `taps` consecutive voxels from
+// p that belong to s (bit t for p[t]), reading at most span(taps) voxels.
+
 // label -> set, as a dense table over the selected labels' range.
 class SetLookup {
  public:
@@ -36,9 +44,16 @@ class SetLookup {
     table_.assign(static_cast<std::size_t>(hi - lo_ + 1), -1);
     for (const auto& [label, set] : sets.map()) table_[static_cast<std::size_t>(label - lo_)] = set;
   }
-  int operator()(std::int32_t label) const {
+  int set_of(std::int32_t label) const {
     std::uint64_t off = static_cast<std::uint64_t>(static_cast<std::int64_t>(label) - lo_);
     return off < table_.size() ? table_[off] : -1;
+  }
+  bool in(std::int32_t label, int s) const { return set_of(label) == s; }
+  static int span(int taps) { return taps; }
+  unsigned bits(const std::int32_t* p, int taps, int s) const {
+    unsigned b = 0;
+    for (int t = 0; t < taps; ++t) b |= unsigned(in(p[t], s)) << t;
+    return b;
   }
 
  private:
@@ -46,8 +61,51 @@ class SetLookup {
   std::vector<int> table_;
 };
 
+// Every set is one label (--all-labels, a single --label): membership is one compare, four
+// voxels at a time with SSE2 (baseline on x86-64).
+class SingleLabelLookup : public SetLookup {
+ public:
+  explicit SingleLabelLookup(const LabelSets& sets) : SetLookup(sets), label_(sets.sets()) {
+    for (const auto& [label, set] : sets.map()) label_[set] = label;
+  }
+  bool in(std::int32_t label, int s) const { return label == label_[s]; }
+  static int span(int taps) { return (taps + 3) / 4 * 4; }
+  unsigned bits(const std::int32_t* p, int taps, int s) const {
+#if defined(__SSE2__)
+    const __m128i target = _mm_set1_epi32(label_[s]);
+    unsigned b = 0;
+    for (int q = 0; q < taps; q += 4) {
+      const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + q));
+      b |= unsigned(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(v, target)))) << q;
+    }
+    return b & ((1u << taps) - 1);
+#else
+    unsigned b = 0;
+    for (int t = 0; t < taps; ++t) b |= unsigned(p[t] == label_[s]) << t;
+    return b;
+#endif
+  }
+
+ private:
+  std::vector<std::int32_t> label_;
+};
+
+// A binary mask: non-zero is inside, sixteen voxels at a time.
 struct MaskLookup {
-  int operator()(std::uint8_t v) const { return v ? 0 : -1; }
+  int set_of(std::uint8_t v) const { return v ? 0 : -1; }
+  bool in(std::uint8_t v, int) const { return v != 0; }
+  static int span(int) { return 16; }
+  unsigned bits(const std::uint8_t* p, int taps, int) const {
+#if defined(__SSE2__)
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    const unsigned outside = unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(v, _mm_setzero_si128())));
+    return ~outside & ((1u << taps) - 1);
+#else
+    unsigned b = 0;
+    for (int t = 0; t < taps; ++t) b |= unsigned(p[t] != 0) << t;
+    return b;
+#endif
+  }
 };
 
 // Sampled Gaussian and its derivative on [-r, r], normalised so that the smoothing weights
@@ -55,6 +113,10 @@ struct MaskLookup {
 struct Kernel {
   int r = 0;
   std::vector<double> w, d;  // index i + r
+  // For windows of up to kMaxTableBits taps: the smoothing and derivative sums of every
+  // inside/outside pattern (bit t = tap t inside), so a row costs compares, not arithmetic.
+  static constexpr int kMaxTableBits = 13;
+  std::vector<double> wsum, dsum;
   explicit Kernel(double sigma) {
     r = std::max(1, static_cast<int>(std::ceil(2.5 * sigma)));
     w.resize(2 * r + 1);
@@ -69,6 +131,16 @@ struct Kernel {
       sd += double(i) * i * w[i + r];
     }
     for (int i = -r; i <= r; ++i) d[i + r] = i * w[i + r] / sd;
+    const int taps = 2 * r + 1;
+    if (taps <= kMaxTableBits) {
+      wsum.assign(std::size_t{1} << taps, 0.0);
+      dsum.assign(std::size_t{1} << taps, 0.0);
+      for (std::size_t bits = 1; bits < wsum.size(); ++bits) {
+        const int t = std::countr_zero(bits);  // build from the pattern without its lowest tap
+        wsum[bits] = wsum[bits & (bits - 1)] + w[t];
+        dsum[bits] = dsum[bits & (bits - 1)] + d[t];
+      }
+    }
   }
 };
 
@@ -116,7 +188,7 @@ class Extractor {
         return;
       }
       const T* s = v_ + k * plane_;
-      for (std::int64_t n = 0; n < plane_; ++n) cs[n] = cls_(s[n]);
+      for (std::int64_t n = 0; n < plane_; ++n) cs[n] = cls_.set_of(s[n]);
       // row[n]: voxel n equals both neighbours along i; ps[n]: its whole 3x3 in-plane block is equal.
       for (std::int64_t j = 0; j < ny_; ++j) {
         const int* cr = cs.data() + j * nx_;
@@ -157,7 +229,7 @@ class Extractor {
   void point(int s, std::int64_t i, std::int64_t j, std::int64_t k, PointSet& out) const {
     auto inside = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
       if (x < 0 || y < 0 || z < 0 || x >= nx_ || y >= ny_ || z >= nz_) return false;
-      return cls_(v_[x + nx_ * (y + ny_ * z)]) == s;
+      return cls_.in(v_[x + nx_ * (y + ny_ * z)], s);
     };
     const glm::dvec3 centre(i, j, k);
     static const int step[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -260,16 +332,27 @@ class Extractor {
     const std::int64_t x0 = std::max<std::int64_t>(0, i - kx.r), x1 = std::min<std::int64_t>(nx_ - 1, i + kx.r);
     const std::int64_t y0 = std::max<std::int64_t>(0, j - ky.r), y1 = std::min<std::int64_t>(ny_ - 1, j + ky.r);
     const std::int64_t z0 = std::max<std::int64_t>(0, k - kz.r), z1 = std::min<std::int64_t>(nz_ - 1, k + kz.r);
+    const int taps = 2 * kx.r + 1;
+    // The pattern tables need the whole window, and the vector loads may read a little past it.
+    const bool table = !kx.wsum.empty() && x0 == i - kx.r && i - kx.r + Lookup::span(taps) <= nx_;
     double fsum = 0, gx = 0, gy = 0, gz = 0;
     for (std::int64_t z = z0; z <= z1; ++z) {
       double a0 = 0, a1 = 0, a2 = 0;  // over y: smooth(smooth_x), deriv_y(smooth_x), smooth(deriv_x)
       for (std::int64_t y = y0; y <= y1; ++y) {
         const T* r = v_ + nx_ * (y + ny_ * z);
         double sw = 0, sd = 0;
-        for (std::int64_t x = x0; x <= x1; ++x) {
-          if (cls_(r[x]) != s) continue;
-          sw += kx.w[x - i + kx.r];
-          sd += kx.d[x - i + kx.r];
+        if (table) {
+          const unsigned bits = cls_.bits(r + (i - kx.r), taps, s);
+          sw = kx.wsum[bits];
+          sd = kx.dsum[bits];
+        } else {
+          const double* w = kx.w.data() + kx.r - i;
+          const double* d = kx.d.data() + kx.r - i;
+          for (std::int64_t x = x0; x <= x1; ++x) {  // branch-free: inside is unpredictable
+            const double m = cls_.in(r[x], s);
+            sw += m * w[x];
+            sd += m * d[x];
+          }
         }
         const double wy = ky.w[y - j + ky.r], dy = ky.d[y - j + ky.r];
         a0 += wy * sw;
@@ -308,6 +391,19 @@ void check_size(const Grid& grid, std::size_t voxels) {
 std::vector<PointSet> surface_points(const std::vector<std::int32_t>& labels, const Grid& grid, const LabelSets& sets,
                                      const SurfaceOptions& options) {
   check_size(grid, labels.size());
+  if (sets.empty()) return {};
+  if (static_cast<int>(sets.map().size()) == sets.sets()) {
+    SingleLabelLookup lookup(sets);
+    return Extractor<std::int32_t, SingleLabelLookup>(labels.data(), grid, lookup, sets.sets(), options).run();
+  }
+  if (sets.sets() == 1) {  // a union of labels: one byte per voxel, then the mask path
+    SetLookup lookup(sets);
+    std::vector<std::uint8_t> mask(labels.size());
+    for (std::size_t n = 0; n < labels.size(); ++n) mask[n] = lookup.set_of(labels[n]) == 0;
+    std::vector<PointSet> out;
+    out.push_back(surface_points(mask, grid, options));
+    return out;
+  }
   SetLookup lookup(sets);
   return Extractor<std::int32_t, SetLookup>(labels.data(), grid, lookup, sets.sets(), options).run();
 }

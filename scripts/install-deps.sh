@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs everything Fabrica needs from Debian 12's packages. Idempotent: when every
+# package is already installed it touches nothing (and needs no root).
+set -euo pipefail
+
+packages=(
+  # toolchain
+  cmake ninja-build g++ pkg-config clang-format
+  # libraries
+  libinsighttoolkit5-dev libgdcm-tools zlib1g-dev libglm-dev libgtest-dev
+  # real data: the AAL atlas and other templates with their label tables
+  mricron-data
+  # benchmark peers (bench/): VTK's discrete flying edges, as 3D Slicer uses it
+  python3-vtk9
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+sudo=()
+if [ "$(id -u)" -ne 0 ]; then sudo=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo[@]}" apt-get update -q
+"${sudo[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
