@@ -1,0 +1,8 @@
+# Benchmarks: Fabrica side by side with the peers named in the issues. Results and the
+# commands that reproduce them are in BENCHMARKS.md.
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKBinaryMathematicalMorphology
+  ITKMathematicalMorphology ITKImageIntensity ITKImageFeature ITKThresholding)
+add_executable(bench_extract extract_bench.cpp itk_chain.cpp)
+target_include_directories(bench_extract SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_link_libraries(bench_extract PRIVATE fabrica::extract ${ITK_LIBRARIES})
+fabrica_module(bench_extract)

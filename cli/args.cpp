@@ -35,7 +35,8 @@ void Args::parse(int argc, char** argv, int first) {
     }
     const std::string name = canonical(arg);
     auto it = takes_value_.find(name);
-    if (it == takes_value_.end()) throw Error(FileLoc("command line"), "unknown option '" + arg + "'");
+    if (it == takes_value_.end())
+      throw Error(FileLoc("command line"), "unknown option '" + arg + "'");
     if (!it->second) {
       if (inline_value) throw Error(FileLoc("command line"), "option '" + arg + "' takes no value");
       values_[name].push_back("");

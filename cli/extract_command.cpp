@@ -84,7 +84,8 @@ int extract_command(int argc, char** argv) {
     return 0;
   }
   const FileLoc cmd("command line");
-  if (args.positional().size() != 1) throw Error(cmd, "fabrica extract takes one input volume (see --help)");
+  if (args.positional().size() != 1)
+    throw Error(cmd, "fabrica extract takes one input volume (see --help)");
   const fs::path input = args.positional()[0];
   const auto out_arg = args.get("--output");
   if (!out_arg) throw Error(cmd, "missing -o OUT");
@@ -92,30 +93,39 @@ int extract_command(int argc, char** argv) {
   const bool quiet = args.has("--quiet"), verbose = args.has("--verbose") && !quiet;
   const bool all = args.has("--all-labels");
   const auto threshold = args.get("--threshold");
-  if (threshold && (all || args.has("--label"))) throw Error(cmd, "--threshold cannot be combined with --label or --all-labels");
-  if (args.has("--spacing") && args.has("--subsample")) throw Error(cmd, "give --spacing or --subsample, not both");
+  if (threshold && (all || args.has("--label")))
+    throw Error(cmd, "--threshold cannot be combined with --label or --all-labels");
+  if (args.has("--spacing") && args.has("--subsample"))
+    throw Error(cmd, "give --spacing or --subsample, not both");
 
   SurfaceOptions options;
   if (auto m = args.get("--normals")) {
-    if (*m == "smoothed") options.normals = NormalMethod::smoothed;
-    else if (*m == "binary") options.normals = NormalMethod::binary_gradient;
-    else throw Error(cmd, "--normals must be 'smoothed' or 'binary', got '" + *m + "'");
+    if (*m == "smoothed")
+      options.normals = NormalMethod::smoothed;
+    else if (*m == "binary")
+      options.normals = NormalMethod::binary_gradient;
+    else
+      throw Error(cmd, "--normals must be 'smoothed' or 'binary', got '" + *m + "'");
   }
   options.smooth_mm = args.number("--smooth", 0.0);
-  if (args.has("--smooth") && !(options.smooth_mm > 0)) throw Error(cmd, "--smooth must be positive");
+  if (args.has("--smooth") && !(options.smooth_mm > 0))
+    throw Error(cmd, "--smooth must be positive");
   options.subvoxel = !args.has("--no-subvoxel");
   options.threads = static_cast<int>(args.integer("--threads", 0));
   if (options.threads < 0) throw Error(cmd, "--threads must be positive");
   const double spacing = args.number("--spacing", 0.0);
   if (args.has("--spacing") && !(spacing > 0)) throw Error(cmd, "--spacing must be positive");
   const long subsample_k = args.integer("--subsample", 0);
-  if (args.has("--subsample") && subsample_k < 1) throw Error(cmd, "--subsample must be at least 1");
+  if (args.has("--subsample") && subsample_k < 1)
+    throw Error(cmd, "--subsample must be at least 1");
 
   // Claim the output before any work, so an unwritable destination fails at once.
   std::unique_ptr<AtomicFile> file;
   std::unique_ptr<AtomicFolder> folder;
-  if (all) folder = std::make_unique<AtomicFolder>(out);
-  else file = std::make_unique<AtomicFile>(out);
+  if (all)
+    folder = std::make_unique<AtomicFolder>(out);
+  else
+    file = std::make_unique<AtomicFile>(out);
 
   auto t0 = std::chrono::steady_clock::now();
   ProgressBar bar("extracting " + input.filename().string(), !quiet);
@@ -148,46 +158,62 @@ int extract_command(int argc, char** argv) {
     auto structures = resolve(sel, v, counts, sets);
     auto t1 = std::chrono::steady_clock::now();
     auto points = surface_points(v.labels, v.grid, sets, options);
-    if (verbose) std::fprintf(stderr, "read %.3f s, surface %.3f s for %zu structures\n", read_s, seconds_since(t1), structures.size());
-    for (std::size_t n = 0; n < structures.size(); ++n) outputs.push_back({std::move(structures[n]), std::move(points[n])});
+    if (verbose)
+      std::fprintf(stderr, "read %.3f s, surface %.3f s for %zu structures\n", read_s,
+                   seconds_since(t1), structures.size());
+    for (std::size_t n = 0; n < structures.size(); ++n)
+      outputs.push_back({std::move(structures[n]), std::move(points[n])});
   }
   bar.finish();
 
-  std::string method = options.normals == NormalMethod::binary_gradient
-                           ? "binary mask gradient"
-                           : "smoothed mask gradient, sigma " +
-                                 std::to_string(options.smooth_mm > 0 ? options.smooth_mm
-                                                                      : std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z})) +
-                                 " mm" + (options.subvoxel ? ", subvoxel" : "");
+  std::string method =
+      options.normals == NormalMethod::binary_gradient
+          ? "binary mask gradient"
+          : "smoothed mask gradient, sigma " +
+                std::to_string(options.smooth_mm > 0
+                                   ? options.smooth_mm
+                                   : std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z})) +
+                " mm" + (options.subvoxel ? ", subvoxel" : "");
   std::set<std::string> used;
   for (auto& o : outputs) {
-    if (spacing > 0) o.points = subsample(o.points, spacing);
-    else if (subsample_k > 1) o.points = subsample(o.points, subsample_k * o.points.spacing);
+    if (spacing > 0)
+      o.points = subsample(o.points, spacing);
+    else if (subsample_k > 1)
+      o.points = subsample(o.points, subsample_k * o.points.spacing);
     std::string labels;
     for (auto l : o.structure.labels) labels += (labels.empty() ? "" : " ") + std::to_string(l);
-    o.points.provenance = {"source " + fs::absolute(input).lexically_normal().string(),
-                           "structure " + o.structure.name + (labels.empty() ? "" : " labels " + labels),
-                           "frame RAS mm", "normals " + method, "version 0.1.0"};
-    if (o.points.empty()) throw Error(FileLoc(input), "structure " + o.structure.name + " has no surface points");
+    o.points.provenance = {
+        "source " + fs::absolute(input).lexically_normal().string(),
+        "structure " + o.structure.name + (labels.empty() ? "" : " labels " + labels),
+        "frame RAS mm", "normals " + method, "version 0.1.0"};
+    if (o.points.empty())
+      throw Error(FileLoc(input), "structure " + o.structure.name + " has no surface points");
     const std::string bytes = ply_bytes(o.points);
     if (file) {
       file->stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     } else {
-      std::ofstream f(folder->staging_path(unique_name(o.structure.name, used, o.structure.labels.front())), std::ios::binary);
+      std::ofstream f(
+          folder->staging_path(unique_name(o.structure.name, used, o.structure.labels.front())),
+          std::ios::binary);
       f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
       if (!f) throw Error(FileLoc(out), "write failed (disk full?)");
     }
   }
-  if (file) file->commit();
-  else folder->commit();
+  if (file)
+    file->commit();
+  else
+    folder->commit();
 
   if (!quiet) {
-    std::printf("%s: %zu structure%s -> %s\n", input.c_str(), outputs.size(), outputs.size() == 1 ? "" : "s", out.c_str());
+    std::printf("%s: %zu structure%s -> %s\n", input.c_str(), outputs.size(),
+                outputs.size() == 1 ? "" : "s", out.c_str());
     for (const auto& o : outputs) {
       Bounds b = o.points.bounds();
-      std::printf("  %-28s %9lld voxels %9zu points  spacing %.3g mm  bounds (%.1f, %.1f, %.1f)..(%.1f, %.1f, %.1f)\n",
-                  o.structure.name.c_str(), (long long)o.structure.voxels, o.points.size(), o.points.spacing, b.lo.x, b.lo.y,
-                  b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+      std::printf(
+          "  %-28s %9lld voxels %9zu points  spacing %.3g mm  bounds (%.1f, %.1f, %.1f)..(%.1f, "
+          "%.1f, %.1f)\n",
+          o.structure.name.c_str(), (long long)o.structure.voxels, o.points.size(),
+          o.points.spacing, b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
     }
   }
   if (verbose) std::fprintf(stderr, "total %.3f s\n", seconds_since(t0));

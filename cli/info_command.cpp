@@ -30,15 +30,19 @@ bool is_ply(const fs::path& p) {
 }
 
 void print_grid(const Grid& g) {
-  std::printf("size         %lld x %lld x %lld voxels (%lld)\n", (long long)g.size[0], (long long)g.size[1],
-              (long long)g.size[2], (long long)g.voxels());
+  std::printf("size         %lld x %lld x %lld voxels (%lld)\n", (long long)g.size[0],
+              (long long)g.size[1], (long long)g.size[2], (long long)g.voxels());
   std::printf("spacing      %g x %g x %g mm\n", g.spacing.x, g.spacing.y, g.spacing.z);
-  std::printf("origin       %g %g %g mm (RAS, centre of voxel 0,0,0)\n", g.origin.x, g.origin.y, g.origin.z);
+  std::printf("origin       %g %g %g mm (RAS, centre of voxel 0,0,0)\n", g.origin.x, g.origin.y,
+              g.origin.z);
   std::printf("orientation  %s (i, j, k toward)\n", g.orientation().c_str());
   for (int a = 0; a < 3; ++a)
-    std::printf("  axis %c     %+.6f %+.6f %+.6f\n", "ijk"[a], g.direction[a].x, g.direction[a].y, g.direction[a].z);
-  const glm::dvec3 lo = g.world(glm::dvec3(0)), hi = g.world(glm::dvec3(g.size[0] - 1, g.size[1] - 1, g.size[2] - 1));
-  std::printf("extent       %g x %g x %g mm\n", g.size[0] * g.spacing.x, g.size[1] * g.spacing.y, g.size[2] * g.spacing.z);
+    std::printf("  axis %c     %+.6f %+.6f %+.6f\n", "ijk"[a], g.direction[a].x, g.direction[a].y,
+                g.direction[a].z);
+  const glm::dvec3 lo = g.world(glm::dvec3(0)),
+                   hi = g.world(glm::dvec3(g.size[0] - 1, g.size[1] - 1, g.size[2] - 1));
+  std::printf("extent       %g x %g x %g mm\n", g.size[0] * g.spacing.x, g.size[1] * g.spacing.y,
+              g.size[2] * g.spacing.z);
   std::printf("corners      (%g, %g, %g) .. (%g, %g, %g) mm\n", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
 }
 
@@ -53,14 +57,16 @@ int info_command(int argc, char** argv) {
     std::fputs(kHelp, stdout);
     return 0;
   }
-  if (args.positional().size() != 1) throw Error(FileLoc("command line"), "fabrica info takes one FILE");
+  if (args.positional().size() != 1)
+    throw Error(FileLoc("command line"), "fabrica info takes one FILE");
   const fs::path path = args.positional()[0];
 
   if (is_ply(path)) {
     PointSet p = read_ply(path);
     Bounds b = p.bounds();
-    std::printf("file         %s\nkind         point set (PLY)\npoints       %zu\nnormals      %s\n", path.c_str(), p.size(),
-                p.normals.empty() ? "no" : "yes");
+    std::printf(
+        "file         %s\nkind         point set (PLY)\npoints       %zu\nnormals      %s\n",
+        path.c_str(), p.size(), p.normals.empty() ? "no" : "yes");
     std::printf("spacing      %g mm\n", p.spacing);
     std::cout << "bounds       " << b << " mm\n";
     for (const auto& line : p.provenance) std::printf("provenance   %s\n", line.c_str());
@@ -68,19 +74,22 @@ int info_command(int argc, char** argv) {
   }
 
   ImageInfo info = read_image_info(path);
-  std::printf("file         %s\nkind         volume, %s voxels\n", path.c_str(), info.component.c_str());
+  std::printf("file         %s\nkind         volume, %s voxels\n", path.c_str(),
+              info.component.c_str());
   print_grid(info.grid);
   if (info.integral) {
     LabelVolume v = read_label_volume(path);
     if (auto t = args.get("--labels-file")) v.table = read_label_table(*t);
     auto counts = label_counts(v.labels);
     std::printf("value range  %d .. %d\n", counts.begin()->first, counts.rbegin()->first);
-    std::printf("label table  %s\n", v.table ? v.table->source.c_str() : "(none found beside the volume)");
+    std::printf("label table  %s\n",
+                v.table ? v.table->source.c_str() : "(none found beside the volume)");
     std::printf("labels       %zu non-zero labels present\n", counts.size() - counts.count(0));
     const double voxel_mm3 = info.grid.spacing.x * info.grid.spacing.y * info.grid.spacing.z;
     for (const auto& [label, count] : counts) {
       std::string name = v.table ? v.table->name_of(label) : "";
-      std::printf("  %8d  %12lld voxels  %12.1f mm3  %s\n", label, (long long)count, count * voxel_mm3, name.c_str());
+      std::printf("  %8d  %12lld voxels  %12.1f mm3  %s\n", label, (long long)count,
+                  count * voxel_mm3, name.c_str());
     }
   } else {
     IntensityVolume v = read_intensity_volume(path);
@@ -95,7 +104,8 @@ int info_command(int argc, char** argv) {
       hi = std::max<double>(hi, x);
       sum += x;
     }
-    std::printf("value range  %g .. %g (mean %g)\n", lo, hi, sum / std::max<double>(1, v.values.size() - nan));
+    std::printf("value range  %g .. %g (mean %g)\n", lo, hi,
+                sum / std::max<double>(1, v.values.size() - nan));
     if (nan) std::printf("NaN voxels   %zu\n", nan);
   }
   return 0;

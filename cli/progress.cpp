@@ -8,7 +8,9 @@
 namespace fabrica::cli {
 
 ProgressBar::ProgressBar(std::string label, bool enabled)
-    : label_(std::move(label)), enabled_(enabled && terminal()), start_(std::chrono::steady_clock::now()) {}
+    : label_(std::move(label)),
+      enabled_(enabled && terminal()),
+      start_(std::chrono::steady_clock::now()) {}
 
 ProgressBar::~ProgressBar() { finish(); }
 
@@ -19,14 +21,17 @@ void ProgressBar::update(double fraction) {
   fraction = std::clamp(fraction, 0.0, 1.0);
   const int permille = static_cast<int>(fraction * 1000);
   auto now = std::chrono::steady_clock::now();
-  if (permille == last_permille_ || (drawn_ && now - last_ < std::chrono::milliseconds(100) && permille < 1000)) return;
+  if (permille == last_permille_ ||
+      (drawn_ && now - last_ < std::chrono::milliseconds(100) && permille < 1000))
+    return;
   last_permille_ = permille;
   last_ = now;
   const int width = 30, filled = static_cast<int>(fraction * width);
   std::string bar(filled, '#');
   bar.resize(width, '.');
   double elapsed = std::chrono::duration<double>(now - start_).count();
-  std::fprintf(stderr, "\r%-24.24s [%s] %5.1f%% %6.1fs", label_.c_str(), bar.c_str(), fraction * 100, elapsed);
+  std::fprintf(stderr, "\r%-24.24s [%s] %5.1f%% %6.1fs", label_.c_str(), bar.c_str(),
+               fraction * 100, elapsed);
   std::fflush(stderr);
   drawn_ = true;
 }

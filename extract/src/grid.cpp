@@ -31,9 +31,10 @@ std::string Grid::orientation() const {
 }
 
 std::ostream& operator<<(std::ostream& os, const Grid& g) {
-  return os << "Grid{" << g.size[0] << "x" << g.size[1] << "x" << g.size[2] << ", spacing " << g.spacing.x << " "
-            << g.spacing.y << " " << g.spacing.z << " mm, origin " << g.origin.x << " " << g.origin.y << " " << g.origin.z
-            << ", " << g.orientation() << "}";
+  return os << "Grid{" << g.size[0] << "x" << g.size[1] << "x" << g.size[2] << ", spacing "
+            << g.spacing.x << " " << g.spacing.y << " " << g.spacing.z << " mm, origin "
+            << g.origin.x << " " << g.origin.y << " " << g.origin.z << ", " << g.orientation()
+            << "}";
 }
 
 }  // namespace fabrica

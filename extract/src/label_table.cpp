@@ -22,7 +22,8 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   for (std::size_t i = 1; i <= a.size(); ++i) {
     cur[0] = i;
     for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      cur[j] =
+          std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
     std::swap(prev, cur);
   }
   return prev[b.size()];
@@ -45,10 +46,12 @@ std::vector<std::string> LabelTable::near(const std::string& name, std::size_t c
   for (const auto& [label, n] : names) {
     std::string ln = lower(n);
     std::size_t d = edit_distance(l, ln);
-    if (ln.find(l) != std::string::npos || l.find(ln) != std::string::npos) d = std::min<std::size_t>(d, 1);
+    if (ln.find(l) != std::string::npos || l.find(ln) != std::string::npos)
+      d = std::min<std::size_t>(d, 1);
     scored.emplace_back(d, n);
   }
-  std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<std::string> out;
   for (const auto& [d, n] : scored) {
     if (out.size() >= count) break;
@@ -77,12 +80,14 @@ LabelTable read_label_table(const fs::path& path) {
     if (first == std::string::npos || line[first] == '#') continue;
     std::istringstream ls(line);
     long long index = 0;
-    if (!(ls >> index)) throw Error(FileLoc(path, line_no, static_cast<int>(first) + 1), "expected a label number");
+    if (!(ls >> index))
+      throw Error(FileLoc(path, line_no, static_cast<int>(first) + 1), "expected a label number");
     std::string name;
     std::size_t q = line.find('"');
     if (q != std::string::npos) {  // ITK-SNAP: index r g b a visible mesh "name"
       std::size_t e = line.find('"', q + 1);
-      if (e == std::string::npos) throw Error(FileLoc(path, line_no, static_cast<int>(q) + 1), "unterminated label name");
+      if (e == std::string::npos)
+        throw Error(FileLoc(path, line_no, static_cast<int>(q) + 1), "unterminated label name");
       name = line.substr(q + 1, e - q - 1);
     } else if (!(ls >> name)) {  // MRIcron "index name code", Slicer "index name r g b a"
       throw Error(FileLoc(path, line_no), "expected a label name after the number");
@@ -98,7 +103,8 @@ LabelTable read_label_table(const fs::path& path) {
 std::string volume_stem(const fs::path& volume) {
   std::string name = volume.filename().string();
   if (name.empty()) name = volume.parent_path().filename().string();
-  for (const char* ext : {".seg.nrrd", ".nii.gz", ".nii", ".nrrd", ".nhdr", ".mha", ".mhd", ".gz"}) {
+  for (const char* ext :
+       {".seg.nrrd", ".nii.gz", ".nii", ".nrrd", ".nhdr", ".mha", ".mhd", ".gz"}) {
     std::string e = ext;
     if (name.size() > e.size() && lower(name.substr(name.size() - e.size())) == e)
       return name.substr(0, name.size() - e.size());
@@ -112,9 +118,11 @@ std::optional<fs::path> find_label_table(const fs::path& volume) {
   const std::string stem = volume_stem(volume);
   std::vector<std::string> candidates;
   // "aal.nii.gz" -> "aal.nii.txt" (MRIcron), then stem-based names.
-  if (file.size() > 3 && file.substr(file.size() - 3) == ".gz") candidates.push_back(file.substr(0, file.size() - 3) + ".txt");
-  candidates.insert(candidates.end(), {stem + ".txt", file + ".txt", stem + ".label", stem + ".ctbl",
-                                       stem + ".label.txt", stem + "_labels.txt", stem + ".lut.txt"});
+  if (file.size() > 3 && file.substr(file.size() - 3) == ".gz")
+    candidates.push_back(file.substr(0, file.size() - 3) + ".txt");
+  candidates.insert(candidates.end(),
+                    {stem + ".txt", file + ".txt", stem + ".label", stem + ".ctbl",
+                     stem + ".label.txt", stem + "_labels.txt", stem + ".lut.txt"});
   for (const auto& c : candidates) {
     fs::path p = dir.empty() ? fs::path(c) : dir / c;
     std::error_code ec;

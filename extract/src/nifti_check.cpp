@@ -90,8 +90,9 @@ void check_nifti_data(const std::filesystem::path& path, bool nan_check) {
   if (!scan_values) {
     if (!gz) {
       if (file_size < expected)
-        throw Error(FileLoc(path), "file holds " + std::to_string(file_size) + " bytes but its header needs " +
-                                       std::to_string(expected) + " (truncated?)");
+        throw Error(FileLoc(path), "file holds " + std::to_string(file_size) +
+                                       " bytes but its header needs " + std::to_string(expected) +
+                                       " (truncated?)");
       return;
     }
     // gzip's trailer keeps the uncompressed size (mod 2^32): when it agrees, the stream is whole
@@ -109,22 +110,27 @@ void check_nifti_data(const std::filesystem::path& path, bool nan_check) {
   std::vector<unsigned char> buf(1 << 20);  // a multiple of 8: values never straddle chunks
   std::int64_t done = 0;
   while (done < bytes) {
-    const int want = static_cast<int>(std::min<std::int64_t>(static_cast<std::int64_t>(buf.size()), bytes - done));
+    const int want = static_cast<int>(
+        std::min<std::int64_t>(static_cast<std::int64_t>(buf.size()), bytes - done));
     const int n = gzread(file.f, buf.data(), static_cast<unsigned>(want));
     if (n <= 0) {
       int code = 0;
       const char* why = gzerror(file.f, &code);
-      throw Error(FileLoc(path), "voxel data ends after " + std::to_string(done) + " of " + std::to_string(bytes) +
-                                     " bytes (truncated or corrupt" + (code ? std::string(": ") + why : "") + ")");
+      throw Error(FileLoc(path), "voxel data ends after " + std::to_string(done) + " of " +
+                                     std::to_string(bytes) + " bytes (truncated or corrupt" +
+                                     (code ? std::string(": ") + why : "") + ")");
     }
     if (scan_values) {
       for (int i = 0; i + width <= n; i += width) {
-        double v = width == 4 ? static_cast<double>(field<float>(buf.data(), i, swap)) : field<double>(buf.data(), i, swap);
+        double v = width == 4 ? static_cast<double>(field<float>(buf.data(), i, swap))
+                              : field<double>(buf.data(), i, swap);
         if (std::isnan(v)) {
           std::int64_t index = (done + i) / width;
-          const std::int64_t nx = std::max<std::int64_t>(dims[1], 1), ny = std::max<std::int64_t>(dims[2], 1);
-          throw Error(FileLoc(path), "NaN intensity at voxel (" + std::to_string(index % nx) + ", " +
-                                         std::to_string((index / nx) % ny) + ", " + std::to_string(index / (nx * ny)) + ")");
+          const std::int64_t nx = std::max<std::int64_t>(dims[1], 1),
+                             ny = std::max<std::int64_t>(dims[2], 1);
+          throw Error(FileLoc(path), "NaN intensity at voxel (" + std::to_string(index % nx) +
+                                         ", " + std::to_string((index / nx) % ny) + ", " +
+                                         std::to_string(index / (nx * ny)) + ")");
         }
       }
     }

@@ -18,8 +18,8 @@ std::optional<std::int64_t> as_integer(const std::string& s) {
 
 std::string voxel_string(const Grid& g, std::size_t index) {
   const auto n = static_cast<std::int64_t>(index);
-  return "(" + std::to_string(n % g.size[0]) + ", " + std::to_string((n / g.size[0]) % g.size[1]) + ", " +
-         std::to_string(n / (g.size[0] * g.size[1])) + ")";
+  return "(" + std::to_string(n % g.size[0]) + ", " + std::to_string((n / g.size[0]) % g.size[1]) +
+         ", " + std::to_string(n / (g.size[0] * g.size[1])) + ")";
 }
 
 }  // namespace
@@ -38,7 +38,8 @@ std::map<std::int32_t, std::int64_t> label_counts(const std::vector<std::int32_t
 }
 
 std::vector<Structure> resolve(const Selection& selection, const LabelVolume& volume,
-                               const std::map<std::int32_t, std::int64_t>& counts, LabelSets& sets) {
+                               const std::map<std::int32_t, std::int64_t>& counts,
+                               LabelSets& sets) {
   const FileLoc where(volume.path);
   std::vector<Structure> out;
   auto name_of = [&](std::int32_t label) {
@@ -46,7 +47,8 @@ std::vector<Structure> resolve(const Selection& selection, const LabelVolume& vo
     return n.empty() ? "label_" + std::to_string(label) : n;
   };
   if (selection.all_labels) {
-    if (!selection.labels.empty()) throw Error(where, "--all-labels cannot be combined with --label");
+    if (!selection.labels.empty())
+      throw Error(where, "--all-labels cannot be combined with --label");
     for (const auto& [label, count] : counts) {
       if (label == 0) continue;
       sets.add(label, static_cast<int>(out.size()));
@@ -55,17 +57,20 @@ std::vector<Structure> resolve(const Selection& selection, const LabelVolume& vo
     if (out.empty()) throw Error(where, "volume has no non-zero label");
     return out;
   }
-  if (selection.labels.empty()) throw Error(where, "no structure selected: give --label, --all-labels or --threshold");
+  if (selection.labels.empty())
+    throw Error(where, "no structure selected: give --label, --all-labels or --threshold");
   Structure s;
   for (const std::string& text : selection.labels) {
     std::int32_t label = 0;
     if (auto v = as_integer(text)) {
-      if (*v < std::numeric_limits<std::int32_t>::min() || *v > std::numeric_limits<std::int32_t>::max())
+      if (*v < std::numeric_limits<std::int32_t>::min() ||
+          *v > std::numeric_limits<std::int32_t>::max())
         throw Error(where, "label " + text + " is out of range");
       label = static_cast<std::int32_t>(*v);
     } else {
       if (!volume.table)
-        throw Error(where, "label '" + text + "' is a name, but no label table was found beside the volume");
+        throw Error(where, "label '" + text +
+                               "' is a name, but no label table was found beside the volume");
       auto found = volume.table->find(text);
       if (!found) {
         std::string msg = "no label named '" + text + "' in " + volume.table->source.string();
@@ -81,9 +86,10 @@ std::vector<Structure> resolve(const Selection& selection, const LabelVolume& vo
     }
     auto it = counts.find(label);
     if (it == counts.end() || it->second == 0)
-      throw Error(where, "selection matches nothing: label " + std::to_string(label) +
-                             (name_of(label).rfind("label_", 0) == 0 ? "" : " (" + name_of(label) + ")") +
-                             " has no voxels");
+      throw Error(where,
+                  "selection matches nothing: label " + std::to_string(label) +
+                      (name_of(label).rfind("label_", 0) == 0 ? "" : " (" + name_of(label) + ")") +
+                      " has no voxels");
     if (sets.set_of(label) >= 0) continue;
     sets.add(label, 0);
     s.labels.push_back(label);
@@ -99,13 +105,14 @@ std::vector<std::uint8_t> threshold_mask(const IntensityVolume& volume, double l
   std::size_t inside = 0;
   for (std::size_t n = 0; n < volume.values.size(); ++n) {
     const float v = volume.values[n];
-    if (std::isnan(v)) throw Error(FileLoc(volume.path), "NaN intensity at voxel " + voxel_string(volume.grid, n));
+    if (std::isnan(v))
+      throw Error(FileLoc(volume.path), "NaN intensity at voxel " + voxel_string(volume.grid, n));
     mask[n] = (v >= lo) & (v <= hi);
     inside += mask[n];
   }
   if (inside == 0)
-    throw Error(FileLoc(volume.path), "selection matches nothing: no voxel in [" + std::to_string(lo) + ", " +
-                                          std::to_string(hi) + "]");
+    throw Error(FileLoc(volume.path), "selection matches nothing: no voxel in [" +
+                                          std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return mask;
 }
 
@@ -122,7 +129,8 @@ std::pair<double, double> parse_threshold(const std::string& text) {
   };
   std::size_t colon = text.find(':');
   double lo = number(text.substr(0, colon));
-  double hi = colon == std::string::npos ? std::numeric_limits<double>::infinity() : number(text.substr(colon + 1));
+  double hi = colon == std::string::npos ? std::numeric_limits<double>::infinity()
+                                         : number(text.substr(colon + 1));
   if (hi < lo) throw Error(FileLoc("--threshold"), "HI is below LO in '" + text + "'");
   return {lo, hi};
 }

@@ -9,7 +9,8 @@
 namespace fabrica {
 
 PointSet subsample(const PointSet& points, double cell_mm) {
-  if (!(cell_mm > 0) || !std::isfinite(cell_mm)) throw Error(FileLoc(), "subsampling spacing must be positive");
+  if (!(cell_mm > 0) || !std::isfinite(cell_mm))
+    throw Error(FileLoc(), "subsampling spacing must be positive");
   struct Pick {
     std::size_t index;
     double d2;
@@ -28,7 +29,8 @@ PointSet subsample(const PointSet& points, double cell_mm) {
     const glm::dvec3 cell(std::floor(q.x), std::floor(q.y), std::floor(q.z));
     const glm::dvec3 off = q - cell - glm::dvec3(0.5);
     const double d2 = off.x * off.x + off.y * off.y + off.z * off.z;
-    auto k = key(static_cast<std::int64_t>(cell.x), static_cast<std::int64_t>(cell.y), static_cast<std::int64_t>(cell.z));
+    auto k = key(static_cast<std::int64_t>(cell.x), static_cast<std::int64_t>(cell.y),
+                 static_cast<std::int64_t>(cell.z));
     auto [it, fresh] = cells.try_emplace(k, Pick{n, d2, cells.size()});
     if (!fresh && d2 < it->second.d2) {
       it->second.index = n;

@@ -1,11 +1,14 @@
 #include "fabrica/extract/surface.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <atomic>
 #include <bit>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
+#include <memory>
 #include <thread>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -26,6 +29,15 @@ int LabelSets::set_of(std::int32_t label) const {
 }
 
 namespace {
+
+// Asks the kernel to back [p, p + bytes) with transparent huge pages (where it is set to
+// "madvise"), before the memory is first touched. Only whole 2 MB pages inside the range.
+void advise_huge_pages(void* p, std::size_t bytes) {
+  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
+  const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(p) + huge - 1) & ~(huge - 1);
+  const std::uintptr_t b = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(huge - 1);
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
+}
 
 // How the extractor asks about voxels: set_of(v) gives a voxel's set (-1 for none); in(v, s)
 // whether it belongs to set s; bits(p, taps, s) the pattern of `taps` consecutive voxels from
@@ -90,6 +102,26 @@ class SingleLabelLookup : public SetLookup {
   std::vector<std::int32_t> label_;
 };
 
+// Labels recoded to one byte per voxel: 0 for background, s + 1 for set s (up to 255 sets).
+// A quarter of the memory traffic of int32 labels, and sixteen voxels per compare.
+struct CodeLookup {
+  static constexpr int kMaxSets = 255;
+  int set_of(std::uint8_t v) const { return int(v) - 1; }
+  bool in(std::uint8_t v, int s) const { return v == s + 1; }
+  static int span(int) { return 16; }
+  unsigned bits(const std::uint8_t* p, int taps, int s) const {
+#if defined(__SSE2__)
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    const __m128i code = _mm_set1_epi8(static_cast<char>(s + 1));
+    return unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(v, code))) & ((1u << taps) - 1);
+#else
+    unsigned b = 0;
+    for (int t = 0; t < taps; ++t) b |= unsigned(in(p[t], s)) << t;
+    return b;
+#endif
+  }
+};
+
 // A binary mask: non-zero is inside, sixteen voxels at a time.
 struct MaskLookup {
   int set_of(std::uint8_t v) const { return v ? 0 : -1; }
@@ -116,9 +148,10 @@ struct Kernel {
   // For windows of up to kMaxTableBits taps: the smoothing and derivative sums of every
   // inside/outside pattern (bit t = tap t inside), so a row costs compares, not arithmetic.
   static constexpr int kMaxTableBits = 13;
+  static constexpr double kTruncate = 2.0;
   std::vector<double> wsum, dsum;
   explicit Kernel(double sigma) {
-    r = std::max(1, static_cast<int>(std::ceil(2.5 * sigma)));
+    r = std::max(1, static_cast<int>(std::ceil(kTruncate * sigma)));
     w.resize(2 * r + 1);
     d.resize(2 * r + 1);
     double sw = 0, sd = 0;
@@ -144,15 +177,23 @@ struct Kernel {
   }
 };
 
+// One oriented point of one set, as the workers produce them.
+struct Sample {
+  int set;
+  glm::vec3 position, normal;
+};
+
+// Slices [k0, k1) and their samples in voxel order.
 struct Chunk {
   std::int64_t k0, k1;
-  std::vector<PointSet> sets;
+  std::vector<Sample> samples;
 };
 
 template <class T, class Lookup>
 class Extractor {
  public:
-  Extractor(const T* voxels, const Grid& grid, const Lookup& lookup, int sets, const SurfaceOptions& options)
+  Extractor(const T* voxels, const Grid& grid, const Lookup& lookup, int sets,
+            const SurfaceOptions& options)
       : v_(voxels),
         g_(grid),
         cls_(lookup),
@@ -167,8 +208,9 @@ class Extractor {
     to_world_ = a;
     covector_ = glm::transpose(glm::inverse(a));
     half_diagonal_ = 0.5 * glm::length(grid.spacing);
-    double sigma = options.smooth_mm > 0 ? options.smooth_mm
-                                         : std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+    double sigma = options.smooth_mm > 0
+                       ? options.smooth_mm
+                       : std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z});
     for (int c = 0; c < 3; ++c) kernels_.emplace_back(std::max(0.6, sigma / grid.spacing[c]));
   }
 
@@ -189,12 +231,14 @@ class Extractor {
       }
       const T* s = v_ + k * plane_;
       for (std::int64_t n = 0; n < plane_; ++n) cs[n] = cls_.set_of(s[n]);
-      // row[n]: voxel n equals both neighbours along i; ps[n]: its whole 3x3 in-plane block is equal.
+      // row[n]: voxel n equals both neighbours along i; ps[n]: its whole 3x3 in-plane block is
+      // equal.
       for (std::int64_t j = 0; j < ny_; ++j) {
         const int* cr = cs.data() + j * nx_;
         std::uint8_t* rr = row.data() + j * nx_;
         rr[0] = rr[nx_ - 1] = 0;
-        for (std::int64_t i = 1; i + 1 < nx_; ++i) rr[i] = (cr[i - 1] == cr[i]) & (cr[i + 1] == cr[i]);
+        for (std::int64_t i = 1; i + 1 < nx_; ++i)
+          rr[i] = (cr[i - 1] == cr[i]) & (cr[i + 1] == cr[i]);
       }
       std::fill(ps.begin(), ps.begin() + nx_, 0);
       std::fill(ps.end() - nx_, ps.end(), 0);
@@ -202,7 +246,8 @@ class Extractor {
         const std::int64_t o = j * nx_;
         for (std::int64_t i = 0; i < nx_; ++i) {
           const std::int64_t n = o + i;
-          ps[n] = row[n - nx_] & row[n] & row[n + nx_] & (cs[n - nx_] == cs[n]) & (cs[n + nx_] == cs[n]);
+          ps[n] = row[n - nx_] & row[n] & row[n + nx_] & (cs[n - nx_] == cs[n]) &
+                  (cs[n + nx_] == cs[n]);
         }
       }
     };
@@ -226,13 +271,15 @@ class Extractor {
     }
   }
 
-  void point(int s, std::int64_t i, std::int64_t j, std::int64_t k, PointSet& out) const {
+  void point(int s, std::int64_t i, std::int64_t j, std::int64_t k,
+             std::vector<Sample>& out) const {
     auto inside = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
       if (x < 0 || y < 0 || z < 0 || x >= nx_ || y >= ny_ || z >= nz_) return false;
       return cls_.in(v_[x + nx_ * (y + ny_ * z)], s);
     };
     const glm::dvec3 centre(i, j, k);
-    static const int step[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    static const int step[6][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                   {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
     glm::dvec3 g(0);
     double f = 1.0;
     if (opt_.normals == NormalMethod::binary_gradient) {
@@ -256,7 +303,7 @@ class Extractor {
           const glm::dvec3 face = glm::normalize(covector_ * e);
           glm::dvec3 n = glm::length(gq) > 1e-9 ? glm::normalize(covector_ * -gq) : face;
           if (glm::dot(n, face) <= 0.0) n = face;
-          push(out, g_.world(centre + 0.5 * e), n);
+          push(out, s, g_.world(centre + 0.5 * e), n);
         }
       }
       if (thin) return;
@@ -268,7 +315,7 @@ class Extractor {
       for (const auto& st : step) {
         if (inside(i + st[0], j + st[1], k + st[2])) continue;
         glm::dvec3 e(st[0], st[1], st[2]);
-        push(out, g_.world(centre + 0.5 * e), glm::normalize(covector_ * e));
+        push(out, s, g_.world(centre + 0.5 * e), glm::normalize(covector_ * e));
       }
       return;
     }
@@ -282,11 +329,13 @@ class Extractor {
       if (len > half_diagonal_) step *= half_diagonal_ / len;
       p += step;
     }
-    push(out, p, n);
+    push(out, s, p, n);
   }
 
   std::vector<PointSet> run() const {
-    int threads = opt_.threads > 0 ? opt_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    int threads = opt_.threads > 0
+                      ? opt_.threads
+                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const std::int64_t per = std::max<std::int64_t>(4, nz_ / (8 * threads));
     std::vector<Chunk> chunks;
     for (std::int64_t k = 0; k < nz_; k += per) chunks.push_back({k, std::min(nz_, k + per), {}});
@@ -295,49 +344,68 @@ class Extractor {
     auto work = [&](bool reporter) {
       for (std::size_t c; (c = next++) < chunks.size();) {
         Chunk& ch = chunks[c];
-        ch.sets.resize(sets_);
-        scan(ch.k0, ch.k1, [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) { point(s, i, j, k, ch.sets[s]); });
+        // Room for one sample per 16 voxels without reallocating; untouched room costs nothing.
+        ch.samples.reserve(static_cast<std::size_t>((ch.k1 - ch.k0) * plane_ / 16));
+        advise_huge_pages(ch.samples.data(), ch.samples.capacity() * sizeof(Sample));
+        scan(ch.k0, ch.k1, [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) {
+          point(s, i, j, k, ch.samples);
+        });
         std::int64_t d = done += ch.k1 - ch.k0;
         if (reporter && opt_.progress) opt_.progress(double(d) / double(nz_));
       }
     };
     std::vector<std::thread> pool;
-    for (int t = 1; t < std::min<int>(threads, static_cast<int>(chunks.size())); ++t) pool.emplace_back(work, false);
+    for (int t = 1; t < std::min<int>(threads, static_cast<int>(chunks.size())); ++t)
+      pool.emplace_back(work, false);
     work(true);
     for (auto& t : pool) t.join();
     if (opt_.progress) opt_.progress(1.0);
 
+    // Gather: exact sizes first, so each set's arrays are allocated once.
+    std::vector<std::size_t> count(sets_, 0);
+    for (const auto& ch : chunks)
+      for (const auto& x : ch.samples) ++count[x.set];
     std::vector<PointSet> result(sets_);
     const float spacing = static_cast<float>(std::max({g_.spacing.x, g_.spacing.y, g_.spacing.z}));
     for (int s = 0; s < sets_; ++s) {
-      std::size_t total = 0;
-      for (const auto& ch : chunks) total += ch.sets[s].size();
-      result[s].positions.reserve(total);
-      result[s].normals.reserve(total);
-      for (const auto& ch : chunks) result[s].append(ch.sets[s]);
+      result[s].positions.reserve(count[s]);
+      result[s].normals.reserve(count[s]);
+      advise_huge_pages(result[s].positions.data(), count[s] * sizeof(glm::vec3));
+      advise_huge_pages(result[s].normals.data(), count[s] * sizeof(glm::vec3));
       result[s].spacing = spacing;
+    }
+    for (auto& ch : chunks) {
+      for (const auto& x : ch.samples) {
+        result[x.set].positions.push_back(x.position);
+        result[x.set].normals.push_back(x.normal);
+      }
+      std::vector<Sample>().swap(ch.samples);
     }
     return result;
   }
 
  private:
-  static void push(PointSet& out, const glm::dvec3& p, const glm::dvec3& n) {
-    out.positions.emplace_back(p);
-    out.normals.emplace_back(n);
+  static void push(std::vector<Sample>& out, int s, const glm::dvec3& p, const glm::dvec3& n) {
+    out.push_back({s, glm::vec3(p), glm::vec3(n)});
   }
 
   // The mask of set s smoothed by the Gaussian, and its gradient in index space, at (i, j, k).
-  void smoothed(int s, std::int64_t i, std::int64_t j, std::int64_t k, double& f, glm::dvec3& g) const {
+  void smoothed(int s, std::int64_t i, std::int64_t j, std::int64_t k, double& f,
+                glm::dvec3& g) const {
     const Kernel &kx = kernels_[0], &ky = kernels_[1], &kz = kernels_[2];
-    const std::int64_t x0 = std::max<std::int64_t>(0, i - kx.r), x1 = std::min<std::int64_t>(nx_ - 1, i + kx.r);
-    const std::int64_t y0 = std::max<std::int64_t>(0, j - ky.r), y1 = std::min<std::int64_t>(ny_ - 1, j + ky.r);
-    const std::int64_t z0 = std::max<std::int64_t>(0, k - kz.r), z1 = std::min<std::int64_t>(nz_ - 1, k + kz.r);
+    const std::int64_t x0 = std::max<std::int64_t>(0, i - kx.r),
+                       x1 = std::min<std::int64_t>(nx_ - 1, i + kx.r);
+    const std::int64_t y0 = std::max<std::int64_t>(0, j - ky.r),
+                       y1 = std::min<std::int64_t>(ny_ - 1, j + ky.r);
+    const std::int64_t z0 = std::max<std::int64_t>(0, k - kz.r),
+                       z1 = std::min<std::int64_t>(nz_ - 1, k + kz.r);
     const int taps = 2 * kx.r + 1;
     // The pattern tables need the whole window, and the vector loads may read a little past it.
     const bool table = !kx.wsum.empty() && x0 == i - kx.r && i - kx.r + Lookup::span(taps) <= nx_;
     double fsum = 0, gx = 0, gy = 0, gz = 0;
     for (std::int64_t z = z0; z <= z1; ++z) {
-      double a0 = 0, a1 = 0, a2 = 0;  // over y: smooth(smooth_x), deriv_y(smooth_x), smooth(deriv_x)
+      double a0 = 0, a1 = 0,
+             a2 = 0;  // over y: smooth(smooth_x), deriv_y(smooth_x), smooth(deriv_x)
       for (std::int64_t y = y0; y <= y1; ++y) {
         const T* r = v_ + nx_ * (y + ny_ * z);
         double sw = 0, sd = 0;
@@ -388,42 +456,65 @@ void check_size(const Grid& grid, std::size_t voxels) {
 
 }  // namespace
 
-std::vector<PointSet> surface_points(const std::vector<std::int32_t>& labels, const Grid& grid, const LabelSets& sets,
-                                     const SurfaceOptions& options) {
+std::vector<PointSet> surface_points(const std::vector<std::int32_t>& labels, const Grid& grid,
+                                     const LabelSets& sets, const SurfaceOptions& options) {
   check_size(grid, labels.size());
   if (sets.empty()) return {};
+  if (sets.sets() <= CodeLookup::kMaxSets) {
+    // Recode to one byte per voxel (unions of labels become one code), in parallel slabs.
+    SetLookup lookup(sets);
+    // Uninitialised, and backed by huge pages where the kernel allows: first-touch page
+    // faults otherwise cost more than the recoding itself on a virtual machine.
+    std::unique_ptr<std::uint8_t[]> codes(new std::uint8_t[labels.size()]);
+    advise_huge_pages(codes.get(), labels.size());
+    const int threads = options.threads > 0
+                            ? options.threads
+                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    auto recode = [&](std::size_t a, std::size_t b) {
+      for (std::size_t n = a; n < b; ++n)
+        codes[n] = static_cast<std::uint8_t>(lookup.set_of(labels[n]) + 1);
+    };
+    std::vector<std::thread> pool;
+    const std::size_t per = (labels.size() + threads - 1) / threads;
+    for (int t = 1; t < threads; ++t)
+      pool.emplace_back(recode, std::min(labels.size(), t * per),
+                        std::min(labels.size(), (t + 1) * per));
+    recode(0, std::min(labels.size(), per));
+    for (auto& t : pool) t.join();
+    CodeLookup code_lookup;
+    return Extractor<std::uint8_t, CodeLookup>(codes.get(), grid, code_lookup, sets.sets(), options)
+        .run();
+  }
   if (static_cast<int>(sets.map().size()) == sets.sets()) {
     SingleLabelLookup lookup(sets);
-    return Extractor<std::int32_t, SingleLabelLookup>(labels.data(), grid, lookup, sets.sets(), options).run();
-  }
-  if (sets.sets() == 1) {  // a union of labels: one byte per voxel, then the mask path
-    SetLookup lookup(sets);
-    std::vector<std::uint8_t> mask(labels.size());
-    for (std::size_t n = 0; n < labels.size(); ++n) mask[n] = lookup.set_of(labels[n]) == 0;
-    std::vector<PointSet> out;
-    out.push_back(surface_points(mask, grid, options));
-    return out;
+    return Extractor<std::int32_t, SingleLabelLookup>(labels.data(), grid, lookup, sets.sets(),
+                                                      options)
+        .run();
   }
   SetLookup lookup(sets);
-  return Extractor<std::int32_t, SetLookup>(labels.data(), grid, lookup, sets.sets(), options).run();
+  return Extractor<std::int32_t, SetLookup>(labels.data(), grid, lookup, sets.sets(), options)
+      .run();
 }
 
-PointSet surface_points(const std::vector<std::uint8_t>& mask, const Grid& grid, const SurfaceOptions& options) {
+PointSet surface_points(const std::vector<std::uint8_t>& mask, const Grid& grid,
+                        const SurfaceOptions& options) {
   check_size(grid, mask.size());
   MaskLookup lookup;
   auto sets = Extractor<std::uint8_t, MaskLookup>(mask.data(), grid, lookup, 1, options).run();
   return std::move(sets[0]);
 }
 
-std::vector<std::vector<std::int64_t>> shell_voxels(const std::vector<std::int32_t>& labels, const Grid& grid,
-                                                    const LabelSets& sets) {
+std::vector<std::vector<std::int64_t>> shell_voxels(const std::vector<std::int32_t>& labels,
+                                                    const Grid& grid, const LabelSets& sets) {
   check_size(grid, labels.size());
   SetLookup lookup(sets);
   SurfaceOptions options;
   Extractor<std::int32_t, SetLookup> x(labels.data(), grid, lookup, sets.sets(), options);
   std::vector<std::vector<std::int64_t>> out(sets.sets());
   const std::int64_t nx = grid.size[0], ny = grid.size[1];
-  x.scan(0, grid.size[2], [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) { out[s].push_back(i + nx * (j + ny * k)); });
+  x.scan(0, grid.size[2], [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) {
+    out[s].push_back(i + nx * (j + ny * k));
+  });
   return out;
 }
 

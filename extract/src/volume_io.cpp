@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 #include <iomanip>
+#include <mutex>
 #include <sstream>
 
 #include <itkGDCMImageIO.h>
@@ -89,8 +89,8 @@ struct Header {
   itk::MetaDataDictionary dictionary;
 };
 
-Grid grid_from_lps(const std::array<std::int64_t, 3>& size, const double spacing[3], const double origin[3],
-                   const double direction[3][3]) {
+Grid grid_from_lps(const std::array<std::int64_t, 3>& size, const double spacing[3],
+                   const double origin[3], const double direction[3][3]) {
   Grid g;
   g.size = size;
   const glm::dvec3 flip(-1, -1, 1);  // LPS -> RAS
@@ -102,7 +102,9 @@ Grid grid_from_lps(const std::array<std::int64_t, 3>& size, const double spacing
   return g;
 }
 
-std::string component_name(itk::IOComponentEnum c) { return itk::ImageIOBase::GetComponentTypeAsString(c); }
+std::string component_name(itk::IOComponentEnum c) {
+  return itk::ImageIOBase::GetComponentTypeAsString(c);
+}
 
 bool component_integral(itk::IOComponentEnum c) {
   using C = itk::IOComponentEnum;
@@ -112,11 +114,12 @@ bool component_integral(itk::IOComponentEnum c) {
 void check_grid(const fs::path& path, const Grid& g) {
   for (int a = 0; a < 3; ++a) {
     if (!(g.spacing[a] > 0) || !std::isfinite(g.spacing[a]))
-      throw Error(FileLoc(path), "voxel spacing along axis " + std::to_string(a) + " is not positive: " +
-                                     std::to_string(g.spacing[a]));
+      throw Error(FileLoc(path), "voxel spacing along axis " + std::to_string(a) +
+                                     " is not positive: " + std::to_string(g.spacing[a]));
     if (!std::isfinite(g.origin[a])) throw Error(FileLoc(path), "origin is not finite");
   }
-  if (std::abs(glm::determinant(g.direction)) < 1e-6) throw Error(FileLoc(path), "direction matrix is singular");
+  if (std::abs(glm::determinant(g.direction)) < 1e-6)
+    throw Error(FileLoc(path), "direction matrix is singular");
 }
 
 Header read_header(const fs::path& path) {
@@ -126,7 +129,8 @@ Header read_header(const fs::path& path) {
   Header h;
   std::size_t dims = 0;
   std::vector<std::int64_t> sizes;
-  double spacing[3] = {1, 1, 1}, origin[3] = {0, 0, 0}, direction[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  double spacing[3] = {1, 1, 1}, origin[3] = {0, 0, 0},
+         direction[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   try {
     QuietStderr quiet;
     itk::ImageIOBase::Pointer io;
@@ -151,11 +155,14 @@ Header read_header(const fs::path& path) {
       h.dictionary = gdcm->GetMetaDataDictionary();
     } else {
       io = itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
-      if (!io) throw Error(FileLoc(path), "not an image file Fabrica can read (NIfTI, NRRD, MetaImage, DICOM folder)");
+      if (!io)
+        throw Error(FileLoc(path),
+                    "not an image file Fabrica can read (NIfTI, NRRD, MetaImage, DICOM folder)");
       io->SetFileName(path.string());
       io->ReadImageInformation();
       dims = io->GetNumberOfDimensions();
-      for (std::size_t a = 0; a < dims; ++a) sizes.push_back(static_cast<std::int64_t>(io->GetDimensions(a)));
+      for (std::size_t a = 0; a < dims; ++a)
+        sizes.push_back(static_cast<std::int64_t>(io->GetDimensions(a)));
       for (std::size_t a = 0; a < std::min<std::size_t>(dims, 3); ++a) {
         spacing[a] = io->GetSpacing(a);
         origin[a] = io->GetOrigin(a);
@@ -193,13 +200,15 @@ Header read_header(const fs::path& path) {
   if (voxels > static_cast<long double>(max_voxels())) {
     std::ostringstream s;
     s << "header claims " << size[0] << " x " << size[1] << " x " << size[2] << " = " << std::fixed
-      << std::setprecision(0) << voxels << " voxels, more than this machine can hold (" << max_voxels() << ")";
+      << std::setprecision(0) << voxels << " voxels, more than this machine can hold ("
+      << max_voxels() << ")";
     throw Error(FileLoc(path), s.str());
   }
   h.grid = grid_from_lps(size, spacing, origin, direction);
   check_grid(path, h.grid);
   if (h.components != 1)
-    throw Error(FileLoc(path), "image has " + std::to_string(h.components) + " components per voxel; Fabrica needs a scalar volume");
+    throw Error(FileLoc(path), "image has " + std::to_string(h.components) +
+                                   " components per voxel; Fabrica needs a scalar volume");
   return h;
 }
 
@@ -225,10 +234,12 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid) {
     std::string why = one_line(e.GetDescription());
     throw Error(FileLoc(path), "cannot read voxels (file truncated or corrupt?): " + why);
   } catch (const std::bad_alloc&) {
-    throw Error(FileLoc(path), "out of memory reading " + std::to_string(grid.voxels()) + " voxels");
+    throw Error(FileLoc(path),
+                "out of memory reading " + std::to_string(grid.voxels()) + " voxels");
   }
   auto region = image->GetLargestPossibleRegion().GetSize();
-  if (static_cast<std::int64_t>(region[0]) != grid.size[0] || static_cast<std::int64_t>(region[1]) != grid.size[1] ||
+  if (static_cast<std::int64_t>(region[0]) != grid.size[0] ||
+      static_cast<std::int64_t>(region[1]) != grid.size[1] ||
       static_cast<std::int64_t>(region[2]) != grid.size[2])
     throw Error(FileLoc(path), "voxel data does not match the header's size");
   // ITK 5.2 hides short NIfTI data and NaN voxels; see nifti_check.h.
@@ -238,7 +249,8 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid) {
 }
 
 std::string voxel_string(const Grid& g, std::int64_t index) {
-  std::int64_t i = index % g.size[0], j = (index / g.size[0]) % g.size[1], k = index / (g.size[0] * g.size[1]);
+  std::int64_t i = index % g.size[0], j = (index / g.size[0]) % g.size[1],
+               k = index / (g.size[0] * g.size[1]);
   return "(" + std::to_string(i) + ", " + std::to_string(j) + ", " + std::to_string(k) + ")";
 }
 
@@ -250,7 +262,8 @@ std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDat
     std::string prefix = "Segment" + std::to_string(n) + "_";
     std::string name, value;
     if (!itk::ExposeMetaData<std::string>(dict, prefix + "Name", name)) break;
-    if (!itk::ExposeMetaData<std::string>(dict, prefix + "LabelValue", value)) value = std::to_string(n + 1);
+    if (!itk::ExposeMetaData<std::string>(dict, prefix + "LabelValue", value))
+      value = std::to_string(n + 1);
     try {
       table.names[std::stoll(value)] = name;
     } catch (const std::exception&) {
@@ -265,7 +278,8 @@ std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDat
 
 std::int64_t max_voxels() {
   long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
-  std::int64_t memory = (pages > 0 && page > 0) ? static_cast<std::int64_t>(pages) * page : (std::int64_t{8} << 30);
+  std::int64_t memory =
+      (pages > 0 && page > 0) ? static_cast<std::int64_t>(pages) * page : (std::int64_t{8} << 30);
   // A label voxel takes 4 bytes in Fabrica and up to 8 while ITK converts it: keep to a third.
   return memory / 24;
 }
@@ -296,10 +310,15 @@ LabelVolume read_label_volume(const fs::path& path) {
     v.labels.resize(wide.size());
     for (std::size_t n = 0; n < wide.size(); ++n) {
       double x = wide[n];
-      if (std::isnan(x)) throw Error(FileLoc(path), "NaN at voxel " + voxel_string(v.grid, static_cast<std::int64_t>(n)) + " of a label image");
+      if (std::isnan(x))
+        throw Error(FileLoc(path), "NaN at voxel " +
+                                       voxel_string(v.grid, static_cast<std::int64_t>(n)) +
+                                       " of a label image");
       if (x != std::floor(x) || x < -2147483648.0 || x > 2147483647.0)
-        throw Error(FileLoc(path), "value " + std::to_string(x) + " at voxel " + voxel_string(v.grid, static_cast<std::int64_t>(n)) +
-                                       " is not a label (an integer); for an intensity image use --threshold");
+        throw Error(FileLoc(path),
+                    "value " + std::to_string(x) + " at voxel " +
+                        voxel_string(v.grid, static_cast<std::int64_t>(n)) +
+                        " is not a label (an integer); for an intensity image use --threshold");
       v.labels[n] = static_cast<std::int32_t>(x);
     }
   }

@@ -18,7 +18,9 @@ std::string FileLoc::str() const {
 std::ostream& operator<<(std::ostream& os, const FileLoc& loc) { return os << loc.str(); }
 
 Error::Error(FileLoc loc, const std::string& reason)
-    : std::runtime_error(loc.str() + ": " + one_line(reason)), loc_(std::move(loc)), reason_(reason) {}
+    : std::runtime_error(loc.str() + ": " + one_line(reason)),
+      loc_(std::move(loc)),
+      reason_(reason) {}
 
 std::string one_line(const std::string& text) {
   std::string out;

@@ -26,8 +26,10 @@ void check_destination_folder(const fs::path& dest) {
   fs::path dir = dest.parent_path();
   if (dir.empty()) return;
   std::error_code ec;
-  if (!fs::exists(dir, ec)) throw Error(FileLoc(dest), "cannot write: folder " + dir.string() + " does not exist");
-  if (!fs::is_directory(dir, ec)) throw Error(FileLoc(dest), "cannot write: " + dir.string() + " is not a folder");
+  if (!fs::exists(dir, ec))
+    throw Error(FileLoc(dest), "cannot write: folder " + dir.string() + " does not exist");
+  if (!fs::is_directory(dir, ec))
+    throw Error(FileLoc(dest), "cannot write: " + dir.string() + " is not a folder");
 }
 
 }  // namespace
@@ -69,7 +71,8 @@ AtomicFolder::AtomicFolder(fs::path destination) : dest_(std::move(destination))
   check_destination_folder(dest_);
   tmp_ = temporary_beside(dest_);
   if (!fs::create_directory(tmp_, ec) || ec)
-    throw Error(FileLoc(dest_), "cannot write: " + (ec ? ec.message() : std::string("cannot create folder")));
+    throw Error(FileLoc(dest_),
+                "cannot write: " + (ec ? ec.message() : std::string("cannot create folder")));
 }
 
 AtomicFolder::~AtomicFolder() {
@@ -87,7 +90,8 @@ void AtomicFolder::commit() {
   } else {
     for (const auto& entry : fs::directory_iterator(tmp_)) {
       fs::rename(entry.path(), dest_ / entry.path().filename(), ec);
-      if (ec) throw Error(FileLoc(dest_ / entry.path().filename()), "cannot write: " + ec.message());
+      if (ec)
+        throw Error(FileLoc(dest_ / entry.path().filename()), "cannot write: " + ec.message());
     }
     fs::remove(tmp_, ec);
   }

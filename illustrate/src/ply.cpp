@@ -33,10 +33,10 @@ enum class Type { i8, u8, i16, u16, i32, u32, f32, f64 };
 
 bool parse_type(const std::string& s, Type& t) {
   static const std::pair<const char*, Type> names[] = {
-      {"char", Type::i8},    {"int8", Type::i8},    {"uchar", Type::u8},  {"uint8", Type::u8},
-      {"short", Type::i16},  {"int16", Type::i16},  {"ushort", Type::u16}, {"uint16", Type::u16},
-      {"int", Type::i32},    {"int32", Type::i32},  {"uint", Type::u32},  {"uint32", Type::u32},
-      {"float", Type::f32},  {"float32", Type::f32}, {"double", Type::f64}, {"float64", Type::f64}};
+      {"char", Type::i8},   {"int8", Type::i8},     {"uchar", Type::u8},   {"uint8", Type::u8},
+      {"short", Type::i16}, {"int16", Type::i16},   {"ushort", Type::u16}, {"uint16", Type::u16},
+      {"int", Type::i32},   {"int32", Type::i32},   {"uint", Type::u32},   {"uint32", Type::u32},
+      {"float", Type::f32}, {"float32", Type::f32}, {"double", Type::f64}, {"float64", Type::f64}};
   for (const auto& [n, v] : names)
     if (s == n) {
       t = v;
@@ -48,13 +48,17 @@ bool parse_type(const std::string& s, Type& t) {
 std::size_t type_size(Type t) {
   switch (t) {
     case Type::i8:
-    case Type::u8: return 1;
+    case Type::u8:
+      return 1;
     case Type::i16:
-    case Type::u16: return 2;
+    case Type::u16:
+      return 2;
     case Type::i32:
     case Type::u32:
-    case Type::f32: return 4;
-    case Type::f64: return 8;
+    case Type::f32:
+      return 4;
+    case Type::f64:
+      return 8;
   }
   return 0;
 }
@@ -79,14 +83,46 @@ double decode(const unsigned char* p, Type t, bool swap) {
   std::size_t n = type_size(t);
   for (std::size_t i = 0; i < n; ++i) b[i] = swap ? p[n - 1 - i] : p[i];
   switch (t) {
-    case Type::i8: { std::int8_t v; std::memcpy(&v, b, 1); return v; }
-    case Type::u8: { std::uint8_t v; std::memcpy(&v, b, 1); return v; }
-    case Type::i16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-    case Type::u16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-    case Type::i32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-    case Type::u32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-    case Type::f32: { float v; std::memcpy(&v, b, 4); return v; }
-    case Type::f64: { double v; std::memcpy(&v, b, 8); return v; }
+    case Type::i8: {
+      std::int8_t v;
+      std::memcpy(&v, b, 1);
+      return v;
+    }
+    case Type::u8: {
+      std::uint8_t v;
+      std::memcpy(&v, b, 1);
+      return v;
+    }
+    case Type::i16: {
+      std::int16_t v;
+      std::memcpy(&v, b, 2);
+      return v;
+    }
+    case Type::u16: {
+      std::uint16_t v;
+      std::memcpy(&v, b, 2);
+      return v;
+    }
+    case Type::i32: {
+      std::int32_t v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case Type::u32: {
+      std::uint32_t v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case Type::f32: {
+      float v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case Type::f64: {
+      double v;
+      std::memcpy(&v, b, 8);
+      return v;
+    }
   }
   return 0;
 }
@@ -95,12 +131,14 @@ double decode(const unsigned char* p, Type t, bool swap) {
 
 std::string ply_bytes(const PointSet& points) {
   if (points.normals.size() != points.positions.size())
-    throw Error(FileLoc(), "point set has " + std::to_string(points.positions.size()) + " positions but " +
-                               std::to_string(points.normals.size()) + " normals");
+    throw Error(FileLoc(), "point set has " + std::to_string(points.positions.size()) +
+                               " positions but " + std::to_string(points.normals.size()) +
+                               " normals");
   std::ostringstream h;
   h << "ply\nformat binary_little_endian 1.0\n";
   h << "comment " << kSpacingKey << std::setprecision(9) << points.spacing << "\n";
-  for (const auto& line : points.provenance) h << "comment " << kProvenanceKey << header_safe(line) << "\n";
+  for (const auto& line : points.provenance)
+    h << "comment " << kProvenanceKey << header_safe(line) << "\n";
   h << "element vertex " << points.size() << "\n";
   for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) h << "property float " << p << "\n";
   h << "end_header\n";
@@ -154,7 +192,8 @@ PointSet read_ply(const std::filesystem::path& path) {
       std::string rest = line.size() > 8 ? line.substr(8) : "";
       if (rest.rfind(kSpacingKey, 0) == 0) {
         result.spacing = std::strtof(rest.c_str() + std::strlen(kSpacingKey), nullptr);
-        if (!(result.spacing >= 0) || !std::isfinite(result.spacing)) throw fail("spacing comment is not a non-negative number");
+        if (!(result.spacing >= 0) || !std::isfinite(result.spacing))
+          throw fail("spacing comment is not a non-negative number");
       } else if (rest.rfind(kProvenanceKey, 0) == 0) {
         result.provenance.push_back(rest.substr(std::strlen(kProvenanceKey)));
       }
@@ -163,10 +202,14 @@ PointSet read_ply(const std::filesystem::path& path) {
     if (word == "format") {
       std::string f, version;
       ls >> f >> version;
-      if (f == "ascii") format = Format::ascii;
-      else if (f == "binary_little_endian") format = Format::binary_le;
-      else if (f == "binary_big_endian") format = Format::binary_be;
-      else throw fail("unknown format '" + f + "'");
+      if (f == "ascii")
+        format = Format::ascii;
+      else if (f == "binary_little_endian")
+        format = Format::binary_le;
+      else if (f == "binary_big_endian")
+        format = Format::binary_be;
+      else
+        throw fail("unknown format '" + f + "'");
       have_format = true;
     } else if (word == "element") {
       Element e;
@@ -184,7 +227,8 @@ PointSet read_ply(const std::filesystem::path& path) {
         std::string ct, it;
         ls >> ct >> it >> p.name;
         p.list = true;
-        if (!parse_type(ct, p.count_type) || !parse_type(it, p.type)) throw fail("unknown list property type");
+        if (!parse_type(ct, p.count_type) || !parse_type(it, p.type))
+          throw fail("unknown list property type");
       } else {
         ls >> p.name;
         if (!parse_type(t, p.type)) throw fail("unknown property type '" + t + "'");
@@ -212,16 +256,20 @@ PointSet read_ply(const std::filesystem::path& path) {
       const char* names[6] = {"x", "y", "z", "nx", "ny", "nz"};
       for (std::size_t k = 0; k < e.properties.size(); ++k)
         for (int c = 0; c < 6; ++c)
-          if (e.properties[k].name == names[c] && !e.properties[k].list) ix[c] = static_cast<int>(k);
-      if (ix[0] < 0 || ix[1] < 0 || ix[2] < 0) throw Error(FileLoc(path), "vertex element has no x, y, z");
+          if (e.properties[k].name == names[c] && !e.properties[k].list)
+            ix[c] = static_cast<int>(k);
+      if (ix[0] < 0 || ix[1] < 0 || ix[2] < 0)
+        throw Error(FileLoc(path), "vertex element has no x, y, z");
       // Each vertex takes at least one byte (ascii) or its fixed size (binary).
       std::uint64_t min_bytes = 1;
       if (format != Format::ascii) {
         min_bytes = 0;
-        for (const auto& p : e.properties) min_bytes += p.list ? type_size(p.count_type) : type_size(p.type);
+        for (const auto& p : e.properties)
+          min_bytes += p.list ? type_size(p.count_type) : type_size(p.type);
       }
       if (min_bytes > 0 && e.count > file_left / min_bytes)
-        throw Error(FileLoc(path), "header claims " + std::to_string(e.count) + " vertices but the file is too short");
+        throw Error(FileLoc(path), "header claims " + std::to_string(e.count) +
+                                       " vertices but the file is too short");
       result.positions.resize(e.count);
       if (ix[3] >= 0 && ix[4] >= 0 && ix[5] >= 0) result.normals.resize(e.count);
     }
@@ -233,26 +281,39 @@ PointSet read_ply(const std::filesystem::path& path) {
         if (format == Format::ascii) {
           if (p.list) {
             double n = 0;
-            if (!(in >> n) || n < 0) throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) + ": bad list");
+            if (!(in >> n) || n < 0)
+              throw Error(FileLoc(path),
+                          "element " + e.name + " " + std::to_string(item) + ": bad list");
             for (long long j = 0; j < static_cast<long long>(n); ++j) {
               double skip;
-              if (!(in >> skip)) throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) + ": file ends early");
+              if (!(in >> skip))
+                throw Error(FileLoc(path),
+                            "element " + e.name + " " + std::to_string(item) + ": file ends early");
             }
           } else if (!(in >> values[k])) {
-            throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) + ": file ends early or bad number");
+            throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) +
+                                           ": file ends early or bad number");
           }
         } else {
           if (p.list) {
             buf.resize(type_size(p.count_type));
-            if (!in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(buf.size())))
-              throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) + ": file ends early");
+            if (!in.read(reinterpret_cast<char*>(buf.data()),
+                         static_cast<std::streamsize>(buf.size())))
+              throw Error(FileLoc(path),
+                          "element " + e.name + " " + std::to_string(item) + ": file ends early");
             double n = decode(buf.data(), p.count_type, swap);
-            if (n < 0) throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) + ": negative list size");
-            in.seekg(static_cast<std::streamoff>(n) * static_cast<std::streamoff>(type_size(p.type)), std::ios::cur);
+            if (n < 0)
+              throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) +
+                                             ": negative list size");
+            in.seekg(
+                static_cast<std::streamoff>(n) * static_cast<std::streamoff>(type_size(p.type)),
+                std::ios::cur);
           } else {
             buf.resize(type_size(p.type));
-            if (!in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(buf.size())))
-              throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) + ": file ends early");
+            if (!in.read(reinterpret_cast<char*>(buf.data()),
+                         static_cast<std::streamsize>(buf.size())))
+              throw Error(FileLoc(path),
+                          "element " + e.name + " " + std::to_string(item) + ": file ends early");
             values[k] = decode(buf.data(), p.type, swap);
           }
         }
@@ -266,7 +327,8 @@ PointSet read_ply(const std::filesystem::path& path) {
           glm::vec3 n(values[ix[3]], values[ix[4]], values[ix[5]]);
           float len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
           if (!(len > 0) || !std::isfinite(len))
-            throw Error(FileLoc(path), "vertex " + std::to_string(item) + ": normal is zero or not finite");
+            throw Error(FileLoc(path),
+                        "vertex " + std::to_string(item) + ": normal is zero or not finite");
           result.normals[item] = n / len;
         }
       }

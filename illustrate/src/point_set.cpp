@@ -12,8 +12,8 @@ void Bounds::add(const glm::vec3& p) {
 
 std::ostream& operator<<(std::ostream& os, const Bounds& b) {
   if (b.empty()) return os << "[empty]";
-  return os << "[" << b.lo.x << ", " << b.lo.y << ", " << b.lo.z << "] .. [" << b.hi.x << ", " << b.hi.y
-            << ", " << b.hi.z << "]";
+  return os << "[" << b.lo.x << ", " << b.lo.y << ", " << b.lo.z << "] .. [" << b.hi.x << ", "
+            << b.hi.y << ", " << b.hi.z << "]";
 }
 
 PointSet PointSet::clone() const {
@@ -38,8 +38,8 @@ void PointSet::append(const PointSet& other) {
 }
 
 std::ostream& operator<<(std::ostream& os, const PointSet& p) {
-  return os << "PointSet{" << p.size() << " points, spacing " << p.spacing << " mm, bounds " << p.bounds()
-            << "}";
+  return os << "PointSet{" << p.size() << " points, spacing " << p.spacing << " mm, bounds "
+            << p.bounds() << "}";
 }
 
 }  // namespace fabrica

@@ -15,8 +15,9 @@ namespace fs = std::filesystem;
 class BadInput : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("fabrica_bad_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("fabrica_bad_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -38,7 +39,8 @@ class BadInput : public ::testing::Test {
       EXPECT_LT(r.code, 128) << "crashed: " << r.err;
       ASSERT_FALSE(r.err.empty());
       EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "not one line: " << r.err;
-      for (const auto& n : names) EXPECT_NE(r.err.find(n), std::string::npos) << "'" << n << "' not in: " << r.err;
+      for (const auto& n : names)
+        EXPECT_NE(r.err.find(n), std::string::npos) << "'" << n << "' not in: " << r.err;
       if (existing) {
         std::ifstream in(out);
         std::stringstream s;
@@ -47,14 +49,18 @@ class BadInput : public ::testing::Test {
         fs::remove(out);
       }
       // Nothing written: no output, no temporary left behind.
-      EXPECT_TRUE(fs::is_empty(out.parent_path())) << fs::directory_iterator(out.parent_path())->path();
+      EXPECT_TRUE(fs::is_empty(out.parent_path()))
+          << fs::directory_iterator(out.parent_path())->path();
     }
   }
 
   fs::path dir_;
 };
 
-TEST_F(BadInput, MissingFile) { expect_rejected({(dir_ / "nope.nii.gz").string(), "--label", "1"}, {"nope.nii.gz", "no such file"}); }
+TEST_F(BadInput, MissingFile) {
+  expect_rejected({(dir_ / "nope.nii.gz").string(), "--label", "1"},
+                  {"nope.nii.gz", "no such file"});
+}
 
 TEST_F(BadInput, TruncatedNiftiGz) {
   std::ifstream in(FABRICA_AAL, std::ios::binary);
@@ -78,14 +84,16 @@ TEST_F(BadInput, SelectionMatchingNothing) {
 }
 
 TEST_F(BadInput, UnknownLabelNameListsNearNames) {
-  expect_rejected({FABRICA_AAL, "--label", "Hipocampus_L"}, {"aal.nii.gz", "Hipocampus_L", "Hippocampus_L", "Hippocampus_R"});
+  expect_rejected({FABRICA_AAL, "--label", "Hipocampus_L"},
+                  {"aal.nii.gz", "Hipocampus_L", "Hippocampus_L", "Hippocampus_R"});
 }
 
 TEST_F(BadInput, NanIntensities) {
   std::vector<float> v(8 * 8 * 8, 500.0f);
   v[3 + 8 * (4 + 8 * 5)] = std::numeric_limits<float>::quiet_NaN();
   fs::path f = dir_ / "nan.nii";
-  write_nifti(f, {{8, 8, 8}, 16, std::string(reinterpret_cast<const char*>(v.data()), v.size() * 4)});
+  write_nifti(f,
+              {{8, 8, 8}, 16, std::string(reinterpret_cast<const char*>(v.data()), v.size() * 4)});
   expect_rejected({f.string(), "--threshold", "100"}, {"nan.nii", "NaN", "(3, 4, 5)"});
 }
 
@@ -102,7 +110,8 @@ TEST_F(BadInput, FourDimensionalImage) {
 }
 
 TEST_F(BadInput, OutputFolderThatCannotBeWritten) {
-  ProcessResult r = run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-o", "/nonexistent-fabrica/out.ply"});
+  ProcessResult r = run(
+      {FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-o", "/nonexistent-fabrica/out.ply"});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent-fabrica"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
@@ -120,7 +129,8 @@ TEST_F(BadInput, NotAnImage) {
 }
 
 TEST_F(BadInput, UnknownOption) {
-  ProcessResult r = run({FABRICA_BIN, "extract", FABRICA_AAL, "--lable", "37", "-o", (dir_ / "o.ply").string()});
+  ProcessResult r =
+      run({FABRICA_BIN, "extract", FABRICA_AAL, "--lable", "37", "-o", (dir_ / "o.ply").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("--lable"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "o.ply"));

@@ -11,14 +11,16 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("fabrica_cli_" + std::to_string(::getpid()) + "_" + name);
+  fs::path d =
+      fs::temp_directory_path() / ("fabrica_cli_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(d);
   return d;
 }
 
 TEST(ExtractCli, ByNameAndByNumberWriteTheSameFile) {
   fs::path a = temp("a.ply"), b = temp("b.ply");
-  ProcessResult ra = run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "Hippocampus_L", "-o", a.string()});
+  ProcessResult ra =
+      run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "Hippocampus_L", "-o", a.string()});
   ProcessResult rb = run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-o", b.string()});
   ASSERT_EQ(ra.code, 0) << ra.err;
   ASSERT_EQ(rb.code, 0) << rb.err;
@@ -35,7 +37,8 @@ TEST(ExtractCli, ByNameAndByNumberWriteTheSameFile) {
 
 TEST(ExtractCli, AllLabelsWritesOneFileNamedAfterEachLabel) {
   fs::path dir = temp("all");
-  ProcessResult r = run({FABRICA_BIN, "extract", FABRICA_AAL, "--all-labels", "-q", "-o", dir.string()});
+  ProcessResult r =
+      run({FABRICA_BIN, "extract", FABRICA_AAL, "--all-labels", "-q", "-o", dir.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.out.empty());
   std::size_t files = 0;
@@ -43,7 +46,10 @@ TEST(ExtractCli, AllLabelsWritesOneFileNamedAfterEachLabel) {
   EXPECT_EQ(files, 116u);
   PointSet h = read_ply(dir / "Hippocampus_L.ply");
   fs::path one = temp("one.ply");
-  ASSERT_EQ(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "Hippocampus_L", "-q", "-o", one.string()}).code, 0);
+  ASSERT_EQ(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "Hippocampus_L", "-q", "-o",
+                 one.string()})
+                .code,
+            0);
   EXPECT_EQ(h.positions, read_ply(one).positions);
   fs::remove_all(dir);
   fs::remove(one);
@@ -51,7 +57,10 @@ TEST(ExtractCli, AllLabelsWritesOneFileNamedAfterEachLabel) {
 
 TEST(ExtractCli, SpacingSubsamples) {
   fs::path a = temp("sub.ply");
-  ASSERT_EQ(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "--spacing", "3", "-q", "-o", a.string()}).code, 0);
+  ASSERT_EQ(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "--spacing", "3", "-q", "-o",
+                 a.string()})
+                .code,
+            0);
   PointSet p = read_ply(a);
   EXPECT_FLOAT_EQ(p.spacing, 3.0f);
   EXPECT_LT(p.size(), 1000u);
@@ -64,8 +73,10 @@ TEST(ExtractCli, ThresholdSelectsIntensities) {
     for (int j = 5; j < 15; ++j)
       for (int i = 5; i < 15; ++i) v[i + 20 * (j + 20 * k)] = 700.0f;
   fs::path f = temp("ct.nii"), out = temp("bone.ply");
-  write_nifti(f, {{20, 20, 20}, 16, std::string(reinterpret_cast<const char*>(v.data()), v.size() * 4)});
-  ProcessResult r = run({FABRICA_BIN, "extract", f.string(), "--threshold", "300:2000", "-o", out.string()});
+  write_nifti(
+      f, {{20, 20, 20}, 16, std::string(reinterpret_cast<const char*>(v.data()), v.size() * 4)});
+  ProcessResult r =
+      run({FABRICA_BIN, "extract", f.string(), "--threshold", "300:2000", "-o", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   PointSet p = read_ply(out);
   EXPECT_EQ(p.size(), 10u * 10u * 10u - 8u * 8u * 8u);  // the shell of a 10^3 cube

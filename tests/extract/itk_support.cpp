@@ -3,15 +3,15 @@
 #include <itkBinaryErodeImageFilter.h>
 #include <itkFlatStructuringElement.h>
 #include <itkGDCMImageIO.h>
+#include <itkGDCMImageIOFactory.h>
 #include <itkImageFileWriter.h>
 #include <itkImageSeriesWriter.h>
 #include <itkMetaDataObject.h>
-#include <itkNumericSeriesFileNames.h>
-#include <itkSubtractImageFilter.h>
+#include <itkMetaImageIOFactory.h>
 #include <itkNiftiImageIOFactory.h>
 #include <itkNrrdImageIOFactory.h>
-#include <itkMetaImageIOFactory.h>
-#include <itkGDCMImageIOFactory.h>
+#include <itkNumericSeriesFileNames.h>
+#include <itkSubtractImageFilter.h>
 
 #include <sstream>
 
@@ -55,7 +55,8 @@ typename itk::Image<Pixel, 3>::Pointer to_itk(const std::vector<Source>& values,
 
 }  // namespace
 
-std::vector<std::int64_t> itk_shell(const std::vector<std::int32_t>& labels, const Grid& grid, std::int32_t label) {
+std::vector<std::int64_t> itk_shell(const std::vector<std::int32_t>& labels, const Grid& grid,
+                                    std::int32_t label) {
   using Image = itk::Image<unsigned char, 3>;
   std::vector<unsigned char> mask(labels.size());
   for (std::size_t n = 0; n < labels.size(); ++n) mask[n] = labels[n] == label;
@@ -80,18 +81,21 @@ std::vector<std::int64_t> itk_shell(const std::vector<std::int32_t>& labels, con
   return shell;
 }
 
-void itk_write(const std::vector<std::int32_t>& labels, const Grid& grid, const std::filesystem::path& path,
+void itk_write(const std::vector<std::int32_t>& labels, const Grid& grid,
+               const std::filesystem::path& path,
                const std::map<std::string, std::string>& metadata) {
   register_io();
   auto image = to_itk<short>(labels, grid);
-  for (const auto& [k, v] : metadata) itk::EncapsulateMetaData<std::string>(image->GetMetaDataDictionary(), k, v);
+  for (const auto& [k, v] : metadata)
+    itk::EncapsulateMetaData<std::string>(image->GetMetaDataDictionary(), k, v);
   auto writer = itk::ImageFileWriter<itk::Image<short, 3>>::New();
   writer->SetInput(image);
   writer->SetFileName(path.string());
   writer->Update();
 }
 
-void itk_write_float(const std::vector<float>& values, const Grid& grid, const std::filesystem::path& path) {
+void itk_write_float(const std::vector<float>& values, const Grid& grid,
+                     const std::filesystem::path& path) {
   register_io();
   auto writer = itk::ImageFileWriter<itk::Image<float, 3>>::New();
   writer->SetInput(to_itk<float>(values, grid));
@@ -99,7 +103,8 @@ void itk_write_float(const std::vector<float>& values, const Grid& grid, const s
   writer->Update();
 }
 
-void itk_write_dicom(const std::vector<std::int32_t>& labels, const Grid& grid, const std::filesystem::path& folder) {
+void itk_write_dicom(const std::vector<std::int32_t>& labels, const Grid& grid,
+                     const std::filesystem::path& folder) {
   register_io();
   using Image3 = itk::Image<short, 3>;
   using Image2 = itk::Image<short, 2>;
@@ -117,8 +122,10 @@ void itk_write_dicom(const std::vector<std::int32_t>& labels, const Grid& grid, 
   std::vector<itk::MetaDataDictionary*> dict_ptrs;
   const auto dir = image->GetDirection();
   std::ostringstream orient;
-  orient << dir[0][0] << "\\" << dir[1][0] << "\\" << dir[2][0] << "\\" << dir[0][1] << "\\" << dir[1][1] << "\\" << dir[2][1];
-  const std::string study = "1.2.826.0.1.3680043.2.1125.1.1", series = "1.2.826.0.1.3680043.2.1125.1.2";
+  orient << dir[0][0] << "\\" << dir[1][0] << "\\" << dir[2][0] << "\\" << dir[0][1] << "\\"
+         << dir[1][1] << "\\" << dir[2][1];
+  const std::string study = "1.2.826.0.1.3680043.2.1125.1.1",
+                    series = "1.2.826.0.1.3680043.2.1125.1.2";
   for (std::int64_t k = 0; k < grid.size[2]; ++k) {
     auto& d = dicts[k];
     Image3::IndexType index{{0, 0, static_cast<itk::IndexValueType>(k)}};

@@ -10,13 +10,16 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path write(const std::string& name, const std::string& text) {
-  fs::path p = fs::temp_directory_path() / ("fabrica_lt_" + std::to_string(::getpid()) + "_" + name);
+  fs::path p =
+      fs::temp_directory_path() / ("fabrica_lt_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(p) << text;
   return p;
 }
 
 TEST(LabelTable, ReadsMricronAtlasTables) {
-  auto t = read_label_table(write("aal.nii.txt", "1 Precentral_L 2001\r\n2 Precentral_R 2002\r\n37 Hippocampus_L 4101\r\n\r\n"));
+  auto t = read_label_table(
+      write("aal.nii.txt",
+            "1 Precentral_L 2001\r\n2 Precentral_R 2002\r\n37 Hippocampus_L 4101\r\n\r\n"));
   EXPECT_EQ(t.names.size(), 3u);
   EXPECT_EQ(t.find("Hippocampus_L"), 37);
   EXPECT_EQ(t.find("hippocampus_l"), 37);
@@ -34,12 +37,15 @@ TEST(LabelTable, ReadsItkSnapLabelFiles) {
 }
 
 TEST(LabelTable, ReadsSlicerColourTables) {
-  auto t = read_label_table(write("slicer.ctbl", "# Color table file\n# 3 values\n0 Background 0 0 0 0\n1 liver 221 130 101 255\n"));
+  auto t = read_label_table(
+      write("slicer.ctbl",
+            "# Color table file\n# 3 values\n0 Background 0 0 0 0\n1 liver 221 130 101 255\n"));
   EXPECT_EQ(t.find("liver"), 1);
 }
 
 TEST(LabelTable, SuggestsNearNames) {
-  auto t = read_label_table(write("near.txt", "37 Hippocampus_L 1\n38 Hippocampus_R 2\n1 Precentral_L 3\n"));
+  auto t = read_label_table(
+      write("near.txt", "37 Hippocampus_L 1\n38 Hippocampus_R 2\n1 Precentral_L 3\n"));
   auto near = t.near("Hipocampus_L");
   ASSERT_GE(near.size(), 2u);
   EXPECT_EQ(near[0], "Hippocampus_L");

@@ -20,12 +20,14 @@ PointSet extract(const Phantom& p, SurfaceOptions o = {}) {
 }
 
 double angle_deg(const glm::dvec3& a, const glm::dvec3& b) {
-  return std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0, 1.0)) * kDegrees;
+  return std::acos(std::clamp(glm::dot(glm::normalize(a), glm::normalize(b)), -1.0, 1.0)) *
+         kDegrees;
 }
 
 double mean_angular_error(const Phantom& p, const PointSet& pts) {
   double sum = 0;
-  for (std::size_t n = 0; n < pts.size(); ++n) sum += angle_deg(pts.normals[n], p.normal(pts.positions[n]));
+  for (std::size_t n = 0; n < pts.size(); ++n)
+    sum += angle_deg(pts.normals[n], p.normal(pts.positions[n]));
   return sum / pts.size();
 }
 
@@ -53,7 +55,8 @@ TEST_P(PhantomTest, NormalsAgreeWithTheAnalyticNormals) {
   PointSet pts = extract(p);
   double mean = mean_angular_error(p, pts);
   std::size_t flipped = 0;
-  for (std::size_t n = 0; n < pts.size(); ++n) flipped += glm::dot(glm::dvec3(pts.normals[n]), p.normal(pts.positions[n])) < 0;
+  for (std::size_t n = 0; n < pts.size(); ++n)
+    flipped += glm::dot(glm::dvec3(pts.normals[n]), p.normal(pts.positions[n])) < 0;
   EXPECT_LT(mean, 6.0) << p.name;
   EXPECT_EQ(flipped, 0u) << p.name << ": normals pointing inward";
   for (const auto& n : pts.normals) ASSERT_NEAR(glm::length(n), 1.0f, 1e-5f);
@@ -67,8 +70,10 @@ TEST(Normals, SmoothedBeatsTheRawBinaryGradientThreefoldOnASphereOfRadius20) {
   binary.normals = NormalMethod::binary_gradient;
   const double ours = mean_angular_error(p, extract(p));
   const double raw = mean_angular_error(p, extract(p, binary));
-  std::printf("mean angular error on the r=20 sphere: smoothed %.3f deg, binary gradient %.3f deg (%.1fx)\n", ours,
-              raw, raw / ours);
+  std::printf(
+      "mean angular error on the r=20 sphere: smoothed %.3f deg, binary gradient %.3f deg "
+      "(%.1fx)\n",
+      ours, raw, raw / ours);
   RecordProperty("smoothed_deg", std::to_string(ours));
   RecordProperty("binary_deg", std::to_string(raw));
   EXPECT_LE(3.0 * ours, raw);
@@ -115,7 +120,8 @@ TEST(Normals, ARotatedDirectionMatrixRotatesThePoints) {
   for (std::size_t n = 0; n < plain.size(); ++n) {
     glm::dvec3 expect = r * glm::dvec3(plain.positions[n]) + t;
     ASSERT_LT(glm::length(glm::dvec3(turned.positions[n]) - expect), 1e-4) << n;
-    ASSERT_LT(glm::length(glm::dvec3(turned.normals[n]) - r * glm::dvec3(plain.normals[n])), 1e-5) << n;
+    ASSERT_LT(glm::length(glm::dvec3(turned.normals[n]) - r * glm::dvec3(plain.normals[n])), 1e-5)
+        << n;
   }
 }
 

@@ -16,7 +16,8 @@ Grid centred_grid(std::array<std::int64_t, 3> size, glm::dvec3 spacing) {
 namespace {
 
 // Inside where the signed distance is <= 0.
-Phantom voxelise(std::string name, Grid grid, std::function<double(const glm::dvec3&)> signed_distance,
+Phantom voxelise(std::string name, Grid grid,
+                 std::function<double(const glm::dvec3&)> signed_distance,
                  std::function<glm::dvec3(const glm::dvec3&)> normal) {
   Phantom p;
   p.name = std::move(name);
@@ -25,7 +26,8 @@ Phantom voxelise(std::string name, Grid grid, std::function<double(const glm::dv
   for (std::int64_t k = 0; k < grid.size[2]; ++k)
     for (std::int64_t j = 0; j < grid.size[1]; ++j)
       for (std::int64_t i = 0; i < grid.size[0]; ++i)
-        p.labels[i + grid.size[0] * (j + grid.size[1] * k)] = signed_distance(grid.world(glm::dvec3(i, j, k))) <= 0;
+        p.labels[i + grid.size[0] * (j + grid.size[1] * k)] =
+            signed_distance(grid.world(glm::dvec3(i, j, k))) <= 0;
   p.distance = [signed_distance](const glm::dvec3& x) { return std::abs(signed_distance(x)); };
   p.normal = std::move(normal);
   return p;
@@ -33,7 +35,9 @@ Phantom voxelise(std::string name, Grid grid, std::function<double(const glm::dv
 
 std::array<std::int64_t, 3> fit(glm::dvec3 half_extent_mm, glm::dvec3 spacing, int margin = 4) {
   std::array<std::int64_t, 3> s{};
-  for (int a = 0; a < 3; ++a) s[a] = 2 * static_cast<std::int64_t>(std::ceil(half_extent_mm[a] / spacing[a])) + 2 * margin + 1;
+  for (int a = 0; a < 3; ++a)
+    s[a] =
+        2 * static_cast<std::int64_t>(std::ceil(half_extent_mm[a] / spacing[a])) + 2 * margin + 1;
   return s;
 }
 
@@ -41,18 +45,22 @@ std::array<std::int64_t, 3> fit(glm::dvec3 half_extent_mm, glm::dvec3 spacing, i
 
 Phantom sphere(double r, glm::dvec3 spacing) {
   const double rmm = r * spacing.x;
-  return voxelise("sphere", centred_grid(fit(glm::dvec3(rmm), spacing), spacing),
-                  [rmm](const glm::dvec3& x) { return glm::length(x) - rmm; },
-                  [](const glm::dvec3& x) { return glm::normalize(x); });
+  return voxelise(
+      "sphere", centred_grid(fit(glm::dvec3(rmm), spacing), spacing),
+      [rmm](const glm::dvec3& x) { return glm::length(x) - rmm; },
+      [](const glm::dvec3& x) { return glm::normalize(x); });
 }
 
 Phantom ellipsoid(glm::dvec3 a, glm::dvec3 spacing) {
   auto q = [a](const glm::dvec3& x) { return glm::dot(x / a, x / a); };
   auto grad = [a](const glm::dvec3& x) { return 2.0 * x / (a * a); };
   // First-order distance (q - 1) / |grad q|: exact to second order near the surface.
-  return voxelise("ellipsoid", centred_grid(fit(a, spacing), spacing),
-                  [q, grad](const glm::dvec3& x) { return (q(x) - 1.0) / std::max(1e-12, glm::length(grad(x))); },
-                  [grad](const glm::dvec3& x) { return glm::normalize(grad(x)); });
+  return voxelise(
+      "ellipsoid", centred_grid(fit(a, spacing), spacing),
+      [q, grad](const glm::dvec3& x) {
+        return (q(x) - 1.0) / std::max(1e-12, glm::length(grad(x)));
+      },
+      [grad](const glm::dvec3& x) { return glm::normalize(grad(x)); });
 }
 
 Phantom torus(double R, double r) {
@@ -61,24 +69,29 @@ Phantom torus(double R, double r) {
     double l = glm::length(flat);
     return l > 0 ? flat * (R / l) : glm::dvec3(R, 0, 0);
   };
-  return voxelise("torus", centred_grid(fit(glm::dvec3(R + r, R + r, r), glm::dvec3(1)), glm::dvec3(1)),
-                  [axis_point, r](const glm::dvec3& x) { return glm::length(x - axis_point(x)) - r; },
-                  [axis_point](const glm::dvec3& x) { return glm::normalize(x - axis_point(x)); });
+  return voxelise(
+      "torus", centred_grid(fit(glm::dvec3(R + r, R + r, r), glm::dvec3(1)), glm::dvec3(1)),
+      [axis_point, r](const glm::dvec3& x) { return glm::length(x - axis_point(x)) - r; },
+      [axis_point](const glm::dvec3& x) { return glm::normalize(x - axis_point(x)); });
 }
 
 Phantom nested_shells(double inner, double outer) {
   const double mid = 0.5 * (inner + outer);
-  return voxelise("nested_shells", centred_grid(fit(glm::dvec3(outer), glm::dvec3(1)), glm::dvec3(1)),
-                  [inner, outer](const glm::dvec3& x) {
-                    double l = glm::length(x);
-                    return std::max(l - outer, inner - l);
-                  },
-                  [mid](const glm::dvec3& x) { return glm::length(x) > mid ? glm::normalize(x) : -glm::normalize(x); });
+  return voxelise(
+      "nested_shells", centred_grid(fit(glm::dvec3(outer), glm::dvec3(1)), glm::dvec3(1)),
+      [inner, outer](const glm::dvec3& x) {
+        double l = glm::length(x);
+        return std::max(l - outer, inner - l);
+      },
+      [mid](const glm::dvec3& x) {
+        return glm::length(x) > mid ? glm::normalize(x) : -glm::normalize(x);
+      });
 }
 
 Phantom plate(int extent) {
   const double h = 0.5 * extent;
-  // The plate is the slab |z| <= 0.5 (one voxel) and |x|, |y| <= h: the faces that matter are z = +-0.5.
+  // The plate is the slab |z| <= 0.5 (one voxel) and |x|, |y| <= h: the faces that matter are z =
+  // +-0.5.
   Grid g = centred_grid({extent + 8, extent + 8, 9}, glm::dvec3(1));
   Phantom p;
   p.name = "plate";
@@ -88,7 +101,8 @@ Phantom plate(int extent) {
     for (std::int64_t j = 0; j < g.size[1]; ++j)
       for (std::int64_t i = 0; i < g.size[0]; ++i) {
         glm::dvec3 x = g.world(glm::dvec3(i, j, k));
-        p.labels[i + g.size[0] * (j + g.size[1] * k)] = std::abs(x.z) < 0.25 && std::abs(x.x) < h && std::abs(x.y) < h;
+        p.labels[i + g.size[0] * (j + g.size[1] * k)] =
+            std::abs(x.z) < 0.25 && std::abs(x.x) < h && std::abs(x.y) < h;
       }
   p.distance = [h](const glm::dvec3& x) {
     // Distance to the box |x|,|y| <= h, |z| <= 0.5, measured to its boundary.

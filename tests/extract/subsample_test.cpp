@@ -18,11 +18,13 @@ TEST(Subsample, KeepsAtMostOnePointPerCellAndCoversEveryOccupiedCell) {
   const double cell = 3.0;
   PointSet sparse = subsample(dense, cell);
   auto key = [&](const glm::vec3& x) {
-    return std::array<long, 3>{long(std::floor(x.x / cell)), long(std::floor(x.y / cell)), long(std::floor(x.z / cell))};
+    return std::array<long, 3>{long(std::floor(x.x / cell)), long(std::floor(x.y / cell)),
+                               long(std::floor(x.z / cell))};
   };
   std::set<std::array<long, 3>> occupied, kept;
   for (const auto& x : dense.positions) occupied.insert(key(x));
-  for (const auto& x : sparse.positions) EXPECT_TRUE(kept.insert(key(x)).second) << "two points in one cell";
+  for (const auto& x : sparse.positions)
+    EXPECT_TRUE(kept.insert(key(x)).second) << "two points in one cell";
   EXPECT_EQ(kept, occupied);
   EXPECT_FLOAT_EQ(sparse.spacing, 3.0f);
   EXPECT_EQ(sparse.normals.size(), sparse.size());

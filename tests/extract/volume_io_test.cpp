@@ -13,7 +13,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("fabrica_test_" + name + "_" + std::to_string(::getpid()));
+  fs::path d =
+      fs::temp_directory_path() / ("fabrica_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -21,7 +22,8 @@ fs::path temp_dir(const std::string& name) {
 
 Phantom rotated_ellipsoid() {
   Phantom e = ellipsoid(glm::dvec3(9, 7, 5), glm::dvec3(0.9, 1.1, 2.0));
-  e.grid.direction = glm::dmat3(glm::rotate(glm::dmat4(1.0), 0.4, glm::normalize(glm::dvec3(0.3, -1, 2))));
+  e.grid.direction =
+      glm::dmat3(glm::rotate(glm::dmat4(1.0), 0.4, glm::normalize(glm::dvec3(0.3, -1, 2))));
   e.grid.origin = glm::dvec3(-20.5, 33.25, 7);
   return e;
 }
@@ -50,7 +52,8 @@ TEST_P(FormatTest, GeometryAndLabelsSurviveAWriteAndRead) {
   fs::remove_all(file.parent_path());
 }
 
-INSTANTIATE_TEST_SUITE_P(Formats, FormatTest, ::testing::Values(".nii.gz", ".nii", ".nrrd", ".mha", ".mhd"));
+INSTANTIATE_TEST_SUITE_P(Formats, FormatTest,
+                         ::testing::Values(".nii.gz", ".nii", ".nrrd", ".mha", ".mhd"));
 
 TEST(VolumeIo, ADicomSeriesFolderReadsAsOneVolume) {
   Phantom e = ellipsoid(glm::dvec3(9, 7, 5), glm::dvec3(0.8, 0.8, 2.5));
@@ -67,7 +70,8 @@ TEST(VolumeIo, SlicerSegNrrdNamesItsSegments) {
   Phantom s = sphere(5);
   for (auto& l : s.labels) l *= 3;
   fs::path file = temp_dir("seg") / "liver.seg.nrrd";
-  itk_write(s.labels, s.grid, file, {{"Segment0_Name", "liver"}, {"Segment0_LabelValue", "3"}, {"Segment0_Layer", "0"}});
+  itk_write(s.labels, s.grid, file,
+            {{"Segment0_Name", "liver"}, {"Segment0_LabelValue", "3"}, {"Segment0_Layer", "0"}});
   LabelVolume v = read_label_volume(file);
   ASSERT_TRUE(v.table);
   EXPECT_EQ(v.table->find("liver"), 3);

@@ -58,9 +58,11 @@ TEST(Ply, ProvenanceCannotBreakTheHeader) {
 
 TEST(Ply, ReadsAsciiWithExtraPropertiesAndFaces) {
   fs::path f = temp("ascii.ply");
-  std::ofstream(f) << "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
-                      "property double z\nproperty uchar red\nelement face 1\nproperty list uchar int vertex_indices\n"
-                      "end_header\n1 2 3 255\n4 5 6 0\n3 0 1 1\n";
+  std::ofstream(f)
+      << "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+         "property double z\nproperty uchar red\nelement face 1\nproperty list uchar int "
+         "vertex_indices\n"
+         "end_header\n1 2 3 255\n4 5 6 0\n3 0 1 1\n";
   PointSet q = read_ply(f);
   ASSERT_EQ(q.size(), 2u);
   EXPECT_EQ(q.positions[1], glm::vec3(4, 5, 6));
@@ -73,8 +75,9 @@ TEST(Ply, TruncatedAndMalformedFilesAreErrors) {
   fs::path f = temp("short.ply");
   std::ofstream(f, std::ios::binary) << bytes.substr(0, bytes.size() - 5);
   EXPECT_THROW(read_ply(f), Error);
-  std::ofstream(f, std::ios::binary) << "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n"
-                                        "property float x\nproperty float y\nproperty float z\nend_header\n";
+  std::ofstream(f, std::ios::binary)
+      << "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n"
+         "property float x\nproperty float y\nproperty float z\nend_header\n";
   EXPECT_THROW(read_ply(f), Error);
   std::ofstream(f, std::ios::binary) << "plx\n";
   EXPECT_THROW(read_ply(f), Error);

@@ -12,7 +12,7 @@
 namespace fabrica {
 
 struct LabelTable {
-  std::filesystem::path source;            // where the names came from
+  std::filesystem::path source;  // where the names came from
   std::map<std::int64_t, std::string> names;
 
   // The label of a name: exact match first, then case-insensitive. nullopt if none.

@@ -21,9 +21,9 @@ namespace fabrica {
 // i + size[0] * (j + size[1] * k); its centre is at world(i, j, k).
 struct Grid {
   std::array<std::int64_t, 3> size{0, 0, 0};
-  glm::dvec3 spacing{1.0};     // mm along i, j, k
-  glm::dvec3 origin{0.0};      // RAS mm of the centre of voxel (0, 0, 0)
-  glm::dmat3 direction{1.0};   // columns: RAS unit vectors of the i, j, k axes
+  glm::dvec3 spacing{1.0};    // mm along i, j, k
+  glm::dvec3 origin{0.0};     // RAS mm of the centre of voxel (0, 0, 0)
+  glm::dmat3 direction{1.0};  // columns: RAS unit vectors of the i, j, k axes
 
   std::int64_t voxels() const { return size[0] * size[1] * size[2]; }
   // RAS mm of a (fractional) voxel index.

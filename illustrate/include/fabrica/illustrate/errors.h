@@ -16,7 +16,8 @@ struct FileLoc {
   int column = 0;
 
   FileLoc() = default;
-  FileLoc(const std::filesystem::path& f, int l = 0, int c = 0) : file(f.string()), line(l), column(c) {}
+  FileLoc(const std::filesystem::path& f, int l = 0, int c = 0)
+      : file(f.string()), line(l), column(c) {}
   // "file", "file:12" or "file:12:7".
   std::string str() const;
 };
