@@ -17,8 +17,10 @@ namespace {
 fs::path temporary_beside(const fs::path& dest) {
   static std::atomic<int> counter{0};
   fs::path dir = dest.parent_path();
-  std::string name = "." + dest.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                     std::to_string(counter++);
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + string.
+  std::string name(".");
+  name.append(dest.filename().string()).append(".tmp-").append(std::to_string(::getpid()));
+  name.append("-").append(std::to_string(counter++));
   return dir.empty() ? fs::path(name) : dir / name;
 }
 
@@ -110,8 +112,7 @@ std::string safe_file_name(const std::string& name) {
       pending = true;
     }
   }
-  if (out.empty() || out == "." || out == "..") out = "_" + out;
-  if (out.front() == '.') out = "_" + out;
+  if (out.empty() || out.front() == '.') out.insert(out.begin(), '_');
   return out;
 }
 
