@@ -7,6 +7,7 @@
 #include "args.h"
 #include "commands.h"
 #include "fabrica/extract/label_table.h"
+#include "fabrica/extract/mesh.h"
 #include "fabrica/extract/selection.h"
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
@@ -20,7 +21,8 @@ constexpr const char* kHelp = R"(usage: fabrica info FILE [--labels-file TABLE]
 
 Prints what FILE holds. Volumes (NIfTI, NRRD, MetaImage, a DICOM folder): size, spacing,
 origin, orientation, value range, and for label images every label present with its voxel
-count and name. Point sets (PLY): point count, bounds, spacing and provenance.
+count and name. Point sets (PLY): point count, bounds, spacing and provenance. Meshes
+(OBJ, OFF, STL, PLY with faces): vertex, face and edge counts and bounds.
 )";
 
 bool is_ply(const fs::path& p) {
@@ -61,6 +63,13 @@ int info_command(int argc, char** argv) {
     throw Error(FileLoc("command line"), "fabrica info takes one FILE");
   const fs::path path = args.positional()[0];
 
+  if (is_mesh_file(path)) {
+    MeshInfo m = read_mesh_info(path);
+    std::printf("file         %s\nkind         mesh\nvertices     %zu\nfaces        %zu (%zu triangles)\nedges        %zu\n",
+                path.c_str(), m.vertices, m.faces, m.triangles, m.edges);
+    std::cout << "bounds       " << m.bounds << "\n";
+    return 0;
+  }
   if (is_ply(path)) {
     PointSet p = read_ply(path);
     Bounds b = p.bounds();

@@ -95,3 +95,32 @@ TEST(InfoCli, NamesLabelsWithCounts) {
 
 }  // namespace
 }  // namespace fabrica::test
+
+namespace fabrica::test {
+namespace {
+
+TEST(InfoCli, MeshesGiveCountsAndBounds) {
+  fs::path off = temp("cube.off"), obj = temp("tri.obj"), bad = temp("bad.off");
+  std::ofstream(off) << "OFF\n8 6 0\n0 0 0\n2 0 0\n2 3 0\n0 3 0\n0 0 4\n2 0 4\n2 3 4\n0 3 4\n"
+                        "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 2 3 7 6\n4 1 2 6 5\n4 0 4 7 3\n";
+  ProcessResult r = run({FABRICA_BIN, "info", off.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("vertices     8"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("faces        6 (0 triangles)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[2, 3, 4]"), std::string::npos) << r.out;
+  std::ofstream(obj) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  r = run({FABRICA_BIN, "info", obj.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("faces        1 (1 triangles)"), std::string::npos) << r.out;
+  std::ofstream(bad) << "OFF\n3 1 0\n0 0 0\n";
+  r = run({FABRICA_BIN, "info", bad.string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("bad.off"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  fs::remove(off);
+  fs::remove(obj);
+  fs::remove(bad);
+}
+
+}  // namespace
+}  // namespace fabrica::test
