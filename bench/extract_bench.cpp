@@ -2,7 +2,7 @@
 // 512^3 label volume. VTK's flying edges runs from bench/vtk_flying_edges.py; bench/run.sh
 // runs both in one go. Timings exclude reading the file, which every method shares.
 //
-//   bench_extract AAL.nii.gz [--repeat N] [--itk-all-repeat N]
+//   bench_extract AAL.nii.gz [--repeat N] [--itk-all-repeat N] [--only-512]
 
 #include <algorithm>
 #include <chrono>
@@ -63,9 +63,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   int repeat = 7, itk_all_repeat = 1;
-  for (int a = 2; a + 1 < argc; a += 2) {
-    if (!std::strcmp(argv[a], "--repeat")) repeat = std::atoi(argv[a + 1]);
-    if (!std::strcmp(argv[a], "--itk-all-repeat")) itk_all_repeat = std::atoi(argv[a + 1]);
+  bool only_big = false;
+  for (int a = 2; a < argc; ++a) {
+    if (!std::strcmp(argv[a], "--repeat") && a + 1 < argc)
+      repeat = std::atoi(argv[++a]);
+    else if (!std::strcmp(argv[a], "--itk-all-repeat") && a + 1 < argc)
+      itk_all_repeat = std::atoi(argv[++a]);
+    else if (!std::strcmp(argv[a], "--only-512"))
+      only_big = true;
   }
   LabelVolume aal = read_label_volume(argv[1]);
   auto counts = label_counts(aal.labels);
@@ -78,38 +83,41 @@ int main(int argc, char** argv) {
   LabelSets one_set;
   one_set.add(hippocampus, 0);
 
-  std::printf("AAL %lldx%lldx%lld, %zu labels; medians of %d runs (ITK all labels: %d)\n\n",
-              (long long)aal.grid.size[0], (long long)aal.grid.size[1], (long long)aal.grid.size[2],
-              structures.size(), repeat, itk_all_repeat);
-  std::printf("| task | method | seconds (median) | points |\n|---|---|---|---|\n");
   std::size_t points = 0;
-  double read =
-      time_median(std::max(3, repeat / 2), [&] { LabelVolume v = read_label_volume(argv[1]); });
-  std::printf("| read aal.nii.gz | ITK reader (shared by all methods) | %.4f | |\n", read);
+  if (!only_big) {
+    std::printf("AAL %lldx%lldx%lld, %zu labels; medians of %d runs (ITK all labels: %d)\n\n",
+                (long long)aal.grid.size[0], (long long)aal.grid.size[1],
+                (long long)aal.grid.size[2], structures.size(), repeat, itk_all_repeat);
+    std::printf("| task | method | seconds (median) | points |\n|---|---|---|---|\n");
+    double read =
+        time_median(std::max(3, repeat / 2), [&] { LabelVolume v = read_label_volume(argv[1]); });
+    std::printf("| read aal.nii.gz | ITK reader (shared by all methods) | %.4f | |\n", read);
 
-  double f1 = time_median(
-      repeat, [&] { points = surface_points(aal.labels, aal.grid, one_set)[0].size(); });
-  std::printf("| Hippocampus_L | fabrica extract (2 threads) | %.4f | %zu |\n", f1, points);
-  double i1 =
-      time_median(repeat, [&] { points = bench::itk_chain(aal.labels, aal.grid, hippocampus); });
-  std::printf("| Hippocampus_L | ITK chain (paper) | %.4f | %zu |\n", i1, points);
+    double f1 = time_median(
+        repeat, [&] { points = surface_points(aal.labels, aal.grid, one_set)[0].size(); });
+    std::printf("| Hippocampus_L | fabrica extract (2 threads) | %.4f | %zu |\n", f1, points);
+    double i1 =
+        time_median(repeat, [&] { points = bench::itk_chain(aal.labels, aal.grid, hippocampus); });
+    std::printf("| Hippocampus_L | ITK chain (paper) | %.4f | %zu |\n", i1, points);
 
-  double fa =
-      time_median(repeat, [&] { points = total(surface_points(aal.labels, aal.grid, all_sets)); });
-  std::printf("| all 116 labels | fabrica extract (2 threads) | %.4f | %zu |\n", fa, points);
-  SurfaceOptions single;
-  single.threads = 1;
-  double fa1 = time_median(
-      repeat, [&] { points = total(surface_points(aal.labels, aal.grid, all_sets, single)); });
-  std::printf("| all 116 labels | fabrica extract (1 thread) | %.4f | %zu |\n", fa1, points);
-  double ia = time_median(itk_all_repeat, [&] {
-    points = 0;
-    for (const auto& s : structures) points += bench::itk_chain(aal.labels, aal.grid, s.labels[0]);
-  });
-  std::printf("| all 116 labels | ITK chain (paper), one label at a time | %.3f | %zu |\n", ia,
-              points);
-  std::printf("\nratios: ITK chain / fabrica = %.0fx (one label), %.0fx (all labels)\n\n", i1 / f1,
-              ia / fa);
+    double fa = time_median(
+        repeat, [&] { points = total(surface_points(aal.labels, aal.grid, all_sets)); });
+    std::printf("| all 116 labels | fabrica extract (2 threads) | %.4f | %zu |\n", fa, points);
+    SurfaceOptions single;
+    single.threads = 1;
+    double fa1 = time_median(
+        repeat, [&] { points = total(surface_points(aal.labels, aal.grid, all_sets, single)); });
+    std::printf("| all 116 labels | fabrica extract (1 thread) | %.4f | %zu |\n", fa1, points);
+    double ia = time_median(itk_all_repeat, [&] {
+      points = 0;
+      for (const auto& s : structures)
+        points += bench::itk_chain(aal.labels, aal.grid, s.labels[0]);
+    });
+    std::printf("| all 116 labels | ITK chain (paper), one label at a time | %.3f | %zu |\n", ia,
+                points);
+    std::printf("\nratios: ITK chain / fabrica = %.0fx (one label), %.0fx (all labels)\n\n",
+                i1 / f1, ia / fa);
+  }
 
   // A 512^3 label volume: AAL resampled (nearest neighbour) to 512^3 voxels of 0.424 mm.
   Grid big;

@@ -15,6 +15,17 @@ build/bench/bench_extract "$aal" --repeat "$repeat" | tee /tmp/fabrica_bench.$$
 read -r _ vtk_s vtk_points vtk_labels <<<"$vtk"
 fab_s=$(awk -F'|' '/all 116 labels \| fabrica extract \(2 threads\)/ {gsub(/ /,"",$4); print $4}' /tmp/fabrica_bench.$$)
 rm -f /tmp/fabrica_bench.$$
+# The same extraction as a user runs it: a fresh process each time (cold memory), with
+# reading and writing the 116 PLY files.
+out=$(mktemp -d)
+cold=()
+for _ in $(seq "$repeat"); do
+  cold+=("$(build/fabrica extract "$aal" --all-labels -v -o "$out/aal" 2>&1 >/dev/null | awk '/^read/ {print $2, $5} /^total/ {print $2}' | xargs)")
+done
+rm -rf "$out"
+printf '%s\n' "${cold[@]}" | awk '{r[NR]=$1; s[NR]=$2; t[NR]=$3} END {
+  n = asort(r); asort(s); asort(t); m = int((n + 1) / 2);
+  printf "\nfabrica extract --all-labels as a command (fresh process, median of %d): read %.3f s, surface %.3f s, total %.3f s\n", n, r[m], s[m], t[m] }'
 echo
 echo "| all $vtk_labels labels | VTK vtkDiscreteFlyingEdges3D + vtkPolyDataNormals | $vtk_s | $vtk_points |"
 awk -v v="$vtk_s" -v f="$fab_s" 'BEGIN { printf "ratio: VTK / fabrica = %.1fx (all labels)\n", v / f }'

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 #include <set>
+#include <sstream>
 
 #include "args.h"
 #include "commands.h"
@@ -33,7 +34,8 @@ selection (one of):
 
 options:
   --labels-file FILE   label table to use instead of the one found beside the volume
-  --smooth MM          Gaussian sigma for normals (default: the largest voxel spacing)
+  --smooth MM          Gaussian sigma for normals (default: the largest voxel
+                       spacing, at most twice the smallest)
   --normals METHOD     smoothed (default) or binary (the raw mask gradient, for comparison)
   --no-subvoxel        keep points at voxel centres (default: on the smoothed surface)
   --spacing MM         subsample to at most one point per MM cube
@@ -166,14 +168,13 @@ int extract_command(int argc, char** argv) {
   }
   bar.finish();
 
-  std::string method =
-      options.normals == NormalMethod::binary_gradient
-          ? "binary mask gradient"
-          : "smoothed mask gradient, sigma " +
-                std::to_string(options.smooth_mm > 0
-                                   ? options.smooth_mm
-                                   : std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z})) +
-                " mm" + (options.subvoxel ? ", subvoxel" : "");
+  std::ostringstream method;
+  if (options.normals == NormalMethod::binary_gradient) {
+    method << "binary mask gradient";
+  } else {
+    method << "smoothed mask gradient, sigma " << smoothing_sigma_mm(grid, options) << " mm"
+           << (options.subvoxel ? ", subvoxel" : "");
+  }
   std::set<std::string> used;
   for (auto& o : outputs) {
     if (spacing > 0)
@@ -185,7 +186,7 @@ int extract_command(int argc, char** argv) {
     o.points.provenance = {
         "source " + fs::absolute(input).lexically_normal().string(),
         "structure " + o.structure.name + (labels.empty() ? "" : " labels " + labels),
-        "frame RAS mm", "normals " + method, "version 0.1.0"};
+        "frame RAS mm", "normals " + method.str(), "version 0.1.0"};
     if (o.points.empty())
       throw Error(FileLoc(input), "structure " + o.structure.name + " has no surface points");
     const std::string bytes = ply_bytes(o.points);

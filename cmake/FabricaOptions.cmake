@@ -3,6 +3,11 @@
 add_library(fabrica_options INTERFACE)
 add_library(fabrica::options ALIAS fabrica_options)
 target_compile_options(fabrica_options INTERFACE -Wall -Wextra)
+# GCC 12's -Wrestrict misfires inside std::string concatenation at -O2 (GCC bug 105329):
+# it reports overlaps of 2^63 bytes in libstdc++'s own code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(fabrica_options INTERFACE -Wno-restrict)
+endif()
 if(FABRICA_SANITIZE)
   target_compile_options(fabrica_options INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -6,10 +6,13 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <exception>
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 #include <memory>
+#include <sstream>
 #include <thread>
+#include <unordered_map>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -17,6 +20,15 @@
 #include "fabrica/illustrate/errors.h"
 
 namespace fabrica {
+
+double smoothing_sigma_mm(const Grid& grid, const SurfaceOptions& options) {
+  if (options.smooth_mm > 0) return options.smooth_mm;
+  // Smoothing must reach across the coarsest voxel steps to hide their staircase, but not
+  // blur fine in-plane detail of thick-slice CT: the largest spacing, at most twice the smallest.
+  const double lo = std::min({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+  const double hi = std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+  return std::min(hi, 2.0 * lo);
+}
 
 void LabelSets::add(std::int32_t label, int set) {
   map_[label] = set;
@@ -39,6 +51,39 @@ void advise_huge_pages(void* p, std::size_t bytes) {
   if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
 }
 
+// Worker threads for `items` pieces of work: the request (0 = one per core), never more than
+// the cores or the pieces.
+int worker_count(int requested, std::size_t items) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int want = requested > 0 ? std::min(requested, cores) : cores;
+  return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(want, items)));
+}
+
+// Runs fn(w) for w in [0, workers), w = 0 on the calling thread. Every thread is joined
+// whatever happens; the first exception thrown by any of them is rethrown here.
+template <class Fn>
+void parallel(int workers, Fn&& fn) {
+  std::vector<std::exception_ptr> errors(workers);
+  auto guarded = [&](int w) {
+    try {
+      fn(w);
+    } catch (...) {
+      errors[w] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  try {
+    for (int w = 1; w < workers; ++w) pool.emplace_back(guarded, w);
+  } catch (...) {
+    // Could not start another thread: the work is pulled from shared counters, so the
+    // threads already running, and this one, still do all of it.
+  }
+  guarded(0);
+  for (auto& t : pool) t.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
 // How the extractor asks about voxels: set_of(v) gives a voxel's set (-1 for none); in(v, s)
 // whether it belongs to set s; bits(p, taps, s) the pattern of `taps` consecutive voxels from
 // p that belong to s (bit t for p[t]), reading at most span(taps) voxels.
@@ -49,14 +94,20 @@ class SetLookup {
   explicit SetLookup(const LabelSets& sets) {
     if (sets.empty()) return;
     lo_ = sets.map().begin()->first;
-    std::int64_t hi = sets.map().rbegin()->first;
-    if (hi - lo_ >= (std::int64_t{1} << 24))
-      throw Error(FileLoc(), "selected labels span " + std::to_string(hi - lo_ + 1) +
-                                 " values; Fabrica handles label ranges up to 16777216");
-    table_.assign(static_cast<std::size_t>(hi - lo_ + 1), -1);
-    for (const auto& [label, set] : sets.map()) table_[static_cast<std::size_t>(label - lo_)] = set;
+    const std::int64_t hi = sets.map().rbegin()->first;
+    if (hi - lo_ < (std::int64_t{1} << 24)) {
+      table_.assign(static_cast<std::size_t>(hi - lo_ + 1), -1);
+      for (const auto& [label, set] : sets.map())
+        table_[static_cast<std::size_t>(label - lo_)] = set;
+    } else {  // labels spread too far for a table: a hash map, slower but exact
+      sparse_.insert(sets.map().begin(), sets.map().end());
+    }
   }
   int set_of(std::int32_t label) const {
+    if (!sparse_.empty()) {
+      auto it = sparse_.find(label);
+      return it == sparse_.end() ? -1 : it->second;
+    }
     std::uint64_t off = static_cast<std::uint64_t>(static_cast<std::int64_t>(label) - lo_);
     return off < table_.size() ? table_[off] : -1;
   }
@@ -71,6 +122,7 @@ class SetLookup {
  private:
   std::int64_t lo_ = 0;
   std::vector<int> table_;
+  std::unordered_map<std::int32_t, int> sparse_;
 };
 
 // Every set is one label (--all-labels, a single --label): membership is one compare, four
@@ -208,10 +260,17 @@ class Extractor {
     to_world_ = a;
     covector_ = glm::transpose(glm::inverse(a));
     half_diagonal_ = 0.5 * glm::length(grid.spacing);
-    double sigma = options.smooth_mm > 0
-                       ? options.smooth_mm
-                       : std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z});
-    for (int c = 0; c < 3; ++c) kernels_.emplace_back(std::max(0.6, sigma / grid.spacing[c]));
+    const double sigma = smoothing_sigma_mm(grid, options);
+    for (int c = 0; c < 3; ++c) {
+      const double voxels = sigma / grid.spacing[c];
+      if (!(voxels <= kMaxSigmaVoxels)) {
+        std::ostringstream m;
+        m << "sigma " << sigma << " mm is " << voxels << " voxels along axis " << c << "; at most "
+          << kMaxSigmaVoxels << " are allowed";
+        throw Error(FileLoc("--smooth"), m.str());
+      }
+      kernels_.emplace_back(std::max(0.6, voxels));
+    }
   }
 
   // Calls emit(set, i, j, k) for every shell voxel of slices [k0, k1), in voxel order.
@@ -333,15 +392,13 @@ class Extractor {
   }
 
   std::vector<PointSet> run() const {
-    int threads = opt_.threads > 0
-                      ? opt_.threads
-                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    const std::int64_t per = std::max<std::int64_t>(4, nz_ / (8 * threads));
+    const int cores = worker_count(opt_.threads, static_cast<std::size_t>(nz_));
+    const std::int64_t per = std::max<std::int64_t>(4, nz_ / (8 * cores));
     std::vector<Chunk> chunks;
     for (std::int64_t k = 0; k < nz_; k += per) chunks.push_back({k, std::min(nz_, k + per), {}});
     std::atomic<std::size_t> next{0};
     std::atomic<std::int64_t> done{0};
-    auto work = [&](bool reporter) {
+    parallel(worker_count(opt_.threads, chunks.size()), [&](int worker) {
       for (std::size_t c; (c = next++) < chunks.size();) {
         Chunk& ch = chunks[c];
         // Room for one sample per 16 voxels without reallocating; untouched room costs nothing.
@@ -351,14 +408,9 @@ class Extractor {
           point(s, i, j, k, ch.samples);
         });
         std::int64_t d = done += ch.k1 - ch.k0;
-        if (reporter && opt_.progress) opt_.progress(double(d) / double(nz_));
+        if (worker == 0 && opt_.progress) opt_.progress(double(d) / double(nz_));
       }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < std::min<int>(threads, static_cast<int>(chunks.size())); ++t)
-      pool.emplace_back(work, false);
-    work(true);
-    for (auto& t : pool) t.join();
+    });
     if (opt_.progress) opt_.progress(1.0);
 
     // Gather: exact sizes first, so each set's arrays are allocated once.
@@ -448,6 +500,11 @@ class Extractor {
   std::vector<Kernel> kernels_;
 };
 
+// True when there is nothing to scan (an empty axis).
+bool empty_grid(const Grid& grid) {
+  return grid.size[0] <= 0 || grid.size[1] <= 0 || grid.size[2] <= 0;
+}
+
 void check_size(const Grid& grid, std::size_t voxels) {
   if (grid.voxels() != static_cast<std::int64_t>(voxels))
     throw Error(FileLoc(), "volume has " + std::to_string(voxels) + " voxels but its grid " +
@@ -460,6 +517,7 @@ std::vector<PointSet> surface_points(const std::vector<std::int32_t>& labels, co
                                      const LabelSets& sets, const SurfaceOptions& options) {
   check_size(grid, labels.size());
   if (sets.empty()) return {};
+  if (empty_grid(grid)) return std::vector<PointSet>(sets.sets());
   if (sets.sets() <= CodeLookup::kMaxSets) {
     // Recode to one byte per voxel (unions of labels become one code), in parallel slabs.
     SetLookup lookup(sets);
@@ -467,20 +525,16 @@ std::vector<PointSet> surface_points(const std::vector<std::int32_t>& labels, co
     // faults otherwise cost more than the recoding itself on a virtual machine.
     std::unique_ptr<std::uint8_t[]> codes(new std::uint8_t[labels.size()]);
     advise_huge_pages(codes.get(), labels.size());
-    const int threads = options.threads > 0
-                            ? options.threads
-                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    auto recode = [&](std::size_t a, std::size_t b) {
-      for (std::size_t n = a; n < b; ++n)
-        codes[n] = static_cast<std::uint8_t>(lookup.set_of(labels[n]) + 1);
-    };
-    std::vector<std::thread> pool;
-    const std::size_t per = (labels.size() + threads - 1) / threads;
-    for (int t = 1; t < threads; ++t)
-      pool.emplace_back(recode, std::min(labels.size(), t * per),
-                        std::min(labels.size(), (t + 1) * per));
-    recode(0, std::min(labels.size(), per));
-    for (auto& t : pool) t.join();
+    constexpr std::size_t kBlock = std::size_t{1} << 20;
+    const std::size_t blocks = (labels.size() + kBlock - 1) / kBlock;
+    std::atomic<std::size_t> next{0};
+    parallel(worker_count(options.threads, blocks), [&](int) {
+      for (std::size_t b; (b = next++) < blocks;) {
+        const std::size_t end = std::min(labels.size(), (b + 1) * kBlock);
+        for (std::size_t n = b * kBlock; n < end; ++n)
+          codes[n] = static_cast<std::uint8_t>(lookup.set_of(labels[n]) + 1);
+      }
+    });
     CodeLookup code_lookup;
     return Extractor<std::uint8_t, CodeLookup>(codes.get(), grid, code_lookup, sets.sets(), options)
         .run();
@@ -499,6 +553,7 @@ std::vector<PointSet> surface_points(const std::vector<std::int32_t>& labels, co
 PointSet surface_points(const std::vector<std::uint8_t>& mask, const Grid& grid,
                         const SurfaceOptions& options) {
   check_size(grid, mask.size());
+  if (empty_grid(grid)) return {};
   MaskLookup lookup;
   auto sets = Extractor<std::uint8_t, MaskLookup>(mask.data(), grid, lookup, 1, options).run();
   return std::move(sets[0]);
@@ -507,6 +562,7 @@ PointSet surface_points(const std::vector<std::uint8_t>& mask, const Grid& grid,
 std::vector<std::vector<std::int64_t>> shell_voxels(const std::vector<std::int32_t>& labels,
                                                     const Grid& grid, const LabelSets& sets) {
   check_size(grid, labels.size());
+  if (empty_grid(grid)) return std::vector<std::vector<std::int64_t>>(sets.sets());
   SetLookup lookup(sets);
   SurfaceOptions options;
   Extractor<std::int32_t, SetLookup> x(labels.data(), grid, lookup, sets.sets(), options);

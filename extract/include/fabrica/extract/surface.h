@@ -25,8 +25,9 @@ enum class NormalMethod {
 
 struct SurfaceOptions {
   NormalMethod normals = NormalMethod::smoothed;
-  // Gaussian sigma in mm; 0 means the largest voxel spacing. Each axis takes at least 0.6
-  // voxels, so thick CT slices are still smoothed across.
+  // Gaussian sigma in mm; 0 means the largest voxel spacing, but at most twice the smallest. Each
+  // axis takes at least 0.6 voxels, so thick CT slices are still smoothed across, and at most
+  // kMaxSigmaVoxels.
   double smooth_mm = 0.0;
   bool subvoxel = true;
   // Worker threads; 0 means one per core.
@@ -34,6 +35,12 @@ struct SurfaceOptions {
   // Called from one thread with the fraction done, in [0, 1].
   std::function<void(double)> progress;
 };
+
+// The largest Gaussian sigma, in voxels along any axis, that surface_points() accepts.
+inline constexpr double kMaxSigmaVoxels = 8.0;
+
+// The Gaussian sigma in mm that `options` asks for on `grid`.
+double smoothing_sigma_mm(const Grid& grid, const SurfaceOptions& options);
 
 // Which structure each label belongs to: labels mapped to the same set form one mask (a
 // union of labels); unmapped labels are background.
