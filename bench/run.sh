@@ -23,9 +23,13 @@ for _ in $(seq "$repeat"); do
   cold+=("$(build/fabrica extract "$aal" --all-labels -v -o "$out/aal" 2>&1 >/dev/null | awk '/^read/ {print $2, $5} /^total/ {print $2}' | xargs)")
 done
 rm -rf "$out"
-printf '%s\n' "${cold[@]}" | awk '{r[NR]=$1; s[NR]=$2; t[NR]=$3} END {
-  n = asort(r); asort(s); asort(t); m = int((n + 1) / 2);
-  printf "\nfabrica extract --all-labels as a command (fresh process, median of %d): read %.3f s, surface %.3f s, total %.3f s\n", n, r[m], s[m], t[m] }'
+med() { sort -n | awk '{v[NR] = $1} END {print v[int((NR + 1) / 2)]}'; }
+read_s=$(printf '%s\n' "${cold[@]}" | awk '{print $1}' | med)
+surf_s=$(printf '%s\n' "${cold[@]}" | awk '{print $2}' | med)
+total_s=$(printf '%s\n' "${cold[@]}" | awk '{print $3}' | med)
+echo
+echo "fabrica extract --all-labels as a command, a fresh process each time (median of $repeat):"
+echo "  read $read_s s, surface points $surf_s s, total with 116 PLY files written $total_s s"
 echo
 echo "| all $vtk_labels labels | VTK vtkDiscreteFlyingEdges3D + vtkPolyDataNormals | $vtk_s | $vtk_points |"
 awk -v v="$vtk_s" -v f="$fab_s" 'BEGIN { printf "ratio: VTK / fabrica = %.1fx (all labels)\n", v / f }'

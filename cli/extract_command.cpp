@@ -55,9 +55,12 @@ struct Output {
   PointSet points;
 };
 
+// "<name>.ply", with the label number and then a counter appended while the name is taken.
 std::string unique_name(const std::string& base, std::set<std::string>& used, std::int32_t label) {
   std::string name = safe_file_name(base);
-  if (used.count(name)) name += "_" + std::to_string(label);
+  if (used.count(name)) name.append("_").append(std::to_string(label));
+  for (int n = 2; used.count(name); ++n)
+    name = safe_file_name(base) + "_" + std::to_string(label) + "_" + std::to_string(n);
   used.insert(name);
   return name + ".ply";
 }
@@ -197,7 +200,8 @@ int extract_command(int argc, char** argv) {
           folder->staging_path(unique_name(o.structure.name, used, o.structure.labels.front())),
           std::ios::binary);
       f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-      if (!f) throw Error(FileLoc(out), "write failed (disk full?)");
+      f.close();  // a failure to flush shows only now
+      if (f.fail()) throw Error(FileLoc(out), "write failed (disk full?)");
     }
   }
   if (file)

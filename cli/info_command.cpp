@@ -65,8 +65,10 @@ int info_command(int argc, char** argv) {
 
   if (is_mesh_file(path)) {
     MeshInfo m = read_mesh_info(path);
-    std::printf("file         %s\nkind         mesh\nvertices     %zu\nfaces        %zu (%zu triangles)\nedges        %zu\n",
-                path.c_str(), m.vertices, m.faces, m.triangles, m.edges);
+    std::printf(
+        "file         %s\nkind         mesh\nvertices     %zu\nfaces        %zu (%zu "
+        "triangles)\nedges        %zu\n",
+        path.c_str(), m.vertices, m.faces, m.triangles, m.edges);
     std::cout << "bounds       " << m.bounds << "\n";
     return 0;
   }
@@ -101,7 +103,7 @@ int info_command(int argc, char** argv) {
                   count * voxel_mm3, name.c_str());
     }
   } else {
-    IntensityVolume v = read_intensity_volume(path);
+    IntensityVolume v = read_intensity_volume(path, /*allow_nonfinite=*/true);
     double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;
     std::size_t nan = 0;
     for (float x : v.values) {
@@ -115,7 +117,10 @@ int info_command(int argc, char** argv) {
     }
     std::printf("value range  %g .. %g (mean %g)\n", lo, hi,
                 sum / std::max<double>(1, v.values.size() - nan));
-    if (nan) std::printf("NaN voxels   %zu\n", nan);
+    if (nan || v.nonfinite)
+      std::printf(
+          "non-finite   %lld voxels are NaN or infinite in the file (ITK 5.2 reads them as 0)\n",
+          static_cast<long long>(std::max<std::int64_t>(nan, v.nonfinite)));
   }
   return 0;
 }

@@ -12,7 +12,8 @@ cmake --build build --target fabrica
 # scene (scenes/brain.toml: the hippocampi in the AAL atlas) and prints what it found.
 aal=/usr/share/mricron/templates/aal.nii.gz
 mkdir -p out
-build/fabrica info "$aal" | head -12
+info=$(build/fabrica info "$aal")
+printf '%s\n' "$info" | sed -n '1,12p'  # the first lines; the label list follows
 build/fabrica extract "$aal" --label Hippocampus_L --label Hippocampus_R -o out/hippocampus.ply
 build/fabrica extract "$aal" --label Hippocampus_L -o out/hippocampus_l.ply
 build/fabrica extract "$aal" --all-labels -o out/aal

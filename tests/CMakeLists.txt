@@ -41,3 +41,7 @@ target_compile_definitions(fabrica_cli_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:
 add_dependencies(fabrica_cli_tests fabrica)
 fabrica_module(fabrica_cli_tests)
 gtest_discover_tests(fabrica_cli_tests DISCOVERY_TIMEOUT 60)
+
+# A real client reads what Fabrica writes: VTK's PLY reader (Debian's python3-vtk9).
+add_test(NAME PlyReadByVtk
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/ply_read_by_vtk.py $<TARGET_FILE:fabrica> ${FABRICA_AAL})

@@ -51,11 +51,13 @@ MeshInfo read_mesh_info(const fs::path& path) {
   omlog().disable();
   OpenMesh::IO::Options options;
   if (!OpenMesh::IO::read_mesh(mesh, path.string(), options))
-    throw Error(FileLoc(path), "cannot read as a mesh (OBJ, OFF, PLY or STL): malformed or unsupported");
+    throw Error(FileLoc(path),
+                "cannot read as a mesh (OBJ, OFF, PLY or STL): malformed or unsupported");
   // OpenMesh's readers are lenient: a truncated or garbled file reads as a mesh with
   // vertices and no faces. Such a file is not a mesh Fabrica can use.
   if (mesh.n_faces() == 0)
-    throw Error(FileLoc(path), "no faces read (" + std::to_string(mesh.n_vertices()) + " vertices): malformed, or not a mesh");
+    throw Error(FileLoc(path), "no faces read (" + std::to_string(mesh.n_vertices()) +
+                                   " vertices): malformed, or not a mesh");
   MeshInfo info;
   info.vertices = mesh.n_vertices();
   info.faces = mesh.n_faces();

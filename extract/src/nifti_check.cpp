@@ -40,18 +40,18 @@ struct GzFile {
 
 }  // namespace
 
-void check_nifti_data(const std::filesystem::path& path, bool nan_check) {
+std::int64_t check_nifti_data(const std::filesystem::path& path, NonFinite mode) {
   std::string name = path.filename().string();
   auto ends = [&](const char* s) {
     std::size_t n = std::strlen(s);
     return name.size() >= n && name.compare(name.size() - n, n, s) == 0;
   };
-  if (!ends(".nii") && !ends(".nii.gz")) return;
+  if (!ends(".nii") && !ends(".nii.gz")) return 0;
   GzFile file(path);
-  if (!file.f) return;  // ITK already read it; nothing more to check.
+  if (!file.f) return 0;  // ITK already read it; nothing more to check.
   unsigned char h[540];
   int got = gzread(file.f, h, sizeof h);
-  if (got < 348) return;
+  if (got < 348) return 0;
   std::int32_t size = field<std::int32_t>(h, 0, false);
   bool swap = false;
   if (size != 348 && size != 540) {
@@ -72,9 +72,9 @@ void check_nifti_data(const std::filesystem::path& path, bool nan_check) {
     for (int d = 0; d < 8; ++d) dims[d] = field<std::int64_t>(h, 16 + 8 * d, swap);
     offset = field<std::int64_t>(h, 168, swap);
   } else {
-    return;
+    return 0;
   }
-  if (dims[0] < 1 || dims[0] > 7 || bitpix <= 0 || offset < size) return;
+  if (dims[0] < 1 || dims[0] > 7 || bitpix <= 0 || offset < size) return 0;
   std::int64_t voxels = 1;
   for (int d = 1; d <= dims[0]; ++d) voxels *= std::max<std::int64_t>(dims[d], 1);
   const std::int64_t bytes = voxels * (bitpix / 8);
@@ -84,16 +84,17 @@ void check_nifti_data(const std::filesystem::path& path, bool nan_check) {
   const std::int64_t expected = offset + bytes;
   std::error_code ec;
   const auto file_size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
-  if (ec) return;
+  if (ec) return 0;
   const bool gz = ends(".gz");
-  const bool scan_values = nan_check && is_float;
+  const bool scan_values = is_float;
+  std::int64_t nonfinite = 0;
   if (!scan_values) {
     if (!gz) {
       if (file_size < expected)
         throw Error(FileLoc(path), "file holds " + std::to_string(file_size) +
                                        " bytes but its header needs " + std::to_string(expected) +
                                        " (truncated?)");
-      return;
+      return 0;
     }
     // gzip's trailer keeps the uncompressed size (mod 2^32): when it agrees, the stream is whole
     // and decompressing it a second time would only cost time.
@@ -102,7 +103,7 @@ void check_nifti_data(const std::filesystem::path& path, bool nan_check) {
       bool read = std::fseek(raw, -4, SEEK_END) == 0 && std::fread(t, 1, 4, raw) == 4;
       std::fclose(raw);
       const std::uint32_t isize = t[0] | (t[1] << 8) | (t[2] << 16) | (std::uint32_t(t[3]) << 24);
-      if (read && isize == static_cast<std::uint32_t>(expected)) return;
+      if (read && isize == static_cast<std::uint32_t>(expected)) return 0;
     }
   }
   if (gzseek(file.f, static_cast<z_off_t>(offset), SEEK_SET) < 0)
@@ -124,11 +125,14 @@ void check_nifti_data(const std::filesystem::path& path, bool nan_check) {
       for (int i = 0; i + width <= n; i += width) {
         double v = width == 4 ? static_cast<double>(field<float>(buf.data(), i, swap))
                               : field<double>(buf.data(), i, swap);
-        if (std::isnan(v)) {
+        if (!std::isfinite(v) && mode == NonFinite::count) {
+          ++nonfinite;
+        } else if (!std::isfinite(v)) {
           std::int64_t index = (done + i) / width;
           const std::int64_t nx = std::max<std::int64_t>(dims[1], 1),
                              ny = std::max<std::int64_t>(dims[2], 1);
-          throw Error(FileLoc(path), "NaN intensity at voxel (" + std::to_string(index % nx) +
+          throw Error(FileLoc(path), std::string(std::isnan(v) ? "NaN" : "infinite") +
+                                         " intensity at voxel (" + std::to_string(index % nx) +
                                          ", " + std::to_string((index / nx) % ny) + ", " +
                                          std::to_string(index / (nx * ny)) + ")");
         }
@@ -136,6 +140,7 @@ void check_nifti_data(const std::filesystem::path& path, bool nan_check) {
     }
     done += n;
   }
+  return nonfinite;
 }
 
 }  // namespace fabrica::detail

@@ -4,13 +4,16 @@
 // pull request 6683) and accepts a .nii.gz whose compressed stream ends early, filling the
 // rest with zeros. Fabrica reads the voxels through ITK and then checks the file itself.
 
+#include <cstdint>
 #include <filesystem>
 
 namespace fabrica::detail {
 
+enum class NonFinite { reject, count };
+
 // For a single-file NIfTI-1 or NIfTI-2 (.nii, .nii.gz): throws Error if the data is shorter
-// than the header says, or (`nan_check`, float types only) names the first NaN voxel. Does
-// nothing for other files.
-void check_nifti_data(const std::filesystem::path& path, bool nan_check);
+// than the header says. For float data, `reject` throws naming the first NaN or infinite
+// voxel; `count` returns how many there are. Returns 0 for other files.
+std::int64_t check_nifti_data(const std::filesystem::path& path, NonFinite mode);
 
 }  // namespace fabrica::detail

@@ -213,7 +213,9 @@ Header read_header(const fs::path& path) {
 }
 
 template <class Pixel>
-std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid) {
+std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid,
+                               detail::NonFinite mode = detail::NonFinite::reject,
+                               std::int64_t* nonfinite = nullptr) {
   using Image = itk::Image<Pixel, 3>;
   typename Image::Pointer image;
   try {
@@ -230,6 +232,9 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid) {
       reader->Update();
       image = reader->GetOutput();
     }
+  } catch (const itk::MemoryAllocationError&) {
+    throw Error(FileLoc(path),
+                "out of memory reading " + std::to_string(grid.voxels()) + " voxels");
   } catch (const itk::ExceptionObject& e) {
     std::string why = one_line(e.GetDescription());
     throw Error(FileLoc(path), "cannot read voxels (file truncated or corrupt?): " + why);
@@ -243,7 +248,10 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid) {
       static_cast<std::int64_t>(region[2]) != grid.size[2])
     throw Error(FileLoc(path), "voxel data does not match the header's size");
   // ITK 5.2 hides short NIfTI data and NaN voxels; see nifti_check.h.
-  if (!is_dicom_folder(path)) detail::check_nifti_data(path, true);
+  if (!is_dicom_folder(path)) {
+    const std::int64_t bad = detail::check_nifti_data(path, mode);
+    if (nonfinite) *nonfinite = bad;
+  }
   const Pixel* data = image->GetBufferPointer();
   return std::vector<Pixel>(data, data + grid.voxels());
 }
@@ -329,12 +337,14 @@ LabelVolume read_label_volume(const fs::path& path) {
   return v;
 }
 
-IntensityVolume read_intensity_volume(const fs::path& path) {
+IntensityVolume read_intensity_volume(const fs::path& path, bool allow_nonfinite) {
   Header h = read_header(path);
   IntensityVolume v;
   v.path = path;
   v.grid = h.grid;
-  v.values = read_voxels<float>(path, v.grid);
+  v.values = read_voxels<float>(
+      path, v.grid, allow_nonfinite ? detail::NonFinite::count : detail::NonFinite::reject,
+      &v.nonfinite);
   return v;
 }
 

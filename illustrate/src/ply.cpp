@@ -189,7 +189,8 @@ PointSet read_ply(const std::filesystem::path& path) {
     if (word == "end_header") break;
     if (word.empty() || word == "obj_info") continue;
     if (word == "comment") {
-      std::string rest = line.size() > 8 ? line.substr(8) : "";
+      std::string rest = line.substr(std::min(line.size(), line.find("comment") + 7));
+      rest.erase(0, std::min(rest.size(), rest.find_first_not_of(" \t")));
       if (rest.rfind(kSpacingKey, 0) == 0) {
         result.spacing = std::strtof(rest.c_str() + std::strlen(kSpacingKey), nullptr);
         if (!(result.spacing >= 0) || !std::isfinite(result.spacing))
@@ -251,6 +252,15 @@ PointSet read_ply(const std::filesystem::path& path) {
   }
   for (const Element& e : elements) {
     const bool is_vertex = e.name == "vertex";
+    if (e.properties.empty()) continue;  // carries no data, however many it claims
+    if (format != Format::ascii) {       // every item takes at least its fixed-size part
+      std::uint64_t fixed = 0;
+      for (const auto& p : e.properties)
+        fixed += p.list ? type_size(p.count_type) : type_size(p.type);
+      if (e.count > file_left / fixed)
+        throw Error(FileLoc(path), "header claims " + std::to_string(e.count) + " " + e.name +
+                                       " items but the file is too short");
+    }
     int ix[6] = {-1, -1, -1, -1, -1, -1};
     if (is_vertex) {
       const char* names[6] = {"x", "y", "z", "nx", "ny", "nz"};
@@ -281,7 +291,7 @@ PointSet read_ply(const std::filesystem::path& path) {
         if (format == Format::ascii) {
           if (p.list) {
             double n = 0;
-            if (!(in >> n) || n < 0)
+            if (!(in >> n) || n < 0 || n != std::floor(n) || n > 1e9)
               throw Error(FileLoc(path),
                           "element " + e.name + " " + std::to_string(item) + ": bad list");
             for (long long j = 0; j < static_cast<long long>(n); ++j) {
@@ -302,9 +312,9 @@ PointSet read_ply(const std::filesystem::path& path) {
               throw Error(FileLoc(path),
                           "element " + e.name + " " + std::to_string(item) + ": file ends early");
             double n = decode(buf.data(), p.count_type, swap);
-            if (n < 0)
-              throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) +
-                                             ": negative list size");
+            if (n < 0 || n != std::floor(n) || n * type_size(p.type) > double(file_left))
+              throw Error(FileLoc(path),
+                          "element " + e.name + " " + std::to_string(item) + ": bad list size");
             in.seekg(
                 static_cast<std::streamoff>(n) * static_cast<std::streamoff>(type_size(p.type)),
                 std::ios::cur);

@@ -65,9 +65,18 @@ TEST_F(BadInput, MissingFile) {
 TEST_F(BadInput, TruncatedNiftiGz) {
   std::ifstream in(FABRICA_AAL, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  fs::path f = dir_ / "truncated.nii.gz";
-  std::ofstream(f, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
-  expect_rejected({f.string(), "--label", "37"}, {"truncated.nii.gz"});
+  fs::path half = dir_ / "truncated.nii.gz", nearly = dir_ / "nearly.nii.gz";
+  std::ofstream(half, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  // A few bytes short: ITK 5.2 reads this one without complaint.
+  std::ofstream(nearly, std::ios::binary) << bytes.substr(0, bytes.size() - 12);
+  expect_rejected({half.string(), "--label", "37"}, {"truncated.nii.gz", "truncated"});
+  expect_rejected({nearly.string(), "--label", "37"}, {"nearly.nii.gz", "truncated"});
+}
+
+TEST_F(BadInput, TruncatedNifti) {
+  fs::path f = dir_ / "short.nii";
+  write_nifti(f, {{16, 16, 16}, 2, std::string(16 * 16 * 10, '\1')});
+  expect_rejected({f.string(), "--label", "1"}, {"short.nii"});
 }
 
 TEST_F(BadInput, HeaderClaimingATrillionVoxels) {
@@ -110,16 +119,26 @@ TEST_F(BadInput, FourDimensionalImage) {
 }
 
 TEST_F(BadInput, OutputFolderThatCannotBeWritten) {
-  ProcessResult r = run(
-      {FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-o", "/nonexistent-fabrica/out.ply"});
-  EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("/nonexistent-fabrica"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  auto expect_one_line = [](const ProcessResult& r, const std::string& name) {
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  };
+  expect_one_line(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-o",
+                       "/nonexistent-fabrica/out.ply"}),
+                  "/nonexistent-fabrica");
   fs::path file = dir_ / "plain";
   std::ofstream(file) << "x";
-  r = run({FABRICA_BIN, "extract", FABRICA_AAL, "--all-labels", "-o", (file / "sub").string()});
-  EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("not a folder"), std::string::npos) << r.err;
+  expect_one_line(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-o",
+                       (file / "out.ply").string()}),
+                  "not a folder");
+  expect_one_line(
+      run({FABRICA_BIN, "extract", FABRICA_AAL, "--all-labels", "-o", (file / "sub").string()}),
+      "not a folder");
+  expect_one_line(run({FABRICA_BIN, "extract", FABRICA_AAL, "--all-labels", "-o", file.string()}),
+                  "not a folder");
+  // Nothing but the plain file is left in the folder.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
 }
 
 TEST_F(BadInput, NotAnImage) {

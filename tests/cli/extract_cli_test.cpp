@@ -67,6 +67,52 @@ TEST(ExtractCli, SpacingSubsamples) {
   fs::remove(a);
 }
 
+TEST(ExtractCli, SubsampleKeepsOnePointPerBlockOfVoxels) {
+  fs::path a = temp("k.ply"), full = temp("full.ply");
+  ASSERT_EQ(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "--subsample", "2", "-q",
+                 "-o", a.string()})
+                .code,
+            0);
+  ASSERT_EQ(
+      run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-q", "-o", full.string()}).code,
+      0);
+  PointSet p = read_ply(a), f = read_ply(full);
+  EXPECT_FLOAT_EQ(p.spacing, 2.0f);
+  EXPECT_LT(p.size(), f.size() / 2);
+  EXPECT_GT(p.size(), f.size() / 8);
+  fs::remove(a);
+  fs::remove(full);
+}
+
+TEST(ExtractCli, VerbosePrintsTimingsAndQuietNothing) {
+  fs::path a = temp("v.ply");
+  ProcessResult v =
+      run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-v", "-o", a.string()});
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_NE(v.err.find("read "), std::string::npos) << v.err;
+  EXPECT_NE(v.err.find("total "), std::string::npos) << v.err;
+  ProcessResult q =
+      run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-q", "-o", a.string()});
+  ASSERT_EQ(q.code, 0) << q.err;
+  EXPECT_TRUE(q.out.empty() && q.err.empty()) << q.out << q.err;
+  fs::remove(a);
+}
+
+TEST(InfoCli, PointSetsGiveCountBoundsAndProvenance) {
+  fs::path a = temp("i.ply");
+  ASSERT_EQ(
+      run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "Hippocampus_L", "-q", "-o", a.string()})
+          .code,
+      0);
+  ProcessResult r = run({FABRICA_BIN, "info", a.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("points       " + std::to_string(read_ply(a).size())), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("structure Hippocampus_L labels 37"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("frame RAS mm"), std::string::npos) << r.out;
+  fs::remove(a);
+}
+
 TEST(ExtractCli, ThresholdSelectsIntensities) {
   std::vector<float> v(20 * 20 * 20, 0.0f);
   for (int k = 5; k < 15; ++k)

@@ -83,12 +83,31 @@ TEST_F(Aal, UnknownNamesListNearOnes) {
   EXPECT_THROW(select({"200"}), Error);  // no voxels
 }
 
-TEST_F(Aal, AUnionOfLabelsIsOneStructure) {
+TEST_F(Aal, AUnionOfLabelsIsTheStructureOfTheirMergedMask) {
   PointSet both = select({"Hippocampus_L", "ParaHippocampal_L"});
-  PointSet a = select({"Hippocampus_L"}), b = select({"ParaHippocampal_L"});
-  // Where the two touch, the shared boundary is interior to the union.
-  EXPECT_LT(both.size(), a.size() + b.size());
-  EXPECT_GT(both.size(), std::max(a.size(), b.size()));
+  // The same union, made by hand: both labels recoded to one value in a copy of the atlas.
+  const std::int32_t a = static_cast<std::int32_t>(*aal_->table->find("Hippocampus_L"));
+  const std::int32_t b = static_cast<std::int32_t>(*aal_->table->find("ParaHippocampal_L"));
+  std::vector<std::int32_t> merged = aal_->labels;
+  for (auto& l : merged)
+    if (l == b) l = a;
+  LabelSets one;
+  one.add(a, 0);
+  PointSet expected = std::move(surface_points(merged, aal_->grid, one)[0]);
+  EXPECT_EQ(both.positions, expected.positions);
+  EXPECT_EQ(both.normals, expected.normals);
+  EXPECT_LT(both.size(), select({"Hippocampus_L"}).size() + select({"ParaHippocampal_L"}).size());
+}
+
+TEST_F(Aal, AnteriorAndSuperiorStructuresLieAtLargerYAndZ) {
+  auto centroid = [](const PointSet& p) {
+    glm::dvec3 c(0);
+    for (const auto& x : p.positions) c += glm::dvec3(x);
+    return c / double(p.size());
+  };
+  // RAS: +y anterior (frontal before occipital), +z superior (parietal above cerebellum).
+  EXPECT_GT(centroid(select({"Frontal_Sup_L"})).y, centroid(select({"Occipital_Sup_L"})).y + 50);
+  EXPECT_GT(centroid(select({"Parietal_Sup_L"})).z, centroid(select({"Cerebelum_8_L"})).z + 60);
 }
 
 }  // namespace

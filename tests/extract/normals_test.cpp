@@ -1,11 +1,13 @@
 // Surface points lie on the analytic surface and their normals agree with the analytic ones.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "fabrica/extract/surface.h"
+#include "fabrica/illustrate/errors.h"
 #include "phantoms.h"
 
 namespace fabrica::test {
@@ -152,19 +154,49 @@ TEST(Normals, TheResultDoesNotDependOnTheThreadCount) {
   }
 }
 
-TEST(Normals, ProgressReachesOne) {
+TEST(Normals, ProgressIsReportedAlongTheWayAndEndsAtOne) {
   Phantom p = sphere(12);
-  double last = -1;
-  bool monotone = true;
+  std::vector<double> seen;
   SurfaceOptions o;
   o.threads = 1;
-  o.progress = [&](double f) {
-    monotone = monotone && f >= last;
-    last = f;
-  };
+  o.progress = [&](double f) { seen.push_back(f); };
   extract(p, o);
-  EXPECT_TRUE(monotone);
-  EXPECT_DOUBLE_EQ(last, 1.0);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_DOUBLE_EQ(seen.back(), 1.0);
+  std::size_t partial = 0;
+  for (double f : seen) partial += f > 0 && f < 1;
+  EXPECT_GE(partial, 3u) << "progress only at the end";
+}
+
+TEST(Normals, MoreThan255LabelsGiveTheSamePointsAsOneLabelAtATime) {
+  // 300 labels in 4-voxel blocks: all sets at once take the int32 path, one set the byte path.
+  Grid g = centred_grid({40, 40, 40}, glm::dvec3(1.0, 1.2, 0.9));
+  std::vector<std::int32_t> labels(g.voxels());
+  for (std::int64_t k = 0; k < 40; ++k)
+    for (std::int64_t j = 0; j < 40; ++j)
+      for (std::int64_t i = 0; i < 40; ++i)
+        labels[i + 40 * (j + 40 * k)] =
+            1 + static_cast<std::int32_t>((i / 4 + 10 * (j / 4) + 100 * (k / 4)) % 300);
+  LabelSets all;
+  for (int l = 1; l <= 300; ++l) all.add(l, l - 1);
+  auto together = surface_points(labels, g, all);
+  ASSERT_EQ(together.size(), 300u);
+  for (int l : {1, 2, 77, 150, 299, 300}) {
+    LabelSets one;
+    one.add(l, 0);
+    PointSet alone = std::move(surface_points(labels, g, one)[0]);
+    ASSERT_GT(alone.size(), 0u) << l;
+    EXPECT_EQ(together[l - 1].positions, alone.positions) << l;
+    EXPECT_EQ(together[l - 1].normals, alone.normals) << l;
+  }
+}
+
+TEST(Normals, SmoothingWiderThanAllowedIsAnError) {
+  Phantom p = sphere(6);
+  SurfaceOptions o;
+  o.smooth_mm = 50;
+  EXPECT_THROW(extract(p, o), Error);
 }
 
 }  // namespace

@@ -59,6 +59,9 @@ struct IntensityVolume {
   std::filesystem::path path;
   Grid grid;
   std::vector<float> values;
+  // NaN or infinite voxels in the file (only when read with allow_nonfinite; ITK 5.2 reads
+  // them as 0).
+  std::int64_t nonfinite = 0;
 };
 
 // Reads with ITK: NIfTI (.nii, .nii.gz), NRRD (.nrrd, .seg.nrrd), MetaImage (.mha, .mhd),
@@ -67,7 +70,9 @@ struct IntensityVolume {
 // multi-component image, and (labels) non-integral or NaN values.
 ImageInfo read_image_info(const std::filesystem::path& path);
 LabelVolume read_label_volume(const std::filesystem::path& path);
-IntensityVolume read_intensity_volume(const std::filesystem::path& path);
+// Non-finite voxels are an error unless `allow_nonfinite` (then they are counted).
+IntensityVolume read_intensity_volume(const std::filesystem::path& path,
+                                      bool allow_nonfinite = false);
 
 // The largest volume Fabrica will allocate, in voxels (checked before reading a voxel).
 std::int64_t max_voxels();
