@@ -133,14 +133,20 @@ int extract_command(int argc, char** argv) {
     file = std::make_unique<AtomicFile>(out);
 
   auto t0 = std::chrono::steady_clock::now();
+  ProgressBar reading("reading " + input.filename().string(), !quiet);
+  ReadOptions read_options;
+  read_options.progress = [&](double f) { reading.update(f); };
   ProgressBar bar("extracting " + input.filename().string(), !quiet);
-  options.progress = [&](double f) { bar.update(f); };
+  options.progress = [&](double f) {
+    reading.finish();
+    bar.update(f);
+  };
 
   std::vector<Output> outputs;
   Grid grid;
   if (threshold) {
     auto [lo, hi] = parse_threshold(*threshold);
-    IntensityVolume v = read_intensity_volume(input);
+    IntensityVolume v = read_intensity_volume(input, read_options);
     grid = v.grid;
     double read_s = seconds_since(t0);
     auto mask = threshold_mask(v, lo, hi);
@@ -151,7 +157,7 @@ int extract_command(int argc, char** argv) {
     if (verbose) std::fprintf(stderr, "read %.3f s, surface %.3f s\n", read_s, seconds_since(t1));
     outputs.push_back({Structure{"threshold " + *threshold, {}, voxels}, std::move(p)});
   } else {
-    LabelVolume v = read_label_volume(input);
+    LabelVolume v = read_label_volume(input, read_options);
     if (auto t = args.get("--labels-file")) v.table = read_label_table(*t);
     grid = v.grid;
     double read_s = seconds_since(t0);

@@ -31,21 +31,25 @@ bool is_ply(const fs::path& p) {
   return e == ".ply";
 }
 
+// Prints -0 as 0.
+double z(double v) { return v == 0 ? 0.0 : v; }
+
 void print_grid(const Grid& g) {
   std::printf("size         %lld x %lld x %lld voxels (%lld)\n", (long long)g.size[0],
               (long long)g.size[1], (long long)g.size[2], (long long)g.voxels());
   std::printf("spacing      %g x %g x %g mm\n", g.spacing.x, g.spacing.y, g.spacing.z);
-  std::printf("origin       %g %g %g mm (RAS, centre of voxel 0,0,0)\n", g.origin.x, g.origin.y,
-              g.origin.z);
+  std::printf("origin       %g %g %g mm (RAS, centre of voxel 0,0,0)\n", z(g.origin.x),
+              z(g.origin.y), z(g.origin.z));
   std::printf("orientation  %s (i, j, k toward)\n", g.orientation().c_str());
   for (int a = 0; a < 3; ++a)
-    std::printf("  axis %c     %+.6f %+.6f %+.6f\n", "ijk"[a], g.direction[a].x, g.direction[a].y,
-                g.direction[a].z);
+    std::printf("  axis %c     %+.6f %+.6f %+.6f\n", "ijk"[a], z(g.direction[a].x),
+                z(g.direction[a].y), z(g.direction[a].z));
   const glm::dvec3 lo = g.world(glm::dvec3(0)),
                    hi = g.world(glm::dvec3(g.size[0] - 1, g.size[1] - 1, g.size[2] - 1));
   std::printf("extent       %g x %g x %g mm\n", g.size[0] * g.spacing.x, g.size[1] * g.spacing.y,
               g.size[2] * g.spacing.z);
-  std::printf("corners      (%g, %g, %g) .. (%g, %g, %g) mm\n", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
+  std::printf("corners      (%g, %g, %g) .. (%g, %g, %g) mm\n", z(lo.x), z(lo.y), z(lo.z), z(hi.x),
+              z(hi.y), z(hi.z));
 }
 
 }  // namespace
@@ -103,7 +107,9 @@ int info_command(int argc, char** argv) {
                   count * voxel_mm3, name.c_str());
     }
   } else {
-    IntensityVolume v = read_intensity_volume(path, /*allow_nonfinite=*/true);
+    ReadOptions lenient;
+    lenient.allow_nonfinite = true;
+    IntensityVolume v = read_intensity_volume(path, lenient);
     double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;
     std::size_t nan = 0;
     for (float x : v.values) {

@@ -21,6 +21,7 @@ void ProgressBar::update(double fraction) {
   fraction = std::clamp(fraction, 0.0, 1.0);
   const int permille = static_cast<int>(fraction * 1000);
   auto now = std::chrono::steady_clock::now();
+  if (last_permille_ < 0) start_ = now;  // the clock starts with the work, not the bar
   if (permille == last_permille_ ||
       (drawn_ && now - last_ < std::chrono::milliseconds(100) && permille < 1000))
     return;

@@ -213,9 +213,16 @@ Header read_header(const fs::path& path) {
 }
 
 template <class Pixel>
-std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid,
-                               detail::NonFinite mode = detail::NonFinite::reject,
+std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid, const ReadOptions& options,
                                std::int64_t* nonfinite = nullptr) {
+  const detail::NonFinite mode =
+      options.allow_nonfinite ? detail::NonFinite::count : detail::NonFinite::reject;
+  auto watch = [&](const itk::ProcessObject* reader) {
+    if (options.progress)
+      reader->AddObserver(itk::ProgressEvent(), [&options, reader](const itk::EventObject&) {
+        options.progress(reader->GetProgress());
+      });
+  };
   using Image = itk::Image<Pixel, 3>;
   typename Image::Pointer image;
   try {
@@ -224,11 +231,13 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid,
       auto reader = itk::ImageSeriesReader<Image>::New();
       reader->SetImageIO(itk::GDCMImageIO::New());
       reader->SetFileNames(dicom_files(path));
+      watch(reader);
       reader->Update();
       image = reader->GetOutput();
     } else {
       auto reader = itk::ImageFileReader<Image>::New();
       reader->SetFileName(path.string());
+      watch(reader);
       reader->Update();
       image = reader->GetOutput();
     }
@@ -303,7 +312,7 @@ ImageInfo read_image_info(const fs::path& path) {
   return info;
 }
 
-LabelVolume read_label_volume(const fs::path& path) {
+LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) {
   Header h = read_header(path);
   LabelVolume v;
   v.path = path;
@@ -311,10 +320,10 @@ LabelVolume read_label_volume(const fs::path& path) {
   using C = itk::IOComponentEnum;
   const C c = h.component;
   if (c == C::UCHAR || c == C::CHAR || c == C::USHORT || c == C::SHORT || c == C::INT) {
-    v.labels = read_voxels<std::int32_t>(path, v.grid);
+    v.labels = read_voxels<std::int32_t>(path, v.grid, options);
   } else {
     // Wide or floating-point labels: read exactly, then check that each is an int32 value.
-    std::vector<double> wide = read_voxels<double>(path, v.grid);
+    std::vector<double> wide = read_voxels<double>(path, v.grid, options);
     v.labels.resize(wide.size());
     for (std::size_t n = 0; n < wide.size(); ++n) {
       double x = wide[n];
@@ -337,14 +346,12 @@ LabelVolume read_label_volume(const fs::path& path) {
   return v;
 }
 
-IntensityVolume read_intensity_volume(const fs::path& path, bool allow_nonfinite) {
+IntensityVolume read_intensity_volume(const fs::path& path, const ReadOptions& options) {
   Header h = read_header(path);
   IntensityVolume v;
   v.path = path;
   v.grid = h.grid;
-  v.values = read_voxels<float>(
-      path, v.grid, allow_nonfinite ? detail::NonFinite::count : detail::NonFinite::reject,
-      &v.nonfinite);
+  v.values = read_voxels<float>(path, v.grid, options, &v.nonfinite);
   return v;
 }
 

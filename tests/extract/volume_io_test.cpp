@@ -63,6 +63,14 @@ TEST(VolumeIo, ADicomSeriesFolderReadsAsOneVolume) {
   LabelVolume v = read_label_volume(dir / "series");
   expect_same_grid(v.grid, e.grid, 1e-3);
   EXPECT_EQ(v.labels, e.labels);
+
+  // An oblique acquisition: the direction cosines survive, and so the RAS positions.
+  e.grid.direction =
+      glm::dmat3(glm::rotate(glm::dmat4(1.0), 0.5, glm::normalize(glm::dvec3(1, -2, 0.5))));
+  itk_write_dicom(e.labels, e.grid, dir / "oblique");
+  LabelVolume o = read_label_volume(dir / "oblique");
+  expect_same_grid(o.grid, e.grid, 1e-3);
+  EXPECT_EQ(o.labels, e.labels);
   fs::remove_all(dir);
 }
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 #include <optional>
@@ -68,11 +69,17 @@ struct IntensityVolume {
 // or a folder holding one DICOM series. Throws Error naming the file and the problem for a
 // missing or unreadable file, an image that is not 3D, one too large for this machine, a
 // multi-component image, and (labels) non-integral or NaN values.
+struct ReadOptions {
+  // Intensity volumes: count NaN and infinite voxels instead of rejecting the file.
+  bool allow_nonfinite = false;
+  // Called with the fraction read so far, on the calling thread.
+  std::function<void(double)> progress;
+};
+
 ImageInfo read_image_info(const std::filesystem::path& path);
-LabelVolume read_label_volume(const std::filesystem::path& path);
-// Non-finite voxels are an error unless `allow_nonfinite` (then they are counted).
+LabelVolume read_label_volume(const std::filesystem::path& path, const ReadOptions& options = {});
 IntensityVolume read_intensity_volume(const std::filesystem::path& path,
-                                      bool allow_nonfinite = false);
+                                      const ReadOptions& options = {});
 
 // The largest volume Fabrica will allocate, in voxels (checked before reading a voxel).
 std::int64_t max_voxels();
