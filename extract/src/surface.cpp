@@ -6,6 +6,7 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
@@ -84,9 +85,9 @@ void parallel(int workers, Fn&& fn) {
     if (e) std::rethrow_exception(e);
 }
 
-// How the extractor asks about voxels: set_of(v) gives a voxel's set (-1 for none); in(v, s)
-// whether it belongs to set s; bits(p, taps, s) the pattern of `taps` consecutive voxels from
-// p that belong to s (bit t for p[t]), reading at most span(taps) voxels.
+// How the extractor asks about voxels: code(v) gives set + 1 (0 for none), set_of(v) the set (-1
+// for none); in(v, s) whether it belongs to set s; bits(p, taps, s) the pattern of `taps`
+// consecutive voxels from p that belong to s (bit t for p[t]), reading at most span(taps) voxels.
 
 // label -> set, as a dense table over the selected labels' range.
 class SetLookup {
@@ -112,6 +113,9 @@ class SetLookup {
     return off < table_.size() ? table_[off] : -1;
   }
   bool in(std::int32_t label, int s) const { return set_of(label) == s; }
+  using Code = std::int32_t;
+  static constexpr bool kDirect = false;
+  Code code(std::int32_t label) const { return set_of(label) + 1; }
   static int span(int taps) { return taps; }
   unsigned bits(const std::int32_t* p, int taps, int s) const {
     unsigned b = 0;
@@ -158,6 +162,9 @@ class SingleLabelLookup : public SetLookup {
 // A quarter of the memory traffic of int32 labels, and sixteen voxels per compare.
 struct CodeLookup {
   static constexpr int kMaxSets = 255;
+  using Code = std::uint8_t;
+  static constexpr bool kDirect = true;  // the volume holds the codes
+  Code code(std::uint8_t v) const { return v; }
   int set_of(std::uint8_t v) const { return int(v) - 1; }
   bool in(std::uint8_t v, int s) const { return v == s + 1; }
   static int span(int) { return 16; }
@@ -176,6 +183,9 @@ struct CodeLookup {
 
 // A binary mask: non-zero is inside, sixteen voxels at a time.
 struct MaskLookup {
+  using Code = std::uint8_t;
+  static constexpr bool kDirect = false;
+  Code code(std::uint8_t v) const { return v != 0; }
   int set_of(std::uint8_t v) const { return v ? 0 : -1; }
   bool in(std::uint8_t v, int) const { return v != 0; }
   static int span(int) { return 16; }
@@ -276,24 +286,34 @@ class Extractor {
   // Calls emit(set, i, j, k) for every shell voxel of slices [k0, k1), in voxel order.
   template <class Emit>
   void scan(std::int64_t k0, std::int64_t k1, Emit&& emit) const {
-    std::vector<int> c[3];
+    using C = typename Lookup::Code;  // set + 1 per voxel, 0 for none
+    // Per slice: the codes (straight from the volume when it holds them already), and a flag
+    // per voxel saying its 3x3 in-plane block is uniform.
+    std::vector<C> store[3], zeros(plane_, C(0));
     std::vector<std::uint8_t> p[3], row(plane_);
+    const C* c[3];
     for (int b = 0; b < 3; ++b) {
-      c[b].resize(plane_);
+      if (!Lookup::kDirect) store[b].resize(plane_);
       p[b].resize(plane_);
     }
-    auto fill = [&](std::int64_t k, std::vector<int>& cs, std::vector<std::uint8_t>& ps) {
+    auto fill = [&](std::int64_t k, int b) {
+      std::vector<std::uint8_t>& ps = p[b];
       if (k < 0 || k >= nz_) {
-        std::fill(cs.begin(), cs.end(), -1);
+        c[b] = zeros.data();
         std::fill(ps.begin(), ps.end(), 0);
         return;
       }
       const T* s = v_ + k * plane_;
-      for (std::int64_t n = 0; n < plane_; ++n) cs[n] = cls_.set_of(s[n]);
-      // row[n]: voxel n equals both neighbours along i; ps[n]: its whole 3x3 in-plane block is
-      // equal.
+      if constexpr (Lookup::kDirect) {
+        c[b] = reinterpret_cast<const C*>(s);
+      } else {
+        for (std::int64_t n = 0; n < plane_; ++n) store[b][n] = cls_.code(s[n]);
+        c[b] = store[b].data();
+      }
+      const C* cs = c[b];
+      // row[n]: voxel n equals both neighbours along i; ps[n]: its 3x3 in-plane block is equal.
       for (std::int64_t j = 0; j < ny_; ++j) {
-        const int* cr = cs.data() + j * nx_;
+        const C* cr = cs + j * nx_;
         std::uint8_t* rr = row.data() + j * nx_;
         rr[0] = rr[nx_ - 1] = 0;
         for (std::int64_t i = 1; i + 1 < nx_; ++i)
@@ -311,17 +331,28 @@ class Extractor {
       }
     };
     int below = 0, here = 1, above = 2;
-    fill(k0 - 1, c[below], p[below]);
-    fill(k0, c[here], p[here]);
+    fill(k0 - 1, below);
+    fill(k0, here);
     for (std::int64_t k = k0; k < k1; ++k) {
-      fill(k + 1, c[above], p[above]);
-      const int *cb = c[below].data(), *ch = c[here].data(), *ca = c[above].data();
+      fill(k + 1, above);
+      const C *cb = c[below], *ch = c[here], *ca = c[above];
       const std::uint8_t *pb = p[below].data(), *ph = p[here].data(), *pa = p[above].data();
-      for (std::int64_t n = 0; n < plane_; ++n) {
-        const int s = ch[n];
-        if (s < 0) continue;
-        if (pb[n] & ph[n] & pa[n] & (cb[n] == s) & (ca[n] == s)) continue;
-        emit(s, n % nx_, n / nx_, k);
+      for (std::int64_t n = 0; n < plane_;) {
+        if constexpr (sizeof(C) == 1) {  // background comes in long runs: skip 16 at a time
+          if (n + 16 <= plane_) {
+            std::uint64_t a, b;
+            std::memcpy(&a, ch + n, 8);
+            std::memcpy(&b, ch + n + 8, 8);
+            if ((a | b) == 0) {
+              n += 16;
+              continue;
+            }
+          }
+        }
+        const C code = ch[n];
+        if (code && !(pb[n] & ph[n] & pa[n] & (cb[n] == code) & (ca[n] == code)))
+          emit(int(code) - 1, n % nx_, n / nx_, k);
+        ++n;
       }
       int t = below;
       below = here;
