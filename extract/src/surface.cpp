@@ -202,6 +202,50 @@ struct MaskLookup {
   }
 };
 
+// Where the extractor finds slice z of the volume it reads. prepare(k) is called before slice
+// k is scanned, with k increasing; afterwards the slices that point() reads around k (the
+// Gaussian window and one more, for thin sheets) are available.
+template <class T>
+struct WholeVolume {
+  const T* voxels;
+  std::int64_t plane;
+  const T* slice(std::int64_t z) const { return voxels + z * plane; }
+  void prepare(std::int64_t) {}
+};
+
+// int32 labels recoded to one byte per voxel (CodeLookup's codes) slice by slice, into a ring
+// of the slices near the scan: no copy of the whole volume is made.
+class RecodedRing {
+ public:
+  RecodedRing(const std::int32_t* labels, const Grid& grid, const SetLookup& lookup, int reach)
+      : labels_(labels),
+        plane_(grid.size[0] * grid.size[1]),
+        nz_(grid.size[2]),
+        reach_(reach),
+        slots_(2 * reach + 1),
+        lookup_(&lookup) {}
+  const std::uint8_t* slice(std::int64_t z) const { return ring_.data() + (z % slots_) * plane_; }
+  void prepare(std::int64_t k) {
+    if (ring_.empty()) ring_.resize(static_cast<std::size_t>(slots_ * plane_));
+    const std::int64_t lo = std::max<std::int64_t>(0, k - reach_),
+                       hi = std::min(nz_, k + reach_ + 1);
+    for (std::int64_t z = std::max(lo, next_); z < hi; ++z) {
+      const std::int32_t* src = labels_ + z * plane_;
+      std::uint8_t* dst = ring_.data() + (z % slots_) * plane_;
+      for (std::int64_t n = 0; n < plane_; ++n)
+        dst[n] = static_cast<std::uint8_t>(lookup_->set_of(src[n]) + 1);
+    }
+    next_ = std::max(next_, hi);
+  }
+
+ private:
+  const std::int32_t* labels_;
+  std::int64_t plane_, nz_, reach_, slots_;
+  const SetLookup* lookup_;
+  std::vector<std::uint8_t> ring_;
+  std::int64_t next_ = 0;  // first slice not yet recoded
+};
+
 // Sampled Gaussian and its derivative on [-r, r], normalised so that the smoothing weights
 // sum to 1 and the derivative of a unit ramp is 1.
 struct Kernel {
@@ -212,8 +256,12 @@ struct Kernel {
   static constexpr int kMaxTableBits = 13;
   static constexpr double kTruncate = 2.0;
   std::vector<double> wsum, dsum;
+  // Taps on each side for a sigma in voxels (at least 0.6 voxels, as every kernel is).
+  static int radius(double sigma) {
+    return std::max(1, static_cast<int>(std::ceil(kTruncate * std::max(0.6, sigma))));
+  }
   explicit Kernel(double sigma) {
-    r = std::max(1, static_cast<int>(std::ceil(kTruncate * sigma)));
+    r = radius(sigma);
     w.resize(2 * r + 1);
     d.resize(2 * r + 1);
     double sw = 0, sd = 0;
@@ -251,12 +299,13 @@ struct Chunk {
   std::vector<Sample> samples;
 };
 
-template <class T, class Lookup>
+template <class T, class Lookup, class Source>
 class Extractor {
  public:
-  Extractor(const T* voxels, const Grid& grid, const Lookup& lookup, int sets,
+  // `source` is copied for each chunk of slices.
+  Extractor(const Source& source, const Grid& grid, const Lookup& lookup, int sets,
             const SurfaceOptions& options)
-      : v_(voxels),
+      : source_(source),
         g_(grid),
         cls_(lookup),
         sets_(sets),
@@ -284,8 +333,9 @@ class Extractor {
   }
 
   // Calls emit(set, i, j, k) for every shell voxel of slices [k0, k1), in voxel order.
+
   template <class Emit>
-  void scan(std::int64_t k0, std::int64_t k1, Emit&& emit) const {
+  void scan(Source& src, std::int64_t k0, std::int64_t k1, Emit&& emit) const {
     using C = typename Lookup::Code;  // set + 1 per voxel, 0 for none
     // Per slice: the codes (straight from the volume when it holds them already), and a flag
     // per voxel saying its 3x3 in-plane block is uniform.
@@ -303,7 +353,7 @@ class Extractor {
         std::fill(ps.begin(), ps.end(), 0);
         return;
       }
-      const T* s = v_ + k * plane_;
+      const T* s = src.slice(k);
       if constexpr (Lookup::kDirect) {
         c[b] = reinterpret_cast<const C*>(s);
       } else {
@@ -331,9 +381,11 @@ class Extractor {
       }
     };
     int below = 0, here = 1, above = 2;
+    src.prepare(k0);
     fill(k0 - 1, below);
     fill(k0, here);
     for (std::int64_t k = k0; k < k1; ++k) {
+      src.prepare(k);
       fill(k + 1, above);
       const C *cb = c[below], *ch = c[here], *ca = c[above];
       const std::uint8_t *pb = p[below].data(), *ph = p[here].data(), *pa = p[above].data();
@@ -361,11 +413,11 @@ class Extractor {
     }
   }
 
-  void point(int s, std::int64_t i, std::int64_t j, std::int64_t k,
+  void point(const Source& src, int s, std::int64_t i, std::int64_t j, std::int64_t k,
              std::vector<Sample>& out) const {
     auto inside = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
       if (x < 0 || y < 0 || z < 0 || x >= nx_ || y >= ny_ || z >= nz_) return false;
-      return cls_.in(v_[x + nx_ * (y + ny_ * z)], s);
+      return cls_.in(src.slice(z)[x + nx_ * y], s);
     };
     const glm::dvec3 centre(i, j, k);
     static const int step[6][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
@@ -389,7 +441,7 @@ class Extractor {
           const glm::dvec3 e(step[side][0], step[side][1], step[side][2]);
           glm::dvec3 gq;
           double fq;
-          smoothed(s, i + step[side][0], j + step[side][1], k + step[side][2], fq, gq);
+          smoothed(src, s, i + step[side][0], j + step[side][1], k + step[side][2], fq, gq);
           const glm::dvec3 face = glm::normalize(covector_ * e);
           glm::dvec3 n = glm::length(gq) > 1e-9 ? glm::normalize(covector_ * -gq) : face;
           if (glm::dot(n, face) <= 0.0) n = face;
@@ -397,7 +449,7 @@ class Extractor {
         }
       }
       if (thin) return;
-      smoothed(s, i, j, k, f, g);
+      smoothed(src, s, i, j, k, f, g);
     }
     const double glen = glm::length(g);
     const bool weak = opt_.normals == NormalMethod::binary_gradient ? glen == 0 : glen < 0.02;
@@ -424,7 +476,8 @@ class Extractor {
 
   std::vector<PointSet> run() const {
     const int cores = worker_count(opt_.threads, static_cast<std::size_t>(nz_));
-    const std::int64_t per = std::max<std::int64_t>(4, nz_ / (8 * cores));
+    // Chunks of slices for the workers to take; a ring source recodes a few slices at each end.
+    const std::int64_t per = std::max<std::int64_t>(8, nz_ / (4 * cores));
     std::vector<Chunk> chunks;
     for (std::int64_t k = 0; k < nz_; k += per) chunks.push_back({k, std::min(nz_, k + per), {}});
     std::atomic<std::size_t> next{0};
@@ -435,8 +488,9 @@ class Extractor {
         // Room for one sample per 16 voxels without reallocating; untouched room costs nothing.
         ch.samples.reserve(static_cast<std::size_t>((ch.k1 - ch.k0) * plane_ / 16));
         advise_huge_pages(ch.samples.data(), ch.samples.capacity() * sizeof(Sample));
-        scan(ch.k0, ch.k1, [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) {
-          point(s, i, j, k, ch.samples);
+        Source src = source_;
+        scan(src, ch.k0, ch.k1, [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) {
+          point(src, s, i, j, k, ch.samples);
         });
         std::int64_t d = done += ch.k1 - ch.k0;
         if (worker == 0 && opt_.progress) opt_.progress(double(d) / double(nz_));
@@ -473,7 +527,7 @@ class Extractor {
   }
 
   // The mask of set s smoothed by the Gaussian, and its gradient in index space, at (i, j, k).
-  void smoothed(int s, std::int64_t i, std::int64_t j, std::int64_t k, double& f,
+  void smoothed(const Source& src, int s, std::int64_t i, std::int64_t j, std::int64_t k, double& f,
                 glm::dvec3& g) const {
     const Kernel &kx = kernels_[0], &ky = kernels_[1], &kz = kernels_[2];
     const std::int64_t x0 = std::max<std::int64_t>(0, i - kx.r),
@@ -490,7 +544,7 @@ class Extractor {
       double a0 = 0, a1 = 0,
              a2 = 0;  // over y: smooth(smooth_x), deriv_y(smooth_x), smooth(deriv_x)
       for (std::int64_t y = y0; y <= y1; ++y) {
-        const T* r = v_ + nx_ * (y + ny_ * z);
+        const T* r = src.slice(z) + nx_ * y;
         double sw = 0, sd = 0;
         if (table) {
           const unsigned bits = cls_.bits(r + (i - kx.r), taps, s);
@@ -520,7 +574,7 @@ class Extractor {
     g = glm::dvec3(gx, gy, gz);
   }
 
-  const T* v_;
+  Source source_;
   const Grid& g_;
   const Lookup& cls_;
   int sets_;
@@ -550,34 +604,27 @@ std::vector<PointSet> surface_points(const std::vector<std::int32_t>& labels, co
   if (sets.empty()) return {};
   if (empty_grid(grid)) return std::vector<PointSet>(sets.sets());
   if (sets.sets() <= CodeLookup::kMaxSets) {
-    // Recode to one byte per voxel (unions of labels become one code), in parallel slabs.
+    // One byte per voxel (unions of labels become one code), recoded slice by slice as the
+    // scan goes: a quarter of the memory traffic, no copy of the volume.
     SetLookup lookup(sets);
-    // Uninitialised, and backed by huge pages where the kernel allows: first-touch page
-    // faults otherwise cost more than the recoding itself on a virtual machine.
-    std::unique_ptr<std::uint8_t[]> codes(new std::uint8_t[labels.size()]);
-    advise_huge_pages(codes.get(), labels.size());
-    constexpr std::size_t kBlock = std::size_t{1} << 20;
-    const std::size_t blocks = (labels.size() + kBlock - 1) / kBlock;
-    std::atomic<std::size_t> next{0};
-    parallel(worker_count(options.threads, blocks), [&](int) {
-      for (std::size_t b; (b = next++) < blocks;) {
-        const std::size_t end = std::min(labels.size(), (b + 1) * kBlock);
-        for (std::size_t n = b * kBlock; n < end; ++n)
-          codes[n] = static_cast<std::uint8_t>(lookup.set_of(labels[n]) + 1);
-      }
-    });
+    const int reach = Kernel::radius(smoothing_sigma_mm(grid, options) / grid.spacing[2]) + 1;
+    RecodedRing ring(labels.data(), grid, lookup, reach);
     CodeLookup code_lookup;
-    return Extractor<std::uint8_t, CodeLookup>(codes.get(), grid, code_lookup, sets.sets(), options)
+    return Extractor<std::uint8_t, CodeLookup, RecodedRing>(ring, grid, code_lookup, sets.sets(),
+                                                            options)
         .run();
   }
   if (static_cast<int>(sets.map().size()) == sets.sets()) {
     SingleLabelLookup lookup(sets);
-    return Extractor<std::int32_t, SingleLabelLookup>(labels.data(), grid, lookup, sets.sets(),
-                                                      options)
+    const WholeVolume<std::int32_t> volume{labels.data(), grid.size[0] * grid.size[1]};
+    return Extractor<std::int32_t, SingleLabelLookup, WholeVolume<std::int32_t>>(
+               volume, grid, lookup, sets.sets(), options)
         .run();
   }
   SetLookup lookup(sets);
-  return Extractor<std::int32_t, SetLookup>(labels.data(), grid, lookup, sets.sets(), options)
+  const WholeVolume<std::int32_t> volume{labels.data(), grid.size[0] * grid.size[1]};
+  return Extractor<std::int32_t, SetLookup, WholeVolume<std::int32_t>>(volume, grid, lookup,
+                                                                       sets.sets(), options)
       .run();
 }
 
@@ -586,7 +633,10 @@ PointSet surface_points(const std::vector<std::uint8_t>& mask, const Grid& grid,
   check_size(grid, mask.size());
   if (empty_grid(grid)) return {};
   MaskLookup lookup;
-  auto sets = Extractor<std::uint8_t, MaskLookup>(mask.data(), grid, lookup, 1, options).run();
+  const WholeVolume<std::uint8_t> volume{mask.data(), grid.size[0] * grid.size[1]};
+  auto sets = Extractor<std::uint8_t, MaskLookup, WholeVolume<std::uint8_t>>(volume, grid, lookup,
+                                                                             1, options)
+                  .run();
   return std::move(sets[0]);
 }
 
@@ -596,10 +646,12 @@ std::vector<std::vector<std::int64_t>> shell_voxels(const std::vector<std::int32
   if (empty_grid(grid)) return std::vector<std::vector<std::int64_t>>(sets.sets());
   SetLookup lookup(sets);
   SurfaceOptions options;
-  Extractor<std::int32_t, SetLookup> x(labels.data(), grid, lookup, sets.sets(), options);
+  WholeVolume<std::int32_t> volume{labels.data(), grid.size[0] * grid.size[1]};
+  Extractor<std::int32_t, SetLookup, WholeVolume<std::int32_t>> x(volume, grid, lookup, sets.sets(),
+                                                                  options);
   std::vector<std::vector<std::int64_t>> out(sets.sets());
   const std::int64_t nx = grid.size[0], ny = grid.size[1];
-  x.scan(0, grid.size[2], [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) {
+  x.scan(volume, 0, grid.size[2], [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) {
     out[s].push_back(i + nx * (j + ny * k));
   });
   return out;
