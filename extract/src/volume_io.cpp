@@ -103,7 +103,33 @@ Grid grid_from_lps(const std::array<std::int64_t, 3>& size, const double spacing
 }
 
 std::string component_name(itk::IOComponentEnum c) {
-  return itk::ImageIOBase::GetComponentTypeAsString(c);
+  using C = itk::IOComponentEnum;
+  switch (c) {
+    case C::UCHAR:
+      return "uint8";
+    case C::CHAR:
+      return "int8";
+    case C::USHORT:
+      return "uint16";
+    case C::SHORT:
+      return "int16";
+    case C::UINT:
+      return "uint32";
+    case C::INT:
+      return "int32";
+    case C::ULONG:
+    case C::ULONGLONG:
+      return "uint64";
+    case C::LONG:
+    case C::LONGLONG:
+      return "int64";
+    case C::FLOAT:
+      return "float32";
+    case C::DOUBLE:
+      return "float64";
+    default:
+      return itk::ImageIOBase::GetComponentTypeAsString(c);
+  }
 }
 
 bool component_integral(itk::IOComponentEnum c) {

@@ -1,5 +1,6 @@
 #include "fabrica/illustrate/files.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -22,6 +23,16 @@ fs::path temporary_beside(const fs::path& dest) {
   name.append(dest.filename().string()).append(".tmp-").append(std::to_string(::getpid()));
   name.append("-").append(std::to_string(counter++));
   return dir.empty() ? fs::path(name) : dir / name;
+}
+
+// Asks the kernel to put a written file on disk before it is renamed into place, so a crash
+// cannot leave a renamed but empty file. Best effort: a failure here is not an error.
+void sync_file(const fs::path& p) {
+  const int fd = ::open(p.c_str(), O_RDONLY);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
 }
 
 void check_destination_folder(const fs::path& dest) {
@@ -59,6 +70,7 @@ void AtomicFile::commit() {
   bool ok = static_cast<bool>(out_);
   out_.close();
   if (!ok || out_.fail()) throw Error(FileLoc(dest_), "write failed (disk full?)");
+  sync_file(tmp_);
   std::error_code ec;
   fs::rename(tmp_, dest_, ec);
   if (ec) throw Error(FileLoc(dest_), "cannot write: " + ec.message());
@@ -86,6 +98,7 @@ AtomicFolder::~AtomicFolder() {
 
 void AtomicFolder::commit() {
   std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(tmp_)) sync_file(entry.path());
   if (!fs::exists(dest_, ec)) {
     fs::rename(tmp_, dest_, ec);
     if (ec) throw Error(FileLoc(dest_), "cannot write: " + ec.message());
