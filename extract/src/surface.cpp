@@ -1,7 +1,5 @@
 #include "fabrica/extract/surface.h"
 
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <atomic>
 #include <bit>
@@ -19,6 +17,7 @@
 #endif
 
 #include "fabrica/illustrate/errors.h"
+#include "memory.h"
 
 namespace fabrica {
 
@@ -42,15 +41,6 @@ int LabelSets::set_of(std::int32_t label) const {
 }
 
 namespace {
-
-// Asks the kernel to back [p, p + bytes) with transparent huge pages (where it is set to
-// "madvise"), before the memory is first touched. Only whole 2 MB pages inside the range.
-void advise_huge_pages(void* p, std::size_t bytes) {
-  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
-  const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(p) + huge - 1) & ~(huge - 1);
-  const std::uintptr_t b = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(huge - 1);
-  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
-}
 
 // Worker threads for `items` pieces of work: the request (0 = one per core), never more than
 // the cores or the pieces.
@@ -487,7 +477,7 @@ class Extractor {
         Chunk& ch = chunks[c];
         // Room for one sample per 16 voxels without reallocating; untouched room costs nothing.
         ch.samples.reserve(static_cast<std::size_t>((ch.k1 - ch.k0) * plane_ / 16));
-        advise_huge_pages(ch.samples.data(), ch.samples.capacity() * sizeof(Sample));
+        detail::advise_huge_pages(ch.samples.data(), ch.samples.capacity() * sizeof(Sample));
         Source src = source_;
         scan(src, ch.k0, ch.k1, [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) {
           point(src, s, i, j, k, ch.samples);
@@ -507,8 +497,8 @@ class Extractor {
     for (int s = 0; s < sets_; ++s) {
       result[s].positions.reserve(count[s]);
       result[s].normals.reserve(count[s]);
-      advise_huge_pages(result[s].positions.data(), count[s] * sizeof(glm::vec3));
-      advise_huge_pages(result[s].normals.data(), count[s] * sizeof(glm::vec3));
+      detail::advise_huge_pages(result[s].positions.data(), count[s] * sizeof(glm::vec3));
+      detail::advise_huge_pages(result[s].normals.data(), count[s] * sizeof(glm::vec3));
       result[s].spacing = spacing;
     }
     for (auto& ch : chunks) {

@@ -21,6 +21,7 @@
 
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
+#include "memory.h"
 #include "nifti_check.h"
 
 namespace fabrica {
@@ -238,6 +239,78 @@ Header read_header(const fs::path& path) {
   return h;
 }
 
+// Converts n values of an ITK component type to Pixel.
+template <class Pixel, class From>
+void convert(const void* src, Pixel* dst, std::size_t n) {
+  const From* s = static_cast<const From*>(src);
+  for (std::size_t i = 0; i < n; ++i) dst[i] = static_cast<Pixel>(s[i]);
+}
+
+// Reads a file's voxels with its ImageIO, in file order (what ImageFileReader gives too).
+template <class Pixel>
+std::vector<Pixel> read_through_io(const fs::path& path, const Grid& grid) {
+  itk::ImageIOBase::Pointer io =
+      itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
+  if (!io) throw Error(FileLoc(path), "not an image file Fabrica can read");
+  io->SetFileName(path.string());
+  io->ReadImageInformation();
+  itk::ImageIORegion region(io->GetNumberOfDimensions());
+  for (unsigned a = 0; a < io->GetNumberOfDimensions(); ++a) {
+    region.SetIndex(a, 0);
+    region.SetSize(a, io->GetDimensions(a));
+  }
+  io->SetIORegion(region);
+  const std::size_t n = static_cast<std::size_t>(grid.voxels());
+  if (static_cast<std::size_t>(io->GetImageSizeInPixels()) != n || io->GetNumberOfComponents() != 1)
+    throw Error(FileLoc(path), "voxel data does not match the header's size");
+  std::vector<Pixel> out = detail::huge_vector<Pixel>(n);
+  using C = itk::IOComponentEnum;
+  const C c = io->GetComponentType();
+  if (itk::ImageIOBase::MapPixelType<Pixel>::CType == c) {
+    io->Read(out.data());
+    return out;
+  }
+  std::vector<unsigned char> raw = detail::huge_vector<unsigned char>(n * io->GetComponentSize());
+  io->Read(raw.data());
+  switch (c) {
+    case C::UCHAR:
+      convert<Pixel, std::uint8_t>(raw.data(), out.data(), n);
+      break;
+    case C::CHAR:
+      convert<Pixel, std::int8_t>(raw.data(), out.data(), n);
+      break;
+    case C::USHORT:
+      convert<Pixel, std::uint16_t>(raw.data(), out.data(), n);
+      break;
+    case C::SHORT:
+      convert<Pixel, std::int16_t>(raw.data(), out.data(), n);
+      break;
+    case C::UINT:
+      convert<Pixel, std::uint32_t>(raw.data(), out.data(), n);
+      break;
+    case C::INT:
+      convert<Pixel, std::int32_t>(raw.data(), out.data(), n);
+      break;
+    case C::ULONG:
+    case C::ULONGLONG:
+      convert<Pixel, std::uint64_t>(raw.data(), out.data(), n);
+      break;
+    case C::LONG:
+    case C::LONGLONG:
+      convert<Pixel, std::int64_t>(raw.data(), out.data(), n);
+      break;
+    case C::FLOAT:
+      convert<Pixel, float>(raw.data(), out.data(), n);
+      break;
+    case C::DOUBLE:
+      convert<Pixel, double>(raw.data(), out.data(), n);
+      break;
+    default:
+      throw Error(FileLoc(path), "unsupported voxel type " + component_name(c));
+  }
+  return out;
+}
+
 template <class Pixel>
 std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid, const ReadOptions& options,
                                std::int64_t* nonfinite = nullptr) {
@@ -261,11 +334,15 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid, const Rea
       reader->Update();
       image = reader->GetOutput();
     } else {
-      auto reader = itk::ImageFileReader<Image>::New();
-      reader->SetFileName(path.string());
-      watch(reader);
-      reader->Update();
-      image = reader->GetOutput();
+      // The ImageIO straight into our own buffer: ITK's reader pipeline would allocate,
+      // convert and copy the volume twice more.
+      std::vector<Pixel> out = read_through_io<Pixel>(path, grid);
+      if (!is_dicom_folder(path)) {
+        const std::int64_t bad = detail::check_nifti_data(path, mode);
+        if (nonfinite) *nonfinite = bad;
+      }
+      if (options.progress) options.progress(1.0);
+      return out;
     }
   } catch (const itk::MemoryAllocationError&) {
     throw Error(FileLoc(path),

@@ -1,0 +1,32 @@
+#pragma once
+// Memory for large buffers. On virtual machines a first-touch page fault can cost ~10 us, more
+// than the work done on the page; transparent huge pages make it one fault per 2 MB.
+
+#include <sys/mman.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace fabrica::detail {
+
+// Asks the kernel to back [p, p + bytes) with transparent huge pages (where it is set to
+// "madvise"), before the memory is first touched. Only whole 2 MB pages inside the range.
+inline void advise_huge_pages(void* p, std::size_t bytes) {
+  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
+  const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(p) + huge - 1) & ~(huge - 1);
+  const std::uintptr_t b = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(huge - 1);
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
+}
+
+// A vector of n value-initialised elements whose storage was advised before it was touched.
+template <class T>
+std::vector<T> huge_vector(std::size_t n) {
+  std::vector<T> v;
+  v.reserve(n);
+  advise_huge_pages(v.data(), n * sizeof(T));
+  v.resize(n);
+  return v;
+}
+
+}  // namespace fabrica::detail
