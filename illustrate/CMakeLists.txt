@@ -1,5 +1,7 @@
 # illustrate/: the core. Plain C++ and GLM only: no OpenGL, ITK, CGAL or OpenMesh.
 add_library(fabrica_illustrate
+  src/camera.cpp
+  src/disks.cpp
   src/errors.cpp
   src/files.cpp
   src/point_set.cpp

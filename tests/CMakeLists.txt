@@ -5,6 +5,8 @@ include(GoogleTest)
 set(FABRICA_AAL "/usr/share/mricron/templates/aal.nii.gz" CACHE FILEPATH "AAL atlas from Debian's mricron-data")
 
 add_executable(fabrica_illustrate_tests
+  illustrate/camera_test.cpp
+  illustrate/disks_test.cpp
   illustrate/files_test.cpp
   illustrate/ply_test.cpp
 )

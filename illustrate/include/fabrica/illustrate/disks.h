@@ -1,0 +1,72 @@
+#pragma once
+// Per-view disk sets: the 2005 paper's silhouette, occluder and halftone disks, as plain data
+// that glrender and the exporters draw. No OpenGL here.
+
+#include <cstdint>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+#include <optional>
+#include <ostream>
+#include <vector>
+
+#include "fabrica/illustrate/camera.h"
+#include "fabrica/illustrate/point_set.h"
+
+namespace fabrica {
+
+// The paper's drawing order: occluders first, then silhouettes (LEQUAL), then halftone.
+enum class Pass : std::uint8_t { occluder, silhouette, halftone };
+
+// An oriented disk in world millimetres; colour is linear RGBA.
+struct Disk {
+  glm::vec3 centre{0}, normal{0, 0, 1};
+  float radius = 0;
+  glm::vec4 colour{0, 0, 0, 1};
+  Pass pass = Pass::occluder;
+  int object = 0;
+};
+std::ostream& operator<<(std::ostream& os, const Disk& d);
+
+// The method's parameters (symbols are the papers'; shared/DESIGN.md defines them).
+struct DiskParams {
+  double silhouette_threshold = 0.2;  // T_sil >= 0: silhouette where |n . v| <= T_sil
+  double scale_all = 1.0;             // S_all > 0: occluder radius = S_all * spacing
+  double scale_silhouette = 1.0;      // S_sil > 0: silhouette radius = S_sil * S_all * spacing
+  double silhouette_shift = 0.25;     // silhouettes move this many spacings along their normals
+  bool halftone = true;
+  double halftone_intensity = 1.0;  // I_shd >= 0
+  double halftone_area = 1.2;       // A_shd in [0, 2]
+  double halftone_exponent = 1.0;   // n > 0
+  glm::vec4 object_colour{1, 1, 1, 1};
+  glm::vec4 silhouette_colour{0, 0, 0, 1};
+  glm::vec4 halftone_colour{0, 0, 0, 1};
+  // Unit vector toward the light; default_light(camera) when absent.
+  std::optional<glm::dvec3> light;
+};
+
+// The image the view is drawn into, in pixels.
+struct Viewport {
+  int width = 800, height = 600;
+  double aspect() const { return double(width) / double(height); }
+};
+
+struct ViewDisks {
+  std::vector<Disk> occluders, silhouettes, halftone;
+  // One flag per silhouette disk: its centre passes the depth of the occluder disks.
+  std::vector<std::uint8_t> silhouette_visible;
+  std::size_t visible_silhouettes() const;
+};
+
+// The halftone scale of the 2006 paper: I_shd * (A_shd - L)^n where A_shd - L > 0, else 0,
+// with L = n . l the unclamped diffuse term in [-1, 1]. A halftone disk's radius is this
+// scale times the point spacing (independent of S_all, which only normalises it).
+double halftone_scale(double diffuse, const DiskParams& params);
+
+// Splits `points` for one view: silhouette disks where |n . v| <= T_sil (v the unit vector from
+// the eye, or the view direction), occluder disks at the other points, halftone disks at the
+// occluder points with a positive halftone scale; then marks which silhouette disks are
+// visible by rasterising the occluders' exact per-pixel depth over `viewport`.
+ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
+                   const DiskParams& params = {}, int object = 0);
+
+}  // namespace fabrica

@@ -1,0 +1,154 @@
+#include "fabrica/illustrate/disks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <limits>
+
+namespace fabrica {
+
+std::ostream& operator<<(std::ostream& os, const Disk& d) {
+  static const char* passes[] = {"occluder", "silhouette", "halftone"};
+  return os << "Disk{" << passes[static_cast<int>(d.pass)] << ", centre (" << d.centre.x << ", "
+            << d.centre.y << ", " << d.centre.z << "), normal (" << d.normal.x << ", " << d.normal.y
+            << ", " << d.normal.z << "), radius " << d.radius << ", object " << d.object << "}";
+}
+
+std::size_t ViewDisks::visible_silhouettes() const {
+  return static_cast<std::size_t>(
+      std::count(silhouette_visible.begin(), silhouette_visible.end(), 1));
+}
+
+double halftone_scale(double diffuse, const DiskParams& p) {
+  const double x = p.halftone_area - diffuse;
+  return x > 0 ? p.halftone_intensity * std::pow(x, p.halftone_exponent) : 0.0;
+}
+
+namespace {
+
+// Eye-space projection onto the viewport: pixel coordinates (x right, y down) and depth along
+// the view direction.
+struct Projector {
+  const Camera& cam;
+  Viewport vp;
+  glm::dvec3 eye, f, r, u;
+  double tan_half = 0, half_h = 0;
+
+  Projector(const Camera& c, const Viewport& v)
+      : cam(c), vp(v), eye(c.eye), f(c.forward()), r(c.right()), u(c.image_up()) {
+    tan_half = std::tan(0.5 * c.fov_deg * 3.14159265358979323846 / 180.0);
+    half_h = 0.5 * c.height_mm;
+  }
+  bool perspective() const { return cam.projection == Projection::perspective; }
+  // Returns false behind the eye.
+  bool project(const glm::dvec3& p, double& px, double& py, double& depth) const {
+    const glm::dvec3 d = p - eye;
+    depth = glm::dot(d, f);
+    double x = glm::dot(d, r), y = glm::dot(d, u);
+    if (perspective()) {
+      if (depth <= 1e-9) return false;
+      x /= depth * tan_half * vp.aspect();
+      y /= depth * tan_half;
+    } else {
+      x /= half_h * vp.aspect();
+      y /= half_h;
+    }
+    px = 0.5 * (x + 1) * vp.width;
+    py = 0.5 * (1 - y) * vp.height;
+    return true;
+  }
+  // The ray through the centre of pixel (i, j).
+  void ray(int i, int j, glm::dvec3& origin, glm::dvec3& dir) const {
+    const double x = 2 * (i + 0.5) / vp.width - 1, y = 1 - 2 * (j + 0.5) / vp.height;
+    if (perspective()) {
+      origin = eye;
+      dir = glm::normalize(f + r * (x * tan_half * vp.aspect()) + u * (y * tan_half));
+    } else {
+      origin = eye + r * (x * half_h * vp.aspect()) + u * (y * half_h);
+      dir = f;
+    }
+  }
+};
+
+// The occluders' nearest depth per pixel, each disk rasterised exactly: a pixel is covered
+// where the ray through its centre meets the disk.
+std::vector<float> occluder_depth(const std::vector<Disk>& disks, const Projector& pj) {
+  const int w = pj.vp.width, h = pj.vp.height;
+  std::vector<float> z(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity());
+  for (const Disk& d : disks) {
+    const glm::dvec3 c(d.centre), n(d.normal);
+    const glm::dvec3 a = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0))
+                                                            : glm::cross(n, glm::dvec3(0, 1, 0)));
+    const glm::dvec3 b = glm::cross(n, a);
+    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+    bool ok = true;
+    for (int s = 0; s < 4 && ok; ++s) {  // the disk lies inside its bounding square
+      const glm::dvec3 corner =
+          c + double(d.radius) * ((s & 1 ? 1.0 : -1.0) * a + (s & 2 ? 1.0 : -1.0) * b);
+      double px = 0, py = 0, depth = 0;
+      ok = pj.project(corner, px, py, depth);
+      if (ok)
+        x0 = std::min(x0, px), x1 = std::max(x1, px), y0 = std::min(y0, py), y1 = std::max(y1, py);
+    }
+    if (!ok) continue;
+    const int i0 = std::max(0, int(std::floor(x0))), i1 = std::min(w - 1, int(std::ceil(x1)));
+    const int j0 = std::max(0, int(std::floor(y0))), j1 = std::min(h - 1, int(std::ceil(y1)));
+    const double r2 = double(d.radius) * d.radius;
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        glm::dvec3 o, dir;
+        pj.ray(i, j, o, dir);
+        const double den = glm::dot(n, dir);
+        if (std::abs(den) < 1e-12) continue;
+        const double t = glm::dot(n, c - o) / den;
+        const glm::dvec3 p = o + t * dir;
+        const glm::dvec3 e = p - c;
+        if (glm::dot(e, e) > r2) continue;
+        const float depth = static_cast<float>(glm::dot(p - pj.eye, pj.f));
+        float& cell = z[static_cast<std::size_t>(j) * w + i];
+        if (depth > 0 && depth < cell) cell = depth;
+      }
+  }
+  return z;
+}
+
+}  // namespace
+
+ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
+                   const DiskParams& p, int object) {
+  ViewDisks out;
+  const glm::dvec3 light = p.light ? glm::normalize(*p.light) : default_light(camera);
+  const double h = points.spacing > 0 ? points.spacing : 1.0;
+  const float occluder_radius = static_cast<float>(p.scale_all * h);
+  const float silhouette_radius = static_cast<float>(p.scale_silhouette * p.scale_all * h);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const glm::dvec3 x(points.positions[k]), n(points.normals[k]);
+    const double nv = glm::dot(n, camera.view_direction(x));
+    if (std::abs(nv) <= p.silhouette_threshold) {
+      out.silhouettes.push_back({glm::vec3(x + n * (p.silhouette_shift * h)), glm::vec3(n),
+                                 silhouette_radius, p.silhouette_colour, Pass::silhouette, object});
+      continue;
+    }
+    out.occluders.push_back(
+        {glm::vec3(x), glm::vec3(n), occluder_radius, p.object_colour, Pass::occluder, object});
+    if (!p.halftone) continue;
+    const double scale = halftone_scale(glm::dot(n, light), p);
+    if (scale > 0)
+      out.halftone.push_back({glm::vec3(x), glm::vec3(n), static_cast<float>(scale * h),
+                              p.halftone_colour, Pass::halftone, object});
+  }
+  // A silhouette disk is visible when its centre is not behind the nearest occluder there.
+  const Projector pj(camera, viewport);
+  const std::vector<float> depth = occluder_depth(out.occluders, pj);
+  out.silhouette_visible.assign(out.silhouettes.size(), 0);
+  for (std::size_t k = 0; k < out.silhouettes.size(); ++k) {
+    double px = 0, py = 0, d = 0;
+    if (!pj.project(glm::dvec3(out.silhouettes[k].centre), px, py, d)) continue;
+    const int i = int(std::floor(px)), j = int(std::floor(py));
+    if (i < 0 || j < 0 || i >= viewport.width || j >= viewport.height) continue;
+    out.silhouette_visible[k] = d <= depth[static_cast<std::size_t>(j) * viewport.width + i];
+  }
+  return out;
+}
+
+}  // namespace fabrica

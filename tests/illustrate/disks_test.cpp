@@ -1,0 +1,121 @@
+// The per-view disk sets, against exact answers on analytic spheres.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <glm/geometric.hpp>
+
+#include "fabrica/illustrate/disks.h"
+#include "sphere_points.h"
+
+namespace fabrica {
+namespace {
+
+Camera looking_along_y(Projection projection) {
+  Camera c;
+  c.eye = {0, -400, 0};
+  c.target = {0, 0, 0};
+  c.up = {0, 0, 1};
+  c.projection = projection;
+  c.height_mm = 80;
+  c.fov_deg = 12;
+  return c;
+}
+
+TEST(Disks, SilhouettesAreExactlyThePointsWithinTheThreshold) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 20000);
+  for (Projection proj : {Projection::orthographic, Projection::perspective}) {
+    Camera c = looking_along_y(proj);
+    DiskParams p;
+    ViewDisks v = classify(s, c, {400, 400}, p);
+    std::size_t expected = 0;
+    for (std::size_t k = 0; k < s.size(); ++k)
+      expected += std::abs(glm::dot(glm::dvec3(s.normals[k]),
+                                    c.view_direction(glm::dvec3(s.positions[k])))) <= 0.2;
+    EXPECT_EQ(v.silhouettes.size(), expected);
+    EXPECT_EQ(v.silhouettes.size() + v.occluders.size(), s.size());
+    for (const Disk& d : v.silhouettes) {
+      const glm::dvec3 x =
+          glm::dvec3(d.centre) - glm::dvec3(d.normal) * (p.silhouette_shift * s.spacing);
+      EXPECT_LE(std::abs(glm::dot(glm::dvec3(d.normal), c.view_direction(x))), 0.2 + 1e-5);
+    }
+  }
+  // Seen along one axis, the band |cos| <= T of a uniformly sampled sphere is the fraction T of it.
+  ViewDisks ortho = classify(s, looking_along_y(Projection::orthographic), {200, 200});
+  EXPECT_NEAR(double(ortho.silhouettes.size()) / s.size(), 0.2, 0.005);
+}
+
+TEST(Disks, RadiiFollowTheSpacingAndTheScales) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 5000);
+  DiskParams p;
+  p.scale_all = 1.5;
+  p.scale_silhouette = 2.0;
+  ViewDisks v = classify(s, looking_along_y(Projection::orthographic), {200, 200}, p);
+  ASSERT_FALSE(v.occluders.empty());
+  ASSERT_FALSE(v.silhouettes.empty());
+  for (const Disk& d : v.occluders) EXPECT_FLOAT_EQ(d.radius, 1.5f * s.spacing);
+  for (const Disk& d : v.silhouettes) EXPECT_FLOAT_EQ(d.radius, 3.0f * s.spacing);
+}
+
+TEST(Disks, HalftoneGrowsWithDarknessAndVanishesWhereLit) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 5000);
+  DiskParams p;
+  p.halftone_area = 0.5;
+  p.halftone_intensity = 0.8;
+  p.halftone_exponent = 2.0;
+  p.light = glm::dvec3(0, -1, 0);
+  ViewDisks v = classify(s, looking_along_y(Projection::orthographic), {200, 200}, p);
+  ASSERT_FALSE(v.halftone.empty());
+  for (const Disk& d : v.halftone) {
+    const double lit = glm::dot(glm::dvec3(d.normal), glm::dvec3(0, -1, 0));
+    EXPECT_LT(lit, 0.5);  // none where A_shd - L <= 0
+    EXPECT_NEAR(d.radius, 0.8 * std::pow(0.5 - lit, 2.0) * s.spacing, 1e-4);
+  }
+  EXPECT_DOUBLE_EQ(halftone_scale(0.5, p), 0.0);
+  EXPECT_DOUBLE_EQ(halftone_scale(0.7, p), 0.0);
+  EXPECT_DOUBLE_EQ(halftone_scale(-1.0, p), 0.8 * 1.5 * 1.5);
+  p.halftone = false;
+  EXPECT_TRUE(
+      classify(s, looking_along_y(Projection::orthographic), {200, 200}, p).halftone.empty());
+}
+
+TEST(Disks, SilhouettesBehindAnotherSurfaceAreHidden) {
+  // A small sphere in front hides part of the rim of a larger one behind it.
+  const glm::dvec3 front_centre(0, -40, 0), back_centre(12, 40, 0);
+  const double front_r = 10, back_r = 15;
+  PointSet front = test::fibonacci_sphere(front_centre, front_r, 8000);
+  PointSet back = test::fibonacci_sphere(back_centre, back_r, 18000);
+  PointSet both = front.clone();
+  both.append(back);
+  both.spacing = std::max(front.spacing, back.spacing);
+  for (Projection proj : {Projection::orthographic, Projection::perspective}) {
+    Camera c = looking_along_y(proj);
+    ViewDisks v = classify(both, c, {800, 800});
+    std::size_t hidden_expected = 0, hidden_wrongly_shown = 0, shown_expected = 0, shown = 0;
+    for (std::size_t k = 0; k < v.silhouettes.size(); ++k) {
+      const glm::dvec3 x(v.silhouettes[k].centre);
+      if (glm::length(x - back_centre) > back_r + 1) continue;  // only the back sphere's rim
+      // Where the line of sight from the eye passes relative to the front sphere.
+      const glm::dvec3 dir = c.view_direction(x);
+      const double miss = glm::length(x + glm::dot(front_centre - x, dir) * dir - front_centre);
+      if (miss < front_r - 1.0) {
+        ++hidden_expected;
+        hidden_wrongly_shown += v.silhouette_visible[k];
+      } else if (miss > front_r + 1.0) {
+        ++shown_expected;
+        shown += v.silhouette_visible[k];
+      }
+    }
+    ASSERT_GT(hidden_expected, 50u);
+    ASSERT_GT(shown_expected, 500u);
+    EXPECT_EQ(hidden_wrongly_shown, 0u) << "hidden silhouette leaks through the front sphere";
+    EXPECT_GT(double(shown) / shown_expected, 0.9) << shown << " of " << shown_expected;
+    std::printf(
+        "%s: %zu of %zu rim disks clear of the front sphere visible, %zu of %zu behind it hidden\n",
+        proj == Projection::perspective ? "perspective" : "orthographic", shown, shown_expected,
+        hidden_expected - hidden_wrongly_shown, hidden_expected);
+  }
+}
+
+}  // namespace
+}  // namespace fabrica
