@@ -1,4 +1,5 @@
-# illustrate/: the core. Plain C++ and GLM only: no OpenGL, ITK, CGAL or OpenMesh.
+# illustrate/: the core. Plain C++, GLM and toml++ (scene files, in src/scene.cpp only): no
+# OpenGL, ITK, CGAL or OpenMesh.
 add_library(fabrica_illustrate
   src/camera.cpp
   src/disks.cpp
@@ -6,8 +7,10 @@ add_library(fabrica_illustrate
   src/files.cpp
   src/point_set.cpp
   src/ply.cpp
+  src/scene.cpp
 )
 add_library(fabrica::illustrate ALIAS fabrica_illustrate)
 target_include_directories(fabrica_illustrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fabrica_illustrate PUBLIC glm::glm)
+find_package(tomlplusplus REQUIRED)
+target_link_libraries(fabrica_illustrate PUBLIC glm::glm PRIVATE tomlplusplus::tomlplusplus)
 fabrica_module(fabrica_illustrate)

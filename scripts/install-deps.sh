@@ -7,7 +7,7 @@ packages=(
   # toolchain
   cmake ninja-build g++ pkg-config clang-format
   # libraries
-  libinsighttoolkit5-dev libgdcm-tools libopenmesh-dev zlib1g-dev libglm-dev libgtest-dev
+  libinsighttoolkit5-dev libgdcm-tools libopenmesh-dev zlib1g-dev libglm-dev libtomlplusplus-dev libgtest-dev
   # real data: the AAL atlas and other templates with their label tables
   mricron-data
   # benchmark peers (bench/): VTK's discrete flying edges, as 3D Slicer uses it

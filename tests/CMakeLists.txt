@@ -9,8 +9,10 @@ add_executable(fabrica_illustrate_tests
   illustrate/disks_test.cpp
   illustrate/files_test.cpp
   illustrate/ply_test.cpp
+  illustrate/scene_test.cpp
 )
 target_link_libraries(fabrica_illustrate_tests PRIVATE fabrica::illustrate GTest::gtest_main)
+target_compile_definitions(fabrica_illustrate_tests PRIVATE FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 fabrica_module(fabrica_illustrate_tests)
 gtest_discover_tests(fabrica_illustrate_tests DISCOVERY_TIMEOUT 60)
 

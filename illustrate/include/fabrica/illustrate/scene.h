@@ -1,0 +1,96 @@
+#pragma once
+// Scene files: one TOML file per illustration (docs/scene-format.md lists every key).
+// Parsed in stages: TOML with every value's source location, then validated (unknown keys,
+// types, ranges) and resolved (paths relative to the scene file), then built into a Scene.
+// save_scene() writes a scene back, so load -> save -> load gives the same scene.
+
+#include <filesystem>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "fabrica/illustrate/camera.h"
+
+namespace fabrica {
+
+struct OutputSpec {
+  int width = 2400, height = 1800;   // pixels
+  glm::vec4 background{1, 1, 1, 1};  // linear RGBA from "#rrggbb[aa]"
+  bool operator==(const OutputSpec&) const = default;
+};
+
+struct CameraSpec {
+  // A named view, or an explicit eye (with target and up); neither means "left".
+  std::optional<AnatomicalView> view;
+  std::optional<glm::dvec3> eye;
+  glm::dvec3 target{0}, up{0, 0, 1};
+  Projection projection = Projection::perspective;
+  double fov_deg = 30.0;            // (0, 180)
+  std::optional<double> height_mm;  // orthographic; framed to fit when absent
+  bool operator==(const CameraSpec&) const = default;
+};
+
+struct LightSpec {
+  // Unit vector toward the light in camera space (x right, y up, z toward the viewer);
+  // absent: the default upper left, behind the viewer.
+  std::optional<glm::dvec3> direction;
+  bool operator==(const LightSpec&) const = default;
+};
+
+struct SilhouetteSpec {
+  double threshold = 0.2;  // T_sil in [0, 1]
+  double scale = 1.0;      // S_sil > 0
+  glm::vec4 color{0, 0, 0, 1};
+  bool operator==(const SilhouetteSpec&) const = default;
+};
+
+struct HalftoneSpec {
+  double intensity = 1.0;  // I_shd >= 0
+  double area = 1.2;       // A_shd in [0, 2]
+  double exponent = 1.0;   // n > 0
+  bool operator==(const HalftoneSpec&) const = default;
+};
+
+struct ObjectSpec {
+  std::string name;
+  std::filesystem::path source;     // absolute, resolved against the scene's folder
+  std::vector<std::string> labels;  // numbers or names from the volume's label table
+  std::optional<std::pair<double, double>> threshold;  // intensity [lo, hi]
+  std::string role;                                    // "", "focus", "context" or "container"
+  std::string style = "points";                        // "points" or "polygons"
+  std::string shading = "halftone";  // standard | halftone | cool-warm | discrete | none
+  glm::vec4 color{0.8f, 0.8f, 0.8f, 1};
+  double opacity = 1.0;  // [0, 1]
+  double scale = 1.0;    // S_all > 0
+  SilhouetteSpec silhouette;
+  HalftoneSpec halftone;
+  int line = 0;  // where the object's table starts in the file
+  bool operator==(const ObjectSpec& o) const;
+};
+
+struct Scene {
+  std::filesystem::path file;
+  OutputSpec output;
+  CameraSpec camera;
+  LightSpec light;
+  std::vector<ObjectSpec> objects;
+  bool operator==(const Scene& o) const;
+};
+std::ostream& operator<<(std::ostream& os, const Scene& s);
+
+// Throws Error "scene.toml:12:7: \"threshold\": must be in [0, 1], got 1.5" for a TOML syntax
+// error, an unknown or misspelled key, a wrong type, a value out of range, a missing source.
+Scene load_scene(const std::filesystem::path& path);
+// The same from text; `path` names the file in messages and anchors relative paths.
+Scene parse_scene(const std::string& text, const std::filesystem::path& path);
+// TOML text that parse_scene reads back to an equal scene.
+std::string save_scene(const Scene& scene);
+
+// "#rrggbb" or "#rrggbbaa" to RGBA in [0, 1]; nullopt if malformed.
+std::optional<glm::vec4> parse_color(const std::string& text);
+std::string format_color(const glm::vec4& color);
+
+}  // namespace fabrica

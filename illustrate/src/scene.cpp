@@ -1,0 +1,417 @@
+// The one translation unit that includes toml++.
+#include "fabrica/illustrate/scene.h"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+
+#include "fabrica/illustrate/errors.h"
+
+namespace fabrica {
+namespace fs = std::filesystem;
+namespace {
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] =
+          std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// Reads one table, checking every key against the ones it may hold.
+class Reader {
+ public:
+  Reader(const fs::path& file, const toml::table& table, std::string where)
+      : file_(file), table_(table), where_(std::move(where)) {}
+
+  // Every key must be one of `allowed`; the first that is not is an error naming it.
+  void only(std::initializer_list<const char*> allowed) const {
+    for (auto&& [key, node] : table_) {
+      const std::string k(key.str());
+      if (std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; }))
+        continue;
+      std::string msg = "\"" + k + "\": unknown key in " + where_;
+      const char* best = nullptr;
+      std::size_t best_d = 3;
+      for (const char* a : allowed)
+        if (std::size_t d = edit_distance(k, a); d < best_d) best = a, best_d = d;
+      if (best) msg += " (did you mean \"" + std::string(best) + "\"?)";
+      throw error(key.source(), msg);
+    }
+  }
+
+  const toml::node* node(const char* key) const { return table_.get(key); }
+
+  Error error(const toml::source_region& at, const std::string& msg) const {
+    return Error(FileLoc(file_, static_cast<int>(at.begin.line), static_cast<int>(at.begin.column)),
+                 msg);
+  }
+  Error error(const char* key, const std::string& msg) const {
+    const toml::node* n = node(key);
+    return n ? error(n->source(), "\"" + std::string(key) + "\": " + msg)
+             : Error(FileLoc(file_, static_cast<int>(table_.source().begin.line)),
+                     "\"" + std::string(key) + "\": " + msg);
+  }
+
+  // A number in [lo, hi] (open ends where `open_lo` / `open_hi`).
+  double number(const char* key, double fallback, double lo, double hi, bool open_lo = false,
+                bool open_hi = false) const {
+    const toml::node* n = node(key);
+    if (!n) return fallback;
+    std::optional<double> v = n->value<double>();
+    if (!n->is_number() || !v) throw error(key, "must be a number, got " + type_name(*n));
+    const bool ok =
+        (open_lo ? *v > lo : *v >= lo) && (open_hi ? *v < hi : *v <= hi) && std::isfinite(*v);
+    if (!ok) {
+      std::string range = std::string(open_lo ? "(" : "[") + number_text(lo) + ", " +
+                          (std::isinf(hi) ? "inf" : number_text(hi)) +
+                          (open_hi || std::isinf(hi) ? ")" : "]");
+      throw error(key, "must be in " + range + ", got " + number_text(*v));
+    }
+    return *v;
+  }
+
+  int integer(const char* key, int fallback, int lo, int hi) const {
+    const toml::node* n = node(key);
+    if (!n) return fallback;
+    if (!n->is_integer()) throw error(key, "must be an integer, got " + type_name(*n));
+    const std::int64_t v = *n->value<std::int64_t>();
+    if (v < lo || v > hi)
+      throw error(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                           std::to_string(v));
+    return static_cast<int>(v);
+  }
+
+  std::optional<std::string> text(const char* key) const {
+    const toml::node* n = node(key);
+    if (!n) return std::nullopt;
+    if (!n->is_string()) throw error(key, "must be a string, got " + type_name(*n));
+    return *n->value<std::string>();
+  }
+
+  std::string choice(const char* key, const std::string& fallback,
+                     std::initializer_list<const char*> options) const {
+    auto v = text(key);
+    if (!v) return fallback;
+    for (const char* o : options)
+      if (*v == o) return *v;
+    std::string list;
+    for (const char* o : options) list += (list.empty() ? "" : ", ") + std::string(o);
+    throw error(key, "must be one of " + list + ", got \"" + *v + "\"");
+  }
+
+  glm::vec4 color(const char* key, const glm::vec4& fallback) const {
+    auto v = text(key);
+    if (!v) return fallback;
+    auto c = parse_color(*v);
+    if (!c) throw error(key, "must be a colour \"#rrggbb\" or \"#rrggbbaa\", got \"" + *v + "\"");
+    return *c;
+  }
+
+  std::optional<glm::dvec3> vec3(const char* key) const {
+    const toml::node* n = node(key);
+    if (!n) return std::nullopt;
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3 ||
+        !std::all_of(a->begin(), a->end(), [](const toml::node& e) { return e.is_number(); }))
+      throw error(key, "must be an array of three numbers");
+    glm::dvec3 v;
+    for (int i = 0; i < 3; ++i) v[i] = *(*a)[static_cast<std::size_t>(i)].value<double>();
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+      throw error(key, "must be finite");
+    return v;
+  }
+
+  const toml::table* subtable(const char* key) const {
+    const toml::node* n = node(key);
+    if (!n) return nullptr;
+    if (!n->is_table()) throw error(key, "must be a table, got " + type_name(*n));
+    return n->as_table();
+  }
+
+  static std::string type_name(const toml::node& n) {
+    switch (n.type()) {
+      case toml::node_type::string:
+        return "a string";
+      case toml::node_type::integer:
+        return "an integer";
+      case toml::node_type::floating_point:
+        return "a number";
+      case toml::node_type::boolean:
+        return "a boolean";
+      case toml::node_type::array:
+        return "an array";
+      case toml::node_type::table:
+        return "a table";
+      default:
+        return "a date or time";
+    }
+  }
+
+  const fs::path& file() const { return file_; }
+
+ private:
+  const fs::path& file_;
+  const toml::table& table_;
+  std::string where_;
+};
+
+ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index) {
+  r.only({"name", "source", "labels", "threshold", "role", "style", "shading", "color", "opacity",
+          "scale", "silhouette", "halftone"});
+  ObjectSpec o;
+  o.name = r.text("name").value_or("object" + std::to_string(index + 1));
+  auto source = r.text("source");
+  if (!source) throw r.error("source", "every [[object]] needs a source file");
+  fs::path p(*source);
+  o.source = (p.is_absolute() ? p : base / p).lexically_normal();
+  std::error_code ec;
+  if (!fs::exists(o.source, ec)) throw r.error("source", "no such file: " + o.source.string());
+  if (const toml::node* n = r.node("labels")) {
+    const toml::array* a = n->as_array();
+    if (!a) throw r.error("labels", "must be an array of label names or numbers");
+    for (const toml::node& e : *a) {
+      if (e.is_string())
+        o.labels.push_back(*e.value<std::string>());
+      else if (e.is_integer())
+        o.labels.push_back(std::to_string(*e.value<std::int64_t>()));
+      else
+        throw r.error(e.source(), "\"labels\": each label must be a name or a number");
+    }
+    if (o.labels.empty()) throw r.error("labels", "must name at least one label");
+  }
+  if (const toml::node* n = r.node("threshold")) {
+    if (n->is_number()) {
+      o.threshold = std::pair{*n->value<double>(), INFINITY};
+    } else if (const toml::array* a = n->as_array();
+               a && a->size() == 2 && (*a)[0].is_number() && (*a)[1].is_number()) {
+      o.threshold = std::pair{*(*a)[0].value<double>(), *(*a)[1].value<double>()};
+      if (o.threshold->second < o.threshold->first)
+        throw r.error("threshold", "[lo, hi] needs lo <= hi");
+    } else {
+      throw r.error("threshold", "must be a number or [lo, hi]");
+    }
+    if (!o.labels.empty()) throw r.error("threshold", "give labels or threshold, not both");
+  }
+  o.role = r.choice("role", "", {"focus", "context", "container"});
+  o.style = r.choice("style", o.style, {"points", "polygons"});
+  o.shading =
+      r.choice("shading", o.shading, {"standard", "halftone", "cool-warm", "discrete", "none"});
+  o.color = r.color("color", o.color);
+  o.opacity = r.number("opacity", o.opacity, 0, 1);
+  o.scale = r.number("scale", o.scale, 0, INFINITY, true);
+  if (const toml::table* t = r.subtable("silhouette")) {
+    Reader s(r.file(), *t, "silhouette");
+    s.only({"threshold", "scale", "color"});
+    o.silhouette.threshold = s.number("threshold", o.silhouette.threshold, 0, 1);
+    o.silhouette.scale = s.number("scale", o.silhouette.scale, 0, INFINITY, true);
+    o.silhouette.color = s.color("color", o.silhouette.color);
+  }
+  if (const toml::table* t = r.subtable("halftone")) {
+    Reader h(r.file(), *t, "halftone");
+    h.only({"intensity", "area", "exponent"});
+    o.halftone.intensity = h.number("intensity", o.halftone.intensity, 0, INFINITY);
+    o.halftone.area = h.number("area", o.halftone.area, 0, 2);
+    o.halftone.exponent = h.number("exponent", o.halftone.exponent, 0, INFINITY, true);
+  }
+  return o;
+}
+
+}  // namespace
+
+bool ObjectSpec::operator==(const ObjectSpec& o) const {
+  return name == o.name && source == o.source && labels == o.labels && threshold == o.threshold &&
+         role == o.role && style == o.style && shading == o.shading && color == o.color &&
+         opacity == o.opacity && scale == o.scale && silhouette == o.silhouette &&
+         halftone == o.halftone;
+}
+
+bool Scene::operator==(const Scene& o) const {
+  return output == o.output && camera == o.camera && light == o.light && objects == o.objects;
+}
+
+std::ostream& operator<<(std::ostream& os, const Scene& s) { return os << save_scene(s); }
+
+std::optional<glm::vec4> parse_color(const std::string& text) {
+  if ((text.size() != 7 && text.size() != 9) || text[0] != '#') return std::nullopt;
+  glm::vec4 c(0, 0, 0, 1);
+  for (std::size_t i = 0; i + 1 < text.size(); i += 2) {
+    unsigned v = 0;
+    for (char ch : text.substr(i + 1, 2)) {
+      v <<= 4;
+      if (ch >= '0' && ch <= '9')
+        v |= unsigned(ch - '0');
+      else if (ch >= 'a' && ch <= 'f')
+        v |= unsigned(ch - 'a' + 10);
+      else if (ch >= 'A' && ch <= 'F')
+        v |= unsigned(ch - 'A' + 10);
+      else
+        return std::nullopt;
+    }
+    c[static_cast<int>(i / 2)] = static_cast<float>(v) / 255.0f;
+  }
+  return c;
+}
+
+std::string format_color(const glm::vec4& c) {
+  char buf[16];
+  auto b = [](float x) {
+    return static_cast<unsigned>(std::lround(std::clamp(x, 0.0f, 1.0f) * 255.0f));
+  };
+  if (b(c.a) == 255)
+    std::snprintf(buf, sizeof buf, "#%02x%02x%02x", b(c.r), b(c.g), b(c.b));
+  else
+    std::snprintf(buf, sizeof buf, "#%02x%02x%02x%02x", b(c.r), b(c.g), b(c.b), b(c.a));
+  return buf;
+}
+
+Scene parse_scene(const std::string& text, const fs::path& path) {
+  toml::table root;
+  try {
+    root = toml::parse(text, path.string());
+  } catch (const toml::parse_error& e) {
+    throw Error(FileLoc(path, static_cast<int>(e.source().begin.line),
+                        static_cast<int>(e.source().begin.column)),
+                std::string(e.description()));
+  }
+  Scene scene;
+  scene.file = path;
+  const fs::path base = fs::absolute(path).parent_path();
+  Reader top(path, root, "the scene");
+  top.only({"output", "camera", "light", "object"});
+  if (const toml::table* t = top.subtable("output")) {
+    Reader r(path, *t, "[output]");
+    r.only({"width", "height", "background"});
+    scene.output.width = r.integer("width", scene.output.width, 1, 65536);
+    scene.output.height = r.integer("height", scene.output.height, 1, 65536);
+    scene.output.background = r.color("background", scene.output.background);
+  }
+  if (const toml::table* t = top.subtable("camera")) {
+    Reader r(path, *t, "[camera]");
+    r.only({"view", "eye", "target", "up", "fov", "projection", "height"});
+    if (auto v = r.text("view")) {
+      scene.camera.view = parse_view(*v);
+      if (!scene.camera.view)
+        throw r.error(
+            "view", "must be one of anterior, posterior, left, right, superior, inferior, got \"" +
+                        *v + "\"");
+    }
+    scene.camera.eye = r.vec3("eye");
+    if (scene.camera.view && scene.camera.eye)
+      throw r.error("eye", "give a view or an eye, not both");
+    if (auto v = r.vec3("target")) scene.camera.target = *v;
+    if (auto v = r.vec3("up")) scene.camera.up = *v;
+    if (scene.camera.eye &&
+        glm::length(glm::cross(scene.camera.target - *scene.camera.eye, scene.camera.up)) < 1e-9)
+      throw r.error("up", "must not be parallel to the line from eye to target");
+    scene.camera.fov_deg = r.number("fov", scene.camera.fov_deg, 0, 180, true, true);
+    scene.camera.projection =
+        r.choice("projection", "perspective", {"perspective", "orthographic"}) == "orthographic"
+            ? Projection::orthographic
+            : Projection::perspective;
+    if (r.node("height")) scene.camera.height_mm = r.number("height", 0, 0, INFINITY, true);
+  }
+  if (const toml::table* t = top.subtable("light")) {
+    Reader r(path, *t, "[light]");
+    r.only({"direction"});
+    scene.light.direction = r.vec3("direction");
+    if (scene.light.direction) {
+      if (glm::length(*scene.light.direction) < 1e-12)
+        throw r.error("direction", "must not be zero");
+      scene.light.direction = glm::normalize(*scene.light.direction);
+    }
+  }
+  if (const toml::node* n = root.get("object")) {
+    const toml::array* objects = n->as_array();
+    if (!objects) throw top.error("object", "must be [[object]] tables");
+    for (std::size_t i = 0; i < objects->size(); ++i) {
+      const toml::table* t = (*objects)[i].as_table();
+      if (!t) throw top.error((*objects)[i].source(), "\"object\": each entry must be a table");
+      Reader r(path, *t, "[[object]]");
+      ObjectSpec o = read_object(r, base, i);
+      o.line = static_cast<int>(t->source().begin.line);
+      scene.objects.push_back(std::move(o));
+    }
+  }
+  if (scene.objects.empty()) throw Error(FileLoc(path), "the scene has no [[object]]");
+  return scene;
+}
+
+Scene load_scene(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(FileLoc(path), "cannot open scene file");
+  std::stringstream s;
+  s << in.rdbuf();
+  return parse_scene(s.str(), path);
+}
+
+std::string save_scene(const Scene& scene) {
+  auto vec = [](const glm::dvec3& v) { return toml::array{v.x, v.y, v.z}; };
+  toml::table root;
+  root.insert("output", toml::table{{"width", scene.output.width},
+                                    {"height", scene.output.height},
+                                    {"background", format_color(scene.output.background)}});
+  toml::table camera;
+  if (scene.camera.view) camera.insert("view", to_string(*scene.camera.view));
+  if (scene.camera.eye) camera.insert("eye", vec(*scene.camera.eye));
+  camera.insert("target", vec(scene.camera.target));
+  camera.insert("up", vec(scene.camera.up));
+  camera.insert("fov", scene.camera.fov_deg);
+  camera.insert("projection", scene.camera.projection == Projection::orthographic ? "orthographic"
+                                                                                  : "perspective");
+  if (scene.camera.height_mm) camera.insert("height", *scene.camera.height_mm);
+  root.insert("camera", std::move(camera));
+  if (scene.light.direction)
+    root.insert("light", toml::table{{"direction", vec(*scene.light.direction)}});
+  toml::array objects;
+  for (const ObjectSpec& o : scene.objects) {
+    toml::table t{{"name", o.name}, {"source", o.source.string()}};
+    if (!o.labels.empty()) {
+      toml::array labels;
+      for (const auto& l : o.labels) labels.push_back(l);
+      t.insert("labels", std::move(labels));
+    }
+    if (o.threshold) {
+      if (std::isinf(o.threshold->second))
+        t.insert("threshold", o.threshold->first);
+      else
+        t.insert("threshold", toml::array{o.threshold->first, o.threshold->second});
+    }
+    if (!o.role.empty()) t.insert("role", o.role);
+    t.insert("style", o.style);
+    t.insert("shading", o.shading);
+    t.insert("color", format_color(o.color));
+    t.insert("opacity", o.opacity);
+    t.insert("scale", o.scale);
+    t.insert("silhouette", toml::table{{"threshold", o.silhouette.threshold},
+                                       {"scale", o.silhouette.scale},
+                                       {"color", format_color(o.silhouette.color)}});
+    t.insert("halftone", toml::table{{"intensity", o.halftone.intensity},
+                                     {"area", o.halftone.area},
+                                     {"exponent", o.halftone.exponent}});
+    objects.push_back(std::move(t));
+  }
+  root.insert("object", std::move(objects));
+  std::ostringstream s;
+  s << "# Fabrica scene (docs/scene-format.md)\n" << root << "\n";
+  return s.str();
+}
+
+}  // namespace fabrica

@@ -1,0 +1,156 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/scene.h"
+
+namespace fabrica {
+namespace {
+namespace fs = std::filesystem;
+
+class SceneTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fabrica_scene_" + std::to_string(::getpid()));
+    fs::create_directories(dir_ / "data");
+    std::ofstream(dir_ / "data" / "atlas.nii.gz") << "x";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  Scene parse(const std::string& text) { return parse_scene(text, dir_ / "scene.toml"); }
+  // The one-line message parse gives for `text`.
+  std::string error_of(const std::string& text) {
+    try {
+      parse(text);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "(no error)";
+  }
+  std::string scene_path() const { return (dir_ / "scene.toml").string(); }
+  fs::path dir_;
+};
+
+constexpr const char* kScene = R"(
+[output]
+width = 1200
+height = 900
+background = "#fafaf0"
+
+[camera]
+view = "superior"
+projection = "orthographic"
+fov = 25
+
+[light]
+direction = [-1, 2, 2]
+
+[[object]]
+name = "hippocampus"
+source = "data/atlas.nii.gz"
+labels = ["Hippocampus_L", 38]
+role = "focus"
+shading = "halftone"
+color = "#c8321e"
+silhouette = { threshold = 0.15, scale = 1.5, color = "#101010" }
+halftone = { intensity = 0.8, area = 1.1, exponent = 2 }
+
+[[object]]
+source = "data/atlas.nii.gz"
+threshold = [100, 300.5]
+style = "polygons"
+opacity = 0.25
+)";
+
+TEST_F(SceneTest, ReadsEveryKeyWithPathsRelativeToTheSceneFile) {
+  Scene s = parse(kScene);
+  EXPECT_EQ(s.output.width, 1200);
+  EXPECT_EQ(format_color(s.output.background), "#fafaf0");
+  EXPECT_EQ(s.camera.view, AnatomicalView::superior);
+  EXPECT_EQ(s.camera.projection, Projection::orthographic);
+  EXPECT_DOUBLE_EQ(s.camera.fov_deg, 25);
+  ASSERT_TRUE(s.light.direction);
+  EXPECT_NEAR(s.light.direction->y, 2.0 / 3.0, 1e-12);
+  ASSERT_EQ(s.objects.size(), 2u);
+  const ObjectSpec& h = s.objects[0];
+  EXPECT_EQ(h.source, (dir_ / "data" / "atlas.nii.gz").lexically_normal());
+  EXPECT_EQ(h.labels, (std::vector<std::string>{"Hippocampus_L", "38"}));
+  EXPECT_EQ(h.role, "focus");
+  EXPECT_DOUBLE_EQ(h.silhouette.threshold, 0.15);
+  EXPECT_EQ(format_color(h.silhouette.color), "#101010");
+  EXPECT_DOUBLE_EQ(h.halftone.exponent, 2);
+  const ObjectSpec& b = s.objects[1];
+  EXPECT_EQ(b.name, "object2");
+  ASSERT_TRUE(b.threshold);
+  EXPECT_DOUBLE_EQ(b.threshold->second, 300.5);
+  EXPECT_EQ(b.style, "polygons");
+  EXPECT_DOUBLE_EQ(b.opacity, 0.25);
+  EXPECT_EQ(b.shading, "halftone");  // the default
+}
+
+TEST_F(SceneTest, SavedScenesLoadToTheSameScene) {
+  Scene s = parse(kScene);
+  std::string text = save_scene(s);
+  Scene again = parse_scene(text, dir_ / "elsewhere.toml");
+  EXPECT_EQ(again, s) << text;
+  EXPECT_EQ(save_scene(again), text);
+}
+
+TEST_F(SceneTest, ErrorsNameFileLineColumnAndKey) {
+  std::string base = "[[object]]\nsource = \"data/atlas.nii.gz\"\n";
+  EXPECT_EQ(error_of(base + "silhouette = { threshold = 1.5 }\n"),
+            scene_path() + ":3:28: \"threshold\": must be in [0, 1], got 1.5");
+  EXPECT_EQ(error_of(base + "colour = \"#ffffff\"\n"),
+            scene_path() + ":3:1: \"colour\": unknown key in [[object]] (did you mean \"color\"?)");
+  EXPECT_EQ(error_of("[camera]\nfov = \"wide\"\n" + base),
+            scene_path() + ":2:7: \"fov\": must be a number, got a string");
+  EXPECT_EQ(error_of(base + "halftone = { area = 2.5 }\n"),
+            scene_path() + ":3:21: \"area\": must be in [0, 2], got 2.5");
+  EXPECT_EQ(error_of(base + "opacity = -0.1\n"),
+            scene_path() + ":3:11: \"opacity\": must be in [0, 1], got -0.1");
+  EXPECT_EQ(
+      error_of(base + "color = \"red\"\n"),
+      scene_path() + ":3:9: \"color\": must be a colour \"#rrggbb\" or \"#rrggbbaa\", got \"red\"");
+  EXPECT_EQ(error_of(base + "scale = 0\n"),
+            scene_path() + ":3:9: \"scale\": must be in (0, inf), got 0");
+  EXPECT_EQ(error_of("[output]\nwidth = 0\n" + base),
+            scene_path() + ":2:9: \"width\": must be in [1, 65536], got 0");
+  EXPECT_EQ(error_of("[camera]\nview = \"lateral\"\n" + base),
+            scene_path() +
+                ":2:8: \"view\": must be one of anterior, posterior, left, right, superior, "
+                "inferior, got \"lateral\"");
+  EXPECT_NE(error_of("[[object]]\nsource = \"data/missing.nii\"\n")
+                .find(":2:10: \"source\": no such file"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[object]]\nname = \"x\"\n").find("needs a source"), std::string::npos);
+  EXPECT_NE(error_of("[output\nwidth = 3\n").find(scene_path() + ":1:"), std::string::npos);
+  EXPECT_EQ(error_of("[output]\n"), scene_path() + ": the scene has no [[object]]");
+}
+
+TEST_F(SceneTest, StringsFromTheSceneStayStringsWhenSaved) {
+  Scene s = parse(
+      "[[object]]\nname = \"a\\\"]\\n[[object]]\\nsource = 'x'\"\nsource = "
+      "\"data/atlas.nii.gz\"\n");
+  ASSERT_EQ(s.objects.size(), 1u);
+  Scene again = parse_scene(save_scene(s), dir_ / "s.toml");
+  ASSERT_EQ(again.objects.size(), 1u);
+  EXPECT_EQ(again.objects[0].name, s.objects[0].name);
+}
+
+TEST(Scenes, TheDefaultSceneLoads) {
+  Scene s = load_scene(FABRICA_SCENES "/brain.toml");
+  ASSERT_EQ(s.objects.size(), 1u);
+  EXPECT_EQ(s.objects[0].labels, (std::vector<std::string>{"Hippocampus_L", "Hippocampus_R"}));
+  EXPECT_EQ(s.camera.view, AnatomicalView::left);
+}
+
+TEST(Colors, ParseAndFormat) {
+  EXPECT_EQ(format_color(*parse_color("#C8321E")), "#c8321e");
+  EXPECT_EQ(format_color(*parse_color("#c8321e80")), "#c8321e80");
+  EXPECT_FALSE(parse_color("#c8321"));
+  EXPECT_FALSE(parse_color("c8321e0"));
+  EXPECT_FALSE(parse_color("#g8321e"));
+}
+
+}  // namespace
+}  // namespace fabrica
