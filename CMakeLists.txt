@@ -21,6 +21,7 @@ find_package(glm REQUIRED)
 # Modules, in dependency order: everything leans on illustrate/, the core.
 add_subdirectory(illustrate)
 add_subdirectory(extract)
+add_subdirectory(glrender)
 add_subdirectory(cli)
 
 if(FABRICA_BUILD_TESTS)

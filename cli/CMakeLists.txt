@@ -5,8 +5,9 @@ add_executable(fabrica
   progress.cpp
   info_command.cpp
   extract_command.cpp
+  render_command.cpp
 )
-target_link_libraries(fabrica PRIVATE fabrica::extract fabrica::illustrate)
+target_link_libraries(fabrica PRIVATE fabrica::extract fabrica::glrender fabrica::illustrate)
 fabrica_module(fabrica)
 # The program lands at build/fabrica.
 set_target_properties(fabrica PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

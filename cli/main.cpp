@@ -15,6 +15,7 @@ constexpr const char* kUsage = R"(usage: fabrica <command> [options]
 commands:
   info FILE                     what a volume or point set holds
   extract INPUT -o OUT.ply      surface points and normals of segmented structures
+  render SCENE.toml -o OUT.png  an illustration, drawn offscreen with OpenGL
 
 Run 'fabrica <command> --help' for a command's options.
 )";
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "info") return fabrica::cli::info_command(argc, argv);
     if (command == "extract") return fabrica::cli::extract_command(argc, argv);
+    if (command == "render") return fabrica::cli::render_command(argc, argv);
     if (command == "--help" || command == "-h" || command == "help") {
       std::fputs(kUsage, stdout);
       return 0;

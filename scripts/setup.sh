@@ -8,13 +8,11 @@ scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build --target fabrica
 
-# The main job. Until the renderer lands, it extracts the structures of the default
-# scene (scenes/brain.toml: the hippocampi in the AAL atlas) and prints what it found.
-aal=/usr/share/mricron/templates/aal.nii.gz
+# The main job: render the default illustration, scenes/brain.toml (the two hippocampi of
+# the AAL atlas from Debian's mricron-data, seen from the left), and show the structures
+# it is made of.
 mkdir -p out
-info=$(build/fabrica info "$aal")
-printf '%s\n' "$info" | sed -n '1,12p'  # the first lines; the label list follows
+build/fabrica render scenes/brain.toml -o out/brain.png
+aal=/usr/share/mricron/templates/aal.nii.gz
 build/fabrica extract "$aal" --label Hippocampus_L --label Hippocampus_R -o out/hippocampus.ply
-build/fabrica extract "$aal" --label Hippocampus_L -o out/hippocampus_l.ply
-build/fabrica extract "$aal" --all-labels -o out/aal
-echo "point sets written to out/ (PLY: open them in MeshLab, CloudCompare or Blender)"
+echo "wrote out/brain.png and out/hippocampus.ply (PLY: MeshLab, CloudCompare or Blender read it)"

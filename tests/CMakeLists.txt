@@ -41,7 +41,8 @@ add_executable(fabrica_cli_tests
   cli/extract_cli_test.cpp
 )
 target_link_libraries(fabrica_cli_tests PRIVATE fabrica::illustrate GTest::gtest_main)
-target_compile_definitions(fabrica_cli_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>" FABRICA_AAL="${FABRICA_AAL}")
+target_compile_definitions(fabrica_cli_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>" FABRICA_AAL="${FABRICA_AAL}"
+  FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 add_dependencies(fabrica_cli_tests fabrica)
 fabrica_module(fabrica_cli_tests)
 gtest_discover_tests(fabrica_cli_tests DISCOVERY_TIMEOUT 60)
@@ -49,3 +50,8 @@ gtest_discover_tests(fabrica_cli_tests DISCOVERY_TIMEOUT 60)
 # A real client reads what Fabrica writes: VTK's PLY reader (Debian's python3-vtk9).
 add_test(NAME PlyReadByVtk
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/ply_read_by_vtk.py $<TARGET_FILE:fabrica> ${FABRICA_AAL})
+
+add_executable(fabrica_glrender_tests glrender/offscreen_test.cpp)
+target_link_libraries(fabrica_glrender_tests PRIVATE fabrica::glrender GTest::gtest_main)
+fabrica_module(fabrica_glrender_tests)
+gtest_discover_tests(fabrica_glrender_tests DISCOVERY_TIMEOUT 60)

@@ -21,7 +21,10 @@ std::size_t ViewDisks::visible_silhouettes() const {
 
 double halftone_scale(double diffuse, const DiskParams& p) {
   const double x = p.halftone_area - diffuse;
-  return x > 0 ? p.halftone_intensity * std::pow(x, p.halftone_exponent) : 0.0;
+  // Normalised so that the darkest point (L = -1) gets I_shd: the disks never outgrow the
+  // occluders at I_shd <= 1, whatever A_shd and n.
+  return x > 0 ? p.halftone_intensity * std::pow(x / (1.0 + p.halftone_area), p.halftone_exponent)
+               : 0.0;
 }
 
 namespace {

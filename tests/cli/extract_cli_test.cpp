@@ -170,3 +170,40 @@ TEST(InfoCli, MeshesGiveCountsAndBounds) {
 
 }  // namespace
 }  // namespace fabrica::test
+
+namespace fabrica::test {
+namespace {
+
+TEST(RenderCli, TheDefaultSceneRendersToAPng) {
+  fs::path png = temp("brain.png");
+  ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "--width", "320",
+                         "--height", "240", "-o", png.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("hippocampus"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("320 x 240"), std::string::npos) << r.out;
+  std::ifstream in(png, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1000u);
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  fs::remove(png);
+}
+
+TEST(RenderCli, ABadSceneIsOneLineNamingTheKeyAndWritesNothing) {
+  fs::path scene = temp("bad.toml"), png = temp("bad.png");
+  std::ofstream(scene) << "[[object]]\nsource = \"" FABRICA_AAL
+                          "\"\nlabels = [\"Hippocampus_L\"]\n"
+                          "silhouette = { treshold = 0.3 }\n";
+  ProcessResult r = run({FABRICA_BIN, "render", scene.string(), "-o", png.string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(
+      r.err.find(scene.string() +
+                 ":4:16: \"treshold\": unknown key in silhouette (did you mean \"threshold\"?)"),
+      std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  EXPECT_FALSE(fs::exists(png));
+  fs::remove(scene);
+}
+
+}  // namespace
+}  // namespace fabrica::test

@@ -68,12 +68,14 @@ TEST(Disks, HalftoneGrowsWithDarknessAndVanishesWhereLit) {
   ASSERT_FALSE(v.halftone.empty());
   for (const Disk& d : v.halftone) {
     const double lit = glm::dot(glm::dvec3(d.normal), glm::dvec3(0, -1, 0));
+    EXPECT_LE(d.radius, 0.8 * s.spacing + 1e-6);
     EXPECT_LT(lit, 0.5);  // none where A_shd - L <= 0
-    EXPECT_NEAR(d.radius, 0.8 * std::pow(0.5 - lit, 2.0) * s.spacing, 1e-4);
+    EXPECT_NEAR(d.radius, 0.8 * std::pow((0.5 - lit) / 1.5, 2.0) * s.spacing, 1e-4);
   }
   EXPECT_DOUBLE_EQ(halftone_scale(0.5, p), 0.0);
   EXPECT_DOUBLE_EQ(halftone_scale(0.7, p), 0.0);
-  EXPECT_DOUBLE_EQ(halftone_scale(-1.0, p), 0.8 * 1.5 * 1.5);
+  EXPECT_DOUBLE_EQ(halftone_scale(-1.0, p), 0.8);  // the darkest point gets I_shd
+  EXPECT_LT(halftone_scale(0.0, p), halftone_scale(-0.5, p));
   p.halftone = false;
   EXPECT_TRUE(
       classify(s, looking_along_y(Projection::orthographic), {200, 200}, p).halftone.empty());

@@ -57,9 +57,10 @@ struct ViewDisks {
   std::size_t visible_silhouettes() const;
 };
 
-// The halftone scale of the 2006 paper: I_shd * (A_shd - L)^n where A_shd - L > 0, else 0,
-// with L = n . l the unclamped diffuse term in [-1, 1]. A halftone disk's radius is this
-// scale times the point spacing (independent of S_all, which only normalises it).
+// The halftone scale of the 2006 paper, I_shd * ((A_shd - L) / (1 + A_shd))^n where
+// A_shd - L > 0, else 0, with L = n . l the unclamped diffuse term in [-1, 1]: normalised so the
+// darkest point gets I_shd. A halftone disk's radius is this scale times the occluder radius
+// (S_all * spacing); it sits at its point, shifted along the normal like a silhouette disk.
 double halftone_scale(double diffuse, const DiskParams& params);
 
 // Splits `points` for one view: silhouette disks where |n . v| <= T_sil (v the unit vector from

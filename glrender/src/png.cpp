@@ -1,0 +1,41 @@
+#include <png.h>
+
+#include <csetjmp>
+
+#include "fabrica/glrender/offscreen.h"
+#include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
+
+namespace fabrica::gl {
+
+void write_png(const Image& image, const std::filesystem::path& path) {
+  AtomicFile file(path);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
+    png_destroy_write_struct(&png, &info);
+    throw Error(FileLoc(path), "cannot start a PNG writer");
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    throw Error(FileLoc(path), "PNG encoding failed");
+  }
+  png_set_write_fn(
+      png, &file.stream(),
+      [](png_structp p, png_bytep data, png_size_t n) {
+        static_cast<std::ofstream*>(png_get_io_ptr(p))
+            ->write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(n));
+      },
+      [](png_structp p) { static_cast<std::ofstream*>(png_get_io_ptr(p))->flush(); });
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
+               static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGBA, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  for (int y = 0; y < image.height; ++y)
+    png_write_row(png, const_cast<png_bytep>(image.pixel(0, y)));
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  file.commit();
+}
+
+}  // namespace fabrica::gl

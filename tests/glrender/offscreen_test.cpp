@@ -1,0 +1,126 @@
+// The offscreen renderer against analytic answers: ink where the contour is, and only there.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "../illustrate/sphere_points.h"
+#include "fabrica/glrender/offscreen.h"
+
+namespace fabrica::gl {
+namespace {
+
+constexpr int kSize = 400;
+constexpr double kHeightMm = 50;  // 8 pixels per millimetre
+
+Camera ortho_along_y() {
+  Camera c;
+  c.eye = {0, -300, 0};
+  c.target = {0, 0, 0};
+  c.up = {0, 0, 1};
+  c.projection = Projection::orthographic;
+  c.height_mm = kHeightMm;
+  return c;
+}
+
+DiskParams grey_with_black_ink() {
+  DiskParams p;
+  p.object_colour = {0.5f, 0.5f, 0.5f, 1};
+  p.halftone = false;
+  return p;
+}
+
+// Pixel distance from the image centre, in millimetres.
+double radius_mm(int x, int y) {
+  const double s = kHeightMm / kSize;
+  return std::hypot((x + 0.5 - kSize / 2.0) * s, (y + 0.5 - kSize / 2.0) * s);
+}
+
+bool ink(const Image& im, int x, int y) { return im.pixel(x, y)[0] < 60; }
+
+// A renderer per test: a context that cannot be made fails the test, it does not skip it.
+class Offscreen : public ::testing::Test {
+ protected:
+  void SetUp() override { renderer_ = std::make_unique<OffscreenRenderer>(kSize, kSize); }
+  std::unique_ptr<OffscreenRenderer> renderer_;
+};
+
+TEST_F(Offscreen, ASphereIsGreyInsideWhiteOutsideAndInkedAlongItsContour) {
+  const double r = 20;
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, r, 60000);
+  Camera c = ortho_along_y();
+  DiskParams p = grey_with_black_ink();
+  Image im = renderer_->render({classify(s, c, {kSize, kSize}, p)}, c, {1, 1, 1, 1});
+  ASSERT_EQ(im.width, kSize);
+  std::printf("renderer: %s\n", renderer_->renderer().c_str());
+  // The silhouette band |n.v| <= T projects between r*sqrt(1 - T^2) and the rim, widened by
+  // the shift along the normals and the disks' own extent; 1.5 px of slack either side.
+  const double px = kHeightMm / kSize, h = s.spacing;
+  const double inner = r * std::sqrt(1 - 0.04) - 1.5 * px,
+               outer = r + (p.silhouette_shift + 0.2) * h + 1.5 * px;
+  std::size_t stray = 0, grey_wrong = 0, white_wrong = 0;
+  std::vector<int> inked_angles(360, 0);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const double d = radius_mm(x, y);
+      const std::uint8_t* v = im.pixel(x, y);
+      if (ink(im, x, y)) {
+        if (d < inner || d > outer) ++stray;
+        const double a = std::atan2(y + 0.5 - kSize / 2.0, x + 0.5 - kSize / 2.0);
+        inked_angles[static_cast<int>(std::floor((a + M_PI) / (2 * M_PI) * 360)) % 360] = 1;
+      } else if (d < inner - 0.5) {
+        grey_wrong += std::abs(int(v[0]) - 128) > 3;
+      } else if (d > outer + 0.5) {
+        white_wrong += v[0] != 255;
+      }
+    }
+  EXPECT_EQ(stray, 0u) << "ink away from the contour";
+  EXPECT_EQ(grey_wrong, 0u) << "holes between the occluder disks";
+  EXPECT_EQ(white_wrong, 0u);
+  EXPECT_EQ(std::count(inked_angles.begin(), inked_angles.end(), 1), 360) << "the contour has gaps";
+}
+
+TEST_F(Offscreen, NoHiddenSilhouetteShowsThroughAnOccludingSurface) {
+  PointSet front = test::fibonacci_sphere({0, -40, 0}, 8, 20000);
+  PointSet back = test::fibonacci_sphere({9, 40, 0}, 14, 50000);
+  Camera c = ortho_along_y();
+  DiskParams p = grey_with_black_ink();
+  Image im = renderer_->render(
+      {classify(front, c, {kSize, kSize}, p), classify(back, c, {kSize, kSize}, p)}, c,
+      {1, 1, 1, 1});
+  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
+    write_png(im, std::filesystem::path(keep) / "two_spheres.png");
+  std::size_t leaks = 0, back_rim = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const double d_front = radius_mm(x, y);
+      if (ink(im, x, y) && d_front < 8 * std::sqrt(1 - 0.04) - 0.3) ++leaks;
+      const double s = kHeightMm / kSize;
+      const double d_back =
+          std::hypot((x + 0.5 - kSize / 2.0) * s - 9, (y + 0.5 - kSize / 2.0) * s);
+      if (ink(im, x, y) && d_front > 9 && std::abs(d_back - 14) < 0.5) ++back_rim;
+    }
+  EXPECT_EQ(leaks, 0u) << "the back sphere's rim shows through the front sphere";
+  EXPECT_GT(back_rim, 500u) << "the back sphere's rim should show where nothing is in front";
+}
+
+TEST_F(Offscreen, PngFilesAreWrittenWhole) {
+  Image im;
+  im.width = 3;
+  im.height = 2;
+  im.rgba.assign(24, 200);
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("fabrica_png_" + std::to_string(::getpid()) + ".png");
+  write_png(im, path);
+  std::ifstream in(path, std::ios::binary);
+  char magic[8];
+  in.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace fabrica::gl
