@@ -139,8 +139,9 @@ TEST_F(SceneTest, StringsFromTheSceneStayStringsWhenSaved) {
 
 TEST(Scenes, TheDefaultSceneLoads) {
   Scene s = load_scene(FABRICA_SCENES "/brain.toml");
-  ASSERT_EQ(s.objects.size(), 1u);
+  ASSERT_EQ(s.objects.size(), 4u);
   EXPECT_EQ(s.objects[0].labels, (std::vector<std::string>{"Hippocampus_L", "Hippocampus_R"}));
+  EXPECT_EQ(s.objects[0].role, "focus");
   EXPECT_EQ(s.camera.view, AnatomicalView::left);
 }
 
