@@ -1,5 +1,6 @@
 #include <png.h>
 
+#include <cmath>
 #include <csetjmp>
 
 #include "fabrica/glrender/offscreen.h"
@@ -8,7 +9,8 @@
 
 namespace fabrica::gl {
 
-void write_png(const Image& image, const std::filesystem::path& path) {
+void write_png(const Image& image, const std::filesystem::path& path, double dpi) {
+  if (!(dpi > 0) || dpi > 1e6) throw Error(FileLoc(path), "DPI must be positive");
   AtomicFile file(path);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
@@ -30,6 +32,10 @@ void write_png(const Image& image, const std::filesystem::path& path) {
   png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
                static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGBA, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  // 8-bit sRGB (the scene's colours are sRGB and are written as given), with the DPI.
+  png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  const auto per_metre = static_cast<png_uint_32>(std::lround(dpi / 0.0254));
+  png_set_pHYs(png, info, per_metre, per_metre, PNG_RESOLUTION_METER);
   png_write_info(png, info);
   for (int y = 0; y < image.height; ++y)
     png_write_row(png, const_cast<png_bytep>(image.pixel(0, y)));

@@ -107,6 +107,32 @@ TEST_F(Offscreen, NoHiddenSilhouetteShowsThroughAnOccludingSurface) {
   EXPECT_GT(back_rim, 500u) << "the back sphere's rim should show where nothing is in front";
 }
 
+TEST_F(Offscreen, TheSameDisksGiveTheSameBytes) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 15, 20000);
+  Camera c = ortho_along_y();
+  DiskParams p;
+  p.object_colour = {0.8f, 0.3f, 0.2f, 1};
+  const std::vector<ViewDisks> layers = {classify(s, c, {kSize, kSize}, p)};
+  Image a = renderer_->render(layers, c, {1, 1, 1, 1});
+  Image b = renderer_->render(layers, c, {1, 1, 1, 1});
+  OffscreenRenderer fresh(kSize, kSize);
+  Image d = fresh.render(layers, c, {1, 1, 1, 1});
+  EXPECT_EQ(a.rgba, b.rgba);
+  EXPECT_EQ(a.rgba, d.rgba);
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto pa = dir / ("fabrica_same_a_" + std::to_string(::getpid()) + ".png");
+  const auto pb = dir / ("fabrica_same_b_" + std::to_string(::getpid()) + ".png");
+  write_png(a, pa);
+  write_png(d, pb);
+  auto slurp = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(slurp(pa), slurp(pb));
+  std::filesystem::remove(pa);
+  std::filesystem::remove(pb);
+}
+
 TEST_F(Offscreen, PngFilesAreWrittenWhole) {
   Image im;
   im.width = 3;
@@ -119,6 +145,18 @@ TEST_F(Offscreen, PngFilesAreWrittenWhole) {
   char magic[8];
   in.read(magic, 8);
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  in.seekg(0);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto phys = bytes.find("pHYs");
+  ASSERT_NE(phys, std::string::npos);
+  auto be32 = [&](std::size_t at) {
+    return (std::uint32_t(std::uint8_t(bytes[at])) << 24) |
+           (std::uint32_t(std::uint8_t(bytes[at + 1])) << 16) |
+           (std::uint32_t(std::uint8_t(bytes[at + 2])) << 8) |
+           std::uint32_t(std::uint8_t(bytes[at + 3]));
+  };
+  EXPECT_EQ(be32(phys + 4), 11811u);  // 300 dpi in pixels per metre
+  EXPECT_NE(bytes.find("sRGB"), std::string::npos);
   std::filesystem::remove(path);
 }
 

@@ -81,6 +81,21 @@ TEST(Disks, HalftoneGrowsWithDarknessAndVanishesWhereLit) {
       classify(s, looking_along_y(Projection::orthographic), {200, 200}, p).halftone.empty());
 }
 
+TEST(Disks, HalftoneAreaTwoCoversTheModelAndZeroOnlyTheSideAwayFromTheLight) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 5000);
+  DiskParams p;
+  p.light = glm::dvec3(0, -1, 0);
+  p.halftone_area = 2.0;
+  ViewDisks all = classify(s, looking_along_y(Projection::orthographic), {200, 200}, p);
+  EXPECT_EQ(all.halftone.size(), all.occluders.size());  // L <= 1 < 2 everywhere
+  p.halftone_area = 0.0;
+  ViewDisks away = classify(s, looking_along_y(Projection::orthographic), {200, 200}, p);
+  ASSERT_FALSE(away.halftone.empty());
+  for (const Disk& d : away.halftone) EXPECT_LT(glm::dot(glm::dvec3(d.normal), glm::dvec3(0, -1, 0)), 0.0);
+  // Darkness grows monotonically as the diffuse term falls.
+  for (double l = 1.0; l > -1.0; l -= 0.05) EXPECT_LE(halftone_scale(l, p), halftone_scale(l - 0.05, p));
+}
+
 TEST(Disks, SilhouettesBehindAnotherSurfaceAreHidden) {
   // A small sphere in front hides part of the rim of a larger one behind it.
   const glm::dvec3 front_centre(0, -40, 0), back_centre(12, 40, 0);

@@ -46,7 +46,7 @@ class OffscreenRenderer {
   std::unique_ptr<State> s_;
 };
 
-// Writes an Image as PNG, atomically. Throws Error.
-void write_png(const Image& image, const std::filesystem::path& path);
+// Writes an Image as an 8-bit sRGB PNG recording `dpi` (pHYs), atomically. Throws Error.
+void write_png(const Image& image, const std::filesystem::path& path, double dpi = 300);
 
 }  // namespace fabrica::gl

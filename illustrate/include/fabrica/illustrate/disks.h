@@ -17,7 +17,8 @@ namespace fabrica {
 // The paper's drawing order: occluders first, then silhouettes (LEQUAL), then halftone.
 enum class Pass : std::uint8_t { occluder, silhouette, halftone };
 
-// An oriented disk in world millimetres; colour is linear RGBA.
+// An oriented disk in world millimetres; colour is RGBA in [0, 1], sRGB-encoded as the scene
+// gives it.
 struct Disk {
   glm::vec3 centre{0}, normal{0, 0, 1};
   float radius = 0;
