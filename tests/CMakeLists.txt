@@ -54,4 +54,7 @@ add_test(NAME PlyReadByVtk
 add_executable(fabrica_glrender_tests glrender/offscreen_test.cpp glrender/phantom_render_test.cpp extract/phantoms.cpp)
 target_link_libraries(fabrica_glrender_tests PRIVATE fabrica::glrender fabrica::extract GTest::gtest_main)
 fabrica_module(fabrica_glrender_tests)
-gtest_discover_tests(fabrica_glrender_tests DISCOVERY_TIMEOUT 60)
+# Mesa's EGL and llvmpipe keep allocations for the life of the process, made from JIT-compiled
+# code that no LeakSanitizer suppression can name: leak checking is off for this binary only
+# (every other sanitizer check stays on).
+gtest_discover_tests(fabrica_glrender_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")

@@ -177,7 +177,8 @@ namespace {
 TEST(RenderCli, TheDefaultSceneRendersToAPng) {
   fs::path png = temp("brain.png");
   ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "--width", "320",
-                         "--height", "240", "-o", png.string()});
+                         "--height", "240", "-o", png.string()},
+                        kGlChildEnv);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("hippocampus"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("320 x 240"), std::string::npos) << r.out;

@@ -47,7 +47,7 @@ std::string slurp_fd(int fd) {
 }
 }  // namespace
 
-ProcessResult run(const std::vector<std::string>& args) {
+ProcessResult run(const std::vector<std::string>& args, const std::vector<std::string>& extra_env) {
   // Output goes to temporary files, so a chatty child cannot fill a pipe and block.
   char out_name[] = "/tmp/fabrica_run_outXXXXXX", err_name[] = "/tmp/fabrica_run_errXXXXXX";
   int out_fd = ::mkstemp(out_name), err_fd = ::mkstemp(err_name);
@@ -59,9 +59,15 @@ ProcessResult run(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e; ++e) env_strings.emplace_back(*e);
+  env_strings.insert(env_strings.end(), extra_env.begin(), extra_env.end());
+  std::vector<char*> env;
+  for (auto& e : env_strings) env.push_back(e.data());
+  env.push_back(nullptr);
   pid_t pid = 0;
   ProcessResult r;
-  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) == 0) {
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), env.data()) == 0) {
     int status = 0;
     ::waitpid(pid, &status, 0);
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

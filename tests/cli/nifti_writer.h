@@ -22,7 +22,14 @@ struct ProcessResult {
   int code = -1;
   std::string out, err;
 };
-// Runs the program with these arguments (argv, no shell), stdin closed.
-ProcessResult run(const std::vector<std::string>& args);
+// Runs the program with these arguments (argv, no shell), stdin closed, in this process's
+// environment plus `extra_env` ("NAME=value" entries).
+ProcessResult run(const std::vector<std::string>& args,
+                  const std::vector<std::string>& extra_env = {});
+
+// For commands that make an OpenGL context: Mesa's EGL and llvmpipe keep allocations for the
+// life of the process (LeakSanitizer reports 112 bytes in allocations made from JIT-compiled
+// code, which no suppression can name). Leak checking is off in those child processes only.
+inline const std::vector<std::string> kGlChildEnv = {"ASAN_OPTIONS=detect_leaks=0"};
 
 }  // namespace fabrica::test
