@@ -212,16 +212,19 @@ class RecodedRing {
         plane_(grid.size[0] * grid.size[1]),
         nz_(grid.size[2]),
         reach_(reach),
-        slots_(2 * reach + 1),
+        slots_(std::bit_ceil(static_cast<std::uint64_t>(2 * reach + 1))),
         lookup_(&lookup) {}
-  const std::uint8_t* slice(std::int64_t z) const { return ring_.data() + (z % slots_) * plane_; }
+  // Slots are a power of two, so finding one is a mask, not a division.
+  const std::uint8_t* slice(std::int64_t z) const {
+    return ring_.data() + (z & (slots_ - 1)) * plane_;
+  }
   void prepare(std::int64_t k) {
     if (ring_.empty()) ring_.resize(static_cast<std::size_t>(slots_ * plane_));
     const std::int64_t lo = std::max<std::int64_t>(0, k - reach_),
                        hi = std::min(nz_, k + reach_ + 1);
     for (std::int64_t z = std::max(lo, next_); z < hi; ++z) {
       const std::int32_t* src = labels_ + z * plane_;
-      std::uint8_t* dst = ring_.data() + (z % slots_) * plane_;
+      std::uint8_t* dst = ring_.data() + (z & (slots_ - 1)) * plane_;
       for (std::int64_t n = 0; n < plane_; ++n)
         dst[n] = static_cast<std::uint8_t>(lookup_->set_of(src[n]) + 1);
     }
