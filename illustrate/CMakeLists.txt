@@ -8,6 +8,7 @@ add_library(fabrica_illustrate
   src/point_set.cpp
   src/ply.cpp
   src/scene.cpp
+  src/strings.cpp
 )
 add_library(fabrica::illustrate ALIAS fabrica_illustrate)
 target_include_directories(fabrica_illustrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
