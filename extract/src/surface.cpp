@@ -309,7 +309,6 @@ class Extractor {
         plane_(nx_ * ny_) {
     glm::dmat3 a = grid.direction;
     for (int c = 0; c < 3; ++c) a[c] *= grid.spacing[c];
-    to_world_ = a;
     covector_ = glm::transpose(glm::inverse(a));
     half_diagonal_ = 0.5 * glm::length(grid.spacing);
     const double sigma = smoothing_sigma_mm(grid, options);
@@ -573,7 +572,7 @@ class Extractor {
   int sets_;
   const SurfaceOptions& opt_;
   std::int64_t nx_, ny_, nz_, plane_;
-  glm::dmat3 to_world_, covector_;
+  glm::dmat3 covector_;
   double half_diagonal_ = 0;
   std::vector<Kernel> kernels_;
 };

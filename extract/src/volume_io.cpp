@@ -337,10 +337,9 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid, const Rea
       // The ImageIO straight into our own buffer: ITK's reader pipeline would allocate,
       // convert and copy the volume twice more.
       std::vector<Pixel> out = read_through_io<Pixel>(path, grid);
-      if (!is_dicom_folder(path)) {
-        const std::int64_t bad = detail::check_nifti_data(path, mode);
-        if (nonfinite) *nonfinite = bad;
-      }
+      // ITK 5.2 hides short NIfTI data and NaN voxels; see nifti_check.h.
+      const std::int64_t bad = detail::check_nifti_data(path, mode);
+      if (nonfinite) *nonfinite = bad;
       if (options.progress) options.progress(1.0);
       return out;
     }
@@ -359,11 +358,7 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid, const Rea
       static_cast<std::int64_t>(region[1]) != grid.size[1] ||
       static_cast<std::int64_t>(region[2]) != grid.size[2])
     throw Error(FileLoc(path), "voxel data does not match the header's size");
-  // ITK 5.2 hides short NIfTI data and NaN voxels; see nifti_check.h.
-  if (!is_dicom_folder(path)) {
-    const std::int64_t bad = detail::check_nifti_data(path, mode);
-    if (nonfinite) *nonfinite = bad;
-  }
+  // Only a DICOM series gets here: no NIfTI checks apply.
   const Pixel* data = image->GetBufferPointer();
   return std::vector<Pixel>(data, data + grid.voxels());
 }
