@@ -309,7 +309,8 @@ class Extractor {
         plane_(nx_ * ny_) {
     glm::dmat3 a = grid.direction;
     for (int c = 0; c < 3; ++c) a[c] *= grid.spacing[c];
-    covector_ = glm::transpose(glm::inverse(a));
+    to_index_ = glm::inverse(a);
+    covector_ = glm::transpose(to_index_);
     half_diagonal_ = 0.5 * glm::length(grid.spacing);
     const double sigma = smoothing_sigma_mm(grid, options);
     for (int c = 0; c < 3; ++c) {
@@ -456,10 +457,30 @@ class Extractor {
     glm::dvec3 n = glm::normalize(covector_ * -g);
     glm::dvec3 p = g_.world(centre);
     if (opt_.normals == NormalMethod::smoothed && opt_.subvoxel) {
-      // One Newton step toward the 0.5 level of the smoothed mask, in world millimetres.
-      glm::dvec3 gw = covector_ * g;
-      glm::dvec3 step = (0.5 - f) * gw / glm::dot(gw, gw);
-      double len = glm::length(step);
+      // A Newton step toward the 0.5 level of the smoothed mask, in world millimetres.
+      auto newton = [&](double fv, const glm::dvec3& gv) {
+        const glm::dvec3 gw = covector_ * gv;
+        return (0.5 - fv) * gw / glm::dot(gw, gw);
+      };
+      glm::dvec3 step = newton(f, g);
+      // A shell voxel touching the outside only at an edge or a corner lies up to a voxel
+      // diagonal deep, where one step from the mask's flat interior falls short. When the step
+      // leaves the voxel, take it again from the voxel it lands in, nearer the level.
+      glm::dvec3 d = to_index_ * step;
+      if (const double l = glm::length(step); l > 2 * half_diagonal_) d *= 2 * half_diagonal_ / l;
+      if (std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)}) > 0.5) {
+        const glm::dvec3 c2 = glm::round(centre + d);
+        if (c2.x >= 0 && c2.y >= 0 && c2.z >= 0 && c2.x < nx_ && c2.y < ny_ && c2.z < nz_) {
+          double f2;
+          glm::dvec3 g2;
+          smoothed(src, s, std::int64_t(c2.x), std::int64_t(c2.y), std::int64_t(c2.z), f2, g2);
+          if (glm::length(g2) >= 0.02) {
+            p = g_.world(c2);
+            step = newton(f2, g2);
+          }
+        }
+      }
+      const double len = glm::length(step);
       if (len > half_diagonal_) step *= half_diagonal_ / len;
       p += step;
     }
@@ -572,7 +593,7 @@ class Extractor {
   int sets_;
   const SurfaceOptions& opt_;
   std::int64_t nx_, ny_, nz_, plane_;
-  glm::dmat3 covector_;
+  glm::dmat3 covector_, to_index_;
   double half_diagonal_ = 0;
   std::vector<Kernel> kernels_;
 };

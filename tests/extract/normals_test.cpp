@@ -141,6 +141,23 @@ TEST(Normals, AOneVoxelThinPlateHasPointsOnBothSides) {
   EXPECT_EQ(up, down);
 }
 
+// A shell voxel that touches the outside only at an edge or a corner sits up to a voxel diagonal
+// inside; its point must still reach the surface, not stop half a diagonal short.
+TEST(Normals, PointsFromCornerShellVoxelsReachTheSurface) {
+  Phantom p = sphere(60);
+  PointSet pts = extract(p, {});
+  std::size_t far = 0;
+  double worst = 0;
+  for (const auto& x : pts.positions) {
+    const double d = p.distance(x);
+    far += d > 0.35;
+    worst = std::max(worst, d);
+  }
+  RecordProperty("worst_distance_mm", std::to_string(worst));
+  EXPECT_LE(double(far) / pts.size(), 0.01) << far << " of " << pts.size();
+  EXPECT_LE(worst, 0.6);
+}
+
 TEST(Normals, TheResultDoesNotDependOnTheThreadCount) {
   Phantom p = torus(16, 6);
   SurfaceOptions one, two;
