@@ -62,6 +62,7 @@ DiskParams disk_params(const ObjectSpec& o) {
   p.silhouette_threshold = o.silhouette.threshold;
   p.scale_all = o.scale;
   p.scale_silhouette = o.silhouette.scale;
+  p.silhouette_width = o.silhouette.width;
   p.silhouette_colour = o.silhouette.color;
   p.object_colour = o.color;
   p.object_colour.a *= static_cast<float>(o.opacity);

@@ -45,6 +45,120 @@ void main() {
 }
 )";
 
+// Silhouette disks: the disk's projected ellipse widened by `width` pixels, so that a disk seen
+// edge-on still draws a line. The quad is laid out in screen space along the widened ellipse's
+// axes; each sample's depth is that of the disk plane where its ray meets the disk, and, in the
+// widening outside the disk itself, that of the disk's point nearest the eye.
+constexpr const char* kSilhouetteVertex = R"(#version 450 core
+layout(location = 0) in vec3 centre;
+layout(location = 1) in vec3 normal;
+layout(location = 2) in float radius;
+layout(location = 3) in vec4 colour;
+uniform mat4 view;
+uniform mat4 proj;
+uniform vec2 viewport;
+uniform float width;
+uniform int perspective;
+noperspective sample out vec2 local;  // pixels along the ellipse's axes
+noperspective sample out vec3 ray;
+flat out vec2 axes;  // the ellipse's semi-axes in pixels
+flat out float half_width;
+flat out vec3 c_eye;
+flat out vec3 n_eye;
+flat out float rad;
+flat out vec4 tint;
+vec2 to_pixels(vec3 e) {
+  vec4 c = proj * vec4(e, 1.0);
+  return (c.xy / c.w * 0.5 + 0.5) * viewport;
+}
+void main() {
+  vec2 corner = vec2((gl_VertexID & 1) == 0 ? -1.0 : 1.0, (gl_VertexID & 2) == 0 ? -1.0 : 1.0);
+  vec3 n = normalize(normal);
+  vec3 a = normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
+  vec3 b = cross(n, a);
+  c_eye = (view * vec4(centre, 1.0)).xyz;
+  n_eye = normalize(mat3(view) * n);
+  rad = radius;
+  tint = colour;
+  vec3 ae = mat3(view) * a * radius, be = mat3(view) * b * radius;
+  vec2 pc = to_pixels(c_eye);
+  vec2 ja = 0.5 * (to_pixels(c_eye + ae) - to_pixels(c_eye - ae));
+  vec2 jb = 0.5 * (to_pixels(c_eye + be) - to_pixels(c_eye - be));
+  // The ellipse's principal axes on screen, in pixels.
+  float sxx = ja.x * ja.x + jb.x * jb.x, sxy = ja.x * ja.y + jb.x * jb.y,
+        syy = ja.y * ja.y + jb.y * jb.y;
+  float mid = 0.5 * (sxx + syy), disc = sqrt(max(mid * mid - (sxx * syy - sxy * sxy), 0.0));
+  float l1 = mid + disc, l2 = max(mid - disc, 0.0);
+  vec2 e1 = abs(sxy) > 1e-9 * l1 ? normalize(vec2(l1 - syy, sxy))
+                                 : (sxx >= syy ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
+  vec2 e2 = vec2(-e1.y, e1.x);
+  axes = vec2(sqrt(l1), sqrt(l2));
+  half_width = 0.5 * width;
+  local = corner * (axes + half_width);
+  vec2 px = pc + local.x * e1 + local.y * e2;
+  vec2 ndc = px / viewport * 2.0 - 1.0;
+  if (perspective != 0)
+    ray = vec3((ndc.x + proj[2][0]) / proj[0][0], (ndc.y + proj[2][1]) / proj[1][1], -1.0);
+  else
+    ray = vec3((ndc.x - proj[3][0]) / proj[0][0], (ndc.y - proj[3][1]) / proj[1][1], 0.0);
+  vec4 cc = proj * vec4(c_eye, 1.0);
+  gl_Position = vec4(ndc, cc.z / cc.w, 1.0);
+}
+)";
+
+constexpr const char* kSilhouetteFragment = R"(#version 450 core
+noperspective sample in vec2 local;
+noperspective sample in vec3 ray;
+flat in vec2 axes;
+flat in float half_width;
+flat in vec3 c_eye;
+flat in vec3 n_eye;
+flat in float rad;
+flat in vec4 tint;
+uniform mat4 proj;
+uniform int perspective;
+out vec4 frag;
+// Distance from p (first quadrant) to the ellipse of semi-axes a >= b, zero inside: a few steps
+// of the curvature-based iteration, and a segment where the ellipse is too thin to iterate on.
+float ellipse_distance(vec2 p, float a, float b) {
+  if (b < 0.05) return length(vec2(max(p.x - a, 0.0), p.y));
+  if ((p.x * p.x) / (a * a) + (p.y * p.y) / (b * b) <= 1.0) return 0.0;
+  float tx = 0.70710678, ty = 0.70710678;
+  for (int i = 0; i < 4; ++i) {
+    vec2 e = vec2((a * a - b * b) * tx * tx * tx / a, (b * b - a * a) * ty * ty * ty / b);
+    vec2 r = vec2(a * tx, b * ty) - e, q = p - e;
+    vec2 t = clamp((q * (length(r) / length(q)) + e) / vec2(a, b), 0.0, 1.0);
+    t /= length(t);
+    tx = t.x;
+    ty = t.y;
+  }
+  return distance(p, vec2(a * tx, b * ty));
+}
+
+void main() {
+  // A pen of the line's width traced round the disk's exact footprint.
+  if (ellipse_distance(abs(local), axes.x, axes.y) > half_width) discard;
+  vec3 o = perspective != 0 ? vec3(0.0) : ray;
+  vec3 d = perspective != 0 ? ray : vec3(0.0, 0.0, -1.0);
+  float den = dot(n_eye, d);
+  vec3 q;
+  bool hit = false;
+  if (abs(den) > 1e-6 * length(d)) {
+    q = o + d * (dot(n_eye, c_eye - o) / den);
+    hit = distance(q, c_eye) <= rad;
+  }
+  if (!hit) {  // the widening: the disk's point nearest the eye
+    vec3 toward = perspective != 0 ? -normalize(c_eye) : vec3(0.0, 0.0, 1.0);
+    vec3 t = toward - n_eye * dot(n_eye, toward);
+    float l = length(t);
+    q = l > 1e-6 ? c_eye + t * (rad / l) : c_eye;
+  }
+  vec4 cq = proj * vec4(q, 1.0);
+  gl_FragDepth = clamp(0.5 + 0.5 * cq.z / cq.w, 0.0, 1.0);
+  frag = tint;
+}
+)";
+
 std::string egl_error(const char* what) {
   std::ostringstream s;
   s << what << " failed (EGL error 0x" << std::hex << eglGetError() << ")";
@@ -65,6 +179,24 @@ GLuint compile(GLenum type, const char* source) {
   return s;
 }
 
+GLuint link(const char* vertex, const char* fragment) {
+  const GLuint vs = compile(GL_VERTEX_SHADER, vertex), fs = compile(GL_FRAGMENT_SHADER, fragment);
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, vs);
+  glAttachShader(program, fs);
+  glLinkProgram(program);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint linked = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &linked);
+  if (!linked) {
+    char log[2048] = {};
+    glGetProgramInfoLog(program, sizeof log, nullptr, log);
+    throw Error(FileLoc("glrender"), std::string("shader program does not link: ") + log);
+  }
+  return program;
+}
+
 }  // namespace
 
 struct OffscreenRenderer::State {
@@ -72,8 +204,9 @@ struct OffscreenRenderer::State {
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
   GLuint msaa_fbo = 0, msaa_colour = 0, msaa_depth = 0, fbo = 0, colour = 0;
-  GLuint program = 0, vao = 0, buffer = 0;
+  GLuint program = 0, silhouette = 0, vao = 0, buffer = 0;
   GLint view_proj = -1;
+  std::vector<GLint> silhouette_uniform;  // view, proj, viewport, width, perspective
 };
 
 OffscreenRenderer::OffscreenRenderer(int width, int height) : s_(std::make_unique<State>()) {
@@ -127,21 +260,11 @@ OffscreenRenderer::OffscreenRenderer(int width, int height) : s_(std::make_uniqu
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw Error(FileLoc("glrender"), "resolve framebuffer incomplete");
 
-  const GLuint vs = compile(GL_VERTEX_SHADER, kVertex), fs = compile(GL_FRAGMENT_SHADER, kFragment);
-  s_->program = glCreateProgram();
-  glAttachShader(s_->program, vs);
-  glAttachShader(s_->program, fs);
-  glLinkProgram(s_->program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint linked = 0;
-  glGetProgramiv(s_->program, GL_LINK_STATUS, &linked);
-  if (!linked) {
-    char log[2048] = {};
-    glGetProgramInfoLog(s_->program, sizeof log, nullptr, log);
-    throw Error(FileLoc("glrender"), std::string("shader program does not link: ") + log);
-  }
+  s_->program = link(kVertex, kFragment);
   s_->view_proj = glGetUniformLocation(s_->program, "view_proj");
+  s_->silhouette = link(kSilhouetteVertex, kSilhouetteFragment);
+  for (const char* name : {"view", "proj", "viewport", "width", "perspective"})
+    s_->silhouette_uniform.push_back(glGetUniformLocation(s_->silhouette, name));
 
   // One instance per disk: centre, normal, radius, colour.
   glGenVertexArrays(1, &s_->vao);
@@ -200,6 +323,7 @@ Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Came
     proj = glm::ortho(-h * aspect, h * aspect, -h, h, std::max(0.0, lo - 1.0), hi + 1.0);
   }
   const glm::mat4 view_proj(proj * camera.view_matrix());
+  const glm::mat4 view(camera.view_matrix()), projection(proj);
 
   glBindFramebuffer(GL_FRAMEBUFFER, s_->msaa_fbo);
   glViewport(0, 0, s_->width, s_->height);
@@ -214,14 +338,25 @@ Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Came
   glUniformMatrix4fv(s_->view_proj, 1, GL_FALSE, glm::value_ptr(view_proj));
   glBindVertexArray(s_->vao);
   glBindBuffer(GL_ARRAY_BUFFER, s_->buffer);
+  const ViewDisks* current = nullptr;
   auto draw = [&](const std::vector<Disk>& disks, GLenum depth_func) {
     if (disks.empty()) return;
     glDepthFunc(depth_func);
+    glUseProgram(&disks == &current->silhouettes ? s_->silhouette : s_->program);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(disks.size() * sizeof(Disk)),
                  disks.data(), GL_STREAM_DRAW);
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(disks.size()));
   };
+  const auto& su = s_->silhouette_uniform;
+  glUseProgram(s_->silhouette);
+  glUniformMatrix4fv(su[0], 1, GL_FALSE, glm::value_ptr(view));
+  glUniformMatrix4fv(su[1], 1, GL_FALSE, glm::value_ptr(projection));
+  glUniform2f(su[2], float(s_->width), float(s_->height));
+  glUniform1i(su[4], camera.projection == Projection::perspective);
   for (const auto& l : layers) {
+    current = &l;
+    glUseProgram(s_->silhouette);
+    glUniform1f(su[3], l.silhouette_width);
     draw(l.occluders, GL_LESS);
     draw(l.silhouettes, GL_LEQUAL);
     draw(l.halftone, GL_LEQUAL);

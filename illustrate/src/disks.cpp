@@ -120,6 +120,7 @@ std::vector<float> occluder_depth(const std::vector<Disk>& disks, const Projecto
 ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
                    const DiskParams& p, int object) {
   ViewDisks out;
+  out.silhouette_width = static_cast<float>(p.silhouette_width);
   const glm::dvec3 light = p.light ? glm::normalize(*p.light) : default_light(camera);
   const double h = points.spacing > 0 ? points.spacing : 1.0;
   const float occluder_radius = static_cast<float>(p.scale_all * h);
@@ -144,12 +145,17 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
   const Projector pj(camera, viewport);
   const std::vector<float> depth = occluder_depth(out.occluders, pj);
   out.silhouette_visible.assign(out.silhouettes.size(), 0);
+  // Near the rim, the tangent disks of the silhouette's own surface overlap it in depth by about
+  // a disk radius; only an occluder more than two radii nearer hides it (a surface that close
+  // behind is the same surface, at the sampling's resolution).
+  const double tolerance = 2.0 * occluder_radius;
   for (std::size_t k = 0; k < out.silhouettes.size(); ++k) {
     double px = 0, py = 0, d = 0;
     if (!pj.project(glm::dvec3(out.silhouettes[k].centre), px, py, d)) continue;
     const int i = int(std::floor(px)), j = int(std::floor(py));
     if (i < 0 || j < 0 || i >= viewport.width || j >= viewport.height) continue;
-    out.silhouette_visible[k] = d <= depth[static_cast<std::size_t>(j) * viewport.width + i];
+    out.silhouette_visible[k] =
+        d <= depth[static_cast<std::size_t>(j) * viewport.width + i] + tolerance;
   }
   return out;
 }

@@ -207,9 +207,10 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
   o.scale = r.number("scale", o.scale, 0, INFINITY, true);
   if (const toml::table* t = r.subtable("silhouette")) {
     Reader s(r.file(), *t, "silhouette");
-    s.only({"threshold", "scale", "color"});
+    s.only({"threshold", "scale", "width", "color"});
     o.silhouette.threshold = s.number("threshold", o.silhouette.threshold, 0, 1);
     o.silhouette.scale = s.number("scale", o.silhouette.scale, 0, INFINITY, true);
+    o.silhouette.width = s.number("width", o.silhouette.width, 0, INFINITY, true);
     o.silhouette.color = s.color("color", o.silhouette.color);
   }
   if (const toml::table* t = r.subtable("halftone")) {
@@ -390,6 +391,7 @@ std::string save_scene(const Scene& scene) {
     t.insert("scale", o.scale);
     t.insert("silhouette", toml::table{{"threshold", o.silhouette.threshold},
                                        {"scale", o.silhouette.scale},
+                                       {"width", o.silhouette.width},
                                        {"color", format_color(o.silhouette.color)}});
     t.insert("halftone", toml::table{{"intensity", o.halftone.intensity},
                                      {"area", o.halftone.area},

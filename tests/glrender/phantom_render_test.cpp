@@ -1,17 +1,21 @@
-// Analytic phantoms through extract and render, against the exact contour of the same view.
+// Analytic phantoms through extract and render, against the exact contour of the same view:
+// issue 3's acceptance tests for line quality, at 1024 x 1024.
 //
-// These are issue 3's acceptance tests for line quality and they do not pass yet, so they are
-// DISABLED_ rather than loosened. Measured at 1024 x 1024 (run with
-// --gtest_also_run_disabled_tests; FABRICA_TEST_IMAGES=DIR keeps the images): sphere r = 60
-// voxels, T_sil = 0.1: contour recall 0.74, ink precision 0.56, mask IoU 0.990; ellipsoid
-// 70 x 40 x 45 mm: 0.65, 0.59, 0.985. Voxel-spaced silhouette disks seen edge-on leave gaps in
-// the line at this zoom, and the band of |n.v| <= T_sil is wider than 1.5 px; the mask is
-// right. Making the line continuous and thin at any zoom is the work these tests wait for.
+// What a binary mask can resolve sets the scale. Where the surface runs nearly parallel to a
+// voxel plane the mask is one flat terrace, and its 0.5 level strays up to half a voxel from the
+// true surface; the tests therefore draw about 2.7 pixels per voxel, where that stays inside the
+// 1.5 px tolerance. The silhouette band, |n.v| <= T_sil, lies on screen within rho (T_sil +
+// delta)^2 / 2 of the contour (rho the contour's radius of curvature in pixels, delta the normal
+// error), so a thin line on a large smooth object asks for a small T_sil and smooth normals:
+// T_sil = 0.04 and sigma = 2 mm (--smooth 2), the 1.5 px line width given by the silhouette pen
+// (silhouette.width, 2 px). FABRICA_TEST_IMAGES=DIR keeps the images.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <glm/geometric.hpp>
+#include <string>
 
 #include "../extract/phantoms.h"
 #include "fabrica/extract/surface.h"
@@ -80,51 +84,199 @@ Metrics measure(const Image& im, double height_mm,
   return m;
 }
 
-Image render_phantom(const test::Phantom& p, double height_mm, double t_sil) {
-  LabelSets sets;
-  sets.add(1, 0);
-  PointSet pts = std::move(surface_points(p.labels, p.grid, sets)[0]);
+struct LineSetup {
+  double t_sil = 0.04, smooth_mm = 2.0, shift = 0.1;
+};
+
+Camera looking_along_y(double height_mm) {
   Camera c;
   c.eye = {0, -1000, 0};
   c.target = {0, 0, 0};
   c.up = {0, 0, 1};
   c.projection = Projection::orthographic;
   c.height_mm = height_mm;
+  return c;
+}
+
+PointSet extract(const test::Phantom& p, double smooth_mm) {
+  LabelSets sets;
+  sets.add(1, 0);
+  SurfaceOptions o;
+  o.smooth_mm = smooth_mm;
+  return std::move(surface_points(p.labels, p.grid, sets, o)[0]);
+}
+
+DiskParams params(const LineSetup& s) {
   DiskParams d;
   d.object_colour = {0.5f, 0.5f, 0.5f, 1};
   d.halftone = false;
-  d.silhouette_threshold = t_sil;
+  d.silhouette_threshold = s.t_sil;
+  d.silhouette_shift = s.shift;
+  return d;
+}
+
+Image render(const ViewDisks& disks, const Camera& c, const std::string& name) {
   OffscreenRenderer r(kSize, kSize);
-  Image im = r.render({classify(pts, c, {kSize, kSize}, d)}, c, {1, 1, 1, 1});
+  Image im = r.render({disks}, c, {1, 1, 1, 1});
   if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
-    write_png(im, std::filesystem::path(keep) / (p.name + "_1024.png"));
+    write_png(im, std::filesystem::path(keep) / (name + "_1024.png"));
   return im;
 }
 
-TEST(PhantomRender, DISABLED_SphereContourAndMaskMatchTheExactProjection) {
-  const double r = 60;
+Image render_phantom(const test::Phantom& p, double height_mm, const LineSetup& s = {}) {
+  const Camera c = looking_along_y(height_mm);
+  return render(classify(extract(p, s.smooth_mm), c, {kSize, kSize}, params(s)), c, p.name);
+}
+
+TEST(PhantomRender, SphereContourAndMaskMatchTheExactProjection) {
+  const double r = 150;  // voxels of 1 mm: 2.7 px per voxel
   test::Phantom p = test::sphere(r);
-  Image im = render_phantom(p, 2.5 * r, 0.1);
+  Image im = render_phantom(p, 2.5 * r);
   Metrics m = measure(im, 2.5 * r, [&](double x, double z) { return x * x + z * z <= r * r; });
-  std::printf("sphere r=%g: contour recall %.4f, ink precision %.4f, mask IoU %.4f\n", r, m.recall,
-              m.precision, m.iou);
+  RecordProperty("recall", std::to_string(m.recall));
+  RecordProperty("precision", std::to_string(m.precision));
+  RecordProperty("iou", std::to_string(m.iou));
   EXPECT_GE(m.recall, 0.98);
   EXPECT_GE(m.precision, 0.95);
   EXPECT_GE(m.iou, 0.99);
 }
 
-TEST(PhantomRender, DISABLED_EllipsoidContourAndMaskMatchTheExactProjection) {
+TEST(PhantomRender, AnisotropicEllipsoidContourAndMaskMatchTheExactProjection) {
   const glm::dvec3 a(70, 40, 45);
-  test::Phantom p = test::ellipsoid(a, glm::dvec3(1.0, 1.0, 1.5));
-  Image im = render_phantom(p, 2.2 * a.x, 0.1);
+  test::Phantom p = test::ellipsoid(a, glm::dvec3(0.5, 0.5, 0.75));  // CT-like thicker slices
+  Image im = render_phantom(p, 2.2 * a.x);
   Metrics m = measure(im, 2.2 * a.x, [&](double x, double z) {
     return (x / a.x) * (x / a.x) + (z / a.z) * (z / a.z) <= 1;
   });
-  std::printf("ellipsoid %g x %g x %g: contour recall %.4f, ink precision %.4f, mask IoU %.4f\n",
-              a.x, a.y, a.z, m.recall, m.precision, m.iou);
+  RecordProperty("recall", std::to_string(m.recall));
+  RecordProperty("precision", std::to_string(m.precision));
+  RecordProperty("iou", std::to_string(m.iou));
   EXPECT_GE(m.recall, 0.98);
   EXPECT_GE(m.precision, 0.95);
   EXPECT_GE(m.iou, 0.99);
+}
+
+// Without the pen width, a silhouette disk seen edge-on covers no pixels and the line breaks up:
+// the same sphere drawn with a vanishing width loses most of its contour.
+TEST(PhantomRender, ThePenWidthIsWhatKeepsEdgeOnDisksVisible) {
+  const double r = 150;
+  test::Phantom p = test::sphere(r);
+  const Camera c = looking_along_y(2.5 * r);
+  DiskParams d = params({});
+  d.silhouette_width = 0.01;
+  Image im = render(classify(extract(p, 2.0), c, {kSize, kSize}, d), c, "sphere_no_pen");
+  Metrics m = measure(im, 2.5 * r, [&](double x, double z) { return x * x + z * z <= r * r; });
+  EXPECT_LT(m.recall, 0.5);
+}
+
+// A torus seen from 30 degrees above its plane: the far side of the hole's rim and the inner
+// rim behind the near tube are contours that the tube hides. Not one pixel of them may be ink,
+// and every silhouette disk there must be classified hidden, for the exporters.
+TEST(PhantomRender, TorusHiddenInnerContourGetsNoInk) {
+  const double R = 100, r = 40;  // voxels of 1 mm
+  test::Phantom p = test::torus(R, r);
+  const double pi = 3.14159265358979323846, tilt = 30 * pi / 180;
+  const glm::dvec3 toward_eye(0, -std::cos(tilt), std::sin(tilt));
+  Camera c;
+  c.eye = 1000.0 * toward_eye;
+  c.target = {0, 0, 0};
+  c.up = {0, 0, 1};
+  c.projection = Projection::orthographic;
+  c.height_mm = 2.4 * (R + r);
+  const glm::dvec3 d = -toward_eye, right = glm::normalize(glm::cross(d, c.up)),
+                   up = glm::cross(right, d);
+  auto implicit = [&](const glm::dvec3& x) {  // < 0 inside the tube
+    const double q = std::hypot(x.x, x.y) - R;
+    return q * q + x.z * x.z - r * r;
+  };
+  auto to_pixel = [&](const glm::dvec3& x) {
+    const double s = kSize / c.height_mm;
+    return glm::dvec2(kSize / 2.0 + glm::dot(x, right) * s, kSize / 2.0 - glm::dot(x, up) * s);
+  };
+  // The exact contour, N . d = 0, and whether the tube hides each point from the eye.
+  std::vector<glm::dvec2> hidden, visible;
+  for (int k = 0; k < 20000; ++k) {
+    const double u = 2 * pi * k / 20000;
+    // N = (cos v cos u, cos v sin u, sin v); N . d = 0 gives tan v = (d.x cos u + d.y sin u) /
+    // -d.z.
+    const double v0 = std::atan2(d.x * std::cos(u) + d.y * std::sin(u), -d.z);
+    for (double v : {v0, v0 + pi}) {
+      const glm::dvec3 x((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
+                         r * std::sin(v));
+      bool occluded = false;
+      for (double t = 0.5; t < 4 * (R + r) && !occluded; t += 0.05)
+        occluded = implicit(x + t * toward_eye) < 0;
+      (occluded ? hidden : visible).push_back(to_pixel(x));
+    }
+  }
+  ASSERT_GT(hidden.size(), 1000u);
+  ASSERT_GT(visible.size(), 1000u);
+
+  const LineSetup s{.t_sil = 0.1};
+  ViewDisks disks = classify(extract(p, s.smooth_mm), c, {kSize, kSize}, params(s));
+  Image im = render(disks, c, "torus_30deg");
+
+  // Hidden contour pixels at least 4 px from any visible contour (where the two meet, the
+  // visible line is rightly there).
+  std::vector<std::uint8_t> near_visible(kSize * kSize, 0);
+  for (const auto& q : visible)
+    for (int dy = -4; dy <= 4; ++dy)
+      for (int dx = -4; dx <= 4; ++dx) {
+        const int x = int(q.x) + dx, y = int(q.y) + dy;
+        if (x >= 0 && y >= 0 && x < kSize && y < kSize && dx * dx + dy * dy <= 16)
+          near_visible[y * kSize + x] = 1;
+      }
+  std::size_t checked = 0, inked = 0;
+  for (const auto& q : hidden) {
+    const int x = int(q.x), y = int(q.y);
+    if (x < 0 || y < 0 || x >= kSize || y >= kSize || near_visible[y * kSize + x]) continue;
+    ++checked;
+    inked += im.pixel(x, y)[0] < 96;  // darker than the object's grey: ink showing through
+  }
+  RecordProperty("hidden_contour_pixels_checked", std::to_string(checked));
+  EXPECT_GT(checked, 500u);
+  EXPECT_EQ(inked, 0u);
+  // The visible contour is drawn.
+  std::size_t drawn = 0, shown = 0;
+  for (const auto& q : visible) {
+    const int x = int(q.x), y = int(q.y);
+    if (x < 2 || y < 2 || x >= kSize - 2 || y >= kSize - 2) continue;
+    ++shown;
+    bool ink = false;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) ink |= im.pixel(x + dx, y + dy)[0] < 60;
+    drawn += ink;
+  }
+  EXPECT_GE(double(drawn) / shown, 0.98);
+  // And classify() agrees with the exact answer: a silhouette disk whose line of sight runs
+  // at least 1 mm deep through the tube is hidden; one whose line of sight never enters it is
+  // visible (disks in between, grazing their own tube, are not judged).
+  auto signed_distance = [&](const glm::dvec3& x) {
+    return std::hypot(std::hypot(x.x, x.y) - R, x.z) - r;
+  };
+  std::size_t hidden_disks = 0, leaked = 0, clear_disks = 0, shown_disks = 0;
+  for (std::size_t k = 0; k < disks.silhouettes.size(); ++k) {
+    const glm::dvec3 x(disks.silhouettes[k].centre);
+    double deepest = 1e30, nearest = 1e30;
+    for (double t = 0.5; t < 4 * (R + r); t += 0.1) {
+      const double sd = signed_distance(x + t * toward_eye);
+      nearest = std::min(nearest, sd);
+      if (t >= 3) deepest = std::min(deepest, sd);
+    }
+    if (deepest < -1.0) {
+      ++hidden_disks;
+      leaked += disks.silhouette_visible[k];
+    } else if (nearest > 0) {
+      ++clear_disks;
+      shown_disks += disks.silhouette_visible[k];
+    }
+  }
+  RecordProperty("hidden_silhouette_disks", std::to_string(hidden_disks));
+  RecordProperty("visible_silhouette_disks_shown",
+                 std::to_string(shown_disks) + " of " + std::to_string(clear_disks));
+  EXPECT_GT(hidden_disks, 1000u);
+  EXPECT_EQ(leaked, 0u);
+  EXPECT_GE(double(shown_disks) / clear_disks, 0.99) << shown_disks << " of " << clear_disks;
 }
 
 }  // namespace

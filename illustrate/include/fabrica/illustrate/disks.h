@@ -33,7 +33,11 @@ struct DiskParams {
   double silhouette_threshold = 0.2;  // T_sil >= 0: silhouette where |n . v| <= T_sil
   double scale_all = 1.0;             // S_all > 0: occluder radius = S_all * spacing
   double scale_silhouette = 1.0;      // S_sil > 0: silhouette radius = S_sil * S_all * spacing
-  double silhouette_shift = 0.25;     // silhouettes move this many spacings along their normals
+  double silhouette_shift = 0.1;      // silhouettes move this many spacings along their normals
+  // Pixels > 0: the least width a silhouette disk covers on screen. A disk seen edge-on
+  // projects to a segment of no width; renderers widen each disk's ellipse by this much so that
+  // the line stays continuous at any zoom.
+  double silhouette_width = 2.0;
   bool halftone = true;
   double halftone_intensity = 1.0;  // I_shd >= 0
   double halftone_area = 1.2;       // A_shd in [0, 2]
@@ -53,8 +57,11 @@ struct Viewport {
 
 struct ViewDisks {
   std::vector<Disk> occluders, silhouettes, halftone;
-  // One flag per silhouette disk: its centre passes the depth of the occluder disks.
+  // One flag per silhouette disk: its centre passes the depth of the occluder disks (within two
+  // occluder radii: the disks of its own surface overlap it in depth near the rim).
   std::vector<std::uint8_t> silhouette_visible;
+  // DiskParams::silhouette_width: the least on-screen width of a silhouette disk, in pixels.
+  float silhouette_width = 2.0f;
   std::size_t visible_silhouettes() const;
 };
 

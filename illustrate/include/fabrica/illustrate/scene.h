@@ -43,6 +43,7 @@ struct LightSpec {
 struct SilhouetteSpec {
   double threshold = 0.2;  // T_sil in [0, 1]
   double scale = 1.0;      // S_sil > 0
+  double width = 2.0;      // pixels > 0: the least width of the line on screen
   glm::vec4 color{0, 0, 0, 1};
   bool operator==(const SilhouetteSpec&) const = default;
 };
