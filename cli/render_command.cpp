@@ -20,13 +20,17 @@ namespace fabrica::cli {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kHelp = R"(usage: fabrica render SCENE.toml -o OUT.png [options]
+constexpr const char* kHelp = R"(usage: fabrica render SCENE.toml -o OUT.png|OUT.exr [options]
 
 Renders a scene (docs/scene-format.md) with Fabrica's OpenGL renderer, offscreen: the
 2005 paper's occluder, silhouette and halftone disks, hidden silhouettes removed.
+PNG: 8-bit sRGB with its DPI. EXR: multi-layer for compositing (RGBA, Z, object.id,
+coverage.occluder, coverage.silhouette, coverage.halftone). Images larger than 4096
+pixels a side are drawn in tiles, up to 65536 (an A3 page at 600 dpi is 7016 x 9921).
 
 options:
   --width W, --height H   image size in pixels (default: the scene's [output])
+  --dpi D                 print resolution stored in the image (default: the scene's, 300)
   --view NAME             anterior, posterior, left, right, superior or inferior
   --quiet, -q             print nothing but errors
 )";
@@ -82,6 +86,7 @@ int render_command(int argc, char** argv) {
   args.value("--width");
   args.value("--height");
   args.value("--view");
+  args.value("--dpi");
   args.flag("--quiet", "-q");
   args.parse(argc, argv, 2);
   if (args.has("--help")) {
@@ -95,16 +100,25 @@ int render_command(int argc, char** argv) {
   if (!out) throw Error(cmd, "missing -o OUT.png");
   const fs::path out_path = *out;
   std::string ext = out_path.extension().string();
-  if (ext != ".png" && ext != ".PNG")
-    throw Error(FileLoc(out_path), "output must be a .png file (EXR comes later)");
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".png" && ext != ".exr")
+    throw Error(FileLoc(out_path), "output must be a .png or an .exr file");
+  const bool exr = ext == ".exr";
   const bool quiet = args.has("--quiet");
   const auto t0 = std::chrono::steady_clock::now();
 
   Scene scene = load_scene(args.positional()[0]);
   const int width = static_cast<int>(args.integer("--width", scene.output.width));
   const int height = static_cast<int>(args.integer("--height", scene.output.height));
-  if (width < 1 || height < 1 || width > 16384 || height > 16384)
-    throw Error(cmd, "--width and --height must be in 1 .. 16384");
+  if (width < 1 || height < 1 || width > gl::kMaxImageSide || height > gl::kMaxImageSide)
+    throw Error(cmd, "--width and --height must be in 1 .. " + std::to_string(gl::kMaxImageSide));
+  double dpi = scene.output.dpi;
+  if (auto d = args.get("--dpi")) {
+    char* end = nullptr;
+    dpi = std::strtod(d->c_str(), &end);
+    if (end == d->c_str() || *end || !(dpi > 0) || dpi > 1e6)
+      throw Error(cmd, "--dpi must be a positive number, not \"" + *d + "\"");
+  }
   if (auto v = args.get("--view")) {
     scene.camera.view = parse_view(*v);
     if (!scene.camera.view)
@@ -155,13 +169,22 @@ int render_command(int argc, char** argv) {
     p.light = light;
     layers.push_back(classify(points[n], camera, viewport, p, static_cast<int>(n)));
   }
-  gl::OffscreenRenderer renderer(width, height);
-  gl::Image image = renderer.render(layers, camera, scene.output.background);
-  gl::write_png(image, out_path);
+  ProgressBar drawing("rendering", !quiet);
+  gl::Image image = gl::render_image(
+      layers, camera, scene.output.background, width, height, [&](double f) { drawing.update(f); },
+      gl::kTileSize, exr);
+  drawing.finish();
+  if (exr) {
+    std::vector<std::string> names;
+    for (const auto& o : scene.objects) names.push_back(o.name);
+    gl::write_exr(image, out_path, names, dpi);
+  } else {
+    gl::write_png(image, out_path, dpi);
+  }
   if (!quiet) {
     std::printf("%s: %zu object%s, %d x %d -> %s (%s, %.2f s)\n", scene.file.c_str(),
                 scene.objects.size(), scene.objects.size() == 1 ? "" : "s", width, height,
-                out_path.c_str(), renderer.renderer().c_str(),
+                out_path.c_str(), image.renderer.c_str(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     for (std::size_t n = 0; n < layers.size(); ++n)
       std::printf(

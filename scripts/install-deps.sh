@@ -8,7 +8,9 @@ packages=(
   cmake ninja-build g++ pkg-config clang-format
   # libraries
   libinsighttoolkit5-dev libgdcm-tools libopenmesh-dev zlib1g-dev libglm-dev libtomlplusplus-dev libgtest-dev
-  libepoxy-dev libegl-dev libgl-dev libpng-dev libegl-mesa0 libgl1-mesa-dri
+  libepoxy-dev libegl-dev libgl-dev libpng-dev libegl-mesa0 libgl1-mesa-dri libopenexr-dev
+  # the tests' outside readers: OpenEXR's exrheader, file(1)
+  openexr file
   # real data: the AAL atlas and other templates with their label tables
   mricron-data
   # benchmark peers (bench/): VTK's discrete flying edges, as 3D Slicer uses it

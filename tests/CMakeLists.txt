@@ -51,8 +51,11 @@ gtest_discover_tests(fabrica_cli_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME PlyReadByVtk
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/ply_read_by_vtk.py $<TARGET_FILE:fabrica> ${FABRICA_AAL})
 
-add_executable(fabrica_glrender_tests glrender/offscreen_test.cpp glrender/phantom_render_test.cpp extract/phantoms.cpp)
-target_link_libraries(fabrica_glrender_tests PRIVATE fabrica::glrender fabrica::extract GTest::gtest_main)
+add_executable(fabrica_glrender_tests glrender/offscreen_test.cpp glrender/phantom_render_test.cpp
+  glrender/exr_test.cpp extract/phantoms.cpp)
+find_package(OpenEXR CONFIG REQUIRED)
+target_link_libraries(fabrica_glrender_tests PRIVATE fabrica::glrender fabrica::extract OpenEXR::OpenEXR
+  GTest::gtest_main)
 fabrica_module(fabrica_glrender_tests)
 # Mesa's EGL and llvmpipe keep allocations for the life of the process, made from JIT-compiled
 # code that no LeakSanitizer suppression can name: leak checking is off for this binary only

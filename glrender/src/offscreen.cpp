@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
@@ -20,9 +21,15 @@ layout(location = 0) in vec3 centre;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in float radius;
 layout(location = 3) in vec4 colour;
+layout(location = 4) in int object;
+layout(location = 5) in uint pass;
 uniform mat4 view_proj;
+uniform mat4 view;
 sample out vec2 local;
+sample out float eye_depth;
 flat out vec4 tint;
+flat out uint id;
+flat out uint pass_index;
 void main() {
   // A quad in the disk's own plane: the rasteriser gives every pixel the plane's exact depth.
   vec2 c = vec2((gl_VertexID & 1) == 0 ? -1.0 : 1.0, (gl_VertexID & 2) == 0 ? -1.0 : 1.0);
@@ -31,17 +38,33 @@ void main() {
   vec3 b = cross(n, a);
   local = c;
   tint = colour;
-  gl_Position = view_proj * vec4(centre + radius * (c.x * a + c.y * b), 1.0);
+  id = uint(object + 1);
+  pass_index = pass;
+  vec3 corner = centre + radius * (c.x * a + c.y * b);
+  eye_depth = -(view * vec4(corner, 1.0)).z;
+  gl_Position = view_proj * vec4(corner, 1.0);
 }
 )";
 
 constexpr const char* kFragment = R"(#version 450 core
 sample in vec2 local;  // per sample: the disk's edge is anti-aliased by the multisampling
+sample in float eye_depth;
 flat in vec4 tint;
-out vec4 frag;
+flat in uint id;
+flat in uint pass_index;
+// The layers (written only where the framebuffer has them): which pass covers the sample, the
+// eye depth in mm as float bits, and the object.
+layout(location = 0) out vec4 frag;
+layout(location = 1) out vec4 coverage;
+layout(location = 2) out uint depth_bits;
+layout(location = 3) out uint object_id;
 void main() {
   if (dot(local, local) > 1.0) discard;
   frag = tint;
+  coverage = vec4(pass_index == 0u ? 1.0 : 0.0, pass_index == 1u ? 1.0 : 0.0,
+                  pass_index == 2u ? 1.0 : 0.0, 0.0);
+  depth_bits = floatBitsToUint(eye_depth);
+  object_id = id;
 }
 )";
 
@@ -54,6 +77,8 @@ layout(location = 0) in vec3 centre;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in float radius;
 layout(location = 3) in vec4 colour;
+layout(location = 4) in int object;
+layout(location = 5) in uint pass;
 uniform mat4 view;
 uniform mat4 proj;
 uniform vec2 viewport;
@@ -67,6 +92,8 @@ flat out vec3 c_eye;
 flat out vec3 n_eye;
 flat out float rad;
 flat out vec4 tint;
+flat out uint id;
+flat out uint pass_index;
 vec2 to_pixels(vec3 e) {
   vec4 c = proj * vec4(e, 1.0);
   return (c.xy / c.w * 0.5 + 0.5) * viewport;
@@ -80,6 +107,8 @@ void main() {
   n_eye = normalize(mat3(view) * n);
   rad = radius;
   tint = colour;
+  id = uint(object + 1);
+  pass_index = pass;
   vec3 ae = mat3(view) * a * radius, be = mat3(view) * b * radius;
   vec2 pc = to_pixels(c_eye);
   vec2 ja = 0.5 * (to_pixels(c_eye + ae) - to_pixels(c_eye - ae));
@@ -115,9 +144,14 @@ flat in vec3 c_eye;
 flat in vec3 n_eye;
 flat in float rad;
 flat in vec4 tint;
+flat in uint id;
+flat in uint pass_index;
 uniform mat4 proj;
 uniform int perspective;
-out vec4 frag;
+layout(location = 0) out vec4 frag;
+layout(location = 1) out vec4 coverage;
+layout(location = 2) out uint depth_bits;
+layout(location = 3) out uint object_id;
 // Distance from p (first quadrant) to the ellipse of semi-axes a >= b, zero inside: a few steps
 // of the curvature-based iteration, and a segment where the ellipse is too thin to iterate on.
 float ellipse_distance(vec2 p, float a, float b) {
@@ -156,6 +190,10 @@ void main() {
   vec4 cq = proj * vec4(q, 1.0);
   gl_FragDepth = clamp(0.5 + 0.5 * cq.z / cq.w, 0.0, 1.0);
   frag = tint;
+  coverage = vec4(pass_index == 0u ? 1.0 : 0.0, pass_index == 1u ? 1.0 : 0.0,
+                  pass_index == 2u ? 1.0 : 0.0, 0.0);
+  depth_bits = floatBitsToUint(-q.z);
+  object_id = id;
 }
 )";
 
@@ -199,17 +237,23 @@ GLuint link(const char* vertex, const char* fragment) {
 
 }  // namespace
 
+constexpr int kAttachments = 4;  // colour, pass coverage, eye depth bits, object id
+
 struct OffscreenRenderer::State {
   int width = 0, height = 0;
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
-  GLuint msaa_fbo = 0, msaa_colour = 0, msaa_depth = 0, fbo = 0, colour = 0;
+  int attachments = 1;
+  GLuint msaa_fbo = 0, msaa_depth = 0, fbo = 0;
+  GLuint msaa_colour[kAttachments] = {}, colour[kAttachments] = {};
   GLuint program = 0, silhouette = 0, vao = 0, buffer = 0;
-  GLint view_proj = -1;
+  GLint view_proj = -1, view_uniform = -1;
   std::vector<GLint> silhouette_uniform;  // view, proj, viewport, width, perspective
+  GLint max_viewport[2] = {0, 0};
 };
 
-OffscreenRenderer::OffscreenRenderer(int width, int height) : s_(std::make_unique<State>()) {
+OffscreenRenderer::OffscreenRenderer(int width, int height, bool layers)
+    : s_(std::make_unique<State>()) {
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
     throw Error(FileLoc("glrender"), "image size " + std::to_string(width) + " x " +
                                          std::to_string(height) +
@@ -238,30 +282,44 @@ OffscreenRenderer::OffscreenRenderer(int width, int height) : s_(std::make_uniqu
   if (!eglMakeCurrent(s_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, s_->context))
     throw Error(FileLoc("glrender"), egl_error("eglMakeCurrent"));
 
-  // 4x multisampled colour and depth, resolved into a plain colour buffer to read back.
-  glGenRenderbuffers(1, &s_->msaa_colour);
-  glBindRenderbuffer(GL_RENDERBUFFER, s_->msaa_colour);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_RGBA8, width, height);
+  // 4x multisampled colour and depth, resolved into plain buffers to read back; with layers,
+  // also pass coverage (averaged over the samples), and eye depth and object id (one sample).
+  static const GLenum formats[kAttachments] = {GL_RGBA8, GL_RGBA8, GL_R32UI, GL_R32UI};
+  s_->attachments = layers ? kAttachments : 1;
+  glGenFramebuffers(1, &s_->msaa_fbo);
+  glGenFramebuffers(1, &s_->fbo);
+  for (int n = 0; n < s_->attachments; ++n) {
+    glGenRenderbuffers(1, &s_->msaa_colour[n]);
+    glBindRenderbuffer(GL_RENDERBUFFER, s_->msaa_colour[n]);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, formats[n], width, height);
+    glBindFramebuffer(GL_FRAMEBUFFER, s_->msaa_fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + n, GL_RENDERBUFFER,
+                              s_->msaa_colour[n]);
+    glGenRenderbuffers(1, &s_->colour[n]);
+    glBindRenderbuffer(GL_RENDERBUFFER, s_->colour[n]);
+    glRenderbufferStorage(GL_RENDERBUFFER, formats[n], width, height);
+    glBindFramebuffer(GL_FRAMEBUFFER, s_->fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + n, GL_RENDERBUFFER,
+                              s_->colour[n]);
+  }
   glGenRenderbuffers(1, &s_->msaa_depth);
   glBindRenderbuffer(GL_RENDERBUFFER, s_->msaa_depth);
   glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_DEPTH_COMPONENT32F, width, height);
-  glGenFramebuffers(1, &s_->msaa_fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, s_->msaa_fbo);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, s_->msaa_colour);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, s_->msaa_depth);
+  const GLenum buffers[kAttachments] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
+                                        GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3};
+  glDrawBuffers(s_->attachments, buffers);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw Error(FileLoc("glrender"), "multisampled framebuffer incomplete");
-  glGenRenderbuffers(1, &s_->colour);
-  glBindRenderbuffer(GL_RENDERBUFFER, s_->colour);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
-  glGenFramebuffers(1, &s_->fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, s_->fbo);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, s_->colour);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw Error(FileLoc("glrender"), "resolve framebuffer incomplete");
 
+  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, s_->max_viewport);
   s_->program = link(kVertex, kFragment);
   s_->view_proj = glGetUniformLocation(s_->program, "view_proj");
+  s_->view_uniform = glGetUniformLocation(s_->program, "view");
   s_->silhouette = link(kSilhouetteVertex, kSilhouetteFragment);
   for (const char* name : {"view", "proj", "viewport", "width", "perspective"})
     s_->silhouette_uniform.push_back(glGetUniformLocation(s_->silhouette, name));
@@ -280,7 +338,10 @@ OffscreenRenderer::OffscreenRenderer(int width, int height) : s_(std::make_uniqu
                         reinterpret_cast<void*>(offsetof(Disk, radius)));
   glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride,
                         reinterpret_cast<void*>(offsetof(Disk, colour)));
-  for (GLuint a = 0; a < 4; ++a) {
+  glVertexAttribIPointer(4, 1, GL_INT, stride, reinterpret_cast<void*>(offsetof(Disk, object)));
+  glVertexAttribIPointer(5, 1, GL_UNSIGNED_BYTE, stride,
+                         reinterpret_cast<void*>(offsetof(Disk, pass)));
+  for (GLuint a = 0; a < 6; ++a) {
     glEnableVertexAttribArray(a);
     glVertexAttribDivisor(a, 1);
   }
@@ -301,8 +362,10 @@ std::string OffscreenRenderer::renderer() const {
 }
 
 Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Camera& camera,
-                                const glm::vec4& background) {
-  const double aspect = double(s_->width) / s_->height;
+                                const glm::vec4& background, const Region& region_in) {
+  Region region = region_in;
+  if (region.full_width <= 0 || region.full_height <= 0) region = {0, 0, s_->width, s_->height};
+  const double aspect = double(region.full_width) / region.full_height;
   // Near and far planes from the disks themselves, so depth precision goes where they are.
   double lo = std::numeric_limits<double>::infinity(), hi = 0;
   const glm::dvec3 f = camera.forward();
@@ -322,20 +385,51 @@ Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Came
     const double h = 0.5 * camera.height_mm;
     proj = glm::ortho(-h * aspect, h * aspect, -h, h, std::max(0.0, lo - 1.0), hi + 1.0);
   }
+  // A tile: the whole image's viewport, moved so that the tile's pixels land in the framebuffer.
+  // An integer shift rasterises exactly as one large framebuffer would. Beyond the largest
+  // viewport, the tile's part of the frustum is scaled to fill the clip square instead (equal
+  // up to rounding on the disks' edges).
+  const int gl_y = region.full_height - region.y - s_->height;  // OpenGL rows run up
+  int vx = 0, vy = 0, vw = s_->width, vh = s_->height;
+  if (region.full_width <= s_->max_viewport[0] && region.full_height <= s_->max_viewport[1]) {
+    vx = -region.x;
+    vy = -gl_y;
+    vw = region.full_width;
+    vh = region.full_height;
+  } else {
+    const double sx = double(region.full_width) / s_->width,
+                 sy = double(region.full_height) / s_->height;
+    glm::dmat4 tile(1.0);
+    tile[0][0] = sx;
+    tile[1][1] = sy;
+    tile[3][0] = -(2.0 * region.x + s_->width - region.full_width) / s_->width;
+    tile[3][1] = -(2.0 * gl_y + s_->height - region.full_height) / s_->height;
+    proj = tile * proj;
+  }
   const glm::mat4 view_proj(proj * camera.view_matrix());
   const glm::mat4 view(camera.view_matrix()), projection(proj);
 
   glBindFramebuffer(GL_FRAMEBUFFER, s_->msaa_fbo);
-  glViewport(0, 0, s_->width, s_->height);
-  glClearColor(background.r, background.g, background.b, background.a);
+  glViewport(vx, vy, vw, vh);
+  glClearBufferfv(GL_COLOR, 0, &background.r);
+  if (s_->attachments > 1) {
+    const GLfloat none[4] = {0, 0, 0, 0};
+    const GLfloat infinity = std::numeric_limits<float>::infinity();
+    GLuint far_bits = 0, nothing = 0;
+    std::memcpy(&far_bits, &infinity, sizeof far_bits);
+    glClearBufferfv(GL_COLOR, 1, none);
+    glClearBufferuiv(GL_COLOR, 2, &far_bits);
+    glClearBufferuiv(GL_COLOR, 3, &nothing);
+  }
   glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glClear(GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glEnable(GL_MULTISAMPLE);
   glEnable(GL_SAMPLE_SHADING);
   glMinSampleShading(1.0f);
   glUseProgram(s_->program);
   glUniformMatrix4fv(s_->view_proj, 1, GL_FALSE, glm::value_ptr(view_proj));
+  glUniformMatrix4fv(s_->view_uniform, 1, GL_FALSE, glm::value_ptr(view));
   glBindVertexArray(s_->vao);
   glBindBuffer(GL_ARRAY_BUFFER, s_->buffer);
   const ViewDisks* current = nullptr;
@@ -351,7 +445,7 @@ Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Came
   glUseProgram(s_->silhouette);
   glUniformMatrix4fv(su[0], 1, GL_FALSE, glm::value_ptr(view));
   glUniformMatrix4fv(su[1], 1, GL_FALSE, glm::value_ptr(projection));
-  glUniform2f(su[2], float(s_->width), float(s_->height));
+  glUniform2f(su[2], float(vw), float(vh));
   glUniform1i(su[4], camera.projection == Projection::perspective);
   for (const auto& l : layers) {
     current = &l;
@@ -363,23 +457,89 @@ Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Came
   }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, s_->msaa_fbo);
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, s_->fbo);
-  glBlitFramebuffer(0, 0, s_->width, s_->height, 0, 0, s_->width, s_->height, GL_COLOR_BUFFER_BIT,
-                    GL_NEAREST);
+  for (int n = 0; n < s_->attachments; ++n) {
+    glReadBuffer(GL_COLOR_ATTACHMENT0 + n);
+    const GLenum only[kAttachments] = {GL_NONE, GL_NONE, GL_NONE, GL_NONE};
+    GLenum draw[kAttachments];
+    std::copy(only, only + kAttachments, draw);
+    draw[n] = GL_COLOR_ATTACHMENT0 + n;
+    glDrawBuffers(n + 1, draw);
+    glBlitFramebuffer(0, 0, s_->width, s_->height, 0, 0, s_->width, s_->height, GL_COLOR_BUFFER_BIT,
+                      GL_NEAREST);
+  }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, s_->fbo);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
   Image image;
   image.width = s_->width;
   image.height = s_->height;
-  image.rgba.resize(static_cast<std::size_t>(s_->width) * s_->height * 4);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, s_->width, s_->height, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
+  image.renderer = renderer();
+  const std::size_t pixels = static_cast<std::size_t>(s_->width) * s_->height;
   // OpenGL's rows run bottom-up; images top-down.
-  const std::size_t row = static_cast<std::size_t>(s_->width) * 4;
-  for (int y = 0; y < s_->height / 2; ++y)
-    std::swap_ranges(image.rgba.begin() + y * row, image.rgba.begin() + (y + 1) * row,
-                     image.rgba.begin() + (s_->height - 1 - y) * row);
+  auto read = [&](int n, GLenum format, GLenum type, auto& v, std::size_t per_pixel) {
+    v.resize(pixels * per_pixel);
+    glReadBuffer(GL_COLOR_ATTACHMENT0 + n);
+    glReadPixels(0, 0, s_->width, s_->height, format, type, v.data());
+    const std::size_t row = static_cast<std::size_t>(s_->width) * per_pixel;
+    for (int y = 0; y < s_->height / 2; ++y)
+      std::swap_ranges(v.begin() + y * row, v.begin() + (y + 1) * row,
+                       v.begin() + (s_->height - 1 - y) * row);
+  };
+  read(0, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba, 4);
+  if (s_->attachments > 1) {
+    std::vector<std::uint32_t> bits;
+    read(1, GL_RGBA, GL_UNSIGNED_BYTE, image.coverage, 4);
+    read(2, GL_RED_INTEGER, GL_UNSIGNED_INT, bits, 1);
+    read(3, GL_RED_INTEGER, GL_UNSIGNED_INT, image.object, 1);
+    image.depth.resize(pixels);
+    std::memcpy(image.depth.data(), bits.data(), pixels * sizeof(float));
+  }
   if (GLenum e = glGetError(); e != GL_NO_ERROR)
     throw Error(FileLoc("glrender"), "OpenGL error 0x" + std::to_string(e) + " while drawing");
   return image;
+}
+
+Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
+                   const glm::vec4& background, int width, int height,
+                   const std::function<void(double)>& progress, int tile, bool layers) {
+  if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide)
+    throw Error(FileLoc("glrender"), "image size " + std::to_string(width) + " x " +
+                                         std::to_string(height) + " is outside 1 .. " +
+                                         std::to_string(kMaxImageSide) + " pixels a side");
+  if (width <= tile && height <= tile) {
+    OffscreenRenderer r(width, height, layers);
+    Image im = r.render(disks, camera, background);
+    if (progress) progress(1.0);
+    return im;
+  }
+  OffscreenRenderer r(std::min(width, tile), std::min(height, tile), layers);
+  const int tw = std::min(width, tile), th = std::min(height, tile);
+  const int nx = (width + tw - 1) / tw, ny = (height + th - 1) / th;
+  Image out;
+  out.width = width;
+  out.height = height;
+  out.renderer = r.renderer();
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  out.rgba.resize(pixels * 4);
+  if (layers) out.coverage.resize(pixels * 4), out.depth.resize(pixels), out.object.resize(pixels);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int x0 = i * tw, y0 = j * th;
+      const Image part = r.render(disks, camera, background, {x0, y0, width, height});
+      const int cw = std::min(tw, width - x0), ch = std::min(th, height - y0);
+      auto copy = [&](const auto& from, auto& to, std::size_t per_pixel) {
+        for (int y = 0; y < ch; ++y)
+          std::copy_n(from.begin() + per_pixel * static_cast<std::size_t>(y) * tw, per_pixel * cw,
+                      to.begin() + per_pixel * (static_cast<std::size_t>(y0 + y) * width + x0));
+      };
+      copy(part.rgba, out.rgba, 4);
+      if (layers) {
+        copy(part.coverage, out.coverage, 4);
+        copy(part.depth, out.depth, 1);
+        copy(part.object, out.object, 1);
+      }
+      if (progress) progress(double(j * nx + i + 1) / (nx * ny));
+    }
+  return out;
 }
 
 }  // namespace fabrica::gl

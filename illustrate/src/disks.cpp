@@ -138,11 +138,21 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
     if (!p.halftone) continue;
     const double scale = halftone_scale(glm::dot(n, light), p);
     if (scale > 0)
-      out.halftone.push_back({glm::vec3(x), glm::vec3(n), static_cast<float>(scale * h),
-                              p.halftone_colour, Pass::halftone, object});
+      // Off the occluder's plane, as the silhouettes are: coplanar disks would z-fight.
+      out.halftone.push_back({glm::vec3(x + n * (p.silhouette_shift * h)), glm::vec3(n),
+                              static_cast<float>(scale * h), p.halftone_colour, Pass::halftone,
+                              object});
   }
   // A silhouette disk is visible when its centre is not behind the nearest occluder there.
-  const Projector pj(camera, viewport);
+  // Rasterised at most kVisibilityRaster pixels a side: the flags are per disk, and a finer
+  // raster would only cost time at print sizes.
+  Viewport raster = viewport;
+  if (const int side = std::max(viewport.width, viewport.height); side > kVisibilityRaster) {
+    const double s = double(kVisibilityRaster) / side;
+    raster = {std::max(1, int(std::lround(viewport.width * s))),
+              std::max(1, int(std::lround(viewport.height * s)))};
+  }
+  const Projector pj(camera, raster);
   const std::vector<float> depth = occluder_depth(out.occluders, pj);
   out.silhouette_visible.assign(out.silhouettes.size(), 0);
   // Near the rim, the tangent disks of the silhouette's own surface overlap it in depth by about

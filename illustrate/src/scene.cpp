@@ -287,10 +287,11 @@ Scene parse_scene(const std::string& text, const fs::path& path) {
   top.only({"output", "camera", "light", "object"});
   if (const toml::table* t = top.subtable("output")) {
     Reader r(path, *t, "[output]");
-    r.only({"width", "height", "background"});
+    r.only({"width", "height", "background", "dpi"});
     scene.output.width = r.integer("width", scene.output.width, 1, 65536);
     scene.output.height = r.integer("height", scene.output.height, 1, 65536);
     scene.output.background = r.color("background", scene.output.background);
+    scene.output.dpi = r.number("dpi", scene.output.dpi, 0, 1e6, true);
   }
   if (const toml::table* t = top.subtable("camera")) {
     Reader r(path, *t, "[camera]");
@@ -356,7 +357,8 @@ std::string save_scene(const Scene& scene) {
   toml::table root;
   root.insert("output", toml::table{{"width", scene.output.width},
                                     {"height", scene.output.height},
-                                    {"background", format_color(scene.output.background)}});
+                                    {"background", format_color(scene.output.background)},
+                                    {"dpi", scene.output.dpi}});
   toml::table camera;
   if (scene.camera.view) camera.insert("view", to_string(*scene.camera.view));
   if (scene.camera.eye) camera.insert("eye", vec(*scene.camera.eye));

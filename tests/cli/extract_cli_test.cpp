@@ -189,6 +189,46 @@ TEST(RenderCli, TheDefaultSceneRendersToAPng) {
   fs::remove(png);
 }
 
+TEST(RenderCli, AnExrHasEveryLayerAsOpenExrsOwnToolReadsIt) {
+  fs::path exr = temp("brain.exr");
+  ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "--width", "320",
+                         "--height", "240", "--dpi", "600", "-q", "-o", exr.string()},
+                        kGlChildEnv);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  ProcessResult h = run({"/usr/bin/exrheader", exr.string()});
+  ASSERT_EQ(h.code, 0) << h.err;
+  for (const char* line :
+       {"R, 16-bit floating-point", "Z, 32-bit floating-point",
+        "object.id, 32-bit unsigned integer", "coverage.occluder, 16-bit",
+        "coverage.silhouette, 16-bit", "coverage.halftone, 16-bit", "\"hippocampus\"",
+        "\"thalamus\"", "xDensity (type float): 600", "(0 0) - (319 239)"})
+    EXPECT_NE(h.out.find(line), std::string::npos) << line << "\n" << h.out;
+  fs::remove(exr);
+}
+
+// Larger than one 4096-pixel tile: drawn in tiles, every pixel filled.
+TEST(RenderCli, APrintSizeIsDrawnInTiles) {
+  fs::path png = temp("tall.png");
+  ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "--width", "300",
+                         "--height", "5000", "-o", png.string()},
+                        kGlChildEnv);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("300 x 5000"), std::string::npos) << r.out;
+  ProcessResult info = run({"/usr/bin/file", png.string()});
+  EXPECT_NE(info.out.find("300 x 5000, 8-bit/color RGBA"), std::string::npos) << info.out;
+  fs::remove(png);
+}
+
+TEST(RenderCli, AnUnknownOutputTypeIsRefusedBeforeAnyWork) {
+  fs::path out = temp("brain.tif");
+  ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "-o", out.string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(out.string() + ": output must be a .png or an .exr file"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(RenderCli, ABadSceneIsOneLineNamingTheKeyAndWritesNothing) {
   fs::path scene = temp("bad.toml"), png = temp("bad.png");
   std::ofstream(scene) << "[[object]]\nsource = \"" FABRICA_AAL

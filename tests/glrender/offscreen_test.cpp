@@ -9,6 +9,7 @@
 
 #include "../illustrate/sphere_points.h"
 #include "fabrica/glrender/offscreen.h"
+#include "fabrica/illustrate/errors.h"
 
 namespace fabrica::gl {
 namespace {
@@ -131,6 +132,52 @@ TEST_F(Offscreen, TheSameDisksGiveTheSameBytes) {
   EXPECT_EQ(slurp(pa), slurp(pb));
   std::filesystem::remove(pa);
   std::filesystem::remove(pb);
+}
+
+// Tiles, each with its part of the frustum, add up to the image one framebuffer gives: the same
+// sphere in one piece and in 3 x 3 tiles of 150 px (the last ones overhanging the edge), in
+// orthographic and in perspective.
+TEST(Tiles, ATiledImageMatchesTheImageDrawnWhole) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 15, 20000);
+  for (Projection proj : {Projection::orthographic, Projection::perspective}) {
+    Camera c = ortho_along_y();
+    c.projection = proj;
+    c.fov_deg = 2 * std::atan(0.5 * kHeightMm / 300) * 180 / M_PI;
+    DiskParams p;
+    p.object_colour = {0.8f, 0.3f, 0.2f, 1};
+    const std::vector<ViewDisks> layers = {classify(s, c, {kSize, kSize}, p)};
+    Image whole = render_image(layers, c, {1, 1, 1, 1}, kSize, kSize);
+    std::vector<double> seen;
+    Image tiled = render_image(
+        layers, c, {1, 1, 1, 1}, kSize, kSize, [&](double f) { seen.push_back(f); }, 150);
+    ASSERT_EQ(tiled.width, kSize);
+    ASSERT_EQ(tiled.height, kSize);
+    ASSERT_EQ(seen.size(), 9u);
+    EXPECT_EQ(seen.back(), 1.0);
+    std::size_t differ = 0, inked = 0;
+    int worst = 0;
+    for (std::size_t n = 0; n < whole.rgba.size(); ++n) {
+      const int d = std::abs(int(whole.rgba[n]) - int(tiled.rgba[n]));
+      differ += d > 0;
+      worst = std::max(worst, d);
+    }
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x) inked += ink(tiled, x, y);
+    EXPECT_GT(inked, 500u);
+    // Depth interpolated from a moved origin may still settle a tie between overlapping disks
+    // the other way in a sample or two: at most one sample of four in a pixel.
+    EXPECT_LE(double(differ) / whole.rgba.size(), 1e-4) << int(proj);
+    EXPECT_LE(worst, 64) << int(proj);
+  }
+}
+
+TEST(Tiles, SizesBeyondTheLimitAreRefusedWithTheirNumbers) {
+  try {
+    render_image({}, ortho_along_y(), {1, 1, 1, 1}, kMaxImageSide + 1, 10);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(std::to_string(kMaxImageSide + 1)), std::string::npos);
+  }
 }
 
 TEST_F(Offscreen, PngFilesAreWrittenWhole) {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <glm/vec4.hpp>
 #include <memory>
 #include <string>
@@ -15,20 +16,35 @@
 
 namespace fabrica::gl {
 
-// RGBA, 8 bits a channel, top row first.
+// RGBA, 8 bits a channel, top row first; with layers (a renderer made with layers = true), per
+// pixel also: the coverage of each pass in [0, 255] (occluder, silhouette, halftone, unused),
+// the eye-space depth in mm of one sample (infinity for the background), and that sample's
+// object (the layer index + 1; 0 for the background).
 struct Image {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgba;
+  std::vector<std::uint8_t> coverage;
+  std::vector<float> depth;
+  std::vector<std::uint32_t> object;
+  std::string
+      renderer;  // the OpenGL renderer that drew it, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+  bool has_layers() const { return !depth.empty(); }
   const std::uint8_t* pixel(int x, int y) const {
     return rgba.data() + 4 * (static_cast<std::size_t>(y) * width + x);
   }
+};
+
+// Part of a larger image (a tile): the renderer's own size of pixels whose top left corner is
+// pixel (x, y) of an image of full_width x full_height. Zero sizes mean the whole image.
+struct Region {
+  int x = 0, y = 0, full_width = 0, full_height = 0;
 };
 
 class OffscreenRenderer {
  public:
   // Creates the EGL context and framebuffers. Throws Error when no OpenGL 4.5 core context
   // can be had (the message says what EGL reported).
-  OffscreenRenderer(int width, int height);
+  OffscreenRenderer(int width, int height, bool layers = false);
   ~OffscreenRenderer();
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
@@ -36,8 +52,9 @@ class OffscreenRenderer {
   // Draws every layer in order, each in the paper's passes: occluders, then silhouettes with
   // LEQUAL, then halftone disks. Disks are exact oriented disks: ellipses on screen with the
   // per-pixel depth of their plane, anti-aliased by per-sample shading.
+  // `region` draws only part of a larger image (a tile, see Region).
   Image render(const std::vector<ViewDisks>& layers, const Camera& camera,
-               const glm::vec4& background);
+               const glm::vec4& background, const Region& region = {});
   // "llvmpipe (LLVM 15.0.6, 256 bits)" and the like.
   std::string renderer() const;
 
@@ -45,6 +62,27 @@ class OffscreenRenderer {
   struct State;
   std::unique_ptr<State> s_;
 };
+
+// The largest tile render_image() draws at once, and the largest image it draws: an A0 page at
+// 600 dpi is 19866 x 28087.
+inline constexpr int kTileSize = 4096;
+inline constexpr int kMaxImageSide = 65536;
+
+// Renders an image of any size up to kMaxImageSide a side: in one piece when it fits in a tile,
+// otherwise tile by tile, each with its own part of the view's frustum, so the pixels are those
+// one large framebuffer would hold. `progress` gets the fraction done.
+Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
+                   const glm::vec4& background, int width, int height,
+                   const std::function<void(double)>& progress = {}, int tile = kTileSize,
+                   bool layers = false);
+
+// Writes an Image with layers as a multi-layer OpenEXR file, atomically: R, G, B, A (half,
+// linear: the sRGB pixels decoded), Z (float, eye depth in mm), object.id (uint, 0 for the
+// background, else 1 + the index into `objects`, whose names go in the header as
+// fabrica.objects) and coverage.occluder, coverage.silhouette, coverage.halftone (half, the
+// fraction of the pixel each pass covers). Throws Error.
+void write_exr(const Image& image, const std::filesystem::path& path,
+               const std::vector<std::string>& objects, double dpi = 300);
 
 // Writes an Image as an 8-bit sRGB PNG recording `dpi` (pHYs), atomically. Throws Error.
 void write_png(const Image& image, const std::filesystem::path& path, double dpi = 300);

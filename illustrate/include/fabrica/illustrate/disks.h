@@ -71,6 +71,9 @@ struct ViewDisks {
 // (S_all * spacing); it sits at its point, shifted along the normal like a silhouette disk.
 double halftone_scale(double diffuse, const DiskParams& params);
 
+// The largest side of the raster classify() tests silhouette visibility on.
+inline constexpr int kVisibilityRaster = 2048;
+
 // Splits `points` for one view: silhouette disks where |n . v| <= T_sil (v the unit vector from
 // the eye, or the view direction), occluder disks at the other points, halftone disks at the
 // occluder points with a positive halftone scale; then marks which silhouette disks are

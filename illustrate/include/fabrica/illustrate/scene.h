@@ -19,6 +19,7 @@ namespace fabrica {
 struct OutputSpec {
   int width = 2400, height = 1800;   // pixels
   glm::vec4 background{1, 1, 1, 1};  // linear RGBA from "#rrggbb[aa]"
+  double dpi = 300;                  // recorded in the image: the print size it is meant for
   bool operator==(const OutputSpec&) const = default;
 };
 
