@@ -163,9 +163,9 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
     double px = 0, py = 0, d = 0;
     if (!pj.project(glm::dvec3(out.silhouettes[k].centre), px, py, d)) continue;
     const int i = int(std::floor(px)), j = int(std::floor(py));
-    if (i < 0 || j < 0 || i >= viewport.width || j >= viewport.height) continue;
+    if (i < 0 || j < 0 || i >= raster.width || j >= raster.height) continue;
     out.silhouette_visible[k] =
-        d <= depth[static_cast<std::size_t>(j) * viewport.width + i] + tolerance;
+        d <= depth[static_cast<std::size_t>(j) * raster.width + i] + tolerance;
   }
   return out;
 }

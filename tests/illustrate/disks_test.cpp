@@ -91,9 +91,11 @@ TEST(Disks, HalftoneAreaTwoCoversTheModelAndZeroOnlyTheSideAwayFromTheLight) {
   p.halftone_area = 0.0;
   ViewDisks away = classify(s, looking_along_y(Projection::orthographic), {200, 200}, p);
   ASSERT_FALSE(away.halftone.empty());
-  for (const Disk& d : away.halftone) EXPECT_LT(glm::dot(glm::dvec3(d.normal), glm::dvec3(0, -1, 0)), 0.0);
+  for (const Disk& d : away.halftone)
+    EXPECT_LT(glm::dot(glm::dvec3(d.normal), glm::dvec3(0, -1, 0)), 0.0);
   // Darkness grows monotonically as the diffuse term falls.
-  for (double l = 1.0; l > -1.0; l -= 0.05) EXPECT_LE(halftone_scale(l, p), halftone_scale(l - 0.05, p));
+  for (double l = 1.0; l > -1.0; l -= 0.05)
+    EXPECT_LE(halftone_scale(l, p), halftone_scale(l - 0.05, p));
 }
 
 TEST(Disks, SilhouettesBehindAnotherSurfaceAreHidden) {
@@ -105,33 +107,37 @@ TEST(Disks, SilhouettesBehindAnotherSurfaceAreHidden) {
   PointSet both = front.clone();
   both.append(back);
   both.spacing = std::max(front.spacing, back.spacing);
-  for (Projection proj : {Projection::orthographic, Projection::perspective}) {
-    Camera c = looking_along_y(proj);
-    ViewDisks v = classify(both, c, {800, 800});
-    std::size_t hidden_expected = 0, hidden_wrongly_shown = 0, shown_expected = 0, shown = 0;
-    for (std::size_t k = 0; k < v.silhouettes.size(); ++k) {
-      const glm::dvec3 x(v.silhouettes[k].centre);
-      if (glm::length(x - back_centre) > back_r + 1) continue;  // only the back sphere's rim
-      // Where the line of sight from the eye passes relative to the front sphere.
-      const glm::dvec3 dir = c.view_direction(x);
-      const double miss = glm::length(x + glm::dot(front_centre - x, dir) * dir - front_centre);
-      if (miss < front_r - 1.0) {
-        ++hidden_expected;
-        hidden_wrongly_shown += v.silhouette_visible[k];
-      } else if (miss > front_r + 1.0) {
-        ++shown_expected;
-        shown += v.silhouette_visible[k];
+  // At screen size, and at print size, where the visibility raster is capped.
+  for (const Viewport vp : {Viewport{800, 800}, Viewport{7016, 9921}})
+    for (Projection proj : {Projection::orthographic, Projection::perspective}) {
+      Camera c = looking_along_y(proj);
+      ViewDisks v = classify(both, c, vp);
+      std::size_t hidden_expected = 0, hidden_wrongly_shown = 0, shown_expected = 0, shown = 0;
+      for (std::size_t k = 0; k < v.silhouettes.size(); ++k) {
+        const glm::dvec3 x(v.silhouettes[k].centre);
+        if (glm::length(x - back_centre) > back_r + 1) continue;  // only the back sphere's rim
+        // Where the line of sight from the eye passes relative to the front sphere.
+        const glm::dvec3 dir = c.view_direction(x);
+        const double miss = glm::length(x + glm::dot(front_centre - x, dir) * dir - front_centre);
+        if (miss < front_r - 1.0) {
+          ++hidden_expected;
+          hidden_wrongly_shown += v.silhouette_visible[k];
+        } else if (miss > front_r + 1.0) {
+          ++shown_expected;
+          shown += v.silhouette_visible[k];
+        }
       }
+      ASSERT_GT(hidden_expected, 50u);
+      ASSERT_GT(shown_expected, 500u);
+      EXPECT_EQ(hidden_wrongly_shown, 0u) << "hidden silhouette leaks through the front sphere";
+      EXPECT_GT(double(shown) / shown_expected, 0.9) << shown << " of " << shown_expected;
+      std::printf(
+          "%d x %d %s: %zu of %zu rim disks clear of the front sphere visible, %zu of %zu behind "
+          "it "
+          "hidden\n",
+          vp.width, vp.height, proj == Projection::perspective ? "perspective" : "orthographic",
+          shown, shown_expected, hidden_expected - hidden_wrongly_shown, hidden_expected);
     }
-    ASSERT_GT(hidden_expected, 50u);
-    ASSERT_GT(shown_expected, 500u);
-    EXPECT_EQ(hidden_wrongly_shown, 0u) << "hidden silhouette leaks through the front sphere";
-    EXPECT_GT(double(shown) / shown_expected, 0.9) << shown << " of " << shown_expected;
-    std::printf(
-        "%s: %zu of %zu rim disks clear of the front sphere visible, %zu of %zu behind it hidden\n",
-        proj == Projection::perspective ? "perspective" : "orthographic", shown, shown_expected,
-        hidden_expected - hidden_wrongly_shown, hidden_expected);
-  }
 }
 
 }  // namespace
