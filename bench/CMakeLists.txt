@@ -6,3 +6,7 @@ add_executable(bench_extract extract_bench.cpp itk_chain.cpp)
 target_include_directories(bench_extract SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_link_libraries(bench_extract PRIVATE fabrica::extract ${ITK_LIBRARIES})
 fabrica_module(bench_extract)
+
+add_executable(bench_render render_bench.cpp)
+target_link_libraries(bench_render PRIVATE fabrica::glrender)
+fabrica_module(bench_render)

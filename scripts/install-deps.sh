@@ -13,8 +13,9 @@ packages=(
   openexr file
   # real data: the AAL atlas and other templates with their label tables
   mricron-data
-  # benchmark peers (bench/): VTK's discrete flying edges, as 3D Slicer uses it
-  python3-vtk9
+  # benchmark peers (bench/): VTK's discrete flying edges, as 3D Slicer uses it, and its
+  # vtkPointGaussianMapper splats, which need an X server (Xvfb)
+  python3-vtk9 xvfb xauth
 )
 
 missing=()

@@ -1,0 +1,138 @@
+// Per-view classification and frame time of Fabrica's offscreen renderer, on points spread
+// evenly over a torus (major radius 100 mm, minor 40 mm, axis y) with their exact normals, at
+// 1920 x 1080, orthographic, looking along +y tilted up by --tilt degrees (0: face on). Writes each
+// point set as PLY so that bench/vtk_splats.py can draw the very same points with
+// vtkPointGaussianMapper.
+//
+// usage: bench_render OUT_DIR [--frames F] [--tilt DEG] [--points N]...
+//        (default 10 frames, 30 degrees, 100000 1000000 4000000 points)
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "fabrica/glrender/offscreen.h"
+#include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/ply.h"
+
+using namespace fabrica;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr double kR = 100, kTube = 40, kPi = 3.14159265358979323846;
+
+// Area-uniform points on the torus: u uniform, v by rejection on the area element (R + r cos v).
+PointSet torus_points(std::size_t n) {
+  PointSet p;
+  p.positions.reserve(n);
+  p.normals.reserve(n);
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  auto uniform = [&] {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return double(state >> 11) * (1.0 / 9007199254740992.0);
+  };
+  while (p.positions.size() < n) {
+    const double u = 2 * kPi * uniform(), v = 2 * kPi * uniform();
+    if (uniform() * (kR + kTube) > kR + kTube * std::cos(v)) continue;
+    // The torus's axis is y: face on to a camera looking along +y.
+    const glm::dvec3 nrm(std::cos(v) * std::cos(u), std::sin(v), std::cos(v) * std::sin(u));
+    const glm::dvec3 x = glm::dvec3(kR * std::cos(u), 0, kR * std::sin(u)) + kTube * nrm;
+    p.positions.emplace_back(x);
+    p.normals.emplace_back(nrm);
+  }
+  // Mean spacing of n points over the area 4 pi^2 R r.
+  p.spacing = static_cast<float>(std::sqrt(4 * kPi * kPi * kR * kTube / double(n)));
+  p.provenance.push_back("bench_render torus R=100 r=40, " + std::to_string(n) + " points");
+  return p;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: bench_render OUT_DIR [--frames F] [--points N]...\n");
+    return 2;
+  }
+  const std::filesystem::path out = argv[1];
+  int frames = 10;
+  double tilt_deg = 30;
+  std::vector<std::size_t> sizes;
+  for (int a = 2; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "--frames" && a + 1 < argc)
+      frames = std::atoi(argv[++a]);
+    else if (arg == "--tilt" && a + 1 < argc)
+      tilt_deg = std::atof(argv[++a]);
+    else if (arg == "--points" && a + 1 < argc)
+      sizes.push_back(std::strtoull(argv[++a], nullptr, 10));
+    else {
+      std::fprintf(stderr, "bench_render: unknown argument %s\n", arg.c_str());
+      return 2;
+    }
+  }
+  if (sizes.empty()) sizes = {100000, 1000000, 4000000};
+  std::filesystem::create_directories(out);
+  const int w = 1920, h = 1080;
+  const double tilt = tilt_deg * kPi / 180;
+  Camera c;
+  c.eye = 1000.0 * glm::dvec3(0, -std::cos(tilt), std::sin(tilt));
+  c.target = {0, 0, 0};
+  c.up = {0, 0, 1};
+  c.projection = Projection::orthographic;
+  c.height_mm = 2.4 * (kR + kTube);  // as bench/vtk_splats.py is run by bench/render.sh
+  gl::OffscreenRenderer renderer(w, h);
+  std::printf("renderer: %s\n", renderer.renderer().c_str());
+  for (std::size_t n : sizes) {
+    PointSet pts = torus_points(n);
+    const auto ply = out / ("torus_" + std::to_string(n) + ".ply");
+    write_ply(pts, ply);
+    DiskParams p;
+    p.object_colour = {0.5f, 0.5f, 0.5f, 1};
+    // Classification alone and with the silhouette visibility raster, median of `frames`.
+    std::vector<double> cls;
+    ViewDisks disks;
+    for (int f = 0; f < std::max(3, frames); ++f) {
+      const auto t0 = Clock::now();
+      disks = classify(pts, c, {w, h}, p);
+      cls.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+    const std::vector<ViewDisks> layers = {std::move(disks)};
+    renderer.render(layers, c, {1, 1, 1, 1});  // warm-up: shaders, buffers
+    std::vector<double> frame;
+    for (int f = 0; f < frames; ++f) {
+      const auto t0 = Clock::now();
+      gl::Image im = renderer.render(layers, c, {1, 1, 1, 1});
+      frame.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      if (f == 0) {
+        std::size_t ink = 0;
+        for (std::size_t k = 0; k < im.rgba.size(); k += 4) ink += im.rgba[k] != 255;
+        if (ink < im.rgba.size() / 400) {
+          std::fprintf(stderr, "bench_render: the image is nearly empty\n");
+          return 1;
+        }
+      }
+    }
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    const std::size_t disk_count =
+        layers[0].occluders.size() + layers[0].silhouettes.size() + layers[0].halftone.size();
+    std::printf(
+        "points %zu | disks %zu | classify %.1f ms | frame %.1f ms (%.1f fps) | peak RSS %.0f MB | "
+        "splat radius %.3f mm | %s\n",
+        n, disk_count, median(cls), median(frame), 1000.0 / median(frame), ru.ru_maxrss / 1024.0,
+        pts.spacing, ply.c_str());
+  }
+  return 0;
+}
