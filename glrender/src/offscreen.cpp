@@ -16,14 +16,33 @@
 namespace fabrica::gl {
 namespace {
 
-constexpr const char* kVertex = R"(#version 450 core
+// What every disk program shares: the per-disk attributes (Disk's fields) and the outputs. The
+// layers are written only where the framebuffer has them: which pass covers the sample, the
+// eye depth in mm as float bits, and the object.
+constexpr const char* kVertexHead = R"(#version 450 core
 layout(location = 0) in vec3 centre;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in float radius;
 layout(location = 3) in vec4 colour;
 layout(location = 4) in int object;
 layout(location = 5) in uint pass;
-uniform mat4 view_proj;
+)";
+
+constexpr const char* kFragmentHead = R"(#version 450 core
+layout(location = 0) out vec4 frag;
+layout(location = 1) out vec4 coverage;
+layout(location = 2) out uint depth_bits;
+layout(location = 3) out uint object_id;
+void write(vec4 colour, uint pass_index, float eye_depth, uint id) {
+  frag = colour;
+  coverage = vec4(pass_index == 0u ? 1.0 : 0.0, pass_index == 1u ? 1.0 : 0.0,
+                  pass_index == 2u ? 1.0 : 0.0, 0.0);
+  depth_bits = floatBitsToUint(eye_depth);
+  object_id = id;
+}
+)";
+
+constexpr const char* kVertex = R"(uniform mat4 view_proj;
 uniform mat4 view;
 sample out vec2 local;
 sample out float eye_depth;
@@ -46,25 +65,15 @@ void main() {
 }
 )";
 
-constexpr const char* kFragment = R"(#version 450 core
-sample in vec2 local;  // per sample: the disk's edge is anti-aliased by the multisampling
+constexpr const char* kFragment =
+    R"(sample in vec2 local;  // per sample: the disk's edge is anti-aliased by the multisampling
 sample in float eye_depth;
 flat in vec4 tint;
 flat in uint id;
 flat in uint pass_index;
-// The layers (written only where the framebuffer has them): which pass covers the sample, the
-// eye depth in mm as float bits, and the object.
-layout(location = 0) out vec4 frag;
-layout(location = 1) out vec4 coverage;
-layout(location = 2) out uint depth_bits;
-layout(location = 3) out uint object_id;
 void main() {
   if (dot(local, local) > 1.0) discard;
-  frag = tint;
-  coverage = vec4(pass_index == 0u ? 1.0 : 0.0, pass_index == 1u ? 1.0 : 0.0,
-                  pass_index == 2u ? 1.0 : 0.0, 0.0);
-  depth_bits = floatBitsToUint(eye_depth);
-  object_id = id;
+  write(tint, pass_index, eye_depth, id);
 }
 )";
 
@@ -72,14 +81,7 @@ void main() {
 // edge-on still draws a line. The quad is laid out in screen space along the widened ellipse's
 // axes; each sample's depth is that of the disk plane where its ray meets the disk, and, in the
 // widening outside the disk itself, that of the disk's point nearest the eye.
-constexpr const char* kSilhouetteVertex = R"(#version 450 core
-layout(location = 0) in vec3 centre;
-layout(location = 1) in vec3 normal;
-layout(location = 2) in float radius;
-layout(location = 3) in vec4 colour;
-layout(location = 4) in int object;
-layout(location = 5) in uint pass;
-uniform mat4 view;
+constexpr const char* kSilhouetteVertex = R"(uniform mat4 view;
 uniform mat4 proj;
 uniform vec2 viewport;
 uniform float width;
@@ -135,8 +137,7 @@ void main() {
 }
 )";
 
-constexpr const char* kSilhouetteFragment = R"(#version 450 core
-noperspective sample in vec2 local;
+constexpr const char* kSilhouetteFragment = R"(noperspective sample in vec2 local;
 noperspective sample in vec3 ray;
 flat in vec2 axes;
 flat in float half_width;
@@ -148,10 +149,6 @@ flat in uint id;
 flat in uint pass_index;
 uniform mat4 proj;
 uniform int perspective;
-layout(location = 0) out vec4 frag;
-layout(location = 1) out vec4 coverage;
-layout(location = 2) out uint depth_bits;
-layout(location = 3) out uint object_id;
 // Distance from p (first quadrant) to the ellipse of semi-axes a >= b, zero inside: a few steps
 // of the curvature-based iteration, and a segment where the ellipse is too thin to iterate on.
 float ellipse_distance(vec2 p, float a, float b) {
@@ -189,11 +186,7 @@ void main() {
   }
   vec4 cq = proj * vec4(q, 1.0);
   gl_FragDepth = clamp(0.5 + 0.5 * cq.z / cq.w, 0.0, 1.0);
-  frag = tint;
-  coverage = vec4(pass_index == 0u ? 1.0 : 0.0, pass_index == 1u ? 1.0 : 0.0,
-                  pass_index == 2u ? 1.0 : 0.0, 0.0);
-  depth_bits = floatBitsToUint(-q.z);
-  object_id = id;
+  write(tint, pass_index, -q.z, id);
 }
 )";
 
@@ -203,9 +196,10 @@ std::string egl_error(const char* what) {
   return s.str();
 }
 
-GLuint compile(GLenum type, const char* source) {
+GLuint compile(GLenum type, const char* head, const char* body) {
   GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &source, nullptr);
+  const char* sources[] = {head, body};
+  glShaderSource(s, 2, sources, nullptr);
   glCompileShader(s);
   GLint ok = 0;
   glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
@@ -218,7 +212,8 @@ GLuint compile(GLenum type, const char* source) {
 }
 
 GLuint link(const char* vertex, const char* fragment) {
-  const GLuint vs = compile(GL_VERTEX_SHADER, vertex), fs = compile(GL_FRAGMENT_SHADER, fragment);
+  const GLuint vs = compile(GL_VERTEX_SHADER, kVertexHead, vertex),
+               fs = compile(GL_FRAGMENT_SHADER, kFragmentHead, fragment);
   const GLuint program = glCreateProgram();
   glAttachShader(program, vs);
   glAttachShader(program, fs);

@@ -128,17 +128,22 @@ Image render_phantom(const test::Phantom& p, double height_mm, const LineSetup& 
   return render(classify(extract(p, s.smooth_mm), c, {kSize, kSize}, params(s)), c, p.name);
 }
 
+// The issue's bounds, with the figures recorded in the test report.
+void expect_issue_line_quality(const Metrics& m) {
+  ::testing::Test::RecordProperty("recall", std::to_string(m.recall));
+  ::testing::Test::RecordProperty("precision", std::to_string(m.precision));
+  ::testing::Test::RecordProperty("iou", std::to_string(m.iou));
+  EXPECT_GE(m.recall, 0.98);
+  EXPECT_GE(m.precision, 0.95);
+  EXPECT_GE(m.iou, 0.99);
+}
+
 TEST(PhantomRender, SphereContourAndMaskMatchTheExactProjection) {
   const double r = 150;  // voxels of 1 mm: 2.7 px per voxel
   test::Phantom p = test::sphere(r);
   Image im = render_phantom(p, 2.5 * r);
   Metrics m = measure(im, 2.5 * r, [&](double x, double z) { return x * x + z * z <= r * r; });
-  RecordProperty("recall", std::to_string(m.recall));
-  RecordProperty("precision", std::to_string(m.precision));
-  RecordProperty("iou", std::to_string(m.iou));
-  EXPECT_GE(m.recall, 0.98);
-  EXPECT_GE(m.precision, 0.95);
-  EXPECT_GE(m.iou, 0.99);
+  expect_issue_line_quality(m);
 }
 
 TEST(PhantomRender, AnisotropicEllipsoidContourAndMaskMatchTheExactProjection) {
@@ -148,12 +153,7 @@ TEST(PhantomRender, AnisotropicEllipsoidContourAndMaskMatchTheExactProjection) {
   Metrics m = measure(im, 2.2 * a.x, [&](double x, double z) {
     return (x / a.x) * (x / a.x) + (z / a.z) * (z / a.z) <= 1;
   });
-  RecordProperty("recall", std::to_string(m.recall));
-  RecordProperty("precision", std::to_string(m.precision));
-  RecordProperty("iou", std::to_string(m.iou));
-  EXPECT_GE(m.recall, 0.98);
-  EXPECT_GE(m.precision, 0.95);
-  EXPECT_GE(m.iou, 0.99);
+  expect_issue_line_quality(m);
 }
 
 // Without the pen width, a silhouette disk seen edge-on covers no pixels and the line breaks up:
