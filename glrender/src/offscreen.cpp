@@ -89,6 +89,8 @@ uniform int perspective;
 noperspective sample out vec2 local;  // pixels along the ellipse's axes
 noperspective sample out vec3 ray;
 flat out vec2 axes;  // the ellipse's semi-axes in pixels
+flat out vec2 centre_px;  // the ellipse's centre in pixels
+flat out vec2 axis1;      // its major axis on screen (unit)
 flat out float half_width;
 flat out vec3 c_eye;
 flat out vec3 n_eye;
@@ -124,6 +126,8 @@ void main() {
                                  : (sxx >= syy ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
   vec2 e2 = vec2(-e1.y, e1.x);
   axes = vec2(sqrt(l1), sqrt(l2));
+  centre_px = pc;
+  axis1 = e1;
   half_width = 0.5 * width;
   local = corner * (axes + half_width);
   vec2 px = pc + local.x * e1 + local.y * e2;
@@ -140,6 +144,8 @@ void main() {
 constexpr const char* kSilhouetteFragment = R"(noperspective sample in vec2 local;
 noperspective sample in vec3 ray;
 flat in vec2 axes;
+flat in vec2 centre_px;
+flat in vec2 axis1;
 flat in float half_width;
 flat in vec3 c_eye;
 flat in vec3 n_eye;
@@ -148,11 +154,17 @@ flat in vec4 tint;
 flat in uint id;
 flat in uint pass_index;
 uniform mat4 proj;
+uniform vec2 viewport;
 uniform int perspective;
-// Distance from p (first quadrant) to the ellipse of semi-axes a >= b, zero inside: a few steps
-// of the curvature-based iteration, and a segment where the ellipse is too thin to iterate on.
-float ellipse_distance(vec2 p, float a, float b) {
-  if (b < 0.05) return length(vec2(max(p.x - a, 0.0), p.y));
+// Distance from p (first quadrant) to the ellipse of semi-axes a >= b, zero inside, and the
+// ellipse's point nearest p: a few steps of the curvature-based iteration, and a segment where
+// the ellipse is too thin to iterate on.
+float ellipse_distance(vec2 p, float a, float b, out vec2 nearest) {
+  nearest = p;
+  if (b < 0.05) {
+    nearest = vec2(min(p.x, a), 0.0);
+    return length(vec2(max(p.x - a, 0.0), p.y));
+  }
   if ((p.x * p.x) / (a * a) + (p.y * p.y) / (b * b) <= 1.0) return 0.0;
   float tx = 0.70710678, ty = 0.70710678;
   for (int i = 0; i < 4; ++i) {
@@ -163,12 +175,29 @@ float ellipse_distance(vec2 p, float a, float b) {
     tx = t.x;
     ty = t.y;
   }
-  return distance(p, vec2(a * tx, b * ty));
+  nearest = vec2(a * tx, b * ty);
+  return distance(p, nearest);
+}
+
+// Where the eye ray through pixel position px meets the disk's plane (eye space); false when
+// the ray runs along the plane.
+bool on_plane(vec2 px, vec3 c, vec3 n, out vec3 q) {
+  vec2 ndc = px / viewport * 2.0 - 1.0;
+  vec3 o = vec3(0.0), d = vec3(0.0, 0.0, -1.0);
+  if (perspective != 0)
+    d = vec3((ndc.x + proj[2][0]) / proj[0][0], (ndc.y + proj[2][1]) / proj[1][1], -1.0);
+  else
+    o = vec3((ndc.x - proj[3][0]) / proj[0][0], (ndc.y - proj[3][1]) / proj[1][1], 0.0);
+  float den = dot(n, d);
+  if (abs(den) <= 1e-6 * length(d)) return false;
+  q = o + d * (dot(n, c - o) / den);
+  return true;
 }
 
 void main() {
   // A pen of the line's width traced round the disk's exact footprint.
-  if (ellipse_distance(abs(local), axes.x, axes.y) > half_width) discard;
+  vec2 nearest;
+  if (ellipse_distance(abs(local), axes.x, axes.y, nearest) > half_width) discard;
   vec3 o = perspective != 0 ? vec3(0.0) : ray;
   vec3 d = perspective != 0 ? ray : vec3(0.0, 0.0, -1.0);
   float den = dot(n_eye, d);
@@ -178,11 +207,23 @@ void main() {
     q = o + d * (dot(n_eye, c_eye - o) / den);
     hit = distance(q, c_eye) <= rad;
   }
-  if (!hit) {  // the widening: the disk's point nearest the eye
-    vec3 toward = perspective != 0 ? -normalize(c_eye) : vec3(0.0, 0.0, 1.0);
-    vec3 t = toward - n_eye * dot(n_eye, toward);
-    float l = length(t);
-    q = l > 1e-6 ? c_eye + t * (rad / l) : c_eye;
+  if (!hit) {
+    // The widening: the depth of the rim point the pen is on, as a tube round the rim would
+    // have, so the pen hides where the rim hides. Where the ellipse is thinner than the pen,
+    // the pen covers the near and the far side of the rim at once and takes the depth of the
+    // disk's point nearest the eye.
+    vec2 rim = centre_px + sign(local.x) * nearest.x * axis1 +
+               sign(local.y) * nearest.y * vec2(-axis1.y, axis1.x);
+    if (axes.y < half_width || !on_plane(rim, c_eye, n_eye, q)) {
+      vec3 toward = perspective != 0 ? -normalize(c_eye) : vec3(0.0, 0.0, 1.0);
+      vec3 t = toward - n_eye * dot(n_eye, toward);
+      float l = length(t);
+      q = l > 1e-6 ? c_eye + t * (rad / l) : c_eye;
+    } else {
+      vec3 r = q - c_eye;
+      float l = length(r);
+      if (l > rad) q = c_eye + r * (rad / l);
+    }
   }
   vec4 cq = proj * vec4(q, 1.0);
   gl_FragDepth = clamp(0.5 + 0.5 * cq.z / cq.w, 0.0, 1.0);
