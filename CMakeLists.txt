@@ -22,6 +22,7 @@ find_package(glm REQUIRED)
 add_subdirectory(illustrate)
 add_subdirectory(extract)
 add_subdirectory(glrender)
+add_subdirectory(exporters)
 add_subdirectory(cli)
 
 if(FABRICA_BUILD_TESTS)

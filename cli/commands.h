@@ -7,5 +7,6 @@ namespace fabrica::cli {
 int info_command(int argc, char** argv);
 int extract_command(int argc, char** argv);
 int render_command(int argc, char** argv);
+int export_command(int argc, char** argv);
 
 }  // namespace fabrica::cli

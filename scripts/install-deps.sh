@@ -11,6 +11,8 @@ packages=(
   libepoxy-dev libegl-dev libgl-dev libpng-dev libegl-mesa0 libgl1-mesa-dri libopenexr-dev
   # the tests' outside readers: OpenEXR's exrheader, file(1)
   openexr file
+  # the real renderers the exporters write for and drive
+  povray
   # real data: the AAL atlas and other templates with their label tables
   mricron-data
   # benchmark peers (bench/): VTK's discrete flying edges, as 3D Slicer uses it, and its

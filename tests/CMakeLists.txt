@@ -61,3 +61,15 @@ fabrica_module(fabrica_glrender_tests)
 # code that no LeakSanitizer suppression can name: leak checking is off for this binary only
 # (every other sanitizer check stays on).
 gtest_discover_tests(fabrica_glrender_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# The exporters against the real renderers they drive (Debian's povray), and against glrender.
+find_package(PNG REQUIRED)
+add_executable(fabrica_exporters_tests exporters/pov_test.cpp exporters/images.cpp extract/phantoms.cpp
+  cli/nifti_writer.cpp)
+target_link_libraries(fabrica_exporters_tests PRIVATE fabrica::exporters fabrica::glrender fabrica::extract
+  PNG::PNG GTest::gtest_main)
+target_compile_definitions(fabrica_exporters_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>"
+  FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+add_dependencies(fabrica_exporters_tests fabrica)
+fabrica_module(fabrica_exporters_tests)
+gtest_discover_tests(fabrica_exporters_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")

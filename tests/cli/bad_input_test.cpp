@@ -155,5 +155,43 @@ TEST_F(BadInput, UnknownOption) {
   EXPECT_FALSE(fs::exists(dir_ / "o.ply"));
 }
 
+// `fabrica export`: each mistake is one line naming what is wrong, and no folder is written.
+TEST_F(BadInput, ExportMistakes) {
+  const std::string scene = std::string(FABRICA_SCENES) + "/brain.toml";
+  const fs::path out = dir_ / "pov", file = dir_ / "a_file";
+  std::ofstream(file) << "precious";
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+    std::vector<std::string> env;
+  };
+  const std::vector<Case> cases = {
+      {{"export", "povx", scene, "-o", out.string()}, "unknown export format \"povx\"", {}},
+      {{"export", "pov", scene}, "missing -o DIR", {}},
+      {{"export", "pov", scene, "-o", file.string()}, "a_file: exists and is not a folder", {}},
+      {{"export", "pov", scene, "-o", out.string(), "--render", "x.jpg"},
+       "x.jpg: --render writes a .png",
+       {}},
+      {{"export", "pov", scene, "-o", out.string(), "--render", (dir_ / "x.png").string()},
+       "POV-Ray is not installed",
+       {"PATH=" + dir_.string()}},
+      {{"export", "pov", (dir_ / "none.toml").string(), "-o", out.string()}, "none.toml", {}},
+      {{"export", "pov", scene, "-o", out.string(), "--width", "0"}, "--width", {}},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> argv = {FABRICA_BIN};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    ProcessResult r = run(argv, c.env);
+    EXPECT_EQ(r.code, 1) << c.says << ": " << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "not one line: " << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << "'" << c.says << "' not in: " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.says;
+  }
+  std::ifstream in(file);
+  std::string kept;
+  std::getline(in, kept);
+  EXPECT_EQ(kept, "precious");
+}
+
 }  // namespace
 }  // namespace fabrica::test

@@ -23,7 +23,7 @@ struct ProcessResult {
   std::string out, err;
 };
 // Runs the program with these arguments (argv, no shell), stdin closed, in this process's
-// environment plus `extra_env` ("NAME=value" entries).
+// environment with `extra_env` ("NAME=value" entries) added or replacing its own.
 ProcessResult run(const std::vector<std::string>& args,
                   const std::vector<std::string>& extra_env = {});
 

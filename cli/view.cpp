@@ -1,0 +1,145 @@
+#include "view.h"
+
+#include <cctype>
+#include <cstdio>
+#include <map>
+#include <memory>
+
+#include "fabrica/extract/selection.h"
+#include "fabrica/extract/surface.h"
+#include "fabrica/extract/volume.h"
+#include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/ply.h"
+#include "progress.h"
+
+namespace fabrica::cli {
+namespace fs = std::filesystem;
+namespace {
+
+// The points of one scene object: a PLY point set, or surface points of a volume selection.
+PointSet object_points(const ObjectSpec& o,
+                       std::map<fs::path, std::shared_ptr<LabelVolume>>& volumes) {
+  std::string ext = o.source.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".ply") {
+    PointSet p = read_ply(o.source);
+    if (p.normals.empty()) throw Error(FileLoc(o.source), "point set has no normals");
+    return p;
+  }
+  if (o.threshold) {
+    IntensityVolume v = read_intensity_volume(o.source);
+    return surface_points(threshold_mask(v, o.threshold->first, o.threshold->second), v.grid);
+  }
+  if (o.labels.empty())
+    throw Error(FileLoc(o.source),
+                "object \"" + o.name + "\" needs labels or a threshold to select a structure");
+  auto& v = volumes[o.source];
+  if (!v) v = std::make_shared<LabelVolume>(read_label_volume(o.source));
+  Selection sel;
+  sel.labels = o.labels;
+  LabelSets sets;
+  resolve(sel, *v, label_counts(v->labels), sets);
+  return std::move(surface_points(v->labels, v->grid, sets)[0]);
+}
+
+DiskParams disk_params(const ObjectSpec& o) {
+  DiskParams p;
+  p.silhouette_threshold = o.silhouette.threshold;
+  p.scale_all = o.scale;
+  p.scale_silhouette = o.silhouette.scale;
+  p.silhouette_width = o.silhouette.width;
+  p.silhouette_colour = o.silhouette.color;
+  p.object_colour = o.color;
+  p.object_colour.a *= static_cast<float>(o.opacity);
+  p.halftone = o.shading == "halftone";
+  p.halftone_intensity = o.halftone.intensity;
+  p.halftone_area = o.halftone.area;
+  p.halftone_exponent = o.halftone.exponent;
+  return p;
+}
+
+}  // namespace
+
+std::vector<std::string> PreparedView::names() const {
+  std::vector<std::string> n;
+  for (const auto& o : scene.objects) n.push_back(o.name);
+  return n;
+}
+
+void declare_view_options(Args& args) {
+  args.value("--width");
+  args.value("--height");
+  args.value("--view");
+}
+
+PreparedView prepare_view(const std::string& scene_path, const Args& args, int max_side,
+                          bool quiet) {
+  const FileLoc cmd("command line");
+  PreparedView v;
+  v.scene = load_scene(scene_path);
+  Scene& scene = v.scene;
+  const long width = args.integer("--width", scene.output.width);
+  const long height = args.integer("--height", scene.output.height);
+  if (width < 1 || height < 1 || width > max_side || height > max_side)
+    throw Error(cmd, "--width and --height must be in 1 .. " + std::to_string(max_side));
+  v.width = static_cast<int>(width);
+  v.height = static_cast<int>(height);
+  if (auto name = args.get("--view")) {
+    scene.camera.view = parse_view(*name);
+    if (!scene.camera.view)
+      throw Error(cmd, "--view must be anterior, posterior, left, right, superior or inferior");
+    scene.camera.eye.reset();
+  }
+
+  ProgressBar bar("extracting", !quiet);
+  std::map<fs::path, std::shared_ptr<LabelVolume>> volumes;
+  Bounds bounds;
+  for (std::size_t n = 0; n < scene.objects.size(); ++n) {
+    v.points.push_back(object_points(scene.objects[n], volumes));
+    if (v.points.back().empty())
+      throw Error(FileLoc(scene.objects[n].source),
+                  "object \"" + scene.objects[n].name + "\" has no points");
+    Bounds b = v.points.back().bounds();
+    bounds.add(b.lo);
+    bounds.add(b.hi);
+    bar.update(double(n + 1) / scene.objects.size());
+  }
+  bar.finish();
+
+  const Viewport viewport{v.width, v.height};
+  Camera& camera = v.camera;
+  if (scene.camera.eye) {
+    camera.eye = *scene.camera.eye;
+    camera.target = scene.camera.target;
+    camera.up = scene.camera.up;
+    camera.projection = scene.camera.projection;
+    camera.fov_deg = scene.camera.fov_deg;
+    camera.height_mm = scene.camera.height_mm.value_or(glm::length(bounds.size()) * 1.05);
+  } else {
+    camera = frame(scene.camera.view.value_or(AnatomicalView::left), bounds, viewport.aspect(),
+                   scene.camera.projection, scene.camera.fov_deg);
+    if (scene.camera.height_mm) camera.height_mm = *scene.camera.height_mm;
+  }
+  if (scene.light.direction) {
+    const glm::dvec3 d = *scene.light.direction;
+    v.light =
+        glm::normalize(d.x * camera.right() + d.y * camera.image_up() - d.z * camera.forward());
+  }
+  for (std::size_t n = 0; n < scene.objects.size(); ++n) {
+    DiskParams p = disk_params(scene.objects[n]);
+    p.light = v.light;
+    v.layers.push_back(classify(v.points[n], camera, viewport, p, static_cast<int>(n)));
+  }
+  return v;
+}
+
+void print_layers(const PreparedView& v) {
+  for (std::size_t n = 0; n < v.layers.size(); ++n)
+    std::printf(
+        "  %-24s %8zu points  %8zu occluders  %7zu silhouettes (%zu visible)  %8zu halftone\n",
+        v.scene.objects[n].name.c_str(), v.points[n].size(), v.layers[n].occluders.size(),
+        v.layers[n].silhouettes.size(), v.layers[n].visible_silhouettes(),
+        v.layers[n].halftone.size());
+}
+
+}  // namespace fabrica::cli

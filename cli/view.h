@@ -1,0 +1,38 @@
+#pragma once
+// What `fabrica render` and `fabrica export` share: a scene loaded, its objects' points
+// extracted, the camera framed and the per-view disk sets classified for one image size.
+
+#include <glm/vec3.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "args.h"
+#include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/point_set.h"
+#include "fabrica/illustrate/scene.h"
+
+namespace fabrica::cli {
+
+struct PreparedView {
+  Scene scene;
+  int width = 0, height = 0;  // pixels
+  Camera camera;
+  std::optional<glm::dvec3> light;  // world, toward the light; absent: the default light
+  std::vector<PointSet> points;     // one per scene object
+  std::vector<ViewDisks> layers;    // one per scene object, in the scene's order
+  std::vector<std::string> names() const;
+};
+
+// Declares --width, --height and --view.
+void declare_view_options(Args& args);
+
+// Loads `scene_path`, applies --width/--height (limited to `max_side`) and --view, extracts
+// every object (a progress bar unless `quiet`) and classifies its disks. Throws Error.
+PreparedView prepare_view(const std::string& scene_path, const Args& args, int max_side,
+                          bool quiet);
+
+// The per-object table the commands print: points, occluders, silhouettes, halftone disks.
+void print_layers(const PreparedView& view);
+
+}  // namespace fabrica::cli

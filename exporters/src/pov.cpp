@@ -1,0 +1,378 @@
+#include "fabrica/exporters/pov.h"
+
+#include <unistd.h>
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <glm/geometric.hpp>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include "fabrica/exporters/process.h"
+#include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
+
+namespace fabrica::pov {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kPassName[] = {"occluder", "silhouette", "halftone"};
+
+// Text out fast: numbers through to_chars into one buffer, flushed to the file in large pieces
+// (1M disks must export in well under a second).
+class Writer {
+ public:
+  explicit Writer(const fs::path& path) : path_(path), out_(path, std::ios::binary) {
+    if (!out_) throw Error(FileLoc(path), "cannot write");
+    buf_.reserve(kFlush + 4096);
+  }
+  Writer& operator<<(std::string_view s) {
+    buf_.append(s);
+    return *this;
+  }
+  Writer& operator<<(char c) {
+    buf_.push_back(c);
+    return *this;
+  }
+  Writer& operator<<(long long v) {
+    char t[24];
+    auto r = std::to_chars(t, t + sizeof t, v);
+    buf_.append(t, r.ptr);
+    return *this;
+  }
+  Writer& operator<<(int v) { return *this << static_cast<long long>(v); }
+  Writer& operator<<(std::size_t v) { return *this << static_cast<long long>(v); }
+  // Fixed point with `digits` decimals, trailing zeros dropped ("-0" written as "0").
+  Writer& num(double v, int digits) {
+    if (!std::isfinite(v)) v = 0;
+    char t[64];
+    auto r = std::to_chars(t, t + sizeof t, v, std::chars_format::fixed, digits);
+    char* end = r.ptr;
+    if (std::find(t, end, '.') != end) {
+      while (end[-1] == '0') --end;
+      if (end[-1] == '.') --end;
+    }
+    if (end - t == 2 && t[0] == '-' && t[1] == '0')
+      buf_.push_back('0');
+    else
+      buf_.append(t, end);
+    return *this;
+  }
+  Writer& vec(const glm::dvec3& v, int digits) {
+    buf_.push_back('<');
+    num(v.x, digits).buf_.push_back(',');
+    num(v.y, digits).buf_.push_back(',');
+    num(v.z, digits).buf_.push_back('>');
+    return *this;
+  }
+  void maybe_flush() {
+    if (buf_.size() >= kFlush) flush();
+  }
+  std::size_t close() {
+    flush();
+    out_.close();
+    if (!out_) throw Error(FileLoc(path_), "write failed (disk full?)");
+    return bytes_;
+  }
+
+ private:
+  static constexpr std::size_t kFlush = 1 << 22;
+  void flush() {
+    out_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+    bytes_ += buf_.size();
+    buf_.clear();
+    if (!out_) throw Error(FileLoc(path_), "write failed (disk full?)");
+  }
+  fs::path path_;
+  std::ofstream out_;
+  std::string buf_;
+  std::size_t bytes_ = 0;
+};
+
+// A colour as the 8-bit sRGB value a texture is declared for.
+std::uint32_t colour_key(const glm::vec4& c) {
+  auto q = [](float v) {
+    return static_cast<std::uint32_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+  };
+  return q(c.r) << 24 | q(c.g) << 16 | q(c.b) << 8 | q(c.a);
+}
+
+void write_rgb(Writer& w, std::uint32_t key) {
+  const unsigned alpha = key & 255;
+  w << (alpha == 255 ? "rgb <" : "rgbt <");
+  w.num(((key >> 24) & 255) / 255.0, 4) << ',';
+  w.num(((key >> 16) & 255) / 255.0, 4) << ',';
+  w.num(((key >> 8) & 255) / 255.0, 4);
+  if (alpha != 255) w << ',', w.num(1.0 - alpha / 255.0, 4);
+  w << '>';
+}
+
+// Two unit vectors completing `n` to an orthonormal basis.
+void basis(const glm::dvec3& n, glm::dvec3& a, glm::dvec3& b) {
+  a = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0))
+                                         : glm::cross(n, glm::dvec3(0, 1, 0)));
+  b = glm::cross(n, a);
+}
+
+// The disks of one layer, grouped by pass and colour: each group one union with one texture.
+struct Group {
+  Pass pass;
+  std::uint32_t colour;
+  std::vector<const Disk*> disks;
+  std::string texture;  // its identifier
+};
+
+bool translucent_layer(const ViewDisks& l) {
+  for (const auto* set : {&l.occluders, &l.halftone})
+    for (const Disk& d : *set)
+      if (d.colour.a < 1.0f) return true;
+  return false;
+}
+
+std::vector<Group> groups_of(const ViewDisks& l, int layer) {
+  std::map<std::pair<int, std::uint32_t>, std::vector<const Disk*>> by;
+  for (const Disk& d : l.occluders) by[{0, colour_key(d.colour)}].push_back(&d);
+  // Behind an opaque surface POV-Ray hides a silhouette disk exactly as glrender's depth test
+  // does, partly hidden disks included; through a translucent one it would show, so only the
+  // disks classify() found visible go in.
+  const bool translucent = translucent_layer(l);
+  for (std::size_t n = 0; n < l.silhouettes.size(); ++n)
+    if (!translucent || (n < l.silhouette_visible.size() && l.silhouette_visible[n]))
+      by[{1, colour_key(l.silhouettes[n].colour)}].push_back(&l.silhouettes[n]);
+  for (const Disk& d : l.halftone) by[{2, colour_key(d.colour)}].push_back(&d);
+  std::vector<Group> out;
+  std::map<int, int> count;
+  for (auto& [key, disks] : by) {
+    Group g{static_cast<Pass>(key.first), key.second, std::move(disks), {}};
+    const int k = count[key.first]++;
+    g.texture = "Fabrica_" + std::to_string(layer) + "_" + kPassName[key.first] +
+                (k ? "_" + std::to_string(k) : "");
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+std::string slug(const std::string& name) {
+  std::string s;
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '-' || c == '_';
+    if (ok)
+      s.push_back(c);
+    else if (!s.empty() && s.back() != '_')
+      s.push_back('_');
+    if (s.size() >= 40) break;
+  }
+  while (!s.empty() && s.back() == '_') s.pop_back();
+  return s.empty() ? "object" : s;
+}
+
+}  // namespace
+
+std::string comment_text(const std::string& text) {
+  std::string s;
+  for (char c : text) {
+    if (s.size() >= 80) break;
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    std::string_view(" _.,+-()").find(c) != std::string_view::npos;
+    s.push_back(ok ? c : '_');
+  }
+  return s;
+}
+
+ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& camera,
+                          const SceneOptions& o, const fs::path& dir) {
+  if (o.width < 1 || o.height < 1)
+    throw Error(FileLoc(dir), "image size must be at least 1 x 1 pixels");
+  AtomicFolder folder(dir);
+  ExportSummary summary;
+  summary.files = {"scene.pov", "scene.ini"};
+  std::vector<std::vector<Group>> groups;
+  std::vector<std::string> includes;
+  for (std::size_t n = 0; n < layers.size(); ++n) {
+    groups.push_back(groups_of(layers[n], static_cast<int>(n)));
+    char prefix[32];
+    std::snprintf(prefix, sizeof prefix, "%02zu-", n);
+    includes.push_back(prefix + slug(n < o.names.size() ? o.names[n] : "object") + ".inc");
+    summary.files.push_back(includes.back());
+  }
+
+  // The pen: half the line's width in pixels, as millimetres at a depth.
+  const double aspect = double(o.width) / o.height;
+  const bool perspective = camera.projection == Projection::perspective;
+  const double tan_half = std::tan(camera.fov_deg * M_PI / 360.0);
+  const glm::dvec3 forward = camera.forward();
+  auto pixel_mm = [&](const glm::dvec3& p) {
+    return perspective ? 2.0 * glm::dot(p - camera.eye, forward) * tan_half / o.height
+                       : camera.height_mm / o.height;
+  };
+
+  for (std::size_t n = 0; n < layers.size(); ++n) {
+    Writer w(folder.staging_path(includes[n]));
+    w << "// Fabrica: the disks of object " << n << " ("
+      << comment_text(n < o.names.size() ? o.names[n] : "") << "), included by scene.pov.\n";
+    const double half_pen = 0.5 * layers[n].silhouette_width;
+    for (const Group& g : groups[n]) {
+      w << "// " << kPassName[static_cast<int>(g.pass)] << ": " << g.disks.size() << " disc"
+        << (g.disks.size() == 1 ? "" : "s") << "\n";
+      const bool single = g.disks.size() == 1 && g.pass != Pass::silhouette;
+      w << (single ? "object {\n" : "union {\n");
+      for (const Disk* d : g.disks) {
+        const glm::dvec3 c(d->centre), nn = glm::normalize(glm::dvec3(d->normal));
+        w << "disc{";
+        w.vec(c, 4) << ',';
+        w.vec(nn, 5) << ',';
+        w.num(d->radius, 4) << "}\n";
+        if (g.pass == Pass::silhouette && half_pen > 0) {
+          glm::dvec3 a, b;
+          basis(nn, a, b);
+          w << "torus{";
+          w.num(d->radius, 4) << ',';
+          w.num(half_pen * pixel_mm(c), 5) << " matrix<";
+          for (const glm::dvec3& v : {a, nn, b}) {
+            w.num(v.x, 5) << ',';
+            w.num(v.y, 5) << ',';
+            w.num(v.z, 5) << ',';
+          }
+          w.num(c.x, 4) << ',';
+          w.num(c.y, 4) << ',';
+          w.num(c.z, 4) << ">}\n";
+        }
+        ++summary.disks;
+        w.maybe_flush();
+      }
+      w << "texture { " << g.texture << " }\n}\n";
+    }
+    summary.bytes += w.close();
+  }
+
+  {
+    Writer w(folder.staging_path("scene.pov"));
+    w << "// Fabrica: a POV-Ray 3.7 scene of " << comment_text(o.title) << "\n"
+      << "// Render it with:  povray scene.ini   (" << o.width << " x " << o.height
+      << ", anti-aliased; docs/export-pov.md)\n"
+      << "#version 3.7;\n"
+      << "// Colours are sRGB-encoded values and are mixed as such, as glrender mixes them: the\n"
+      << "// working gamma is the file's, so anti-aliased edges and thin lines match its picture.\n"
+      << "global_settings { assumed_gamma 2.2 }\n\n";
+    const glm::vec4 bg = o.background;
+    w << "background { rgbt <";
+    w.num(bg.r, 4) << ',';
+    w.num(bg.g, 4) << ',';
+    w.num(bg.b, 4) << ',';
+    w.num(1.0 - bg.a, 4) << "> }\n\n";
+    // Explicit vectors in Fabrica's right-handed RAS world: no look_at, so POV-Ray's
+    // left-handed convention and its default 4:3 aspect play no part. A ray leaves through
+    // direction + x right + y up, x and y in [-1/2, 1/2], as glrender's frustum.
+    w << "// glrender's view. The world is Fabrica's (RAS, millimetres, right-handed); the\n"
+         "// camera's right and up vectors are given explicitly, so the picture is not mirrored.\n";
+    w << "camera {\n  " << (perspective ? "perspective" : "orthographic") << "\n  location ";
+    w.vec(camera.eye, 5) << "\n  direction ";
+    w.vec(forward, 7) << "\n  right ";
+    const double up_len = perspective ? 2.0 * tan_half : camera.height_mm;
+    w.vec(camera.right() * (up_len * aspect), 7) << "\n  up ";
+    w.vec(camera.image_up() * up_len, 7) << "\n}\n";
+    const glm::dvec3 light = o.light.value_or(default_light(camera));
+    const double far = 1e5;
+    w << "// The light of the view (the flat textures below ignore it; styles that shade use it).\n"
+      << "light_source { ";
+    w.vec(camera.target + light * far, 2) << " color rgb 1 parallel point_at ";
+    w.vec(camera.target, 4) << " }\n\n";
+    w << "// Flat textures, one per pass and colour: the colour as given, no diffuse or "
+         "highlight.\n";
+    for (std::size_t n = 0; n < groups.size(); ++n)
+      for (const Group& g : groups[n]) {
+        w << "#declare " << g.texture << " = texture { pigment { ";
+        write_rgb(w, g.colour);
+        w << " } finish { ambient 0 diffuse 0 specular 0 emission 1 } }\n";
+      }
+    w << '\n';
+    for (std::size_t n = 0; n < layers.size(); ++n) {
+      const ViewDisks& l = layers[n];
+      w << "// object " << n << ": " << comment_text(n < o.names.size() ? o.names[n] : "") << " ("
+        << l.occluders.size() << " occluders, " << l.visible_silhouettes()
+        << " visible silhouettes, " << l.halftone.size() << " halftone)\n"
+        << "#include \"" << includes[n] << "\"\n";
+    }
+    summary.bytes += w.close();
+  }
+  {
+    Writer w(folder.staging_path("scene.ini"));
+    w << "; Fabrica: POV-Ray settings for scene.pov. Render with:  povray scene.ini\n"
+      << "Input_File_Name=scene.pov\nOutput_File_Name=scene.png\nOutput_File_Type=N8\n"
+      << "Output_Alpha=on\nFile_Gamma=2.2\nWidth=" << o.width << "\nHeight=" << o.height << "\n"
+      << "Antialias=on\nSampling_Method=2\nAntialias_Threshold=0.1\nAntialias_Depth=3\n"
+      << "Jitter=off\nDisplay=off\nPause_When_Done=off\n";
+    summary.bytes += w.close();
+  }
+  folder.commit();
+  return summary;
+}
+
+RenderResult render(const fs::path& dir, const fs::path& image, const RenderOptions& options) {
+  const fs::path scene = dir / "scene.pov";
+  if (!fs::exists(scene) || !fs::exists(dir / "scene.ini"))
+    throw Error(FileLoc(dir), "no scene.pov and scene.ini here (write the scene first)");
+  const auto povray = find_program(options.povray);
+  if (!povray)
+    throw Error(FileLoc(options.povray),
+                "POV-Ray is not installed or not on PATH (Debian: apt install povray)");
+  // POV-Ray may only write in its working folder (Debian's povray.conf); it renders there under
+  // a temporary name, and the picture is then copied to its destination atomically.
+  AtomicFile out(image);
+  const std::string tmp = ".fabrica-render-" + std::to_string(::getpid()) + ".png";
+  std::string pending;
+  auto progress = [&](std::string_view piece) {
+    if (!options.progress) return;
+    pending.append(piece);
+    std::size_t start = 0;
+    for (std::size_t i = 0; i < pending.size(); ++i) {
+      if (pending[i] != '\r' && pending[i] != '\n') continue;
+      const std::string line = pending.substr(start, i - start);
+      start = i + 1;
+      long long done = 0, total = 0;
+      if (line.find("[Parsing...]") != std::string::npos)
+        options.progress("parsing", 0.0);
+      else if (std::sscanf(line.c_str(), "Rendered %lld of %lld pixels", &done, &total) == 2 &&
+               total > 0)
+        options.progress("rendering", double(done) / total);
+    }
+    pending.erase(0, start);
+  };
+  ProcessOutput r = run_process({povray->string(), "scene.ini", "+O" + tmp}, dir, progress);
+  const fs::path rendered = dir / tmp;
+  RenderResult result;
+  result.output = std::move(r.output);
+  std::istringstream lines(result.output);
+  std::string line, error;
+  for (std::string l; std::getline(lines, l);) {
+    if (!l.empty() && l.back() == '\r') l.pop_back();
+    if (l.find("Warning") != std::string::npos && l.find("Warning Stream") == std::string::npos)
+      result.warnings.push_back(l);
+    if (error.empty() && l.find("Error") != std::string::npos) error = l;
+  }
+  if (r.exit_code != 0 || !fs::exists(rendered)) {
+    std::error_code ec;
+    fs::remove(rendered, ec);
+    // "File 'x.inc' line 3: Parse Error: ..." names the place; otherwise the last words said.
+    std::smatch m;
+    static const std::regex place(R"(File '([^']*)' line (\d+): (.*))");
+    if (std::regex_search(error, m, place))
+      throw Error(FileLoc(dir / m[1].str(), std::stoi(m[2].str())), "POV-Ray: " + m[3].str());
+    std::string said = error.empty() ? "exited with status " + std::to_string(r.exit_code) : error;
+    throw Error(FileLoc(scene), "POV-Ray failed: " + said);
+  }
+  {
+    std::ifstream in(rendered, std::ios::binary);
+    out.stream() << in.rdbuf();
+  }
+  std::error_code ec;
+  fs::remove(rendered, ec);
+  out.commit();
+  return result;
+}
+
+}  // namespace fabrica::pov

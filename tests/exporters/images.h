@@ -1,0 +1,37 @@
+#pragma once
+// Comparing pictures of the same view from two renderers: 8-bit RGBA images read with libpng,
+// and masks of ink (the silhouette and halftone colour) and of objects, for IoU.
+
+#include <cstdint>
+#include <filesystem>
+#include <glm/vec3.hpp>
+#include <vector>
+
+namespace fabrica::test {
+
+struct Rgba {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> px;  // RGBA, top row first
+  const std::uint8_t* at(int x, int y) const {
+    return px.data() + 4 * (std::size_t(y) * width + x);
+  }
+};
+
+// Reads a PNG as 8-bit RGBA, composited over `over` where it has alpha. Throws on failure.
+Rgba read_png(const std::filesystem::path& path, glm::vec3 over = glm::vec3(1));
+
+// Per pixel: the colour of `palette` (sRGB in [0, 1]: the background and the objects' colours)
+// that, mixed with black ink, explains the pixel best, and the ink's share of that mix.
+// Ink: a share of at least ~1/2 (0.4: 4x multisampling gives shares in quarters, 8-bit colour
+// rounds them). Object: the best palette colour is not the first (the background), or the pixel
+// is ink.
+struct Masks {
+  std::vector<std::uint8_t> ink, object;
+};
+Masks masks(const Rgba& image, const std::vector<glm::vec3>& palette);
+
+double iou(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b);
+// `a` mirrored left to right, for the handedness test.
+std::vector<std::uint8_t> mirrored(const std::vector<std::uint8_t>& a, int width, int height);
+
+}  // namespace fabrica::test
