@@ -37,7 +37,7 @@ TOML
   : >"$dir/export.txt"; : >"$dir/pov.txt"; : >"$dir/gl.txt"
   for ((r = 0; r < runs; ++r)); do
     "$fab" export pov "$dir/s$n.toml" -o "$dir/p$n" | head -1 >>"$dir/export.txt"
-    (cd "$dir/p$n" && /usr/bin/time -f "wall %e peak %M" povray scene.ini +O"$dir/o.png" 2>&1 | tr '\r' '\n' |
+    (cd "$dir/p$n" && /usr/bin/time -f "wall %e peak %M" povray scene.ini +Oo.png 2>&1 | tr '\r' '\n' |
       grep -E "Parse Time|Bounding Time|Trace Time|^wall" | tr '\n' ' ' && echo) >>"$dir/pov.txt"
     /usr/bin/time -f "wall %e peak %M" "$fab" render "$dir/s$n.toml" -q -o "$dir/gl.png" 2>>"$dir/gl.txt"
   done

@@ -7,6 +7,7 @@
 #include "fabrica/exporters/pov.h"
 #include "fabrica/exporters/process.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
 #include "progress.h"
 #include "view.h"
 
@@ -19,8 +20,8 @@ constexpr const char* kHelp = R"(usage: fabrica export pov SCENE.toml -o DIR [op
 Writes the scene's view as a self-contained POV-Ray 3.7 scene in DIR (docs/export-pov.md):
 scene.pov (camera, light, one flat texture per pass and colour), scene.ini (size and
 anti-aliasing: 'povray scene.ini' renders it) and one include file of discs per object.
-The camera and every disk are those 'fabrica render' draws for the same size and view;
-only the visible silhouette disks are written.
+The camera and every disk are those 'fabrica render' draws for the same size and view
+(silhouette lines keep their width for that size: export again for another).
 
 options:
   --render OUT.png        also render the scene with POV-Ray (Debian's povray, on PATH)
@@ -72,6 +73,9 @@ int export_command(int argc, char** argv) {
   }
   const bool quiet = args.has("--quiet");
   const auto t0 = std::chrono::steady_clock::now();
+  // Claim the outputs first: an unwritable destination fails before the work.
+  { AtomicFolder probe(dir); }
+  if (image) AtomicFile probe(*image);
 
   const PreparedView v = prepare_view(args.positional()[1], args, kMaxSide, quiet);
   pov::SceneOptions options;

@@ -50,6 +50,7 @@ class Writer {
     if (!std::isfinite(v)) v = 0;
     char t[64];
     auto r = std::to_chars(t, t + sizeof t, v, std::chars_format::fixed, digits);
+    if (r.ec != std::errc()) throw Error(FileLoc(path_), "a coordinate too large to write");
     char* end = r.ptr;
     if (std::find(t, end, '.') != end) {
       while (end[-1] == '0') --end;
@@ -218,7 +219,8 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
     for (const Group& g : groups[n]) {
       w << "// " << kPassName[static_cast<int>(g.pass)] << ": " << g.disks.size() << " disc"
         << (g.disks.size() == 1 ? "" : "s") << "\n";
-      const bool single = g.disks.size() == 1 && g.pass != Pass::silhouette;
+      const bool with_pen = g.pass == Pass::silhouette && half_pen > 0;
+      const bool single = g.disks.size() == 1 && !with_pen;  // a union needs two objects
       w << (single ? "object {\n" : "union {\n");
       for (const Disk* d : g.disks) {
         const glm::dvec3 c(d->centre), nn = glm::normalize(glm::dvec3(d->normal));
@@ -226,7 +228,8 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
         w.vec(c, 4) << ',';
         w.vec(nn, 5) << ',';
         w.num(d->radius, 4) << "}\n";
-        if (g.pass == Pass::silhouette && half_pen > 0) {
+        // Behind the eye (perspective) nothing is seen, and the pen would have no size.
+        if (with_pen && pixel_mm(c) > 0) {
           glm::dvec3 a, b;
           basis(nn, a, b);
           w << "torus{";
@@ -308,7 +311,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
       << "Jitter=off\nDisplay=off\nPause_When_Done=off\n";
     summary.bytes += w.close();
   }
-  folder.commit();
+  folder.commit("scene.pov");
   return summary;
 }
 
@@ -342,14 +345,28 @@ RenderResult render(const fs::path& dir, const fs::path& image, const RenderOpti
     }
     pending.erase(0, start);
   };
-  ProcessOutput r = run_process({povray->string(), "scene.ini", "+O" + tmp}, dir, progress);
+  // POVINI: POV-Ray's defaults come from Fabrica's scene.ini, never from a povray.ini that
+  // happens to lie in the folder.
+  ProcessOutput r = run_process({povray->string(), "scene.ini", "+O" + tmp}, dir, progress,
+                                {"POVINI=" + fs::absolute(dir / "scene.ini").string()});
   const fs::path rendered = dir / tmp;
   RenderResult result;
   result.output = std::move(r.output);
-  std::istringstream lines(result.output);
-  std::string line, error;
-  for (std::string l; std::getline(lines, l);) {
-    if (!l.empty() && l.back() == '\r') l.pop_back();
+  // POV-Ray wraps its messages at 80 columns, continuing with an indented line: joined here.
+  std::vector<std::string> messages;
+  {
+    std::istringstream lines(result.output);
+    for (std::string l; std::getline(lines, l);) {
+      while (!l.empty() && l.back() == '\r') l.pop_back();
+      if (const auto cr = l.rfind('\r'); cr != std::string::npos) l.erase(0, cr + 1);  // progress
+      if (!messages.empty() && !l.empty() && l[0] == ' ' && !messages.back().empty())
+        messages.back() += l;
+      else
+        messages.push_back(l);
+    }
+  }
+  std::string error;
+  for (const std::string& l : messages) {
     if (l.find("Warning") != std::string::npos && l.find("Warning Stream") == std::string::npos)
       result.warnings.push_back(l);
     if (error.empty() && l.find("Error") != std::string::npos) error = l;
@@ -360,13 +377,19 @@ RenderResult render(const fs::path& dir, const fs::path& image, const RenderOpti
     // "File 'x.inc' line 3: Parse Error: ..." names the place; otherwise the last words said.
     std::smatch m;
     static const std::regex place(R"(File '([^']*)' line (\d+): (.*))");
-    if (std::regex_search(error, m, place))
-      throw Error(FileLoc(dir / m[1].str(), std::stoi(m[2].str())), "POV-Ray: " + m[3].str());
+    if (std::regex_search(error, m, place)) {
+      const long line = std::strtol(m[2].str().c_str(), nullptr, 10);
+      throw Error(FileLoc(dir / m[1].str(), static_cast<int>(std::clamp(line, 0L, 1L << 30))),
+                  "POV-Ray: " + m[3].str());
+    }
     std::string said = error.empty() ? "exited with status " + std::to_string(r.exit_code) : error;
     throw Error(FileLoc(scene), "POV-Ray failed: " + said);
   }
   {
     std::ifstream in(rendered, std::ios::binary);
+    std::error_code size_ec;
+    if (!in || fs::file_size(rendered, size_ec) == 0 || size_ec)
+      throw Error(FileLoc(rendered), "POV-Ray wrote no picture");
     out.stream() << in.rdbuf();
   }
   std::error_code ec;

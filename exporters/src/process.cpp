@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 
@@ -22,15 +23,16 @@ std::optional<fs::path> find_program(const std::string& name) {
     std::error_code ec;
     return fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0;
   };
+  // Absolute, because the program may run in another folder than this one.
   if (name.find('/') != std::string::npos)
-    return runnable(name) ? std::optional<fs::path>(name) : std::nullopt;
+    return runnable(name) ? std::optional<fs::path>(fs::absolute(name)) : std::nullopt;
   const char* path = std::getenv("PATH");
   std::string_view dirs = path ? path : "/usr/local/bin:/usr/bin:/bin";
   while (!dirs.empty()) {
     const auto colon = dirs.find(':');
     const std::string_view dir = dirs.substr(0, colon);
     const fs::path p = fs::path(dir.empty() ? "." : std::string(dir)) / name;
-    if (runnable(p)) return p;
+    if (runnable(p)) return fs::absolute(p);
     if (colon == std::string_view::npos) break;
     dirs.remove_prefix(colon + 1);
   }
@@ -38,7 +40,8 @@ std::optional<fs::path> find_program(const std::string& name) {
 }
 
 ProcessOutput run_process(const std::vector<std::string>& args, const fs::path& cwd,
-                          const std::function<void(std::string_view)>& on_output) {
+                          const std::function<void(std::string_view)>& on_output,
+                          const std::vector<std::string>& env) {
   if (args.empty()) throw Error(FileLoc("run_process"), "no program given");
   const FileLoc where(args[0]);
   int fds[2];
@@ -48,15 +51,33 @@ ProcessOutput run_process(const std::vector<std::string>& args, const fs::path& 
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
 
+  // This process's environment, with `env` added or replacing variables of the same name.
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e; ++e) {
+    const std::string_view entry(*e);
+    const std::string_view name = entry.substr(0, entry.find('=') + 1);
+    bool replaced = false;
+    for (const auto& x : env) replaced |= std::string_view(x).substr(0, name.size()) == name;
+    if (!replaced) env_strings.emplace_back(entry);
+  }
+  env_strings.insert(env_strings.end(), env.begin(), env.end());
+  std::vector<char*> envp;
+  for (auto& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
+
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
+  int failed = posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  failed = failed ? failed : posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
+  failed = failed ? failed : posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
+  // glibc 2.34+: nothing else this process has open reaches the child (files being written,
+  // whether or not they were opened close-on-exec).
+  failed = failed ? failed : posix_spawn_file_actions_addclosefrom_np(&actions, 3);
   // glibc 2.29+: the child changes folder before it runs the program.
-  posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
+  failed = failed ? failed : posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
   pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  const int spawned =
+      failed ? failed : posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   ::close(fds[1]);
   if (spawned != 0) {
@@ -64,19 +85,32 @@ ProcessOutput run_process(const std::vector<std::string>& args, const fs::path& 
     throw Error(where, std::string("cannot start: ") + std::strerror(spawned));
   }
   ProcessOutput result;
-  char buffer[16384];
-  for (;;) {
-    const ssize_t n = ::read(fds[0], buffer, sizeof buffer);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    const std::string_view piece(buffer, static_cast<std::size_t>(n));
-    result.output.append(piece);
-    if (on_output) on_output(piece);
+  int read_error = 0;
+  try {
+    char buffer[16384];
+    for (;;) {
+      const ssize_t n = ::read(fds[0], buffer, sizeof buffer);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) read_error = errno;
+      if (n <= 0) break;
+      const std::string_view piece(buffer, static_cast<std::size_t>(n));
+      result.output.append(piece);
+      if (on_output) on_output(piece);
+    }
+  } catch (...) {  // the callback threw: the child is still reaped
+    ::close(fds[0]);
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    throw;
   }
   ::close(fds[0]);
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) throw Error(where, std::string("waitpid: ") + std::strerror(errno));
+  if (read_error)
+    throw Error(where, std::string("reading its output: ") + std::strerror(read_error));
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return result;
 }

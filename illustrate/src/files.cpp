@@ -96,17 +96,20 @@ AtomicFolder::~AtomicFolder() {
   }
 }
 
-void AtomicFolder::commit() {
+void AtomicFolder::commit(const std::string& last) {
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(tmp_)) sync_file(entry.path());
   if (!fs::exists(dest_, ec)) {
     fs::rename(tmp_, dest_, ec);
     if (ec) throw Error(FileLoc(dest_), "cannot write: " + ec.message());
   } else {
-    for (const auto& entry : fs::directory_iterator(tmp_)) {
-      fs::rename(entry.path(), dest_ / entry.path().filename(), ec);
-      if (ec)
-        throw Error(FileLoc(dest_ / entry.path().filename()), "cannot write: " + ec.message());
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(tmp_))
+      if (entry.path().filename() != last) files.push_back(entry.path());
+    if (!last.empty() && fs::exists(tmp_ / last)) files.push_back(tmp_ / last);
+    for (const auto& f : files) {
+      fs::rename(f, dest_ / f.filename(), ec);
+      if (ec) throw Error(FileLoc(dest_ / f.filename()), "cannot write: " + ec.message());
     }
     fs::remove(tmp_, ec);
   }

@@ -59,6 +59,8 @@ Pictures render_both(const std::vector<ViewDisks>& layers, const Camera& camera,
   p.povray = pov::render(dir / "pov", dir / "pov.png");
   p.gl = test::read_png(dir / "gl.png");
   p.pov = test::read_png(dir / "pov.png");
+  EXPECT_EQ(p.pov.width, w);
+  EXPECT_EQ(p.pov.height, h);
   if (const char* keep = std::getenv("FABRICA_TEST_IMAGES")) {
     fs::copy_file(dir / "gl.png", fs::path(keep) / (name + "_gl.png"),
                   fs::copy_options::overwrite_existing);
@@ -67,6 +69,18 @@ Pictures render_both(const std::vector<ViewDisks>& layers, const Camera& camera,
   }
   fs::remove_all(dir);
   return p;
+}
+
+std::size_t count(const std::vector<std::uint8_t>& mask) {
+  return static_cast<std::size_t>(std::count(mask.begin(), mask.end(), 1));
+}
+
+// Both pictures show the object and some ink: an IoU of two blank pictures proves nothing.
+void expect_drawn(const test::Masks& a, const test::Masks& b) {
+  EXPECT_GT(count(a.object), a.object.size() / 20);
+  EXPECT_GT(count(b.object), b.object.size() / 20);
+  EXPECT_GT(count(a.ink), a.ink.size() / 1000);
+  EXPECT_GT(count(b.ink), b.ink.size() / 1000);
 }
 
 std::string joined(const std::vector<std::string>& lines) {
@@ -127,6 +141,7 @@ TEST(PovExport, SphereMatchesGlrender) {
   Pictures p = render_both({classify(pts, c, {size, size}, d)}, c, size, size, "sphere");
   EXPECT_TRUE(p.povray.warnings.empty()) << joined(p.povray.warnings);
   const auto a = test::masks(p.gl, {kWhite, kBlue}), b = test::masks(p.pov, {kWhite, kBlue});
+  expect_drawn(a, b);
   const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
   RecordProperty("ink_iou", std::to_string(ink));
   RecordProperty("object_iou", std::to_string(object));
@@ -146,6 +161,7 @@ TEST(PovExport, HalftonedEllipsoidMatchesGlrenderInPerspective) {
   EXPECT_TRUE(p.povray.warnings.empty()) << joined(p.povray.warnings);
   const std::vector<glm::vec3> palette{kWhite, glm::vec3(d.object_colour)};
   const auto a = test::masks(p.gl, palette), b = test::masks(p.pov, palette);
+  expect_drawn(a, b);
   const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
   RecordProperty("ink_iou", std::to_string(ink));
   RecordProperty("object_iou", std::to_string(object));
@@ -172,7 +188,9 @@ TEST(PovExport, BrainSceneThroughTheCommandLineMatchesGlrender) {
   for (const auto& o : load_scene(scene).objects) palette.emplace_back(o.color);
   const test::Rgba a_png = test::read_png(dir / "gl.png"), b_png = test::read_png(dir / "pov.png");
   ASSERT_EQ(a_png.width, b_png.width);
+  ASSERT_EQ(a_png.height, b_png.height);
   const auto a = test::masks(a_png, palette), b = test::masks(b_png, palette);
+  expect_drawn(a, b);
   const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
   RecordProperty("ink_iou", std::to_string(ink));
   RecordProperty("object_iou", std::to_string(object));
@@ -204,6 +222,7 @@ TEST(PovExport, LShapedBlockKeepsItsHandedness) {
   Pictures pic = render_both({classify(pts, c, {w, h}, d)}, c, w, h, "lblock");
   EXPECT_TRUE(pic.povray.warnings.empty()) << joined(pic.povray.warnings);
   const auto a = test::masks(pic.gl, {kWhite, kBlue}), b = test::masks(pic.pov, {kWhite, kBlue});
+  expect_drawn(a, b);
   const double same = test::iou(a.object, b.object),
                flipped = test::iou(a.object, test::mirrored(b.object, w, h));
   RecordProperty("object_iou", std::to_string(same));
@@ -214,7 +233,10 @@ TEST(PovExport, LShapedBlockKeepsItsHandedness) {
 
 // Names from a scene file: quotes, newlines and directives must stay inert text in comments.
 TEST(PovExport, HostileNamesCannotInjectCode) {
-  const fs::path sentinel = temp("pwned");
+  const fs::path dir = temp("evil");
+  // POV-Ray may write only in its working folder (Debian's povray.conf): the sentinel lies there,
+  // where a successful #fopen would create it.
+  const fs::path sentinel = dir / "pwned";
   const std::string evil = "x\" }\n#declare Evil = 1;\n#fopen F \"" + sentinel.string() +
                            "\" write #write (F, \"gotcha\") #fclose F\r\n// */ #system(\"touch " +
                            sentinel.string() + "\") \\\" #end";
@@ -227,7 +249,6 @@ TEST(PovExport, HostileNamesCannotInjectCode) {
   l.occluders = {o, o};
   l.occluders[1].centre.x = 5;
   const Camera c = orthographic_along_y(40);
-  const fs::path dir = temp("evil");
   pov::SceneOptions so;
   so.width = 64;
   so.height = 48;
@@ -268,13 +289,20 @@ TEST(PovExport, PovrayErrorsNameTheFileAndLine) {
   pov::SceneOptions so;
   so.names = {"liver"};
   pov::write_scene({l}, orthographic_along_y(10), so, dir);
-  { std::ofstream(dir / "00-liver.inc", std::ios::app) << "disc { <0,0,0>, oops }\n"; }
+  { std::ofstream(dir / "00-liver.inc", std::ios::app) << "disc { <0,0,0>, oops_undeclared }\n"; }
+  int lines = 0;
+  {
+    std::ifstream in(dir / "00-liver.inc");
+    for (std::string l; std::getline(in, l);) ++lines;
+  }
   try {
     pov::render(dir, dir / "out.png");
     FAIL() << "POV-Ray accepted a broken scene";
   } catch (const Error& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("00-liver.inc:"), std::string::npos) << what;
+    EXPECT_NE(what.find("00-liver.inc:" + std::to_string(lines) + ":"), std::string::npos) << what;
+    // POV-Ray wraps its message at 80 columns; the whole of it is on the one line.
+    EXPECT_NE(what.find("oops_undeclared"), std::string::npos) << what;
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
   }
   EXPECT_FALSE(fs::exists(dir / "out.png"));
@@ -299,18 +327,47 @@ TEST(PovExport, MissingPovrayIsOneClearLine) {
   fs::remove_all(dir);
 }
 
-TEST(PovExport, AFailedExportLeavesTheFolderAsItWas) {
+// A commit that fails halfway (here: a folder where scene.ini goes) keeps the old scene.pov,
+// which is moved in last, and leaves no staging folder behind.
+TEST(PovExport, AFailedExportKeepsTheOldScene) {
   const fs::path dir = temp("keep");
-  fs::create_directories(dir);
+  fs::create_directories(dir / "scene.ini");
   { std::ofstream(dir / "scene.pov") << "// the user's own\n"; }
-  pov::SceneOptions so;
-  so.width = 0;  // invalid
-  EXPECT_THROW(pov::write_scene({ViewDisks{}}, orthographic_along_y(10), so, dir), Error);
+  EXPECT_THROW(pov::write_scene({ViewDisks{}}, orthographic_along_y(10), {}, dir), Error);
   std::ifstream in(dir / "scene.pov");
   std::string first;
   std::getline(in, first);
   EXPECT_EQ(first, "// the user's own");
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  for (const auto& e : fs::directory_iterator(dir.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(dir.filename().string() + "."), std::string::npos)
+        << "left behind: " << e.path();
+  fs::remove_all(dir);
+}
+
+TEST(PovExport, EmptyLayersAndSingleDisksParseWithoutWarnings) {
+  ViewDisks one;
+  Disk o;
+  o.centre = {0, 0, 0};
+  o.normal = {0, -1, 0};
+  o.radius = 5;
+  o.colour = {0.3f, 0.6f, 0.2f, 1};
+  one.occluders = {o};
+  Disk s = o;
+  s.normal = {1, 0, 0};
+  s.pass = Pass::silhouette;
+  s.colour = {0, 0, 0, 1};
+  one.silhouettes = {s};
+  one.silhouette_visible = {1};
+  ViewDisks no_pen = one;
+  no_pen.silhouette_width = 0;
+  const fs::path dir = temp("small");
+  pov::SceneOptions so;
+  so.width = 64;
+  so.height = 48;
+  pov::write_scene({ViewDisks{}, one, no_pen}, orthographic_along_y(20), so, dir);
+  const pov::RenderResult r = pov::render(dir, dir / "out.png");
+  EXPECT_TRUE(r.warnings.empty()) << joined(r.warnings);
+  EXPECT_EQ(test::read_png(dir / "out.png").width, 64);
   fs::remove_all(dir);
 }
 

@@ -108,6 +108,43 @@ TEST_F(Offscreen, NoHiddenSilhouetteShowsThroughAnOccludingSurface) {
   EXPECT_GT(back_rim, 500u) << "the back sphere's rim should show where nothing is in front";
 }
 
+// The silhouette pen round a slanted disk takes the depth of the rim point it is on: where the
+// rim lies behind an occluder the pen is hidden too, where the rim comes in front it shows. (It
+// once took the depth of the disk's nearest point everywhere, and drew the whole ring.)
+TEST_F(Offscreen, ThePenHidesWhereTheRimHides) {
+  ViewDisks l;
+  Disk occluder;
+  occluder.centre = {0, 0, 0};
+  occluder.normal = {0, -1, 0};
+  occluder.radius = 20;
+  occluder.colour = {0.5f, 0.5f, 0.5f, 1};
+  l.occluders = {occluder};
+  // 3 mm behind the occluder, tilted 60 degrees: its rim runs from 3.9 mm in front of the
+  // occluder (top of its ellipse) to 9.9 mm behind (bottom); at its left and right ends the
+  // rim is 3 mm behind. On screen: semi-axes 8 mm (64 px) across and 4 mm (32 px) up.
+  const double t = 60 * 3.14159265358979323846 / 180;
+  Disk s;
+  s.centre = {0, 3, 0};
+  s.normal = glm::vec3(0, std::cos(t), std::sin(t));
+  s.radius = 8;
+  s.colour = {0, 0, 0, 1};
+  s.pass = Pass::silhouette;
+  l.silhouettes = {s};
+  l.silhouette_visible = {1};
+  l.silhouette_width = 2;
+  Image im = renderer_->render({l}, ortho_along_y(), {1, 1, 1, 1});
+  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
+    write_png(im, std::filesystem::path(keep) / "pen_depth.png");
+  // Just outside the ellipse's left and right ends (half a pixel into the pen): hidden.
+  for (int y : {199, 200}) {
+    EXPECT_FALSE(ink(im, 264, y)) << "pen drawn in front of the occluder at (264, " << y << ")";
+    EXPECT_FALSE(ink(im, 135, y)) << "pen drawn in front of the occluder at (135, " << y << ")";
+    EXPECT_EQ(im.pixel(264, y)[0], 128) << "the occluder shows there";
+  }
+  // Just outside its top, where the rim is in front of the occluder: ink.
+  EXPECT_TRUE(ink(im, 199, 167) || ink(im, 200, 167));
+}
+
 TEST_F(Offscreen, TheSameDisksGiveTheSameBytes) {
   PointSet s = test::fibonacci_sphere({0, 0, 0}, 15, 20000);
   Camera c = ortho_along_y();

@@ -31,13 +31,14 @@ struct ExportSummary {
   std::vector<std::string> files;  // names inside the folder, scene.pov first
 };
 
-// Writes `dir`/scene.pov, scene.ini and one NN-name.inc per layer, atomically (a temporary
-// folder renamed into place; other files in `dir` are left alone). Occluder and halftone disks
-// are plain discs; only the silhouette disks classify() marked visible are written, each as a
-// disc and a torus round its rim whose tube is the silhouette pen (half of
-// ViewDisks::silhouette_width pixels at the disk's depth, for this width and height), so the
-// line keeps glrender's width. Names never reach POV-Ray code: identifiers are Fabrica's own,
-// file names and comments keep letters, digits and a few safe marks. Throws Error.
+// Writes `dir`/scene.pov, scene.ini and one NN-name.inc per layer (AtomicFolder: written aside,
+// then moved in, scene.pov last; other files in `dir` are left alone). Occluder and halftone
+// disks are plain discs. Silhouette disks are each a disc and a torus round its rim whose tube
+// is the silhouette pen (half of ViewDisks::silhouette_width pixels at the disk's depth, for
+// this width and height), so the line keeps glrender's width: all of them for an opaque layer
+// (POV-Ray hides them as glrender's depth test does), only those classify() marked visible for
+// a translucent one. Names never reach POV-Ray code: identifiers are Fabrica's own, file names
+// and comments keep letters, digits and a few safe marks. Throws Error.
 ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& camera,
                           const SceneOptions& options, const std::filesystem::path& dir);
 

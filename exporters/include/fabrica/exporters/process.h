@@ -11,7 +11,7 @@
 
 namespace fabrica {
 
-// The program's full path: `name` itself when it holds a '/', else the first executable
+// The program's absolute path: `name` itself when it holds a '/', else the first executable
 // `name` in a folder of $PATH; nullopt when there is none.
 std::optional<std::filesystem::path> find_program(const std::string& name);
 
@@ -21,10 +21,12 @@ struct ProcessOutput {
 };
 
 // Runs argv[0] (a path, see find_program) with the arguments argv[1..] in folder `cwd`, stdin
-// from /dev/null, and waits for it. `on_output` gets each piece of its standard output and
-// standard error as it arrives (for progress); everything is also collected in the result.
-// Throws Error when the program cannot be started.
+// from /dev/null, no other open file of this process, and this process's environment with `env`
+// ("NAME=value") added or replacing; waits for it. `on_output` gets each piece of its standard
+// output and standard error as it arrives (for progress); everything is also collected in the
+// result. Throws Error when the program cannot be started.
 ProcessOutput run_process(const std::vector<std::string>& argv, const std::filesystem::path& cwd,
-                          const std::function<void(std::string_view)>& on_output = {});
+                          const std::function<void(std::string_view)>& on_output = {},
+                          const std::vector<std::string>& env = {});
 
 }  // namespace fabrica

@@ -31,7 +31,9 @@ class AtomicFile {
 
 // A folder of outputs: files are written into a temporary folder beside the destination;
 // commit() moves them into the destination folder (created if needed), replacing files of
-// the same name and leaving other files there alone.
+// the same name and leaving other files there alone. A new folder appears whole; into an
+// existing one the files move one by one, `last` (the file that names the others) last, so an
+// interrupted commit never leaves that file pointing at files that did not arrive.
 class AtomicFolder {
  public:
   explicit AtomicFolder(std::filesystem::path destination);
@@ -42,7 +44,7 @@ class AtomicFolder {
   // Where to write the file that will be `name` in the destination folder.
   std::filesystem::path staging_path(const std::string& name) const { return tmp_ / name; }
   const std::filesystem::path& destination() const { return dest_; }
-  void commit();
+  void commit(const std::string& last = "");
 
  private:
   std::filesystem::path dest_, tmp_;
