@@ -8,7 +8,6 @@
 #include <fstream>
 #include <glm/geometric.hpp>
 #include <map>
-#include <regex>
 #include <sstream>
 
 #include "fabrica/exporters/process.h"
@@ -375,12 +374,17 @@ RenderResult render(const fs::path& dir, const fs::path& image, const RenderOpti
     std::error_code ec;
     fs::remove(rendered, ec);
     // "File 'x.inc' line 3: Parse Error: ..." names the place; otherwise the last words said.
-    std::smatch m;
-    static const std::regex place(R"(File '([^']*)' line (\d+): (.*))");
-    if (std::regex_search(error, m, place)) {
-      const long line = std::strtol(m[2].str().c_str(), nullptr, 10);
-      throw Error(FileLoc(dir / m[1].str(), static_cast<int>(std::clamp(line, 0L, 1L << 30))),
-                  "POV-Ray: " + m[3].str());
+    if (const auto f = error.find("File '"); f != std::string::npos) {
+      const auto q = error.find('\'', f + 6);
+      const auto l = q == std::string::npos ? q : error.find(" line ", q);
+      if (l == q + 1) {
+        char* end = nullptr;
+        const long line = std::strtol(error.c_str() + l + 6, &end, 10);
+        if (end && end[0] == ':' && end[1] == ' ')
+          throw Error(FileLoc(dir / error.substr(f + 6, q - f - 6),
+                              static_cast<int>(std::clamp(line, 0L, 1L << 30))),
+                      "POV-Ray: " + std::string(end + 2));
+      }
     }
     std::string said = error.empty() ? "exited with status " + std::to_string(r.exit_code) : error;
     throw Error(FileLoc(scene), "POV-Ray failed: " + said);

@@ -5,9 +5,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "../cli/nifti_writer.h"
@@ -256,8 +257,26 @@ TEST(PovExport, HostileNamesCannotInjectCode) {
   so.title = evil;
   const auto summary = pov::write_scene({l, l}, c, so, dir);
   // Every directive in every file is one Fabrica writes, and no name's text escapes a comment.
-  const std::regex allowed(
-      R"(#version 3\.7;|#declare Fabrica_[0-9]+_[a-z]+(_[0-9]+)? = texture \{.*|#include "[0-9]{2}-[A-Za-z0-9_-]+\.inc")");
+  // The directives Fabrica writes: #version, #declare of its own textures, #include of its own
+  // files (a two-digit number, then letters, digits, '-' and '_').
+  auto allowed = [](const std::string& code) {
+    auto safe = [](const std::string& t) {
+      return !t.empty() && std::all_of(t.begin(), t.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+      });
+    };
+    if (code == "#version 3.7;") return true;
+    if (code.starts_with("#declare Fabrica_")) {
+      const auto eq = code.find(" = texture { pigment { rgb");
+      return eq != std::string::npos && safe(code.substr(9, eq - 9)) &&
+             code.find('"') == std::string::npos && code.find('#', 1) == std::string::npos;
+    }
+    if (code.starts_with("#include \"") && code.ends_with(".inc\"") && code.size() > 17)
+      return std::isdigit(static_cast<unsigned char>(code[10])) &&
+             std::isdigit(static_cast<unsigned char>(code[11])) && code[12] == '-' &&
+             safe(code.substr(13, code.size() - 18));
+    return false;
+  };
   for (const auto& name : summary.files) {
     EXPECT_EQ(name.find('/'), std::string::npos) << name;
     std::ifstream in(dir / name);
@@ -265,7 +284,7 @@ TEST(PovExport, HostileNamesCannotInjectCode) {
     for (std::string line; std::getline(in, line);) {
       const std::string code = line.substr(0, line.find("//"));
       if (code.find('#') != std::string::npos) {
-        EXPECT_TRUE(std::regex_match(code, allowed)) << name << ": " << line;
+        EXPECT_TRUE(allowed(code)) << name << ": " << line;
       }
       if (!line.starts_with("#include")) {
         EXPECT_EQ(code.find("Evil"), std::string::npos) << name << ": " << line;
