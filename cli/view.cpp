@@ -42,22 +42,6 @@ PointSet object_points(const ObjectSpec& o,
   return std::move(surface_points(v->labels, v->grid, sets)[0]);
 }
 
-DiskParams disk_params(const ObjectSpec& o) {
-  DiskParams p;
-  p.silhouette_threshold = o.silhouette.threshold;
-  p.scale_all = o.scale;
-  p.scale_silhouette = o.silhouette.scale;
-  p.silhouette_width = o.silhouette.width;
-  p.silhouette_colour = o.silhouette.color;
-  p.object_colour = o.color;
-  p.object_colour.a *= static_cast<float>(o.opacity);
-  p.halftone = o.shading == "halftone";
-  p.halftone_intensity = o.halftone.intensity;
-  p.halftone_area = o.halftone.area;
-  p.halftone_exponent = o.halftone.exponent;
-  return p;
-}
-
 }  // namespace
 
 std::vector<std::string> PreparedView::names() const {
@@ -120,16 +104,10 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
                    scene.camera.projection, scene.camera.fov_deg);
     if (scene.camera.height_mm) camera.height_mm = *scene.camera.height_mm;
   }
-  if (scene.light.direction) {
-    const glm::dvec3 d = *scene.light.direction;
-    v.light =
-        glm::normalize(d.x * camera.right() + d.y * camera.image_up() - d.z * camera.forward());
-  }
-  for (std::size_t n = 0; n < scene.objects.size(); ++n) {
-    DiskParams p = disk_params(scene.objects[n]);
-    p.light = v.light;
-    v.layers.push_back(classify(v.points[n], camera, viewport, p, static_cast<int>(n)));
-  }
+  v.light = world_light(scene.light, camera);
+  for (std::size_t n = 0; n < scene.objects.size(); ++n)
+    v.layers.push_back(classify(v.points[n], camera, viewport,
+                                disk_params(scene.objects[n], v.light), static_cast<int>(n)));
   return v;
 }
 

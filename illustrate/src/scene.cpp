@@ -7,10 +7,12 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <glm/geometric.hpp>
 #include <initializer_list>
 #include <sstream>
 
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
 #include "fabrica/illustrate/strings.h"
 
 namespace fabrica {
@@ -404,6 +406,48 @@ std::string save_scene(const Scene& scene) {
   std::ostringstream s;
   s << "# Fabrica scene (docs/scene-format.md)\n" << root << "\n";
   return s.str();
+}
+
+DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& light) {
+  DiskParams p;
+  p.silhouette_threshold = o.silhouette.threshold;
+  p.scale_all = o.scale;
+  p.scale_silhouette = o.silhouette.scale;
+  p.silhouette_width = o.silhouette.width;
+  p.silhouette_colour = o.silhouette.color;
+  p.object_colour = o.color;
+  p.object_colour.a *= static_cast<float>(o.opacity);
+  p.halftone = o.shading == "halftone";
+  p.halftone_intensity = o.halftone.intensity;
+  p.halftone_area = o.halftone.area;
+  p.halftone_exponent = o.halftone.exponent;
+  p.light = light;
+  return p;
+}
+
+std::optional<glm::dvec3> world_light(const LightSpec& light, const Camera& camera) {
+  if (!light.direction) return std::nullopt;
+  const glm::dvec3 d = *light.direction;
+  return glm::normalize(d.x * camera.right() + d.y * camera.image_up() - d.z * camera.forward());
+}
+
+void store_camera(Scene& scene, const Camera& c) {
+  scene.camera.view.reset();
+  scene.camera.eye = c.eye;
+  scene.camera.target = c.target;
+  scene.camera.up = c.up;
+  scene.camera.projection = c.projection;
+  scene.camera.fov_deg = c.fov_deg;
+  if (c.projection == Projection::orthographic)
+    scene.camera.height_mm = c.height_mm;
+  else
+    scene.camera.height_mm.reset();
+}
+
+void write_scene_file(const Scene& scene) {
+  AtomicFile out(scene.file);
+  out.stream() << save_scene(scene);
+  out.commit();
 }
 
 }  // namespace fabrica

@@ -96,6 +96,30 @@ TEST_F(SceneTest, SavedScenesLoadToTheSameScene) {
   EXPECT_EQ(save_scene(again), text);
 }
 
+// What the window's "Save scene" does: parameters tuned and the camera moved, written back to
+// the scene's file, and read again as they were left.
+TEST_F(SceneTest, TunedParametersAndTheCameraAreWrittenBackToTheFile) {
+  Scene s = parse(kScene);
+  s.file = dir_ / "tuned.toml";
+  s.objects[0].silhouette.threshold = 0.35;
+  s.objects[0].color = {51 / 255.0f, 102 / 255.0f, 153 / 255.0f, 1};  // 8-bit, as saved
+  Camera c;
+  c.eye = {10, -200, 30};
+  c.target = {1, 2, 3};
+  c.up = {0, 0.1, 1};
+  c.projection = Projection::orthographic;
+  c.height_mm = 123;
+  store_camera(s, c);
+  write_scene_file(s);
+  Scene again = load_scene(s.file);
+  EXPECT_EQ(again, s);
+  EXPECT_FALSE(again.camera.view);
+  ASSERT_TRUE(again.camera.eye);
+  EXPECT_EQ(*again.camera.eye, c.eye);
+  EXPECT_EQ(again.camera.height_mm, std::optional<double>(123));
+  EXPECT_DOUBLE_EQ(again.objects[0].silhouette.threshold, 0.35);
+}
+
 TEST_F(SceneTest, ErrorsNameFileLineColumnAndKey) {
   std::string base = "[[object]]\nsource = \"data/atlas.nii.gz\"\n";
   EXPECT_EQ(error_of(base + "silhouette = { threshold = 1.5 }\n"),

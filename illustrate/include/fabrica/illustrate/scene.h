@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "fabrica/illustrate/camera.h"
+#include "fabrica/illustrate/disks.h"
 
 namespace fabrica {
 
@@ -90,6 +91,19 @@ Scene load_scene(const std::filesystem::path& path);
 Scene parse_scene(const std::string& text, const std::filesystem::path& path);
 // TOML text that parse_scene reads back to an equal scene.
 std::string save_scene(const Scene& scene);
+
+// The method's parameters for one scene object (its colours, T_sil, S_all, S_sil, pen width,
+// halftone and opacity), with `light` (world, toward the light; absent: the default light).
+DiskParams disk_params(const ObjectSpec& object, const std::optional<glm::dvec3>& light = {});
+// The scene's light as a world direction for this camera (LightSpec is in camera space);
+// nullopt for the default light.
+std::optional<glm::dvec3> world_light(const LightSpec& light, const Camera& camera);
+
+// The camera as an explicit eye, target and up (replacing a named view), so a saved scene
+// reopens where it was left.
+void store_camera(Scene& scene, const Camera& camera);
+// save_scene() into scene.file, atomically. Throws Error.
+void write_scene_file(const Scene& scene);
 
 // "#rrggbb" or "#rrggbbaa" to RGBA in [0, 1]; nullopt if malformed.
 std::optional<glm::vec4> parse_color(const std::string& text);
