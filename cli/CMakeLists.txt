@@ -7,6 +7,7 @@ add_executable(fabrica
   extract_command.cpp
   render_command.cpp
   export_command.cpp
+  view_command.cpp
   view.cpp
 )
 target_link_libraries(fabrica PRIVATE fabrica::extract fabrica::glrender fabrica::exporters fabrica::illustrate)

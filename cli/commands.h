@@ -8,5 +8,6 @@ int info_command(int argc, char** argv);
 int extract_command(int argc, char** argv);
 int render_command(int argc, char** argv);
 int export_command(int argc, char** argv);
+int view_command(int argc, char** argv);
 
 }  // namespace fabrica::cli

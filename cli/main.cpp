@@ -16,6 +16,7 @@ commands:
   info FILE                     what a volume or point set holds
   extract INPUT -o OUT.ply      surface points and normals of segmented structures
   render SCENE.toml -o OUT.png  an illustration, drawn offscreen with OpenGL
+  view SCENE.toml               the illustration in a window, every parameter live
   export pov SCENE.toml -o DIR  the same view as a POV-Ray scene (--render OUT.png: render it)
 
 Run 'fabrica <command> --help' for a command's options.
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
     if (command == "extract") return fabrica::cli::extract_command(argc, argv);
     if (command == "render") return fabrica::cli::render_command(argc, argv);
     if (command == "export") return fabrica::cli::export_command(argc, argv);
+    if (command == "view") return fabrica::cli::view_command(argc, argv);
     if (command == "--help" || command == "-h" || command == "help") {
       std::fputs(kUsage, stdout);
       return 0;

@@ -35,12 +35,15 @@ target_compile_definitions(fabrica_extract_tests PRIVATE FABRICA_AAL="${FABRICA_
 fabrica_module(fabrica_extract_tests)
 gtest_discover_tests(fabrica_extract_tests DISCOVERY_TIMEOUT 60)
 
+find_package(PNG REQUIRED)
 add_executable(fabrica_cli_tests
   cli/nifti_writer.cpp
   cli/bad_input_test.cpp
   cli/extract_cli_test.cpp
+  cli/view_cli_test.cpp
+  exporters/images.cpp
 )
-target_link_libraries(fabrica_cli_tests PRIVATE fabrica::illustrate GTest::gtest_main)
+target_link_libraries(fabrica_cli_tests PRIVATE fabrica::illustrate PNG::PNG GTest::gtest_main)
 target_compile_definitions(fabrica_cli_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>" FABRICA_AAL="${FABRICA_AAL}"
   FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 add_dependencies(fabrica_cli_tests fabrica)
@@ -63,7 +66,6 @@ fabrica_module(fabrica_glrender_tests)
 gtest_discover_tests(fabrica_glrender_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 
 # The exporters against the real renderers they drive (Debian's povray), and against glrender.
-find_package(PNG REQUIRED)
 add_executable(fabrica_exporters_tests exporters/pov_test.cpp exporters/images.cpp extract/phantoms.cpp
   cli/nifti_writer.cpp)
 target_link_libraries(fabrica_exporters_tests PRIVATE fabrica::exporters fabrica::glrender fabrica::extract

@@ -10,6 +10,7 @@
 #include <limits>
 #include <sstream>
 
+#include "drawer.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
 
@@ -273,19 +274,10 @@ GLuint link(const char* vertex, const char* fragment) {
 
 }  // namespace
 
-constexpr int kAttachments = 4;  // colour, pass coverage, eye depth bits, object id
-
 struct OffscreenRenderer::State {
-  int width = 0, height = 0;
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
-  int attachments = 1;
-  GLuint msaa_fbo = 0, msaa_depth = 0, fbo = 0;
-  GLuint msaa_colour[kAttachments] = {}, colour[kAttachments] = {};
-  GLuint program = 0, silhouette = 0, vao = 0, buffer = 0;
-  GLint view_proj = -1, view_uniform = -1;
-  std::vector<GLint> silhouette_uniform;  // view, proj, viewport, width, perspective
-  GLint max_viewport[2] = {0, 0};
+  std::unique_ptr<Drawer> drawer;
 };
 
 OffscreenRenderer::OffscreenRenderer(int width, int height, bool layers)
@@ -294,8 +286,6 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, bool layers)
     throw Error(FileLoc("glrender"), "image size " + std::to_string(width) + " x " +
                                          std::to_string(height) +
                                          " is outside 1 .. 16384 pixels a side");
-  s_->width = width;
-  s_->height = height;
   s_->display =
       eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
   if (s_->display == EGL_NO_DISPLAY)
@@ -317,54 +307,35 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, bool layers)
     throw Error(FileLoc("glrender"), egl_error("creating an OpenGL 4.5 core context"));
   if (!eglMakeCurrent(s_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, s_->context))
     throw Error(FileLoc("glrender"), egl_error("eglMakeCurrent"));
+  s_->drawer = std::make_unique<Drawer>(width, height, layers);
+}
 
-  // 4x multisampled colour and depth, resolved into plain buffers to read back; with layers,
-  // also pass coverage (averaged over the samples), and eye depth and object id (one sample).
-  static const GLenum formats[kAttachments] = {GL_RGBA8, GL_RGBA8, GL_R32UI, GL_R32UI};
-  s_->attachments = layers ? kAttachments : 1;
-  glGenFramebuffers(1, &s_->msaa_fbo);
-  glGenFramebuffers(1, &s_->fbo);
-  for (int n = 0; n < s_->attachments; ++n) {
-    glGenRenderbuffers(1, &s_->msaa_colour[n]);
-    glBindRenderbuffer(GL_RENDERBUFFER, s_->msaa_colour[n]);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, formats[n], width, height);
-    glBindFramebuffer(GL_FRAMEBUFFER, s_->msaa_fbo);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + n, GL_RENDERBUFFER,
-                              s_->msaa_colour[n]);
-    glGenRenderbuffers(1, &s_->colour[n]);
-    glBindRenderbuffer(GL_RENDERBUFFER, s_->colour[n]);
-    glRenderbufferStorage(GL_RENDERBUFFER, formats[n], width, height);
-    glBindFramebuffer(GL_FRAMEBUFFER, s_->fbo);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + n, GL_RENDERBUFFER,
-                              s_->colour[n]);
+OffscreenRenderer::~OffscreenRenderer() {
+  if (s_->display == EGL_NO_DISPLAY) return;
+  s_->drawer.reset();  // its GL objects, while the context is current
+  if (s_->context != EGL_NO_CONTEXT) {
+    eglMakeCurrent(s_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    eglDestroyContext(s_->display, s_->context);
   }
-  glGenRenderbuffers(1, &s_->msaa_depth);
-  glBindRenderbuffer(GL_RENDERBUFFER, s_->msaa_depth);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_DEPTH_COMPONENT32F, width, height);
-  glBindFramebuffer(GL_FRAMEBUFFER, s_->msaa_fbo);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, s_->msaa_depth);
-  const GLenum buffers[kAttachments] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
-                                        GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3};
-  glDrawBuffers(s_->attachments, buffers);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw Error(FileLoc("glrender"), "multisampled framebuffer incomplete");
-  glBindFramebuffer(GL_FRAMEBUFFER, s_->fbo);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw Error(FileLoc("glrender"), "resolve framebuffer incomplete");
+  eglTerminate(s_->display);
+}
 
-  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, s_->max_viewport);
-  s_->program = link(kVertex, kFragment);
-  s_->view_proj = glGetUniformLocation(s_->program, "view_proj");
-  s_->view_uniform = glGetUniformLocation(s_->program, "view");
-  s_->silhouette = link(kSilhouetteVertex, kSilhouetteFragment);
+Drawer::Drawer(int width, int height, bool layers)
+    : width_(width), height_(height), attachments(layers ? kAttachments : 1) {
+  make_framebuffers();
+  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, max_viewport);
+  program = link(kVertex, kFragment);
+  view_proj_loc = glGetUniformLocation(program, "view_proj");
+  view_loc = glGetUniformLocation(program, "view");
+  silhouette = link(kSilhouetteVertex, kSilhouetteFragment);
   for (const char* name : {"view", "proj", "viewport", "width", "perspective"})
-    s_->silhouette_uniform.push_back(glGetUniformLocation(s_->silhouette, name));
+    silhouette_uniform.push_back(glGetUniformLocation(silhouette, name));
 
   // One instance per disk: centre, normal, radius, colour.
-  glGenVertexArrays(1, &s_->vao);
-  glBindVertexArray(s_->vao);
-  glGenBuffers(1, &s_->buffer);
-  glBindBuffer(GL_ARRAY_BUFFER, s_->buffer);
+  glGenVertexArrays(1, &vao);
+  glBindVertexArray(vao);
+  glGenBuffers(1, &buffer);
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
   const GLsizei stride = sizeof(Disk);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride,
                         reinterpret_cast<void*>(offsetof(Disk, centre)));
@@ -383,24 +354,71 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, bool layers)
   }
 }
 
-OffscreenRenderer::~OffscreenRenderer() {
-  if (s_->display == EGL_NO_DISPLAY) return;
-  if (s_->context != EGL_NO_CONTEXT) {
-    eglMakeCurrent(s_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-    eglDestroyContext(s_->display, s_->context);
+Drawer::~Drawer() {
+  free_framebuffers();
+  glDeleteProgram(program);
+  glDeleteProgram(silhouette);
+  glDeleteBuffers(1, &buffer);
+  glDeleteVertexArrays(1, &vao);
+}
+
+void Drawer::free_framebuffers() {
+  glDeleteFramebuffers(1, &msaa_fbo);
+  glDeleteFramebuffers(1, &fbo);
+  glDeleteRenderbuffers(kAttachments, msaa_colour);
+  glDeleteRenderbuffers(kAttachments, colour);
+  glDeleteRenderbuffers(1, &msaa_depth);
+  msaa_fbo = fbo = msaa_depth = 0;
+  std::fill(msaa_colour, msaa_colour + kAttachments, 0u);
+  std::fill(colour, colour + kAttachments, 0u);
+}
+
+void Drawer::resize(int width, int height) {
+  if (width == width_ && height == height_) return;
+  free_framebuffers();
+  width_ = width;
+  height_ = height;
+  make_framebuffers();
+}
+
+void Drawer::make_framebuffers() {
+  // 4x multisampled colour and depth, resolved into plain buffers to read back; with layers,
+  // also pass coverage (averaged over the samples), and eye depth and object id (one sample).
+  static const GLenum formats[kAttachments] = {GL_RGBA8, GL_RGBA8, GL_R32UI, GL_R32UI};
+  glGenFramebuffers(1, &msaa_fbo);
+  glGenFramebuffers(1, &fbo);
+  for (int n = 0; n < attachments; ++n) {
+    glGenRenderbuffers(1, &msaa_colour[n]);
+    glBindRenderbuffer(GL_RENDERBUFFER, msaa_colour[n]);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, formats[n], width_, height_);
+    glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + n, GL_RENDERBUFFER,
+                              msaa_colour[n]);
+    glGenRenderbuffers(1, &colour[n]);
+    glBindRenderbuffer(GL_RENDERBUFFER, colour[n]);
+    glRenderbufferStorage(GL_RENDERBUFFER, formats[n], width_, height_);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0 + n, GL_RENDERBUFFER, colour[n]);
   }
-  eglTerminate(s_->display);
+  glGenRenderbuffers(1, &msaa_depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, msaa_depth);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_DEPTH_COMPONENT32F, width_, height_);
+  glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
+  const GLenum buffers[kAttachments] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
+                                        GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3};
+  glDrawBuffers(attachments, buffers);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw Error(FileLoc("glrender"), "multisampled framebuffer incomplete");
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw Error(FileLoc("glrender"), "resolve framebuffer incomplete");
 }
 
-std::string OffscreenRenderer::renderer() const {
-  const GLubyte* r = glGetString(GL_RENDERER);
-  return r ? reinterpret_cast<const char*>(r) : "unknown";
-}
-
-Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Camera& camera,
-                                const glm::vec4& background, const Region& region_in) {
+void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
+                  const glm::vec4& background, const Region& region_in) {
   Region region = region_in;
-  if (region.full_width <= 0 || region.full_height <= 0) region = {0, 0, s_->width, s_->height};
+  if (region.full_width <= 0 || region.full_height <= 0) region = {0, 0, width_, height_};
   const double aspect = double(region.full_width) / region.full_height;
   // Near and far planes from the disks themselves, so depth precision goes where they are.
   double lo = std::numeric_limits<double>::infinity(), hi = 0;
@@ -425,30 +443,33 @@ Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Came
   // An integer shift rasterises exactly as one large framebuffer would. Beyond the largest
   // viewport, the tile's part of the frustum is scaled to fill the clip square instead (equal
   // up to rounding on the disks' edges).
-  const int gl_y = region.full_height - region.y - s_->height;  // OpenGL rows run up
-  int vx = 0, vy = 0, vw = s_->width, vh = s_->height;
-  if (region.full_width <= s_->max_viewport[0] && region.full_height <= s_->max_viewport[1]) {
+  const int gl_y = region.full_height - region.y - height_;  // OpenGL rows run up
+  int vx = 0, vy = 0, vw = width_, vh = height_;
+  if (region.full_width <= max_viewport[0] && region.full_height <= max_viewport[1]) {
     vx = -region.x;
     vy = -gl_y;
     vw = region.full_width;
     vh = region.full_height;
   } else {
-    const double sx = double(region.full_width) / s_->width,
-                 sy = double(region.full_height) / s_->height;
+    const double sx = double(region.full_width) / width_, sy = double(region.full_height) / height_;
     glm::dmat4 tile(1.0);
     tile[0][0] = sx;
     tile[1][1] = sy;
-    tile[3][0] = -(2.0 * region.x + s_->width - region.full_width) / s_->width;
-    tile[3][1] = -(2.0 * gl_y + s_->height - region.full_height) / s_->height;
+    tile[3][0] = -(2.0 * region.x + width_ - region.full_width) / width_;
+    tile[3][1] = -(2.0 * gl_y + height_ - region.full_height) / height_;
     proj = tile * proj;
   }
   const glm::mat4 view_proj(proj * camera.view_matrix());
   const glm::mat4 view(camera.view_matrix()), projection(proj);
 
-  glBindFramebuffer(GL_FRAMEBUFFER, s_->msaa_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+  glDisable(GL_BLEND);  // a window's panel may have left these on
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_CULL_FACE);
+  glDepthMask(GL_TRUE);
   glViewport(vx, vy, vw, vh);
   glClearBufferfv(GL_COLOR, 0, &background.r);
-  if (s_->attachments > 1) {
+  if (attachments > 1) {
     const GLfloat none[4] = {0, 0, 0, 0};
     const GLfloat infinity = std::numeric_limits<float>::infinity();
     GLuint far_bits = 0, nothing = 0;
@@ -463,65 +484,68 @@ Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Came
   glEnable(GL_MULTISAMPLE);
   glEnable(GL_SAMPLE_SHADING);
   glMinSampleShading(1.0f);
-  glUseProgram(s_->program);
-  glUniformMatrix4fv(s_->view_proj, 1, GL_FALSE, glm::value_ptr(view_proj));
-  glUniformMatrix4fv(s_->view_uniform, 1, GL_FALSE, glm::value_ptr(view));
-  glBindVertexArray(s_->vao);
-  glBindBuffer(GL_ARRAY_BUFFER, s_->buffer);
+  glUseProgram(program);
+  glUniformMatrix4fv(view_proj_loc, 1, GL_FALSE, glm::value_ptr(view_proj));
+  glUniformMatrix4fv(view_loc, 1, GL_FALSE, glm::value_ptr(view));
+  glBindVertexArray(vao);
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
   const ViewDisks* current = nullptr;
   auto draw = [&](const std::vector<Disk>& disks, GLenum depth_func) {
     if (disks.empty()) return;
     glDepthFunc(depth_func);
-    glUseProgram(&disks == &current->silhouettes ? s_->silhouette : s_->program);
+    glUseProgram(&disks == &current->silhouettes ? silhouette : program);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(disks.size() * sizeof(Disk)),
                  disks.data(), GL_STREAM_DRAW);
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(disks.size()));
   };
-  const auto& su = s_->silhouette_uniform;
-  glUseProgram(s_->silhouette);
+  const auto& su = silhouette_uniform;
+  glUseProgram(silhouette);
   glUniformMatrix4fv(su[0], 1, GL_FALSE, glm::value_ptr(view));
   glUniformMatrix4fv(su[1], 1, GL_FALSE, glm::value_ptr(projection));
   glUniform2f(su[2], float(vw), float(vh));
   glUniform1i(su[4], camera.projection == Projection::perspective);
   for (const auto& l : layers) {
     current = &l;
-    glUseProgram(s_->silhouette);
+    glUseProgram(silhouette);
     glUniform1f(su[3], l.silhouette_width);
     draw(l.occluders, GL_LESS);
     draw(l.silhouettes, GL_LEQUAL);
     draw(l.halftone, GL_LEQUAL);
   }
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, s_->msaa_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, s_->fbo);
-  for (int n = 0; n < s_->attachments; ++n) {
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+  for (int n = 0; n < attachments; ++n) {
     glReadBuffer(GL_COLOR_ATTACHMENT0 + n);
     const GLenum only[kAttachments] = {GL_NONE, GL_NONE, GL_NONE, GL_NONE};
     GLenum draw[kAttachments];
     std::copy(only, only + kAttachments, draw);
     draw[n] = GL_COLOR_ATTACHMENT0 + n;
     glDrawBuffers(n + 1, draw);
-    glBlitFramebuffer(0, 0, s_->width, s_->height, 0, 0, s_->width, s_->height, GL_COLOR_BUFFER_BIT,
+    glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT,
                       GL_NEAREST);
   }
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, s_->fbo);
+}
+
+Image Drawer::read() const {
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   Image image;
-  image.width = s_->width;
-  image.height = s_->height;
-  image.renderer = renderer();
-  const std::size_t pixels = static_cast<std::size_t>(s_->width) * s_->height;
+  image.width = width_;
+  image.height = height_;
+  image.renderer = renderer_name();
+  const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
   // OpenGL's rows run bottom-up; images top-down.
   auto read = [&](int n, GLenum format, GLenum type, auto& v, std::size_t per_pixel) {
     v.resize(pixels * per_pixel);
     glReadBuffer(GL_COLOR_ATTACHMENT0 + n);
-    glReadPixels(0, 0, s_->width, s_->height, format, type, v.data());
-    const std::size_t row = static_cast<std::size_t>(s_->width) * per_pixel;
-    for (int y = 0; y < s_->height / 2; ++y)
+    glReadPixels(0, 0, width_, height_, format, type, v.data());
+    const std::size_t row = static_cast<std::size_t>(width_) * per_pixel;
+    for (int y = 0; y < height_ / 2; ++y)
       std::swap_ranges(v.begin() + y * row, v.begin() + (y + 1) * row,
-                       v.begin() + (s_->height - 1 - y) * row);
+                       v.begin() + (height_ - 1 - y) * row);
   };
   read(0, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba, 4);
-  if (s_->attachments > 1) {
+  if (attachments > 1) {
     std::vector<std::uint32_t> bits;
     read(1, GL_RGBA, GL_UNSIGNED_BYTE, image.coverage, 4);
     read(2, GL_RED_INTEGER, GL_UNSIGNED_INT, bits, 1);
@@ -534,33 +558,43 @@ Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Came
   return image;
 }
 
-Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
-                   const glm::vec4& background, int width, int height,
+std::string renderer_name() {
+  const GLubyte* r = glGetString(GL_RENDERER);
+  return r ? reinterpret_cast<const char*>(r) : "unknown";
+}
+
+std::string OffscreenRenderer::renderer() const { return renderer_name(); }
+
+Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Camera& camera,
+                                const glm::vec4& background, const Region& region) {
+  s_->drawer->draw(layers, camera, background, region);
+  return s_->drawer->read();
+}
+
+Image render_tiled(const TileDrawer& draw, int width, int height,
                    const std::function<void(double)>& progress, int tile, bool layers) {
   if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide)
     throw Error(FileLoc("glrender"), "image size " + std::to_string(width) + " x " +
                                          std::to_string(height) + " is outside 1 .. " +
                                          std::to_string(kMaxImageSide) + " pixels a side");
   if (width <= tile && height <= tile) {
-    OffscreenRenderer r(width, height, layers);
-    Image im = r.render(disks, camera, background);
+    Image im = draw(Region{}, width, height);
     if (progress) progress(1.0);
     return im;
   }
-  OffscreenRenderer r(std::min(width, tile), std::min(height, tile), layers);
   const int tw = std::min(width, tile), th = std::min(height, tile);
   const int nx = (width + tw - 1) / tw, ny = (height + th - 1) / th;
   Image out;
   out.width = width;
   out.height = height;
-  out.renderer = r.renderer();
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
   out.rgba.resize(pixels * 4);
   if (layers) out.coverage.resize(pixels * 4), out.depth.resize(pixels), out.object.resize(pixels);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const int x0 = i * tw, y0 = j * th;
-      const Image part = r.render(disks, camera, background, {x0, y0, width, height});
+      const Image part = draw({x0, y0, width, height}, tw, th);
+      out.renderer = part.renderer;
       const int cw = std::min(tw, width - x0), ch = std::min(th, height - y0);
       auto copy = [&](const auto& from, auto& to, std::size_t per_pixel) {
         for (int y = 0; y < ch; ++y)
@@ -576,6 +610,18 @@ Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
       if (progress) progress(double(j * nx + i + 1) / (nx * ny));
     }
   return out;
+}
+
+Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
+                   const glm::vec4& background, int width, int height,
+                   const std::function<void(double)>& progress, int tile, bool layers) {
+  std::unique_ptr<OffscreenRenderer> r;
+  return render_tiled(
+      [&](const Region& region, int tw, int th) {
+        if (!r) r = std::make_unique<OffscreenRenderer>(tw, th, layers);
+        return r->render(disks, camera, background, region);
+      },
+      width, height, progress, tile, layers);
 }
 
 }  // namespace fabrica::gl

@@ -1,0 +1,72 @@
+#include <cstdio>
+#include <string>
+
+#include "args.h"
+#include "commands.h"
+#include "fabrica/glrender/window.h"
+#include "fabrica/illustrate/errors.h"
+#include "view.h"
+
+namespace fabrica::cli {
+namespace {
+
+constexpr const char* kHelp = R"(usage: fabrica view SCENE.toml [options]
+
+Shows the scene in a window: drag to orbit, right-drag to pan, the wheel to zoom. The panel
+has the named views, the light, and each object's colours and parameters (T_sil, S_all,
+S_sil, line width, I_shd, A_shd, n), all live; 'Snapshot' renders the view offscreen at any
+size to a PNG, 'Save scene' writes the tuned parameters and camera back to SCENE.toml.
+
+options:
+  --width W, --height H   window size in pixels (default 1280 x 800)
+  --view NAME             anterior, posterior, left, right, superior or inferior
+  --screenshot OUT.png    write the window's picture after --frames frames and close
+  --frames N              frames before the screenshot (default 3)
+  --quiet, -q             print nothing but errors
+)";
+
+}  // namespace
+
+int view_command(int argc, char** argv) {
+  Args args;
+  args.flag("--help", "-h");
+  declare_view_options(args);
+  args.value("--screenshot");
+  args.value("--frames");
+  args.flag("--quiet", "-q");
+  args.parse(argc, argv, 2);
+  if (args.has("--help")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  const FileLoc cmd("command line");
+  if (args.positional().size() != 1)
+    throw Error(cmd, "fabrica view takes one SCENE.toml (see --help)");
+  gl::WindowOptions o;
+  o.width = static_cast<int>(args.integer("--width", o.width));
+  o.height = static_cast<int>(args.integer("--height", o.height));
+  if (o.width < 64 || o.height < 64 || o.width > 16384 || o.height > 16384)
+    throw Error(cmd, "--width and --height of a window must be in 64 .. 16384");
+  if (auto s = args.get("--screenshot")) o.screenshot = *s;
+  o.frames = static_cast<int>(args.integer("--frames", o.frames));
+  if (o.frames < 1) throw Error(cmd, "--frames must be at least 1");
+  const bool quiet = args.has("--quiet");
+  // The window's own size frames the first view (prepare_view reads --width and --height).
+  PreparedView v = prepare_view(args.positional()[0], args, 16384, quiet);
+  Camera first = v.camera;
+  if (!args.get("--width") && !args.get("--height") && !v.scene.camera.eye) {
+    Bounds bounds;
+    for (const auto& p : v.points) {
+      const Bounds b = p.bounds();
+      bounds.add(b.lo);
+      bounds.add(b.hi);
+    }
+    first = frame(v.scene.camera.view.value_or(AnatomicalView::left), bounds,
+                  double(o.width) / o.height, v.scene.camera.projection, v.scene.camera.fov_deg);
+  }
+  gl::run_window(v.scene, v.points, first, o);
+  if (!quiet && !o.screenshot.empty()) std::printf("wrote %s\n", o.screenshot.c_str());
+  return 0;
+}
+
+}  // namespace fabrica::cli

@@ -1,0 +1,31 @@
+#pragma once
+// `fabrica view`: the illustration in a window (GLFW), with orbit, pan and zoom, the named
+// views, and every parameter of the papers live in a Dear ImGui panel. Each change re-classifies
+// the disks for the new view and redraws.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "fabrica/illustrate/camera.h"
+#include "fabrica/illustrate/point_set.h"
+#include "fabrica/illustrate/scene.h"
+
+namespace fabrica::gl {
+
+struct WindowOptions {
+  int width = 1280, height = 800;  // the window, in pixels
+  // With a path: after `frames` frames, the window's picture (panel included) is written to it
+  // as a PNG and the window closes. For tests and documentation.
+  std::filesystem::path screenshot;
+  int frames = 3;
+};
+
+// Shows `scene` (its objects' points in `points`, one per object; the first view `camera`)
+// until the window is closed. The panel edits `scene` in place: "Save scene" writes it back to
+// scene.file (atomically, camera included), "Snapshot" renders the view offscreen at any size to
+// a PNG. Throws Error when no window can be opened (no display) or OpenGL 4.5 core is missing.
+void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera& camera,
+                const WindowOptions& options = {});
+
+}  // namespace fabrica::gl

@@ -1,0 +1,58 @@
+#pragma once
+// The disk drawing shared by the offscreen renderer and the window (internal to glrender): the
+// programs, the per-disk buffer and the 4x multisampled framebuffers, in whatever OpenGL 4.5
+// core context is current when it is made, used and destroyed.
+
+#include <epoxy/gl.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "fabrica/glrender/offscreen.h"
+
+namespace fabrica::gl {
+
+inline constexpr int kAttachments = 4;  // colour, pass coverage, eye depth bits, object id
+
+// The OpenGL renderer's name, of the current context.
+std::string renderer_name();
+
+// Draws one tile: `region` of the whole image (Region{} for all of it) into tile_w x tile_h.
+using TileDrawer = std::function<Image(const Region& region, int tile_w, int tile_h)>;
+// render_image()'s tiling, for any way of drawing a tile.
+Image render_tiled(const TileDrawer& draw, int width, int height,
+                   const std::function<void(double)>& progress, int tile, bool layers = false);
+
+class Drawer {
+ public:
+  Drawer(int width, int height, bool layers);
+  ~Drawer();
+  Drawer(const Drawer&) = delete;
+  Drawer& operator=(const Drawer&) = delete;
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  void resize(int width, int height);
+  // Draws the layers (see OffscreenRenderer::render) and resolves the samples into framebuffer().
+  void draw(const std::vector<ViewDisks>& layers, const Camera& camera, const glm::vec4& background,
+            const Region& region = {});
+  // What draw() left, read back (top row first).
+  Image read() const;
+  // The resolved image: colour in attachment 0.
+  GLuint framebuffer() const { return fbo; }
+
+ private:
+  void make_framebuffers();
+  void free_framebuffers();
+  int width_ = 0, height_ = 0;
+  int attachments = 1;
+  GLuint msaa_fbo = 0, msaa_depth = 0, fbo = 0;
+  GLuint msaa_colour[kAttachments] = {}, colour[kAttachments] = {};
+  GLuint program = 0, silhouette = 0, vao = 0, buffer = 0;
+  GLint view_proj_loc = -1, view_loc = -1;
+  std::vector<GLint> silhouette_uniform;  // view, proj, viewport, width, perspective
+  GLint max_viewport[2] = {0, 0};
+};
+
+}  // namespace fabrica::gl

@@ -1,0 +1,327 @@
+// The interactive window: GLFW for the window and input, Dear ImGui for the panel, and the same
+// Drawer as the offscreen renderer for the disks.
+#include "fabrica/glrender/window.h"
+
+#include <epoxy/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <memory>
+
+#include "drawer.h"
+#include "fabrica/glrender/offscreen.h"
+#include "fabrica/illustrate/errors.h"
+
+namespace fabrica::gl {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string glfw_error;
+void on_glfw_error(int, const char* description) { glfw_error = description; }
+
+struct GlfwSession {
+  GlfwSession() {
+    glfwSetErrorCallback(on_glfw_error);
+    if (!glfwInit())
+      throw Error(FileLoc("fabrica view"), "cannot open a window (" +
+                                               (glfw_error.empty() ? "no display" : glfw_error) +
+                                               "); 'fabrica render' draws without one");
+  }
+  ~GlfwSession() { glfwTerminate(); }
+};
+
+glm::dvec3 rotate(const glm::dvec3& v, double angle, const glm::dvec3& axis) {
+  return glm::dvec3(glm::rotate(glm::dmat4(1), angle, axis) * glm::dvec4(v, 0));
+}
+
+// Left drag: turn the camera round its target (about the image's up, then its right).
+void orbit(Camera& c, double dx, double dy) {
+  const glm::dvec3 up = c.image_up(), right = c.right();
+  glm::dvec3 offset = c.eye - c.target, new_up = up;
+  offset = rotate(offset, -dx * 0.008, up);
+  offset = rotate(offset, -dy * 0.008, rotate(right, -dx * 0.008, up));
+  new_up = rotate(new_up, -dy * 0.008, rotate(right, -dx * 0.008, up));
+  c.eye = c.target + offset;
+  c.up = new_up;
+}
+
+// Millimetres per pixel at the target.
+double mm_per_pixel(const Camera& c, int height) {
+  if (c.projection == Projection::orthographic) return c.height_mm / height;
+  return 2 * glm::length(c.eye - c.target) * std::tan(glm::radians(c.fov_deg) / 2) / height;
+}
+
+// Right or middle drag: move the camera and its target across the view.
+void pan(Camera& c, double dx, double dy, int height) {
+  const glm::dvec3 shift = (-dx * c.right() + dy * c.image_up()) * mm_per_pixel(c, height);
+  c.eye += shift;
+  c.target += shift;
+}
+
+// Wheel: nearer or farther (perspective), a smaller or larger field (orthographic).
+void zoom(Camera& c, double steps) {
+  const double f = std::pow(0.88, steps);
+  if (c.projection == Projection::orthographic)
+    c.height_mm *= f;
+  else
+    c.eye = c.target + (c.eye - c.target) * f;
+}
+
+bool slider(const char* label, double* v, double lo, double hi, const char* format = "%.3f") {
+  return ImGui::SliderScalar(label, ImGuiDataType_Double, v, &lo, &hi, format);
+}
+
+}  // namespace
+
+void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera& first,
+                const WindowOptions& options) {
+  if (points.size() != scene.objects.size())
+    throw Error(FileLoc(scene.file), "one point set per object is needed");
+  GlfwSession glfw;
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  const std::string title = "Fabrica - " + scene.file.filename().string();
+  std::unique_ptr<GLFWwindow, void (*)(GLFWwindow*)> window(
+      glfwCreateWindow(options.width, options.height, title.c_str(), nullptr, nullptr),
+      glfwDestroyWindow);
+  if (!window)
+    throw Error(FileLoc("fabrica view"),
+                "cannot open an OpenGL 4.5 core window (" + glfw_error + ")");
+  glfwMakeContextCurrent(window.get());
+  glfwSwapInterval(1);
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini left in the user's folder
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window.get(), true);
+  ImGui_ImplOpenGL3_Init("#version 450 core");
+  struct ImGuiSession {
+    ~ImGuiSession() {
+      ImGui_ImplOpenGL3_Shutdown();
+      ImGui_ImplGlfw_Shutdown();
+      ImGui::DestroyContext();
+    }
+  } imgui_session;
+
+  Bounds bounds;
+  for (const auto& p : points) {
+    const Bounds b = p.bounds();
+    bounds.add(b.lo);
+    bounds.add(b.hi);
+  }
+  Camera camera = first;
+  int fb_w = 0, fb_h = 0;
+  glfwGetFramebufferSize(window.get(), &fb_w, &fb_h);
+  auto drawer = std::make_unique<Drawer>(std::max(fb_w, 1), std::max(fb_h, 1), false);
+  std::vector<ViewDisks> layers(points.size());
+  std::unique_ptr<bool[]> visible(new bool[points.size()]);
+  for (std::size_t n = 0; n < points.size(); ++n) visible[n] = true;
+  bool dirty = true, default_light = !scene.light.direction;
+  glm::dvec3 light_dir = scene.light.direction.value_or(glm::dvec3(-0.5, 0.5, 0.7));
+  int snap_size[2] = {scene.output.width, scene.output.height};
+  std::string snap_path = "snapshot.png", status;
+  double classify_ms = 0, draw_ms = 0;
+  int frames_drawn = 0;
+
+  auto classify_all = [&](int w, int h, const Camera& c) {
+    std::vector<ViewDisks> out(points.size());
+    const auto light = world_light(scene.light, c);
+    for (std::size_t n = 0; n < points.size(); ++n)
+      if (visible[n])
+        out[n] = classify(points[n], c, {w, h}, disk_params(scene.objects[n], light),
+                          static_cast<int>(n));
+    return out;
+  };
+
+  while (!glfwWindowShouldClose(window.get())) {
+    glfwPollEvents();
+    int w = 0, h = 0;
+    glfwGetFramebufferSize(window.get(), &w, &h);
+    if (w <= 0 || h <= 0) continue;  // minimised
+    if (w != fb_w || h != fb_h) {
+      fb_w = w, fb_h = h;
+      drawer->resize(w, h);
+      dirty = true;
+    }
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+
+    ImGuiIO& io = ImGui::GetIO();
+    if (!io.WantCaptureMouse) {
+      const double sx = double(w) / std::max(1.0f, io.DisplaySize.x);  // framebuffer pixels
+      if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
+        orbit(camera, io.MouseDelta.x, io.MouseDelta.y);
+        dirty = true;
+      }
+      if (ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
+          ImGui::IsMouseDragging(ImGuiMouseButton_Middle)) {
+        pan(camera, io.MouseDelta.x * sx, io.MouseDelta.y * sx, h);
+        dirty = true;
+      }
+      if (io.MouseWheel != 0) {
+        zoom(camera, io.MouseWheel);
+        dirty = true;
+      }
+    }
+
+    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(330, io.DisplaySize.y - 16), ImGuiCond_FirstUseEver);
+    ImGui::Begin("Fabrica");
+    ImGui::TextUnformatted("View");
+    static const AnatomicalView views[] = {AnatomicalView::anterior, AnatomicalView::posterior,
+                                           AnatomicalView::left,     AnatomicalView::right,
+                                           AnatomicalView::superior, AnatomicalView::inferior};
+    for (int k = 0; k < 6; ++k) {
+      if (k % 3) ImGui::SameLine();
+      if (ImGui::Button(to_string(views[k]).c_str(), ImVec2(95, 0))) {
+        camera = frame(views[k], bounds, double(w) / h, camera.projection, camera.fov_deg);
+        dirty = true;
+      }
+    }
+    bool ortho = camera.projection == Projection::orthographic;
+    if (ImGui::Checkbox("orthographic", &ortho)) {
+      if (ortho) camera.height_mm = mm_per_pixel(camera, h) * h;
+      camera.projection = ortho ? Projection::orthographic : Projection::perspective;
+      dirty = true;
+    }
+    if (!ortho) dirty |= slider("field of view", &camera.fov_deg, 5, 90, "%.0f deg");
+
+    ImGui::Separator();
+    ImGui::TextUnformatted("Light (camera space: x right, y up, z toward you)");
+    if (ImGui::Checkbox("default: upper left, behind the viewer", &default_light)) dirty = true;
+    if (!default_light) {
+      bool moved = slider("x", &light_dir.x, -1, 1);
+      moved |= slider("y", &light_dir.y, -1, 1);
+      moved |= slider("z", &light_dir.z, -1, 1);
+      dirty |= moved;
+    }
+    if (default_light)
+      scene.light.direction.reset();
+    else if (glm::length(light_dir) > 1e-6)
+      scene.light.direction = glm::normalize(light_dir);
+
+    for (std::size_t n = 0; n < scene.objects.size(); ++n) {
+      ObjectSpec& o = scene.objects[n];
+      ImGui::PushID(static_cast<int>(n));
+      if (ImGui::CollapsingHeader(o.name.c_str(), n == 0 ? ImGuiTreeNodeFlags_DefaultOpen : 0)) {
+        bool changed = ImGui::Checkbox("visible", &visible[n]);
+        changed |= ImGui::ColorEdit3("colour", &o.color.r);
+        changed |= ImGui::ColorEdit3("line", &o.silhouette.color.r);
+        changed |= slider("T_sil", &o.silhouette.threshold, 0, 1);
+        changed |= slider("S_all", &o.scale, 0.2, 4);
+        changed |= slider("S_sil", &o.silhouette.scale, 0.2, 4);
+        changed |= slider("line width px", &o.silhouette.width, 0.1, 10, "%.1f");
+        bool halftone = o.shading == "halftone";
+        if (ImGui::Checkbox("halftone", &halftone)) {
+          o.shading = halftone ? "halftone" : "none";
+          changed = true;
+        }
+        if (halftone) {
+          changed |= slider("I_shd", &o.halftone.intensity, 0, 2);
+          changed |= slider("A_shd", &o.halftone.area, 0, 2);
+          changed |= slider("n", &o.halftone.exponent, 0.1, 4);
+        }
+        dirty |= changed;
+      }
+      ImGui::PopID();
+    }
+
+    ImGui::Separator();
+    ImGui::InputInt2("snapshot size", snap_size);
+    ImGui::InputText("snapshot file", &snap_path);
+    if (ImGui::Button("Snapshot")) {
+      try {
+        const int sw = std::clamp(snap_size[0], 1, kMaxImageSide),
+                  sh = std::clamp(snap_size[1], 1, kMaxImageSide);
+        // The view as the window frames it, at the snapshot's aspect.
+        Camera c = camera;
+        const auto snap_layers = classify_all(sw, sh, c);
+        std::unique_ptr<Drawer> tiles;
+        Image im = render_tiled(
+            [&](const Region& region, int tw, int th) {
+              if (!tiles) tiles = std::make_unique<Drawer>(tw, th, false);
+              tiles->draw(snap_layers, c, scene.output.background, region);
+              return tiles->read();
+            },
+            sw, sh, {}, kTileSize);
+        tiles.reset();
+        write_png(im, snap_path, scene.output.dpi);
+        status =
+            "wrote " + snap_path + " (" + std::to_string(sw) + " x " + std::to_string(sh) + ")";
+      } catch (const std::exception& e) {
+        status = e.what();
+      }
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Save scene")) {
+      try {
+        store_camera(scene, camera);
+        write_scene_file(scene);
+        status = "saved " + scene.file.string();
+      } catch (const std::exception& e) {
+        status = e.what();
+      }
+    }
+    ImGui::TextWrapped("%s", status.c_str());
+    std::size_t disks = 0;
+    for (const auto& l : layers)
+      disks += l.occluders.size() + l.silhouettes.size() + l.halftone.size();
+    ImGui::Text("%zu disks  classify %.0f ms  draw %.0f ms", disks, classify_ms, draw_ms);
+    ImGui::TextUnformatted("drag: orbit   right drag: pan   wheel: zoom");
+    ImGui::End();
+
+    if (dirty) {
+      const auto t0 = Clock::now();
+      layers = classify_all(w, h, camera);
+      classify_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      dirty = false;
+    }
+    const auto t1 = Clock::now();
+    drawer->draw(layers, camera, scene.output.background);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, drawer->framebuffer());
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, w, h);
+    ImGui::Render();
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    glFinish();
+    draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+
+    if (!options.screenshot.empty() && ++frames_drawn >= options.frames) {
+      Image im;
+      im.width = w;
+      im.height = h;
+      im.rgba.resize(std::size_t(w) * h * 4);
+      glPixelStorei(GL_PACK_ALIGNMENT, 1);
+      glReadBuffer(GL_BACK);
+      glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, im.rgba.data());
+      const std::size_t row = std::size_t(w) * 4;
+      for (int y = 0; y < h / 2; ++y)
+        std::swap_ranges(im.rgba.begin() + y * row, im.rgba.begin() + (y + 1) * row,
+                         im.rgba.begin() + (h - 1 - y) * row);
+      for (std::size_t i = 3; i < im.rgba.size(); i += 4) im.rgba[i] = 255;  // the window is opaque
+      write_png(im, options.screenshot, scene.output.dpi);
+      break;
+    }
+    glfwSwapBuffers(window.get());
+  }
+  drawer.reset();  // its GL objects, while the context is current
+}
+
+}  // namespace fabrica::gl
