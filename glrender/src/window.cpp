@@ -225,12 +225,29 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
         changed |= slider("S_all", &o.scale, 0.2, 4);
         changed |= slider("S_sil", &o.silhouette.scale, 0.2, 4);
         changed |= slider("line width px", &o.silhouette.width, 0.1, 10, "%.1f");
-        bool halftone = o.shading == "halftone";
-        if (ImGui::Checkbox("halftone", &halftone)) {
-          o.shading = halftone ? "halftone" : "none";
+        static const char* kShadings[] = {"none", "standard", "halftone", "cool-warm", "discrete"};
+        int shading = 0;
+        for (int k = 0; k < 5; ++k)
+          if (o.shading == kShadings[k]) shading = k;
+        if (ImGui::Combo("shading", &shading, kShadings, 5)) {
+          o.shading = kShadings[shading];
           changed = true;
         }
-        if (halftone) {
+        if (o.shading == "cool-warm" || o.shading == "discrete") {
+          int levels = o.shade.levels.value_or(o.shading == "discrete" ? 3 : 32);
+          if (ImGui::SliderInt("levels", &levels, 2, o.shading == "discrete" ? 8 : 64)) {
+            o.shade.levels = levels;
+            changed = true;
+          }
+        }
+        if (o.shading == "standard" || o.shading == "discrete")
+          changed |= slider("ambient", &o.shade.ambient, 0, 1);
+        if (o.shading == "cool-warm") {
+          changed |= ImGui::ColorEdit3("cool", &o.shade.cool.r);
+          changed |= ImGui::ColorEdit3("warm", &o.shade.warm.r);
+          changed |= slider("blend", &o.shade.blend, 0, 1);
+        }
+        if (o.shading == "halftone") {
           changed |= slider("I_shd", &o.halftone.intensity, 0, 2);
           changed |= slider("A_shd", &o.halftone.area, 0, 2);
           changed |= slider("n", &o.halftone.exponent, 0.1, 4);

@@ -19,6 +19,43 @@ std::size_t ViewDisks::visible_silhouettes() const {
       std::count(silhouette_visible.begin(), silhouette_visible.end(), 1));
 }
 
+namespace {
+double to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+double to_srgb(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
+}
+glm::dvec3 linear(const glm::vec4& c) { return {to_linear(c.r), to_linear(c.g), to_linear(c.b)}; }
+}  // namespace
+
+glm::vec4 shaded_colour(double diffuse, const DiskParams& p) {
+  if (p.shading == Shading::flat) return p.object_colour;
+  const glm::dvec3 kd = linear(p.object_colour);
+  const int n = std::max(2, p.levels);
+  const double lit = std::clamp(diffuse, 0.0, 1.0);
+  glm::dvec3 c;
+  switch (p.shading) {
+    case Shading::standard:
+      c = kd * (p.ambient + (1 - p.ambient) * lit);
+      break;
+    case Shading::discrete: {
+      const double level = std::min(n - 1.0, std::floor(lit * n)) / (n - 1);
+      c = kd * (p.ambient + (1 - p.ambient) * level);
+      break;
+    }
+    default: {  // cool_warm
+      const double t = std::clamp((1 + diffuse) / 2, 0.0, 1.0);
+      const double s = std::min(n - 1.0, std::floor(t * n)) / (n - 1);
+      const glm::dvec3 cool = linear(p.cool) + p.gooch_alpha * kd,
+                       warm = linear(p.warm) + p.gooch_beta * kd;
+      c = p.blend * glm::mix(cool, warm, s) + (1 - p.blend) * (kd * s);
+      break;
+    }
+  }
+  return {static_cast<float>(to_srgb(c.x)), static_cast<float>(to_srgb(c.y)),
+          static_cast<float>(to_srgb(c.z)), p.object_colour.a};
+}
+
 double halftone_scale(double diffuse, const DiskParams& p) {
   const double x = p.halftone_area - diffuse;
   // Normalised so that the darkest point (L = -1) gets I_shd: the disks never outgrow the
@@ -133,10 +170,11 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
                                  silhouette_radius, p.silhouette_colour, Pass::silhouette, object});
       continue;
     }
-    out.occluders.push_back(
-        {glm::vec3(x), glm::vec3(n), occluder_radius, p.object_colour, Pass::occluder, object});
+    const double diffuse = glm::dot(n, light);
+    out.occluders.push_back({glm::vec3(x), glm::vec3(n), occluder_radius, shaded_colour(diffuse, p),
+                             Pass::occluder, object});
     if (!p.halftone) continue;
-    const double scale = halftone_scale(glm::dot(n, light), p);
+    const double scale = halftone_scale(diffuse, p);
     if (scale > 0)
       // Off the occluder's plane, as the silhouettes are: coplanar disks would z-fight.
       out.halftone.push_back({glm::vec3(x + n * (p.silhouette_shift * h)), glm::vec3(n),

@@ -165,7 +165,7 @@ class Reader {
 
 ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index) {
   r.only({"name", "source", "labels", "threshold", "role", "style", "shading", "color", "opacity",
-          "scale", "silhouette", "halftone"});
+          "scale", "silhouette", "halftone", "shade"});
   ObjectSpec o;
   o.name = r.text("name").value_or("object" + std::to_string(index + 1));
   auto source = r.text("source");
@@ -222,6 +222,15 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
     o.halftone.area = h.number("area", o.halftone.area, 0, 2);
     o.halftone.exponent = h.number("exponent", o.halftone.exponent, 0, INFINITY, true);
   }
+  if (const toml::table* t = r.subtable("shade")) {
+    Reader h(r.file(), *t, "shade");
+    h.only({"levels", "ambient", "cool", "warm", "blend"});
+    if (t->contains("levels")) o.shade.levels = h.integer("levels", 3, 2, 256);
+    o.shade.ambient = h.number("ambient", o.shade.ambient, 0, 1);
+    o.shade.cool = h.color("cool", o.shade.cool);
+    o.shade.warm = h.color("warm", o.shade.warm);
+    o.shade.blend = h.number("blend", o.shade.blend, 0, 1);
+  }
   return o;
 }
 
@@ -231,7 +240,7 @@ bool ObjectSpec::operator==(const ObjectSpec& o) const {
   return name == o.name && source == o.source && labels == o.labels && threshold == o.threshold &&
          role == o.role && style == o.style && shading == o.shading && color == o.color &&
          opacity == o.opacity && scale == o.scale && silhouette == o.silhouette &&
-         halftone == o.halftone;
+         halftone == o.halftone && shade == o.shade;
 }
 
 bool Scene::operator==(const Scene& o) const {
@@ -400,6 +409,12 @@ std::string save_scene(const Scene& scene) {
     t.insert("halftone", toml::table{{"intensity", o.halftone.intensity},
                                      {"area", o.halftone.area},
                                      {"exponent", o.halftone.exponent}});
+    toml::table shade{{"ambient", o.shade.ambient},
+                      {"cool", format_color(o.shade.cool)},
+                      {"warm", format_color(o.shade.warm)},
+                      {"blend", o.shade.blend}};
+    if (o.shade.levels) shade.insert("levels", *o.shade.levels);
+    t.insert("shade", std::move(shade));
     objects.push_back(std::move(t));
   }
   root.insert("object", std::move(objects));
@@ -418,6 +433,15 @@ DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& lig
   p.object_colour = o.color;
   p.object_colour.a *= static_cast<float>(o.opacity);
   p.halftone = o.shading == "halftone";
+  p.shading = o.shading == "standard"    ? Shading::standard
+              : o.shading == "cool-warm" ? Shading::cool_warm
+              : o.shading == "discrete"  ? Shading::discrete
+                                         : Shading::flat;
+  p.levels = o.shade.levels.value_or(o.shading == "discrete" ? 3 : 32);
+  p.ambient = o.shade.ambient;
+  p.cool = o.shade.cool;
+  p.warm = o.shade.warm;
+  p.blend = o.shade.blend;
   p.halftone_intensity = o.halftone.intensity;
   p.halftone_area = o.halftone.area;
   p.halftone_exponent = o.halftone.exponent;

@@ -1,6 +1,10 @@
 // The per-view disk sets, against exact answers on analytic spheres.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <set>
+#include <tuple>
+
 #include <cmath>
 #include <cstdio>
 #include <glm/geometric.hpp>
@@ -79,6 +83,71 @@ TEST(Disks, HalftoneGrowsWithDarknessAndVanishesWhereLit) {
   p.halftone = false;
   EXPECT_TRUE(
       classify(s, looking_along_y(Projection::orthographic), {200, 200}, p).halftone.empty());
+}
+
+// The 2006 paper's styles, on a sphere lit from the viewer's side (-y).
+std::vector<Disk> shaded_occluders(Shading shading, int levels) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 6000);
+  DiskParams p;
+  p.shading = shading;
+  p.levels = levels;
+  p.halftone = false;
+  p.object_colour = {0.8f, 0.3f, 0.2f, 1};
+  p.light = glm::dvec3(0, -1, 0);
+  return classify(s, looking_along_y(Projection::orthographic), {200, 200}, p).occluders;
+}
+
+double lit_side(const Disk& d) { return glm::dot(glm::dvec3(d.normal), glm::dvec3(0, -1, 0)); }
+
+TEST(Styles, StandardDiffuseDarkensMonotonicallyAwayFromTheLight) {
+  auto disks = shaded_occluders(Shading::standard, 32);
+  std::sort(disks.begin(), disks.end(),
+            [](const Disk& a, const Disk& b) { return lit_side(a) < lit_side(b); });
+  for (std::size_t k = 1; k < disks.size(); ++k)
+    EXPECT_LE(disks[k - 1].colour.r, disks[k].colour.r + 1e-6f);
+  // Facing the light: the object colour; facing away: the ambient share of it.
+  EXPECT_NEAR(disks.back().colour.r, 0.8f, 0.01f);
+  DiskParams p;
+  p.shading = Shading::standard;
+  p.object_colour = {0.8f, 0.3f, 0.2f, 1};
+  EXPECT_LT(shaded_colour(-1, p).r, 0.8f * 0.6f);
+  EXPECT_EQ(shaded_colour(-1, p), shaded_colour(0, p));  // no light behind the terminator
+}
+
+TEST(Styles, DiscreteShadingHasExactlyKShades) {
+  for (int k : {2, 3, 5}) {
+    std::set<std::tuple<float, float, float>> shades;
+    for (const Disk& d : shaded_occluders(Shading::discrete, k))
+      shades.insert({d.colour.r, d.colour.g, d.colour.b});
+    EXPECT_EQ(shades.size(), std::size_t(k)) << "k = " << k;
+  }
+}
+
+TEST(Styles, CoolToWarmIsWarmOnTheLitSideAndCoolOnTheOther) {
+  std::size_t lit = 0, unlit = 0;
+  for (const Disk& d : shaded_occluders(Shading::cool_warm, 32)) {
+    const double warmth = d.colour.r - d.colour.b;  // red-yellow against blue
+    if (lit_side(d) > 0.7) {
+      EXPECT_GT(warmth, 0.3) << "lit side not warm";
+      ++lit;
+    }
+    if (lit_side(d) < -0.7) {
+      EXPECT_LT(warmth, 0.05) << "unlit side not cool";
+      ++unlit;
+    }
+  }
+  EXPECT_GT(lit, 100u);
+  EXPECT_GT(unlit, 100u);
+  // Few entries: discrete cool-to-warm.
+  std::set<std::tuple<float, float, float>> shades;
+  for (const Disk& d : shaded_occluders(Shading::cool_warm, 4))
+    shades.insert({d.colour.r, d.colour.g, d.colour.b});
+  EXPECT_EQ(shades.size(), 4u);
+}
+
+TEST(Styles, FlatIsTheObjectColour) {
+  for (const Disk& d : shaded_occluders(Shading::flat, 32))
+    EXPECT_EQ(d.colour, glm::vec4(0.8f, 0.3f, 0.2f, 1));
 }
 
 TEST(Disks, HalftoneAreaTwoCoversTheModelAndZeroOnlyTheSideAwayFromTheLight) {

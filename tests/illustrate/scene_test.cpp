@@ -169,6 +169,39 @@ TEST(Scenes, TheDefaultSceneLoads) {
   EXPECT_EQ(s.camera.view, AnatomicalView::left);
 }
 
+TEST(Scenes, TheStylesSceneGivesEachObjectItsStyle) {
+  Scene s = load_scene(FABRICA_SCENES "/styles.toml");
+  ASSERT_EQ(s.objects.size(), 4u);
+  EXPECT_EQ(disk_params(s.objects[0]).shading, Shading::flat);
+  EXPECT_TRUE(disk_params(s.objects[0]).halftone);
+  EXPECT_EQ(disk_params(s.objects[1]).shading, Shading::cool_warm);
+  EXPECT_EQ(disk_params(s.objects[1]).levels, 32);
+  EXPECT_EQ(disk_params(s.objects[2]).shading, Shading::discrete);
+  EXPECT_EQ(disk_params(s.objects[2]).levels, 3);
+  EXPECT_FALSE(disk_params(s.objects[2]).halftone);
+  EXPECT_EQ(disk_params(s.objects[3]).shading, Shading::standard);
+  // Saved and read back, the shade tables stay as they were.
+  EXPECT_EQ(parse_scene(save_scene(s), s.file), s);
+}
+
+TEST(Scenes, ShadeKeysAreChecked) {
+  auto error = [](const std::string& shade) {
+    try {
+      parse_scene("[[object]]\nsource = \"" FABRICA_SCENES "/brain.toml\"\nshade = " + shade + "\n",
+                  "s.toml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error("{ levels = 1 }").find("\"levels\": must be in [2, 256], got 1"),
+            std::string::npos)
+      << error("{ levels = 1 }");
+  EXPECT_NE(error("{ ambient = 1.5 }").find("\"ambient\""), std::string::npos);
+  EXPECT_NE(error("{ cool = \"blue\" }").find("\"cool\""), std::string::npos);
+  EXPECT_NE(error("{ levles = 3 }").find("levles"), std::string::npos);
+}
+
 TEST(Colors, ParseAndFormat) {
   EXPECT_EQ(format_color(*parse_color("#C8321E")), "#c8321e");
   EXPECT_EQ(format_color(*parse_color("#c8321e80")), "#c8321e80");

@@ -28,6 +28,14 @@ struct Disk {
 };
 std::ostream& operator<<(std::ostream& os, const Disk& d);
 
+// How occluder disks are coloured (the 2006 paper's styles; halftone is a separate pass).
+enum class Shading {
+  flat,       // the object colour
+  standard,   // diffuse: colour x (ambient + (1 - ambient) max(0, L))
+  cool_warm,  // Gooch's cool-to-warm scale blended with a toned object-colour scale
+  discrete,   // k intensities (toon shading at k = 2) times the object colour
+};
+
 // The method's parameters (symbols are the papers'; shared/DESIGN.md defines them).
 struct DiskParams {
   double silhouette_threshold = 0.2;  // T_sil >= 0: silhouette where |n . v| <= T_sil
@@ -42,6 +50,16 @@ struct DiskParams {
   double halftone_intensity = 1.0;  // I_shd >= 0
   double halftone_area = 1.2;       // A_shd in [0, 2]
   double halftone_exponent = 1.0;   // n > 0
+  Shading shading = Shading::flat;
+  // Entries of the shading scale: the k intensities of discrete shading, the n colours of the
+  // cool-to-warm scale (few entries give discrete cool-to-warm).
+  int levels = 32;
+  double ambient = 0.2;  // standard and discrete: the intensity where the light does not reach
+  // Gooch's cool and warm colours (sRGB-encoded), to which alpha x and beta x the object colour
+  // are added (Gooch et al. 1998: 0.2 and 0.6), and the weight of that cool-to-warm scale in
+  // the blend with the toned scale, black to the object colour.
+  glm::vec4 cool{0, 0, 0.667f, 1}, warm{0.667f, 0.667f, 0, 1};
+  double gooch_alpha = 0.2, gooch_beta = 0.6, blend = 0.5;
   glm::vec4 object_colour{1, 1, 1, 1};
   glm::vec4 silhouette_colour{0, 0, 0, 1};
   glm::vec4 halftone_colour{0, 0, 0, 1};
@@ -70,6 +88,13 @@ struct ViewDisks {
 // darkest point gets I_shd. A halftone disk's radius is this scale times the occluder radius
 // (S_all * spacing); it sits at its point, shifted along the normal like a silhouette disk.
 double halftone_scale(double diffuse, const DiskParams& params);
+
+// An occluder disk's colour under `params.shading`, for L = n . l (the unclamped diffuse term in
+// [-1, 1]). Colours are sRGB-encoded in and out; the shading is computed on linear values. The
+// scales are indexed by intensity: max(0, L) for standard and discrete, (1 + L) / 2 for
+// cool-to-warm, whose entry i of n is blend x lerp(cool + alpha kd, warm + beta kd, i / (n - 1))
+// + (1 - blend) x lerp(0, kd, i / (n - 1)). Alpha is the object colour's.
+glm::vec4 shaded_colour(double diffuse, const DiskParams& params);
 
 // The largest side of the raster classify() tests silhouette visibility on.
 inline constexpr int kVisibilityRaster = 2048;

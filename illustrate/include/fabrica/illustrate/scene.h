@@ -57,6 +57,17 @@ struct HalftoneSpec {
   bool operator==(const HalftoneSpec&) const = default;
 };
 
+struct ShadeSpec {
+  // The scale's entries: k for discrete (default 3), n for cool-warm (default 32; a few give
+  // discrete cool-to-warm). Absent: the default of the object's shading.
+  std::optional<int> levels;
+  double ambient = 0.2;                   // [0, 1], standard and discrete
+  glm::vec4 cool{0, 0, 170 / 255.0f, 1};  // Gooch's cool and warm colours, "#0000aa", "#aaaa00"
+  glm::vec4 warm{170 / 255.0f, 170 / 255.0f, 0, 1};
+  double blend = 0.5;  // [0, 1]: the cool-to-warm scale's weight against the toned scale
+  bool operator==(const ShadeSpec&) const = default;
+};
+
 struct ObjectSpec {
   std::string name;
   std::filesystem::path source;     // absolute, resolved against the scene's folder
@@ -70,6 +81,7 @@ struct ObjectSpec {
   double scale = 1.0;    // S_all > 0
   SilhouetteSpec silhouette;
   HalftoneSpec halftone;
+  ShadeSpec shade;
   int line = 0;  // where the object's table starts in the file
   bool operator==(const ObjectSpec& o) const;
 };
