@@ -247,6 +247,11 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
           changed |= ImGui::ColorEdit3("warm", &o.shade.warm.r);
           changed |= slider("blend", &o.shade.blend, 0, 1);
         }
+        changed |= slider("noise", &o.noise.amount, 0, 1);
+        if (o.noise.amount > 0) {
+          changed |= slider("noise mm", &o.noise.scale, 0.5, 50, "%.1f");
+          changed |= ImGui::SliderInt("seed", &o.noise.seed, 0, 100);
+        }
         if (o.shading == "halftone") {
           changed |= slider("I_shd", &o.halftone.intensity, 0, 2);
           changed |= slider("A_shd", &o.halftone.area, 0, 2);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <glm/gtc/noise.hpp>
 #include <limits>
 
 namespace fabrica {
@@ -26,6 +27,12 @@ double to_srgb(double c) {
   return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
 }
 glm::dvec3 linear(const glm::vec4& c) { return {to_linear(c.r), to_linear(c.g), to_linear(c.b)}; }
+// An sRGB colour with its linear value scaled by f.
+glm::vec4 modulated(const glm::vec4& c, double f) {
+  const glm::dvec3 l = linear(c) * f;
+  return {static_cast<float>(to_srgb(l.x)), static_cast<float>(to_srgb(l.y)),
+          static_cast<float>(to_srgb(l.z)), c.a};
+}
 }  // namespace
 
 glm::vec4 shaded_colour(double diffuse, const DiskParams& p) {
@@ -54,6 +61,23 @@ glm::vec4 shaded_colour(double diffuse, const DiskParams& p) {
   }
   return {static_cast<float>(to_srgb(c.x)), static_cast<float>(to_srgb(c.y)),
           static_cast<float>(to_srgb(c.z)), p.object_colour.a};
+}
+
+double turbulence(const glm::dvec3& x, const DiskParams& p) {
+  // The seed picks a far corner of the noise's domain (deterministically, on every platform).
+  std::uint64_t h = 0x9E3779B97F4A7C15ull * (p.noise_seed + 1);
+  auto next = [&h] {
+    h ^= h >> 31, h *= 0xBF58476D1CE4E5B9ull, h ^= h >> 29;
+    return double(h % 100000) / 10.0;
+  };
+  const glm::dvec3 offset(next(), next(), next());
+  const glm::dvec3 q = x / std::max(p.noise_scale, 1e-6) + offset;
+  double sum = 0, weight = 1, total = 0;
+  for (int octave = 0; octave < 4; ++octave, weight *= 0.5) {
+    sum += weight * std::abs(glm::perlin(q * double(1 << octave)));
+    total += weight;
+  }
+  return std::clamp(sum / total * 2.0, 0.0, 1.0);  // |perlin| is mostly below 0.5
 }
 
 double halftone_scale(double diffuse, const DiskParams& p) {
@@ -171,10 +195,13 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
       continue;
     }
     const double diffuse = glm::dot(n, light);
-    out.occluders.push_back({glm::vec3(x), glm::vec3(n), occluder_radius, shaded_colour(diffuse, p),
-                             Pass::occluder, object});
+    const double noise = p.noise_amount > 0 ? 1 + p.noise_amount * (2 * turbulence(x, p) - 1) : 1;
+    glm::vec4 colour = shaded_colour(diffuse, p);
+    if (noise != 1) colour = modulated(colour, noise);
+    out.occluders.push_back(
+        {glm::vec3(x), glm::vec3(n), occluder_radius, colour, Pass::occluder, object});
     if (!p.halftone) continue;
-    const double scale = halftone_scale(diffuse, p);
+    const double scale = halftone_scale(diffuse, p) * std::max(noise, 0.0);
     if (scale > 0)
       // Off the occluder's plane, as the silhouettes are: coplanar disks would z-fight.
       out.halftone.push_back({glm::vec3(x + n * (p.silhouette_shift * h)), glm::vec3(n),

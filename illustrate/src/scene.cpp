@@ -165,7 +165,7 @@ class Reader {
 
 ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index) {
   r.only({"name", "source", "labels", "threshold", "role", "style", "shading", "color", "opacity",
-          "scale", "silhouette", "halftone", "shade"});
+          "scale", "silhouette", "halftone", "shade", "noise"});
   ObjectSpec o;
   o.name = r.text("name").value_or("object" + std::to_string(index + 1));
   auto source = r.text("source");
@@ -231,6 +231,13 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
     o.shade.warm = h.color("warm", o.shade.warm);
     o.shade.blend = h.number("blend", o.shade.blend, 0, 1);
   }
+  if (const toml::table* t = r.subtable("noise")) {
+    Reader h(r.file(), *t, "noise");
+    h.only({"amount", "scale", "seed"});
+    o.noise.amount = h.number("amount", o.noise.amount, 0, 1);
+    o.noise.scale = h.number("scale", o.noise.scale, 0, INFINITY, true);
+    o.noise.seed = h.integer("seed", o.noise.seed, 0, 1 << 30);
+  }
   return o;
 }
 
@@ -240,7 +247,7 @@ bool ObjectSpec::operator==(const ObjectSpec& o) const {
   return name == o.name && source == o.source && labels == o.labels && threshold == o.threshold &&
          role == o.role && style == o.style && shading == o.shading && color == o.color &&
          opacity == o.opacity && scale == o.scale && silhouette == o.silhouette &&
-         halftone == o.halftone && shade == o.shade;
+         halftone == o.halftone && shade == o.shade && noise == o.noise;
 }
 
 bool Scene::operator==(const Scene& o) const {
@@ -415,6 +422,9 @@ std::string save_scene(const Scene& scene) {
                       {"blend", o.shade.blend}};
     if (o.shade.levels) shade.insert("levels", *o.shade.levels);
     t.insert("shade", std::move(shade));
+    t.insert(
+        "noise",
+        toml::table{{"amount", o.noise.amount}, {"scale", o.noise.scale}, {"seed", o.noise.seed}});
     objects.push_back(std::move(t));
   }
   root.insert("object", std::move(objects));
@@ -442,6 +452,9 @@ DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& lig
   p.cool = o.shade.cool;
   p.warm = o.shade.warm;
   p.blend = o.shade.blend;
+  p.noise_amount = o.noise.amount;
+  p.noise_scale = o.noise.scale;
+  p.noise_seed = static_cast<std::uint32_t>(o.noise.seed);
   p.halftone_intensity = o.halftone.intensity;
   p.halftone_area = o.halftone.area;
   p.halftone_exponent = o.halftone.exponent;

@@ -36,7 +36,9 @@ TEST(ViewCli, AWindowUnderXvfbShowsTheSceneAndItsPanel) {
     }
   EXPECT_GT(red, 5000u);
   EXPECT_GT(green, 5000u);
-  EXPECT_GT(panel, 100000u) << "no panel";
+  // Without the panel this region is the white background; with it, mostly the panel's dark
+  // background between its widgets.
+  EXPECT_GT(panel, 300u * 700 / 4) << "no panel";
   fs::remove(shot);
 }
 

@@ -150,6 +150,66 @@ TEST(Styles, FlatIsTheObjectColour) {
     EXPECT_EQ(d.colour, glm::vec4(0.8f, 0.3f, 0.2f, 1));
 }
 
+ViewDisks noisy(double amount, std::uint32_t seed) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 6000);
+  DiskParams p;
+  p.object_colour = {0.6f, 0.6f, 0.6f, 1};
+  p.light = glm::dvec3(0, -1, 0);
+  p.noise_amount = amount;
+  p.noise_seed = seed;
+  return classify(s, looking_along_y(Projection::orthographic), {200, 200}, p);
+}
+
+TEST(Noise, AmountZeroIsNoNoiseAndTheSameSeedTheSamePicture) {
+  const ViewDisks none = noisy(0, 7), a = noisy(0.5, 7), b = noisy(0.5, 7), c = noisy(0.5, 8);
+  for (const Disk& d : none.occluders) EXPECT_EQ(d.colour, glm::vec4(0.6f, 0.6f, 0.6f, 1));
+  ASSERT_EQ(a.occluders.size(), b.occluders.size());
+  std::size_t same = 0, differ = 0;
+  for (std::size_t k = 0; k < a.occluders.size(); ++k) {
+    same += a.occluders[k].colour == b.occluders[k].colour;
+    differ += a.occluders[k].colour != c.occluders[k].colour;
+  }
+  EXPECT_EQ(same, a.occluders.size());
+  EXPECT_GT(differ, a.occluders.size() * 9 / 10) << "another seed, another picture";
+}
+
+TEST(Noise, ModulatesColourAndHalftoneSizeWithinTheAmount) {
+  const ViewDisks plain = noisy(0, 0), n = noisy(0.4, 3);
+  ASSERT_EQ(plain.halftone.size(), n.halftone.size());
+  std::set<float> shades;
+  const double base = std::pow((0.6 + 0.055) / 1.055, 2.4);  // the grey's linear value
+  for (const Disk& d : n.occluders) {
+    shades.insert(d.colour.r);
+    const double lin =
+        d.colour.r <= 0.04045 ? d.colour.r / 12.92 : std::pow((d.colour.r + 0.055) / 1.055, 2.4);
+    EXPECT_GE(lin / base, 0.6 - 1e-3);
+    EXPECT_LE(lin / base, 1.4 + 1e-3);
+  }
+  EXPECT_GT(shades.size(), 100u);
+  std::size_t changed = 0;
+  for (std::size_t k = 0; k < n.halftone.size(); ++k) {
+    EXPECT_LE(n.halftone[k].radius, 1.4f * plain.halftone[k].radius + 1e-5f);
+    EXPECT_GE(n.halftone[k].radius, 0.6f * plain.halftone[k].radius - 1e-5f);
+    changed += n.halftone[k].radius != plain.halftone[k].radius;
+  }
+  EXPECT_GT(changed, n.halftone.size() / 2);
+}
+
+TEST(Noise, TurbulenceIsInRangeAndCoherentAtItsScale) {
+  DiskParams p;
+  p.noise_scale = 8;
+  double lo = 1, hi = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const glm::dvec3 x(k * 0.37, k * 0.11, -k * 0.23);
+    const double t = turbulence(x, p);
+    lo = std::min(lo, t), hi = std::max(hi, t);
+    EXPECT_NEAR(t, turbulence(x + glm::dvec3(0.05, 0, 0), p), 0.05) << "not smooth at " << k;
+  }
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LE(hi, 1.0);
+  EXPECT_GT(hi - lo, 0.4) << "barely varies";
+}
+
 TEST(Disks, HalftoneAreaTwoCoversTheModelAndZeroOnlyTheSideAwayFromTheLight) {
   PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 5000);
   DiskParams p;

@@ -60,6 +60,12 @@ struct DiskParams {
   // the blend with the toned scale, black to the object colour.
   glm::vec4 cool{0, 0, 0.667f, 1}, warm{0.667f, 0.667f, 0, 1};
   double gooch_alpha = 0.2, gooch_beta = 0.6, blend = 0.5;
+  // Perlin-noise modulation (2006 paper): turbulent 3D noise of features `noise_scale` mm across,
+  // fixed to the model, scales each occluder's colour and each halftone disk's radius by
+  // 1 + noise_amount (2 t - 1), t in [0, 1] the turbulence there. 0: none. `noise_seed` moves the
+  // noise: the same seed gives the same picture.
+  double noise_amount = 0, noise_scale = 8;
+  std::uint32_t noise_seed = 0;
   glm::vec4 object_colour{1, 1, 1, 1};
   glm::vec4 silhouette_colour{0, 0, 0, 1};
   glm::vec4 halftone_colour{0, 0, 0, 1};
@@ -95,6 +101,10 @@ double halftone_scale(double diffuse, const DiskParams& params);
 // cool-to-warm, whose entry i of n is blend x lerp(cool + alpha kd, warm + beta kd, i / (n - 1))
 // + (1 - blend) x lerp(0, kd, i / (n - 1)). Alpha is the object colour's.
 glm::vec4 shaded_colour(double diffuse, const DiskParams& params);
+
+// The turbulence in [0, 1] at a world point (four octaves of glm::perlin, absolute values),
+// for `params.noise_scale` and `params.noise_seed`.
+double turbulence(const glm::dvec3& point, const DiskParams& params);
 
 // The largest side of the raster classify() tests silhouette visibility on.
 inline constexpr int kVisibilityRaster = 2048;

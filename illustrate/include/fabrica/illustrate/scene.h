@@ -68,6 +68,13 @@ struct ShadeSpec {
   bool operator==(const ShadeSpec&) const = default;
 };
 
+struct NoiseSpec {
+  double amount = 0;  // [0, 1]: 0 is no noise
+  double scale = 8;   // mm > 0: the size of the noise's features
+  int seed = 0;       // >= 0
+  bool operator==(const NoiseSpec&) const = default;
+};
+
 struct ObjectSpec {
   std::string name;
   std::filesystem::path source;     // absolute, resolved against the scene's folder
@@ -82,6 +89,7 @@ struct ObjectSpec {
   SilhouetteSpec silhouette;
   HalftoneSpec halftone;
   ShadeSpec shade;
+  NoiseSpec noise;
   int line = 0;  // where the object's table starts in the file
   bool operator==(const ObjectSpec& o) const;
 };
