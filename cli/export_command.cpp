@@ -82,7 +82,7 @@ int export_command(int argc, char** argv) {
   options.width = v.width;
   options.height = v.height;
   options.background = v.scene.output.background;
-  options.names = v.names();
+  options.names = v.layer_names();
   options.light = v.light;
   options.title = v.scene.file.filename().string();
   const auto t1 = std::chrono::steady_clock::now();

@@ -50,6 +50,12 @@ std::vector<std::string> PreparedView::names() const {
   return n;
 }
 
+std::vector<std::string> PreparedView::layer_names() const {
+  std::vector<std::string> n;
+  for (std::size_t k : order) n.push_back(scene.objects[k].name);
+  return n;
+}
+
 void declare_view_options(Args& args) {
   args.value("--width");
   args.value("--height");
@@ -105,7 +111,14 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
     if (scene.camera.height_mm) camera.height_mm = *scene.camera.height_mm;
   }
   v.light = world_light(scene.light, camera);
-  for (std::size_t n = 0; n < scene.objects.size(); ++n)
+  std::vector<double> opacity;
+  std::vector<Bounds> object_bounds;
+  for (std::size_t n = 0; n < scene.objects.size(); ++n) {
+    opacity.push_back(scene.objects[n].opacity);
+    object_bounds.push_back(v.points[n].bounds());
+  }
+  v.order = composition_order(opacity, object_bounds);
+  for (std::size_t n : v.order)
     v.layers.push_back(classify(v.points[n], camera, viewport,
                                 disk_params(scene.objects[n], v.light), static_cast<int>(n)));
   return v;
@@ -115,9 +128,9 @@ void print_layers(const PreparedView& v) {
   for (std::size_t n = 0; n < v.layers.size(); ++n)
     std::printf(
         "  %-24s %8zu points  %8zu occluders  %7zu silhouettes (%zu visible)  %8zu halftone\n",
-        v.scene.objects[n].name.c_str(), v.points[n].size(), v.layers[n].occluders.size(),
-        v.layers[n].silhouettes.size(), v.layers[n].visible_silhouettes(),
-        v.layers[n].halftone.size());
+        v.scene.objects[v.order[n]].name.c_str(), v.points[v.order[n]].size(),
+        v.layers[n].occluders.size(), v.layers[n].silhouettes.size(),
+        v.layers[n].visible_silhouettes(), v.layers[n].halftone.size());
 }
 
 }  // namespace fabrica::cli

@@ -20,8 +20,12 @@ struct PreparedView {
   Camera camera;
   std::optional<glm::dvec3> light;  // world, toward the light; absent: the default light
   std::vector<PointSet> points;     // one per scene object
-  std::vector<ViewDisks> layers;    // one per scene object, in the scene's order
-  std::vector<std::string> names() const;
+  // One per scene object, in the order they are drawn (composition_order()): layer n shows
+  // scene object order[n]; its disks carry that object's index.
+  std::vector<ViewDisks> layers;
+  std::vector<std::size_t> order;
+  std::vector<std::string> names() const;        // the objects' names, in the scene's order
+  std::vector<std::string> layer_names() const;  // the same, in the layers' order
 };
 
 // Declares --width, --height and --view.

@@ -43,7 +43,8 @@ void write(vec4 colour, uint pass_index, float eye_depth, uint id) {
 }
 )";
 
-constexpr const char* kVertex = R"(uniform mat4 view_proj;
+constexpr const char* kVertex = R"(invariant gl_Position;
+uniform mat4 view_proj;
 uniform mat4 view;
 sample out vec2 local;
 sample out float eye_depth;
@@ -62,7 +63,7 @@ void main() {
   pass_index = pass;
   vec3 corner = centre + radius * (c.x * a + c.y * b);
   eye_depth = -(view * vec4(corner, 1.0)).z;
-  gl_Position = view_proj * vec4(corner, 1.0);
+  gl_Position = view_proj * vec4(corner, 1.0);  // invariant: the same depth in both passes
 }
 )";
 
@@ -231,6 +232,13 @@ void main() {
   write(tint, pass_index, -q.z, id);
 }
 )";
+
+// A layer drawn blended: an occluder disk with alpha below one.
+bool translucent(const ViewDisks& l) {
+  for (const Disk& d : l.occluders)
+    if (d.colour.a < 1.0f) return true;
+  return false;
+}
 
 std::string egl_error(const char* what) {
   std::ostringstream s;
@@ -508,9 +516,27 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     current = &l;
     glUseProgram(silhouette);
     glUniform1f(su[3], l.silhouette_width);
+    if (!translucent(l)) {
+      draw(l.occluders, GL_LESS);
+      draw(l.silhouettes, GL_LEQUAL);
+      draw(l.halftone, GL_LEQUAL);
+      continue;
+    }
+    // A translucent object shows its nearest surface once per sample: the occluders' depth
+    // first, then their colour where they are that nearest surface (LEQUAL), blended over what
+    // is behind; its silhouettes and halftone after, with LEQUAL, so no hidden line of its own
+    // shows through it. Blending is on the colour only; the layers keep the nearest sample's.
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     draw(l.occluders, GL_LESS);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glEnablei(GL_BLEND, 0);
+    glBlendFuncSeparatei(0, GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    draw(l.occluders, GL_LEQUAL);
     draw(l.silhouettes, GL_LEQUAL);
     draw(l.halftone, GL_LEQUAL);
+    glDisablei(GL_BLEND, 0);
   }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);

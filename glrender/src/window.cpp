@@ -136,13 +136,17 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
   double classify_ms = 0, draw_ms = 0;
   int frames_drawn = 0;
 
+  std::vector<Bounds> object_bounds;
+  for (const auto& p : points) object_bounds.push_back(p.bounds());
   auto classify_all = [&](int w, int h, const Camera& c) {
-    std::vector<ViewDisks> out(points.size());
+    std::vector<ViewDisks> out;
     const auto light = world_light(scene.light, c);
-    for (std::size_t n = 0; n < points.size(); ++n)
+    std::vector<double> opacity;
+    for (const auto& o : scene.objects) opacity.push_back(o.opacity);
+    for (std::size_t n : composition_order(opacity, object_bounds))
       if (visible[n])
-        out[n] = classify(points[n], c, {w, h}, disk_params(scene.objects[n], light),
-                          static_cast<int>(n));
+        out.push_back(classify(points[n], c, {w, h}, disk_params(scene.objects[n], light),
+                               static_cast<int>(n)));
     return out;
   };
 
@@ -221,6 +225,7 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
         bool changed = ImGui::Checkbox("visible", &visible[n]);
         changed |= ImGui::ColorEdit3("colour", &o.color.r);
         changed |= ImGui::ColorEdit3("line", &o.silhouette.color.r);
+        changed |= slider("opacity", &o.opacity, 0, 1);
         changed |= slider("T_sil", &o.silhouette.threshold, 0, 1);
         changed |= slider("S_all", &o.scale, 0.2, 4);
         changed |= slider("S_sil", &o.silhouette.scale, 0.2, 4);

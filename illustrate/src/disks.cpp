@@ -4,6 +4,7 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/gtc/noise.hpp>
+#include <glm/vector_relational.hpp>
 #include <limits>
 
 namespace fabrica {
@@ -233,6 +234,29 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
         d <= depth[static_cast<std::size_t>(j) * raster.width + i] + tolerance;
   }
   return out;
+}
+
+std::vector<std::size_t> composition_order(const std::vector<double>& opacity,
+                                           const std::vector<Bounds>& bounds) {
+  const std::size_t n = opacity.size();
+  auto inside = [&](std::size_t a, std::size_t b) {  // a's bounds within b's
+    const Bounds& x = bounds[a];
+    const Bounds& y = bounds[b];
+    return a != b && !x.empty() && !y.empty() && glm::all(glm::greaterThanEqual(x.lo, y.lo)) &&
+           glm::all(glm::lessThanEqual(x.hi, y.hi));
+  };
+  std::vector<std::size_t> opaque, translucent;
+  for (std::size_t i = 0; i < n; ++i) (opacity[i] < 1 ? translucent : opaque).push_back(i);
+  // How deep each translucent object is nested among the translucent ones.
+  std::vector<int> depth(n, 0);
+  for (std::size_t i : translucent)
+    for (std::size_t j : translucent) depth[i] += inside(i, j);
+  std::stable_sort(translucent.begin(), translucent.end(), [&](std::size_t a, std::size_t b) {
+    if (depth[a] != depth[b]) return depth[a] > depth[b];
+    return opacity[a] > opacity[b];
+  });
+  opaque.insert(opaque.end(), translucent.begin(), translucent.end());
+  return opaque;
 }
 
 }  // namespace fabrica

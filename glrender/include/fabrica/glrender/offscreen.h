@@ -49,9 +49,12 @@ class OffscreenRenderer {
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
 
-  // Draws every layer in order, each in the paper's passes: occluders, then silhouettes with
-  // LEQUAL, then halftone disks. Disks are exact oriented disks: ellipses on screen with the
-  // per-pixel depth of their plane, anti-aliased by per-sample shading.
+  // Draws every layer in order (composition_order() gives the 2006 paper's), each in the paper's
+  // passes: occluders, then silhouettes with LEQUAL, then halftone disks. A layer whose
+  // occluders are translucent shows its nearest surface once, blended over what was drawn
+  // before (a depth pass, then colour with LEQUAL), and none of its own hidden lines. Disks are
+  // exact oriented disks: ellipses on screen with the per-pixel depth of their plane,
+  // anti-aliased by per-sample shading.
   // `region` draws only part of a larger image (a tile, see Region).
   Image render(const std::vector<ViewDisks>& layers, const Camera& camera,
                const glm::vec4& background, const Region& region = {});

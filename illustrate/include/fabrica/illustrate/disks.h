@@ -106,6 +106,13 @@ glm::vec4 shaded_colour(double diffuse, const DiskParams& params);
 // for `params.noise_scale` and `params.noise_seed`.
 double turbulence(const glm::dvec3& point, const DiskParams& params);
 
+// The order in which to draw objects (the 2006 paper's, Fig. 3): opaque objects first, in the
+// given order; then translucent ones, an object nested in another before it (in to out: its
+// bounds lie within the other's), and otherwise the more opaque first. `opacity` and `bounds`
+// hold one entry per object; the result lists their indices.
+std::vector<std::size_t> composition_order(const std::vector<double>& opacity,
+                                           const std::vector<Bounds>& bounds);
+
 // The largest side of the raster classify() tests silhouette visibility on.
 inline constexpr int kVisibilityRaster = 2048;
 

@@ -1,0 +1,136 @@
+// Transparency right by construction (2006 paper, Sec. 2.3 and Fig. 3): each translucent object
+// shows its nearest surface once, its own hidden lines never shine through it, and objects drawn
+// in composition_order() show a core through the shells that nest it, tinted by them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "../illustrate/sphere_points.h"
+#include "fabrica/glrender/offscreen.h"
+
+namespace fabrica::gl {
+namespace {
+
+constexpr int kSize = 400;  // 8 pixels per millimetre
+
+Camera along_y() {
+  Camera c;
+  c.eye = {0, -300, 0};
+  c.target = {0, 0, 0};
+  c.up = {0, 0, 1};
+  c.projection = Projection::orthographic;
+  c.height_mm = 50;
+  return c;
+}
+
+DiskParams plain(glm::vec4 colour) {
+  DiskParams p;
+  p.object_colour = colour;
+  p.halftone = false;
+  return p;
+}
+
+struct Shells {
+  std::vector<PointSet> points;
+  std::vector<DiskParams> params;
+  std::vector<double> opacity;
+};
+
+// An opaque red core (r = 8 mm) inside a blue shell (r = 14, alpha 0.5) inside a green one
+// (r = 20, alpha 0.4).
+Shells shells() {
+  Shells s;
+  const double radius[] = {8, 14, 20};
+  const glm::vec4 colour[] = {
+      {0.8f, 0.1f, 0.1f, 1}, {0.1f, 0.1f, 0.8f, 0.5f}, {0.1f, 0.7f, 0.1f, 0.4f}};
+  for (int k = 0; k < 3; ++k) {
+    s.points.push_back(
+        test::fibonacci_sphere({0, 0, 0}, radius[k], int(400 * radius[k] * radius[k])));
+    s.params.push_back(plain(colour[k]));
+    s.opacity.push_back(colour[k].a);
+  }
+  return s;
+}
+
+Image draw(const Shells& s, const std::vector<std::size_t>& order, const std::string& name) {
+  const Camera c = along_y();
+  std::vector<ViewDisks> layers;
+  for (std::size_t k : order)
+    layers.push_back(classify(s.points[k], c, {kSize, kSize}, s.params[k], static_cast<int>(k)));
+  Image im = render_image(layers, c, {1, 1, 1, 1}, kSize, kSize);
+  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
+    write_png(im, std::filesystem::path(keep) / (name + ".png"));
+  return im;
+}
+
+// The core's colour under the blue shell, then the green one: "over", on 8-bit values as the
+// framebuffer blends them.
+glm::vec3 expected_centre() {
+  glm::vec3 c(0.8f, 0.1f, 0.1f);
+  c = 0.5f * glm::vec3(0.1f, 0.1f, 0.8f) + 0.5f * c;
+  c = 0.4f * glm::vec3(0.1f, 0.7f, 0.1f) + 0.6f * c;
+  return c;
+}
+
+TEST(Transparency, TheCoreShowsThroughItsShellsTintedByThem) {
+  const Shells s = shells();
+  std::vector<Bounds> bounds;
+  for (const auto& p : s.points) bounds.push_back(p.bounds());
+  // Given outermost first, the order puts the core first and the shells in to out.
+  const std::vector<std::size_t> order = composition_order(
+      {s.opacity[2], s.opacity[1], s.opacity[0]}, {bounds[2], bounds[1], bounds[0]});
+  ASSERT_EQ(order, (std::vector<std::size_t>{2, 1, 0}));  // core, blue shell, green shell
+  const Image im = draw(s, {0, 1, 2}, "shells_in_order");
+  const glm::vec3 want = expected_centre();
+  for (int dy = -4; dy <= 4; dy += 2)
+    for (int dx = -4; dx <= 4; dx += 2) {
+      const std::uint8_t* p = im.pixel(kSize / 2 + dx, kSize / 2 + dy);
+      for (int ch = 0; ch < 3; ++ch)
+        EXPECT_NEAR(p[ch] / 255.0, want[ch], 3 / 255.0)
+            << "channel " << ch << " at " << dx << ", " << dy;
+    }
+}
+
+// Fig. 3a: drawn out to in, the depth of the outer shell hides everything inside it.
+TEST(Transparency, TheWrongOrderLosesTheCore) {
+  const Shells s = shells();
+  const Image im = draw(s, {2, 1, 0}, "shells_out_to_in");
+  const std::uint8_t* p = im.pixel(kSize / 2, kSize / 2);
+  const glm::vec3 want = expected_centre();
+  EXPECT_GT(std::abs(p[0] / 255.0 - want.r), 0.1) << "the order made no difference";
+  // Only the green shell over the white background is left.
+  const glm::vec3 green_over_white = 0.4f * glm::vec3(0.1f, 0.7f, 0.1f) + 0.6f * glm::vec3(1);
+  EXPECT_NEAR(p[0] / 255.0, green_over_white.r, 3 / 255.0);
+}
+
+// A hollow translucent shell (outer surface facing out, inner facing in, one object): the inner
+// surface's contour is a silhouette hidden behind the shell's own near side; not one pixel of it
+// may be ink, while the outer contour is drawn.
+TEST(Transparency, ATranslucentShellHidesItsOwnHiddenLines) {
+  PointSet shell = test::fibonacci_sphere({0, 0, 0}, 20, 160000);
+  const PointSet inner = test::fibonacci_sphere({0, 0, 0}, 12, 57600);
+  for (std::size_t k = 0; k < inner.size(); ++k) {
+    shell.positions.push_back(inner.positions[k]);
+    shell.normals.push_back(-inner.normals[k]);
+  }
+  const Camera c = along_y();
+  const ViewDisks l = classify(shell, c, {kSize, kSize}, plain({0.3f, 0.5f, 0.9f, 0.4f}));
+  Image im = render_image({l}, c, {1, 1, 1, 1}, kSize, kSize);
+  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
+    write_png(im, std::filesystem::path(keep) / "hollow_shell.png");
+  std::size_t inner_ink = 0, outer_ink = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const double r = std::hypot(x + 0.5 - kSize / 2.0, y + 0.5 - kSize / 2.0) / 8.0;
+      const bool ink = im.pixel(x, y)[0] < 60 && im.pixel(x, y)[2] < 60;
+      if (ink && std::abs(r - 12) < 1.0) ++inner_ink;
+      if (ink && std::abs(r - 20) < 1.0) ++outer_ink;
+    }
+  EXPECT_EQ(inner_ink, 0u) << "the inner contour shines through the shell";
+  EXPECT_GT(outer_ink, 500u);
+}
+
+}  // namespace
+}  // namespace fabrica::gl
