@@ -6,6 +6,7 @@
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
+#include "fabrica/illustrate/scene.h"
 #include "progress.h"
 #include "view.h"
 
@@ -25,6 +26,8 @@ options:
   --width W, --height H   image size in pixels (default: the scene's [output])
   --dpi D                 print resolution stored in the image (default: the scene's, 300)
   --view NAME             anterior, posterior, left, right, superior or inferior
+  --explain               print the scene with every value resolved (role defaults
+                          included) as TOML, and render nothing
   --quiet, -q             print nothing but errors
 )";
 
@@ -37,6 +40,7 @@ int render_command(int argc, char** argv) {
   declare_view_options(args);
   args.value("--dpi");
   args.flag("--quiet", "-q");
+  args.flag("--explain");
   args.parse(argc, argv, 2);
   if (args.has("--help")) {
     std::fputs(kHelp, stdout);
@@ -45,6 +49,10 @@ int render_command(int argc, char** argv) {
   const FileLoc cmd("command line");
   if (args.positional().size() != 1)
     throw Error(cmd, "fabrica render takes one SCENE.toml (see --help)");
+  if (args.has("--explain")) {
+    std::fputs(save_scene(load_scene(args.positional()[0])).c_str(), stdout);
+    return 0;
+  }
   const auto out = args.get("--output");
   if (!out) throw Error(cmd, "missing -o OUT.png");
   const fs::path out_path = *out;

@@ -201,6 +201,7 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
     if (!o.labels.empty()) throw r.error("threshold", "give labels or threshold, not both");
   }
   o.role = r.choice("role", "", {"focus", "context", "container"});
+  apply_role(o);  // the role's defaults; every key below may override them
   o.style = r.choice("style", o.style, {"points", "polygons"});
   o.shading =
       r.choice("shading", o.shading, {"standard", "halftone", "cool-warm", "discrete", "none"});
@@ -242,6 +243,26 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
 }
 
 }  // namespace
+
+void apply_role(ObjectSpec& o) {
+  if (o.role == "focus") {  // saturated warm colour, halftone, opaque, the thickest line
+    o.color = *parse_color("#c8321e");
+    o.shading = "halftone";
+    o.opacity = 1;
+    o.silhouette.scale = 1.5;
+    o.silhouette.width = 3;
+  } else if (o.role == "context") {  // a cooler colour, cool-to-warm, outlined
+    o.color = *parse_color("#7f9fc8");
+    o.shading = "cool-warm";
+    o.opacity = 1;
+    o.silhouette.width = 2;
+  } else if (o.role == "container") {  // very translucent, light skin-like, standard, thin line
+    o.color = *parse_color("#f0d2b4");
+    o.shading = "standard";
+    o.opacity = 0.25;
+    o.silhouette.width = 1;
+  }
+}
 
 bool ObjectSpec::operator==(const ObjectSpec& o) const {
   return name == o.name && source == o.source && labels == o.labels && threshold == o.threshold &&

@@ -246,5 +246,17 @@ TEST(RenderCli, ABadSceneIsOneLineNamingTheKeyAndWritesNothing) {
   fs::remove(scene);
 }
 
+// `fabrica render --explain`: the scene with every value resolved, the roles' defaults included,
+// as TOML that loads again; nothing is rendered.
+TEST(RenderCli, ExplainPrintsTheResolvedScene) {
+  ProcessResult r =
+      run({FABRICA_BIN, "render", std::string(FABRICA_SCENES) + "/brain.toml", "--explain"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("role = 'focus'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("width = 3.0"), std::string::npos) << "the focus role's line width";
+  EXPECT_NE(r.out.find("[object.shade]"), std::string::npos);
+  EXPECT_TRUE(r.err.empty()) << r.err;
+}
+
 }  // namespace
 }  // namespace fabrica::test

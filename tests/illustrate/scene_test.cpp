@@ -202,6 +202,36 @@ TEST(Scenes, ShadeKeysAreChecked) {
   EXPECT_NE(error("{ levles = 3 }").find("levles"), std::string::npos);
 }
 
+TEST(Roles, SetThePapersDefaultsAndEveryOneCanBeOverridden) {
+  const std::string src = "source = \"" FABRICA_SCENES "/brain.toml\"\n";
+  const Scene s =
+      parse_scene("[[object]]\nrole = \"focus\"\n" + src + "[[object]]\nrole = \"context\"\n" +
+                      src + "[[object]]\nrole = \"container\"\n" + src +
+                      "[[object]]\nrole = \"container\"\nopacity = 0.6\n"
+                      "shading = \"discrete\"\ncolor = \"#123456\"\n" +
+                      src + "[[object]]\n" + src,
+                  "roles.toml");
+  ASSERT_EQ(s.objects.size(), 5u);
+  const ObjectSpec &focus = s.objects[0], &context = s.objects[1], &container = s.objects[2],
+                   &tuned = s.objects[3], &none = s.objects[4];
+  EXPECT_EQ(format_color(focus.color), "#c8321e");
+  EXPECT_EQ(focus.shading, "halftone");
+  EXPECT_DOUBLE_EQ(focus.silhouette.width, 3);
+  EXPECT_GT(focus.silhouette.width, context.silhouette.width);  // the thickest line
+  EXPECT_GT(context.silhouette.width, container.silhouette.width);
+  EXPECT_EQ(context.shading, "cool-warm");
+  EXPECT_EQ(container.shading, "standard");
+  EXPECT_DOUBLE_EQ(container.opacity, 0.25);
+  EXPECT_DOUBLE_EQ(tuned.opacity, 0.6);
+  EXPECT_EQ(tuned.shading, "discrete");
+  EXPECT_EQ(format_color(tuned.color), "#123456");
+  EXPECT_DOUBLE_EQ(tuned.silhouette.width, 1);  // the role's, not overridden
+  EXPECT_EQ(none.shading, "halftone");          // no role: the plain defaults
+  EXPECT_EQ(format_color(none.color), "#cccccc");
+  // Saved with their resolved values, they load the same.
+  EXPECT_EQ(parse_scene(save_scene(s), "roles.toml"), s);
+}
+
 TEST(Colors, ParseAndFormat) {
   EXPECT_EQ(format_color(*parse_color("#C8321E")), "#c8321e");
   EXPECT_EQ(format_color(*parse_color("#c8321e80")), "#c8321e80");

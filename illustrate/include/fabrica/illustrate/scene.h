@@ -112,6 +112,13 @@ Scene parse_scene(const std::string& text, const std::filesystem::path& path);
 // TOML text that parse_scene reads back to an equal scene.
 std::string save_scene(const Scene& scene);
 
+// The 2006 paper's defaults for the object's role (Sec. 2.3): focus a saturated warm colour,
+// halftone, opaque, the thickest silhouette (scale 1.5, 3 px); context a cooler colour,
+// cool-to-warm, outlined; container very translucent (0.25), a light skin-like colour, standard
+// shading, a thin line. No role: nothing changes. load_scene() applies them before the object's
+// own keys, so every default can be overridden.
+void apply_role(ObjectSpec& object);
+
 // The method's parameters for one scene object (its colours, T_sil, S_all, S_sil, pen width,
 // halftone and opacity), with `light` (world, toward the light; absent: the default light).
 DiskParams disk_params(const ObjectSpec& object, const std::optional<glm::dvec3>& light = {});
