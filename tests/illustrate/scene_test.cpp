@@ -232,6 +232,15 @@ TEST(Roles, SetThePapersDefaultsAndEveryOneCanBeOverridden) {
   EXPECT_EQ(parse_scene(save_scene(s), "roles.toml"), s);
 }
 
+TEST(Scenes, TheContainerSceneLoadsWithItsRoles) {
+  Scene s = load_scene(FABRICA_SCENES "/container.toml");
+  ASSERT_EQ(s.objects.size(), 4u);
+  EXPECT_EQ(s.objects[3].role, "container");
+  EXPECT_DOUBLE_EQ(s.objects[3].opacity, 0.25);
+  ASSERT_TRUE(s.objects[3].threshold);
+  EXPECT_EQ(s.objects[1].shading, "cool-warm");
+}
+
 TEST(Colors, ParseAndFormat) {
   EXPECT_EQ(format_color(*parse_color("#C8321E")), "#c8321e");
   EXPECT_EQ(format_color(*parse_color("#c8321e80")), "#c8321e80");
