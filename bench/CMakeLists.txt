@@ -10,3 +10,7 @@ fabrica_module(bench_extract)
 add_executable(bench_render render_bench.cpp)
 target_link_libraries(bench_render PRIVATE fabrica::glrender)
 fabrica_module(bench_render)
+
+add_executable(bench_compose compose_bench.cpp)
+target_link_libraries(bench_compose PRIVATE fabrica::glrender fabrica::extract)
+fabrica_module(bench_compose)

@@ -1,0 +1,119 @@
+// Multi-object frame time (issue 5): a scene's objects drawn together by the offscreen renderer,
+// against the sum of each drawn alone, same size and camera; medians of --frames frames. Objects
+// with labels or a threshold on a volume (the scenes in scenes/ are).
+//
+// usage: bench_compose SCENE.toml [--frames F] [--width W] [--height H]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fabrica/extract/selection.h"
+#include "fabrica/extract/surface.h"
+#include "fabrica/extract/volume.h"
+#include "fabrica/glrender/offscreen.h"
+#include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/scene.h"
+
+using namespace fabrica;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+PointSet points_of(const ObjectSpec& o,
+                   std::map<std::string, std::shared_ptr<LabelVolume>>& cache) {
+  if (o.threshold) {
+    IntensityVolume v = read_intensity_volume(o.source);
+    return surface_points(threshold_mask(v, o.threshold->first, o.threshold->second), v.grid);
+  }
+  auto& v = cache[o.source.string()];
+  if (!v) v = std::make_shared<LabelVolume>(read_label_volume(o.source));
+  Selection sel;
+  sel.labels = o.labels;
+  LabelSets sets;
+  resolve(sel, *v, label_counts(v->labels), sets);
+  return std::move(surface_points(v->labels, v->grid, sets)[0]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: bench_compose SCENE.toml [--frames F] [--width W] [--height H]\n");
+    return 2;
+  }
+  int frames = 7, w = 1920, h = 1080;
+  for (int k = 2; k + 1 < argc; k += 2) {
+    const std::string a = argv[k];
+    const int v = std::atoi(argv[k + 1]);
+    if (a == "--frames")
+      frames = std::max(1, v);
+    else if (a == "--width")
+      w = v;
+    else if (a == "--height")
+      h = v;
+  }
+  const Scene scene = load_scene(argv[1]);
+  std::map<std::string, std::shared_ptr<LabelVolume>> cache;
+  std::vector<PointSet> points;
+  Bounds bounds;
+  for (const auto& o : scene.objects) {
+    points.push_back(points_of(o, cache));
+    const Bounds b = points.back().bounds();
+    bounds.add(b.lo);
+    bounds.add(b.hi);
+  }
+  const Camera camera = frame(scene.camera.view.value_or(AnatomicalView::left), bounds,
+                              double(w) / h, scene.camera.projection, scene.camera.fov_deg);
+  std::vector<double> opacity;
+  std::vector<Bounds> object_bounds;
+  for (std::size_t n = 0; n < points.size(); ++n) {
+    opacity.push_back(scene.objects[n].opacity);
+    object_bounds.push_back(points[n].bounds());
+  }
+  std::vector<ViewDisks> layers;
+  for (std::size_t n : composition_order(opacity, object_bounds))
+    layers.push_back(classify(points[n], camera, {w, h},
+                              disk_params(scene.objects[n], world_light(scene.light, camera)),
+                              static_cast<int>(n)));
+  gl::OffscreenRenderer renderer(w, h);
+  auto time = [&](const std::vector<ViewDisks>& l) {
+    renderer.render(l, camera, scene.output.background);  // warm-up
+    std::vector<double> t;
+    for (int f = 0; f < frames; ++f) {
+      const auto t0 = Clock::now();
+      renderer.render(l, camera, scene.output.background);
+      t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+    return median(t);
+  };
+  const double together = time(layers);
+  double alone = 0;
+  std::printf("renderer: %s, %d x %d, %d frames\n", renderer.renderer().c_str(), w, h, frames);
+  for (const auto& l : layers) {
+    const double ms = time({l});
+    alone += ms;
+    std::printf(
+        "  %-16s %-9s %8zu disks %8.1f ms alone\n",
+        scene.objects[static_cast<std::size_t>(l.occluders.empty() ? 0 : l.occluders[0].object)]
+            .name.c_str(),
+        scene.objects[static_cast<std::size_t>(l.occluders.empty() ? 0 : l.occluders[0].object)]
+            .shading.c_str(),
+        l.occluders.size() + l.silhouettes.size() + l.halftone.size(), ms);
+  }
+  std::printf("together %.1f ms, sum alone %.1f ms, ratio %.2f\n", together, alone,
+              together / alone);
+  return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "bench_compose: %s\n", e.what());
+  return 1;
+}
