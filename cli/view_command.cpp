@@ -51,20 +51,8 @@ int view_command(int argc, char** argv) {
   o.frames = static_cast<int>(args.integer("--frames", o.frames));
   if (o.frames < 1) throw Error(cmd, "--frames must be at least 1");
   const bool quiet = args.has("--quiet");
-  // The window's own size frames the first view (prepare_view reads --width and --height).
   PreparedView v = prepare_view(args.positional()[0], args, 16384, quiet);
-  Camera first = v.camera;
-  if (!args.get("--width") && !args.get("--height") && !v.scene.camera.eye) {
-    Bounds bounds;
-    for (const auto& p : v.points) {
-      const Bounds b = p.bounds();
-      bounds.add(b.lo);
-      bounds.add(b.hi);
-    }
-    first = frame(v.scene.camera.view.value_or(AnatomicalView::left), bounds,
-                  double(o.width) / o.height, v.scene.camera.projection, v.scene.camera.fov_deg);
-  }
-  gl::run_window(v.scene, v.points, first, o);
+  gl::run_window(v.scene, v.points, v.camera, o);
   if (!quiet && !o.screenshot.empty()) std::printf("wrote %s\n", o.screenshot.c_str());
   return 0;
 }

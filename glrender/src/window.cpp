@@ -77,6 +77,17 @@ void zoom(Camera& c, double steps) {
     c.eye = c.target + (c.eye - c.target) * f;
 }
 
+// The panel's width, and a camera framing `bounds` in the part of the window right of it.
+constexpr float kPanelWidth = 330, kPanelMargin = 8;
+Camera framed_beside_panel(AnatomicalView view, const Bounds& bounds, int w, int h,
+                           Projection projection, double fov_deg) {
+  const int panel = static_cast<int>(kPanelWidth + 2 * kPanelMargin);
+  const int free_w = std::max(w - panel, w / 2);
+  Camera c = frame(view, bounds, double(free_w) / h, projection, fov_deg);
+  pan(c, (w - free_w) / 2.0, 0, h);  // the camera moves left: the subject moves right
+  return c;
+}
+
 bool slider(const char* label, double* v, double lo, double hi, const char* format = "%.3f") {
   return ImGui::SliderScalar(label, ImGuiDataType_Double, v, &lo, &hi, format);
 }
@@ -125,6 +136,10 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
   Camera camera = first;
   int fb_w = 0, fb_h = 0;
   glfwGetFramebufferSize(window.get(), &fb_w, &fb_h);
+  // A named view (or the default) is framed beside the panel; an explicit eye is kept.
+  if (!scene.camera.eye && fb_w > 0 && fb_h > 0)
+    camera = framed_beside_panel(scene.camera.view.value_or(AnatomicalView::left), bounds, fb_w,
+                                 fb_h, first.projection, first.fov_deg);
   auto drawer = std::make_unique<Drawer>(std::max(fb_w, 1), std::max(fb_h, 1), false);
   std::vector<ViewDisks> layers(points.size());
   std::unique_ptr<bool[]> visible(new bool[points.size()]);
@@ -182,8 +197,9 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
       }
     }
 
-    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(330, io.DisplaySize.y - 16), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowPos(ImVec2(kPanelMargin, kPanelMargin), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(kPanelWidth, io.DisplaySize.y - 2 * kPanelMargin),
+                             ImGuiCond_FirstUseEver);
     ImGui::Begin("Fabrica");
     ImGui::TextUnformatted("View");
     static const AnatomicalView views[] = {AnatomicalView::anterior, AnatomicalView::posterior,
@@ -192,7 +208,7 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
     for (int k = 0; k < 6; ++k) {
       if (k % 3) ImGui::SameLine();
       if (ImGui::Button(to_string(views[k]).c_str(), ImVec2(95, 0))) {
-        camera = frame(views[k], bounds, double(w) / h, camera.projection, camera.fov_deg);
+        camera = framed_beside_panel(views[k], bounds, w, h, camera.projection, camera.fov_deg);
         dirty = true;
       }
     }

@@ -21,7 +21,8 @@ struct WindowOptions {
   int frames = 3;
 };
 
-// Shows `scene` (its objects' points in `points`, one per object; the first view `camera`)
+// Shows `scene` (its objects' points in `points`, one per object; the first view `camera`, or,
+// when the scene names a view rather than an eye, that view framed beside the panel)
 // until the window is closed. The panel edits `scene` in place: "Save scene" writes it back to
 // scene.file (atomically, camera included), "Snapshot" renders the view offscreen at any size to
 // a PNG. Throws Error when no window can be opened (no display) or OpenGL 4.5 core is missing.
