@@ -77,7 +77,7 @@ int main(int argc, char** argv) try {
   std::vector<double> opacity;
   std::vector<Bounds> object_bounds;
   for (std::size_t n = 0; n < points.size(); ++n) {
-    opacity.push_back(scene.objects[n].opacity);
+    opacity.push_back(scene.objects[n].opacity * scene.objects[n].color.a);
     object_bounds.push_back(points[n].bounds());
   }
   std::vector<ViewDisks> layers;

@@ -114,7 +114,7 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
   std::vector<double> opacity;
   std::vector<Bounds> object_bounds;
   for (std::size_t n = 0; n < scene.objects.size(); ++n) {
-    opacity.push_back(scene.objects[n].opacity);
+    opacity.push_back(scene.objects[n].opacity * scene.objects[n].color.a);
     object_bounds.push_back(v.points[n].bounds());
   }
   v.order = composition_order(opacity, object_bounds);

@@ -51,6 +51,7 @@ int view_command(int argc, char** argv) {
   o.frames = static_cast<int>(args.integer("--frames", o.frames));
   if (o.frames < 1) throw Error(cmd, "--frames must be at least 1");
   const bool quiet = args.has("--quiet");
+  gl::check_display();  // before the extraction, which takes a while
   PreparedView v = prepare_view(args.positional()[0], args, 16384, quiet);
   gl::run_window(v.scene, v.points, v.camera, o);
   if (!quiet && !o.screenshot.empty()) std::printf("wrote %s\n", o.screenshot.c_str());

@@ -78,14 +78,19 @@ void zoom(Camera& c, double steps) {
 }
 
 // The panel's width, and a camera framing `bounds` in the part of the window right of it.
+// The panel's width (ImGui units), and the part of a w-pixel-wide window right of it.
 constexpr float kPanelWidth = 330, kPanelMargin = 8;
-Camera framed_beside_panel(AnatomicalView view, const Bounds& bounds, int w, int h,
-                           Projection projection, double fov_deg) {
-  const int panel = static_cast<int>(kPanelWidth + 2 * kPanelMargin);
-  const int free_w = std::max(w - panel, w / 2);
-  Camera c = frame(view, bounds, double(free_w) / h, projection, fov_deg);
-  pan(c, (w - free_w) / 2.0, 0, h);  // the camera moves left: the subject moves right
-  return c;
+int free_width(int w, float framebuffer_scale) {
+  const int panel = static_cast<int>((kPanelWidth + 2 * kPanelMargin) * framebuffer_scale);
+  return std::max(w - panel, w / 2);
+}
+
+// The camera the window draws with: the user's, moved so that its target sits in the middle
+// of the part right of the panel. Snapshots and saved scenes use the user's camera itself.
+Camera beside_panel(const Camera& c, int w, int h, float framebuffer_scale) {
+  Camera shown = c;
+  pan(shown, (w - free_width(w, framebuffer_scale)) / 2.0, 0, h);  // the subject moves right
+  return shown;
 }
 
 bool slider(const char* label, double* v, double lo, double hi, const char* format = "%.3f") {
@@ -93,6 +98,8 @@ bool slider(const char* label, double* v, double lo, double hi, const char* form
 }
 
 }  // namespace
+
+void check_display() { GlfwSession glfw; }
 
 void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera& first,
                 const WindowOptions& options) {
@@ -138,8 +145,8 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
   glfwGetFramebufferSize(window.get(), &fb_w, &fb_h);
   // A named view (or the default) is framed beside the panel; an explicit eye is kept.
   if (!scene.camera.eye && fb_w > 0 && fb_h > 0)
-    camera = framed_beside_panel(scene.camera.view.value_or(AnatomicalView::left), bounds, fb_w,
-                                 fb_h, first.projection, first.fov_deg);
+    camera = frame(scene.camera.view.value_or(AnatomicalView::left), bounds,
+                   double(free_width(fb_w, 1.0f)) / fb_h, first.projection, first.fov_deg);
   auto drawer = std::make_unique<Drawer>(std::max(fb_w, 1), std::max(fb_h, 1), false);
   std::vector<ViewDisks> layers(points.size());
   std::unique_ptr<bool[]> visible(new bool[points.size()]);
@@ -157,7 +164,7 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
     std::vector<ViewDisks> out;
     const auto light = world_light(scene.light, c);
     std::vector<double> opacity;
-    for (const auto& o : scene.objects) opacity.push_back(o.opacity);
+    for (const auto& o : scene.objects) opacity.push_back(o.opacity * o.color.a);
     for (std::size_t n : composition_order(opacity, object_bounds))
       if (visible[n])
         out.push_back(classify(points[n], c, {w, h}, disk_params(scene.objects[n], light),
@@ -169,7 +176,10 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
     glfwPollEvents();
     int w = 0, h = 0;
     glfwGetFramebufferSize(window.get(), &w, &h);
-    if (w <= 0 || h <= 0) continue;  // minimised
+    if (w <= 0 || h <= 0) {  // minimised: wait for the window to come back
+      glfwWaitEvents();
+      continue;
+    }
     if (w != fb_w || h != fb_h) {
       fb_w = w, fb_h = h;
       drawer->resize(w, h);
@@ -180,6 +190,7 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
     ImGui::NewFrame();
 
     ImGuiIO& io = ImGui::GetIO();
+    const float scale = io.DisplayFramebufferScale.x > 0 ? io.DisplayFramebufferScale.x : 1.0f;
     if (!io.WantCaptureMouse) {
       const double sx = double(w) / std::max(1.0f, io.DisplaySize.x);  // framebuffer pixels
       if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
@@ -208,7 +219,8 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
     for (int k = 0; k < 6; ++k) {
       if (k % 3) ImGui::SameLine();
       if (ImGui::Button(to_string(views[k]).c_str(), ImVec2(95, 0))) {
-        camera = framed_beside_panel(views[k], bounds, w, h, camera.projection, camera.fov_deg);
+        camera = frame(views[k], bounds, double(free_width(w, scale)) / h, camera.projection,
+                       camera.fov_deg);
         dirty = true;
       }
     }
@@ -329,12 +341,12 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
 
     if (dirty) {
       const auto t0 = Clock::now();
-      layers = classify_all(w, h, camera);
+      layers = classify_all(w, h, beside_panel(camera, w, h, scale));
       classify_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
       dirty = false;
     }
     const auto t1 = Clock::now();
-    drawer->draw(layers, camera, scene.output.background);
+    drawer->draw(layers, beside_panel(camera, w, h, scale), scene.output.background);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, drawer->framebuffer());
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);

@@ -42,9 +42,10 @@ TEST(ViewCli, AWindowUnderXvfbShowsTheSceneAndItsPanel) {
   fs::remove(shot);
 }
 
+// Before any slow work: the scene is not even read.
 TEST(ViewCli, WithoutADisplayItSaysSoInOneLine) {
-  ProcessResult r = run({FABRICA_BIN, "view", std::string(FABRICA_SCENES) + "/brain.toml"},
-                        {"DISPLAY=", "WAYLAND_DISPLAY="});
+  ProcessResult r =
+      run({FABRICA_BIN, "view", "/nonexistent/scene.toml"}, {"DISPLAY=", "WAYLAND_DISPLAY="});
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "not one line: " << r.err;
   EXPECT_NE(r.err.find("cannot open a window"), std::string::npos) << r.err;

@@ -38,13 +38,13 @@ struct Shells {
   std::vector<double> opacity;
 };
 
-// An opaque red core (r = 8 mm) inside a blue shell (r = 14, alpha 0.5) inside a green one
-// (r = 20, alpha 0.4).
+// Listed outermost first: a green shell (r = 20 mm, alpha 0.4) round a blue one (r = 14, alpha
+// 0.5) round an opaque red core (r = 8).
 Shells shells() {
   Shells s;
-  const double radius[] = {8, 14, 20};
+  const double radius[] = {20, 14, 8};
   const glm::vec4 colour[] = {
-      {0.8f, 0.1f, 0.1f, 1}, {0.1f, 0.1f, 0.8f, 0.5f}, {0.1f, 0.7f, 0.1f, 0.4f}};
+      {0.1f, 0.7f, 0.1f, 0.4f}, {0.1f, 0.1f, 0.8f, 0.5f}, {0.8f, 0.1f, 0.1f, 1}};
   for (int k = 0; k < 3; ++k) {
     s.points.push_back(
         test::fibonacci_sphere({0, 0, 0}, radius[k], int(400 * radius[k] * radius[k])));
@@ -78,11 +78,10 @@ TEST(Transparency, TheCoreShowsThroughItsShellsTintedByThem) {
   const Shells s = shells();
   std::vector<Bounds> bounds;
   for (const auto& p : s.points) bounds.push_back(p.bounds());
-  // Given outermost first, the order puts the core first and the shells in to out.
-  const std::vector<std::size_t> order = composition_order(
-      {s.opacity[2], s.opacity[1], s.opacity[0]}, {bounds[2], bounds[1], bounds[0]});
-  ASSERT_EQ(order, (std::vector<std::size_t>{2, 1, 0}));  // core, blue shell, green shell
-  const Image im = draw(s, {0, 1, 2}, "shells_in_order");
+  // Listed outermost first, the order puts the core first and the shells in to out.
+  const std::vector<std::size_t> order = composition_order(s.opacity, bounds);
+  ASSERT_EQ(order, (std::vector<std::size_t>{2, 1, 0}));
+  const Image im = draw(s, order, "shells_in_order");
   const glm::vec3 want = expected_centre();
   for (int dy = -4; dy <= 4; dy += 2)
     for (int dx = -4; dx <= 4; dx += 2) {
@@ -96,7 +95,7 @@ TEST(Transparency, TheCoreShowsThroughItsShellsTintedByThem) {
 // Fig. 3a: drawn out to in, the depth of the outer shell hides everything inside it.
 TEST(Transparency, TheWrongOrderLosesTheCore) {
   const Shells s = shells();
-  const Image im = draw(s, {2, 1, 0}, "shells_out_to_in");
+  const Image im = draw(s, {0, 1, 2}, "shells_out_to_in");
   const std::uint8_t* p = im.pixel(kSize / 2, kSize / 2);
   const glm::vec3 want = expected_centre();
   EXPECT_GT(std::abs(p[0] / 255.0 - want.r), 0.1) << "the order made no difference";
@@ -120,15 +119,25 @@ TEST(Transparency, ATranslucentShellHidesItsOwnHiddenLines) {
   Image im = render_image({l}, c, {1, 1, 1, 1}, kSize, kSize);
   if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
     write_png(im, std::filesystem::path(keep) / "hollow_shell.png");
-  std::size_t inner_ink = 0, outer_ink = 0;
+  // Blended once: the near surface over white, not the far one as well.
+  const glm::vec3 once = 0.4f * glm::vec3(0.3f, 0.5f, 0.9f) + 0.6f * glm::vec3(1);
+  std::size_t inner_ink = 0, outer_ink = 0, tinted = 0, near_inner = 0;
   for (int y = 0; y < kSize; ++y)
     for (int x = 0; x < kSize; ++x) {
       const double r = std::hypot(x + 0.5 - kSize / 2.0, y + 0.5 - kSize / 2.0) / 8.0;
       const bool ink = im.pixel(x, y)[0] < 60 && im.pixel(x, y)[2] < 60;
       if (ink && std::abs(r - 12) < 1.0) ++inner_ink;
+      if (std::abs(r - 12) < 1.0) {
+        ++near_inner;
+        const std::uint8_t* p = im.pixel(x, y);
+        tinted += std::abs(p[0] / 255.0 - once.r) < 3 / 255.0 &&
+                  std::abs(p[1] / 255.0 - once.g) < 3 / 255.0 &&
+                  std::abs(p[2] / 255.0 - once.b) < 3 / 255.0;
+      }
       if (ink && std::abs(r - 20) < 1.0) ++outer_ink;
     }
   EXPECT_EQ(inner_ink, 0u) << "the inner contour shines through the shell";
+  EXPECT_GE(tinted, near_inner * 95 / 100) << "the shell is not one blend of its near surface";
   EXPECT_GT(outer_ink, 500u);
 }
 

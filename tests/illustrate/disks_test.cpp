@@ -110,7 +110,13 @@ TEST(Styles, StandardDiffuseDarkensMonotonicallyAwayFromTheLight) {
   DiskParams p;
   p.shading = Shading::standard;
   p.object_colour = {0.8f, 0.3f, 0.2f, 1};
-  EXPECT_LT(shaded_colour(-1, p).r, 0.8f * 0.6f);
+  // Where the light does not reach: the ambient share of the colour, on linear values.
+  auto lin = [](double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); };
+  auto srgb = [](double c) {
+    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
+  };
+  EXPECT_NEAR(shaded_colour(-1, p).r, srgb(0.2 * lin(0.8)), 1e-5);
+  EXPECT_NEAR(shaded_colour(1, p).r, 0.8, 1e-5);
   EXPECT_EQ(shaded_colour(-1, p), shaded_colour(0, p));  // no light behind the terminator
 }
 
@@ -121,6 +127,13 @@ TEST(Styles, DiscreteShadingHasExactlyKShades) {
       shades.insert({d.colour.r, d.colour.g, d.colour.b});
     EXPECT_EQ(shades.size(), std::size_t(k)) << "k = " << k;
   }
+  // Toon (k = 2): one shade below L = 1/2, the other above.
+  DiskParams toon;
+  toon.shading = Shading::discrete;
+  toon.levels = 2;
+  EXPECT_EQ(shaded_colour(0.49, toon), shaded_colour(-0.5, toon));
+  EXPECT_EQ(shaded_colour(0.51, toon), shaded_colour(1.0, toon));
+  EXPECT_NE(shaded_colour(0.49, toon), shaded_colour(0.51, toon));
 }
 
 TEST(Styles, CoolToWarmIsWarmOnTheLitSideAndCoolOnTheOther) {
@@ -208,6 +221,12 @@ TEST(Noise, TurbulenceIsInRangeAndCoherentAtItsScale) {
   EXPECT_GE(lo, 0.0);
   EXPECT_LE(hi, 1.0);
   EXPECT_GT(hi - lo, 0.4) << "barely varies";
+  // Centred: the modulation 2t - 1 neither darkens nor lightens an object overall.
+  double mean = 0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k)
+    mean += 2 * turbulence(glm::dvec3(k * 1.37, k * 0.51, k * -0.83), p) - 1;
+  EXPECT_NEAR(mean / n, 0.0, 0.03);
 }
 
 TEST(Disks, HalftoneAreaTwoCoversTheModelAndZeroOnlyTheSideAwayFromTheLight) {

@@ -26,6 +26,9 @@ struct WindowOptions {
 // until the window is closed. The panel edits `scene` in place: "Save scene" writes it back to
 // scene.file (atomically, camera included), "Snapshot" renders the view offscreen at any size to
 // a PNG. Throws Error when no window can be opened (no display) or OpenGL 4.5 core is missing.
+// Throws the Error run_window() would when there is no display, before any slow work.
+void check_display();
+
 void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera& camera,
                 const WindowOptions& options = {});
 

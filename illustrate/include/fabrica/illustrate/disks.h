@@ -102,8 +102,8 @@ double halftone_scale(double diffuse, const DiskParams& params);
 // + (1 - blend) x lerp(0, kd, i / (n - 1)). Alpha is the object colour's.
 glm::vec4 shaded_colour(double diffuse, const DiskParams& params);
 
-// The turbulence in [0, 1] at a world point (four octaves of glm::perlin, absolute values),
-// for `params.noise_scale` and `params.noise_seed`.
+// The turbulence in [0, 1] at a world point (four octaves of glm::perlin, absolute values,
+// centred on 1/2), for `params.noise_scale` and `params.noise_seed`.
 double turbulence(const glm::dvec3& point, const DiskParams& params);
 
 // The order in which to draw objects (the 2006 paper's, Fig. 3): opaque objects first, in the
