@@ -12,9 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "fabrica/extract/selection.h"
-#include "fabrica/extract/surface.h"
-#include "fabrica/extract/volume.h"
+#include "fabrica/extract/scene_objects.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/scene.h"
@@ -27,21 +25,6 @@ namespace {
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
-}
-
-PointSet points_of(const ObjectSpec& o,
-                   std::map<std::string, std::shared_ptr<LabelVolume>>& cache) {
-  if (o.threshold) {
-    IntensityVolume v = read_intensity_volume(o.source);
-    return surface_points(threshold_mask(v, o.threshold->first, o.threshold->second), v.grid);
-  }
-  auto& v = cache[o.source.string()];
-  if (!v) v = std::make_shared<LabelVolume>(read_label_volume(o.source));
-  Selection sel;
-  sel.labels = o.labels;
-  LabelSets sets;
-  resolve(sel, *v, label_counts(v->labels), sets);
-  return std::move(surface_points(v->labels, v->grid, sets)[0]);
 }
 
 }  // namespace
@@ -63,11 +46,11 @@ int main(int argc, char** argv) try {
       h = v;
   }
   const Scene scene = load_scene(argv[1]);
-  std::map<std::string, std::shared_ptr<LabelVolume>> cache;
+  SceneVolumes volumes;
   std::vector<PointSet> points;
   Bounds bounds;
   for (const auto& o : scene.objects) {
-    points.push_back(points_of(o, cache));
+    points.push_back(volumes.points(o));
     const Bounds b = points.back().bounds();
     bounds.add(b.lo);
     bounds.add(b.hi);

@@ -1,48 +1,13 @@
 #include "view.h"
 
-#include <cctype>
 #include <cstdio>
-#include <map>
-#include <memory>
 
-#include "fabrica/extract/selection.h"
-#include "fabrica/extract/surface.h"
-#include "fabrica/extract/volume.h"
+#include "fabrica/extract/scene_objects.h"
 #include "fabrica/illustrate/errors.h"
-#include "fabrica/illustrate/ply.h"
 #include "progress.h"
 
 namespace fabrica::cli {
 namespace fs = std::filesystem;
-namespace {
-
-// The points of one scene object: a PLY point set, or surface points of a volume selection.
-PointSet object_points(const ObjectSpec& o,
-                       std::map<fs::path, std::shared_ptr<LabelVolume>>& volumes) {
-  std::string ext = o.source.extension().string();
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".ply") {
-    PointSet p = read_ply(o.source);
-    if (p.normals.empty()) throw Error(FileLoc(o.source), "point set has no normals");
-    return p;
-  }
-  if (o.threshold) {
-    IntensityVolume v = read_intensity_volume(o.source);
-    return surface_points(threshold_mask(v, o.threshold->first, o.threshold->second), v.grid);
-  }
-  if (o.labels.empty())
-    throw Error(FileLoc(o.source),
-                "object \"" + o.name + "\" needs labels or a threshold to select a structure");
-  auto& v = volumes[o.source];
-  if (!v) v = std::make_shared<LabelVolume>(read_label_volume(o.source));
-  Selection sel;
-  sel.labels = o.labels;
-  LabelSets sets;
-  resolve(sel, *v, label_counts(v->labels), sets);
-  return std::move(surface_points(v->labels, v->grid, sets)[0]);
-}
-
-}  // namespace
 
 std::vector<std::string> PreparedView::names() const {
   std::vector<std::string> n;
@@ -82,10 +47,10 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
   }
 
   ProgressBar bar("extracting", !quiet);
-  std::map<fs::path, std::shared_ptr<LabelVolume>> volumes;
+  SceneVolumes volumes;
   Bounds bounds;
   for (std::size_t n = 0; n < scene.objects.size(); ++n) {
-    v.points.push_back(object_points(scene.objects[n], volumes));
+    v.points.push_back(volumes.points(scene.objects[n]));
     if (v.points.back().empty())
       throw Error(FileLoc(scene.objects[n].source),
                   "object \"" + scene.objects[n].name + "\" has no points");

@@ -9,6 +9,7 @@ add_library(fabrica_extract
   src/label_table.cpp
   src/mesh_io.cpp
   src/nifti_check.cpp
+  src/scene_objects.cpp
   src/selection.cpp
   src/subsample.cpp
   src/surface.cpp
