@@ -7,6 +7,7 @@
 #include "args.h"
 #include "commands.h"
 #include "fabrica/extract/label_table.h"
+#include "fabrica/extract/mesh.h"
 #include "fabrica/extract/selection.h"
 #include "fabrica/extract/subsample.h"
 #include "fabrica/extract/surface.h"
@@ -21,6 +22,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kHelp = R"(usage: fabrica extract VOLUME -o OUT.ply [selection] [options]
+       fabrica extract MESH -o OUT.ply [--spacing MM | --points N] [--seed S]
 
 Surface points and outward normals of segmented structures, in RAS millimetres, written
 as binary PLY (float x y z nx ny nz; spacing and provenance in the header).
@@ -43,7 +45,55 @@ options:
   --threads N          worker threads (default: one per core)
   --quiet, -q          print nothing but errors
   --verbose, -v        print timings
+
+A MESH (OBJ, OFF, PLY with faces, STL, read through OpenMesh; coordinates taken as mm) is
+resampled into a uniform blue-noise point set with normals interpolated from the surface
+(sharp edges keep their sides' normals): --spacing MM between points, or --points N
+(default: one per mm^2 of surface, at least 20000); --seed S picks the sample.
 )";
+
+// `fabrica extract MESH`: the mesh resampled into points.
+int extract_mesh(const fs::path& input, const fs::path& out, const Args& args, bool quiet) {
+  const FileLoc cmd("command line");
+  for (const char* o : {"--label", "--all-labels", "--threshold", "--labels-file", "--smooth",
+                        "--normals", "--no-subvoxel", "--subsample"})
+    if (args.has(o))
+      throw Error(cmd, std::string(o) + " is for volumes; " + input.string() + " is a mesh");
+  if (args.has("--spacing") && args.has("--points"))
+    throw Error(cmd, "give --spacing or --points, not both");
+  ResampleOptions ro;
+  ro.spacing = args.number("--spacing", 0.0);
+  if (args.has("--spacing") && !(ro.spacing > 0)) throw Error(cmd, "--spacing must be positive");
+  const long points = args.integer("--points", 0);
+  if (args.has("--points") && points < 1) throw Error(cmd, "--points must be at least 1");
+  ro.points = static_cast<std::size_t>(points);
+  const long seed = args.integer("--seed", 0);
+  if (seed < 0) throw Error(cmd, "--seed must not be negative");
+  ro.seed = static_cast<std::uint64_t>(seed);
+  AtomicFile file(out);
+  const auto t0 = std::chrono::steady_clock::now();
+  MeshRepairs repairs;
+  const Mesh mesh = read_mesh(input, &repairs);
+  PointSet p = resample(mesh, ro);
+  p.provenance = {"source " + fs::absolute(input).lexically_normal().string(),
+                  "structure mesh resampled, seed " + std::to_string(ro.seed), "frame file mm",
+                  "normals interpolated from the mesh, sharp edges kept", "version 0.1.0"};
+  const std::string bytes = ply_bytes(p);
+  file.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  file.commit();
+  if (!quiet) {
+    std::printf("%s: %zu vertices, %zu triangles, %.0f mm^2 -> %s\n", input.c_str(),
+                mesh.vertices.size(), mesh.triangles.size(), mesh.area(), out.c_str());
+    if (repairs.polygons_split || repairs.degenerate_removed || repairs.duplicates_removed)
+      std::printf(
+          "  repaired: %zu polygons split into triangles, %zu degenerate and %zu repeated "
+          "triangles removed\n",
+          repairs.polygons_split, repairs.degenerate_removed, repairs.duplicates_removed);
+    std::printf("  %zu points  spacing %.3g mm  (%.2f s)\n", p.size(), p.spacing,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return 0;
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -81,6 +131,8 @@ int extract_command(int argc, char** argv) {
   args.value("--spacing");
   args.value("--subsample");
   args.value("--threads");
+  args.value("--points");
+  args.value("--seed");
   args.flag("--quiet", "-q");
   args.flag("--verbose", "-v");
   args.parse(argc, argv, 2);
@@ -96,6 +148,7 @@ int extract_command(int argc, char** argv) {
   if (!out_arg) throw Error(cmd, "missing -o OUT");
   const fs::path out = *out_arg;
   const bool quiet = args.has("--quiet"), verbose = args.has("--verbose") && !quiet;
+  if (is_mesh_file(input)) return extract_mesh(input, out, args, quiet);
   const bool all = args.has("--all-labels");
   const auto threshold = args.get("--threshold");
   if (threshold && (all || args.has("--label")))

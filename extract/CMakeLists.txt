@@ -2,6 +2,8 @@
 # OpenMesh; their headers stay in src/volume_io.cpp and src/mesh_io.cpp.
 find_package(ZLIB REQUIRED)
 find_package(OpenMesh REQUIRED)
+# CGAL (Debian's libcgal-dev, header-only) in src/resample.cpp only.
+find_package(CGAL REQUIRED)
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta ITKIOGDCM)
 
 add_library(fabrica_extract
@@ -9,6 +11,7 @@ add_library(fabrica_extract
   src/label_table.cpp
   src/mesh_io.cpp
   src/nifti_check.cpp
+  src/resample.cpp
   src/scene_objects.cpp
   src/selection.cpp
   src/subsample.cpp
@@ -17,6 +20,6 @@ add_library(fabrica_extract
 )
 add_library(fabrica::extract ALIAS fabrica_extract)
 target_include_directories(fabrica_extract PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} OpenMeshCore ZLIB::ZLIB Threads::Threads)
+target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} OpenMeshCore CGAL::CGAL ZLIB::ZLIB Threads::Threads)
 target_include_directories(fabrica_extract SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 fabrica_module(fabrica_extract)

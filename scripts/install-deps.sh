@@ -9,13 +9,14 @@ packages=(
   # libraries
   libinsighttoolkit5-dev libgdcm-tools libopenmesh-dev zlib1g-dev libglm-dev libtomlplusplus-dev libgtest-dev
   libepoxy-dev libegl-dev libgl-dev libpng-dev libegl-mesa0 libgl1-mesa-dri libopenexr-dev
-  libglfw3-dev libimgui-dev
+  libglfw3-dev libimgui-dev libcgal-dev
   # the tests' outside readers: OpenEXR's exrheader, file(1)
   openexr file
   # the real renderers the exporters write for and drive
   povray
-  # real data: the AAL atlas and other templates with their label tables
-  mricron-data
+  # real data: the AAL atlas and other templates with their label tables; CGAL's demo data
+  # (anatomical meshes: femur, bones, head)
+  mricron-data libcgal-demo
   # benchmark peers (bench/): VTK's discrete flying edges, as 3D Slicer uses it, and its
   # vtkPointGaussianMapper splats, which need an X server (Xvfb, also for the window test)
   python3-vtk9 xvfb xauth

@@ -28,10 +28,20 @@ add_executable(fabrica_extract_tests
   extract/volume_io_test.cpp
   extract/aal_test.cpp
   extract/subsample_test.cpp
+  extract/mesh_test.cpp
 )
 target_include_directories(fabrica_extract_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_link_libraries(fabrica_extract_tests PRIVATE fabrica::extract ${ITK_LIBRARIES} GTest::gtest_main)
-target_compile_definitions(fabrica_extract_tests PRIVATE FABRICA_AAL="${FABRICA_AAL}")
+# CGAL's demo data (Debian's libcgal-demo) holds anatomical meshes in a tarball: the ones the
+# tests use are unpacked into the build tree when it is configured.
+set(FABRICA_CGAL_DATA "/usr/share/doc/libcgal-demo/data.tar.gz" CACHE FILEPATH "CGAL's demo data")
+set(FABRICA_CGAL_MESHES "${CMAKE_CURRENT_BINARY_DIR}/cgal-data/data/meshes")
+if(EXISTS "${FABRICA_CGAL_DATA}" AND NOT EXISTS "${FABRICA_CGAL_MESHES}/head.off")
+  file(ARCHIVE_EXTRACT INPUT "${FABRICA_CGAL_DATA}" DESTINATION "${CMAKE_CURRENT_BINARY_DIR}/cgal-data"
+    PATTERNS data/meshes/femur.off data/meshes/bones.off data/meshes/head.off)
+endif()
+target_compile_definitions(fabrica_extract_tests PRIVATE FABRICA_AAL="${FABRICA_AAL}"
+  FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}")
 fabrica_module(fabrica_extract_tests)
 gtest_discover_tests(fabrica_extract_tests DISCOVERY_TIMEOUT 60)
 
@@ -45,6 +55,7 @@ add_executable(fabrica_cli_tests
 )
 target_link_libraries(fabrica_cli_tests PRIVATE fabrica::illustrate PNG::PNG GTest::gtest_main)
 target_compile_definitions(fabrica_cli_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>" FABRICA_AAL="${FABRICA_AAL}"
+  FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}"
   FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 add_dependencies(fabrica_cli_tests fabrica)
 fabrica_module(fabrica_cli_tests)

@@ -3,8 +3,13 @@
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
+#include <glm/geometric.hpp>
+#include <iterator>
+#include <map>
 #include <sstream>
+#include <vector>
 
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
@@ -68,6 +73,162 @@ MeshInfo read_mesh_info(const fs::path& path) {
     info.bounds.add(glm::vec3(p[0], p[1], p[2]));
   }
   return info;
+}
+
+namespace {
+
+// OpenMesh's readers are lenient (a truncated file gains a face, a vertex that does not parse
+// drops the file's faces silently, a non-manifold face gets copies of its vertices): before
+// OpenMesh reads an OFF file, its counts and vertex lines are checked, so that a problem gets a
+// line number.
+void check_off(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  int number = 0;
+  long long vertices = -1, faces = -1, vertex_lines = 0, face_lines = 0;
+  bool magic = false;
+  while (std::getline(in, line)) {
+    ++number;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::istringstream ls(line);
+    std::string first;
+    if (!(ls >> first)) continue;
+    if (!magic) {
+      if (first.find("OFF") == std::string::npos) return;  // OpenMesh will say
+      magic = true;
+      if (first != "OFF") return;  // COFF, NOFF, ...: left to OpenMesh
+      std::string rest(std::istreambuf_iterator<char>(ls), {});
+      std::istringstream counts(rest);
+      if (counts >> vertices >> faces) continue;
+      vertices = faces = -1;
+      continue;
+    }
+    if (vertices < 0) {
+      std::istringstream counts(line);
+      if (!(counts >> vertices >> faces) || vertices < 0 || faces < 0)
+        throw Error(FileLoc(p, number), "expected the vertex and face counts");
+      continue;
+    }
+    if (vertex_lines < vertices) {
+      std::istringstream v(line);
+      std::string word;
+      for (int k = 0; k < 3; ++k) {
+        if (!(v >> word)) throw Error(FileLoc(p, number), "a vertex needs three coordinates");
+        char* end = nullptr;
+        const double x = std::strtod(word.c_str(), &end);
+        if (end == word.c_str() || *end)
+          throw Error(FileLoc(p, number), "\"" + word + "\" is not a number");
+        if (!std::isfinite(x))
+          throw Error(FileLoc(p, number),
+                      "vertex " + std::to_string(vertex_lines) + " has a non-finite coordinate");
+      }
+      ++vertex_lines;
+      continue;
+    }
+    ++face_lines;
+  }
+  if (vertex_lines < vertices)
+    throw Error(FileLoc(p), "the header declares " + std::to_string(vertices) + " vertices but " +
+                                std::to_string(vertex_lines) + " follow (truncated)");
+  if (face_lines < faces)
+    throw Error(FileLoc(p), "the header declares " + std::to_string(faces) + " faces but " +
+                                std::to_string(face_lines) + " follow (truncated)");
+}
+
+// The faces an OBJ file lists ("f" lines).
+long long obj_declared_faces(const fs::path& p) {
+  std::ifstream in(p);
+  long long n = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto first = line.find_first_not_of(" \t");
+    n += first != std::string::npos && line.compare(first, 2, "f ") == 0;
+  }
+  return n;
+}
+
+}  // namespace
+
+Mesh read_mesh(const fs::path& path, MeshRepairs* repairs) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file");
+  if (extension(path) == ".off") check_off(path);
+  using Poly = OpenMesh::PolyMesh_ArrayKernelT<>;
+  Poly in;
+  omerr().disable();
+  omlog().disable();
+  OpenMesh::IO::Options options;
+  if (!OpenMesh::IO::read_mesh(in, path.string(), options))
+    throw Error(FileLoc(path),
+                "cannot read as a mesh (OBJ, OFF, PLY or STL): malformed or unsupported");
+  if (in.n_faces() == 0)
+    throw Error(FileLoc(path), "no faces read (" + std::to_string(in.n_vertices()) +
+                                   " vertices): malformed, or not a mesh");
+  if (extension(path) == ".obj") {
+    const long long listed = obj_declared_faces(path);
+    if (listed > static_cast<long long>(in.n_faces()))
+      throw Error(FileLoc(path), std::to_string(listed) + " faces are listed but " +
+                                     std::to_string(in.n_faces()) +
+                                     " could be read (a bad vertex index?)");
+  }
+  MeshRepairs r;
+  Mesh m;
+  // Vertices welded by position: OpenMesh copies the vertices of faces it cannot attach, and an
+  // STL file repeats them per triangle; after welding, every check below sees the surface.
+  std::map<std::array<float, 3>, std::uint32_t> welded;
+  std::vector<std::uint32_t> index_of(in.n_vertices());
+  for (auto v : in.vertices()) {
+    const auto& p = in.point(v);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+      throw Error(FileLoc(path),
+                  "vertex " + std::to_string(v.idx()) + " has a non-finite coordinate");
+    const std::array<float, 3> key{p[0], p[1], p[2]};
+    auto [it, fresh] = welded.emplace(key, static_cast<std::uint32_t>(m.vertices.size()));
+    if (fresh) m.vertices.emplace_back(p[0], p[1], p[2]);
+    index_of[v.idx()] = it->second;
+  }
+  std::vector<std::uint8_t> used(m.vertices.size(), 0);
+  std::map<std::array<std::uint32_t, 3>, std::size_t> seen;
+  for (auto f : in.faces()) {
+    std::vector<std::uint32_t> ids;
+    for (auto v : in.fv_range(f)) ids.push_back(index_of[v.idx()]);
+    if (ids.size() > 3) ++r.polygons_split;
+    for (std::size_t k = 1; k + 1 < ids.size(); ++k) {
+      const std::array<std::uint32_t, 3> t{ids[0], ids[k], ids[k + 1]};
+      const glm::dvec3 a(m.vertices[t[0]]), b(m.vertices[t[1]]), c(m.vertices[t[2]]);
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] ||
+          glm::length(glm::cross(b - a, c - a)) <= 1e-12 * glm::dot(b - a, b - a)) {
+        ++r.degenerate_removed;
+        continue;
+      }
+      std::array<std::uint32_t, 3> key = t;
+      std::sort(key.begin(), key.end());
+      if (!seen.emplace(key, m.triangles.size()).second) {
+        ++r.duplicates_removed;
+        continue;
+      }
+      m.triangles.push_back(t);
+      for (auto v : t) used[v] = 1;
+    }
+  }
+  if (m.triangles.empty()) throw Error(FileLoc(path), "no triangle with an area is left");
+  // Each edge is crossed at most once each way, by at most two triangles.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> directed;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> sides;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = m.triangles[t][k], b = m.triangles[t][(k + 1) % 3];
+      auto [it, fresh] = directed.emplace(std::pair{a, b}, t);
+      if (++sides[std::minmax(a, b)] > 2)
+        throw Error(FileLoc(path), "edge " + std::to_string(a) + "-" + std::to_string(b) +
+                                       " has more than two triangles: not a manifold");
+      if (!fresh)
+        throw Error(FileLoc(path), "triangles " + std::to_string(it->second) + " and " +
+                                       std::to_string(t) + " are wound inconsistently (edge " +
+                                       std::to_string(a) + "-" + std::to_string(b) + ")");
+    }
+  for (auto u : used) r.unused_vertices += !u;
+  if (repairs) *repairs = r;
+  return m;
 }
 
 }  // namespace fabrica

@@ -2,6 +2,7 @@
 
 #include <cctype>
 
+#include "fabrica/extract/mesh.h"
 #include "fabrica/extract/selection.h"
 #include "fabrica/extract/surface.h"
 #include "fabrica/illustrate/errors.h"
@@ -10,6 +11,7 @@
 namespace fabrica {
 
 PointSet SceneVolumes::points(const ObjectSpec& o) {
+  if (is_mesh_file(o.source)) return resample(read_mesh(o.source));
   std::string ext = o.source.extension().string();
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".ply") {

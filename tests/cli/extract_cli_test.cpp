@@ -258,5 +258,31 @@ TEST(RenderCli, ExplainPrintsTheResolvedScene) {
   EXPECT_TRUE(r.err.empty()) << r.err;
 }
 
+// A mesh from CGAL's demo data resampled into points, then drawn as a scene object.
+TEST(ExtractCli, AMeshIsResampledIntoPointsAndRendersAsAnObject) {
+  const std::string mesh = std::string(FABRICA_CGAL_MESHES) + "/head.off";
+  fs::path ply = temp("head.ply"), scene = temp("head.toml"), png = temp("head.png");
+  ProcessResult r =
+      run({FABRICA_BIN, "extract", mesh, "--points", "3000", "--seed", "2", "-o", ply.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("3000 points"), std::string::npos) << r.out;
+  const PointSet p = read_ply(ply);
+  EXPECT_EQ(p.size(), 3000u);
+  ASSERT_EQ(p.normals.size(), 3000u);
+  EXPECT_GT(p.spacing, 0.0f);
+  ProcessResult bad = run({FABRICA_BIN, "extract", mesh, "--label", "3", "-o", ply.string()});
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.err.find("--label is for volumes"), std::string::npos) << bad.err;
+  std::ofstream(scene) << "[output]\nwidth = 320\nheight = 240\n[[object]]\nsource = \"" << mesh
+                       << "\"\nshading = \"standard\"\n";
+  ProcessResult drawn =
+      run({FABRICA_BIN, "render", scene.string(), "-q", "-o", png.string()}, kGlChildEnv);
+  ASSERT_EQ(drawn.code, 0) << drawn.err;
+  EXPECT_TRUE(fs::exists(png));
+  fs::remove(ply);
+  fs::remove(scene);
+  fs::remove(png);
+}
+
 }  // namespace
 }  // namespace fabrica::test

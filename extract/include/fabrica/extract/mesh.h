@@ -3,8 +3,10 @@
 // resampling and polygon-style illustration build on this.
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 
+#include "fabrica/illustrate/mesh.h"
 #include "fabrica/illustrate/point_set.h"
 
 namespace fabrica {
@@ -18,6 +20,34 @@ struct MeshInfo {
 // OBJ, OFF, PLY (with a face element) and STL. Throws Error naming the file when OpenMesh
 // cannot read it.
 MeshInfo read_mesh_info(const std::filesystem::path& path);
+
+// What read_mesh() mended.
+struct MeshRepairs {
+  std::size_t polygons_split = 0;      // faces of more than three vertices, fanned into triangles
+  std::size_t degenerate_removed = 0;  // triangles of no area (repeated or collinear vertices)
+  std::size_t duplicates_removed = 0;  // triangles on the same three vertices as another
+  std::size_t unused_vertices = 0;     // vertices no triangle uses (kept, ignored)
+};
+
+// A triangle mesh in the file's coordinates (taken as millimetres), through OpenMesh; polygons
+// are fanned into triangles, triangles of no area and repeated triangles removed (and counted in
+// `repairs`). Throws Error naming the file: unreadable, no faces, a non-finite coordinate, a
+// face index out of range, or nothing left after the repairs.
+Mesh read_mesh(const std::filesystem::path& path, MeshRepairs* repairs = nullptr);
+
+struct ResampleOptions {
+  double spacing = 0;      // mm between neighbouring points; 0: from `points`
+  std::size_t points = 0;  // how many; 0 with no spacing: one per mm^2, at least 20000
+  std::uint64_t seed = 0;  // the same seed, the same points
+};
+
+// A dense, uniform, blue-noise (Poisson-disk) point set on the mesh's surface: five times the
+// points drawn uniformly by area, then thinned by weighted sample elimination (Yuksel 2015),
+// neighbours found with CGAL's k-d tree. Normals are interpolated from the surface: each corner
+// takes the mean of the face normals around its vertex that lie within 40 degrees of its own
+// face's, so sharp edges keep their sides' normals. `spacing` of the result is the hexagonal
+// packing distance of that many points over the area.
+PointSet resample(const Mesh& mesh, const ResampleOptions& options = {});
 
 // True for the extensions OpenMesh reads as meshes (.obj, .off, .stl); a .ply is a mesh when
 // its header declares faces.

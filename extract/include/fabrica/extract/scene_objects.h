@@ -1,6 +1,7 @@
 #pragma once
-// The points of a scene's objects (docs/scene-format.md): a PLY point set as it is, or the
-// surface points of a label selection or an intensity threshold on a volume.
+// The points of a scene's objects (docs/scene-format.md): a PLY point set as it is, a mesh
+// resampled (resample(), its defaults), or the surface points of a label selection or an
+// intensity threshold on a volume.
 
 #include <filesystem>
 #include <map>

@@ -1,0 +1,20 @@
+#pragma once
+// Triangle meshes as plain data, in world millimetres (RAS): what extract/ reads and resamples
+// into point sets, and what polygon-style drawing will take.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "fabrica/illustrate/point_set.h"
+
+namespace fabrica {
+
+struct Mesh {
+  std::vector<glm::vec3> vertices;
+  std::vector<std::array<std::uint32_t, 3>> triangles;  // counter-clockwise seen from outside
+  double area() const;                                  // mm^2
+  Bounds bounds() const;
+};
+
+}  // namespace fabrica

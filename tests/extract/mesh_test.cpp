@@ -1,0 +1,231 @@
+// Meshes: reading through OpenMesh with its repairs and refusals, and resampling into blue-noise
+// point sets, on analytic meshes and on the anatomical meshes of CGAL's demo data.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <glm/geometric.hpp>
+#include <map>
+#include <random>
+
+#include "fabrica/extract/mesh.h"
+#include "fabrica/illustrate/errors.h"
+
+namespace fabrica {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path temp(const std::string& name) {
+  return fs::temp_directory_path() / ("fabrica_mesh_" + std::to_string(::getpid()) + "_" + name);
+}
+
+// An icosahedron subdivided `levels` times onto the sphere of `radius`.
+Mesh icosphere(int levels, double radius) {
+  const double t = (1 + std::sqrt(5.0)) / 2;
+  Mesh m;
+  for (auto v : std::vector<glm::dvec3>{{-1, t, 0},
+                                        {1, t, 0},
+                                        {-1, -t, 0},
+                                        {1, -t, 0},
+                                        {0, -1, t},
+                                        {0, 1, t},
+                                        {0, -1, -t},
+                                        {0, 1, -t},
+                                        {t, 0, -1},
+                                        {t, 0, 1},
+                                        {-t, 0, -1},
+                                        {-t, 0, 1}})
+    m.vertices.emplace_back(glm::normalize(v) * radius);
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
+    auto middle = [&](std::uint32_t a, std::uint32_t b) {
+      auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      m.vertices.emplace_back(glm::normalize(glm::dvec3(m.vertices[a] + m.vertices[b])) * radius);
+      return mid[key] = static_cast<std::uint32_t>(m.vertices.size() - 1);
+    };
+    std::vector<std::array<std::uint32_t, 3>> next;
+    for (auto [a, b, c] : m.triangles) {
+      const auto ab = middle(a, b), bc = middle(b, c), ca = middle(c, a);
+      next.push_back({a, ab, ca});
+      next.push_back({b, bc, ab});
+      next.push_back({c, ca, bc});
+      next.push_back({ab, bc, ca});
+    }
+    m.triangles = std::move(next);
+  }
+  return m;
+}
+
+Mesh cube(double side) {
+  Mesh m;
+  for (int k = 0; k < 8; ++k)
+    m.vertices.emplace_back((k & 1 ? 0.5 : -0.5) * side, (k & 2 ? 0.5 : -0.5) * side,
+                            (k & 4 ? 0.5 : -0.5) * side);
+  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return m;
+}
+
+// The coefficient of variation of the nearest-neighbour distances (brute force).
+double nn_cv(const PointSet& p) {
+  std::vector<double> d(p.size(), 1e30);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const glm::vec3 e = p.positions[i] - p.positions[j];
+      const double dd = glm::dot(e, e);
+      d[i] = std::min(d[i], dd);
+      d[j] = std::min(d[j], dd);
+    }
+  double mean = 0, var = 0;
+  for (auto& x : d) mean += (x = std::sqrt(x));
+  mean /= d.size();
+  for (double x : d) var += (x - mean) * (x - mean);
+  return std::sqrt(var / d.size()) / mean;
+}
+
+// Random points on the surface (another seed than the sampler's), and the largest distance
+// from any of them to the nearest sample.
+double largest_gap(const Mesh& m, const PointSet& p, int probes) {
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::vector<double> area;
+  double total = 0;
+  for (auto [a, b, c] : m.triangles)
+    area.push_back(total +=
+                   0.5 * glm::length(glm::cross(glm::dvec3(m.vertices[b] - m.vertices[a]),
+                                                glm::dvec3(m.vertices[c] - m.vertices[a]))));
+  double worst = 0;
+  for (int k = 0; k < probes; ++k) {
+    const auto t = std::lower_bound(area.begin(), area.end(), unit(rng) * total) - area.begin();
+    double u = unit(rng), v = unit(rng);
+    if (u + v > 1) u = 1 - u, v = 1 - v;
+    const auto [a, b, c] = m.triangles[std::min<std::size_t>(t, m.triangles.size() - 1)];
+    const glm::vec3 x = m.vertices[a] + float(u) * (m.vertices[b] - m.vertices[a]) +
+                        float(v) * (m.vertices[c] - m.vertices[a]);
+    double best = 1e30;
+    for (const auto& q : p.positions) best = std::min(best, double(glm::length(q - x)));
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+TEST(Resample, AnIcosphereGivesBlueNoiseWithRadialNormals) {
+  const Mesh m = icosphere(3, 30);
+  ResampleOptions o;
+  o.points = 4000;
+  o.seed = 7;
+  const PointSet p = resample(m, o);
+  ASSERT_EQ(p.size(), 4000u);
+  const double cv = nn_cv(p);
+  RecordProperty("nn_cv", std::to_string(cv));
+  EXPECT_LE(cv, 0.2);
+  EXPECT_LE(largest_gap(m, p, 3000), 2 * p.spacing)
+      << "a surface disk of radius 2 x spacing is empty";
+  for (std::size_t k = 0; k < p.size(); ++k)
+    EXPECT_GT(glm::dot(p.normals[k], glm::normalize(p.positions[k])), std::cos(0.2))
+        << "normal far from the sphere's at " << k;
+  // Plain random sampling, for the record: far from uniform.
+  ResampleOptions same_count = o;
+  const PointSet again = resample(m, same_count);
+  EXPECT_EQ(again.positions, p.positions) << "the same seed, the same points";
+  same_count.seed = 8;
+  EXPECT_NE(resample(m, same_count).positions, p.positions);
+}
+
+TEST(Resample, SharpEdgesKeepTheirSidesNormals) {
+  const PointSet p = resample(cube(20), {0, 3000, 1});
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const glm::vec3 n = glm::abs(p.normals[k]);
+    EXPECT_NEAR(std::max({n.x, n.y, n.z}), 1.0f, 1e-4f) << "a cube's normal is an axis";
+    const glm::vec3 x = p.positions[k];
+    // Outward: the normal's axis is where the point lies on the cube's face.
+    const int axis = n.x > 0.5f ? 0 : n.y > 0.5f ? 1 : 2;
+    EXPECT_NEAR(p.normals[k][axis] * 10.0f, x[axis], 1e-3f);
+  }
+  EXPECT_LE(nn_cv(p), 0.2);
+}
+
+TEST(Resample, SpacingSetsTheDensity) {
+  const Mesh m = icosphere(2, 20);
+  const PointSet p = resample(m, {1.5, 0, 0});
+  EXPECT_NEAR(p.spacing, 1.5, 0.02);
+  EXPECT_NEAR(double(p.size()), m.area() / (std::sqrt(3.0) / 2 * 1.5 * 1.5), 2.0);
+}
+
+class CgalMeshes : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CgalMeshes, ResampleUniformlyWithNoHoles) {
+  const fs::path path = fs::path(FABRICA_CGAL_MESHES) / GetParam();
+  MeshRepairs repairs;
+  const Mesh m = read_mesh(path, &repairs);
+  ASSERT_GT(m.triangles.size(), 1000u);
+  const PointSet p = resample(m, {0, 5000, 3});
+  const double cv = nn_cv(p);
+  RecordProperty("nn_cv", std::to_string(cv));
+  EXPECT_LE(cv, 0.2) << GetParam();
+  EXPECT_LE(largest_gap(m, p, 2000), 2 * p.spacing) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(Anatomy, CgalMeshes,
+                         ::testing::Values("femur.off", "bones.off", "head.off"),
+                         [](const auto& info) {
+                           return info.param.substr(0, info.param.find('.'));
+                         });
+
+// Bad meshes: one clear line naming the file.
+void expect_refused(const std::string& name, const std::string& text, const std::string& says) {
+  const fs::path f = temp(name);
+  std::ofstream(f) << text;
+  try {
+    read_mesh(f);
+    ADD_FAILURE() << name << " was accepted";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(f.string()), std::string::npos) << what;
+    EXPECT_NE(what.find(says), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  fs::remove(f);
+}
+
+TEST(ReadMesh, RefusesBadMeshesInOneLine) {
+  expect_refused("empty.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", "no faces");
+  expect_refused("nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n",
+                 ":4: vertex 1 has a non-finite coordinate");
+  expect_refused("short.off", "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n",
+                 "declares 3 faces but 2 follow");
+  expect_refused("flat.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n",
+                 "no triangle with an area");
+  // Two triangles crossing an edge the same way: one of them is wound the wrong way round.
+  expect_refused("flipped.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 3 4\n",
+                 "wound inconsistently");
+  // Three triangles on one edge: not a manifold.
+  expect_refused("fin.off",
+                 "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n",
+                 "not a manifold");
+}
+
+TEST(ReadMesh, RepairsPolygonsDegenerateAndRepeatedTriangles) {
+  const fs::path f = temp("repair.off");
+  // A quad, a triangle beside it, a triangle with a repeated vertex, the same triangle as the
+  // second again, and an unused vertex.
+  std::ofstream(f) << "OFF\n6 5 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n2 0 0\n3 3 3\n"
+                      "4 0 1 2 3\n3 1 4 2\n3 0 1 1\n3 2 1 4\n3 1 4 2\n";
+  MeshRepairs r;
+  const Mesh m = read_mesh(f, &r);
+  EXPECT_EQ(r.polygons_split, 1u);
+  EXPECT_EQ(m.triangles.size(), 3u);  // the quad's two and the second
+  EXPECT_GE(r.degenerate_removed + r.duplicates_removed, 2u);
+  EXPECT_EQ(r.unused_vertices, 1u);  // (3, 3, 3)
+  fs::remove(f);
+}
+
+}  // namespace
+}  // namespace fabrica
