@@ -14,3 +14,8 @@ fabrica_module(bench_render)
 add_executable(bench_compose compose_bench.cpp)
 target_link_libraries(bench_compose PRIVATE fabrica::glrender fabrica::extract)
 fabrica_module(bench_compose)
+
+find_package(CGAL REQUIRED)
+add_executable(bench_resample resample_bench.cpp)
+target_link_libraries(bench_resample PRIVATE fabrica::extract CGAL::CGAL)
+fabrica_module(bench_resample)
