@@ -41,9 +41,9 @@ struct ResampleOptions {
   std::uint64_t seed = 0;  // the same seed, the same points
 };
 
-// A dense, uniform, blue-noise (Poisson-disk) point set on the mesh's surface: five times the
-// points drawn uniformly by area, then thinned by weighted sample elimination (Yuksel 2015),
-// neighbours found with CGAL's k-d tree. Normals are interpolated from the surface: each corner
+// A dense, uniform, blue-noise (Poisson-disk) point set on the mesh's surface: three times the
+// points drawn uniformly by area, then thinned by weighted sample elimination (Yuksel 2015), the
+// neighbours from a grid. Normals are interpolated from the surface: each corner
 // takes the mean of the face normals around its vertex that lie within 40 degrees of its own
 // face's, so sharp edges keep their sides' normals. `spacing` of the result is the hexagonal
 // packing distance of that many points over the area.
