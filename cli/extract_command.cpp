@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "fabrica/extract/label_table.h"
 #include "fabrica/extract/mesh.h"
+#include "fabrica/extract/point_cloud.h"
 #include "fabrica/extract/selection.h"
 #include "fabrica/extract/subsample.h"
 #include "fabrica/extract/surface.h"
@@ -46,11 +47,30 @@ options:
   --quiet, -q          print nothing but errors
   --verbose, -v        print timings
 
+A point CLOUD (PLY without faces, or XYZ) without normals gets them estimated (CGAL's jet
+fitting and minimum-spanning-tree orientation, outward).
 A MESH (OBJ, OFF, PLY with faces, STL, read through OpenMesh; coordinates taken as mm) is
 resampled into a uniform blue-noise point set with normals interpolated from the surface
 (sharp edges keep their sides' normals): --spacing MM between points, or --points N
 (default: one per mm^2 of surface, at least 20000); --seed S picks the sample.
 )";
+
+// `fabrica extract CLOUD`: a point cloud with normals estimated where it has none.
+int extract_cloud(const fs::path& input, const fs::path& out, bool quiet) {
+  AtomicFile file(out);
+  NormalEstimate e;
+  const PointSet p = read_point_cloud(input, &e);
+  const std::string bytes = ply_bytes(p);
+  file.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  file.commit();
+  if (!quiet)
+    std::printf("%s: %zu points  spacing %.3g mm%s -> %s\n", input.c_str(), p.size(), p.spacing,
+                e.unoriented
+                    ? (" (" + std::to_string(e.unoriented) + " unorientable dropped)").c_str()
+                    : "",
+                out.c_str());
+  return 0;
+}
 
 // `fabrica extract MESH`: the mesh resampled into points.
 int extract_mesh(const fs::path& input, const fs::path& out, const Args& args, bool quiet) {
@@ -149,6 +169,9 @@ int extract_command(int argc, char** argv) {
   const fs::path out = *out_arg;
   const bool quiet = args.has("--quiet"), verbose = args.has("--verbose") && !quiet;
   if (is_mesh_file(input)) return extract_mesh(input, out, args, quiet);
+  if (std::string e = input.extension().string();
+      e == ".xyz" || e == ".XYZ" || e == ".ply" || e == ".PLY")
+    return extract_cloud(input, out, quiet);
   const bool all = args.has("--all-labels");
   const auto threshold = args.get("--threshold");
   if (threshold && (all || args.has("--label")))

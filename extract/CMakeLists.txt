@@ -4,6 +4,8 @@ find_package(ZLIB REQUIRED)
 find_package(OpenMesh REQUIRED)
 # CGAL (Debian's libcgal-dev, header-only) in src/resample.cpp only.
 find_package(CGAL REQUIRED)
+find_package(Eigen3 3.1 REQUIRED)  # CGAL's jet fitting (src/point_cloud.cpp)
+include(CGAL_Eigen3_support)
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta ITKIOGDCM)
 
 add_library(fabrica_extract
@@ -11,6 +13,7 @@ add_library(fabrica_extract
   src/label_table.cpp
   src/mesh_io.cpp
   src/nifti_check.cpp
+  src/point_cloud.cpp
   src/resample.cpp
   src/scene_objects.cpp
   src/selection.cpp
@@ -20,6 +23,6 @@ add_library(fabrica_extract
 )
 add_library(fabrica::extract ALIAS fabrica_extract)
 target_include_directories(fabrica_extract PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} OpenMeshCore CGAL::CGAL ZLIB::ZLIB Threads::Threads)
+target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} OpenMeshCore CGAL::CGAL CGAL::Eigen3_support ZLIB::ZLIB Threads::Threads)
 target_include_directories(fabrica_extract SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 fabrica_module(fabrica_extract)

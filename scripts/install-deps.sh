@@ -9,7 +9,7 @@ packages=(
   # libraries
   libinsighttoolkit5-dev libgdcm-tools libopenmesh-dev zlib1g-dev libglm-dev libtomlplusplus-dev libgtest-dev
   libepoxy-dev libegl-dev libgl-dev libpng-dev libegl-mesa0 libgl1-mesa-dri libopenexr-dev
-  libglfw3-dev libimgui-dev libcgal-dev
+  libglfw3-dev libimgui-dev libcgal-dev libeigen3-dev
   # the tests' outside readers: OpenEXR's exrheader, file(1)
   openexr file
   # the real renderers the exporters write for and drive

@@ -29,6 +29,7 @@ add_executable(fabrica_extract_tests
   extract/aal_test.cpp
   extract/subsample_test.cpp
   extract/mesh_test.cpp
+  extract/point_cloud_test.cpp
 )
 target_include_directories(fabrica_extract_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_link_libraries(fabrica_extract_tests PRIVATE fabrica::extract ${ITK_LIBRARIES} GTest::gtest_main)

@@ -3,6 +3,7 @@
 #include <cctype>
 
 #include "fabrica/extract/mesh.h"
+#include "fabrica/extract/point_cloud.h"
 #include "fabrica/extract/selection.h"
 #include "fabrica/extract/surface.h"
 #include "fabrica/illustrate/errors.h"
@@ -14,11 +15,7 @@ PointSet SceneVolumes::points(const ObjectSpec& o) {
   if (is_mesh_file(o.source)) return resample(read_mesh(o.source));
   std::string ext = o.source.extension().string();
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".ply") {
-    PointSet p = read_ply(o.source);
-    if (p.normals.empty()) throw Error(FileLoc(o.source), "point set has no normals");
-    return p;
-  }
+  if (ext == ".ply" || ext == ".xyz") return read_point_cloud(o.source);
   if (o.threshold) {
     IntensityVolume v = read_intensity_volume(o.source);
     return surface_points(threshold_mask(v, o.threshold->first, o.threshold->second), v.grid);

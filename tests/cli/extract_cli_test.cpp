@@ -1,7 +1,9 @@
 // `fabrica extract` and `fabrica info` end to end, on the AAL atlas.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <glm/geometric.hpp>
 
 #include "fabrica/illustrate/ply.h"
 #include "nifti_writer.h"
@@ -282,6 +284,30 @@ TEST(ExtractCli, AMeshIsResampledIntoPointsAndRendersAsAnObject) {
   fs::remove(ply);
   fs::remove(scene);
   fs::remove(png);
+}
+
+// A raw XYZ cloud gets its normals estimated (CGAL) and is written as PLY.
+TEST(ExtractCli, AnXyzCloudGetsNormals) {
+  fs::path xyz = temp("cloud.xyz"), ply = temp("cloud.ply");
+  {
+    std::ofstream out(xyz);
+    const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+    for (int k = 0; k < 2000; ++k) {
+      const double z = 1.0 - 2.0 * (k + 0.5) / 2000, r = std::sqrt(1.0 - z * z), a = golden * k;
+      out << 15 * r * std::cos(a) << " " << 15 * r * std::sin(a) << " " << 15 * z << "\n";
+    }
+  }
+  ProcessResult r = run({FABRICA_BIN, "extract", xyz.string(), "-q", "-o", ply.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const PointSet p = read_ply(ply);
+  ASSERT_EQ(p.size(), 2000u);
+  ASSERT_EQ(p.normals.size(), 2000u);
+  std::size_t outward = 0;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    outward += glm::dot(p.normals[k], glm::normalize(p.positions[k])) > 0.95f;
+  EXPECT_EQ(outward, p.size());
+  fs::remove(xyz);
+  fs::remove(ply);
 }
 
 }  // namespace

@@ -1,0 +1,109 @@
+// The one translation unit of extract/ with CGAL's point set processing (and Eigen, which its
+// jet fitting needs).
+#include <CGAL/IO/read_points.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/compute_average_spacing.h>
+#include <CGAL/jet_estimate_normals.h>
+#include <CGAL/mst_orient_normals.h>
+#include <CGAL/property_map.h>
+
+#include <algorithm>
+#include <cctype>
+#include <glm/geometric.hpp>
+#include <utility>
+#include <vector>
+
+#include "fabrica/extract/point_cloud.h"
+#include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/ply.h"
+
+namespace fabrica {
+namespace {
+
+using K = CGAL::Simple_cartesian<double>;
+using Point = K::Point_3;
+using Vector = K::Vector_3;
+using PointWithNormal = std::pair<Point, Vector>;
+using PointMap = CGAL::First_of_pair_property_map<PointWithNormal>;
+using NormalMap = CGAL::Second_of_pair_property_map<PointWithNormal>;
+
+}  // namespace
+
+PointSet estimate_normals(PointSet in, NormalEstimate& o) {
+  const int k = std::max(3, o.neighbours);
+  if (in.size() < static_cast<std::size_t>(k) + 1)
+    throw Error(FileLoc("point cloud"), "needs at least " + std::to_string(k + 1) +
+                                            " points to estimate normals, has " +
+                                            std::to_string(in.size()));
+  std::vector<PointWithNormal> pts;
+  pts.reserve(in.size());
+  for (const auto& p : in.positions) pts.push_back({Point(p.x, p.y, p.z), Vector(0, 0, 0)});
+  const auto params = CGAL::parameters::point_map(PointMap()).normal_map(NormalMap());
+  CGAL::jet_estimate_normals<CGAL::Sequential_tag>(pts, k, params);
+  const auto unoriented_begin = CGAL::mst_orient_normals(pts, k, params);
+  o.unoriented = static_cast<std::size_t>(std::distance(unoriented_begin, pts.end()));
+  pts.erase(unoriented_begin, pts.end());
+  // Outward: the farthest point from the centroid must face away from it.
+  glm::dvec3 centroid(0);
+  for (const auto& p : pts) centroid += glm::dvec3(p.first.x(), p.first.y(), p.first.z());
+  centroid /= double(pts.size());
+  std::size_t far = 0;
+  double far_d = -1;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const glm::dvec3 x(pts[i].first.x(), pts[i].first.y(), pts[i].first.z());
+    if (const double d = glm::length(x - centroid); d > far_d) far_d = d, far = i;
+  }
+  const glm::dvec3 xf(pts[far].first.x(), pts[far].first.y(), pts[far].first.z());
+  const glm::dvec3 nf(pts[far].second.x(), pts[far].second.y(), pts[far].second.z());
+  const double sign = glm::dot(nf, xf - centroid) < 0 ? -1.0 : 1.0;
+  PointSet out;
+  out.provenance = in.provenance;
+  for (const auto& [p, n] : pts) {
+    out.positions.emplace_back(p.x(), p.y(), p.z());
+    out.normals.emplace_back(glm::normalize(sign * glm::dvec3(n.x(), n.y(), n.z())));
+  }
+  out.spacing =
+      static_cast<float>(CGAL::compute_average_spacing<CGAL::Sequential_tag>(pts, 6, params));
+  return out;
+}
+
+PointSet read_point_cloud(const std::filesystem::path& path, NormalEstimate* estimate) {
+  std::string ext = path.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  PointSet p;
+  if (ext == ".xyz") {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw Error(FileLoc(path), "no such file");
+    std::vector<PointWithNormal> pts;
+    if (!CGAL::IO::read_XYZ(path.string(), std::back_inserter(pts),
+                            CGAL::parameters::point_map(PointMap()).normal_map(NormalMap())))
+      throw Error(FileLoc(path), "cannot read as XYZ points (x y z [nx ny nz] per line)");
+    bool normals = false;
+    for (const auto& [q, n] : pts) {
+      if (!std::isfinite(q.x()) || !std::isfinite(q.y()) || !std::isfinite(q.z()))
+        throw Error(FileLoc(path), "a point has a non-finite coordinate");
+      normals |= n.squared_length() > 0;
+    }
+    for (const auto& [q, n] : pts) {
+      p.positions.emplace_back(q.x(), q.y(), q.z());
+      if (normals) p.normals.emplace_back(glm::normalize(glm::dvec3(n.x(), n.y(), n.z())));
+    }
+    if (p.empty()) throw Error(FileLoc(path), "no points");
+  } else {
+    p = read_ply(path);
+  }
+  p.provenance.push_back("source " + std::filesystem::absolute(path).lexically_normal().string());
+  if (!p.normals.empty()) return p;
+  NormalEstimate local;
+  NormalEstimate& e = estimate ? *estimate : local;
+  try {
+    p = estimate_normals(std::move(p), e);
+  } catch (const Error& err) {
+    throw Error(FileLoc(path), err.reason());
+  }
+  p.provenance.push_back("normals estimated (CGAL jet fitting, k = " +
+                         std::to_string(e.neighbours) + ", MST orientation)");
+  return p;
+}
+
+}  // namespace fabrica
