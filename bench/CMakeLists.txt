@@ -19,3 +19,7 @@ find_package(CGAL REQUIRED)
 add_executable(bench_resample resample_bench.cpp)
 target_link_libraries(bench_resample PRIVATE fabrica::extract CGAL::CGAL)
 fabrica_module(bench_resample)
+
+add_executable(bench_isosurface isosurface_bench.cpp)
+target_link_libraries(bench_isosurface PRIVATE fabrica::extract)
+fabrica_module(bench_isosurface)

@@ -2,7 +2,7 @@
 """VTK's discrete flying edges with normals on every AAL label: what 3D Slicer uses to
 turn a label map into surfaces. Run with Debian's python3-vtk9:
 
-    /usr/bin/python3 bench/vtk_flying_edges.py /usr/share/mricron/templates/aal.nii.gz [repeat]
+    /usr/bin/python3 bench/vtk_flying_edges.py /usr/share/mricron/templates/aal.nii.gz [repeat] [nonormals]
 
 Prints the median seconds, excluding reading, as bench/run.sh expects.
 """
@@ -16,6 +16,7 @@ import vtk
 def main():
     path = sys.argv[1]
     repeat = int(sys.argv[2]) if len(sys.argv) > 2 else 5
+    with_normals = not (len(sys.argv) > 3 and sys.argv[3] == "nonormals")
     reader = vtk.vtkNIFTIImageReader()
     reader.SetFileName(path)
     reader.Update()
@@ -32,13 +33,18 @@ def main():
             fe.SetValue(n, v)
         fe.ComputeNormalsOff()
         fe.ComputeGradientsOff()
-        normals = vtk.vtkPolyDataNormals()
-        normals.SetInputConnection(fe.GetOutputPort())
-        normals.SplittingOff()
-        normals.ConsistencyOff()
-        normals.Update()
+        if with_normals:
+            normals = vtk.vtkPolyDataNormals()
+            normals.SetInputConnection(fe.GetOutputPort())
+            normals.SplittingOff()
+            normals.ConsistencyOff()
+            normals.Update()
+            out = normals.GetOutput()
+        else:
+            fe.Update()
+            out = fe.GetOutput()
         times.append(time.perf_counter() - t0)
-        points = normals.GetOutput().GetNumberOfPoints()
+        points = out.GetNumberOfPoints()
     print(f"vtk {statistics.median(times):.4f} {points} {len(labels)}")
 
 

@@ -47,6 +47,8 @@ options:
   --quiet, -q          print nothing but errors
   --verbose, -v        print timings
 
+--mesh writes the selection's isosurface instead (ITK's marching cubes, closed, wound
+outward) as OUT.ply or OUT.obj.
 A point CLOUD (PLY without faces, or XYZ) without normals gets them estimated (CGAL's jet
 fitting and minimum-spanning-tree orientation, outward).
 A MESH (OBJ, OFF, PLY with faces, STL, read through OpenMesh; coordinates taken as mm) is
@@ -54,6 +56,45 @@ resampled into a uniform blue-noise point set with normals interpolated from the
 (sharp edges keep their sides' normals): --spacing MM between points, or --points N
 (default: one per mm^2 of surface, at least 20000); --seed S picks the sample.
 )";
+
+// `fabrica extract VOLUME --mesh`: the isosurface of the selection, as a PLY or OBJ mesh.
+int extract_isosurface(const fs::path& input, const fs::path& out, const Args& args, bool quiet) {
+  const FileLoc cmd("command line");
+  if (args.has("--all-labels")) throw Error(cmd, "--mesh takes one structure, not --all-labels");
+  if (std::string e = out.extension().string(); e != ".ply" && e != ".obj")
+    throw Error(FileLoc(out), "a mesh is written as .ply or .obj");
+  AtomicFile probe(out);  // an unwritable destination fails before the work
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::uint8_t> mask;
+  Grid grid;
+  std::string what;
+  if (auto t = args.get("--threshold")) {
+    auto [lo, hi] = parse_threshold(*t);
+    IntensityVolume v = read_intensity_volume(input);
+    grid = v.grid;
+    mask = threshold_mask(v, lo, hi);
+    what = "threshold " + *t;
+  } else {
+    if (!args.has("--label")) throw Error(cmd, "--mesh needs --label or --threshold");
+    LabelVolume v = read_label_volume(input);
+    if (auto t = args.get("--labels-file")) v.table = read_label_table(*t);
+    grid = v.grid;
+    Selection sel;
+    sel.labels = args.all("--label");
+    LabelSets sets;
+    auto structures = resolve(sel, v, label_counts(v.labels), sets);
+    what = structures.at(0).name;
+    mask.resize(v.labels.size());
+    for (std::size_t k = 0; k < mask.size(); ++k) mask[k] = sets.set_of(v.labels[k]) >= 0;
+  }
+  const Mesh m = isosurface(mask, grid);
+  write_mesh(m, out);
+  if (!quiet)
+    std::printf("%s: %s -> %s (%zu vertices, %zu triangles, %.0f mm^2, %.2f s)\n", input.c_str(),
+                what.c_str(), out.c_str(), m.vertices.size(), m.triangles.size(), m.area(),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return 0;
+}
 
 // `fabrica extract CLOUD`: a point cloud with normals estimated where it has none.
 int extract_cloud(const fs::path& input, const fs::path& out, bool quiet) {
@@ -152,6 +193,7 @@ int extract_command(int argc, char** argv) {
   args.value("--subsample");
   args.value("--threads");
   args.value("--points");
+  args.flag("--mesh");
   args.value("--seed");
   args.flag("--quiet", "-q");
   args.flag("--verbose", "-v");
@@ -169,6 +211,7 @@ int extract_command(int argc, char** argv) {
   const fs::path out = *out_arg;
   const bool quiet = args.has("--quiet"), verbose = args.has("--verbose") && !quiet;
   if (is_mesh_file(input)) return extract_mesh(input, out, args, quiet);
+  if (args.has("--mesh")) return extract_isosurface(input, out, args, quiet);
   if (std::string e = input.extension().string();
       e == ".xyz" || e == ".XYZ" || e == ".ply" || e == ".PLY")
     return extract_cloud(input, out, quiet);

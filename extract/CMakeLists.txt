@@ -6,10 +6,12 @@ find_package(OpenMesh REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(Eigen3 3.1 REQUIRED)  # CGAL's jet fitting (src/point_cloud.cpp)
 include(CGAL_Eigen3_support)
-find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta ITKIOGDCM)
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta ITKIOGDCM
+  ITKMesh)
 
 add_library(fabrica_extract
   src/grid.cpp
+  src/isosurface.cpp
   src/label_table.cpp
   src/mesh_io.cpp
   src/nifti_check.cpp

@@ -1,6 +1,8 @@
 // The one translation unit of extract/ that includes OpenMesh.
+#include <unistd.h>
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -229,6 +231,37 @@ Mesh read_mesh(const fs::path& path, MeshRepairs* repairs) {
   for (auto u : used) r.unused_vertices += !u;
   if (repairs) *repairs = r;
   return m;
+}
+
+void write_mesh(const Mesh& mesh, const fs::path& path) {
+  const std::string ext = extension(path);
+  if (ext != ".ply" && ext != ".obj")
+    throw Error(FileLoc(path), "a mesh is written as .ply or .obj");
+  using Tri = OpenMesh::PolyMesh_ArrayKernelT<>;
+  Tri out;
+  std::vector<Tri::VertexHandle> v;
+  v.reserve(mesh.vertices.size());
+  for (const auto& p : mesh.vertices) v.push_back(out.add_vertex(Tri::Point(p.x, p.y, p.z)));
+  for (const auto& t : mesh.triangles) out.add_face(v[t[0]], v[t[1]], v[t[2]]);
+  // OpenMesh chooses the format by the extension: the temporary name keeps it.
+  const fs::path tmp = path.parent_path() /
+                       ("." + path.stem().string() + ".tmp-" + std::to_string(::getpid()) + ext);
+  OpenMesh::IO::Options options;
+  if (ext == ".ply") options += OpenMesh::IO::Options::Binary;
+  omerr().disable();
+  omout().disable();  // its writers announce themselves
+  omlog().disable();
+  if (!OpenMesh::IO::write_mesh(out, tmp.string(), options)) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw Error(FileLoc(path), "cannot write");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw Error(FileLoc(path), "cannot write: " + ec.message());
+  }
 }
 
 }  // namespace fabrica

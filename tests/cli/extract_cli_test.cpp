@@ -310,5 +310,24 @@ TEST(ExtractCli, AnXyzCloudGetsNormals) {
   fs::remove(ply);
 }
 
+// fabrica extract VOLUME --mesh: the isosurface of a selection, read back as a mesh.
+TEST(ExtractCli, MeshWritesTheIsosurfaceOfASelection) {
+  fs::path obj = temp("hippocampus.obj");
+  ProcessResult r = run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "Hippocampus_L", "--mesh",
+                         "-o", obj.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  EXPECT_EQ(r.out.find("OBJWriter"), std::string::npos) << "OpenMesh's chatter: " << r.out;
+  ProcessResult info = run({FABRICA_BIN, "info", obj.string()});
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("kind         mesh"), std::string::npos) << info.out;
+  ProcessResult stl = run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "--mesh", "-o",
+                           temp("h.stl").string()});
+  EXPECT_EQ(stl.code, 1);
+  EXPECT_NE(stl.err.find("a mesh is written as .ply or .obj"), std::string::npos) << stl.err;
+  EXPECT_FALSE(fs::exists(temp("h.stl")));
+  fs::remove(obj);
+}
+
 }  // namespace
 }  // namespace fabrica::test

@@ -11,6 +11,7 @@
 
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
+#include "phantoms.h"
 
 namespace fabrica {
 namespace {
@@ -225,6 +226,49 @@ TEST(ReadMesh, RepairsPolygonsDegenerateAndRepeatedTriangles) {
   EXPECT_GE(r.degenerate_removed + r.duplicates_removed, 2u);
   EXPECT_EQ(r.unused_vertices, 1u);  // (3, 3, 3)
   fs::remove(f);
+}
+
+TEST(Isosurface, AVoxelisedSphereGivesAClosedManifoldWithinHalfAVoxel) {
+  for (const glm::dvec3 spacing : {glm::dvec3(1), glm::dvec3(0.5, 0.5, 0.8)}) {
+    const test::Phantom p = test::sphere(18, spacing);
+    std::vector<std::uint8_t> mask(p.labels.begin(), p.labels.end());
+    const Mesh m = isosurface(mask, p.grid);
+    ASSERT_GT(m.triangles.size(), 1000u);
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed, undirected;
+    for (const auto& t : m.triangles)
+      for (int k = 0; k < 3; ++k) {
+        ++directed[{t[k], t[(k + 1) % 3]}];
+        ++undirected[std::minmax(t[k], t[(k + 1) % 3])];
+      }
+    std::size_t open = 0, inconsistent = 0;
+    for (const auto& [e, n] : undirected) open += n != 2;
+    for (const auto& [e, n] : directed) inconsistent += n != 1;
+    EXPECT_EQ(open, 0u) << "every edge between exactly two triangles: closed and manifold";
+    EXPECT_EQ(inconsistent, 0u) << "consistently wound";
+    const double half_voxel = 0.5 * std::max({spacing.x, spacing.y, spacing.z});
+    double worst = 0, volume = 0;
+    for (const auto& v : m.vertices) worst = std::max(worst, std::abs(p.distance(glm::dvec3(v))));
+    for (const auto& t : m.triangles)
+      volume += glm::dot(glm::dvec3(m.vertices[t[0]]),
+                         glm::cross(glm::dvec3(m.vertices[t[1]]), glm::dvec3(m.vertices[t[2]]))) /
+                6;
+    EXPECT_LE(worst, half_voxel + 1e-6) << "spacing " << spacing.x << ", " << spacing.z;
+    const double r = 18 * spacing.x, exact = 4.0 / 3 * 3.14159265358979 * r * r * r;
+    EXPECT_NEAR(volume / exact, 1.0, 0.05) << "outward, and the sphere's volume";
+  }
+}
+
+TEST(Isosurface, WrittenAsPlyAndObjReadsBack) {
+  const test::Phantom p = test::sphere(8);
+  const Mesh m = isosurface(std::vector<std::uint8_t>(p.labels.begin(), p.labels.end()), p.grid);
+  for (const char* ext : {".ply", ".obj"}) {
+    const fs::path f = temp(std::string("iso") + ext);
+    write_mesh(m, f);
+    const Mesh back = read_mesh(f);
+    EXPECT_EQ(back.triangles.size(), m.triangles.size()) << ext;
+    EXPECT_NEAR(back.area(), m.area(), 1e-3 * m.area()) << ext;
+    fs::remove(f);
+  }
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <vector>
 
+#include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/mesh.h"
 #include "fabrica/illustrate/point_set.h"
 
@@ -34,6 +36,15 @@ struct MeshRepairs {
 // `repairs`). Throws Error naming the file: unreadable, no faces, a non-finite coordinate, a
 // face index out of range, or nothing left after the repairs.
 Mesh read_mesh(const std::filesystem::path& path, MeshRepairs* repairs = nullptr);
+
+// The isosurface of a binary mask (non-zero inside) on `grid`, in world millimetres: ITK's
+// marching cubes (itk::BinaryMask3DMeshSource) with the mask padded by a voxel, so the surface
+// is closed; triangles wound outward. Throws Error for an empty mask.
+Mesh isosurface(const std::vector<std::uint8_t>& mask, const Grid& grid);
+
+// Writes a mesh as PLY (binary) or OBJ, by the path's extension, through OpenMesh, atomically.
+// Throws Error.
+void write_mesh(const Mesh& mesh, const std::filesystem::path& path);
 
 struct ResampleOptions {
   double spacing = 0;      // mm between neighbouring points; 0: from `points`
