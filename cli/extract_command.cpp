@@ -48,7 +48,8 @@ options:
   --verbose, -v        print timings
 
 --mesh writes the selection's isosurface instead (ITK's marching cubes, closed, wound
-outward) as OUT.ply or OUT.obj.
+outward) as OUT.ply or OUT.obj; --smooth-mesh N smooths it (N steps of OpenMesh's Laplace
+smoother).
 A point CLOUD (PLY without faces, or XYZ) without normals gets them estimated (CGAL's jet
 fitting and minimum-spanning-tree orientation, outward).
 A MESH (OBJ, OFF, PLY with faces, STL, read through OpenMesh; coordinates taken as mm) is
@@ -87,7 +88,9 @@ int extract_isosurface(const fs::path& input, const fs::path& out, const Args& a
     mask.resize(v.labels.size());
     for (std::size_t k = 0; k < mask.size(); ++k) mask[k] = sets.set_of(v.labels[k]) >= 0;
   }
-  const Mesh m = isosurface(mask, grid);
+  const long smoothing = args.integer("--smooth-mesh", 0);
+  if (smoothing < 0 || smoothing > 1000) throw Error(cmd, "--smooth-mesh must be in 0 .. 1000");
+  const Mesh m = smooth_mesh(isosurface(mask, grid), static_cast<int>(smoothing));
   write_mesh(m, out);
   if (!quiet)
     std::printf("%s: %s -> %s (%zu vertices, %zu triangles, %.0f mm^2, %.2f s)\n", input.c_str(),
@@ -194,6 +197,7 @@ int extract_command(int argc, char** argv) {
   args.value("--threads");
   args.value("--points");
   args.flag("--mesh");
+  args.value("--smooth-mesh");
   args.value("--seed");
   args.flag("--quiet", "-q");
   args.flag("--verbose", "-v");

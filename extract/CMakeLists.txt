@@ -25,6 +25,6 @@ add_library(fabrica_extract
 )
 add_library(fabrica::extract ALIAS fabrica_extract)
 target_include_directories(fabrica_extract PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} OpenMeshCore CGAL::CGAL CGAL::Eigen3_support ZLIB::ZLIB Threads::Threads)
+target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} OpenMeshCore OpenMeshTools CGAL::CGAL CGAL::Eigen3_support ZLIB::ZLIB Threads::Threads)
 target_include_directories(fabrica_extract SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 fabrica_module(fabrica_extract)

@@ -2,6 +2,8 @@
 #include <unistd.h>
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Tools/Smoother/JacobiLaplaceSmootherT.hh>
 
 #include <algorithm>
 #include <cctype>
@@ -262,6 +264,29 @@ void write_mesh(const Mesh& mesh, const fs::path& path) {
     fs::remove(tmp, ec);
     throw Error(FileLoc(path), "cannot write: " + ec.message());
   }
+}
+
+Mesh smooth_mesh(const Mesh& mesh, int iterations) {
+  if (iterations <= 0) return mesh;
+  using Tri = OpenMesh::TriMesh_ArrayKernelT<>;
+  Tri tri;
+  std::vector<Tri::VertexHandle> v;
+  v.reserve(mesh.vertices.size());
+  for (const auto& p : mesh.vertices) v.push_back(tri.add_vertex(Tri::Point(p.x, p.y, p.z)));
+  for (const auto& t : mesh.triangles) tri.add_face(v[t[0]], v[t[1]], v[t[2]]);
+  tri.request_vertex_normals();
+  tri.request_face_normals();
+  tri.update_normals();
+  OpenMesh::Smoother::JacobiLaplaceSmootherT<Tri> smoother(tri);
+  smoother.initialize(OpenMesh::Smoother::JacobiLaplaceSmootherT<Tri>::Tangential_and_Normal,
+                      OpenMesh::Smoother::JacobiLaplaceSmootherT<Tri>::C1);
+  smoother.smooth(static_cast<unsigned>(iterations));
+  Mesh out = mesh;
+  for (auto vh : tri.vertices()) {
+    const auto& p = tri.point(vh);
+    out.vertices[static_cast<std::size_t>(vh.idx())] = glm::vec3(p[0], p[1], p[2]);
+  }
+  return out;
 }
 
 }  // namespace fabrica

@@ -271,5 +271,19 @@ TEST(Isosurface, WrittenAsPlyAndObjReadsBack) {
   }
 }
 
+TEST(Isosurface, SmoothingBringsTheSurfaceCloserToTheSphere) {
+  const test::Phantom p = test::sphere(18);
+  const Mesh m = isosurface(std::vector<std::uint8_t>(p.labels.begin(), p.labels.end()), p.grid);
+  auto rms = [&](const Mesh& x) {
+    double s = 0;
+    for (const auto& v : x.vertices) s += std::pow(p.distance(glm::dvec3(v)), 2);
+    return std::sqrt(s / x.vertices.size());
+  };
+  const Mesh smooth = smooth_mesh(m, 10);
+  EXPECT_EQ(smooth.triangles, m.triangles);
+  EXPECT_LT(rms(smooth), 0.75 * rms(m)) << rms(m) << " -> " << rms(smooth);  // 0.21 -> 0.13 mm
+  EXPECT_EQ(smooth_mesh(m, 0).vertices, m.vertices);
+}
+
 }  // namespace
 }  // namespace fabrica

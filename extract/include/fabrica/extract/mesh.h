@@ -42,6 +42,10 @@ Mesh read_mesh(const std::filesystem::path& path, MeshRepairs* repairs = nullptr
 // is closed; triangles wound outward. Throws Error for an empty mask.
 Mesh isosurface(const std::vector<std::uint8_t>& mask, const Grid& grid);
 
+// The mesh smoothed by `iterations` steps of OpenMesh's Jacobi Laplace smoother (tangential and
+// normal, C1): the terraces of a voxel isosurface fade. Vertices and triangles keep their order.
+Mesh smooth_mesh(const Mesh& mesh, int iterations);
+
 // Writes a mesh as PLY (binary) or OBJ, by the path's extension, through OpenMesh, atomically.
 // Throws Error.
 void write_mesh(const Mesh& mesh, const std::filesystem::path& path);
