@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "common.h"
 #include "fabrica/exporters/process.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
@@ -18,7 +19,8 @@ namespace fabrica::pov {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kPassName[] = {"occluder", "silhouette", "halftone"};
+using exporters::kPassName;
+using exporters::slug;
 
 // Text out fast: numbers through to_chars into one buffer, flushed to the file in large pieces
 // (1M disks must export in well under a second).
@@ -125,22 +127,12 @@ struct Group {
   std::string texture;  // its identifier
 };
 
-bool translucent_layer(const ViewDisks& l) {
-  for (const auto* set : {&l.occluders, &l.halftone})
-    for (const Disk& d : *set)
-      if (d.colour.a < 1.0f) return true;
-  return false;
-}
-
 std::vector<Group> groups_of(const ViewDisks& l, int layer) {
   std::map<std::pair<int, std::uint32_t>, std::vector<const Disk*>> by;
   for (const Disk& d : l.occluders) by[{0, colour_key(d.colour)}].push_back(&d);
-  // Behind an opaque surface POV-Ray hides a silhouette disk exactly as glrender's depth test
-  // does, partly hidden disks included; through a translucent one it would show, so only the
-  // disks classify() found visible go in.
-  const bool translucent = translucent_layer(l);
+  const bool translucent = exporters::translucent_layer(l);
   for (std::size_t n = 0; n < l.silhouettes.size(); ++n)
-    if (!translucent || (n < l.silhouette_visible.size() && l.silhouette_visible[n]))
+    if (exporters::exported_silhouette(l, n, translucent))
       by[{1, colour_key(l.silhouettes[n].colour)}].push_back(&l.silhouettes[n]);
   for (const Disk& d : l.halftone) by[{2, colour_key(d.colour)}].push_back(&d);
   std::vector<Group> out;
@@ -153,21 +145,6 @@ std::vector<Group> groups_of(const ViewDisks& l, int layer) {
     out.push_back(std::move(g));
   }
   return out;
-}
-
-std::string slug(const std::string& name) {
-  std::string s;
-  for (char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '-' || c == '_';
-    if (ok)
-      s.push_back(c);
-    else if (!s.empty() && s.back() != '_')
-      s.push_back('_');
-    if (s.size() >= 40) break;
-  }
-  while (!s.empty() && s.back() == '_') s.pop_back();
-  return s.empty() ? "object" : s;
 }
 
 }  // namespace
@@ -205,10 +182,8 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
   const bool perspective = camera.projection == Projection::perspective;
   const double tan_half = std::tan(camera.fov_deg * M_PI / 360.0);
   const glm::dvec3 forward = camera.forward();
-  auto pixel_mm = [&](const glm::dvec3& p) {
-    return perspective ? 2.0 * glm::dot(p - camera.eye, forward) * tan_half / o.height
-                       : camera.height_mm / o.height;
-  };
+  const exporters::PixelSize pixel(camera, o.height);
+  auto pixel_mm = [&](const glm::dvec3& p) { return pixel.at(p); };
 
   for (std::size_t n = 0; n < layers.size(); ++n) {
     Writer w(folder.staging_path(includes[n]));

@@ -1,0 +1,70 @@
+#pragma once
+// What the exporters share (internal to exporters/): how a layer's disks are chosen for a
+// renderer that hides by depth, the silhouette pen in millimetres, and safe file names.
+
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <string>
+
+#include "fabrica/illustrate/camera.h"
+#include "fabrica/illustrate/disks.h"
+
+namespace fabrica::exporters {
+
+inline constexpr const char* kPassName[] = {"occluder", "silhouette", "halftone"};
+
+// A layer glrender blends: an occluder or halftone disk with alpha below one.
+inline bool translucent_layer(const ViewDisks& l) {
+  for (const auto* set : {&l.occluders, &l.halftone})
+    for (const Disk& d : *set)
+      if (d.colour.a < 1.0f) return true;
+  return false;
+}
+
+// Whether silhouette disk `n` of `l` is exported. Behind an opaque surface a renderer that hides
+// by depth (POV-Ray, Cycles) hides a silhouette disk exactly as glrender's depth test does,
+// partly hidden disks included; through a translucent one it would show, so only the disks
+// classify() found visible go in.
+inline bool exported_silhouette(const ViewDisks& l, std::size_t n, bool translucent) {
+  return !translucent || (n < l.silhouette_visible.size() && l.silhouette_visible[n]);
+}
+
+// The size of one pixel in millimetres at a world point, for an image `height` pixels high:
+// what the silhouette pen (ViewDisks::silhouette_width pixels) is at that depth. Zero or less
+// behind a perspective eye.
+class PixelSize {
+ public:
+  PixelSize(const Camera& camera, int height)
+      : perspective_(camera.projection == Projection::perspective),
+        eye_(camera.eye),
+        forward_(camera.forward()),
+        per_depth_(2.0 * std::tan(camera.fov_deg * M_PI / 360.0) / height),
+        ortho_(camera.height_mm / height) {}
+  double at(const glm::dvec3& p) const {
+    return perspective_ ? glm::dot(p - eye_, forward_) * per_depth_ : ortho_;
+  }
+
+ private:
+  bool perspective_;
+  glm::dvec3 eye_, forward_;
+  double per_depth_, ortho_;
+};
+
+// A name as part of a file name: letters, digits, '-' and '_', other runs '_', at most 40
+// characters, never empty.
+inline std::string slug(const std::string& name) {
+  std::string s;
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '-' || c == '_';
+    if (ok)
+      s.push_back(c);
+    else if (!s.empty() && s.back() != '_')
+      s.push_back('_');
+    if (s.size() >= 40) break;
+  }
+  while (!s.empty() && s.back() == '_') s.pop_back();
+  return s.empty() ? "object" : s;
+}
+
+}  // namespace fabrica::exporters
