@@ -4,6 +4,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "fabrica/exporters/blender.h"
 #include "fabrica/exporters/pov.h"
 #include "fabrica/exporters/process.h"
 #include "fabrica/illustrate/errors.h"
@@ -15,16 +16,26 @@ namespace fabrica::cli {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kHelp = R"(usage: fabrica export pov SCENE.toml -o DIR [options]
+constexpr const char* kHelp = R"(usage: fabrica export pov|blender SCENE.toml -o DIR [options]
 
+pov:
 Writes the scene's view as a self-contained POV-Ray 3.7 scene in DIR (docs/export-pov.md):
 scene.pov (camera, light, one flat texture per pass and colour), scene.ini (size and
 anti-aliasing: 'povray scene.ini' renders it) and one include file of discs per object.
 The camera and every disk are those 'fabrica render' draws for the same size and view
 (silhouette lines keep their width for that size: export again for another).
 
+blender:
+Writes the view as a bundle for Fabrica's Blender add-on in DIR (docs/export-blender.md):
+manifest.json (objects, roles, passes, camera, light, order, colours) and NumPy .npy arrays
+of disk centres, normals, radii and colours per object and pass. In Blender: File > Import >
+Fabrica illustration (install build/fabrica_blender.zip in Preferences > Add-ons).
+
 options:
-  --render OUT.png        also render the scene with POV-Ray (Debian's povray, on PATH)
+  --render OUT.png        also render the scene: POV-Ray (Debian's povray) for pov, Blender's
+                          Cycles on the CPU (Debian's blender, run headless) for blender
+  --samples N             blender: Cycles samples per pixel (default 16)
+  --blend OUT.blend       blender, with --render: also save the imported Blender scene
   --width W, --height H   image size in pixels (default: the scene's [output])
   --view NAME             anterior, posterior, left, right, superior or inferior
   --quiet, -q             print nothing but errors
@@ -35,49 +46,14 @@ constexpr int kMaxSide = 65536;
 
 }  // namespace
 
-int export_command(int argc, char** argv) {
-  Args args;
-  args.flag("--help", "-h");
-  args.value("--output", "-o");
-  args.value("--render");
-  declare_view_options(args);
-  args.flag("--quiet", "-q");
-  args.parse(argc, argv, 2);
-  const FileLoc cmd("command line");
-  if (args.has("--help")) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
-  if (args.positional().empty())
-    throw Error(cmd, "fabrica export takes a format (pov) and a SCENE.toml (see --help)");
-  const std::string format = args.positional()[0];
-  if (format != "pov")
-    throw Error(cmd, "unknown export format \"" + format + "\" (this build writes: pov)");
-  if (args.positional().size() != 2)
-    throw Error(cmd, "fabrica export pov takes one SCENE.toml (see --help)");
-  const auto out = args.get("--output");
-  if (!out) throw Error(cmd, "missing -o DIR");
-  const fs::path dir = *out;
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-    throw Error(FileLoc(dir), "exists and is not a folder");
-  std::optional<fs::path> image;
-  if (auto r = args.get("--render")) {
-    image = *r;
-    std::string ext = image->extension().string();
-    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (ext != ".png") throw Error(FileLoc(*image), "--render writes a .png file");
-    if (!find_program("povray"))
-      throw Error(FileLoc("povray"),
-                  "POV-Ray is not installed or not on PATH (Debian: apt install povray)");
-  }
-  const bool quiet = args.has("--quiet");
-  const auto t0 = std::chrono::steady_clock::now();
-  // Claim the outputs first: an unwritable destination fails before the work.
-  { AtomicFolder probe(dir); }
-  if (image) AtomicFile probe(*image);
+namespace {
 
-  const PreparedView v = prepare_view(args.positional()[1], args, kMaxSide, quiet);
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+void export_pov(const PreparedView& v, const fs::path& dir, const std::optional<fs::path>& image,
+                bool quiet) {
   pov::SceneOptions options;
   options.width = v.width;
   options.height = v.height;
@@ -87,37 +63,146 @@ int export_command(int argc, char** argv) {
   options.title = v.scene.file.filename().string();
   const auto t1 = std::chrono::steady_clock::now();
   const pov::ExportSummary summary = pov::write_scene(v.layers, v.camera, options, dir);
-  const double export_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   if (!quiet) {
     std::printf("%s: %zu object%s, %zu discs -> %s (%zu files, %.1f MB, %.2f s)\n",
                 v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s",
                 summary.disks, (dir / "scene.pov").c_str(), summary.files.size(),
-                summary.bytes / 1e6, export_s);
+                summary.bytes / 1e6, seconds_since(t1));
     print_layers(v);
   }
-  if (image) {
-    ProgressBar parsing("povray: parsing", !quiet);
-    ProgressBar rendering("povray: rendering", !quiet);
-    bool parsed = false;
-    pov::RenderOptions ro;
-    ro.progress = [&](const std::string& phase, double f) {
-      if (phase == "parsing") return parsing.update(0.0);
-      if (!parsed) parsing.finish(), parsed = true;
-      rendering.update(f);
-    };
-    const auto t2 = std::chrono::steady_clock::now();
-    const pov::RenderResult r = pov::render(dir, *image, ro);
-    if (!parsed) parsing.finish();
-    rendering.finish();
-    for (const auto& w : r.warnings) std::fprintf(stderr, "fabrica: povray: %s\n", w.c_str());
-    if (!quiet)
-      std::printf("POV-Ray: %d x %d -> %s (%.2f s)\n", v.width, v.height, image->c_str(),
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count());
-  }
+  if (!image) return;
+  ProgressBar parsing("povray: parsing", !quiet);
+  ProgressBar rendering("povray: rendering", !quiet);
+  bool parsed = false;
+  pov::RenderOptions ro;
+  ro.progress = [&](const std::string& phase, double f) {
+    if (phase == "parsing") return parsing.update(0.0);
+    if (!parsed) parsing.finish(), parsed = true;
+    rendering.update(f);
+  };
+  const auto t2 = std::chrono::steady_clock::now();
+  const pov::RenderResult r = pov::render(dir, *image, ro);
+  if (!parsed) parsing.finish();
+  rendering.finish();
+  for (const auto& w : r.warnings) std::fprintf(stderr, "fabrica: povray: %s\n", w.c_str());
   if (!quiet)
-    std::printf("done in %.2f s\n",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    std::printf("POV-Ray: %d x %d -> %s (%.2f s)\n", v.width, v.height, image->c_str(),
+                seconds_since(t2));
+}
+
+void export_blender(const PreparedView& v, const fs::path& dir,
+                    const std::optional<fs::path>& image, const blender::RenderOptions& render,
+                    bool quiet) {
+  blender::BundleOptions options;
+  options.width = v.width;
+  options.height = v.height;
+  options.background = v.scene.output.background;
+  options.light = v.light;
+  options.title = v.scene.file.filename().string();
+  for (std::size_t k : v.order)
+    options.layers.push_back({v.scene.objects[k].name, v.scene.objects[k].role, int(k)});
+  const auto t1 = std::chrono::steady_clock::now();
+  const blender::BundleSummary summary = blender::write_bundle(v.layers, v.camera, options, dir);
+  if (!quiet) {
+    std::printf("%s: %zu object%s, %zu disks -> %s (%zu files, %.1f MB, %.2f s)\n",
+                v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s",
+                summary.disks, (dir / "manifest.json").c_str(), summary.files.size(),
+                summary.bytes / 1e6, seconds_since(t1));
+    print_layers(v);
+  }
+  if (!image) return;
+  ProgressBar importing("blender: importing", !quiet);
+  ProgressBar rendering("blender: rendering", !quiet);
+  bool imported = false;
+  blender::RenderOptions ro = render;
+  ro.progress = [&](const std::string& phase, double f) {
+    if (phase == "importing") return importing.update(0.0);
+    if (!imported) importing.finish(), imported = true;
+    rendering.update(f);
+  };
+  const auto t2 = std::chrono::steady_clock::now();
+  const blender::RenderResult r = blender::render(dir, *image, ro);
+  if (!imported) importing.finish();
+  rendering.finish();
+  for (const auto& w : r.warnings) std::fprintf(stderr, "fabrica: blender: %s\n", w.c_str());
+  if (!quiet)
+    std::printf("Blender (Cycles, %d samples): %d x %d -> %s (%.2f s)\n", ro.samples, v.width,
+                v.height, image->c_str(), seconds_since(t2));
+}
+
+}  // namespace
+
+int export_command(int argc, char** argv) {
+  Args args;
+  args.flag("--help", "-h");
+  args.value("--output", "-o");
+  args.value("--render");
+  args.value("--samples");
+  args.value("--blend");
+  declare_view_options(args);
+  args.flag("--quiet", "-q");
+  args.parse(argc, argv, 2);
+  const FileLoc cmd("command line");
+  if (args.has("--help")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  if (args.positional().empty())
+    throw Error(cmd, "fabrica export takes a format (pov, blender) and a SCENE.toml (see --help)");
+  const std::string format = args.positional()[0];
+  if (format != "pov" && format != "blender")
+    throw Error(cmd, "unknown export format \"" + format + "\" (this build writes: pov, blender)");
+  if (args.positional().size() != 2)
+    throw Error(cmd, "fabrica export " + format + " takes one SCENE.toml (see --help)");
+  const bool to_blender = format == "blender";
+  if (!to_blender && (args.has("--samples") || args.has("--blend")))
+    throw Error(cmd, "--samples and --blend are options of fabrica export blender");
+  const auto out = args.get("--output");
+  if (!out) throw Error(cmd, "missing -o DIR");
+  const fs::path dir = *out;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw Error(FileLoc(dir), "exists and is not a folder");
+  std::optional<fs::path> image;
+  blender::RenderOptions render;
+  if (auto r = args.get("--render")) {
+    image = *r;
+    std::string ext = image->extension().string();
+    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != ".png") throw Error(FileLoc(*image), "--render writes a .png file");
+    if (!to_blender && !find_program("povray"))
+      throw Error(FileLoc("povray"),
+                  "POV-Ray is not installed or not on PATH (Debian: apt install povray)");
+    if (to_blender && !find_program("blender"))
+      throw Error(FileLoc("blender"),
+                  "Blender is not installed or not on PATH (Debian: apt install blender)");
+    if (to_blender) render.addon = blender::default_addon_dir();
+  }
+  if (args.has("--samples")) {
+    const long samples = args.integer("--samples", 16);
+    if (samples < 1 || samples > 65536)
+      throw Error(cmd, "--samples must be in [1, 65536], got " + std::to_string(samples));
+    render.samples = static_cast<int>(samples);
+  }
+  if (const auto b = args.get("--blend")) {
+    if (!image) throw Error(cmd, "--blend saves the scene that --render imports: give --render");
+    render.blend = *b;
+    if (render.blend->extension() != ".blend")
+      throw Error(FileLoc(*render.blend), "--blend writes a .blend file");
+  }
+  const bool quiet = args.has("--quiet");
+  const auto t0 = std::chrono::steady_clock::now();
+  // Claim the outputs first: an unwritable destination fails before the work.
+  { AtomicFolder probe(dir); }
+  if (image) AtomicFile probe(*image);
+  if (render.blend) AtomicFile probe(*render.blend);
+
+  const PreparedView v = prepare_view(args.positional()[1], args, kMaxSide, quiet);
+  if (to_blender)
+    export_blender(v, dir, image, render, quiet);
+  else
+    export_pov(v, dir, image, quiet);
+  if (!quiet) std::printf("done in %.2f s\n", seconds_since(t0));
   return 0;
 }
 

@@ -9,11 +9,11 @@ packages=(
   # libraries
   libinsighttoolkit5-dev libgdcm-tools libopenmesh-dev zlib1g-dev libglm-dev libtomlplusplus-dev libgtest-dev
   libepoxy-dev libegl-dev libgl-dev libpng-dev libegl-mesa0 libgl1-mesa-dri libopenexr-dev
-  libglfw3-dev libimgui-dev libcgal-dev libeigen3-dev
+  libglfw3-dev libimgui-dev libcgal-dev libeigen3-dev nlohmann-json3-dev
   # the tests' outside readers: OpenEXR's exrheader, file(1)
   openexr file
-  # the real renderers the exporters write for and drive
-  povray
+  # the real renderers the exporters write for and drive (Blender's add-on needs numpy)
+  povray blender python3-numpy
   # real data: the AAL atlas and other templates with their label tables; CGAL's demo data
   # (anatomical meshes: femur, bones, head)
   mricron-data libcgal-demo

@@ -1,0 +1,458 @@
+# Reads a Fabrica bundle (docs/export-blender.md) and builds it in a Blender scene. Everything in
+# the manifest is data: names become Blender names and nothing else, file names must be plain
+# names inside the bundle, arrays are loaded with numpy.load(allow_pickle=False).
+#
+# Only API present in Blender 3.4 and in 4.x is used; where the two differ (node group sockets)
+# both are handled. docs/export-blender.md lists what was checked.
+
+import json
+import math
+import os
+import time
+
+import bpy
+import numpy as np
+from mathutils import Matrix, Vector
+
+FORMAT = "fabrica-blender-bundle"
+VERSION = 1
+PASSES = ("occluder", "silhouette", "halftone")
+ROLES = {"": "Objects", "focus": "Focus", "context": "Context", "container": "Container"}
+DISK_VERTICES = 24
+
+
+class BundleError(Exception):
+    """A bundle that cannot be imported: the message names the file and the problem."""
+
+
+# -- reading ----------------------------------------------------------------------------------
+
+
+def _fail(path, message):
+    raise BundleError("%s: %s" % (path, message))
+
+
+def _number(path, where, value, lo=-math.inf, hi=math.inf):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (lo <= value <= hi):
+        _fail(path, "%s must be a number in [%g, %g], not %r" % (where, lo, hi, value))
+    return float(value)
+
+
+def _vector(path, where, value, n=3):
+    if not isinstance(value, list) or len(value) != n:
+        _fail(path, "%s must be a list of %d numbers" % (where, n))
+    return [_number(path, "%s[%d]" % (where, i), v) for i, v in enumerate(value)]
+
+
+def read_manifest(folder):
+    path = os.path.join(folder, "manifest.json")
+    try:
+        with open(path, encoding="utf-8") as f:
+            m = json.load(f)
+    except FileNotFoundError:
+        _fail(path, "not found (is this a bundle written by 'fabrica export blender'?)")
+    except OSError as e:
+        _fail(path, "cannot read (%s)" % e.strerror)
+    except json.JSONDecodeError as e:
+        _fail("%s:%d:%d" % (path, e.lineno, e.colno), e.msg)
+    except UnicodeDecodeError:
+        _fail(path, "not UTF-8 text")
+    if not isinstance(m, dict) or m.get("format") != FORMAT:
+        _fail(path, "not a Fabrica bundle (\"format\" is not \"%s\")" % FORMAT)
+    if m.get("version") != VERSION:
+        _fail(path, "bundle version %r; this add-on reads version %d" % (m.get("version"), VERSION))
+    image = m.get("image")
+    if not isinstance(image, dict):
+        _fail(path, "\"image\" is missing")
+    for k in ("width", "height"):
+        if not isinstance(image.get(k), int) or not 1 <= image[k] <= 65536:
+            _fail(path, "image.%s must be a whole number of pixels in [1, 65536]" % k)
+    _vector(path, "image.background", image.get("background"), 4)
+    cam = m.get("camera")
+    if not isinstance(cam, dict) or cam.get("projection") not in ("perspective", "orthographic"):
+        _fail(path, "camera.projection must be \"perspective\" or \"orthographic\"")
+    for k in ("eye", "forward", "right", "up"):
+        _vector(path, "camera." + k, cam.get(k))
+    _number(path, "camera.fov_deg", cam.get("fov_deg"), 1e-3, 179.9)
+    _number(path, "camera.height_mm", cam.get("height_mm"), 1e-9)
+    light = m.get("light")
+    if not isinstance(light, dict):
+        _fail(path, "\"light\" is missing")
+    _vector(path, "light.direction", light.get("direction"))
+    objects = m.get("objects")
+    if not isinstance(objects, list):
+        _fail(path, "\"objects\" must be a list")
+    for i, o in enumerate(objects):
+        where = "objects[%d]" % i
+        if not isinstance(o, dict) or not isinstance(o.get("name"), str):
+            _fail(path, where + ".name must be a string")
+        if o.get("role", "") not in ROLES:
+            _fail(path, "%s.role %r is not one of focus, context, container" % (where, o.get("role")))
+        if not isinstance(o.get("passes"), list):
+            _fail(path, where + ".passes must be a list")
+        for j, p in enumerate(o["passes"]):
+            pw = "%s.passes[%d]" % (where, j)
+            if not isinstance(p, dict) or p.get("pass") not in PASSES:
+                _fail(path, pw + ".pass must be occluder, silhouette or halftone")
+            if not isinstance(p.get("count"), int) or p["count"] < 0:
+                _fail(path, pw + ".count must be a whole number")
+            arrays = p.get("arrays")
+            need = ["centre", "normal", "radius", "colour"] + (["pen"] if p["pass"] == "silhouette" else [])
+            if not isinstance(arrays, dict) or any(not isinstance(arrays.get(k), str) for k in need):
+                _fail(path, "%s.arrays must name %s" % (pw, ", ".join(need)))
+            for k in need:
+                name = arrays[k]
+                if os.path.basename(name) != name or name.startswith(".") or not name.endswith(".npy"):
+                    _fail(path, "%s.arrays.%s: %r is not a .npy file name inside the bundle" % (pw, k, name))
+    return m
+
+
+def _array(folder, name, count, columns):
+    path = os.path.join(folder, name)
+    try:
+        a = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        _fail(path, "not found (the bundle is incomplete)")
+    except (OSError, ValueError) as e:
+        _fail(path, "not a NumPy array file (%s)" % e)
+    shape = (count,) if columns == 1 else (count, columns)
+    if a.dtype != np.float32 or a.shape != shape:
+        _fail(path, "holds %s %s; the manifest says float32 %s" % (a.dtype, a.shape, shape))
+    if not np.all(np.isfinite(a)):
+        _fail(path, "holds a value that is not a finite number")
+    return a
+
+
+def srgb_to_linear(c):
+    c = np.clip(c, 0.0, 1.0)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)
+
+
+def euler_to(normal):
+    """XYZ Euler angles (N x 3) of the rotations that take +Z to each unit normal (N x 3)."""
+    n = normal / np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-30)
+    e = np.zeros_like(n)
+    e[:, 0] = -np.arcsin(np.clip(n[:, 1], -1.0, 1.0))
+    e[:, 1] = np.arctan2(n[:, 0], n[:, 2])
+    return e
+
+
+# -- building ---------------------------------------------------------------------------------
+
+
+def _output(node, name):
+    """The available output socket called `name` (Blender 3.x keeps one per data type)."""
+    for s in node.outputs:
+        if s.name == name and s.enabled:
+            return s
+    return node.outputs[name]
+
+
+def _named_attribute(nodes, name, data_type):
+    n = nodes.new("GeometryNodeInputNamedAttribute")
+    n.data_type = data_type
+    n.inputs["Name"].default_value = name
+    return _output(n, "Attribute")
+
+
+def _group_sockets(group):
+    if hasattr(group, "interface"):  # Blender 4.0 and later
+        group.interface.new_socket("Geometry", in_out="INPUT", socket_type="NodeSocketGeometry")
+        group.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
+    else:  # Blender 3.x
+        group.inputs.new("NodeSocketGeometry", "Geometry")
+        group.outputs.new("NodeSocketGeometry", "Geometry")
+
+
+def disk_group(material, pen):
+    """Geometry Nodes: one disk mesh instanced on every point, turned to the disk_rotation
+    attribute (+Z to the normal), scaled by disk_radius, with the material. Silhouette disks
+    (pen) are flat cylinders `disk_pen` mm thick each side and that much wider: the silhouette
+    line keeps Fabrica's width where a disk is seen edge-on."""
+    name = "Fabrica silhouette disks" if pen else "Fabrica disks"
+    g = bpy.data.node_groups.new(name, "GeometryNodeTree")
+    _group_sockets(g)
+    nodes, links = g.nodes, g.links
+    gin = nodes.new("NodeGroupInput")
+    gout = nodes.new("NodeGroupOutput")
+    if pen:
+        shape = nodes.new("GeometryNodeMeshCylinder")
+        shape.inputs["Depth"].default_value = 2.0
+    else:
+        shape = nodes.new("GeometryNodeMeshCircle")
+    shape.fill_type = "NGON"
+    shape.inputs["Vertices"].default_value = DISK_VERTICES
+    shape.inputs["Radius"].default_value = 1.0
+    inst = nodes.new("GeometryNodeInstanceOnPoints")
+    radius = _named_attribute(nodes, "disk_radius", "FLOAT")
+    scale = nodes.new("ShaderNodeCombineXYZ")
+    if pen:
+        thickness = _named_attribute(nodes, "disk_pen", "FLOAT")
+        wide = nodes.new("ShaderNodeMath")
+        wide.operation = "ADD"
+        links.new(radius, wide.inputs[0])
+        links.new(thickness, wide.inputs[1])
+        links.new(wide.outputs["Value"], scale.inputs["X"])
+        links.new(wide.outputs["Value"], scale.inputs["Y"])
+        links.new(thickness, scale.inputs["Z"])
+    else:
+        links.new(radius, scale.inputs["X"])
+        links.new(radius, scale.inputs["Y"])
+        scale.inputs["Z"].default_value = 1.0
+    links.new(gin.outputs[0], inst.inputs["Points"])
+    links.new(shape.outputs["Mesh"], inst.inputs["Instance"])
+    links.new(_named_attribute(nodes, "disk_rotation", "FLOAT_VECTOR"), inst.inputs["Rotation"])
+    links.new(scale.outputs["Vector"], inst.inputs["Scale"])
+    setmat = nodes.new("GeometryNodeSetMaterial")
+    setmat.inputs["Material"].default_value = material
+    links.new(inst.outputs["Instances"], setmat.inputs["Geometry"])
+    links.new(setmat.outputs["Geometry"], gout.inputs[0])
+    for i, n in enumerate((gin, shape, inst, setmat, gout)):
+        n.location = (250 * i, 0)
+    return g
+
+
+def flat_material():
+    """Emission of each disk's colour (disk_colour, linear RGB and straight alpha, read from the
+    instancer), mixed with a holdout by alpha: a translucent disk covers what lies behind it in
+    its own view layer and lets the compositor blend it, as glrender does."""
+    mat = bpy.data.materials.new("Fabrica flat")
+    mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    attr = nt.nodes.new("ShaderNodeAttribute")
+    attr.attribute_type = "INSTANCER"
+    attr.attribute_name = "disk_colour"
+    emit = nt.nodes.new("ShaderNodeEmission")
+    emit.inputs["Strength"].default_value = 1.0
+    hold = nt.nodes.new("ShaderNodeHoldout")
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    nt.links.new(attr.outputs["Color"], emit.inputs["Color"])
+    nt.links.new(attr.outputs["Alpha"], mix.inputs[0])
+    nt.links.new(hold.outputs[0], mix.inputs[1])
+    nt.links.new(emit.outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out.inputs["Surface"])
+    for i, n in enumerate((attr, emit, mix, out)):
+        n.location = (250 * i, 0)
+    hold.location = (250, -200)
+    return mat
+
+
+def _point_object(name, arrays, pen, collection, group):
+    count = len(arrays["radius"])
+    mesh = bpy.data.meshes.new(name)
+    mesh.vertices.add(count)
+    mesh.vertices.foreach_set("co", arrays["centre"].ravel())
+
+    def attribute(attr_name, kind, key, values):
+        a = mesh.attributes.new(attr_name, kind, "POINT")
+        a.data.foreach_set(key, np.ascontiguousarray(values, dtype=np.float32).ravel())
+
+    attribute("disk_normal", "FLOAT_VECTOR", "vector", arrays["normal"])
+    attribute("disk_rotation", "FLOAT_VECTOR", "vector", euler_to(arrays["normal"]))
+    attribute("disk_radius", "FLOAT", "value", arrays["radius"])
+    colour = arrays["colour"].copy()
+    colour[:, :3] = srgb_to_linear(colour[:, :3])
+    colour[:, 3] = np.clip(colour[:, 3], 0.0, 1.0)
+    attribute("disk_colour", "FLOAT_COLOR", "color", colour)
+    if pen:
+        attribute("disk_pen", "FLOAT", "value", arrays["pen"])
+    mesh.update()
+    obj = bpy.data.objects.new(name, mesh)
+    collection.objects.link(obj)
+    mod = obj.modifiers.new("Fabrica disks", "NODES")
+    mod.node_group = group
+    return obj
+
+
+def _camera(m, bounds):
+    c = m["camera"]
+    image = m["image"]
+    data = bpy.data.cameras.new("Fabrica camera")
+    data.sensor_fit = "VERTICAL"
+    data.sensor_height = 24.0
+    if c["projection"] == "perspective":
+        data.type = "PERSP"
+        data.lens = 0.5 * data.sensor_height / math.tan(math.radians(c["fov_deg"]) / 2)
+    else:
+        data.type = "ORTHO"
+        data.ortho_scale = c["height_mm"]
+        if image["width"] > image["height"]:  # Blender's ortho_scale spans the larger side
+            data.ortho_scale = c["height_mm"] * image["width"] / image["height"]
+    eye, fwd, right, up = (Vector(c[k]) for k in ("eye", "forward", "right", "up"))
+    cam = bpy.data.objects.new("Fabrica camera", data)
+    cam.matrix_world = Matrix(
+        ((right.x, up.x, -fwd.x, eye.x), (right.y, up.y, -fwd.y, eye.y), (right.z, up.z, -fwd.z, eye.z), (0, 0, 0, 1))
+    )
+    # Clipping from the disks' bounds: nothing of the illustration is cut.
+    near, far = 1e-3, 1e6
+    if bounds:
+        lo, hi = bounds
+        depths = [(Vector((x, y, z)) - eye).dot(fwd) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+        far = max(max(depths) * 1.01, 1.0)
+        near = max(min(depths) * 0.99, far * 1e-5)
+        if c["projection"] == "orthographic":
+            cam.matrix_world.translation = eye + fwd * min(0.0, min(depths) - 1.0)
+            near, far = 1e-3, far - min(0.0, min(depths) - 1.0) + 1.0
+    data.clip_start, data.clip_end = near, far
+    return cam
+
+
+def _sun(m):
+    d = Vector(m["light"]["direction"]).normalized()
+    data = bpy.data.lights.new("Fabrica light", "SUN")
+    sun = bpy.data.objects.new("Fabrica light", data)
+    e = euler_to(np.array([[d.x, d.y, d.z]], dtype=np.float64))[0]  # its +Z toward the light
+    sun.rotation_euler = (float(e[0]), float(e[1]), 0.0)
+    return sun
+
+
+def _render_settings(scene, m, samples):
+    image = m["image"]
+    r = scene.render
+    r.resolution_x, r.resolution_y = image["width"], image["height"]
+    r.resolution_percentage = 100
+    r.pixel_aspect_x = r.pixel_aspect_y = 1.0
+    r.film_transparent = True  # the compositor puts the background in
+    r.dither_intensity = 0.0
+    r.image_settings.file_format = "PNG"
+    r.image_settings.color_mode = "RGBA"
+    r.image_settings.color_depth = "8"
+    r.engine = "CYCLES"
+    cy = scene.cycles
+    cy.device = "CPU"
+    cy.samples = samples
+    cy.use_adaptive_sampling = False
+    cy.use_denoising = False  # Debian's Blender has no OpenImageDenoise
+    cy.pixel_filter_type = "BOX"  # coverage within the pixel, like glrender's multisampling
+    cy.filter_width = 1.0
+    cy.max_bounces = 0  # flat emission: camera rays only
+    cy.transparent_max_bounces = 8
+    cy.seed = 0
+    # Flat colours come out exactly as the scene gave them.
+    scene.view_settings.view_transform = "Standard"
+    scene.view_settings.look = "None"
+    scene.view_settings.exposure = 0.0
+    scene.view_settings.gamma = 1.0
+    scene.display_settings.display_device = "sRGB"
+    scene.unit_settings.system = "METRIC"
+    scene.unit_settings.scale_length = 0.001
+    scene.unit_settings.length_unit = "MILLIMETERS"
+
+
+def _layer_collection(root, collection):
+    if root.collection == collection:
+        return root
+    for child in root.children:
+        found = _layer_collection(child, collection)
+        if found:
+            return found
+    return None
+
+
+def _compositor(scene, m, opaque_layer, opaque, translucent):
+    """View layers and a compositor tree that draw as glrender does: the background, the opaque
+    objects over it, then each translucent object over that in Fabrica's order, each showing its
+    nearest surface only, hidden behind the opaque objects and the translucent ones drawn
+    before it."""
+    for c, _ in translucent:
+        _layer_collection(opaque_layer.layer_collection, c).exclude = True
+    layers = [opaque_layer]
+    for i, (coll, name) in enumerate(translucent):
+        vl = scene.view_layers.new("Fabrica %02d %s" % (i + 1, name))
+        for j, (other, _) in enumerate(translucent):
+            lc = _layer_collection(vl.layer_collection, other)
+            if j < i:
+                lc.holdout = True
+            elif j > i:
+                lc.exclude = True
+        for c in opaque:
+            _layer_collection(vl.layer_collection, c).holdout = True
+        layers.append(vl)
+    scene.use_nodes = True
+    tree = scene.node_tree
+    tree.nodes.clear()
+    bg = tree.nodes.new("CompositorNodeRGB")
+    colour = m["image"]["background"]
+    lin = srgb_to_linear(np.array(colour[:3], dtype=np.float32))
+    a = float(colour[3])
+    bg.outputs[0].default_value = (float(lin[0]) * a, float(lin[1]) * a, float(lin[2]) * a, a)
+    bg.location = (0, 200)
+    current = bg.outputs[0]
+    for i, vl in enumerate(layers):
+        rl = tree.nodes.new("CompositorNodeRLayers")
+        rl.layer = vl.name
+        rl.location = (0, -300 * i)
+        over = tree.nodes.new("CompositorNodeAlphaOver")
+        over.location = (300 + 200 * i, 0)
+        tree.links.new(current, over.inputs[1])
+        tree.links.new(rl.outputs["Image"], over.inputs[2])
+        current = over.outputs[0]
+    comp = tree.nodes.new("CompositorNodeComposite")
+    comp.use_alpha = True
+    comp.location = (400 + 200 * len(layers), 0)
+    tree.links.new(current, comp.inputs[0])
+    return layers
+
+
+def load(folder, scene=None, samples=16):
+    """Imports the bundle in `folder` into `scene` (the current one by default). Returns a
+    summary: {"objects": [...], "disks": n, "warnings": [...], "seconds": t}."""
+    t0 = time.perf_counter()
+    scene = scene or bpy.context.scene
+    m = read_manifest(folder)
+    # Everything is read and checked before the scene is touched.
+    objects = []
+    for o in m["objects"]:
+        passes = []
+        for p in o["passes"]:
+            cols = {"centre": 3, "normal": 3, "radius": 1, "colour": 4, "pen": 1}
+            names = ("centre", "normal", "radius", "colour") + (("pen",) if p["pass"] == "silhouette" else ())
+            arrays = {k: _array(folder, p["arrays"][k], p["count"], cols[k]) for k in names}
+            passes.append((p["pass"], arrays))
+        objects.append((o, passes))
+
+    bounds = None
+    if isinstance(m.get("bounds"), dict):
+        bounds = (_vector(folder, "bounds.min", m["bounds"].get("min")), _vector(folder, "bounds.max", m["bounds"].get("max")))
+
+    _render_settings(scene, m, samples)
+    title = m.get("title") if isinstance(m.get("title"), str) else ""
+    top = bpy.data.collections.new("Fabrica " + title if title else "Fabrica")
+    scene.collection.children.link(top)
+    roles = {}
+    material = flat_material()
+    groups = {False: disk_group(material, False), True: disk_group(material, True)}
+    summary = {"objects": [], "disks": 0, "warnings": []}
+    opaque, translucent = [], []
+    for i, (o, passes) in enumerate(objects):
+        role = ROLES[o.get("role", "")]
+        if role not in roles:
+            roles[role] = bpy.data.collections.new(role)
+            top.children.link(roles[role])
+        name = o["name"] or "object %d" % i
+        coll = bpy.data.collections.new("%02d %s" % (i, name))
+        roles[role].children.link(coll)
+        coll["fabrica_object"] = int(o.get("object", i)) if isinstance(o.get("object", i), int) else i
+        entry = {"name": o["name"], "role": o.get("role", ""), "collection": coll.name, "passes": {}}
+        for pass_name, arrays in passes:
+            obj = _point_object("%s / %s" % (name, pass_name), arrays, pass_name == "silhouette", coll, groups[pass_name == "silhouette"])
+            obj["fabrica_pass"] = pass_name
+            obj["fabrica_disks"] = len(arrays["radius"])
+            entry["passes"][pass_name] = {"object": obj.name, "disks": len(arrays["radius"])}
+            summary["disks"] += len(arrays["radius"])
+        summary["objects"].append(entry)
+        if o.get("translucent"):
+            translucent.append((coll, name))
+        else:
+            opaque.append(coll)
+    cam = _camera(m, bounds)
+    top.objects.link(cam)
+    scene.camera = cam
+    top.objects.link(_sun(m))
+    opaque_layer = scene.view_layers[0]
+    opaque_layer.name = "Fabrica opaque"
+    _compositor(scene, m, opaque_layer, opaque, translucent)
+    summary["seconds"] = time.perf_counter() - t0
+    return summary
