@@ -17,6 +17,7 @@ include(cmake/FabricaOptions.cmake)
 
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # Modules, in dependency order: everything leans on illustrate/, the core.
 add_subdirectory(illustrate)

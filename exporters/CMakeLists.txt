@@ -1,6 +1,5 @@
 # exporters/: the per-view data of illustrate/ written for the real renderers (POV-Ray, Blender;
 # SVG/PDF with its issue), and the process runner that drives them. Depends on illustrate only.
-find_package(nlohmann_json 3 REQUIRED)
 
 add_library(fabrica_exporters
   src/blender.cpp

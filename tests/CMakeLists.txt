@@ -78,13 +78,15 @@ fabrica_module(fabrica_glrender_tests)
 # (every other sanitizer check stays on).
 gtest_discover_tests(fabrica_glrender_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 
-# The exporters against the real renderers they drive (Debian's povray), and against glrender.
-add_executable(fabrica_exporters_tests exporters/pov_test.cpp exporters/images.cpp extract/phantoms.cpp
+# The exporters against the real renderers they drive (Debian's povray and blender), and against
+# glrender.
+add_executable(fabrica_exporters_tests exporters/pov_test.cpp exporters/blender_test.cpp
+  exporters/compare.cpp exporters/images.cpp extract/phantoms.cpp
   cli/nifti_writer.cpp)
 target_link_libraries(fabrica_exporters_tests PRIVATE fabrica::exporters fabrica::glrender fabrica::extract
-  PNG::PNG GTest::gtest_main)
+  nlohmann_json::nlohmann_json PNG::PNG GTest::gtest_main)
 target_compile_definitions(fabrica_exporters_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>"
-  FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes")
-add_dependencies(fabrica_exporters_tests fabrica)
+  FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes" FABRICA_BLENDER_ADDON="${CMAKE_BINARY_DIR}/blender")
+add_dependencies(fabrica_exporters_tests fabrica fabrica_blender_addon)
 fabrica_module(fabrica_exporters_tests)
 gtest_discover_tests(fabrica_exporters_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")

@@ -39,7 +39,14 @@ std::size_t write_npy(const fs::path& path, const std::vector<float>& data, std:
   header.push_back('\n');
   std::ofstream out(path, std::ios::binary);
   if (!out) throw Error(FileLoc(path), "cannot write");
-  const unsigned char head[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0,
+  const unsigned char head[10] = {0x93,
+                                  'N',
+                                  'U',
+                                  'M',
+                                  'P',
+                                  'Y',
+                                  1,
+                                  0,
                                   static_cast<unsigned char>(header.size() & 0xff),
                                   static_cast<unsigned char>(header.size() >> 8)};
   out.write(reinterpret_cast<const char*>(head), sizeof head);
@@ -224,10 +231,9 @@ RenderResult render(const fs::path& dir, const fs::path& image, const RenderOpti
       const std::string line = pending.substr(start, i - start);
       start = i + 1;
       int done = 0, total = 0;
-      if (const auto s = line.find("Sample "); s != std::string::npos &&
-                                                std::sscanf(line.c_str() + s, "Sample %d/%d",
-                                                            &done, &total) == 2 &&
-                                                total > 0)
+      if (const auto s = line.find("Sample ");
+          s != std::string::npos &&
+          std::sscanf(line.c_str() + s, "Sample %d/%d", &done, &total) == 2 && total > 0)
         options.progress("rendering", double(done) / total);
       else if (line.rfind("fabrica: imported", 0) == 0)
         options.progress("importing", 1.0);

@@ -30,13 +30,25 @@ Rgba read_png(const std::filesystem::path& path, glm::vec3 over) {
   return out;
 }
 
-Masks masks(const Rgba& im, const std::vector<glm::vec3>& palette) {
+namespace {
+float decoded(float c) {
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+glm::vec3 decoded(glm::vec3 c) { return {decoded(c.x), decoded(c.y), decoded(c.z)}; }
+}  // namespace
+
+Masks masks(const Rgba& im, const std::vector<glm::vec3>& palette_in, Mixing mixing) {
+  const bool linear = mixing == Mixing::linear;
+  std::vector<glm::vec3> palette = palette_in;
+  if (linear)
+    for (auto& c : palette) c = decoded(c);
   Masks m;
   const std::size_t n = std::size_t(im.width) * im.height;
   m.ink.assign(n, 0);
   m.object.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const glm::vec3 p(im.px[4 * i] / 255.0f, im.px[4 * i + 1] / 255.0f, im.px[4 * i + 2] / 255.0f);
+    glm::vec3 p(im.px[4 * i] / 255.0f, im.px[4 * i + 1] / 255.0f, im.px[4 * i + 2] / 255.0f);
+    if (linear) p = decoded(p);
     float best = 1e9f, share = 0;
     std::size_t which = 0;
     for (std::size_t k = 0; k < palette.size(); ++k) {

@@ -28,7 +28,13 @@ Rgba read_png(const std::filesystem::path& path, glm::vec3 over = glm::vec3(1));
 struct Masks {
   std::vector<std::uint8_t> ink, object;
 };
-Masks masks(const Rgba& image, const std::vector<glm::vec3>& palette);
+// How the renderer mixed colours at a partly covered pixel: in the 8-bit sRGB-encoded values
+// (glrender's framebuffer, POV-Ray with assumed_gamma 2.2) or in linear light (Cycles under the
+// Standard view transform). The share of ink is taken in the same terms, so that it is the
+// pixel's coverage for both.
+enum class Mixing { encoded, linear };
+Masks masks(const Rgba& image, const std::vector<glm::vec3>& palette,
+            Mixing mixing = Mixing::encoded);
 
 double iou(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b);
 // `a` mirrored left to right, for the handedness test.

@@ -268,7 +268,6 @@ def _point_object(name, arrays, pen, collection, group):
 
 def _camera(m, bounds):
     c = m["camera"]
-    image = m["image"]
     data = bpy.data.cameras.new("Fabrica camera")
     data.sensor_fit = "VERTICAL"
     data.sensor_height = 24.0
@@ -277,9 +276,7 @@ def _camera(m, bounds):
         data.lens = 0.5 * data.sensor_height / math.tan(math.radians(c["fov_deg"]) / 2)
     else:
         data.type = "ORTHO"
-        data.ortho_scale = c["height_mm"]
-        if image["width"] > image["height"]:  # Blender's ortho_scale spans the larger side
-            data.ortho_scale = c["height_mm"] * image["width"] / image["height"]
+        data.ortho_scale = c["height_mm"]  # the sensor fit's side: the height
     eye, fwd, right, up = (Vector(c[k]) for k in ("eye", "forward", "right", "up"))
     cam = bpy.data.objects.new("Fabrica camera", data)
     cam.matrix_world = Matrix(
@@ -373,26 +370,61 @@ def _compositor(scene, m, opaque_layer, opaque, translucent):
     scene.use_nodes = True
     tree = scene.node_tree
     tree.nodes.clear()
-    bg = tree.nodes.new("CompositorNodeRGB")
+    nodes, links = tree.nodes, tree.links
+    x = [0]
+
+    def place(node, y=0):
+        x[0] += 220
+        node.location = (x[0], y)
+        return node
+
+    def convert(socket, source, target):
+        node = place(nodes.new("CompositorNodeConvertColorSpace"))
+        for attr, space in (("from_color_space", source), ("to_color_space", target)):
+            names = [space] if space == "sRGB" else ["Linear", "Linear Rec.709"]  # 3.x, 4.x
+            for name in names:
+                try:
+                    setattr(node, attr, name)
+                    break
+                except TypeError:
+                    continue
+        links.new(socket, node.inputs[0])
+        return node.outputs[0]
+
+    def over(background, foreground, straight):
+        node = place(nodes.new("CompositorNodeAlphaOver"))
+        node.use_premultiply = straight
+        links.new(background, node.inputs[1])
+        links.new(foreground, node.inputs[2])
+        return node.outputs[0]
+
+    def render_layer(vl, i):
+        rl = nodes.new("CompositorNodeRLayers")
+        rl.layer = vl.name
+        rl.location = (0, -300 * (i + 1))
+        return rl.outputs["Image"]
+
+    bg = place(nodes.new("CompositorNodeRGB"), 200)
     colour = m["image"]["background"]
     lin = srgb_to_linear(np.array(colour[:3], dtype=np.float32))
     a = float(colour[3])
     bg.outputs[0].default_value = (float(lin[0]) * a, float(lin[1]) * a, float(lin[2]) * a, a)
-    bg.location = (0, 200)
-    current = bg.outputs[0]
-    for i, vl in enumerate(layers):
-        rl = tree.nodes.new("CompositorNodeRLayers")
-        rl.layer = vl.name
-        rl.location = (0, -300 * i)
-        over = tree.nodes.new("CompositorNodeAlphaOver")
-        over.location = (300 + 200 * i, 0)
-        tree.links.new(current, over.inputs[1])
-        tree.links.new(rl.outputs["Image"], over.inputs[2])
-        current = over.outputs[0]
-    comp = tree.nodes.new("CompositorNodeComposite")
+    # The opaque objects over the background, as Cycles anti-aliases: in linear light.
+    current = over(bg.outputs[0], render_layer(layers[0], 0), False)
+    if len(layers) > 1:
+        # Translucent objects blend as glrender's framebuffer does, on sRGB-encoded values:
+        # each layer's colour made straight and encoded, laid over by its alpha, and the sum
+        # decoded again for the Standard view transform to encode exactly.
+        current = convert(current, "Linear", "sRGB")
+        for i, vl in enumerate(layers[1:], 1):
+            key = place(nodes.new("CompositorNodePremulKey"), -300)
+            key.mapping = "PREMUL_TO_STRAIGHT"
+            links.new(render_layer(vl, i), key.inputs[0])
+            current = over(current, convert(key.outputs[0], "Linear", "sRGB"), True)
+        current = convert(current, "sRGB", "Linear")
+    comp = place(nodes.new("CompositorNodeComposite"))
     comp.use_alpha = True
-    comp.location = (400 + 200 * len(layers), 0)
-    tree.links.new(current, comp.inputs[0])
+    links.new(current, comp.inputs[0])
     return layers
 
 

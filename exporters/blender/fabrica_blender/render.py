@@ -34,12 +34,18 @@ def main(argv):
     print("fabrica: imported %d disks in %d objects (%.2f s)" % (summary["disks"], len(summary["objects"]), summary["seconds"]))
     sys.stdout.flush()
     if a.counts:
-        depsgraph = bpy.context.evaluated_depsgraph_get()
+        # Each object is evaluated in the view layer that renders it.
         counts = {}
-        for inst in depsgraph.object_instances:
-            if inst.is_instance and inst.parent is not None:
-                key = inst.parent.original.name
-                counts[key] = counts.get(key, 0) + 1
+        for layer in scene.view_layers:
+            with bpy.context.temp_override(view_layer=layer):
+                depsgraph = bpy.context.evaluated_depsgraph_get()
+            seen = {}
+            for inst in depsgraph.object_instances:
+                if inst.is_instance and inst.parent is not None:
+                    key = inst.parent.original.name
+                    seen[key] = seen.get(key, 0) + 1
+            for key, n in seen.items():
+                counts[key] = max(counts.get(key, 0), n)
         objects = {o.name: {"pass": o.get("fabrica_pass"), "disks": o.get("fabrica_disks"),
                             "vertices": len(o.data.vertices), "instances": counts.get(o.name, 0),
                             "collection": o.users_collection[0].name}

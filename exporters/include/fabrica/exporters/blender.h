@@ -52,9 +52,9 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
                            const BundleOptions& options, const std::filesystem::path& dir);
 
 struct RenderOptions {
-  std::string blender = "blender";  // a name looked up on $PATH, or a path
-  std::filesystem::path addon;      // the folder that holds the fabrica_blender package
-  int samples = 16;                 // Cycles samples per pixel
+  std::string blender = "blender";             // a name looked up on $PATH, or a path
+  std::filesystem::path addon;                 // the folder that holds the fabrica_blender package
+  int samples = 16;                            // Cycles samples per pixel
   std::optional<std::filesystem::path> blend;  // also save the imported scene as a .blend
   // Called with the fraction done as Blender reports it (imported, then rendered tiles).
   std::function<void(const std::string& phase, double fraction)> progress;
