@@ -86,7 +86,8 @@ add_executable(fabrica_exporters_tests exporters/pov_test.cpp exporters/blender_
 target_link_libraries(fabrica_exporters_tests PRIVATE fabrica::exporters fabrica::glrender fabrica::extract
   nlohmann_json::nlohmann_json PNG::PNG GTest::gtest_main)
 target_compile_definitions(fabrica_exporters_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>"
-  FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes" FABRICA_BLENDER_ADDON="${CMAKE_BINARY_DIR}/blender")
+  FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes" FABRICA_BLENDER_ADDON="${CMAKE_BINARY_DIR}/blender"
+  FABRICA_BLENDER_ZIP="${CMAKE_BINARY_DIR}/fabrica_blender.zip")
 add_dependencies(fabrica_exporters_tests fabrica fabrica_blender_addon)
 fabrica_module(fabrica_exporters_tests)
 gtest_discover_tests(fabrica_exporters_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")

@@ -341,6 +341,53 @@ TEST(BlenderExport, HostileNamesStayData) {
   fs::remove_all(dir);
 }
 
+// The packaged add-on as an artist gets it: build/fabrica_blender.zip installed through Blender's
+// preferences (into a scripts folder of the test's own), enabled, and the import operator called
+// from File > Import's operator with the manifest, as the file browser would.
+TEST(BlenderExport, PackagedAddOnInstallsAndImports) {
+  const auto exe = find_program("blender");
+  ASSERT_TRUE(exe) << "Debian's blender is installed by scripts/install-deps.sh";
+  const fs::path dir = temp("addon"), scripts = dir / "scripts";
+  fs::create_directories(scripts);
+  ViewDisks l;
+  Disk o;
+  o.normal = {0, -1, 0};
+  o.radius = 5;
+  for (int k = 0; k < 7; ++k) {
+    o.centre.x = float(k);
+    l.occluders.push_back(o);
+  }
+  blender::BundleOptions bo;
+  bo.layers = {{"liver", "focus", 0}};
+  blender::write_bundle({l}, orthographic_along_y(40), bo, dir / "bundle");
+  // The paths reach Blender as arguments; the expression is a constant.
+  const std::string script =
+      "import sys, bpy\n"
+      "zip_path, manifest = sys.argv[sys.argv.index('--') + 1:]\n"
+      "bpy.ops.preferences.addon_install(filepath=zip_path)\n"
+      "bpy.ops.preferences.addon_enable(module='fabrica_blender')\n"
+      "print('fabrica-test: menu', hasattr(bpy.types, 'IMPORT_SCENE_OT_fabrica'))\n"
+      "r = bpy.ops.import_scene.fabrica(filepath=manifest)\n"
+      "objs = [o for o in bpy.data.objects if o.get('fabrica_pass')]\n"
+      "print('fabrica-test: result', sorted(r), [(o.name, len(o.data.vertices)) for o in objs],\n"
+      "      [c.name for c in bpy.data.collections])\n";
+  const test::ProcessResult r =
+      test::run({exe->string(), "-b", "--factory-startup", "-noaudio", "--python-exit-code", "3",
+                 "--python-expr", script, "--", FABRICA_BLENDER_ZIP,
+                 (dir / "bundle" / "manifest.json").string()},
+                {"BLENDER_USER_SCRIPTS=" + scripts.string(), "PYTHONDONTWRITEBYTECODE=1"});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_TRUE(fs::exists(scripts / "addons" / "fabrica_blender" / "__init__.py"));
+  EXPECT_NE(r.out.find("fabrica-test: menu True"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("fabrica-test: result ['FINISHED'] [('liver / occluder', 7)]"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("['00 liver', 'Collection', 'Fabrica', 'Focus']"), std::string::npos)
+      << r.out;
+  EXPECT_TRUE(complaints(r.out + r.err).empty()) << joined(complaints(r.out + r.err));
+  fs::remove_all(dir);
+}
+
 TEST(BlenderExport, BadBundlesAreOneClearLine) {
   ViewDisks l;
   Disk o;
