@@ -137,12 +137,15 @@ struct Projector {
   }
 };
 
-// The occluders' nearest depth per pixel, each disk rasterised exactly: a pixel is covered
-// where the ray through its centre meets the disk.
-std::vector<float> occluder_depth(const std::vector<Disk>& disks, const Projector& pj) {
+// The nearest disk per pixel, each disk rasterised exactly: a pixel is covered where the ray
+// through its centre meets the disk.
+void rasterise_into(DiskRaster& out, const std::vector<const Disk*>& disks, const Projector& pj) {
   const int w = pj.vp.width, h = pj.vp.height;
-  std::vector<float> z(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity());
-  for (const Disk& d : disks) {
+  out.viewport = pj.vp;
+  out.depth.assign(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity());
+  out.index.assign(out.depth.size(), -1);
+  for (std::size_t k = 0; k < disks.size(); ++k) {
+    const Disk& d = *disks[k];
     const glm::dvec3 c(d.centre), n(d.normal);
     const glm::dvec3 a = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0))
                                                             : glm::cross(n, glm::dvec3(0, 1, 0)));
@@ -172,14 +175,26 @@ std::vector<float> occluder_depth(const std::vector<Disk>& disks, const Projecto
         const glm::dvec3 e = p - c;
         if (glm::dot(e, e) > r2) continue;
         const float depth = static_cast<float>(glm::dot(p - pj.eye, pj.f));
-        float& cell = z[static_cast<std::size_t>(j) * w + i];
-        if (depth > 0 && depth < cell) cell = depth;
+        const std::size_t cell = static_cast<std::size_t>(j) * w + i;
+        if (depth > 0 && depth < out.depth[cell])
+          out.depth[cell] = depth, out.index[cell] = static_cast<std::int32_t>(k);
       }
   }
-  return z;
 }
 
 }  // namespace
+
+DiskRaster rasterise(const std::vector<const Disk*>& disks, const Camera& camera,
+                     const Viewport& viewport) {
+  DiskRaster out;
+  rasterise_into(out, disks, Projector(camera, viewport));
+  return out;
+}
+
+bool project(const Camera& camera, const Viewport& viewport, const glm::dvec3& point, double& x,
+             double& y, double& depth) {
+  return Projector(camera, viewport).project(point, x, y, depth);
+}
 
 ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
                    const DiskParams& p, int object) {
@@ -221,7 +236,12 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
               std::max(1, int(std::lround(viewport.height * s)))};
   }
   const Projector pj(camera, raster);
-  const std::vector<float> depth = occluder_depth(out.occluders, pj);
+  std::vector<const Disk*> occluders;
+  occluders.reserve(out.occluders.size());
+  for (const Disk& d : out.occluders) occluders.push_back(&d);
+  DiskRaster nearest;
+  rasterise_into(nearest, occluders, pj);
+  const std::vector<float>& depth = nearest.depth;
   out.silhouette_visible.assign(out.silhouettes.size(), 0);
   // Near the rim, the tangent disks of the silhouette's own surface overlap it in depth by about
   // a disk radius; only an occluder more than two radii nearer hides it (a surface that close

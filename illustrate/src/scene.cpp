@@ -326,11 +326,30 @@ Scene parse_scene(const std::string& text, const fs::path& path) {
   top.only({"output", "camera", "light", "object"});
   if (const toml::table* t = top.subtable("output")) {
     Reader r(path, *t, "[output]");
-    r.only({"width", "height", "background", "dpi"});
+    r.only({"width", "height", "background", "dpi", "paper"});
     scene.output.width = r.integer("width", scene.output.width, 1, 65536);
     scene.output.height = r.integer("height", scene.output.height, 1, 65536);
     scene.output.background = r.color("background", scene.output.background);
     scene.output.dpi = r.number("dpi", scene.output.dpi, 0, 1e6, true);
+    if (auto paper = r.text("paper")) {
+      const auto mm = paper_size_mm(*paper);
+      if (!mm)
+        throw r.error("paper",
+                      "must be A5, A4, A3, A2, letter or legal, optionally with "
+                      "\"-landscape\", got \"" +
+                          *paper + "\"");
+      if (t->contains("width") || t->contains("height"))
+        throw r.error("paper", "sets width and height (from dpi): give paper or width and height");
+      const int w = static_cast<int>(std::lround(mm->x / 25.4 * scene.output.dpi));
+      const int h = static_cast<int>(std::lround(mm->y / 25.4 * scene.output.dpi));
+      if (w < 1 || h < 1 || w > 65536 || h > 65536)
+        throw r.error("paper", "at " + number_text(scene.output.dpi) + " dpi is " +
+                                   std::to_string(w) + " x " + std::to_string(h) +
+                                   " pixels, outside [1, 65536]");
+      scene.output.paper = *paper;
+      scene.output.width = w;
+      scene.output.height = h;
+    }
   }
   if (const toml::table* t = top.subtable("camera")) {
     Reader r(path, *t, "[camera]");
@@ -391,13 +410,32 @@ Scene load_scene(const fs::path& path) {
   return parse_scene(s.str(), path);
 }
 
+std::optional<glm::dvec2> paper_size_mm(const std::string& name) {
+  static const std::pair<const char*, glm::dvec2> sizes[] = {
+      {"A5", {148, 210}}, {"A4", {210, 297}},         {"A3", {297, 420}},
+      {"A2", {420, 594}}, {"letter", {215.9, 279.4}}, {"legal", {215.9, 355.6}}};
+  const std::string suffix = "-landscape";
+  const bool landscape = name.size() > suffix.size() &&
+                         name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+  const std::string base = landscape ? name.substr(0, name.size() - suffix.size()) : name;
+  for (const auto& [n, mm] : sizes)
+    if (base == n) return landscape ? glm::dvec2(mm.y, mm.x) : mm;
+  return std::nullopt;
+}
+
 std::string save_scene(const Scene& scene) {
   auto vec = [](const glm::dvec3& v) { return toml::array{v.x, v.y, v.z}; };
   toml::table root;
-  root.insert("output", toml::table{{"width", scene.output.width},
-                                    {"height", scene.output.height},
-                                    {"background", format_color(scene.output.background)},
-                                    {"dpi", scene.output.dpi}});
+  toml::table output;
+  if (scene.output.paper.empty()) {
+    output.insert("width", scene.output.width);
+    output.insert("height", scene.output.height);
+  } else {
+    output.insert("paper", scene.output.paper);
+  }
+  output.insert("background", format_color(scene.output.background));
+  output.insert("dpi", scene.output.dpi);
+  root.insert("output", std::move(output));
   toml::table camera;
   if (scene.camera.view) camera.insert("view", to_string(*scene.camera.view));
   if (scene.camera.eye) camera.insert("eye", vec(*scene.camera.eye));

@@ -151,6 +151,31 @@ TEST_F(SceneTest, ErrorsNameFileLineColumnAndKey) {
   EXPECT_EQ(error_of("[output]\n"), scene_path() + ": the scene has no [[object]]");
 }
 
+// A paper size sets the pixels from the dpi (A4 is 210 x 297 mm), and is what a saved scene keeps.
+TEST_F(SceneTest, PaperSizesSetWidthAndHeightFromDpi) {
+  const std::string base = "[[object]]\nsource = \"data/atlas.nii.gz\"\n";
+  Scene a4 = parse("[output]\npaper = \"A4\"\ndpi = 300\n" + base);
+  EXPECT_EQ(a4.output.width, 2480);
+  EXPECT_EQ(a4.output.height, 3508);
+  EXPECT_EQ(a4.output.paper, "A4");
+  Scene a3 = parse("[output]\npaper = \"A3-landscape\"\ndpi = 150\n" + base);
+  EXPECT_EQ(a3.output.width, 2480);  // 420 mm at 150 dpi
+  EXPECT_EQ(a3.output.height, 1754);
+  Scene again = parse_scene(save_scene(a3), dir_ / "s.toml");
+  EXPECT_EQ(again.output, a3.output);
+  EXPECT_EQ(error_of("[output]\npaper = \"B5\"\n" + base),
+            scene_path() +
+                ":2:9: \"paper\": must be A5, A4, A3, A2, letter or legal, optionally with "
+                "\"-landscape\", got \"B5\"");
+  EXPECT_EQ(error_of("[output]\npaper = \"A4\"\nwidth = 100\n" + base),
+            scene_path() +
+                ":2:9: \"paper\": sets width and height (from dpi): give paper or width and "
+                "height");
+  EXPECT_EQ(
+      error_of("[output]\npaper = \"A2\"\ndpi = 3000\n" + base),
+      scene_path() + ":2:9: \"paper\": at 3000 dpi is 49606 x 70157 pixels, outside [1, 65536]");
+}
+
 TEST_F(SceneTest, StringsFromTheSceneStayStringsWhenSaved) {
   Scene s = parse(
       "[[object]]\nname = \"a\\\"]\\n[[object]]\\nsource = 'x'\"\nsource = "

@@ -113,6 +113,22 @@ double turbulence(const glm::dvec3& point, const DiskParams& params);
 std::vector<std::size_t> composition_order(const std::vector<double>& opacity,
                                            const std::vector<Bounds>& bounds);
 
+// The nearest disk at each pixel of a viewport: the depth along the view direction of the point
+// where the ray through the pixel's centre meets it (infinity where none does), and its index in
+// the disks rasterised (-1 where none). Rows top first.
+struct DiskRaster {
+  Viewport viewport;
+  std::vector<float> depth;
+  std::vector<std::int32_t> index;
+};
+DiskRaster rasterise(const std::vector<const Disk*>& disks, const Camera& camera,
+                     const Viewport& viewport);
+
+// A world point in pixels of `viewport` (x right, y down, pixel centres at .5) and its depth along
+// the view direction, as glrender projects it; false behind a perspective eye.
+bool project(const Camera& camera, const Viewport& viewport, const glm::dvec3& point, double& x,
+             double& y, double& depth);
+
 // The largest side of the raster classify() tests silhouette visibility on.
 inline constexpr int kVisibilityRaster = 2048;
 

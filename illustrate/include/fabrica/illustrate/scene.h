@@ -5,6 +5,7 @@
 // save_scene() writes a scene back, so load -> save -> load gives the same scene.
 
 #include <filesystem>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 #include <optional>
@@ -21,6 +22,9 @@ struct OutputSpec {
   int width = 2400, height = 1800;   // pixels
   glm::vec4 background{1, 1, 1, 1};  // linear RGBA from "#rrggbb[aa]"
   double dpi = 300;                  // recorded in the image: the print size it is meant for
+  // A paper size ("A4", "A3-landscape", "letter"; see paper_size_mm) that set width and height
+  // from dpi; empty when the scene gave width and height.
+  std::string paper;
   bool operator==(const OutputSpec&) const = default;
 };
 
@@ -107,6 +111,10 @@ std::ostream& operator<<(std::ostream& os, const Scene& s);
 // Throws Error "scene.toml:12:7: \"threshold\": must be in [0, 1], got 1.5" for a TOML syntax
 // error, an unknown or misspelled key, a wrong type, a value out of range, a missing source.
 Scene load_scene(const std::filesystem::path& path);
+
+// Width and height in mm of A5, A4, A3, A2, letter or legal, portrait, or with "-landscape"
+// appended; nullopt for another name.
+std::optional<glm::dvec2> paper_size_mm(const std::string& name);
 // The same from text; `path` names the file in messages and anchors relative paths.
 Scene parse_scene(const std::string& text, const std::filesystem::path& path);
 // TOML text that parse_scene reads back to an equal scene.
