@@ -7,6 +7,7 @@
 #include "fabrica/exporters/blender.h"
 #include "fabrica/exporters/pov.h"
 #include "fabrica/exporters/process.h"
+#include "fabrica/exporters/vector.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
 #include "progress.h"
@@ -17,6 +18,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kHelp = R"(usage: fabrica export pov|blender SCENE.toml -o DIR [options]
+       fabrica export svg|pdf SCENE.toml -o OUT.svg|OUT.pdf [options]
 
 pov:
 Writes the scene's view as a self-contained POV-Ray 3.7 scene in DIR (docs/export-pov.md):
@@ -30,6 +32,11 @@ Writes the view as a bundle for Fabrica's Blender add-on in DIR (docs/export-ble
 manifest.json (objects, roles, passes, camera, light, order, colours) and NumPy .npy arrays
 of disk centres, normals, radii and colours per object and pass. In Blender: File > Import >
 Fabrica illustration (install build/fabrica_blender.zip in Preferences > Add-ons).
+
+svg, pdf:
+Writes the view as a vector illustration through cairo (docs/export-vector.md): the visible
+disks as ellipses, back to front, one group per object and pass ("hippocampus / silhouette";
+named layers in SVG), on a page of the scene's size at its dpi (or its paper, e.g. A4).
 
 options:
   --render OUT.png        also render the scene: POV-Ray (Debian's povray) for pov, Blender's
@@ -88,6 +95,27 @@ void export_pov(const PreparedView& v, const fs::path& dir, const std::optional<
   if (!quiet)
     std::printf("POV-Ray: %d x %d -> %s (%.2f s)\n", v.width, v.height, image->c_str(),
                 seconds_since(t2));
+}
+
+void export_vector(const PreparedView& v, const fs::path& file, vector::Format format, bool quiet) {
+  vector::PageOptions options;
+  options.width = v.width;
+  options.height = v.height;
+  options.dpi = v.scene.output.dpi;
+  options.background = v.scene.output.background;
+  options.names = v.layer_names();
+  options.title = v.scene.file.filename().string();
+  const auto t1 = std::chrono::steady_clock::now();
+  const vector::VectorSummary s = vector::write(v.layers, v.camera, options, file, format);
+  if (!quiet) {
+    std::printf(
+        "%s: %zu object%s, %zu ellipses in %zu groups (%zu hidden left out) -> %s "
+        "(%.0f x %.0f mm, %.1f MB, %.2f s)\n",
+        v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s", s.ellipses,
+        s.groups, s.culled, file.c_str(), s.width_pt / 72 * 25.4, s.height_pt / 72 * 25.4,
+        s.bytes / 1e6, seconds_since(t1));
+    print_layers(v);
+  }
 }
 
 void export_blender(const PreparedView& v, const fs::path& dir,
@@ -150,15 +178,33 @@ int export_command(int argc, char** argv) {
   if (args.positional().empty())
     throw Error(cmd, "fabrica export takes a format (pov, blender) and a SCENE.toml (see --help)");
   const std::string format = args.positional()[0];
-  if (format != "pov" && format != "blender")
-    throw Error(cmd, "unknown export format \"" + format + "\" (this build writes: pov, blender)");
+  if (format != "pov" && format != "blender" && format != "svg" && format != "pdf")
+    throw Error(cmd, "unknown export format \"" + format +
+                         "\" (this build writes: pov, blender, svg, pdf)");
   if (args.positional().size() != 2)
     throw Error(cmd, "fabrica export " + format + " takes one SCENE.toml (see --help)");
   const bool to_blender = format == "blender";
   if (!to_blender && (args.has("--samples") || args.has("--blend")))
     throw Error(cmd, "--samples and --blend are options of fabrica export blender");
+  const bool to_vector = format == "svg" || format == "pdf";
   const auto out = args.get("--output");
-  if (!out) throw Error(cmd, "missing -o DIR");
+  if (!out) throw Error(cmd, to_vector ? "missing -o OUT." + format : "missing -o DIR");
+  if (to_vector) {
+    if (args.has("--render") || args.has("--samples") || args.has("--blend"))
+      throw Error(cmd, "fabrica export " + format + " takes no --render, --samples or --blend");
+    const fs::path file = *out;
+    std::string ext = file.extension().string();
+    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != "." + format)
+      throw Error(FileLoc(file), "fabrica export " + format + " writes a ." + format + " file");
+    const bool quiet = args.has("--quiet");
+    const auto t0 = std::chrono::steady_clock::now();
+    { AtomicFile probe(file); }
+    const PreparedView v = prepare_view(args.positional()[1], args, kMaxSide, quiet);
+    export_vector(v, file, format == "svg" ? vector::Format::svg : vector::Format::pdf, quiet);
+    if (!quiet) std::printf("done in %.2f s\n", seconds_since(t0));
+    return 0;
+  }
   const fs::path dir = *out;
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))

@@ -1,14 +1,21 @@
-# exporters/: the per-view data of illustrate/ written for the real renderers (POV-Ray, Blender;
-# SVG/PDF with its issue), and the process runner that drives them. Depends on illustrate only.
+# exporters/: the per-view data of illustrate/ written for the real renderers (POV-Ray, Blender)
+# and as vector illustrations (SVG, PDF through cairo), and the process runner that drives the
+# renderers. Depends on illustrate only.
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(LibXml2 REQUIRED)
 
 add_library(fabrica_exporters
   src/blender.cpp
   src/pov.cpp
   src/process.cpp
+  src/vector.cpp
 )
 add_library(fabrica::exporters ALIAS fabrica_exporters)
 target_include_directories(fabrica_exporters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fabrica_exporters PUBLIC fabrica::illustrate PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(fabrica_exporters PUBLIC fabrica::illustrate
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO LibXml2::LibXml2)
 target_compile_definitions(fabrica_exporters PRIVATE
   FABRICA_BLENDER_ADDON_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/blender")
 fabrica_module(fabrica_exporters)

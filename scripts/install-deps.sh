@@ -9,9 +9,10 @@ packages=(
   # libraries
   libinsighttoolkit5-dev libgdcm-tools libopenmesh-dev zlib1g-dev libglm-dev libtomlplusplus-dev libgtest-dev
   libepoxy-dev libegl-dev libgl-dev libpng-dev libegl-mesa0 libgl1-mesa-dri libopenexr-dev
-  libglfw3-dev libimgui-dev libcgal-dev libeigen3-dev nlohmann-json3-dev
-  # the tests' outside readers: OpenEXR's exrheader, file(1)
-  openexr file
+  libglfw3-dev libimgui-dev libcgal-dev libeigen3-dev nlohmann-json3-dev libcairo2-dev libxml2-dev
+  # the tests' outside readers: OpenEXR's exrheader, file(1), librsvg's rsvg-convert, poppler's
+  # pdftoppm and pdfinfo, libxml2's xmllint
+  openexr file librsvg2-bin poppler-utils libxml2-utils
   # the real renderers the exporters write for and drive (Blender's add-on needs numpy)
   povray blender python3-numpy
   # real data: the AAL atlas and other templates with their label tables; CGAL's demo data

@@ -81,6 +81,7 @@ gtest_discover_tests(fabrica_glrender_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVI
 # The exporters against the real renderers they drive (Debian's povray and blender), and against
 # glrender.
 add_executable(fabrica_exporters_tests exporters/pov_test.cpp exporters/blender_test.cpp
+  exporters/vector_test.cpp
   exporters/compare.cpp exporters/images.cpp extract/phantoms.cpp
   cli/nifti_writer.cpp)
 target_link_libraries(fabrica_exporters_tests PRIVATE fabrica::exporters fabrica::glrender fabrica::extract

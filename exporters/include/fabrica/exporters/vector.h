@@ -1,0 +1,49 @@
+#pragma once
+// Vector illustrations of the per-view disk sets (docs/export-vector.md): the visible disks as
+// ellipses in painter's order, one group per object and pass, written as SVG or PDF through
+// cairo, so that a print illustrator can edit, recolour and scale them without loss.
+
+#include <cstddef>
+#include <filesystem>
+#include <glm/vec4.hpp>
+#include <string>
+#include <vector>
+
+#include "fabrica/illustrate/camera.h"
+#include "fabrica/illustrate/disks.h"
+
+namespace fabrica::vector {
+
+enum class Format { svg, pdf };
+
+struct PageOptions {
+  int width = 800, height = 600;     // the view's size in pixels: its framing and line widths
+  double dpi = 300;                  // the page is width / dpi by height / dpi inches
+  glm::vec4 background{1, 1, 1, 1};  // sRGB-encoded RGBA; alpha 0 leaves the page clear
+  std::vector<std::string> names;    // one per layer (object), naming its groups
+  std::string title;
+};
+
+struct VectorSummary {
+  std::size_t ellipses = 0;  // disks written
+  std::size_t culled = 0;    // disks left out as hidden
+  std::size_t groups = 0;    // one per object and non-empty pass
+  std::size_t bytes = 0;     // of the file written
+  double width_pt = 0, height_pt = 0;
+};
+
+// Writes `path` (AtomicFile). Each disk becomes the ellipse it projects to (the affine image of
+// its circle at its centre), filled with its colour; a silhouette disk is also stroked with the
+// silhouette pen (ViewDisks::silhouette_width pixels), as glrender widens it. A disk is left out
+// when it is hidden: where it covers a pixel of the view no opaque occluder or halftone disk is
+// nearer there, else its centre lies more than two radii behind the nearest one there. The
+// rest are drawn back to front within each group; the groups go in the layers' order, each
+// object's occluders, then silhouettes, then halftone. A translucent object's occluders are
+// drawn opaque in their group and the group laid over with the object's opacity, so it shows
+// its nearest surface once, as glrender does. SVG groups carry the name "object / pass" as an
+// Inkscape layer label and an id made from it; PDF groups are unnamed (cairo 1.16 writes no
+// optional content). Throws Error.
+VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
+                    const PageOptions& options, const std::filesystem::path& path, Format format);
+
+}  // namespace fabrica::vector

@@ -1,0 +1,340 @@
+#include "fabrica/exporters/vector.h"
+
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+#include <cairo.h>
+#include <libxml/parser.h>
+#include <libxml/tree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <glm/geometric.hpp>
+#include <map>
+#include <memory>
+#include <unordered_set>
+
+#include "common.h"
+#include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
+
+namespace fabrica::vector {
+namespace fs = std::filesystem;
+namespace {
+
+// The culling raster's largest side, classify()'s: hidden is decided per disk, and a finer
+// raster only costs time at print sizes (4096 took 1.8 s for scenes/brain.toml on A4).
+constexpr int kCullRaster = kVisibilityRaster;
+
+// A disk as it is drawn: the ellipse centre and the images of its two radii, in pixels.
+struct Ellipse {
+  const Disk* disk = nullptr;
+  double depth = 0;
+  glm::dvec2 c{0}, ja{0}, jb{0};
+};
+
+bool project_ellipse(const Disk& d, const Camera& camera, const Viewport& vp, Ellipse& e) {
+  const glm::dvec3 c(d.centre), n = glm::normalize(glm::dvec3(d.normal));
+  const glm::dvec3 a = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0))
+                                                          : glm::cross(n, glm::dvec3(0, 1, 0)));
+  const glm::dvec3 b = glm::cross(n, a);
+  glm::dvec2 p[5];
+  const glm::dvec3 at[5] = {c, c + a * double(d.radius), c - a * double(d.radius),
+                            c + b * double(d.radius), c - b * double(d.radius)};
+  double depth = 0;
+  for (int k = 0; k < 5; ++k) {
+    double z = 0;
+    if (!project(camera, vp, at[k], p[k].x, p[k].y, z)) return false;
+    if (k == 0) depth = z;
+  }
+  e.disk = &d;
+  e.depth = depth;
+  e.c = p[0];
+  e.ja = 0.5 * (p[1] - p[2]);
+  e.jb = 0.5 * (p[3] - p[4]);
+  return true;
+}
+
+// The ellipse as four cubic Béziers: the affine image of the usual circle's.
+void ellipse_path(cairo_t* cr, const Ellipse& e) {
+  constexpr double k = 0.5522847498307936;
+  auto to = [&](double u, double v) { return e.c + u * e.ja + v * e.jb; };
+  auto curve = [&](glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) {
+    cairo_curve_to(cr, a.x, a.y, b.x, b.y, c.x, c.y);
+  };
+  const glm::dvec2 start = to(1, 0);
+  cairo_move_to(cr, start.x, start.y);
+  curve(to(1, k), to(k, 1), to(0, 1));
+  curve(to(-k, 1), to(-1, k), to(-1, 0));
+  curve(to(-1, -k), to(-k, -1), to(0, -1));
+  curve(to(k, -1), to(1, -k), to(1, 0));
+  cairo_close_path(cr);
+}
+
+struct Group {
+  std::string name;  // "object / pass"
+  std::string id;    // for SVG
+  double alpha = 1;  // laid over with this opacity
+  bool opaque_fill = false;
+  bool pen = false;
+  float pen_px = 0;
+  std::vector<Ellipse> ellipses;
+};
+
+cairo_status_t append(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+const xmlChar* X(const char* s) { return reinterpret_cast<const xmlChar*>(s); }
+
+// Cairo writes each group into <defs> and a <use> of it in the page; the groups become the
+// page's own named layers (Inkscape's layer label and group mode), in drawing order.
+std::string named_svg(const std::string& svg, const std::vector<Group>& groups,
+                      const std::string& title, const fs::path& path) {
+  std::unique_ptr<xmlDoc, void (*)(xmlDocPtr)> doc(
+      xmlReadMemory(svg.data(), static_cast<int>(svg.size()), "cairo.svg", "UTF-8",
+                    XML_PARSE_NONET | XML_PARSE_HUGE | XML_PARSE_NOBLANKS),
+      xmlFreeDoc);
+  if (!doc) throw Error(FileLoc(path), "cairo wrote SVG that does not parse");
+  xmlNodePtr root = xmlDocGetRootElement(doc.get());
+  xmlNsPtr ink = xmlNewNs(root, X("http://www.inkscape.org/namespaces/inkscape"), X("inkscape"));
+  std::map<std::string, xmlNodePtr> defined;
+  xmlNodePtr page = nullptr;
+  for (xmlNodePtr n = root->children; n; n = n->next) {
+    if (n->type != XML_ELEMENT_NODE) continue;
+    if (xmlStrEqual(n->name, X("defs"))) {
+      for (xmlNodePtr g = n->children; g; g = g->next)
+        if (g->type == XML_ELEMENT_NODE && xmlStrEqual(g->name, X("g")))
+          if (xmlChar* id = xmlGetProp(g, X("id"))) {
+            defined[reinterpret_cast<const char*>(id)] = g;
+            xmlFree(id);
+          }
+    } else if (xmlStrEqual(n->name, X("g"))) {
+      page = n;
+    }
+  }
+  if (!page) throw Error(FileLoc(path), "cairo's SVG has no page group");
+  std::size_t k = 0;
+  for (xmlNodePtr n = page->children; n;) {
+    xmlNodePtr next = n->next;
+    if (n->type == XML_ELEMENT_NODE && xmlStrEqual(n->name, X("use"))) {
+      xmlChar* href = xmlGetProp(n, X("href"));
+      const std::string ref = href ? reinterpret_cast<const char*>(href) : "";
+      xmlFree(href);
+      const auto found = ref.size() > 1 ? defined.find(ref.substr(1)) : defined.end();
+      if (found == defined.end() || k >= groups.size())
+        throw Error(FileLoc(path), "cairo's SVG does not hold the groups drawn");
+      xmlNodePtr g = found->second;
+      xmlUnlinkNode(g);
+      xmlUnsetProp(g, X("clip-path"));
+      xmlSetProp(g, X("id"), X(groups[k].id.c_str()));
+      xmlSetNsProp(g, ink, X("label"), X(groups[k].name.c_str()));
+      xmlSetNsProp(g, ink, X("groupmode"), X("layer"));
+      if (groups[k].alpha < 1) {
+        char op[32];
+        std::snprintf(op, sizeof op, "%.4g", groups[k].alpha);
+        xmlSetProp(g, X("opacity"), X(op));
+      }
+      xmlReplaceNode(n, g);
+      xmlFreeNode(n);
+      ++k;
+    }
+    n = next;
+  }
+  if (k != groups.size()) throw Error(FileLoc(path), "cairo's SVG does not hold the groups drawn");
+  // The page group's content moves up to the root, so the layers are top-level as Inkscape
+  // expects them.
+  while (xmlNodePtr c = page->children) {
+    xmlUnlinkNode(c);
+    xmlAddPrevSibling(page, c);
+  }
+  xmlUnlinkNode(page);
+  xmlFreeNode(page);
+  if (!title.empty()) {
+    xmlNodePtr t = xmlNewNode(nullptr, X("title"));
+    xmlNodeAddContent(t, X(title.c_str()));  // text content: libxml2 escapes it
+    if (root->children)
+      xmlAddPrevSibling(root->children, t);
+    else
+      xmlAddChild(root, t);
+  }
+  xmlChar* out = nullptr;
+  int size = 0;
+  xmlDocDumpFormatMemoryEnc(doc.get(), &out, &size, "UTF-8", 1);
+  std::string text(reinterpret_cast<const char*>(out), static_cast<std::size_t>(size));
+  xmlFree(out);
+  return text;
+}
+
+}  // namespace
+
+VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
+                    const PageOptions& o, const fs::path& path, Format format) {
+  if (o.width < 1 || o.height < 1)
+    throw Error(FileLoc(path), "page size must be at least 1 x 1 pixels");
+  if (!(o.dpi > 0)) throw Error(FileLoc(path), "dpi must be positive");
+  AtomicFile out(path);
+  const Viewport view{o.width, o.height};
+  Viewport raster = view;
+  if (const int side = std::max(o.width, o.height); side > kCullRaster) {
+    const double s = double(kCullRaster) / side;
+    raster = {std::max(1, int(std::lround(o.width * s))),
+              std::max(1, int(std::lround(o.height * s)))};
+  }
+  // What hides: the occluder and halftone disks of the opaque objects.
+  std::vector<const Disk*> hiding;
+  std::vector<bool> translucent(layers.size());
+  for (std::size_t n = 0; n < layers.size(); ++n) {
+    translucent[n] = exporters::translucent_layer(layers[n]);
+    if (translucent[n]) continue;
+    for (const Disk& d : layers[n].occluders) hiding.push_back(&d);
+    for (const Disk& d : layers[n].halftone) hiding.push_back(&d);
+  }
+  const DiskRaster nearest = rasterise(hiding, camera, raster);
+  std::unordered_set<const Disk*> owns;
+  for (const std::int32_t i : nearest.index)
+    if (i >= 0) owns.insert(hiding[static_cast<std::size_t>(i)]);
+  auto hidden = [&](const Disk& d, double tolerance) {
+    if (owns.count(&d)) return false;
+    double x = 0, y = 0, z = 0;
+    if (!project(camera, raster, glm::dvec3(d.centre), x, y, z)) return true;
+    const int i = int(std::floor(x)), j = int(std::floor(y));
+    if (i < 0 || j < 0 || i >= raster.width || j >= raster.height) return false;  // off the raster
+    return z > nearest.depth[std::size_t(j) * raster.width + i] + tolerance;
+  };
+
+  // Painter's order between objects: the opaque ones farthest first, by the median depth of
+  // the pixels they show (an object drawn later must be the one in front where two overlap),
+  // then the translucent ones in the layers' order.
+  std::vector<std::vector<float>> shown(layers.size());
+  std::vector<double> median(layers.size(), 0);
+  {
+    std::map<int, std::size_t> layer_of;
+    for (std::size_t n = 0; n < layers.size(); ++n)
+      for (const auto* set : {&layers[n].occluders, &layers[n].halftone})
+        if (!set->empty()) layer_of[set->front().object] = n;
+    for (std::size_t p = 0; p < nearest.index.size(); ++p)
+      if (const std::int32_t i = nearest.index[p]; i >= 0)
+        if (auto it = layer_of.find(hiding[static_cast<std::size_t>(i)]->object);
+            it != layer_of.end())
+          shown[it->second].push_back(nearest.depth[p]);
+    for (std::size_t n = 0; n < layers.size(); ++n)
+      if (!shown[n].empty()) {
+        auto mid = shown[n].begin() + static_cast<std::ptrdiff_t>(shown[n].size() / 2);
+        std::nth_element(shown[n].begin(), mid, shown[n].end());
+        median[n] = *mid;
+      }
+  }
+  std::vector<std::size_t> order;
+  for (std::size_t n = 0; n < layers.size(); ++n)
+    if (!translucent[n]) order.push_back(n);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return median[a] > median[b]; });
+  for (std::size_t n = 0; n < layers.size(); ++n)
+    if (translucent[n]) order.push_back(n);
+
+  VectorSummary summary;
+  std::vector<Group> groups;
+  for (const std::size_t n : order) {
+    const ViewDisks& l = layers[n];
+    const std::string name =
+        n < o.names.size() && !o.names[n].empty() ? o.names[n] : "object " + std::to_string(n);
+    const double r_occ = l.occluders.empty() ? 0.0 : double(l.occluders.front().radius);
+    const std::vector<Disk>* sets[3] = {&l.occluders, &l.silhouettes, &l.halftone};
+    for (int p = 0; p < 3; ++p) {
+      Group g;
+      g.name = name + " / " + exporters::kPassName[p];
+      char prefix[32];
+      std::snprintf(prefix, sizeof prefix, "%02zu-", n);
+      g.id = prefix + exporters::slug(name) + "-" + exporters::kPassName[p];
+      g.pen = p == 1;
+      g.pen_px = l.silhouette_width;
+      if (p == 0 && translucent[n] && !l.occluders.empty()) {
+        g.alpha = l.occluders.front().colour.a;
+        g.opaque_fill = true;
+      }
+      const std::vector<Disk>& set = *sets[p];
+      for (std::size_t k = 0; k < set.size(); ++k) {
+        const Disk& d = set[k];
+        if (p == 1 && !exporters::exported_silhouette(l, k, translucent[n])) {
+          ++summary.culled;
+          continue;
+        }
+        Ellipse e;
+        if (hidden(d, 2.0 * std::max(r_occ, double(d.radius))) ||
+            !project_ellipse(d, camera, view, e)) {
+          ++summary.culled;
+          continue;
+        }
+        g.ellipses.push_back(e);
+      }
+      if (g.ellipses.empty()) continue;
+      std::stable_sort(g.ellipses.begin(), g.ellipses.end(),
+                       [](const Ellipse& a, const Ellipse& b) { return a.depth > b.depth; });
+      summary.ellipses += g.ellipses.size();
+      groups.push_back(std::move(g));
+    }
+  }
+  summary.groups = groups.size();
+
+  // Points: the page is the view at `dpi`; drawing is in the view's pixels.
+  const double scale = 72.0 / o.dpi;
+  summary.width_pt = o.width * scale;
+  summary.height_pt = o.height * scale;
+  std::string bytes;
+  cairo_surface_t* surface =
+      format == Format::svg
+          ? cairo_svg_surface_create_for_stream(append, &bytes, summary.width_pt, summary.height_pt)
+          : cairo_pdf_surface_create_for_stream(append, &bytes, summary.width_pt,
+                                                summary.height_pt);
+  if (format == Format::svg) {
+    cairo_svg_surface_restrict_to_version(surface, CAIRO_SVG_VERSION_1_1);
+    cairo_svg_surface_set_document_unit(surface, CAIRO_SVG_UNIT_PT);
+  } else {
+    cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_TITLE, o.title.c_str());
+    cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_CREATOR, "Fabrica");
+  }
+  cairo_t* cr = cairo_create(surface);
+  cairo_scale(cr, scale, scale);
+  if (o.background.a > 0) {
+    cairo_set_source_rgba(cr, o.background.r, o.background.g, o.background.b, o.background.a);
+    cairo_rectangle(cr, 0, 0, o.width, o.height);
+    cairo_fill(cr);
+  }
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  for (const Group& g : groups) {
+    cairo_push_group(cr);
+    cairo_set_line_width(cr, g.pen_px);
+    for (const Ellipse& e : g.ellipses) {
+      const glm::vec4 c = e.disk->colour;
+      cairo_set_source_rgba(cr, c.r, c.g, c.b, g.opaque_fill ? 1.0 : c.a);
+      ellipse_path(cr, e);
+      if (g.pen && g.pen_px > 0)
+        cairo_fill_preserve(cr), cairo_stroke(cr);
+      else
+        cairo_fill(cr);
+    }
+    cairo_pop_group_to_source(cr);
+    if (g.alpha < 1)
+      cairo_paint_with_alpha(cr, g.alpha);
+    else
+      cairo_paint(cr);
+  }
+  const cairo_status_t status = cairo_status(cr);
+  cairo_destroy(cr);
+  cairo_surface_finish(surface);
+  const cairo_status_t finished = cairo_surface_status(surface);
+  cairo_surface_destroy(surface);
+  if (status != CAIRO_STATUS_SUCCESS || finished != CAIRO_STATUS_SUCCESS)
+    throw Error(FileLoc(path),
+                std::string("cairo: ") +
+                    cairo_status_to_string(status != CAIRO_STATUS_SUCCESS ? status : finished));
+  if (format == Format::svg) bytes = named_svg(bytes, groups, o.title, path);
+  out.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  out.commit();
+  summary.bytes = bytes.size();
+  return summary;
+}
+
+}  // namespace fabrica::vector
