@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# SVG and PDF export of scenes/brain.toml on an A4 page (issue 8): file size and export time
+# SVG and PDF export of scenes/brain.toml on an A4 page (issue 8), with the silhouettes as disks
+# and merged into lines (--merge-silhouettes): file size (and the SVG's silhouette layers alone)
+# and export time
 # (the file only, as the command reports it, and the whole command's wall time including
 # extraction and classification), beside `fabrica render` of the same view to PNG; medians of
 # RUNS runs (default 5).
@@ -19,25 +21,33 @@ sed -e '/^width = /d' -e '/^height = /d' -e "s/^\[output\]/[output]\npaper = \"$
 grep -q "paper" "$dir/a4.toml"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(date -u +%Y-%m-%d); cairo $(pkg-config --modversion cairo); scenes/brain.toml on $paper at $dpi dpi"
 median() { sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
-echo "| output | ellipses | hidden left out | MB | export s (file) | command wall s | glrender wall s (PNG) |"
-echo "|---|---|---|---|---|---|---|"
+echo "| output | disks | hidden left out | MB | silhouette layers kB | export s (file) | command wall s | glrender wall s (PNG) |"
+echo "|---|---|---|---|---|---|---|---|"
 : >"$dir/gl.txt"
 for ((r = 0; r < runs; ++r)); do
   /usr/bin/time -f "%e" "$fab" render "$dir/a4.toml" -q -o "$dir/a4.png" 2>>"$dir/gl.txt"
 done
 gl=$(median <"$dir/gl.txt")
-for fmt in svg pdf; do
+for variant in svg pdf svg-merged pdf-merged; do
+  fmt=${variant%-merged}
+  extra=()
+  [ "$variant" = "$fmt" ] || extra=(--merge-silhouettes)
   : >"$dir/exp.txt"; : >"$dir/wall.txt"
   for ((r = 0; r < runs; ++r)); do
-    /usr/bin/time -f "%e" -o "$dir/t.txt" "$fab" export "$fmt" "$dir/a4.toml" -o "$dir/a4.$fmt" |
-      head -1 >>"$dir/exp.txt"
+    /usr/bin/time -f "%e" -o "$dir/t.txt" "$fab" export "$fmt" "$dir/a4.toml" -o "$dir/a4.$fmt" \
+      "${extra[@]}" | head -1 >>"$dir/exp.txt"
     cat "$dir/t.txt" >>"$dir/wall.txt"
   done
   line=$(head -1 "$dir/exp.txt")
-  ellipses=$(echo "$line" | sed -E 's/.* ([0-9]+) ellipses .*/\1/')
-  culled=$(echo "$line" | sed -E 's/.*\(([0-9]+) hidden left out\).*/\1/')
+  ellipses=$(echo "$line" | sed -E 's/.* ([0-9]+) disks in .*/\1/')
+  culled=$(echo "$line" | sed -E 's/.*\(([0-9]+) hidden left out.*/\1/')
   mb=$(echo "$line" | sed -E 's/.*mm, ([0-9.]+) MB, .*/\1/')
   exp_s=$(sed -E 's/.*MB, ([0-9.]+) s\).*/\1/' "$dir/exp.txt" | median)
   wall=$(median <"$dir/wall.txt")
-  echo "| $fmt | $ellipses | $culled | $mb | $exp_s | $wall | $gl |"
+  sil="-"
+  if [ "$fmt" = svg ]; then
+    sil=$(awk '/<g [^>]*-silhouette"/ { on = 1 } on { n += length($0) + 1 } on && /<\/g>/ { on = 0 }
+               END { printf "%.0f", n / 1000 }' "$dir/a4.svg")
+  fi
+  echo "| $variant | $ellipses | $culled | $mb | $sil | $exp_s | $wall | $gl |"
 done

@@ -43,6 +43,7 @@ options:
                           Cycles on the CPU (Debian's blender, run headless) for blender
   --samples N             blender: Cycles samples per pixel (default 16)
   --blend OUT.blend       blender, with --render: also save the imported Blender scene
+  --merge-silhouettes     svg, pdf: each object's silhouette disks as stroked, smoothed lines
   --width W, --height H   image size in pixels (default: the scene's [output])
   --view NAME             anterior, posterior, left, right, superior or inferior
   --quiet, -q             print nothing but errors
@@ -97,7 +98,8 @@ void export_pov(const PreparedView& v, const fs::path& dir, const std::optional<
                 seconds_since(t2));
 }
 
-void export_vector(const PreparedView& v, const fs::path& file, vector::Format format, bool quiet) {
+void export_vector(const PreparedView& v, const fs::path& file, vector::Format format, bool merge,
+                   bool quiet) {
   vector::PageOptions options;
   options.width = v.width;
   options.height = v.height;
@@ -105,15 +107,18 @@ void export_vector(const PreparedView& v, const fs::path& file, vector::Format f
   options.background = v.scene.output.background;
   options.names = v.layer_names();
   options.title = v.scene.file.filename().string();
+  options.merge_silhouettes = merge;
   const auto t1 = std::chrono::steady_clock::now();
   const vector::VectorSummary s = vector::write(v.layers, v.camera, options, file, format);
   if (!quiet) {
+    const std::string lines =
+        merge ? "; silhouettes as " + std::to_string(s.lines) + " lines" : std::string();
     std::printf(
-        "%s: %zu object%s, %zu ellipses in %zu groups (%zu hidden left out) -> %s "
+        "%s: %zu object%s, %zu disks in %zu groups (%zu hidden left out%s) -> %s "
         "(%.0f x %.0f mm, %.1f MB, %.2f s)\n",
         v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s", s.ellipses,
-        s.groups, s.culled, file.c_str(), s.width_pt / 72 * 25.4, s.height_pt / 72 * 25.4,
-        s.bytes / 1e6, seconds_since(t1));
+        s.groups, s.culled, lines.c_str(), file.c_str(), s.width_pt / 72 * 25.4,
+        s.height_pt / 72 * 25.4, s.bytes / 1e6, seconds_since(t1));
     print_layers(v);
   }
 }
@@ -167,6 +172,7 @@ int export_command(int argc, char** argv) {
   args.value("--render");
   args.value("--samples");
   args.value("--blend");
+  args.flag("--merge-silhouettes");
   declare_view_options(args);
   args.flag("--quiet", "-q");
   args.parse(argc, argv, 2);
@@ -184,6 +190,8 @@ int export_command(int argc, char** argv) {
   if (args.positional().size() != 2)
     throw Error(cmd, "fabrica export " + format + " takes one SCENE.toml (see --help)");
   const bool to_blender = format == "blender";
+  if (args.has("--merge-silhouettes") && format != "svg" && format != "pdf")
+    throw Error(cmd, "--merge-silhouettes is an option of fabrica export svg and pdf");
   if (!to_blender && (args.has("--samples") || args.has("--blend")))
     throw Error(cmd, "--samples and --blend are options of fabrica export blender");
   const bool to_vector = format == "svg" || format == "pdf";
@@ -201,7 +209,8 @@ int export_command(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     { AtomicFile probe(file); }
     const PreparedView v = prepare_view(args.positional()[1], args, kMaxSide, quiet);
-    export_vector(v, file, format == "svg" ? vector::Format::svg : vector::Format::pdf, quiet);
+    export_vector(v, file, format == "svg" ? vector::Format::svg : vector::Format::pdf,
+                  args.has("--merge-silhouettes"), quiet);
     if (!quiet) std::printf("done in %.2f s\n", seconds_since(t0));
     return 0;
   }

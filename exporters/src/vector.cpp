@@ -81,6 +81,143 @@ struct Group {
   std::vector<Ellipse> ellipses;
 };
 
+// An ellipse's semi-axes and the direction of its major one, in pixels.
+struct Axes {
+  double major = 0, minor = 0;
+  glm::dvec2 along{1, 0};
+};
+Axes axes_of(const Ellipse& e) {
+  const double sxx = e.ja.x * e.ja.x + e.jb.x * e.jb.x, sxy = e.ja.x * e.ja.y + e.jb.x * e.jb.y,
+               syy = e.ja.y * e.ja.y + e.jb.y * e.jb.y;
+  const double mid = 0.5 * (sxx + syy),
+               disc = std::sqrt(std::max(mid * mid - (sxx * syy - sxy * sxy), 0.0));
+  const double l1 = mid + disc, l2 = std::max(mid - disc, 0.0);
+  Axes a;
+  a.major = std::sqrt(l1);
+  a.minor = std::sqrt(l2);
+  if (std::abs(sxy) > 1e-12 * std::max(l1, 1e-300))
+    a.along = glm::normalize(glm::dvec2(l1 - syy, sxy));
+  else
+    a.along = sxx >= syy ? glm::dvec2(1, 0) : glm::dvec2(0, 1);
+  return a;
+}
+
+// A silhouette line: the centres of the silhouette disks it passes, in order, thinned, and the
+// width of the line they draw.
+struct Line {
+  std::vector<glm::dvec2> points;
+  double width = 0;
+  glm::vec4 colour{0, 0, 0, 1};
+};
+
+// Chains an object's silhouette disks into lines: from each disk not yet taken, the nearest
+// untaken disk within reach that lies ahead along the line (its centre within 60 degrees of the
+// current direction, which starts along the disk's major axis), until none is; then the same
+// backward. Points closer than a disk's semi-axis to the last one kept are dropped (the curve
+// through the rest is smoothed when drawn). Chains of one disk stay ellipses (`single`).
+std::vector<Line> silhouette_lines(const std::vector<Ellipse>& es, float pen_px,
+                                   std::vector<const Ellipse*>& single) {
+  std::vector<Line> lines;
+  if (es.empty()) return lines;
+  std::vector<Axes> ax(es.size());
+  std::vector<double> majors(es.size());
+  for (std::size_t i = 0; i < es.size(); ++i) majors[i] = (ax[i] = axes_of(es[i])).major;
+  std::vector<double> sorted = majors;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double step = std::max(sorted[sorted.size() / 2], 0.5);
+  const double reach = 2.5 * step;
+  // A grid of cells `reach` wide for the neighbour queries.
+  std::map<std::pair<long, long>, std::vector<std::size_t>> grid;
+  auto cell = [&](const glm::dvec2& p) {
+    return std::pair<long, long>(long(std::floor(p.x / reach)), long(std::floor(p.y / reach)));
+  };
+  for (std::size_t i = 0; i < es.size(); ++i) grid[cell(es[i].c)].push_back(i);
+  std::vector<bool> taken(es.size(), false);
+  auto next = [&](std::size_t from, const glm::dvec2& dir) -> long {
+    const auto [cx, cy] = cell(es[from].c);
+    long best = -1;
+    double best_d = reach * reach;
+    for (long y = cy - 1; y <= cy + 1; ++y)
+      for (long x = cx - 1; x <= cx + 1; ++x) {
+        const auto it = grid.find({x, y});
+        if (it == grid.end()) continue;
+        for (const std::size_t j : it->second) {
+          if (taken[j]) continue;
+          const glm::dvec2 d = es[j].c - es[from].c;
+          const double d2 = glm::dot(d, d);
+          if (d2 >= best_d || d2 == 0) continue;
+          if (glm::dot(d, dir) < 0.5 * std::sqrt(d2)) continue;
+          best_d = d2;
+          best = static_cast<long>(j);
+        }
+      }
+    return best;
+  };
+  auto walk = [&](std::size_t start, glm::dvec2 dir) {
+    std::vector<std::size_t> path;
+    std::size_t cur = start;
+    for (long j; (j = next(cur, dir)) >= 0;) {
+      const auto k = static_cast<std::size_t>(j);
+      taken[k] = true;
+      const glm::dvec2 moved = glm::normalize(es[k].c - es[cur].c);
+      dir = glm::dot(ax[k].along, moved) >= 0 ? ax[k].along : -ax[k].along;
+      // Follow the turn of the line as well as the next disk's axis.
+      dir = glm::normalize(dir + moved);
+      path.push_back(k);
+      cur = k;
+    }
+    return path;
+  };
+  for (std::size_t i = 0; i < es.size(); ++i) {
+    if (taken[i]) continue;
+    taken[i] = true;
+    const std::vector<std::size_t> ahead = walk(i, ax[i].along), behind = walk(i, -ax[i].along);
+    if (ahead.empty() && behind.empty()) {
+      single.push_back(&es[i]);
+      continue;
+    }
+    std::vector<std::size_t> chain(behind.rbegin(), behind.rend());
+    chain.push_back(i);
+    chain.insert(chain.end(), ahead.begin(), ahead.end());
+    Line line;
+    line.colour = es[i].disk->colour;
+    std::vector<double> minors;
+    for (const std::size_t k : chain) {
+      minors.push_back(ax[k].minor);
+      const bool last = k == chain.back();
+      if (line.points.empty() || last ||
+          glm::distance(line.points.back(), es[k].c) >= 0.75 * std::max(ax[k].major, 0.5))
+        line.points.push_back(es[k].c);
+    }
+    std::nth_element(minors.begin(), minors.begin() + minors.size() / 2, minors.end());
+    line.width = pen_px + 2 * minors[minors.size() / 2];
+    // The end disks reach a semi-axis past their centres.
+    auto extend = [&](glm::dvec2& end, const glm::dvec2& inner, std::size_t disk) {
+      const glm::dvec2 d = end - inner;
+      const double l = glm::length(d);
+      if (l > 0) end += d / l * std::max(0.0, ax[disk].major - 0.5 * line.width);
+    };
+    if (line.points.size() >= 2) {
+      extend(line.points.front(), line.points[1], chain.front());
+      extend(line.points.back(), line.points[line.points.size() - 2], chain.back());
+    }
+    lines.push_back(std::move(line));
+  }
+  return lines;
+}
+
+// A smooth curve through the points (Catmull-Rom, as cubic Béziers).
+void line_path(cairo_t* cr, const std::vector<glm::dvec2>& p) {
+  cairo_move_to(cr, p[0].x, p[0].y);
+  if (p.size() == 2) return cairo_line_to(cr, p[1].x, p[1].y);
+  for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+    const glm::dvec2 p0 = p[i ? i - 1 : 0], p1 = p[i], p2 = p[i + 1],
+                     p3 = p[std::min(i + 2, p.size() - 1)];
+    const glm::dvec2 c1 = p1 + (p2 - p0) / 6.0, c2 = p2 - (p3 - p1) / 6.0;
+    cairo_curve_to(cr, c1.x, c1.y, c2.x, c2.y, p2.x, p2.y);
+  }
+}
+
 cairo_status_t append(void* closure, const unsigned char* data, unsigned int length) {
   static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
   return CAIRO_STATUS_SUCCESS;
@@ -305,8 +442,22 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   for (const Group& g : groups) {
     cairo_push_group(cr);
+    std::vector<const Ellipse*> ellipses;
+    if (g.pen && o.merge_silhouettes) {
+      cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+      for (const Line& line : silhouette_lines(g.ellipses, g.pen_px, ellipses)) {
+        cairo_set_source_rgba(cr, line.colour.r, line.colour.g, line.colour.b, line.colour.a);
+        cairo_set_line_width(cr, line.width);
+        line_path(cr, line.points);
+        cairo_stroke(cr);
+        ++summary.lines;
+      }
+    } else {
+      for (const Ellipse& e : g.ellipses) ellipses.push_back(&e);
+    }
     cairo_set_line_width(cr, g.pen_px);
-    for (const Ellipse& e : g.ellipses) {
+    for (const Ellipse* ep : ellipses) {
+      const Ellipse& e = *ep;
       const glm::vec4 c = e.disk->colour;
       cairo_set_source_rgba(cr, c.r, c.g, c.b, g.opaque_fill ? 1.0 : c.a);
       ellipse_path(cr, e);

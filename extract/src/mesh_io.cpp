@@ -1,5 +1,9 @@
 // The one translation unit of extract/ that includes OpenMesh.
 #include <unistd.h>
+// OpenMesh's VectorT leaves its elements uninitialised by design (default construction is
+// cheap); GCC 12 with optimisation and AddressSanitizer then reports -Wmaybe-uninitialized
+// inside std::construct_at for every property vector OpenMesh grows. Not ours to fix.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>

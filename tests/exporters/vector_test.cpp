@@ -211,6 +211,65 @@ TEST(VectorExport, BrainSceneThroughTheCommandLine) {
   fs::remove_all(dir);
 }
 
+// The bytes of an SVG's silhouette layers.
+std::size_t silhouette_bytes(const std::string& svg) {
+  std::size_t total = 0;
+  for (std::size_t at = 0; (at = svg.find("-silhouette\"", at)) != std::string::npos;) {
+    const std::size_t start = svg.rfind("<g ", at), end = svg.find("</g>", at);
+    if (start == std::string::npos || end == std::string::npos) break;
+    total += end - start;
+    at = end;
+  }
+  return total;
+}
+
+// Each object's silhouette disks chained into stroked lines: a lighter file (the issue's goal:
+// the silhouette layers at least 5x smaller) that still draws glrender's lines.
+TEST(VectorExport, MergedSilhouettesAreLinesAndFarLighter) {
+  const fs::path dir = temp("merged"), scene = fs::path(FABRICA_SCENES) / "brain.toml";
+  const int w = 1200, h = 900;
+  auto fabrica = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), FABRICA_BIN);
+    args.insert(args.end(), {"--width", std::to_string(w), "--height", std::to_string(h)});
+    const test::ProcessResult r = test::run(args, test::kGlChildEnv);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return r;
+  };
+  fabrica({"render", scene.string(), "-q", "-o", (dir / "gl.png").string()});
+  fabrica({"export", "svg", scene.string(), "-q", "-o", (dir / "plain.svg").string()});
+  const test::ProcessResult merged =
+      fabrica({"export", "svg", scene.string(), "-o", (dir / "merged.svg").string(),
+               "--merge-silhouettes"});
+  EXPECT_NE(merged.out.find("silhouettes as "), std::string::npos) << merged.out;
+  EXPECT_EQ(test::run({tool("xmllint"), "--noout", (dir / "merged.svg").string()}).code, 0);
+  std::stringstream plain_text, merged_text;
+  plain_text << std::ifstream(dir / "plain.svg").rdbuf();
+  merged_text << std::ifstream(dir / "merged.svg").rdbuf();
+  const std::size_t plain = silhouette_bytes(plain_text.str()),
+                    lines = silhouette_bytes(merged_text.str());
+  ASSERT_GT(plain, 10000u);
+  ASSERT_GT(lines, 0u);
+  RecordProperty("silhouette_bytes_plain", std::to_string(plain));
+  RecordProperty("silhouette_bytes_merged", std::to_string(lines));
+  EXPECT_GE(double(plain) / double(lines), 5.0) << plain << " vs " << lines;
+
+  std::vector<glm::vec3> palette{kWhite};
+  for (const auto& o : load_scene(scene).objects) palette.emplace_back(o.color);
+  const auto a = test::masks(test::read_png(dir / "gl.png"), palette);
+  const test::Rgba plain_im = rasterise(dir / "plain.svg", w, h, 300),
+                   merged_im = rasterise(dir / "merged.svg", w, h, 300);
+  keep(dir / "merged.svg.png", "brain_merged.svg.png");
+  const auto b = test::masks(plain_im, palette), m = test::masks(merged_im, palette);
+  const double ink_plain = test::iou(a.ink, b.ink), ink_merged = test::iou(a.ink, m.ink);
+  RecordProperty("ink_iou_plain", std::to_string(ink_plain));
+  RecordProperty("ink_iou_merged", std::to_string(ink_merged));
+  EXPECT_GE(test::iou(a.object, m.object), 0.98);
+  // The lines stand in for the disks: their ink is within 0.05 of the disks' (measured 0.690
+  // against 0.724: the smoothed line cuts the corners of the voxel terraces' jagged contours).
+  EXPECT_GE(ink_merged, ink_plain - 0.05);
+  fs::remove_all(dir);
+}
+
 // Names from a scene are text in the SVG and PDF: markup, entities and CDATA ends are escaped
 // by libxml2 and cairo, never markup of their own.
 TEST(VectorExport, HostileNamesStayText) {

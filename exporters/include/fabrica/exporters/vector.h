@@ -22,12 +22,16 @@ struct PageOptions {
   glm::vec4 background{1, 1, 1, 1};  // sRGB-encoded RGBA; alpha 0 leaves the page clear
   std::vector<std::string> names;    // one per layer (object), naming its groups
   std::string title;
+  // Each object's silhouette disks chained into stroked, smoothed lines (one path each, the
+  // line's width that of the disks it passes), not drawn as ellipses one by one.
+  bool merge_silhouettes = false;
 };
 
 struct VectorSummary {
   std::size_t ellipses = 0;  // disks written
   std::size_t culled = 0;    // disks left out as hidden
   std::size_t groups = 0;    // one per object and non-empty pass
+  std::size_t lines = 0;     // merged silhouette lines (merge_silhouettes)
   std::size_t bytes = 0;     // of the file written
   double width_pt = 0, height_pt = 0;
 };
