@@ -370,7 +370,14 @@ TEST(BlenderExport, PackagedAddOnInstallsAndImports) {
       "r = bpy.ops.import_scene.fabrica(filepath=manifest)\n"
       "objs = [o for o in bpy.data.objects if o.get('fabrica_pass')]\n"
       "print('fabrica-test: result', sorted(r), [(o.name, len(o.data.vertices)) for o in objs],\n"
-      "      [c.name for c in bpy.data.collections])\n";
+      "      [c.name for c in bpy.data.collections])\n"
+      "print('fabrica-test: set up', bpy.context.scene.render.engine,\n"
+      "      bpy.context.scene.view_layers[0].name)\n"
+      "other = bpy.data.scenes.new('mine')\n"
+      "bpy.context.window.scene = other\n"
+      "r = bpy.ops.import_scene.fabrica(filepath=manifest, setup_render=False)\n"
+      "print('fabrica-test: kept', sorted(r), other.render.engine, other.view_layers[0].name,\n"
+      "      len(other.collection.children), other.use_nodes)\n";
   const test::ProcessResult r =
       test::run({exe->string(), "-b", "--factory-startup", "-noaudio", "--python-exit-code", "3",
                  "--python-expr", script, "--", FABRICA_BLENDER_ZIP,
@@ -383,6 +390,11 @@ TEST(BlenderExport, PackagedAddOnInstallsAndImports) {
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("['00 liver', 'Collection', 'Fabrica', 'Focus']"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("fabrica-test: set up CYCLES Fabrica opaque"), std::string::npos) << r.out;
+  // Without setting up rendering, a scene of the artist's keeps its engine and view layer.
+  EXPECT_NE(r.out.find("fabrica-test: kept ['FINISHED'] BLENDER_EEVEE ViewLayer 1 False"),
+            std::string::npos)
       << r.out;
   EXPECT_TRUE(complaints(r.out + r.err).empty()) << joined(complaints(r.out + r.err));
   fs::remove_all(dir);

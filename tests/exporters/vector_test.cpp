@@ -129,6 +129,7 @@ TEST(VectorExport, SphereMatchesGlrender) {
     RecordProperty(im == &p.svg ? "svg_object_iou" : "pdf_object_iou", std::to_string(object));
     EXPECT_GE(ink, kInkIouSphere);
     EXPECT_GE(object, 0.98);
+    test::expect_flat_colours_agree(p.gl, *im);  // the scene's colours, exactly
   }
 }
 

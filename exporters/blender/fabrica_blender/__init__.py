@@ -18,7 +18,7 @@ bl_info = {
 import os
 
 import bpy
-from bpy.props import StringProperty
+from bpy.props import BoolProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 
 from . import importer
@@ -33,12 +33,19 @@ class IMPORT_SCENE_OT_fabrica(bpy.types.Operator, ImportHelper):
 
     filename_ext = ".json"
     filter_glob: StringProperty(default="manifest.json;*.json", options={"HIDDEN"})
+    setup_render: BoolProperty(
+        name="Set up rendering",
+        description="Also set this scene up to render as Fabrica draws: Cycles, the image size, "
+        "Standard colour management, view layers and the compositor's nodes (replaced)",
+        default=True,
+    )
+    samples: IntProperty(name="Cycles samples", default=16, min=1, max=65536)
 
     def execute(self, context):
         path = self.filepath
         folder = path if os.path.isdir(path) else os.path.dirname(path)
         try:
-            summary = importer.load(folder, context.scene)
+            summary = importer.load(folder, context.scene, samples=self.samples, setup_render=self.setup_render)
         except importer.BundleError as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}

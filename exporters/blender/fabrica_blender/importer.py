@@ -428,9 +428,12 @@ def _compositor(scene, m, opaque_layer, opaque, translucent):
     return layers
 
 
-def load(folder, scene=None, samples=16):
-    """Imports the bundle in `folder` into `scene` (the current one by default). Returns a
-    summary: {"objects": [...], "disks": n, "warnings": [...], "seconds": t}."""
+def load(folder, scene=None, samples=16, setup_render=True):
+    """Imports the bundle in `folder` into `scene` (the current one by default). With
+    `setup_render`, also sets the scene up to render as Fabrica draws (Cycles, size, colour
+    management, view layers and the compositor's nodes); without, only adds the collections,
+    objects, materials, camera and light. Returns a summary: {"objects": [...], "disks": n,
+    "warnings": [...], "seconds": t}."""
     t0 = time.perf_counter()
     scene = scene or bpy.context.scene
     m = read_manifest(folder)
@@ -449,7 +452,8 @@ def load(folder, scene=None, samples=16):
     if isinstance(m.get("bounds"), dict):
         bounds = (_vector(folder, "bounds.min", m["bounds"].get("min")), _vector(folder, "bounds.max", m["bounds"].get("max")))
 
-    _render_settings(scene, m, samples)
+    if setup_render:
+        _render_settings(scene, m, samples)
     title = m.get("title") if isinstance(m.get("title"), str) else ""
     top = bpy.data.collections.new("Fabrica " + title if title else "Fabrica")
     scene.collection.children.link(top)
@@ -481,10 +485,14 @@ def load(folder, scene=None, samples=16):
             opaque.append(coll)
     cam = _camera(m, bounds)
     top.objects.link(cam)
-    scene.camera = cam
     top.objects.link(_sun(m))
-    opaque_layer = scene.view_layers[0]
-    opaque_layer.name = "Fabrica opaque"
-    _compositor(scene, m, opaque_layer, opaque, translucent)
+    if setup_render:
+        scene.camera = cam
+        opaque_layer = scene.view_layers[0]
+        opaque_layer.name = "Fabrica opaque"
+        _compositor(scene, m, opaque_layer, opaque, translucent)
+    elif translucent:
+        summary["warnings"].append(
+            "translucent objects blend in Fabrica's order only with 'Set up rendering'")
     summary["seconds"] = time.perf_counter() - t0
     return summary
