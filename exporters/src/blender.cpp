@@ -221,25 +221,16 @@ RenderResult render(const fs::path& dir, const fs::path& image, const RenderOpti
                                    "--samples",
                                    std::to_string(std::max(1, options.samples))};
   if (options.blend) argv.insert(argv.end(), {"--blend", saved.string()});
-  std::string pending;
-  auto progress = [&](std::string_view piece) {
+  auto progress = each_line([&](const std::string& line) {
     if (!options.progress) return;
-    pending.append(piece);
-    std::size_t start = 0;
-    for (std::size_t i = 0; i < pending.size(); ++i) {
-      if (pending[i] != '\r' && pending[i] != '\n') continue;
-      const std::string line = pending.substr(start, i - start);
-      start = i + 1;
-      int done = 0, total = 0;
-      if (const auto s = line.find("Sample ");
-          s != std::string::npos &&
-          std::sscanf(line.c_str() + s, "Sample %d/%d", &done, &total) == 2 && total > 0)
-        options.progress("rendering", double(done) / total);
-      else if (line.rfind("fabrica: imported", 0) == 0)
-        options.progress("importing", 1.0);
-    }
-    pending.erase(0, start);
-  };
+    int done = 0, total = 0;
+    if (const auto s = line.find("Sample ");
+        s != std::string::npos &&
+        std::sscanf(line.c_str() + s, "Sample %d/%d", &done, &total) == 2 && total > 0)
+      options.progress("rendering", double(done) / total);
+    else if (line.rfind("fabrica: imported", 0) == 0)
+      options.progress("importing", 1.0);
+  });
   ProcessOutput r = run_process(argv, dir, progress, {"PYTHONDONTWRITEBYTECODE=1"});
   RenderResult result;
   result.output = std::move(r.output);

@@ -301,24 +301,15 @@ RenderResult render(const fs::path& dir, const fs::path& image, const RenderOpti
   // a temporary name, and the picture is then copied to its destination atomically.
   AtomicFile out(image);
   const std::string tmp = ".fabrica-render-" + std::to_string(::getpid()) + ".png";
-  std::string pending;
-  auto progress = [&](std::string_view piece) {
+  auto progress = each_line([&](const std::string& line) {
     if (!options.progress) return;
-    pending.append(piece);
-    std::size_t start = 0;
-    for (std::size_t i = 0; i < pending.size(); ++i) {
-      if (pending[i] != '\r' && pending[i] != '\n') continue;
-      const std::string line = pending.substr(start, i - start);
-      start = i + 1;
-      long long done = 0, total = 0;
-      if (line.find("[Parsing...]") != std::string::npos)
-        options.progress("parsing", 0.0);
-      else if (std::sscanf(line.c_str(), "Rendered %lld of %lld pixels", &done, &total) == 2 &&
-               total > 0)
-        options.progress("rendering", double(done) / total);
-    }
-    pending.erase(0, start);
-  };
+    long long done = 0, total = 0;
+    if (line.find("[Parsing...]") != std::string::npos)
+      options.progress("parsing", 0.0);
+    else if (std::sscanf(line.c_str(), "Rendered %lld of %lld pixels", &done, &total) == 2 &&
+             total > 0)
+      options.progress("rendering", double(done) / total);
+  });
   // POVINI: POV-Ray's defaults come from Fabrica's scene.ini, never from a povray.ini that
   // happens to lie in the folder.
   ProcessOutput r = run_process({povray->string(), "scene.ini", "+O" + tmp}, dir, progress,

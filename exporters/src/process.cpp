@@ -115,4 +115,17 @@ ProcessOutput run_process(const std::vector<std::string>& args, const fs::path& 
   return result;
 }
 
+std::function<void(std::string_view)> each_line(std::function<void(const std::string&)> on_line) {
+  return [on_line = std::move(on_line), pending = std::string()](std::string_view piece) mutable {
+    pending.append(piece);
+    std::size_t start = 0;
+    for (std::size_t i = 0; i < pending.size(); ++i) {
+      if (pending[i] != '\r' && pending[i] != '\n') continue;
+      on_line(pending.substr(start, i - start));
+      start = i + 1;
+    }
+    pending.erase(0, start);
+  };
+}
+
 }  // namespace fabrica

@@ -29,4 +29,8 @@ ProcessOutput run_process(const std::vector<std::string>& argv, const std::files
                           const std::function<void(std::string_view)>& on_output = {},
                           const std::vector<std::string>& env = {});
 
+// The lines of a program's output as it arrives: give it each piece run_process() passes on;
+// it calls `on_line` with each line once its '\n' or '\r' (progress lines) has come.
+std::function<void(std::string_view)> each_line(std::function<void(const std::string&)> on_line);
+
 }  // namespace fabrica
