@@ -94,20 +94,14 @@ constexpr double kInkIouHalftone = 0.88;
 
 // Cycles mixes colours in linear light under the Standard view transform.
 constexpr test::Mixing kCycles = test::Mixing::linear;
-const glm::vec3 kWhite(1), kBlue(0.5f, 0.62f, 0.78f);  // the caudate's of scenes/brain.toml
+const glm::vec3 kWhite(1);
 
 TEST(BlenderExport, SphereMatchesGlrender) {
-  const double r = 60;
-  const PointSet pts = extract(test::sphere(r));
-  const Camera c = orthographic_along_y(2.5 * r);
-  DiskParams d;
-  d.object_colour = glm::vec4(kBlue, 1);
-  d.halftone = false;
-  const int w = 800, h = 600;  // wider than high: Blender's orthographic scale spans the width
-  Pictures p = render_both({classify(pts, c, {w, h}, d)}, c, w, h, "sphere");
+  // Wider than high: Blender's orthographic scale must span the height.
+  const test::PhantomView v = test::sphere_view(800, 600);
+  Pictures p = render_both(v.layers, v.camera, v.width, v.height, "sphere");
   EXPECT_TRUE(p.result.warnings.empty()) << joined(p.result.warnings);
-  const auto a = test::masks(p.gl, {kWhite, kBlue}),
-             b = test::masks(p.blender, {kWhite, kBlue}, kCycles);
+  const auto a = test::masks(p.gl, v.palette), b = test::masks(p.blender, v.palette, kCycles);
   expect_drawn(a, b);
   const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
   RecordProperty("ink_iou", std::to_string(ink));
@@ -118,16 +112,10 @@ TEST(BlenderExport, SphereMatchesGlrender) {
 }
 
 TEST(BlenderExport, HalftonedEllipsoidMatchesGlrenderInPerspective) {
-  const glm::dvec3 axes(70, 40, 45);
-  const PointSet pts = extract(test::ellipsoid(axes, glm::dvec3(0.5, 0.5, 0.75)));
-  const int w = 1000, h = 750;
-  const Camera c = frame(AnatomicalView::anterior, pts.bounds(), double(w) / h);
-  DiskParams d;
-  d.object_colour = {0.784f, 0.196f, 0.118f, 1};  // the focus red of scenes/brain.toml
-  Pictures p = render_both({classify(pts, c, {w, h}, d)}, c, w, h, "ellipsoid");
+  const test::PhantomView v = test::ellipsoid_view();
+  Pictures p = render_both(v.layers, v.camera, v.width, v.height, "ellipsoid");
   EXPECT_TRUE(p.result.warnings.empty()) << joined(p.result.warnings);
-  const std::vector<glm::vec3> palette{kWhite, glm::vec3(d.object_colour)};
-  const auto a = test::masks(p.gl, palette), b = test::masks(p.blender, palette, kCycles);
+  const auto a = test::masks(p.gl, v.palette), b = test::masks(p.blender, v.palette, kCycles);
   expect_drawn(a, b);
   const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
   RecordProperty("ink_iou", std::to_string(ink));
@@ -312,13 +300,7 @@ TEST(BlenderExport, HostileNamesStayData) {
   fs::remove(sentinel);
   const std::string evil1 = "x\"); __import__('os').system('touch " + sentinel.string() + "') #";
   const std::string evil2 = "'''\nimport os; open('" + sentinel.string() + "', 'w') \\\"";
-  ViewDisks l;
-  Disk o;
-  o.normal = {0, -1, 0};
-  o.radius = 10;
-  o.colour = {0.2f, 0.4f, 0.6f, 1};
-  l.occluders = {o, o};
-  l.occluders[1].centre.x = 5;
+  const ViewDisks l = test::two_disks();
   blender::BundleOptions bo;
   bo.width = 64;
   bo.height = 48;

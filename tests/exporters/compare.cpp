@@ -52,6 +52,45 @@ void expect_flat_colours_agree(const Rgba& a, const Rgba& b) {
   EXPECT_GE(double(agree) / flat, 0.995) << agree << " of " << flat << " flat pixels agree";
 }
 
+ViewDisks two_disks() {
+  ViewDisks l;
+  Disk o;
+  o.normal = {0, -1, 0};
+  o.radius = 10;
+  o.colour = {0.2f, 0.4f, 0.6f, 1};
+  l.occluders = {o, o};
+  l.occluders[1].centre.x = 5;
+  return l;
+}
+
+PhantomView sphere_view(int width, int height) {
+  const double r = 60;
+  PhantomView v;
+  v.camera = orthographic_along_y(2.5 * r);
+  v.width = width;
+  v.height = height;
+  DiskParams d;
+  const glm::vec3 blue(0.5f, 0.62f, 0.78f);  // the caudate's of scenes/brain.toml
+  d.object_colour = glm::vec4(blue, 1);
+  d.halftone = false;
+  v.layers = {classify(extract(sphere(r)), v.camera, {width, height}, d)};
+  v.palette = {glm::vec3(1), blue};
+  return v;
+}
+
+PhantomView ellipsoid_view() {
+  const PointSet pts = extract(ellipsoid({70, 40, 45}, glm::dvec3(0.5, 0.5, 0.75)));
+  PhantomView v;
+  v.width = 1000;
+  v.height = 750;
+  v.camera = frame(AnatomicalView::anterior, pts.bounds(), double(v.width) / v.height);
+  DiskParams d;
+  d.object_colour = {0.784f, 0.196f, 0.118f, 1};  // the focus red of scenes/brain.toml
+  v.layers = {classify(pts, v.camera, {v.width, v.height}, d)};
+  v.palette = {glm::vec3(1), glm::vec3(d.object_colour)};
+  return v;
+}
+
 Camera orthographic_along_y(double height_mm) {
   Camera c;
   c.eye = {0, -1000, 0};

@@ -8,6 +8,7 @@
 
 #include "../extract/phantoms.h"
 #include "fabrica/illustrate/camera.h"
+#include "fabrica/illustrate/disks.h"
 #include "fabrica/illustrate/point_set.h"
 #include "images.h"
 
@@ -18,6 +19,23 @@ PointSet extract(const Phantom& p);
 
 // Looking along +y (from anterior), orthographic, `height_mm` high.
 Camera orthographic_along_y(double height_mm);
+
+// Two overlapping flat disks facing the camera of orthographic_along_y: a layer for the tests
+// that only need something to write.
+ViewDisks two_disks();
+
+// The phantom views every exporter is checked on, with the palette of their masks.
+struct PhantomView {
+  std::vector<ViewDisks> layers;
+  Camera camera;
+  int width = 0, height = 0;
+  std::vector<glm::vec3> palette;
+};
+// The sphere, r = 60 mm, orthographic along y, one flat blue, no halftone.
+PhantomView sphere_view(int width, int height);
+// The ellipsoid of axes 70, 40, 45 mm at spacing 0.5/0.5/0.75, halftoned, focus red, in
+// perspective from anterior at 1000 x 750.
+PhantomView ellipsoid_view();
 
 std::size_t count(const std::vector<std::uint8_t>& mask);
 

@@ -83,16 +83,10 @@ constexpr double kInkIouSphere = 0.93, kInkIouHalftone = 0.88, kInkIouBrain = 0.
 const glm::vec3 kWhite(1), kBlue(0.5f, 0.62f, 0.78f);  // the caudate's of scenes/brain.toml
 
 TEST(PovExport, SphereMatchesGlrender) {
-  const double r = 60;
-  const PointSet pts = extract(test::sphere(r));
-  const Camera c = orthographic_along_y(2.5 * r);
-  DiskParams d;
-  d.object_colour = glm::vec4(kBlue, 1);
-  d.halftone = false;
-  const int size = 800;
-  Pictures p = render_both({classify(pts, c, {size, size}, d)}, c, size, size, "sphere");
+  const test::PhantomView v = test::sphere_view(800, 800);
+  Pictures p = render_both(v.layers, v.camera, v.width, v.height, "sphere");
   EXPECT_TRUE(p.povray.warnings.empty()) << joined(p.povray.warnings);
-  const auto a = test::masks(p.gl, {kWhite, kBlue}), b = test::masks(p.pov, {kWhite, kBlue});
+  const auto a = test::masks(p.gl, v.palette), b = test::masks(p.pov, v.palette);
   expect_drawn(a, b);
   const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
   RecordProperty("ink_iou", std::to_string(ink));
@@ -103,16 +97,10 @@ TEST(PovExport, SphereMatchesGlrender) {
 }
 
 TEST(PovExport, HalftonedEllipsoidMatchesGlrenderInPerspective) {
-  const glm::dvec3 axes(70, 40, 45);
-  const PointSet pts = extract(test::ellipsoid(axes, glm::dvec3(0.5, 0.5, 0.75)));
-  const int w = 1000, h = 750;
-  const Camera c = frame(AnatomicalView::anterior, pts.bounds(), double(w) / h);
-  DiskParams d;
-  d.object_colour = {0.784f, 0.196f, 0.118f, 1};  // the focus red of scenes/brain.toml
-  Pictures p = render_both({classify(pts, c, {w, h}, d)}, c, w, h, "ellipsoid");
+  const test::PhantomView v = test::ellipsoid_view();
+  Pictures p = render_both(v.layers, v.camera, v.width, v.height, "ellipsoid");
   EXPECT_TRUE(p.povray.warnings.empty()) << joined(p.povray.warnings);
-  const std::vector<glm::vec3> palette{kWhite, glm::vec3(d.object_colour)};
-  const auto a = test::masks(p.gl, palette), b = test::masks(p.pov, palette);
+  const auto a = test::masks(p.gl, v.palette), b = test::masks(p.pov, v.palette);
   expect_drawn(a, b);
   const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
   RecordProperty("ink_iou", std::to_string(ink));
@@ -192,14 +180,7 @@ TEST(PovExport, HostileNamesCannotInjectCode) {
   const std::string evil = "x\" }\n#declare Evil = 1;\n#fopen F \"" + sentinel.string() +
                            "\" write #write (F, \"gotcha\") #fclose F\r\n// */ #system(\"touch " +
                            sentinel.string() + "\") \\\" #end";
-  ViewDisks l;
-  Disk o;
-  o.centre = {0, 0, 0};
-  o.normal = {0, -1, 0};
-  o.radius = 10;
-  o.colour = {0.2f, 0.4f, 0.6f, 1};
-  l.occluders = {o, o};
-  l.occluders[1].centre.x = 5;
+  const ViewDisks l = test::two_disks();
   const Camera c = orthographic_along_y(40);
   pov::SceneOptions so;
   so.width = 64;

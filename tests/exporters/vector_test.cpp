@@ -100,7 +100,7 @@ Result draw_all(const std::vector<ViewDisks>& layers, const Camera& camera, int 
   return r;
 }
 
-const glm::vec3 kWhite(1), kBlue(0.5f, 0.62f, 0.78f);
+const glm::vec3 kWhite(1);
 
 // Issue 8 asks for an ink IoU of 0.95 against glrender. Ellipses drawn whole, back to front and a
 // pass at a time, differ from glrender's per-pixel depth: there the front occluders hide the
@@ -111,18 +111,12 @@ const glm::vec3 kWhite(1), kBlue(0.5f, 0.62f, 0.78f);
 constexpr double kInkIouSphere = 0.88, kInkIouEllipsoid = 0.82, kInkIouBrain = 0.70;
 
 TEST(VectorExport, SphereMatchesGlrender) {
-  const double r = 60;
-  const PointSet pts = extract(test::sphere(r));
-  const Camera c = orthographic_along_y(2.5 * r);
-  DiskParams d;
-  d.object_colour = glm::vec4(kBlue, 1);
-  d.halftone = false;
-  const int w = 800, h = 600;
-  const Result p = draw_all({classify(pts, c, {w, h}, d)}, c, w, h, "sphere");
+  const test::PhantomView v = test::sphere_view(800, 600);
+  const Result p = draw_all(v.layers, v.camera, v.width, v.height, "sphere");
   EXPECT_GT(p.summary.culled, 0u);  // the far side is left out
-  const auto a = test::masks(p.gl, {kWhite, kBlue});
+  const auto a = test::masks(p.gl, v.palette);
   for (const test::Rgba* im : {&p.svg, &p.pdf}) {
-    const auto b = test::masks(*im, {kWhite, kBlue});
+    const auto b = test::masks(*im, v.palette);
     expect_drawn(a, b);
     const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
     RecordProperty(im == &p.svg ? "svg_ink_iou" : "pdf_ink_iou", std::to_string(ink));
@@ -134,14 +128,9 @@ TEST(VectorExport, SphereMatchesGlrender) {
 }
 
 TEST(VectorExport, HalftonedEllipsoidMatchesGlrenderInPerspective) {
-  const glm::dvec3 axes(70, 40, 45);
-  const PointSet pts = extract(test::ellipsoid(axes, glm::dvec3(0.5, 0.5, 0.75)));
-  const int w = 1000, h = 750;
-  const Camera c = frame(AnatomicalView::anterior, pts.bounds(), double(w) / h);
-  DiskParams d;
-  d.object_colour = {0.784f, 0.196f, 0.118f, 1};
-  const Result p = draw_all({classify(pts, c, {w, h}, d)}, c, w, h, "ellipsoid");
-  const std::vector<glm::vec3> palette{kWhite, glm::vec3(d.object_colour)};
+  const test::PhantomView v = test::ellipsoid_view();
+  const Result p = draw_all(v.layers, v.camera, v.width, v.height, "ellipsoid");
+  const std::vector<glm::vec3>& palette = v.palette;
   const auto a = test::masks(p.gl, palette);
   for (const test::Rgba* im : {&p.svg, &p.pdf}) {
     const auto b = test::masks(*im, palette);
@@ -276,13 +265,7 @@ TEST(VectorExport, MergedSilhouettesAreLinesAndFarLighter) {
 TEST(VectorExport, HostileNamesStayText) {
   const fs::path dir = temp("evil");
   const std::string evil = "x\"/><script>alert(1)</script><g a=\"]]>&amp;<!--";
-  ViewDisks l;
-  Disk o;
-  o.normal = {0, -1, 0};
-  o.radius = 10;
-  o.colour = {0.2f, 0.4f, 0.6f, 1};
-  l.occluders = {o, o};
-  l.occluders[1].centre.x = 5;
+  const ViewDisks l = test::two_disks();
   vector::PageOptions po;
   po.width = 64;
   po.height = 48;
