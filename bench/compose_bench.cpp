@@ -57,14 +57,8 @@ int main(int argc, char** argv) try {
   }
   const Camera camera = frame(scene.camera.view.value_or(AnatomicalView::left), bounds,
                               double(w) / h, scene.camera.projection, scene.camera.fov_deg);
-  std::vector<double> opacity;
-  std::vector<Bounds> object_bounds;
-  for (std::size_t n = 0; n < points.size(); ++n) {
-    opacity.push_back(scene.objects[n].opacity * scene.objects[n].color.a);
-    object_bounds.push_back(points[n].bounds());
-  }
   std::vector<ViewDisks> layers;
-  for (std::size_t n : composition_order(opacity, object_bounds))
+  for (std::size_t n : drawing_order(scene, nesting(points)))
     layers.push_back(classify(points[n], camera, {w, h},
                               disk_params(scene.objects[n], world_light(scene.light, camera)),
                               static_cast<int>(n)));

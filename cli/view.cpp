@@ -76,13 +76,8 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
     if (scene.camera.height_mm) camera.height_mm = *scene.camera.height_mm;
   }
   v.light = world_light(scene.light, camera);
-  std::vector<double> opacity;
-  std::vector<Bounds> object_bounds;
-  for (std::size_t n = 0; n < scene.objects.size(); ++n) {
-    opacity.push_back(scene.objects[n].opacity * scene.objects[n].color.a);
-    object_bounds.push_back(v.points[n].bounds());
-  }
-  v.order = composition_order(opacity, object_bounds);
+  v.nested = nesting(v.points);
+  v.order = drawing_order(scene, v.nested);
   for (std::size_t n : v.order)
     v.layers.push_back(classify(v.points[n], camera, viewport,
                                 disk_params(scene.objects[n], v.light), static_cast<int>(n)));
@@ -90,12 +85,18 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
 }
 
 void print_layers(const PreparedView& v) {
-  for (std::size_t n = 0; n < v.layers.size(); ++n)
+  for (std::size_t n = 0; n < v.layers.size(); ++n) {
+    const std::size_t k = v.order[n];
+    std::string inside;
+    for (std::size_t j = 0; j < v.scene.objects.size(); ++j)
+      if (k < v.nested.size() && j < v.nested[k].size() && v.nested[k][j])
+        inside += (inside.empty() ? "  inside " : ", ") + v.scene.objects[j].name;
     std::printf(
-        "  %-24s %8zu points  %8zu occluders  %7zu silhouettes (%zu visible)  %8zu halftone\n",
-        v.scene.objects[v.order[n]].name.c_str(), v.points[v.order[n]].size(),
-        v.layers[n].occluders.size(), v.layers[n].silhouettes.size(),
-        v.layers[n].visible_silhouettes(), v.layers[n].halftone.size());
+        "  %-24s %8zu points  %8zu occluders  %7zu silhouettes (%zu visible)  %8zu halftone%s\n",
+        v.scene.objects[k].name.c_str(), v.points[k].size(), v.layers[n].occluders.size(),
+        v.layers[n].silhouettes.size(), v.layers[n].visible_silhouettes(),
+        v.layers[n].halftone.size(), inside.c_str());
+  }
 }
 
 }  // namespace fabrica::cli

@@ -24,6 +24,7 @@ struct PreparedView {
   // scene object order[n]; its disks carry that object's index.
   std::vector<ViewDisks> layers;
   std::vector<std::size_t> order;
+  Nesting nested;  // which scene object lies inside which (nesting()), scene indices
   std::vector<std::string> names() const;        // the objects' names, in the scene's order
   std::vector<std::string> layer_names() const;  // the same, in the layers' order
 };
@@ -36,7 +37,8 @@ void declare_view_options(Args& args);
 PreparedView prepare_view(const std::string& scene_path, const Args& args, int max_side,
                           bool quiet);
 
-// The per-object table the commands print: points, occluders, silhouettes, halftone disks.
+// The per-object table the commands print, in drawing order: points, occluders, silhouettes,
+// halftone disks, and the objects each lies inside.
 void print_layers(const PreparedView& view);
 
 }  // namespace fabrica::cli

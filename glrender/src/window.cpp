@@ -158,14 +158,11 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
   double classify_ms = 0, draw_ms = 0;
   int frames_drawn = 0;
 
-  std::vector<Bounds> object_bounds;
-  for (const auto& p : points) object_bounds.push_back(p.bounds());
+  const Nesting nested = nesting(points);  // the geometry does not change; opacities may
   auto classify_all = [&](int w, int h, const Camera& c) {
     std::vector<ViewDisks> out;
     const auto light = world_light(scene.light, c);
-    std::vector<double> opacity;
-    for (const auto& o : scene.objects) opacity.push_back(o.opacity * o.color.a);
-    for (std::size_t n : composition_order(opacity, object_bounds))
+    for (std::size_t n : drawing_order(scene, nested))
       if (visible[n])
         out.push_back(classify(points[n], c, {w, h}, disk_params(scene.objects[n], light),
                                static_cast<int>(n)));

@@ -261,11 +261,23 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
 std::vector<std::size_t> composition_order(const std::vector<double>& opacity,
                                            const std::vector<Bounds>& bounds) {
   const std::size_t n = opacity.size();
-  auto inside = [&](std::size_t a, std::size_t b) {  // a's bounds within b's
-    const Bounds& x = bounds[a];
-    const Bounds& y = bounds[b];
-    return a != b && !x.empty() && !y.empty() && glm::all(glm::greaterThanEqual(x.lo, y.lo)) &&
-           glm::all(glm::lessThanEqual(x.hi, y.hi));
+  Nesting nested(n, std::vector<bool>(n, false));
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b) {
+      const Bounds& x = bounds[a];
+      const Bounds& y = bounds[b];
+      nested[a][b] = a != b && !x.empty() && !y.empty() &&
+                     glm::all(glm::greaterThanEqual(x.lo, y.lo)) &&
+                     glm::all(glm::lessThanEqual(x.hi, y.hi));
+    }
+  return composition_order(opacity, nested);
+}
+
+std::vector<std::size_t> composition_order(const std::vector<double>& opacity,
+                                           const Nesting& nested) {
+  const std::size_t n = opacity.size();
+  auto inside = [&](std::size_t a, std::size_t b) {
+    return a < nested.size() && b < nested[a].size() && nested[a][b];
   };
   std::vector<std::size_t> opaque, translucent;
   for (std::size_t i = 0; i < n; ++i) (opacity[i] < 1 ? translucent : opaque).push_back(i);
@@ -279,6 +291,42 @@ std::vector<std::size_t> composition_order(const std::vector<double>& opacity,
   });
   opaque.insert(opaque.end(), translucent.begin(), translucent.end());
   return opaque;
+}
+
+bool encloses(const PointSet& outer, const PointSet& inner) {
+  if (outer.empty() || inner.empty() || &outer == &inner) return false;
+  const Bounds o = outer.bounds(), i = inner.bounds();
+  const float grow = outer.spacing;
+  if (!glm::all(glm::greaterThanEqual(i.lo, o.lo - grow)) ||
+      !glm::all(glm::lessThanEqual(i.hi, o.hi + grow)))
+    return false;
+  const std::size_t outer_step = std::max<std::size_t>(1, outer.size() / 20000);
+  const std::size_t inner_step = std::max<std::size_t>(1, inner.size() / 256);
+  std::size_t tried = 0, behind = 0;
+  for (std::size_t k = 0; k < inner.size(); k += inner_step) {
+    const glm::vec3 p = inner.positions[k];
+    float best = std::numeric_limits<float>::infinity();
+    std::size_t near = 0;
+    for (std::size_t j = 0; j < outer.size(); j += outer_step) {
+      const glm::vec3 d = p - outer.positions[j];
+      const float d2 = glm::dot(d, d);
+      if (d2 < best) best = d2, near = j;
+    }
+    ++tried;
+    behind += glm::dot(p - outer.positions[near], outer.normals[near]) < 0;
+  }
+  // Three in four: atlas structures from another template poke out of a brain mask here and
+  // there (scenes/container.toml: 86 to 97% of the deep structures' points lie inside ch2bet's);
+  // a ball in a torus's hole has none behind the torus.
+  return tried > 0 && behind >= 0.75 * double(tried);
+}
+
+Nesting nesting(const std::vector<PointSet>& points) {
+  const std::size_t n = points.size();
+  Nesting nested(n, std::vector<bool>(n, false));
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b) nested[a][b] = a != b && encloses(points[b], points[a]);
+  return nested;
 }
 
 }  // namespace fabrica

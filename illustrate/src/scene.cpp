@@ -272,7 +272,8 @@ bool ObjectSpec::operator==(const ObjectSpec& o) const {
 }
 
 bool Scene::operator==(const Scene& o) const {
-  return output == o.output && camera == o.camera && light == o.light && objects == o.objects;
+  return output == o.output && camera == o.camera && light == o.light && objects == o.objects &&
+         order == o.order;
 }
 
 std::ostream& operator<<(std::ostream& os, const Scene& s) { return os << save_scene(s); }
@@ -323,7 +324,7 @@ Scene parse_scene(const std::string& text, const fs::path& path) {
   scene.file = path;
   const fs::path base = fs::absolute(path).parent_path();
   Reader top(path, root, "the scene");
-  top.only({"output", "camera", "light", "object"});
+  top.only({"output", "camera", "light", "object", "order"});
   if (const toml::table* t = top.subtable("output")) {
     Reader r(path, *t, "[output]");
     r.only({"width", "height", "background", "dpi", "paper"});
@@ -399,7 +400,44 @@ Scene parse_scene(const std::string& text, const fs::path& path) {
     }
   }
   if (scene.objects.empty()) throw Error(FileLoc(path), "the scene has no [[object]]");
+  if (const toml::node* n = root.get("order")) {
+    const toml::array* names = n->as_array();
+    if (!names) throw top.error("order", "must be an array of object names");
+    std::vector<bool> used(scene.objects.size(), false);
+    for (const toml::node& e : *names) {
+      const std::optional<std::string> name = e.value<std::string>();
+      if (!e.is_string() || !name) throw top.error(e.source(), "\"order\": names must be strings");
+      std::size_t found = scene.objects.size(), matches = 0;
+      for (std::size_t k = 0; k < scene.objects.size(); ++k)
+        if (scene.objects[k].name == *name) found = k, ++matches;
+      if (matches == 0) throw top.error(e.source(), "\"order\": \"" + *name + "\" names no object");
+      if (matches > 1)
+        throw top.error(e.source(), "\"order\": \"" + *name + "\" names " +
+                                        std::to_string(matches) +
+                                        " objects; give them other names");
+      if (used[found]) throw top.error(e.source(), "\"order\": \"" + *name + "\" is listed twice");
+      used[found] = true;
+      scene.order.push_back(*name);
+    }
+    for (std::size_t k = 0; k < used.size(); ++k)
+      if (!used[k])
+        throw top.error("order", "does not list object \"" + scene.objects[k].name +
+                                     "\" (list every object once)");
+  }
   return scene;
+}
+
+std::vector<std::size_t> drawing_order(const Scene& scene, const Nesting& nested) {
+  if (!scene.order.empty()) {
+    std::vector<std::size_t> order;
+    for (const std::string& name : scene.order)
+      for (std::size_t k = 0; k < scene.objects.size(); ++k)
+        if (scene.objects[k].name == name) order.push_back(k);
+    if (order.size() == scene.objects.size()) return order;
+  }
+  std::vector<double> opacity;
+  for (const auto& o : scene.objects) opacity.push_back(o.opacity * o.color.a);
+  return composition_order(opacity, nested);
 }
 
 Scene load_scene(const fs::path& path) {
@@ -487,6 +525,11 @@ std::string save_scene(const Scene& scene) {
     objects.push_back(std::move(t));
   }
   root.insert("object", std::move(objects));
+  if (!scene.order.empty()) {
+    toml::array order;
+    for (const auto& name : scene.order) order.push_back(name);
+    root.insert("order", std::move(order));
+  }
   std::ostringstream s;
   s << "# Fabrica scene (docs/scene-format.md)\n" << root << "\n";
   return s.str();

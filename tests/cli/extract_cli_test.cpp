@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <glm/geometric.hpp>
+#include <sstream>
 
 #include "fabrica/illustrate/ply.h"
 #include "nifti_writer.h"
@@ -188,6 +189,29 @@ TEST(RenderCli, TheDefaultSceneRendersToAPng) {
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 1000u);
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  fs::remove(png);
+}
+
+// The nesting found from the surfaces on real data: the deep AAL structures of
+// scenes/container.toml lie inside ch2bet's brain mask, the mask inside none of them; the
+// translucent ones are drawn in to out, after the opaque focus.
+TEST(RenderCli, TheContainerSceneFindsItsNestingFromTheSurfaces) {
+  fs::path png = temp("container.png");
+  ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/container.toml", "--width", "320",
+                         "--height", "240", "-o", png.string()},
+                        kGlChildEnv);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<std::string> rows;
+  std::istringstream lines(r.out);
+  for (std::string l; std::getline(lines, l);)
+    if (l.rfind("  ", 0) == 0) rows.push_back(l);
+  ASSERT_EQ(rows.size(), 4u) << r.out;
+  const std::vector<std::string> order = {"hippocampus", "thalamus", "caudate", "brain"};
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(rows[k].substr(2, order[k].size()), order[k]) << r.out;
+    const bool inside = rows[k].find("inside brain") != std::string::npos;
+    EXPECT_EQ(inside, k < 3) << rows[k];
+  }
   fs::remove(png);
 }
 

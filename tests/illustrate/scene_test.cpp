@@ -176,6 +176,31 @@ TEST_F(SceneTest, PaperSizesSetWidthAndHeightFromDpi) {
       scene_path() + ":2:9: \"paper\": at 3000 dpi is 49606 x 70157 pixels, outside [1, 65536]");
 }
 
+// `order` overrides the computed drawing order: every object once, by name.
+TEST_F(SceneTest, AnOrderOverridesTheComputedOne) {
+  const std::string objects =
+      "[[object]]\nname = \"skin\"\nsource = \"data/atlas.nii.gz\"\nopacity = 0.3\n"
+      "[[object]]\nname = \"bone\"\nsource = \"data/atlas.nii.gz\"\n"
+      "[[object]]\nname = \"vessel\"\nsource = \"data/atlas.nii.gz\"\nopacity = 0.5\n";
+  const Nesting none(3, std::vector<bool>(3, false));
+  Scene computed = parse(objects);
+  EXPECT_TRUE(computed.order.empty());
+  // Opaque first, then the translucent ones, more opaque first.
+  EXPECT_EQ(drawing_order(computed, none), (std::vector<std::size_t>{1, 2, 0}));
+  Scene forced = parse("order = [\"skin\", \"vessel\", \"bone\"]\n" + objects);
+  EXPECT_EQ(drawing_order(forced, none), (std::vector<std::size_t>{0, 2, 1}));
+  EXPECT_EQ(parse_scene(save_scene(forced), dir_ / "s.toml"), forced);
+  EXPECT_EQ(error_of("order = [\"skin\", \"liver\"]\n" + objects),
+            scene_path() + ":1:18: \"order\": \"liver\" names no object");
+  EXPECT_EQ(error_of("order = [\"skin\", \"skin\"]\n" + objects),
+            scene_path() + ":1:18: \"order\": \"skin\" is listed twice");
+  EXPECT_EQ(
+      error_of("order = [\"skin\", \"bone\"]\n" + objects),
+      scene_path() + ":1:9: \"order\": does not list object \"vessel\" (list every object once)");
+  EXPECT_EQ(error_of("order = 3\n" + objects),
+            scene_path() + ":1:9: \"order\": must be an array of object names");
+}
+
 TEST_F(SceneTest, StringsFromTheSceneStayStringsWhenSaved) {
   Scene s = parse(
       "[[object]]\nname = \"a\\\"]\\n[[object]]\\nsource = 'x'\"\nsource = "

@@ -104,6 +104,9 @@ struct Scene {
   CameraSpec camera;
   LightSpec light;
   std::vector<ObjectSpec> objects;
+  // The objects' names in the order to draw them, overriding the computed one (every object
+  // once; empty: computed).
+  std::vector<std::string> order;
   bool operator==(const Scene& o) const;
 };
 std::ostream& operator<<(std::ostream& os, const Scene& s);
@@ -111,6 +114,10 @@ std::ostream& operator<<(std::ostream& os, const Scene& s);
 // Throws Error "scene.toml:12:7: \"threshold\": must be in [0, 1], got 1.5" for a TOML syntax
 // error, an unknown or misspelled key, a wrong type, a value out of range, a missing source.
 Scene load_scene(const std::filesystem::path& path);
+
+// The order to draw the scene's objects in: the scene's `order` when it gives one, else
+// composition_order() of the objects' opacities (opacity times colour alpha) and `nested`.
+std::vector<std::size_t> drawing_order(const Scene& scene, const Nesting& nested);
 
 // Width and height in mm of A5, A4, A3, A2, letter or legal, portrait, or with "-landscape"
 // appended; nullopt for another name.
