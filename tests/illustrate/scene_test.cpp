@@ -234,6 +234,45 @@ TEST(Scenes, TheStylesSceneGivesEachObjectItsStyle) {
   EXPECT_EQ(parse_scene(save_scene(s), s.file), s);
 }
 
+// scenes/gallery/: the paper's figure set-up once per style, the context structures in it.
+TEST(Scenes, EachGallerySceneShowsItsStyle) {
+  struct Want {
+    const char* file;
+    Shading shading;
+    bool halftone;
+    int levels;
+    double noise;
+  };
+  const Want wants[] = {{"halftone", Shading::flat, true, 32, 0},
+                        {"standard", Shading::standard, false, 32, 0},
+                        {"cool-warm", Shading::cool_warm, false, 32, 0},
+                        {"toon", Shading::discrete, false, 2, 0},
+                        {"discrete-cool-warm", Shading::cool_warm, false, 4, 0},
+                        {"noise", Shading::standard, false, 32, 0.4}};
+  std::size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(FABRICA_SCENES "/gallery"))
+    files += e.path().extension() == ".toml";
+  EXPECT_EQ(files, std::size(wants)) << "every gallery scene is checked here";
+  for (const Want& w : wants) {
+    SCOPED_TRACE(w.file);
+    const Scene s = load_scene(std::string(FABRICA_SCENES "/gallery/") + w.file + ".toml");
+    ASSERT_EQ(s.objects.size(), 4u);
+    EXPECT_EQ(s.objects[0].role, "focus");
+    EXPECT_EQ(s.objects[3].role, "container");
+    EXPECT_LT(s.objects[3].opacity, 1.0);
+    for (const std::size_t k : {1u, 2u}) {
+      const DiskParams d = disk_params(s.objects[k]);
+      EXPECT_EQ(s.objects[k].role, "context");
+      EXPECT_EQ(d.shading, w.shading);
+      EXPECT_EQ(d.halftone, w.halftone);
+      if (w.shading != Shading::flat && w.shading != Shading::standard) {
+        EXPECT_EQ(d.levels, w.levels);
+      }
+      EXPECT_EQ(d.noise_amount, w.noise);
+    }
+  }
+}
+
 TEST(Scenes, ShadeKeysAreChecked) {
   auto error = [](const std::string& shade) {
     try {
