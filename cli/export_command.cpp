@@ -56,6 +56,12 @@ constexpr int kMaxSide = 65536;
 
 namespace {
 
+std::string lower_extension(const fs::path& file) {
+  std::string ext = file.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -201,9 +207,7 @@ int export_command(int argc, char** argv) {
     if (args.has("--render") || args.has("--samples") || args.has("--blend"))
       throw Error(cmd, "fabrica export " + format + " takes no --render, --samples or --blend");
     const fs::path file = *out;
-    std::string ext = file.extension().string();
-    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (ext != "." + format)
+    if (lower_extension(file) != "." + format)
       throw Error(FileLoc(file), "fabrica export " + format + " writes a ." + format + " file");
     const bool quiet = args.has("--quiet");
     const auto t0 = std::chrono::steady_clock::now();
@@ -222,9 +226,8 @@ int export_command(int argc, char** argv) {
   blender::RenderOptions render;
   if (auto r = args.get("--render")) {
     image = *r;
-    std::string ext = image->extension().string();
-    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (ext != ".png") throw Error(FileLoc(*image), "--render writes a .png file");
+    if (lower_extension(*image) != ".png")
+      throw Error(FileLoc(*image), "--render writes a .png file");
     if (!to_blender && !find_program("povray"))
       throw Error(FileLoc("povray"),
                   "POV-Ray is not installed or not on PATH (Debian: apt install povray)");

@@ -119,9 +119,7 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
             std::max(0.0, 0.5 * l.silhouette_width * pixel.at(l.silhouettes[k].centre))));
       }
     for (const Disk& d : l.halftone) arrays[2].add(d);
-    char prefix[32];
-    std::snprintf(prefix, sizeof prefix, "%02zu-", n);
-    const std::string stem = prefix + exporters::slug(info.name.empty() ? "object" : info.name);
+    const std::string stem = exporters::layer_stem(n, info.name);
     nlohmann::ordered_json obj;
     obj["name"] = info.name;
     obj["role"] = info.role;

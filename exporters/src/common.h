@@ -67,4 +67,12 @@ inline std::string slug(const std::string& name) {
   return s.empty() ? "object" : s;
 }
 
+// The stem the exporters name a layer's files and groups with: its number in drawing order, two
+// digits at least, and its name's slug ("03-hippocampus").
+inline std::string layer_stem(std::size_t layer, const std::string& name) {
+  std::string n = std::to_string(layer);
+  if (n.size() < 2) n.insert(0, 2 - n.size(), '0');
+  return n + "-" + slug(name);
+}
+
 }  // namespace fabrica::exporters

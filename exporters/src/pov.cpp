@@ -171,9 +171,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
   std::vector<std::string> includes;
   for (std::size_t n = 0; n < layers.size(); ++n) {
     groups.push_back(groups_of(layers[n], static_cast<int>(n)));
-    char prefix[32];
-    std::snprintf(prefix, sizeof prefix, "%02zu-", n);
-    includes.push_back(prefix + slug(n < o.names.size() ? o.names[n] : "object") + ".inc");
+    includes.push_back(exporters::layer_stem(n, n < o.names.size() ? o.names[n] : "") + ".inc");
     summary.files.push_back(includes.back());
   }
 

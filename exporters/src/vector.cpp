@@ -321,12 +321,13 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   }
   // What hides: the occluder and halftone disks of the opaque objects.
   std::vector<const Disk*> hiding;
+  std::vector<std::size_t> hiding_layer;  // the layer of each
   std::vector<bool> translucent(layers.size());
   for (std::size_t n = 0; n < layers.size(); ++n) {
     translucent[n] = exporters::translucent_layer(layers[n]);
     if (translucent[n]) continue;
-    for (const Disk& d : layers[n].occluders) hiding.push_back(&d);
-    for (const Disk& d : layers[n].halftone) hiding.push_back(&d);
+    for (const auto* set : {&layers[n].occluders, &layers[n].halftone})
+      for (const Disk& d : *set) hiding.push_back(&d), hiding_layer.push_back(n);
   }
   const DiskRaster nearest = rasterise(hiding, camera, raster);
   std::unordered_set<const Disk*> owns;
@@ -345,24 +346,16 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   // the pixels they show (an object drawn later must be the one in front where two overlap),
   // then the translucent ones in the layers' order.
   std::vector<std::vector<float>> shown(layers.size());
+  for (std::size_t p = 0; p < nearest.index.size(); ++p)
+    if (const std::int32_t i = nearest.index[p]; i >= 0)
+      shown[hiding_layer[static_cast<std::size_t>(i)]].push_back(nearest.depth[p]);
   std::vector<double> median(layers.size(), 0);
-  {
-    std::map<int, std::size_t> layer_of;
-    for (std::size_t n = 0; n < layers.size(); ++n)
-      for (const auto* set : {&layers[n].occluders, &layers[n].halftone})
-        if (!set->empty()) layer_of[set->front().object] = n;
-    for (std::size_t p = 0; p < nearest.index.size(); ++p)
-      if (const std::int32_t i = nearest.index[p]; i >= 0)
-        if (auto it = layer_of.find(hiding[static_cast<std::size_t>(i)]->object);
-            it != layer_of.end())
-          shown[it->second].push_back(nearest.depth[p]);
-    for (std::size_t n = 0; n < layers.size(); ++n)
-      if (!shown[n].empty()) {
-        auto mid = shown[n].begin() + static_cast<std::ptrdiff_t>(shown[n].size() / 2);
-        std::nth_element(shown[n].begin(), mid, shown[n].end());
-        median[n] = *mid;
-      }
-  }
+  for (std::size_t n = 0; n < layers.size(); ++n)
+    if (!shown[n].empty()) {
+      auto mid = shown[n].begin() + static_cast<std::ptrdiff_t>(shown[n].size() / 2);
+      std::nth_element(shown[n].begin(), mid, shown[n].end());
+      median[n] = *mid;
+    }
   std::vector<std::size_t> order;
   for (std::size_t n = 0; n < layers.size(); ++n)
     if (!translucent[n]) order.push_back(n);
@@ -382,9 +375,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     for (int p = 0; p < 3; ++p) {
       Group g;
       g.name = name + " / " + exporters::kPassName[p];
-      char prefix[32];
-      std::snprintf(prefix, sizeof prefix, "%02zu-", n);
-      g.id = prefix + exporters::slug(name) + "-" + exporters::kPassName[p];
+      g.id = exporters::layer_stem(n, name) + "-" + exporters::kPassName[p];
       g.pen = p == 1;
       g.pen_px = l.silhouette_width;
       if (p == 0 && translucent[n] && !l.occluders.empty()) {
