@@ -138,7 +138,12 @@ int extract_mesh(const fs::path& input, const fs::path& out, const Args& args, b
   const auto t0 = std::chrono::steady_clock::now();
   MeshRepairs repairs;
   const Mesh mesh = read_mesh(input, &repairs);
-  PointSet p = resample(mesh, ro);
+  PointSet p;
+  try {
+    p = resample(mesh, ro);
+  } catch (const Error& e) {
+    throw Error(FileLoc(input), e.reason());  // the mesh file, not "resample", named
+  }
   p.provenance = {"source " + fs::absolute(input).lexically_normal().string(),
                   "structure mesh resampled, seed " + std::to_string(ro.seed), "frame file mm",
                   "normals interpolated from the mesh, sharp edges kept", "version 0.1.0"};

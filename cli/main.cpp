@@ -18,6 +18,8 @@ commands:
   render SCENE.toml -o OUT.png  an illustration, drawn offscreen with OpenGL
   view SCENE.toml               the illustration in a window, every parameter live
   export pov SCENE.toml -o DIR  the same view as a POV-Ray scene (--render OUT.png: render it)
+  export blender SCENE -o DIR   the same view as a bundle for Blender's add-on (--render OUT.png)
+  export svg|pdf SCENE -o OUT   the same view as a vector illustration (SVG layers or PDF)
 
 Run 'fabrica <command> --help' for a command's options.
 )";

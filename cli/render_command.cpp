@@ -74,7 +74,9 @@ int render_command(int argc, char** argv) {
   // Claim the output first: an unwritable destination fails before the work.
   { AtomicFile probe(out_path); }
 
-  const PreparedView v = prepare_view(args.positional()[0], args, gl::kMaxImageSide, quiet);
+  const PreparedView v =
+      prepare_view(args.positional()[0], args, gl::kMaxImageSide, quiet,
+                   [exr](int w, int h) { return gl::image_memory(w, h, exr, gl::kTileSize); });
   const Scene& scene = v.scene;
   if (!(dpi > 0)) dpi = scene.output.dpi;
   ProgressBar drawing("rendering", !quiet);

@@ -4,6 +4,7 @@
 
 #include "fabrica/extract/scene_objects.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/limits.h"
 #include "progress.h"
 
 namespace fabrica::cli {
@@ -27,8 +28,8 @@ void declare_view_options(Args& args) {
   args.value("--view");
 }
 
-PreparedView prepare_view(const std::string& scene_path, const Args& args, int max_side,
-                          bool quiet) {
+PreparedView prepare_view(const std::string& scene_path, const Args& args, int max_side, bool quiet,
+                          const std::function<double(int, int)>& memory) {
   const FileLoc cmd("command line");
   PreparedView v;
   v.scene = load_scene(scene_path);
@@ -39,6 +40,12 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
     throw Error(cmd, "--width and --height must be in 1 .. " + std::to_string(max_side));
   v.width = static_cast<int>(width);
   v.height = static_cast<int>(height);
+  if (memory) {
+    const bool from_args = args.get("--width") || args.get("--height");
+    check_memory(from_args ? cmd : FileLoc(scene.file),
+                 "a " + std::to_string(v.width) + " x " + std::to_string(v.height) + " image",
+                 memory(v.width, v.height));
+  }
   if (auto name = args.get("--view")) {
     scene.camera.view = parse_view(*name);
     if (!scene.camera.view)

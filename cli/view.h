@@ -2,6 +2,7 @@
 // What `fabrica render` and `fabrica export` share: a scene loaded, its objects' points
 // extracted, the camera framed and the per-view disk sets classified for one image size.
 
+#include <functional>
 #include <glm/vec3.hpp>
 #include <optional>
 #include <string>
@@ -33,9 +34,11 @@ struct PreparedView {
 void declare_view_options(Args& args);
 
 // Loads `scene_path`, applies --width/--height (limited to `max_side`) and --view, extracts
-// every object (a progress bar unless `quiet`) and classifies its disks. Throws Error.
-PreparedView prepare_view(const std::string& scene_path, const Args& args, int max_side,
-                          bool quiet);
+// every object (a progress bar unless `quiet`) and classifies its disks. `memory`, if given,
+// says how many bytes the command's image of a width x height takes; one larger than
+// memory_budget() is refused before anything is extracted. Throws Error.
+PreparedView prepare_view(const std::string& scene_path, const Args& args, int max_side, bool quiet,
+                          const std::function<double(int, int)>& memory = {});
 
 // The per-object table the commands print, in drawing order: points, occluders, silhouettes,
 // halftone disks, and the objects each lies inside.

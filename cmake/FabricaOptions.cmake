@@ -8,7 +8,16 @@ target_compile_options(fabrica_options INTERFACE -Wall -Wextra)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(fabrica_options INTERFACE -Wno-restrict)
 endif()
-if(FABRICA_SANITIZE)
+if(FABRICA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FABRICA_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for libFuzzer and the sanitizers over Fabrica's own code; each fuzz target links
+  # -fsanitize=fuzzer (tests/fuzz/).
+  target_compile_options(fabrica_options INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(fabrica_options INTERFACE -fsanitize=address,undefined)
+elseif(FABRICA_SANITIZE)
   target_compile_options(fabrica_options INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(fabrica_options INTERFACE -fsanitize=address,undefined)

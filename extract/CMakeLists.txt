@@ -28,3 +28,6 @@ target_include_directories(fabrica_extract PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} OpenMeshCore OpenMeshTools CGAL::CGAL CGAL::Eigen3_support ZLIB::ZLIB Threads::Threads)
 target_include_directories(fabrica_extract SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 fabrica_module(fabrica_extract)
+if(FABRICA_FUZZ)
+  target_compile_options(fabrica_extract PRIVATE -include ${PROJECT_SOURCE_DIR}/tests/fuzz/itk_for_clang.h)
+endif()

@@ -5,6 +5,7 @@ add_library(fabrica_illustrate
   src/disks.cpp
   src/errors.cpp
   src/files.cpp
+  src/limits.cpp
   src/mesh.cpp
   src/point_set.cpp
   src/ply.cpp

@@ -4,8 +4,8 @@
 set -euo pipefail
 
 packages=(
-  # toolchain
-  cmake ninja-build g++ pkg-config clang-format
+  # toolchain; clang and its runtime for the libFuzzer targets (scripts/fuzz.sh)
+  cmake ninja-build g++ pkg-config clang-format clang libclang-rt-14-dev
   # libraries
   libinsighttoolkit5-dev libgdcm-tools libopenmesh-dev zlib1g-dev libglm-dev libtomlplusplus-dev libgtest-dev
   libepoxy-dev libegl-dev libgl-dev libpng-dev libegl-mesa0 libgl1-mesa-dri libopenexr-dev

@@ -8,8 +8,10 @@ add_executable(fabrica_illustrate_tests
   illustrate/camera_test.cpp
   illustrate/disks_test.cpp
   illustrate/files_test.cpp
+  illustrate/limits_test.cpp
   illustrate/ply_test.cpp
   illustrate/scene_test.cpp
+  illustrate/strings_test.cpp
 )
 target_link_libraries(fabrica_illustrate_tests PRIVATE fabrica::illustrate GTest::gtest_main)
 target_compile_definitions(fabrica_illustrate_tests PRIVATE FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes")
@@ -49,7 +51,6 @@ gtest_discover_tests(fabrica_extract_tests DISCOVERY_TIMEOUT 60)
 find_package(PNG REQUIRED)
 add_executable(fabrica_cli_tests
   cli/nifti_writer.cpp
-  cli/bad_input_test.cpp
   cli/extract_cli_test.cpp
   cli/view_cli_test.cpp
   exporters/images.cpp
@@ -61,6 +62,17 @@ target_compile_definitions(fabrica_cli_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:
 add_dependencies(fabrica_cli_tests fabrica)
 fabrica_module(fabrica_cli_tests)
 gtest_discover_tests(fabrica_cli_tests DISCOVERY_TIMEOUT 60)
+
+# The bad-input catalogue (bad/cases.toml and its inputs) and the bad volumes written by the test.
+find_package(tomlplusplus REQUIRED)
+add_executable(fabrica_bad_tests bad/catalogue_test.cpp bad/bad_volume_test.cpp cli/nifti_writer.cpp)
+target_link_libraries(fabrica_bad_tests PRIVATE tomlplusplus::tomlplusplus GTest::gtest_main)
+target_compile_definitions(fabrica_bad_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>"
+  FABRICA_AAL="${FABRICA_AAL}" FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes"
+  FABRICA_BAD="${CMAKE_CURRENT_SOURCE_DIR}/bad")
+add_dependencies(fabrica_bad_tests fabrica)
+fabrica_module(fabrica_bad_tests)
+gtest_discover_tests(fabrica_bad_tests DISCOVERY_TIMEOUT 60)
 
 # A real client reads what Fabrica writes: VTK's PLY reader (Debian's python3-vtk9).
 add_test(NAME PlyReadByVtk

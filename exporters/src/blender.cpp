@@ -161,7 +161,9 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
   if (summary.disks > 0) m["bounds"] = {{"min", vec(lo)}, {"max", vec(hi)}};
   {
     std::ofstream out(folder.staging_path("manifest.json"), std::ios::binary);
-    const std::string text = m.dump(2) + "\n";
+    // Names are any bytes (a label table in Latin-1, say): what is not UTF-8 becomes U+FFFD.
+    const std::string text =
+        m.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
     out << text;
     out.close();
     if (!out) throw Error(FileLoc(dir / "manifest.json"), "write failed (disk full?)");

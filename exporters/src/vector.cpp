@@ -17,6 +17,7 @@
 #include "common.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
+#include "fabrica/illustrate/strings.h"
 
 namespace fabrica::vector {
 namespace fs = std::filesystem;
@@ -290,7 +291,8 @@ std::string named_svg(const std::string& svg, const std::vector<Group>& groups,
   xmlFreeNode(page);
   if (!title.empty()) {
     xmlNodePtr t = xmlNewNode(nullptr, X("title"));
-    xmlNodeAddContent(t, X(title.c_str()));  // text content: libxml2 escapes it
+    // Text content, which libxml2 escapes; XML 1.0 has no control characters or bad UTF-8.
+    xmlNodeAddContent(t, X(printable_utf8(title).c_str()));
     if (root->children)
       xmlAddPrevSibling(root->children, t);
     else
@@ -374,7 +376,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     const std::vector<Disk>* sets[3] = {&l.occluders, &l.silhouettes, &l.halftone};
     for (int p = 0; p < 3; ++p) {
       Group g;
-      g.name = name + " / " + exporters::kPassName[p];
+      g.name = printable_utf8(name) + " / " + exporters::kPassName[p];
       g.id = exporters::layer_stem(n, name) + "-" + exporters::kPassName[p];
       g.pen = p == 1;
       g.pen_px = l.silhouette_width;
@@ -420,7 +422,8 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     cairo_svg_surface_restrict_to_version(surface, CAIRO_SVG_VERSION_1_1);
     cairo_svg_surface_set_document_unit(surface, CAIRO_SVG_UNIT_PT);
   } else {
-    cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_TITLE, o.title.c_str());
+    cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_TITLE,
+                                   printable_utf8(o.title).c_str());
     cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_CREATOR, "Fabrica");
   }
   cairo_t* cr = cairo_create(surface);

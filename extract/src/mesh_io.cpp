@@ -3,7 +3,9 @@
 // OpenMesh's VectorT leaves its elements uninitialised by design (default construction is
 // cheap); GCC 12 with optimisation and AddressSanitizer then reports -Wmaybe-uninitialized
 // inside std::construct_at for every property vector OpenMesh grows. Not ours to fix.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
@@ -16,11 +18,13 @@
 #include <glm/geometric.hpp>
 #include <iterator>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <vector>
 
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/ply.h"
 
 namespace fabrica {
 namespace fs = std::filesystem;
@@ -54,9 +58,220 @@ bool is_mesh_file(const fs::path& path) {
   return e == ".ply" && ply_declares_faces(path);
 }
 
-MeshInfo read_mesh_info(const fs::path& path) {
+namespace {
+
+// OpenMesh's readers are lenient (a truncated file gains a face, a vertex that does not parse
+// drops the file's faces silently, a non-manifold face gets copies of its vertices): before
+// OpenMesh reads an OFF file, its counts and vertex lines are checked, so that a problem gets a
+// line number.
+void check_off(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  int number = 0;
+  long long vertices = -1, faces = -1, vertex_lines = 0, face_lines = 0;
+  bool magic = false;
+  while (std::getline(in, line)) {
+    ++number;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::istringstream ls(line);
+    std::string first;
+    if (!(ls >> first)) continue;
+    if (!magic) {
+      if (first.find("OFF") == std::string::npos) return;  // OpenMesh will say
+      magic = true;
+      // OFF with its prefixes (ST texture, C colour, N normal, 4 homogeneous). OpenMesh takes a
+      // header's counts on trust and reserves memory for them, so only text OFF, whose counts
+      // the lines below must bear out, goes to it.
+      static const std::regex kMagic("(ST)?C?N?4?OFF");
+      if (!std::regex_match(first, kMagic))
+        throw Error(FileLoc(p, number), "unknown OFF header '" + one_line(first) + "'");
+      std::string rest(std::istreambuf_iterator<char>(ls), {});
+      if (rest.find("BINARY") != std::string::npos)
+        throw Error(FileLoc(p, number),
+                    "binary OFF is not supported (text OFF, OBJ, PLY and STL are)");
+      // OpenMesh reads the counts from the next line only, whatever follows OFF on its own.
+      std::istringstream counts(rest);
+      std::string word;
+      if (counts >> word)
+        throw Error(FileLoc(p, number), "the counts go on the line after OFF, not on it");
+      continue;
+    }
+    if (vertices < 0) {
+      std::istringstream counts(line);
+      if (!(counts >> vertices >> faces) || vertices < 0 || faces < 0)
+        throw Error(FileLoc(p, number), "expected the vertex and face counts");
+      continue;
+    }
+    if (vertex_lines < vertices) {
+      std::istringstream v(line);
+      std::string word;
+      for (int k = 0; k < 3; ++k) {
+        if (!(v >> word)) throw Error(FileLoc(p, number), "a vertex needs three coordinates");
+        char* end = nullptr;
+        const double x = std::strtod(word.c_str(), &end);
+        if (end == word.c_str() || *end)
+          throw Error(FileLoc(p, number), "\"" + word + "\" is not a number");
+        if (!std::isfinite(x))
+          throw Error(FileLoc(p, number),
+                      "vertex " + std::to_string(vertex_lines) + " has a non-finite coordinate");
+      }
+      ++vertex_lines;
+      continue;
+    }
+    if (face_lines < faces) {
+      // "k i1 ... ik [colour]": OpenMesh reads k indices whatever k says, and loops on one that
+      // does not parse.
+      std::istringstream f(line);
+      long long k = 0;
+      if (!(f >> k) || k < 3 || k > vertices)
+        throw Error(FileLoc(p, number), "a face needs a corner count from 3 to the " +
+                                            std::to_string(vertices) + " vertices");
+      for (long long j = 0; j < k; ++j) {
+        long long i = -1;
+        if (!(f >> i) || i < 0 || i >= vertices)
+          throw Error(FileLoc(p, number), "face " + std::to_string(face_lines) + ": corner " +
+                                              std::to_string(j) + " is not a vertex index in [0, " +
+                                              std::to_string(vertices) + ")");
+      }
+    }
+    ++face_lines;
+  }
+  if (magic && vertices < 0) throw Error(FileLoc(p), "no vertex and face counts after OFF");
+  if (vertex_lines < vertices)
+    throw Error(FileLoc(p), "the header declares " + std::to_string(vertices) + " vertices but " +
+                                std::to_string(vertex_lines) + " follow (truncated)");
+  if (face_lines < faces)
+    throw Error(FileLoc(p), "the header declares " + std::to_string(faces) + " faces but " +
+                                std::to_string(face_lines) + " follow (truncated)");
+}
+
+// The faces an OBJ file lists ("f" lines).
+long long obj_declared_faces(const fs::path& p) {
+  std::ifstream in(p);
+  long long n = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto first = line.find_first_not_of(" \t");
+    n += first != std::string::npos && line.compare(first, 2, "f ") == 0;
+  }
+  return n;
+}
+
+}  // namespace
+
+namespace {
+
+// OpenMesh's PLY reader loops for ever on a header with no end_header, and takes element counts
+// on trust: the header is checked first (magic, format, keywords, end_header), and each count
+// against the file's size (every element takes at least a byte), so that no count can ask for
+// more memory than the file could fill.
+void check_ply_header(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::error_code ec;
+  const auto size = fs::file_size(p, ec);
+  std::string line;
+  auto fail = [&](int n, const std::string& why) { return Error(FileLoc(p, n), why); };
+  long long elements = 0;
+  bool format = false, have_element = false;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (n == 1) {
+      if (line != "ply") throw fail(1, "not a PLY file (no 'ply' magic)");
+      continue;
+    }
+    if (n > 10000) throw fail(n, "PLY header has no end_header in its first 10000 lines");
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (word == "end_header") {
+      if (!format) throw fail(n, "PLY header has no format line");
+      return;
+    }
+    if (word == "format") {
+      std::string kind, version, extra;
+      ls >> kind >> version;
+      if ((kind != "ascii" && kind != "binary_little_endian" && kind != "binary_big_endian") ||
+          version != "1.0" || (ls >> extra))
+        throw fail(n, "unknown PLY format '" + one_line(line) + "'");
+      format = true;
+    } else if (word == "element") {
+      std::string name, extra;
+      long long count = -1;
+      if (!(ls >> name >> count) || count < 0 || (ls >> extra))
+        throw fail(n, "element needs a name and a non-negative count");
+      elements += count;
+      have_element = true;
+      if (!ec && static_cast<unsigned long long>(elements) > size)
+        throw fail(n, "header declares " + std::to_string(elements) +
+                          " elements, more than a file of " + std::to_string(size) +
+                          " bytes can hold");
+    } else if (word == "property") {
+      // OpenMesh's reader loops for ever on a type it does not know, and crashes on a property
+      // that belongs to no element.
+      if (!have_element) throw fail(n, "property before any element");
+      static const std::regex kType(
+          "(u?char|u?short|u?int|float|double|u?int(8|16|32)|float(32|64))");
+      std::string type, count_type, item_type, prop, extra;
+      ls >> type;
+      const bool ok = type == "list" ? (ls >> count_type >> item_type >> prop) &&
+                                           std::regex_match(count_type, kType) &&
+                                           std::regex_match(item_type, kType)
+                                     : (ls >> prop) && std::regex_match(type, kType);
+      if (!ok || (ls >> extra)) throw fail(n, "malformed property '" + one_line(line) + "'");
+    } else if (word != "comment" && word != "obj_info" && !word.empty()) {
+      throw fail(n, "unknown PLY header keyword '" + one_line(word.substr(0, 40)) +
+                        "' (no end_header before the data?)");
+    }
+  }
+  throw fail(0, "PLY header ends without end_header");
+}
+
+// OpenMesh's OBJ reader asserts (aborting the process) on a face whose corners do not parse, and
+// reads an index past the vertices read so far as garbage: each face line is checked first. A
+// corner is v, v/t, v//n or v/t/n, v a vertex index, 1-based, or negative counting back.
+void check_obj(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  static const std::regex kCorner("(-?[0-9]+)(/(-?[0-9]+)?(/(-?[0-9]+)?)?)?");
+  long long vertices = 0;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    std::istringstream ls(line);
+    std::string word;
+    if (!(ls >> word)) continue;
+    if (word == "v") {
+      ++vertices;
+    } else if (word == "f") {
+      int corners = 0;
+      for (std::string c; ls >> c; ++corners) {
+        std::smatch m;
+        if (!std::regex_match(c, m, kCorner))
+          throw Error(FileLoc(p, n), "face corner '" + one_line(c.substr(0, 40)) +
+                                         "' is not v, v/t, v//n or v/t/n");
+        const long long i = std::strtoll(m[1].str().c_str(), nullptr, 10);
+        if (i == 0 || i > vertices || -i > vertices)
+          throw Error(FileLoc(p, n), "face corner " + m[1].str() + " names no vertex (" +
+                                         std::to_string(vertices) + " so far)");
+      }
+      if (corners < 3) throw Error(FileLoc(p, n), "a face needs at least three corners");
+    }
+  }
+}
+
+// The checks made before OpenMesh reads a file.
+void check_for_openmesh(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file");
+  if (extension(path) == ".off") check_off(path);
+  if (extension(path) == ".ply") {
+    check_ply_header(path);  // what OpenMesh's reader needs of the header
+    check_ply(path);         // and of the data: OpenMesh loops on an ascii value that is not one
+  }
+  if (extension(path) == ".obj") check_obj(path);
+}
+
+}  // namespace
+
+MeshInfo read_mesh_info(const fs::path& path) {
+  check_for_openmesh(path);
   using Mesh = OpenMesh::PolyMesh_ArrayKernelT<>;
   Mesh mesh;
   // OpenMesh reports problems on its own streams; Fabrica reports one line of its own.
@@ -83,83 +298,8 @@ MeshInfo read_mesh_info(const fs::path& path) {
   return info;
 }
 
-namespace {
-
-// OpenMesh's readers are lenient (a truncated file gains a face, a vertex that does not parse
-// drops the file's faces silently, a non-manifold face gets copies of its vertices): before
-// OpenMesh reads an OFF file, its counts and vertex lines are checked, so that a problem gets a
-// line number.
-void check_off(const fs::path& p) {
-  std::ifstream in(p);
-  std::string line;
-  int number = 0;
-  long long vertices = -1, faces = -1, vertex_lines = 0, face_lines = 0;
-  bool magic = false;
-  while (std::getline(in, line)) {
-    ++number;
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
-    std::istringstream ls(line);
-    std::string first;
-    if (!(ls >> first)) continue;
-    if (!magic) {
-      if (first.find("OFF") == std::string::npos) return;  // OpenMesh will say
-      magic = true;
-      if (first != "OFF") return;  // COFF, NOFF, ...: left to OpenMesh
-      std::string rest(std::istreambuf_iterator<char>(ls), {});
-      std::istringstream counts(rest);
-      if (counts >> vertices >> faces) continue;
-      vertices = faces = -1;
-      continue;
-    }
-    if (vertices < 0) {
-      std::istringstream counts(line);
-      if (!(counts >> vertices >> faces) || vertices < 0 || faces < 0)
-        throw Error(FileLoc(p, number), "expected the vertex and face counts");
-      continue;
-    }
-    if (vertex_lines < vertices) {
-      std::istringstream v(line);
-      std::string word;
-      for (int k = 0; k < 3; ++k) {
-        if (!(v >> word)) throw Error(FileLoc(p, number), "a vertex needs three coordinates");
-        char* end = nullptr;
-        const double x = std::strtod(word.c_str(), &end);
-        if (end == word.c_str() || *end)
-          throw Error(FileLoc(p, number), "\"" + word + "\" is not a number");
-        if (!std::isfinite(x))
-          throw Error(FileLoc(p, number),
-                      "vertex " + std::to_string(vertex_lines) + " has a non-finite coordinate");
-      }
-      ++vertex_lines;
-      continue;
-    }
-    ++face_lines;
-  }
-  if (vertex_lines < vertices)
-    throw Error(FileLoc(p), "the header declares " + std::to_string(vertices) + " vertices but " +
-                                std::to_string(vertex_lines) + " follow (truncated)");
-  if (face_lines < faces)
-    throw Error(FileLoc(p), "the header declares " + std::to_string(faces) + " faces but " +
-                                std::to_string(face_lines) + " follow (truncated)");
-}
-
-// The faces an OBJ file lists ("f" lines).
-long long obj_declared_faces(const fs::path& p) {
-  std::ifstream in(p);
-  long long n = 0;
-  for (std::string line; std::getline(in, line);) {
-    const auto first = line.find_first_not_of(" \t");
-    n += first != std::string::npos && line.compare(first, 2, "f ") == 0;
-  }
-  return n;
-}
-
-}  // namespace
-
 Mesh read_mesh(const fs::path& path, MeshRepairs* repairs) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file");
-  if (extension(path) == ".off") check_off(path);
+  check_for_openmesh(path);
   using Poly = OpenMesh::PolyMesh_ArrayKernelT<>;
   Poly in;
   omerr().disable();

@@ -2,10 +2,14 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <iomanip>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -38,7 +42,94 @@ struct GzFile {
   }
 };
 
+// The first bytes of a single-file NIfTI-1 or NIfTI-2 (.nii or .nii.gz), if the file is one and
+// holds a whole header.
+struct Head {
+  unsigned char bytes[540];
+  bool two = false, swap = false, gz = false;
+};
+std::optional<Head> read_head(const std::filesystem::path& path) {
+  const std::string name = path.filename().string();
+  auto ends = [&](const char* s) {
+    std::size_t n = std::strlen(s);
+    return name.size() >= n && name.compare(name.size() - n, n, s) == 0;
+  };
+  if (!ends(".nii") && !ends(".nii.gz")) return std::nullopt;
+  GzFile file(path);
+  if (!file.f) return std::nullopt;
+  Head head;
+  const int got = gzread(file.f, head.bytes, sizeof head.bytes);
+  if (got < 348) return std::nullopt;  // ITK will say the file is short
+  std::int32_t size = field<std::int32_t>(head.bytes, 0, false);
+  head.swap = size != 348 && size != 540;
+  if (head.swap) size = swapped(size);
+  head.two = size == 540;
+  if ((!head.two && size != 348) || (head.two && got < 540)) return std::nullopt;
+  head.gz = ends(".gz");
+  return head;
+}
+
 }  // namespace
+
+void check_nifti_header(const std::filesystem::path& path) {
+  const auto head = read_head(path);
+  if (!head) return;
+  const unsigned char* h = head->bytes;
+  const bool two = head->two, swap = head->swap;
+  // (offset, count) of the geometry's fields: float in NIfTI-1, double in NIfTI-2.
+  struct Run {
+    std::size_t offset, count;
+    const char* name;
+  };
+  const Run runs1[] = {{76, 8, "pixdim"}, {256, 6, "quatern/qoffset"}, {280, 12, "srow"}};
+  const Run runs2[] = {{104, 8, "pixdim"}, {352, 6, "quatern/qoffset"}, {400, 12, "srow"}};
+  for (const Run& r : two ? runs2 : runs1)
+    for (std::size_t k = 0; k < r.count; ++k) {
+      const double v = two ? field<double>(h, r.offset + 8 * k, swap)
+                           : double(field<float>(h, r.offset + 4 * k, swap));
+      if (!std::isfinite(v))
+        throw Error(FileLoc(path), std::string("header field ") + r.name + "[" + std::to_string(k) +
+                                       "] is " + (std::isnan(v) ? "NaN" : "infinite") +
+                                       ": the image has no geometry");
+    }
+}
+
+void check_nifti_size(const std::filesystem::path& path) {
+  const auto head = read_head(path);
+  if (!head) return;
+  const unsigned char* h = head->bytes;
+  const bool two = head->two, swap = head->swap;
+  const std::int32_t size = two ? 540 : 348;
+  // The voxel data's size against the file's, before ITK allocates for it: a .nii holds it
+  // all; a .nii.gz at most 1032 times its own size (zlib's largest ratio).
+  std::int64_t dims[8] = {}, bitpix = 0, offset = 0;
+  if (two) {
+    for (int d = 0; d < 8; ++d) dims[d] = field<std::int64_t>(h, 16 + 8 * d, swap);
+    bitpix = field<std::int16_t>(h, 14, swap);
+    offset = field<std::int64_t>(h, 168, swap);
+  } else {
+    for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
+    bitpix = field<std::int16_t>(h, 72, swap);
+    const float f = field<float>(h, 108, swap);
+    offset = f >= 0 && f < 9e18f ? static_cast<std::int64_t>(f) : 0;
+  }
+  if (dims[0] < 1 || dims[0] > 7 || bitpix <= 0) return;  // ITK will judge
+  long double bytes = std::max<std::int64_t>(offset, size);
+  long double data = bitpix / 8.0L;
+  for (int d = 1; d <= dims[0]; ++d) data *= std::max<std::int64_t>(dims[d], 1);
+  bytes += data;
+  std::error_code ec;
+  const auto file_size = static_cast<long double>(std::filesystem::file_size(path, ec));
+  if (ec) return;
+  const bool gz = head->gz;
+  if (bytes > file_size * (gz ? 1032 : 1)) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(0) << "header needs " << bytes << " bytes of voxel data"
+      << (gz ? " but a gzip stream of " : " but the file holds ") << file_size << " bytes"
+      << (gz ? " cannot hold them" : "") << " (truncated?)";
+    throw Error(FileLoc(path), s.str());
+  }
+}
 
 std::int64_t check_nifti_data(const std::filesystem::path& path, NonFinite mode) {
   std::string name = path.filename().string();
@@ -65,7 +156,10 @@ std::int64_t check_nifti_data(const std::filesystem::path& path, NonFinite mode)
     for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
     datatype = field<std::int16_t>(h, 70, swap);
     bitpix = field<std::int16_t>(h, 72, swap);
-    offset = static_cast<std::int64_t>(field<float>(h, 108, swap));
+    // vox_offset is a float: any bit pattern, NaN and 1e38 included (ITK has judged the file).
+    const float f = field<float>(h, 108, swap);
+    if (!(f >= 0 && f < 9e18f)) return 0;
+    offset = static_cast<std::int64_t>(f);
   } else if (size == 540 && got >= 540) {
     datatype = field<std::int16_t>(h, 12, swap);
     bitpix = field<std::int16_t>(h, 14, swap);
@@ -75,13 +169,15 @@ std::int64_t check_nifti_data(const std::filesystem::path& path, NonFinite mode)
     return 0;
   }
   if (dims[0] < 1 || dims[0] > 7 || bitpix <= 0 || offset < size) return 0;
-  std::int64_t voxels = 1;
-  for (int d = 1; d <= dims[0]; ++d) voxels *= std::max<std::int64_t>(dims[d], 1);
-  const std::int64_t bytes = voxels * (bitpix / 8);
+  std::int64_t voxels = 1, bytes = 0, expected = 0;
+  for (int d = 1; d <= dims[0]; ++d)
+    if (__builtin_mul_overflow(voxels, std::max<std::int64_t>(dims[d], 1), &voxels)) return 0;
+  if (__builtin_mul_overflow(voxels, bitpix / 8, &bytes) ||
+      __builtin_add_overflow(offset, bytes, &expected))
+    return 0;  // more than any file holds: ITK's header check refuses such sizes
   const bool is_float = datatype == 16 || datatype == 64;
   const int width = datatype == 64 ? 8 : 4;
 
-  const std::int64_t expected = offset + bytes;
   std::error_code ec;
   const auto file_size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
   if (ec) return 0;

@@ -9,7 +9,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <glm/geometric.hpp>
+#include <iostream>
+#include <regex>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -75,9 +79,27 @@ PointSet read_point_cloud(const std::filesystem::path& path, NormalEstimate* est
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error(FileLoc(path), "no such file");
     std::vector<PointWithNormal> pts;
-    if (!CGAL::IO::read_XYZ(path.string(), std::back_inserter(pts),
-                            CGAL::parameters::point_map(PointMap()).normal_map(NormalMap())))
+    // CGAL's reader says what is wrong on std::cerr ("Error line 2 of file (expected point
+    // coordinates)"): taken into Fabrica's one line instead.
+    std::ostringstream said;
+    bool read = false;
+    {
+      struct Swap {
+        std::streambuf* old;
+        ~Swap() { std::cerr.rdbuf(old); }
+      } swap{std::cerr.rdbuf(said.rdbuf())};
+      read = CGAL::IO::read_XYZ(path.string(), std::back_inserter(pts),
+                                CGAL::parameters::point_map(PointMap()).normal_map(NormalMap()));
+    }
+    if (!read) {
+      std::smatch m;
+      const std::string text = said.str();
+      static const std::regex kLine("line ([0-9]+)[^(]*\\(([^)]*)\\)");
+      if (std::regex_search(text, m, kLine))
+        throw Error(FileLoc(path, std::stoi(m[1].str())),
+                    m[2].str() + " (XYZ: x y z [nx ny nz] per line)");
       throw Error(FileLoc(path), "cannot read as XYZ points (x y z [nx ny nz] per line)");
+    }
     bool normals = false;
     for (const auto& [q, n] : pts) {
       if (!std::isfinite(q.x()) || !std::isfinite(q.y()) || !std::isfinite(q.z()))

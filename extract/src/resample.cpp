@@ -12,11 +12,14 @@
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <iomanip>
 #include <random>
+#include <sstream>
 #include <unordered_map>
 
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/limits.h"
 
 namespace fabrica {
 namespace {
@@ -57,11 +60,18 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   const double area = m.area();
   if (m.triangles.empty() || !(area > 0)) throw Error(FileLoc("resample"), "the mesh has no area");
   // Hexagonal packing: n points at distance h cover (sqrt(3) / 2) h^2 each.
-  std::size_t n = o.points;
-  if (o.spacing > 0)
-    n = static_cast<std::size_t>(std::ceil(area / (std::sqrt(3.0) / 2 * o.spacing * o.spacing)));
-  if (n == 0) n = std::max<std::size_t>(20000, static_cast<std::size_t>(area));
-  if (n > 200000000) throw Error(FileLoc("resample"), "more than 200 million points asked for");
+  double wanted = double(o.points);
+  if (o.spacing > 0) wanted = std::ceil(area / (std::sqrt(3.0) / 2 * o.spacing * o.spacing));
+  if (wanted == 0) wanted = std::max(20000.0, std::floor(area));
+  // Each point takes three candidates (position, face, barycentric coordinates, elimination
+  // weight and heap entry, grid cell) and its output: about 280 bytes. Refused before any of it
+  // is allocated.
+  std::ostringstream what;
+  what << std::setprecision(3);
+  if (o.spacing > 0) what << "a spacing of " << o.spacing << " mm over " << area << " mm^2 (";
+  what << std::setprecision(15) << wanted << " points" << (o.spacing > 0 ? ")" : "");
+  check_memory(FileLoc("resample"), what.str(), wanted * 280.0);
+  const auto n = static_cast<std::size_t>(wanted);
 
   // Candidates: three per point, uniform by area (five gave a nearest-neighbour CV of 0.108
   // against 0.123 here, in more than twice the time).

@@ -12,7 +12,14 @@
 namespace fabrica {
 
 PointSet SceneVolumes::points(const ObjectSpec& o) {
-  if (is_mesh_file(o.source)) return resample(read_mesh(o.source));
+  if (is_mesh_file(o.source)) {
+    const Mesh mesh = read_mesh(o.source);
+    try {
+      return resample(mesh);
+    } catch (const Error& e) {
+      throw Error(FileLoc(o.source), e.reason());
+    }
+  }
   std::string ext = o.source.extension().string();
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".ply" || ext == ".xyz") return read_point_cloud(o.source);

@@ -158,6 +158,7 @@ Header read_header(const fs::path& path) {
   std::vector<std::int64_t> sizes;
   double spacing[3] = {1, 1, 1}, origin[3] = {0, 0, 0},
          direction[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  detail::check_nifti_header(path);
   try {
     QuietStderr quiet;
     itk::ImageIOBase::Pointer io;
@@ -202,6 +203,11 @@ Header read_header(const fs::path& path) {
     }
   } catch (const itk::ExceptionObject& e) {
     throw Error(FileLoc(path), "cannot read image header: " + std::string(e.GetDescription()));
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    // ITK's readers let the standard library's exceptions out on some malformed headers.
+    throw Error(FileLoc(path), "cannot read image header: " + one_line(e.what()));
   }
   // Trailing axes of length 1 (a 4D file with one time point) are not extra dimensions.
   while (sizes.size() > 3 && sizes.back() == 1) sizes.pop_back();
@@ -336,6 +342,7 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid, const Rea
     } else {
       // The ImageIO straight into our own buffer: ITK's reader pipeline would allocate,
       // convert and copy the volume twice more.
+      detail::check_nifti_size(path);
       std::vector<Pixel> out = read_through_io<Pixel>(path, grid);
       // ITK 5.2 hides short NIfTI data and NaN voxels; see nifti_check.h.
       const std::int64_t bad = detail::check_nifti_data(path, mode);
@@ -352,6 +359,11 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid, const Rea
   } catch (const std::bad_alloc&) {
     throw Error(FileLoc(path),
                 "out of memory reading " + std::to_string(grid.voxels()) + " voxels");
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    // MetaIO, for one, throws std::length_error on a malformed ElementDataFile pattern.
+    throw Error(FileLoc(path), "cannot read voxels (file corrupt?): " + one_line(e.what()));
   }
   auto region = image->GetLargestPossibleRegion().GetSize();
   if (static_cast<std::int64_t>(region[0]) != grid.size[0] ||

@@ -13,6 +13,7 @@
 #include "drawer.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/limits.h"
 
 namespace fabrica::gl {
 namespace {
@@ -638,9 +639,18 @@ Image render_tiled(const TileDrawer& draw, int width, int height,
   return out;
 }
 
+double image_memory(int width, int height, bool layers, int tile) {
+  const double per_pixel = layers ? 16 + 14 : 4;
+  const double tile_pixels = double(std::min(width, tile)) * std::min(height, tile);
+  return double(width) * height * per_pixel + tile_pixels * (layers ? 16 : 4);
+}
+
 Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
                    const glm::vec4& background, int width, int height,
                    const std::function<void(double)>& progress, int tile, bool layers) {
+  check_memory(FileLoc("render"),
+               "a " + std::to_string(width) + " x " + std::to_string(height) + " image",
+               image_memory(width, height, layers, tile));
   std::unique_ptr<OffscreenRenderer> r;
   return render_tiled(
       [&](const Region& region, int tw, int th) {

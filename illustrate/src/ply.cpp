@@ -3,6 +3,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -162,7 +163,11 @@ void write_ply(const PointSet& points, const std::filesystem::path& path) {
   file.commit();
 }
 
-PointSet read_ply(const std::filesystem::path& path) {
+namespace {
+
+// read_ply(), or with `structure_only` check_ply(): every element read and checked against the
+// header, no vertex taken.
+PointSet read_elements(const std::filesystem::path& path, bool structure_only) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(FileLoc(path), std::string("cannot open: ") + std::strerror(errno));
   PointSet result;
@@ -251,7 +256,7 @@ PointSet read_ply(const std::filesystem::path& path) {
     in.seekg(here);
   }
   for (const Element& e : elements) {
-    const bool is_vertex = e.name == "vertex";
+    const bool is_vertex = !structure_only && e.name == "vertex";
     if (e.properties.empty()) continue;  // carries no data, however many it claims
     if (format != Format::ascii) {       // every item takes at least its fixed-size part
       std::uint64_t fixed = 0;
@@ -285,24 +290,32 @@ PointSet read_ply(const std::filesystem::path& path) {
     }
     std::vector<double> values(e.properties.size());
     std::vector<unsigned char> buf;
+    // One ascii value, a token at a time through strtod: "nan" and "inf" are numbers (refused
+    // below as not finite), "zero" and "3-2" are not, and the message says which.
+    auto ascii_value = [&](std::uint64_t item) {
+      std::string token;
+      if (!(in >> token))
+        throw Error(FileLoc(path),
+                    "element " + e.name + " " + std::to_string(item) + ": file ends early");
+      char* end = nullptr;
+      const double v = std::strtod(token.c_str(), &end);
+      if (end == token.c_str() || *end)
+        throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) + ": \"" +
+                                       one_line(token.substr(0, 40)) + "\" is not a number");
+      return v;
+    };
     for (std::uint64_t item = 0; item < e.count; ++item) {
       for (std::size_t k = 0; k < e.properties.size(); ++k) {
         const Property& p = e.properties[k];
         if (format == Format::ascii) {
           if (p.list) {
-            double n = 0;
-            if (!(in >> n) || n < 0 || n != std::floor(n) || n > 1e9)
+            const double n = ascii_value(item);
+            if (n < 0 || n != std::floor(n) || n > 1e9)
               throw Error(FileLoc(path),
                           "element " + e.name + " " + std::to_string(item) + ": bad list");
-            for (long long j = 0; j < static_cast<long long>(n); ++j) {
-              double skip;
-              if (!(in >> skip))
-                throw Error(FileLoc(path),
-                            "element " + e.name + " " + std::to_string(item) + ": file ends early");
-            }
-          } else if (!(in >> values[k])) {
-            throw Error(FileLoc(path), "element " + e.name + " " + std::to_string(item) +
-                                           ": file ends early or bad number");
+            for (long long j = 0; j < static_cast<long long>(n); ++j) ascii_value(item);
+          } else {
+            values[k] = ascii_value(item);
           }
         } else {
           if (p.list) {
@@ -334,18 +347,27 @@ PointSet read_ply(const std::filesystem::path& path) {
           throw Error(FileLoc(path), "vertex " + std::to_string(item) + ": position is not finite");
         result.positions[item] = pos;
         if (!result.normals.empty()) {
-          glm::vec3 n(values[ix[3]], values[ix[4]], values[ix[5]]);
-          float len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
+          const glm::dvec3 n(values[ix[3]], values[ix[4]], values[ix[5]]);
+          const double len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
           if (!(len > 0) || !std::isfinite(len))
             throw Error(FileLoc(path),
                         "vertex " + std::to_string(item) + ": normal is zero or not finite");
-          result.normals[item] = n / len;
+          // Unit within float precision (as write_ply wrote it): kept as it is, so that a set
+          // read and written again reads back the same.
+          result.normals[item] = glm::vec3(std::abs(len - 1) <= 1e-6 ? n : n / len);
         }
       }
     }
     if (is_vertex) return result;
   }
+  if (structure_only) return result;
   throw Error(FileLoc(path), "no vertex element");
 }
+
+}  // namespace
+
+PointSet read_ply(const std::filesystem::path& path) { return read_elements(path, false); }
+
+void check_ply(const std::filesystem::path& path) { read_elements(path, true); }
 
 }  // namespace fabrica

@@ -71,9 +71,15 @@ class OffscreenRenderer {
 inline constexpr int kTileSize = 4096;
 inline constexpr int kMaxImageSide = 65536;
 
+// The memory an image of width x height takes, in bytes, from render_image() through write_png()
+// (RGBA, 4 bytes a pixel) or write_exr() (layers: 16 bytes a pixel, and 14 more while the EXR's
+// half-float channels are written), and one tile's read-back.
+double image_memory(int width, int height, bool layers, int tile = 4096);
+
 // Renders an image of any size up to kMaxImageSide a side: in one piece when it fits in a tile,
 // otherwise tile by tile, each with its own part of the view's frustum, so the pixels are those
-// one large framebuffer would hold. `progress` gets the fraction done.
+// one large framebuffer would hold. `progress` gets the fraction done. An image larger than
+// memory_budget() (limits.h) is refused, with what it needs, before anything is allocated.
 Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
                    const glm::vec4& background, int width, int height,
                    const std::function<void(double)>& progress = {}, int tile = kTileSize,

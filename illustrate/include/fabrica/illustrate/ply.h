@@ -23,4 +23,9 @@ std::string ply_bytes(const PointSet& points);
 // are missing are left empty; spacing without a fabrica comment is 0.
 PointSet read_ply(const std::filesystem::path& path);
 
+// Reads every element of any PLY file (a mesh's faces too) and checks it against its header:
+// each ascii value a number, each list's count in range, binary data as long as it claims.
+// Throws Error as read_ply() does; takes nothing from the file.
+void check_ply(const std::filesystem::path& path);
+
 }  // namespace fabrica

@@ -1,5 +1,6 @@
 #pragma once
-// Small string helpers shared by the modules' error messages.
+// Small string helpers shared by the modules: error messages, and names as text for other
+// programs.
 
 #include <cstddef>
 #include <string>
@@ -8,5 +9,10 @@ namespace fabrica {
 
 // Levenshtein distance: single-character insertions, deletions and substitutions.
 std::size_t edit_distance(const std::string& a, const std::string& b);
+
+// `text` as printable UTF-8, for formats that take names as text (XML, PDF metadata): every byte
+// that does not start a well-formed UTF-8 sequence (overlong forms, surrogates and code points
+// past U+10FFFF included) becomes U+FFFD, every control character (C0, DEL, C1) a space.
+std::string printable_utf8(const std::string& text);
 
 }  // namespace fabrica

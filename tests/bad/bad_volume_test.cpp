@@ -1,12 +1,13 @@
-// The bad-input catalogue: each case gives one line naming the file and the problem, a
-// non-zero exit, no output file, and leaves an existing output file as it was.
+// Bad volumes the test writes itself (the rest of the catalogue is cases.toml): each case gives
+// one line naming the file and the problem, a non-zero exit, no output file, and leaves an
+// existing output file as it was.
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <limits>
 #include <sstream>
 
-#include "nifti_writer.h"
+#include "../cli/nifti_writer.h"
 
 namespace fabrica::test {
 namespace {
