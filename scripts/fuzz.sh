@@ -26,6 +26,7 @@ summary=()
 for t in "${targets[@]}"; do
   corpus=$dir/corpus/$t
   artifacts=$dir/artifacts/$t/
+  rm -rf "$artifacts"
   mkdir -p "$corpus" "$artifacts"
   seeds=(tests/fuzz/corpus/"$t")
   [ -d tests/fuzz/regressions/"$t" ] && seeds+=(tests/fuzz/regressions/"$t")

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <fstream>
 #include <glm/geometric.hpp>
@@ -72,7 +73,15 @@ void check_off(const fs::path& p) {
   bool magic = false;
   while (std::getline(in, line)) {
     ++number;
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    if (const auto hash = line.find('#'); hash != std::string::npos) {
+      // OpenMesh takes the line after OFF as the counts and reads on by words: a comment
+      // anywhere past the magic is data to it.
+      if (magic)
+        throw Error(FileLoc(p, number),
+                    "a comment inside OFF data (Fabrica's OFF reader, "
+                    "OpenMesh's, takes none past the first line)");
+      line.erase(hash);
+    }
     std::istringstream ls(line);
     std::string first;
     if (!(ls >> first)) continue;
@@ -198,12 +207,13 @@ void check_ply_header(const fs::path& p) {
       long long count = -1;
       if (!(ls >> name >> count) || count < 0 || (ls >> extra))
         throw fail(n, "element needs a name and a non-negative count");
+      // Checked before the sum, which cannot then overflow: the file's size bounds it.
+      if (ec || static_cast<unsigned long long>(count) > size - elements)
+        throw fail(n, "header declares " + std::to_string(count) + " more elements (" +
+                          std::to_string(elements) + " so far), more than a file of " +
+                          std::to_string(size) + " bytes can hold");
       elements += count;
       have_element = true;
-      if (!ec && static_cast<unsigned long long>(elements) > size)
-        throw fail(n, "header declares " + std::to_string(elements) +
-                          " elements, more than a file of " + std::to_string(size) +
-                          " bytes can hold");
     } else if (word == "property") {
       // OpenMesh's reader loops for ever on a type it does not know, and crashes on a property
       // that belongs to no element.
@@ -227,13 +237,25 @@ void check_ply_header(const fs::path& p) {
 
 // OpenMesh's OBJ reader asserts (aborting the process) on a face whose corners do not parse, and
 // reads an index past the vertices read so far as garbage: each face line is checked first. A
-// corner is v, v/t, v//n or v/t/n, v a vertex index, 1-based, or negative counting back.
+// corner is v, v/t, v//n or v/t/n, v a vertex index, 1-based, or negative counting back; a '#'
+// starts a comment and a '\' at the end of a line continues it.
 void check_obj(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
-  static const std::regex kCorner("(-?[0-9]+)(/(-?[0-9]+)?(/(-?[0-9]+)?)?)?");
   long long vertices = 0;
-  std::string line;
+  std::string line, more;
   for (int n = 1; std::getline(in, line); ++n) {
+    const int first_line = n;
+    while (!line.empty() && (line.back() == '\\' || line.back() == '\r')) {
+      if (line.back() == '\r') {
+        line.pop_back();
+        continue;
+      }
+      line.pop_back();
+      if (!std::getline(in, more)) break;
+      line += ' ' + more;
+      ++n;
+    }
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
     std::istringstream ls(line);
     std::string word;
     if (!(ls >> word)) continue;
@@ -242,16 +264,29 @@ void check_obj(const fs::path& p) {
     } else if (word == "f") {
       int corners = 0;
       for (std::string c; ls >> c; ++corners) {
-        std::smatch m;
-        if (!std::regex_match(c, m, kCorner))
-          throw Error(FileLoc(p, n), "face corner '" + one_line(c.substr(0, 40)) +
-                                         "' is not v, v/t, v//n or v/t/n");
-        const long long i = std::strtoll(m[1].str().c_str(), nullptr, 10);
-        if (i == 0 || i > vertices || -i > vertices)
-          throw Error(FileLoc(p, n), "face corner " + m[1].str() + " names no vertex (" +
-                                         std::to_string(vertices) + " so far)");
+        // v, then at most two "/" each followed by an optional (signed) index.
+        const char* s = c.c_str();
+        auto index = [&](bool required) {
+          const char* start = s;
+          if (*s == '-') ++s;
+          const char* digits = s;
+          while (*s >= '0' && *s <= '9') ++s;
+          return s > digits || (!required && s == start);
+        };
+        bool ok = index(true);
+        const std::string v(c.c_str(), s);
+        for (int slash = 0; ok && *s == '/' && slash < 2; ++slash) ++s, ok = index(false);
+        if (!ok || *s)
+          throw Error(FileLoc(p, first_line), "face corner '" + one_line(c.substr(0, 40)) +
+                                                  "' is not v, v/t, v//n or v/t/n");
+        errno = 0;
+        const long long i = std::strtoll(v.c_str(), nullptr, 10);
+        if (errno == ERANGE || i == 0 || i > vertices || i < -vertices)
+          throw Error(FileLoc(p, first_line), "face corner " + v.substr(0, 40) +
+                                                  " names no vertex (" + std::to_string(vertices) +
+                                                  " so far)");
       }
-      if (corners < 3) throw Error(FileLoc(p, n), "a face needs at least three corners");
+      if (corners < 3) throw Error(FileLoc(p, first_line), "a face needs at least three corners");
     }
   }
 }

@@ -76,17 +76,29 @@ void check_nifti_header(const std::filesystem::path& path) {
   if (!head) return;
   const unsigned char* h = head->bytes;
   const bool two = head->two, swap = head->swap;
-  // (offset, count) of the geometry's fields: float in NIfTI-1, double in NIfTI-2.
+  // The fields nifti1_io makes the geometry of, and only those (files converted from Analyze
+  // often carry garbage in the others): the voxel size of each dimension the image has; qfac,
+  // the quaternion and its offsets when qform_code > 0; the sform rows when sform_code > 0.
+  // Float in NIfTI-1, double in NIfTI-2.
+  std::int64_t dims = two ? field<std::int64_t>(h, 16, swap) : field<std::int16_t>(h, 40, swap);
+  if (dims < 1 || dims > 7) dims = 7;
+  const int qform = two ? field<std::int32_t>(h, 344, swap) : field<std::int16_t>(h, 252, swap);
+  const int sform = two ? field<std::int32_t>(h, 348, swap) : field<std::int16_t>(h, 254, swap);
   struct Run {
-    std::size_t offset, count;
+    std::size_t first, count;  // in values from the start of the run's field
+    std::size_t offset1, offset2;
     const char* name;
   };
-  const Run runs1[] = {{76, 8, "pixdim"}, {256, 6, "quatern/qoffset"}, {280, 12, "srow"}};
-  const Run runs2[] = {{104, 8, "pixdim"}, {352, 6, "quatern/qoffset"}, {400, 12, "srow"}};
-  for (const Run& r : two ? runs2 : runs1)
-    for (std::size_t k = 0; k < r.count; ++k) {
-      const double v = two ? field<double>(h, r.offset + 8 * k, swap)
-                           : double(field<float>(h, r.offset + 4 * k, swap));
+  std::vector<Run> runs = {{1, std::size_t(dims), 76, 104, "pixdim"}};
+  if (qform > 0) {
+    runs.push_back({0, 1, 76, 104, "pixdim"});
+    runs.push_back({0, 6, 256, 352, "quatern/qoffset"});
+  }
+  if (sform > 0) runs.push_back({0, 12, 280, 400, "srow"});
+  for (const Run& r : runs)
+    for (std::size_t k = r.first; k < r.first + r.count; ++k) {
+      const double v = two ? field<double>(h, r.offset2 + 8 * k, swap)
+                           : double(field<float>(h, r.offset1 + 4 * k, swap));
       if (!std::isfinite(v))
         throw Error(FileLoc(path), std::string("header field ") + r.name + "[" + std::to_string(k) +
                                        "] is " + (std::isnan(v) ? "NaN" : "infinite") +
@@ -124,7 +136,7 @@ void check_nifti_size(const std::filesystem::path& path) {
   const bool gz = head->gz;
   if (bytes > file_size * (gz ? 1032 : 1)) {
     std::ostringstream s;
-    s << std::fixed << std::setprecision(0) << "header needs " << bytes << " bytes of voxel data"
+    s << std::fixed << std::setprecision(0) << "header and voxel data need " << bytes << " bytes"
       << (gz ? " but a gzip stream of " : " but the file holds ") << file_size << " bytes"
       << (gz ? " cannot hold them" : "") << " (truncated?)";
     throw Error(FileLoc(path), s.str());

@@ -96,8 +96,10 @@ PointSet read_point_cloud(const std::filesystem::path& path, NormalEstimate* est
       const std::string text = said.str();
       static const std::regex kLine("line ([0-9]+)[^(]*\\(([^)]*)\\)");
       if (std::regex_search(text, m, kLine))
-        throw Error(FileLoc(path, std::stoi(m[1].str())),
-                    m[2].str() + " (XYZ: x y z [nx ny nz] per line)");
+        throw Error(
+            FileLoc(path, static_cast<int>(std::min(std::strtoll(m[1].str().c_str(), nullptr, 10),
+                                                    2000000000LL))),
+            m[2].str() + " (XYZ: x y z [nx ny nz] per line)");
       throw Error(FileLoc(path), "cannot read as XYZ points (x y z [nx ny nz] per line)");
     }
     bool normals = false;

@@ -249,10 +249,12 @@ PointSet read_elements(const std::filesystem::path& path, bool structure_only) {
 
   const bool swap = format == Format::binary_be;
   std::uint64_t file_left = 0;
+  std::streamoff file_end = 0;
   {
     auto here = in.tellg();
     in.seekg(0, std::ios::end);
-    file_left = static_cast<std::uint64_t>(in.tellg() - here);
+    file_end = in.tellg();
+    file_left = static_cast<std::uint64_t>(file_end - here);
     in.seekg(here);
   }
   for (const Element& e : elements) {
@@ -331,6 +333,10 @@ PointSet read_elements(const std::filesystem::path& path, bool structure_only) {
             in.seekg(
                 static_cast<std::streamoff>(n) * static_cast<std::streamoff>(type_size(p.type)),
                 std::ios::cur);
+            // A seek past the end succeeds: the list must lie within the file.
+            if (in.tellg() > file_end)
+              throw Error(FileLoc(path),
+                          "element " + e.name + " " + std::to_string(item) + ": file ends early");
           } else {
             buf.resize(type_size(p.type));
             if (!in.read(reinterpret_cast<char*>(buf.data()),

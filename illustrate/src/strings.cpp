@@ -46,8 +46,11 @@ std::string printable_utf8(const std::string& text) {
     ok = ok && !(len == 3 && cp < 0x800) && !(len == 4 && (cp < 0x10000 || cp > 0x10ffff)) &&
          !(cp >= 0xd800 && cp <= 0xdfff);
     if (!ok) {
-      out += "\xEF\xBF\xBD";  // U+FFFD
+      out += "\xEF\xBF\xBD";  // U+FFFD for the byte
       ++i;
+    } else if (cp == 0xfffe || cp == 0xffff) {
+      out += "\xEF\xBF\xBD";  // well-formed, but not a character XML 1.0 allows
+      i += len;
     } else if (cp >= 0x80 && cp <= 0x9f) {
       out.push_back(' ');
       i += len;

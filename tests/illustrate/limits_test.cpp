@@ -14,6 +14,11 @@ TEST(Limits, FormatsBytesInDecimalUnits) {
   EXPECT_EQ(format_bytes(17179869184.0), "17.2 GB");
   EXPECT_EQ(format_bytes(123456789012.0), "123 GB");
   EXPECT_EQ(format_bytes(2.8e13), "28.0 TB");
+  // Rounding never gives four figures.
+  EXPECT_EQ(format_bytes(999.6), "1.00 kB");
+  EXPECT_EQ(format_bytes(9996), "10.0 kB");
+  EXPECT_EQ(format_bytes(99970), "100 kB");
+  EXPECT_EQ(format_bytes(std::nan("")), "an unbounded amount");
 }
 
 TEST(Limits, TheBudgetIsHalfThePhysicalMemory) {

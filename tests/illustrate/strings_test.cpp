@@ -32,6 +32,10 @@ TEST(Strings, PrintableUtf8KeepsGoodTextAndReplacesTheRest) {
   EXPECT_EQ(printable_utf8("\xE0\x80\xAF"), fffd + fffd + fffd);
   EXPECT_EQ(printable_utf8("\xED\xA0\x80"), fffd + fffd + fffd);
   EXPECT_EQ(printable_utf8("\xF4\x90\x80\x80"), fffd + fffd + fffd + fffd);
+  // U+FFFE and U+FFFF are UTF-8 but not characters XML allows: one U+FFFD each.
+  EXPECT_EQ(printable_utf8("a\xEF\xBF\xBE"
+                           "b\xEF\xBF\xBF"),
+            "a" + fffd + "b" + fffd);
 }
 
 }  // namespace
