@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of tests/fuzz/ with clang, ASan and UBSan (build-fuzz/) and runs
 # each for FUZZ_SECONDS (default 60) from its committed seed corpus, growing a working corpus in
-# build-fuzz/corpus/NAME. Prints what each tried and found; exits non-zero when any input
-# crashed, hung or broke an invariant (the input is kept in build-fuzz/artifacts/NAME/: copy it
-# into tests/fuzz/regressions/NAME/ once fixed). Usage: scripts/fuzz.sh [NAME...]
+# build-fuzz/corpus/NAME (FUZZ_SEED picks libFuzzer's seed). Prints what each tried and found;
+# exits non-zero when any input crashed, hung or broke an invariant (the input is kept in
+# build-fuzz/artifacts/NAME/: copy it into tests/fuzz/regressions/NAME/ once fixed).
+# Usage: scripts/fuzz.sh [NAME...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 seconds=${FUZZ_SECONDS:-60}
+# In CI the same seed every run (the same inputs tried from the committed corpus, so that CI
+# passes or fails on the code alone); elsewhere libFuzzer's own (0: from the clock).
+if [ "${CI:-}" = true ]; then seed=${FUZZ_SEED:-1}; else seed=${FUZZ_SEED:-0}; fi
 dir=build-fuzz
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(scene ply label_table volume mesh export)
@@ -34,7 +38,7 @@ for t in "${targets[@]}"; do
   log=$dir/fuzz-$t.log
   echo "fuzz: $t for ${seconds} s"
   rc=0
-  "$dir"/tests/fuzz/fuzz_"$t" "$corpus" "${seeds[@]}" -max_total_time="$seconds" -timeout=10 \
+  "$dir"/tests/fuzz/fuzz_"$t" "$corpus" "${seeds[@]}" -max_total_time="$seconds" -timeout=10 -seed="$seed" \
     -rss_limit_mb=4096 -malloc_limit_mb=4096 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix="$artifacts" >"$log" 2>&1 || rc=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)

@@ -384,7 +384,10 @@ Scene parse_scene(const std::string& text, const fs::path& path) {
     if (scene.light.direction) {
       if (glm::length(*scene.light.direction) < 1e-12)
         throw r.error("direction", "must not be zero");
-      scene.light.direction = glm::normalize(*scene.light.direction);
+      // Normalised, unless unit already within rounding (as a saved scene holds it): normalising
+      // that again could move its last bit, and the scene would not load back to itself.
+      if (std::abs(glm::length(*scene.light.direction) - 1) > 1e-12)
+        scene.light.direction = glm::normalize(*scene.light.direction);
     }
   }
   if (const toml::node* n = root.get("object")) {
