@@ -19,6 +19,7 @@
 #include "fabrica/exporters/pov.h"
 #include "fabrica/exporters/vector.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/strings.h"
 #include "fuzz_support.h"
 
 namespace {
@@ -155,11 +156,11 @@ void check_svg(const std::vector<std::string>& names, const std::string& title) 
     if (n->type == XML_ELEMENT_NODE && xmlStrEqual(n->name, reinterpret_cast<const xmlChar*>("g")))
       labels.push_back(label_of(n));
   FABRICA_FUZZ_CHECK(labels.size() >= 2, "one layer per group");
+  // The label is the name as printable UTF-8 (strings_test.cpp: printable text passes as it
+  // is); an object with no name is "object N" on the page.
   const std::string first = labels.front();
-  if (valid_utf8(names[0]) && names[0].find('\0') == std::string::npos &&
-      std::all_of(names[0].begin(), names[0].end(),
-                  [](char c) { return static_cast<unsigned char>(c) >= 0x20; }))
-    FABRICA_FUZZ_CHECK(first.rfind(names[0] + " / ", 0) == 0, first);
+  const std::string want = names[0].empty() ? "object 0" : printable_utf8(names[0]);
+  FABRICA_FUZZ_CHECK(first.rfind(want + " / ", 0) == 0, first);
   // PDF: the title goes into the document's metadata.
   const fs::path pdf = fuzz::work_dir() / "page.pdf";
   vector::write(layers(), Camera{}, o, pdf, vector::Format::pdf);
