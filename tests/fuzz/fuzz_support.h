@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -55,6 +56,14 @@ inline std::filesystem::path input_file(const std::string& name, std::string_vie
   std::filesystem::path p = work_dir() / name;
   std::ofstream(p, std::ios::binary | std::ios::trunc).write(bytes.data(), bytes.size());
   return p;
+}
+
+// What every reader's Error must be: one line, naming the file it was given.
+inline void expect_error(const std::exception& e, const std::filesystem::path& file) {
+  const std::string what = e.what();
+  note(what);
+  FABRICA_FUZZ_CHECK(what.find('\n') == std::string::npos, what);
+  FABRICA_FUZZ_CHECK(what.find(file.string()) != std::string::npos, what);
 }
 
 inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {

@@ -11,10 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     table = read_label_table(path);
   } catch (const Error& e) {
-    const std::string what = e.what();
-    fuzz::note(what);
-    FABRICA_FUZZ_CHECK(what.find('\n') == std::string::npos, what);
-    FABRICA_FUZZ_CHECK(what.find(path.string()) != std::string::npos, what);
+    fuzz::expect_error(e, path);
     return 0;
   }
   fuzz::note(std::to_string(table.names.size()) + " names");

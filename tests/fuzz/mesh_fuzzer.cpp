@@ -12,16 +12,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   static const char* kNames[] = {"mesh.obj", "mesh.off", "mesh.ply", "mesh.stl"};
   const auto path = fuzz::input_file(kNames[data[0] % 4], fuzz::as_text(data + 1, size - 1));
-  auto expect_error = [&](const Error& e) {
-    const std::string what = e.what();
-    fuzz::note(what);
-    FABRICA_FUZZ_CHECK(what.find('\n') == std::string::npos, what);
-    FABRICA_FUZZ_CHECK(what.find(path.string()) != std::string::npos, what);
-  };
   try {
     read_mesh_info(path);
   } catch (const Error& e) {
-    expect_error(e);
+    fuzz::expect_error(e, path);
   }
   try {
     MeshRepairs repairs;
@@ -35,7 +29,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FABRICA_FUZZ_CHECK(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z),
                          "a coordinate not finite");
   } catch (const Error& e) {
-    expect_error(e);
+    fuzz::expect_error(e, path);
   }
   return 0;
 }

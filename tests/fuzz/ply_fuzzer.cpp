@@ -14,10 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     points = read_ply(path);
   } catch (const Error& e) {
-    const std::string what = e.what();
-    fuzz::note(what);
-    FABRICA_FUZZ_CHECK(what.find('\n') == std::string::npos, what);
-    FABRICA_FUZZ_CHECK(what.find(path.string()) != std::string::npos, what);
+    fuzz::expect_error(e, path);
     return 0;
   }
   FABRICA_FUZZ_CHECK(points.normals.empty() || points.normals.size() == points.size(), "normals");

@@ -13,12 +13,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const char* kNames[] = {"volume.nii", "volume.nii.gz", "volume.nrrd", "volume.mha"};
   const auto path = fuzz::input_file(kNames[data[0] % 4], fuzz::as_text(data + 1, size - 1));
   const bool labels = (data[0] / 4) % 2 == 0;
-  auto expect_error = [&](const Error& e) {
-    const std::string what = e.what();
-    fuzz::note(what);
-    FABRICA_FUZZ_CHECK(what.find('\n') == std::string::npos, what);
-    FABRICA_FUZZ_CHECK(what.find(path.string()) != std::string::npos, what);
-  };
   try {
     const ImageInfo info = read_image_info(path);
     fuzz::note(info.component + " " + std::to_string(info.grid.voxels()) + " voxels");
@@ -28,7 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                              std::isfinite(info.grid.origin[a]),
                          "a spacing or origin that is not a positive finite number");
   } catch (const Error& e) {
-    expect_error(e);
+    fuzz::expect_error(e, path);
   }
   try {
     if (labels) {
@@ -41,7 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FABRICA_FUZZ_CHECK(std::int64_t(v.values.size()) == v.grid.voxels(), "value count");
     }
   } catch (const Error& e) {
-    expect_error(e);
+    fuzz::expect_error(e, path);
   }
   return 0;
 }
