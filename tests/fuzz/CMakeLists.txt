@@ -21,6 +21,10 @@ function(fabrica_fuzzer name)
       list(APPEND inputs ${fuzz_dir}/regressions/${name})
     endif()
     add_test(NAME Fuzz.${name}.Replay COMMAND ${target} ${inputs} ${F_INPUTS})
+    # Leaks inside ITK's MetaIO and cairo on some inputs (lsan.supp says which); Fabrica's own
+    # code stays under LeakSanitizer.
+    set_tests_properties(Fuzz.${name}.Replay PROPERTIES
+      ENVIRONMENT "LSAN_OPTIONS=suppressions=${fuzz_dir}/lsan.supp:print_suppressions=0")
   endif()
   target_link_libraries(${target} PRIVATE ${F_LIBS})
   fabrica_module(${target})
@@ -34,5 +38,6 @@ fabrica_fuzzer(ply LIBS fabrica::illustrate)
 fabrica_fuzzer(label_table LIBS fabrica::extract)
 fabrica_fuzzer(volume LIBS fabrica::extract)
 fabrica_fuzzer(mesh LIBS fabrica::extract)
+fabrica_fuzzer(point_cloud LIBS fabrica::extract)
 find_package(LibXml2 REQUIRED)
 fabrica_fuzzer(export LIBS fabrica::exporters nlohmann_json::nlohmann_json LibXml2::LibXml2)

@@ -87,6 +87,13 @@ put("ply", "binary_be_double.ply", ("ply\nformat binary_big_endian 1.0\nelement 
     "element face 1\nproperty list uchar int vertex_indices\nend_header\n").encode() +
     b"".join(struct.pack(">3dB", *p[:3], 7) for p in pts) + struct.pack(">B3i", 3, 0, 1, 2))
 
+# Raw point clouds (XYZ): with normals, without (estimated), a comment line.
+import math
+ring = [(math.cos(a / 7), math.sin(a / 7), (a % 5) / 5) for a in range(44)]
+put("point_cloud", "cylinder.xyz", "".join("%.4f %.4f %.4f\n" % p for p in ring))
+put("point_cloud", "with_normals.xyz", "".join("%.4f %.4f %.4f %.4f %.4f 0\n" % (p + p[:2]) for p in ring))
+put("point_cloud", "short.xyz", "0 0 0\n1 0 0\n0 1 0\n")
+
 # Label tables: MRIcron's, ITK-SNAP's, 3D Slicer's.
 with open("/usr/share/mricron/templates/aal.nii.txt") as f:
     put("label_table", "aal.nii.txt", "".join(f.readlines()[:12]))
