@@ -110,7 +110,13 @@ PointSet read_point_cloud(const std::filesystem::path& path, NormalEstimate* est
     }
     for (const auto& [q, n] : pts) {
       p.positions.emplace_back(q.x(), q.y(), q.z());
-      if (normals) p.normals.emplace_back(glm::normalize(glm::dvec3(n.x(), n.y(), n.z())));
+      if (!normals) continue;
+      const glm::dvec3 d(n.x(), n.y(), n.z());
+      const double len = glm::length(d);
+      if (!(len > 0) || !std::isfinite(len))
+        throw Error(FileLoc(path),
+                    "point " + std::to_string(p.normals.size()) + ": normal is zero or not finite");
+      p.normals.emplace_back(d / len);
     }
     if (p.empty()) throw Error(FileLoc(path), "no points");
   } else {

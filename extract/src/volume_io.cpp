@@ -2,10 +2,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <mutex>
+#include <regex>
 #include <sstream>
 
 #include <itkGDCMImageIO.h>
@@ -149,6 +152,34 @@ void check_grid(const fs::path& path, const Grid& g) {
     throw Error(FileLoc(path), "direction matrix is singular");
 }
 
+// ITK 5.2's MetaIO passes a MetaImage's ElementDataFile pattern ("slice%03d.raw 1 10 1") to
+// snprintf as the format: any other conversion ("%s", "%S", "%n") reads or writes through garbage.
+// Only %d with flags and width, at most one, and "%%" pass.
+void check_metaimage_header(const fs::path& path) {
+  std::string e = path.extension().string();
+  for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (e != ".mha" && e != ".mhd") return;
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (int n = 1; n <= 1000 && std::getline(in, line); ++n) {
+    const auto eq = line.find('=');
+    if (eq == std::string::npos) continue;
+    std::string key = line.substr(0, eq);
+    key.erase(key.find_last_not_of(" \t") + 1);
+    key.erase(0, key.find_first_not_of(" \t"));
+    if (key != "ElementDataFile") continue;
+    static const std::regex kSafe("([^%]|%%|%[-+ 0#]*[0-9]*d)*");
+    const std::string value = line.substr(eq + 1);
+    int conversions = 0;
+    for (std::size_t i = value.find('%'); i != std::string::npos; i = value.find('%', i + 2))
+      conversions += i + 1 < value.size() && value[i + 1] != '%';
+    if (!std::regex_match(value, kSafe) || conversions > 1)
+      throw Error(FileLoc(path, n), "ElementDataFile holds a pattern other than one %d: " +
+                                        one_line(value.substr(0, 60)));
+    return;  // the header's last field
+  }
+}
+
 Header read_header(const fs::path& path) {
   register_io();
   std::error_code ec;
@@ -159,6 +190,7 @@ Header read_header(const fs::path& path) {
   double spacing[3] = {1, 1, 1}, origin[3] = {0, 0, 0},
          direction[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   detail::check_nifti_header(path);
+  check_metaimage_header(path);
   try {
     QuietStderr quiet;
     itk::ImageIOBase::Pointer io;
