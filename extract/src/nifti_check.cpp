@@ -60,11 +60,24 @@ std::optional<Head> read_head(const std::filesystem::path& path) {
   Head head;
   const int got = gzread(file.f, head.bytes, sizeof head.bytes);
   if (got < 348) return std::nullopt;  // ITK will say the file is short
-  std::int32_t size = field<std::int32_t>(head.bytes, 0, false);
-  head.swap = size != 348 && size != 540;
-  if (head.swap) size = swapped(size);
-  head.two = size == 540;
-  if ((!head.two && size != 348) || (head.two && got < 540)) return std::nullopt;
+  // As niftilib tells them apart (it does not insist on sizeof_hdr): NIfTI-2 by its size or its
+  // magic at 4, else NIfTI-1 by its size or its magic at 344; the byte order by dim[0], which
+  // must be 1 to 7.
+  const std::int32_t size = field<std::int32_t>(head.bytes, 0, false);
+  auto magic = [&](std::size_t at, char version) {
+    return (head.bytes[at] == 'n') && (head.bytes[at + 1] == '+' || head.bytes[at + 1] == 'i') &&
+           head.bytes[at + 2] == version;
+  };
+  head.two = size == 540 || swapped(size) == 540 || magic(4, '2');
+  if (head.two && got < 540) return std::nullopt;
+  if (!head.two && !(size == 348 || swapped(size) == 348 || magic(344, '1'))) return std::nullopt;
+  if (head.two) {
+    const auto d0 = field<std::int64_t>(head.bytes, 16, false);
+    head.swap = !(d0 >= 1 && d0 <= 7);
+  } else {
+    const auto d0 = field<std::int16_t>(head.bytes, 40, false);
+    head.swap = !(d0 >= 1 && d0 <= 7);
+  }
   head.gz = ends(".gz");
   return head;
 }
@@ -76,33 +89,28 @@ void check_nifti_header(const std::filesystem::path& path) {
   if (!head) return;
   const unsigned char* h = head->bytes;
   const bool two = head->two, swap = head->swap;
-  // The fields nifti1_io makes the geometry of, and only those (files converted from Analyze
-  // often carry garbage in the others): the voxel size of each dimension the image has; qfac,
-  // the quaternion and its offsets when qform_code > 0; the sform rows when sform_code > 0.
-  // Float in NIfTI-1, double in NIfTI-2.
-  std::int64_t dims = two ? field<std::int64_t>(h, 16, swap) : field<std::int16_t>(h, 40, swap);
-  if (dims < 1 || dims > 7) dims = 7;
-  const int qform = two ? field<std::int32_t>(h, 344, swap) : field<std::int16_t>(h, 252, swap);
-  const int sform = two ? field<std::int32_t>(h, 348, swap) : field<std::int16_t>(h, 254, swap);
+  // Every field ITK may build the geometry from: pixdim (all eight), the quaternion and its
+  // offsets, the sform rows, whatever qform_code and sform_code say (ITK 5.2 reads more of them
+  // than the codes ask: a fuzzer found an abort with both codes 0). Finite, and small enough that
+  // the 4 x 4 products stay finite in float. Float in NIfTI-1, double in NIfTI-2.
   struct Run {
-    std::size_t first, count;  // in values from the start of the run's field
+    std::size_t first, count;
     std::size_t offset1, offset2;
     const char* name;
   };
-  std::vector<Run> runs = {{1, std::size_t(dims), 76, 104, "pixdim"}};
-  if (qform > 0) {
-    runs.push_back({0, 1, 76, 104, "pixdim"});
-    runs.push_back({0, 6, 256, 352, "quatern/qoffset"});
-  }
-  if (sform > 0) runs.push_back({0, 12, 280, 400, "srow"});
+  const std::vector<Run> runs = {
+      {0, 8, 76, 104, "pixdim"}, {0, 6, 256, 352, "quatern/qoffset"}, {0, 12, 280, 400, "srow"}};
   for (const Run& r : runs)
     for (std::size_t k = r.first; k < r.first + r.count; ++k) {
       const double v = two ? field<double>(h, r.offset2 + 8 * k, swap)
                            : double(field<float>(h, r.offset1 + 4 * k, swap));
-      if (!std::isfinite(v))
-        throw Error(FileLoc(path), std::string("header field ") + r.name + "[" + std::to_string(k) +
-                                       "] is " + (std::isnan(v) ? "NaN" : "infinite") +
-                                       ": the image has no geometry");
+      if (!std::isfinite(v) || std::abs(v) > 1e12)
+        throw Error(FileLoc(path),
+                    std::string("header field ") + r.name + "[" + std::to_string(k) + "] is " +
+                        (std::isnan(v)      ? "NaN"
+                         : std::isfinite(v) ? "out of range (" + std::to_string(v) + ")"
+                                            : "infinite") +
+                        ": the image has no geometry");
     }
 }
 

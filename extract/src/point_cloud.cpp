@@ -41,7 +41,13 @@ PointSet estimate_normals(PointSet in, NormalEstimate& o) {
                                             std::to_string(in.size()));
   std::vector<PointWithNormal> pts;
   pts.reserve(in.size());
-  for (const auto& p : in.positions) pts.push_back({Point(p.x, p.y, p.z), Vector(0, 0, 0)});
+  for (const auto& p : in.positions) {
+    // Beyond a thousand kilometres CGAL's jet fit (Eigen's SVD) overflows and crashes.
+    if (!(std::abs(p.x) <= 1e9f) || !(std::abs(p.y) <= 1e9f) || !(std::abs(p.z) <= 1e9f))
+      throw Error(FileLoc("point cloud"),
+                  "a point has a coordinate that is not finite or beyond 1e9 mm");
+    pts.push_back({Point(p.x, p.y, p.z), Vector(0, 0, 0)});
+  }
   const auto params = CGAL::parameters::point_map(PointMap()).normal_map(NormalMap());
   CGAL::jet_estimate_normals<CGAL::Sequential_tag>(pts, k, params);
   const auto unoriented_begin = CGAL::mst_orient_normals(pts, k, params);
@@ -104,8 +110,10 @@ PointSet read_point_cloud(const std::filesystem::path& path, NormalEstimate* est
     }
     bool normals = false;
     for (const auto& [q, n] : pts) {
-      if (!std::isfinite(q.x()) || !std::isfinite(q.y()) || !std::isfinite(q.z()))
-        throw Error(FileLoc(path), "a point has a non-finite coordinate");
+      // Finite and within a thousand kilometres: beyond that CGAL's jet fit (Eigen's SVD)
+      // overflows and crashes.
+      if (!(std::abs(q.x()) <= 1e9) || !(std::abs(q.y()) <= 1e9) || !(std::abs(q.z()) <= 1e9))
+        throw Error(FileLoc(path), "a point has a coordinate that is not finite or beyond 1e9 mm");
       normals |= n.squared_length() > 0;
     }
     for (const auto& [q, n] : pts) {
