@@ -61,8 +61,7 @@ std::optional<Head> read_head(const std::filesystem::path& path) {
   const int got = gzread(file.f, head.bytes, sizeof head.bytes);
   if (got < 348) return std::nullopt;  // ITK will say the file is short
   // As niftilib tells them apart (it does not insist on sizeof_hdr): NIfTI-2 by its size or its
-  // magic at 4, else NIfTI-1 by its size or its magic at 344; the byte order by dim[0], which
-  // must be 1 to 7.
+  // magic at 4, else NIfTI-1; the byte order by dim[0], which must be 1 to 7.
   const std::int32_t size = field<std::int32_t>(head.bytes, 0, false);
   auto magic = [&](std::size_t at, char version) {
     return (head.bytes[at] == 'n') && (head.bytes[at + 1] == '+' || head.bytes[at + 1] == 'i') &&
@@ -70,7 +69,8 @@ std::optional<Head> read_head(const std::filesystem::path& path) {
   };
   head.two = size == 540 || swapped(size) == 540 || magic(4, '2');
   if (head.two && got < 540) return std::nullopt;
-  if (!head.two && !(size == 348 || swapped(size) == 348 || magic(344, '1'))) return std::nullopt;
+  // Anything else under a NIfTI name is read by ITK as NIfTI-1, whatever its size and magic say
+  // (a fuzzer's "n+2" at 344 with sizeof_hdr 1245532 was), so it is checked as one.
   if (head.two) {
     const auto d0 = field<std::int64_t>(head.bytes, 16, false);
     head.swap = !(d0 >= 1 && d0 <= 7);
