@@ -154,7 +154,8 @@ void check_grid(const fs::path& path, const Grid& g) {
 
 // ITK 5.2's MetaIO passes a MetaImage's ElementDataFile pattern ("slice%03d.raw 1 10 1") to
 // snprintf as the format: any other conversion ("%s", "%S", "%n") reads or writes through garbage.
-// Only %d with flags and width, at most one, and "%%" pass.
+// Only %d with flags and width, at most one, and "%%" pass. NDims is checked too: MetaIO reads
+// that many numbers per field whatever it says.
 void check_metaimage_header(const fs::path& path) {
   std::string e = path.extension().string();
   for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -167,6 +168,18 @@ void check_metaimage_header(const fs::path& path) {
     std::string key = line.substr(0, eq);
     key.erase(key.find_last_not_of(" \t") + 1);
     key.erase(0, key.find_first_not_of(" \t"));
+    if (key == "NDims") {
+      // MetaIO reads that many numbers for each of DimSize, ElementSpacing, ...: a huge count
+      // makes it read for ever.
+      const std::string value = line.substr(eq + 1);
+      char* end = nullptr;
+      const long d = std::strtol(value.c_str(), &end, 10);
+      while (end && (*end == ' ' || *end == '\t' || *end == '\r')) ++end;
+      if (end == value.c_str() || (end && *end) || d < 1 || d > 10)
+        throw Error(FileLoc(path, n),
+                    "NDims must be 1 to 10, not " + one_line(value.substr(0, 40)));
+      continue;
+    }
     if (key != "ElementDataFile") continue;
     static const std::regex kSafe("([^%]|%%|%[-+ 0#]*[0-9]*d)*");
     const std::string value = line.substr(eq + 1);
