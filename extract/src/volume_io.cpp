@@ -5,10 +5,10 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <mutex>
-#include <regex>
 #include <sstream>
 
 #include <itkGDCMImageIO.h>
@@ -152,44 +152,104 @@ void check_grid(const fs::path& path, const Grid& g) {
     throw Error(FileLoc(path), "direction matrix is singular");
 }
 
-// ITK 5.2's MetaIO passes a MetaImage's ElementDataFile pattern ("slice%03d.raw 1 10 1") to
-// snprintf as the format: any other conversion ("%s", "%S", "%n") reads or writes through garbage.
-// Only %d with flags and width, at most one, and "%%" pass. NDims is checked too: MetaIO reads
-// that many numbers per field whatever it says.
+// True when a MetaImage slice pattern ("slice%03d.raw 1 10 1": file name, first, last, step)
+// is safe for ITK 5.2's MetaIO, which passes the name to snprintf as the format and loops from
+// first to last by step: one %d (flags and width allowed) and "%%" only, and a step of 1 or more
+// over at most a million slices.
+bool safe_slice_pattern(std::string_view value, std::string& why) {
+  std::istringstream words{std::string(value)};
+  std::string name, rest;
+  long long first = 0, last = 0, step = 0;
+  if (!(words >> name >> first >> last >> step) || (words >> rest)) {
+    why = "a slice pattern that is not 'NAME FIRST LAST STEP'";
+    return false;
+  }
+  int conversions = 0;
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    if (name[i] != '%') continue;
+    if (i + 1 < name.size() && name[i + 1] == '%') {
+      ++i;
+      continue;
+    }
+    ++i;
+    while (i < name.size() && std::strchr("-+ 0#", name[i])) ++i;
+    for (int digits = 0; i < name.size() && std::isdigit(static_cast<unsigned char>(name[i])); ++i)
+      if (++digits > 2) {
+        why = "a slice pattern with a width over 99";
+        return false;
+      }
+    if (i >= name.size() || name[i] != 'd' || ++conversions > 1) {
+      why = "a slice pattern with a conversion other than one %d";
+      return false;
+    }
+  }
+  if (step < 1 || first > last || (last - first) / step >= 1000000) {
+    why =
+        "a slice pattern that does not step by 1 or more from FIRST up to LAST (a million at most)";
+    return false;
+  }
+  return true;
+}
+
+// ITK 5.2's MetaIO reads a MetaImage header with fixed buffers and few checks: a key of more
+// than 254 characters overflows one (an abort), a huge NDims makes it read for ever, and the
+// ElementDataFile slice pattern becomes a printf format. Its reader takes a key up to '=' or ':'
+// wherever a line starts, skips keys it does not know and looks for a value past line ends, so
+// in a damaged header where it finds a field cannot be told from the lines. Every line up to
+// ElementDataFile (the last field) must therefore be a plain "Key = value" line, in which case
+// MetaIO reads the same fields: a key of at most 64 letters, digits and '_', '=' or ':', and a
+// value of printable ASCII, not empty, of at most 255 characters. Blank lines pass.
 void check_metaimage_header(const fs::path& path) {
   std::string e = path.extension().string();
   for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (e != ".mha" && e != ".mhd") return;
   std::ifstream in(path, std::ios::binary);
+  if (!in) return;  // ITK says why
   std::string line;
-  for (int n = 1; n <= 1000 && std::getline(in, line); ++n) {
-    const auto eq = line.find('=');
-    if (eq == std::string::npos) continue;
-    std::string key = line.substr(0, eq);
-    key.erase(key.find_last_not_of(" \t") + 1);
-    key.erase(0, key.find_first_not_of(" \t"));
+  for (int n = 1;; ++n) {
+    line.clear();
+    int c;
+    while ((c = in.get()) != EOF && c != '\n')
+      if (line.size() < 1024) line += static_cast<char>(c);
+    if (c == EOF && line.empty())
+      throw Error(FileLoc(path, n), "the MetaImage header ends before its ElementDataFile line");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto bad = [&](const std::string& why) {
+      return Error(FileLoc(path, n), "not a MetaImage header line (" + why + ")");
+    };
+    if (line.size() > 300) throw bad("over 300 characters");
+    std::size_t i = line.find_first_not_of(" \t");
+    if (i == std::string::npos) continue;
+    const std::size_t key_begin = i;
+    while (i < line.size() && (std::isalnum(static_cast<unsigned char>(line[i])) || line[i] == '_'))
+      ++i;
+    const std::string key = line.substr(key_begin, i - key_begin);
+    if (key.empty() || !std::isalpha(static_cast<unsigned char>(key[0])) || key.size() > 64)
+      throw bad("a key is a letter then up to 63 letters, digits or '_'");
+    i = line.find_first_not_of(" \t", i);
+    if (i == std::string::npos || (line[i] != '=' && line[i] != ':'))
+      throw bad("no '=' after " + key);
+    for (std::size_t j = i + 1; j < line.size(); ++j)
+      if (static_cast<unsigned char>(line[j]) < 0x20 && line[j] != '\t')
+        throw bad("a control character in the value of " + key);
+      else if (static_cast<unsigned char>(line[j]) > 0x7e)
+        throw bad("a byte that is not ASCII in the value of " + key);
+    i = line.find_first_not_of("=: \t", i);
+    if (i == std::string::npos) throw bad(key + " has no value");
+    std::string value = line.substr(i);
+    value.erase(value.find_last_not_of(" \t") + 1);
+    if (value.size() > 255) throw bad("the value of " + key + " is over 255 characters");
     if (key == "NDims") {
-      // MetaIO reads that many numbers for each of DimSize, ElementSpacing, ...: a huge count
-      // makes it read for ever.
-      const std::string value = line.substr(eq + 1);
-      char* end = nullptr;
-      const long d = std::strtol(value.c_str(), &end, 10);
-      while (end && (*end == ' ' || *end == '\t' || *end == '\r')) ++end;
-      if (end == value.c_str() || (end && *end) || d < 1 || d > 10)
-        throw Error(FileLoc(path, n),
-                    "NDims must be 1 to 10, not " + one_line(value.substr(0, 40)));
-      continue;
+      // MetaIO reads that many numbers for each of DimSize, ElementSpacing, ...
+      if (value.size() != 1 || value[0] < '1' || value[0] > '9')
+        if (value != "10")
+          throw Error(FileLoc(path, n), "NDims must be 1 to 10, not " + value.substr(0, 40));
+    } else if (key == "ElementDataFile") {
+      std::string why;
+      if (value.find('%') != std::string::npos && !safe_slice_pattern(value, why))
+        throw Error(FileLoc(path, n), "ElementDataFile holds " + why + ": " + value.substr(0, 60));
+      return;  // the header's last field: the data (or a list of files) follows
     }
-    if (key != "ElementDataFile") continue;
-    static const std::regex kSafe("([^%]|%%|%[-+ 0#]*[0-9]*d)*");
-    const std::string value = line.substr(eq + 1);
-    int conversions = 0;
-    for (std::size_t i = value.find('%'); i != std::string::npos; i = value.find('%', i + 2))
-      conversions += i + 1 < value.size() && value[i + 1] != '%';
-    if (!std::regex_match(value, kSafe) || conversions > 1)
-      throw Error(FileLoc(path, n), "ElementDataFile holds a pattern other than one %d: " +
-                                        one_line(value.substr(0, 60)));
-    return;  // the header's last field
   }
 }
 

@@ -70,6 +70,12 @@ cube = bytes([0] * 21 + [1, 1] + [0] * 41)
 put("nan-pixdim.nii", nifti((4, 4, 4), 2, 8, cube, (1, float("nan"), 1)))
 put("huge.mha", "ObjectType = Image\nNDims = 3\nDimSize = 100000 100000 100000\nElementType = MET_UCHAR\n"
     "ElementDataFile = LOCAL\n".encode() + cube)
+# MetaIO (ITK 5.2) aborts on a key of more than 254 characters and loops for ever on a slice
+# pattern's step of 0: both refused before ITK reads the header.
+put("long-key.mha", ("ObjectType = Image\nNDims = 3\n" + "K" * 260 + " = 1\nDimSize = 4 4 4\n"
+                     "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n").encode() + cube)
+put("step-zero.mha", "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
+    "ElementDataFile = slice%03d.raw 1 4 0\n")
 put("claims-a-gigabyte.nii", nifti((1000, 1000, 1000), 2, 8, cube))
 put("claims-a-gigabyte.nii.gz", gzip.compress(nifti((1000, 1000, 1000), 2, 8, cube), mtime=0))
 put("float-labels.nii", nifti((4, 4, 4), 16, 32, b"".join(struct.pack("<f", v / 2) for v in cube)))

@@ -1,6 +1,8 @@
 // Reading volumes through ITK: geometry in RAS millimetres, every format, DICOM series.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "fabrica/extract/volume.h"
@@ -84,6 +86,52 @@ TEST(VolumeIo, SlicerSegNrrdNamesItsSegments) {
   ASSERT_TRUE(v.table);
   EXPECT_EQ(v.table->find("liver"), 3);
   fs::remove_all(file.parent_path());
+}
+
+// MetaImage headers pass a strict line check before ITK 5.2's MetaIO sees them (which aborts,
+// hangs or takes a printf format from a damaged one). A slice-per-file image with a pattern
+// reads through it; each kind of damage is refused with its line.
+TEST(VolumeIo, MetaImageSlicePatternsReadAndDamagedHeadersAreRefused) {
+  const fs::path dir = temp_dir("mhd");
+  for (int z = 1; z <= 4; ++z) {
+    char name[32];
+    std::snprintf(name, sizeof name, "slice%03d.raw", z);
+    std::string bytes(12, '\0');
+    for (int i = 0; i < 12; ++i) bytes[i] = static_cast<char>(z * 16 + i);
+    std::ofstream(dir / name, std::ios::binary) << bytes;
+  }
+  const auto header = [&](const std::string& name, const std::string& ndims,
+                          const std::string& extra, const std::string& data) {
+    std::ofstream(dir / name) << "ObjectType = Image\nNDims = " << ndims
+                              << "\nDimSize = 4 3 4\nElementSpacing = 0.5 0.5 2\n"
+                              << extra << "ElementType = MET_UCHAR\nElementDataFile = " << data
+                              << "\n";
+    return dir / name;
+  };
+  const LabelVolume v = read_label_volume(header("ok.mhd", "3", "", "slice%03d.raw 1 4 1"));
+  ASSERT_EQ(v.labels.size(), 48u);
+  for (int z = 0; z < 4; ++z)
+    for (int i = 0; i < 12; ++i) EXPECT_EQ(v.labels[z * 12 + i], (z + 1) * 16 + i);
+  EXPECT_DOUBLE_EQ(v.grid.spacing.z, 2.0);
+  const auto refused = [&](const fs::path& file, const std::string& says) {
+    try {
+      read_label_volume(file);
+      ADD_FAILURE() << file << " was read";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(file.string() + ":"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  refused(header("ndims.mhd", "11", "", "slice%03d.raw 1 4 1"), "NDims must be 1 to 10");
+  refused(header("format.mhd", "3", "", "slice%s.raw 1 4 1"), "other than one %d");
+  refused(header("two.mhd", "3", "", "s%d-%d.raw 1 4 1"), "other than one %d");
+  refused(header("step.mhd", "3", "", "slice%03d.raw 1 4 0"), "step by 1 or more");
+  refused(header("words.mhd", "3", "", "slice%03d.raw"), "'NAME FIRST LAST STEP'");
+  refused(header("key.mhd", "3", std::string(70, 'K') + " = 1\n", "LOCAL"), "a key is a letter");
+  refused(header("empty.mhd", "3", "Offset =\n", "LOCAL"), "Offset has no value");
+  refused(header("nul.mhd", "3", std::string("Comment = a\0b\n", 14), "LOCAL"),
+          "a control character in the value of Comment");
+  fs::remove_all(dir);
 }
 
 TEST(VolumeIo, FloatLabelsMustBeIntegers) {
