@@ -107,12 +107,15 @@ int extract_cloud(const fs::path& input, const fs::path& out, bool quiet) {
   const std::string bytes = ply_bytes(p);
   file.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   file.commit();
-  if (!quiet)
+  if (!quiet) {
+    std::string dropped;
+    if (e.coincident) dropped += std::to_string(e.coincident) + " repeated positions";
+    if (e.unoriented)
+      dropped += (dropped.empty() ? "" : ", ") + std::to_string(e.unoriented) + " unorientable";
+    if (!dropped.empty()) dropped = " (" + dropped + " dropped)";
     std::printf("%s: %zu points  spacing %.3g mm%s -> %s\n", input.c_str(), p.size(), p.spacing,
-                e.unoriented
-                    ? (" (" + std::to_string(e.unoriented) + " unorientable dropped)").c_str()
-                    : "",
-                out.c_str());
+                dropped.c_str(), out.c_str());
+  }
   return 0;
 }
 

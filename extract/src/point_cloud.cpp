@@ -12,8 +12,10 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <iostream>
+#include <numeric>
 #include <regex>
 #include <sstream>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -39,15 +41,39 @@ PointSet estimate_normals(PointSet in, NormalEstimate& o) {
     throw Error(FileLoc("point cloud"), "needs at least " + std::to_string(k + 1) +
                                             " points to estimate normals, has " +
                                             std::to_string(in.size()));
-  std::vector<PointWithNormal> pts;
-  pts.reserve(in.size());
   for (const auto& p : in.positions) {
     // Beyond a thousand kilometres CGAL's jet fit (Eigen's SVD) overflows and crashes.
     if (!(std::abs(p.x) <= 1e9f) || !(std::abs(p.y) <= 1e9f) || !(std::abs(p.z) <= 1e9f))
       throw Error(FileLoc("point cloud"),
                   "a point has a coordinate that is not finite or beyond 1e9 mm");
-    pts.push_back({Point(p.x, p.y, p.z), Vector(0, 0, 0)});
   }
+  // The first of each run of coincident points is kept, in the input's order: k + 1 copies of
+  // one position give the jet fit a zero-sized neighbourhood (a matrix of infinities that Eigen
+  // 3.4's JacobiSVD leaves half-initialised, and CGAL then reads out of bounds).
+  const auto key = [&](std::size_t i) {
+    const glm::vec3& p = in.positions[i];
+    return std::tuple(p.x, p.y, p.z);
+  };
+  std::vector<std::size_t> order(in.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::vector<char> repeat(in.size(), 0);
+  for (std::size_t j = 1; j < order.size(); ++j)
+    repeat[order[j]] = key(order[j]) == key(order[j - 1]);
+  o.coincident = static_cast<std::size_t>(std::count(repeat.begin(), repeat.end(), 1));
+  std::vector<PointWithNormal> pts;
+  pts.reserve(in.size() - o.coincident);
+  for (std::size_t i = 0; i < in.size(); ++i)
+    if (!repeat[i]) {
+      const glm::vec3& p = in.positions[i];
+      pts.push_back({Point(p.x, p.y, p.z), Vector(0, 0, 0)});
+    }
+  if (pts.size() < static_cast<std::size_t>(k) + 1)
+    throw Error(FileLoc("point cloud"), "needs at least " + std::to_string(k + 1) +
+                                            " distinct points to estimate normals, has " +
+                                            std::to_string(pts.size()) + " (" +
+                                            std::to_string(o.coincident) + " repeat a position)");
   const auto params = CGAL::parameters::point_map(PointMap()).normal_map(NormalMap());
   CGAL::jet_estimate_normals<CGAL::Sequential_tag>(pts, k, params);
   const auto unoriented_begin = CGAL::mst_orient_normals(pts, k, params);

@@ -57,6 +57,38 @@ TEST(PointCloud, TorusNormalsAreEstimatedAndOrientedOutward) {
   EXPECT_NEAR(out.spacing, std::sqrt(4 * 3.14159265 * 3.14159265 * 30 * 10 / 20000.0), 0.3);
 }
 
+// Scanners and merged exports repeat points: every repeat is dropped (the first kept, in order)
+// and the rest get the normals they would get alone. Eight copies of each point made Eigen's
+// SVD read out of bounds before (a fuzzer's find).
+TEST(PointCloud, RepeatedPositionsAreMergedBeforeTheFit) {
+  auto [p, exact] = torus(30, 10, 3000, 7);
+  PointSet repeated;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int c = 0; c < 8; ++c) repeated.positions.push_back(p.positions[i]);
+  NormalEstimate once, eight;
+  const PointSet a = estimate_normals(p.clone(), once);
+  const PointSet b = estimate_normals(std::move(repeated), eight);
+  EXPECT_EQ(eight.coincident, 7 * p.size());
+  EXPECT_EQ(once.coincident, 0u);
+  ASSERT_EQ(b.size(), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(b.positions[i], a.positions[i]) << i;
+    EXPECT_GT(glm::dot(b.normals[i], a.normals[i]), 0.9999f) << i;
+  }
+  PointSet few;
+  for (int c = 0; c < 40; ++c) few.positions.emplace_back(c % 5, 0, 0);
+  try {
+    NormalEstimate e;
+    estimate_normals(std::move(few), e);
+    ADD_FAILURE() << "five distinct points got normals";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("at least 19 distinct points"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("has 5 (35 repeat a position)"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(PointCloud, XyzFilesAreReadAndGetNormals) {
   auto [p, exact] = torus(20, 8, 4000, 9);
   const fs::path f =
