@@ -22,9 +22,12 @@ cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 cmake --build "$dir" --target "${targets[@]/#/fuzz_}"
 
 # ITK and OpenMesh keep process-wide registries alive until exit, and Mesa is not linked:
-# leaks are reported by the ctest suite under ASan instead.
-export ASAN_OPTIONS=detect_leaks=0:allocator_may_return_null=1
-export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# leaks are reported by the ctest suite under ASan instead. Sanitizer reports go to files
+# (build-fuzz/reports/NAME/), not stderr: Fabrica sends stderr to /dev/null while ITK reads a
+# file (ITK's own chatter), and a crash inside ITK would otherwise leave no trace but the input.
+# The same temporary folder everywhere: input paths end up in messages, and a path of another
+# length takes other branches (the seeded run would differ between machines).
+export TMPDIR=/tmp
 failed=0
 summary=()
 for t in "${targets[@]}"; do
@@ -36,6 +39,11 @@ for t in "${targets[@]}"; do
   [ -d tests/fuzz/regressions/"$t" ] && seeds+=(tests/fuzz/regressions/"$t")
   [ "$t" = scene ] && seeds+=(scenes scenes/gallery)
   log=$dir/fuzz-$t.log
+  reports=$dir/reports/$t
+  rm -rf "$reports"
+  mkdir -p "$reports"
+  export ASAN_OPTIONS=detect_leaks=0:allocator_may_return_null=1:log_path=$reports/asan
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan
   echo "fuzz: $t for ${seconds} s"
   rc=0
   "$dir"/tests/fuzz/fuzz_"$t" "$corpus" "${seeds[@]}" -max_total_time="$seconds" -timeout=10 -seed="$seed" \
@@ -47,7 +55,8 @@ for t in "${targets[@]}"; do
     failed=1
     found=$(find "$artifacts" -type f | head -1)
     summary+=("$(printf '%-12s %10s inputs  %5s in corpus  FAILED: %s' "$t" "${runs:-?}" "$size" "$found")")
-    grep -E "ERROR|SUMMARY|invariant|terminate|what\(\)" "$log" | head -5 || true
+    grep -h -E "ERROR|SUMMARY|invariant|terminate|what\(\)|deadly|timeout|out-of-memory" \
+      "$log" "$reports"/* 2>/dev/null | head -8 || true
   else
     summary+=("$(printf '%-12s %10s inputs  %5s in corpus  nothing found' "$t" "${runs:-?}" "$size")")
   fi

@@ -34,17 +34,22 @@ inline void note(const std::string& what) {
   if (verbose) std::fprintf(stderr, "  %s\n", what.c_str());
 }
 
-// A folder of this process's own for inputs and outputs, removed at exit.
+// A folder of this process's own for inputs and outputs, removed at exit. Its name is as long
+// whatever the process id (ten digits): paths end up in messages, and a path one character
+// longer takes other branches, which would make a seeded fuzzing run differ from one machine
+// to the next.
+inline std::filesystem::path process_dir() {
+  char name[32];
+  std::snprintf(name, sizeof name, "fabrica-fuzz-%010ld", static_cast<long>(::getpid()));
+  return std::filesystem::temp_directory_path() / name;
+}
 inline const std::filesystem::path& work_dir() {
   static const std::filesystem::path dir = [] {
-    std::filesystem::path d =
-        std::filesystem::temp_directory_path() / ("fabrica-fuzz-" + std::to_string(::getpid()));
+    std::filesystem::path d = process_dir();
     std::filesystem::create_directories(d);
     std::atexit([] {
       std::error_code ec;
-      std::filesystem::remove_all(
-          std::filesystem::temp_directory_path() / ("fabrica-fuzz-" + std::to_string(::getpid())),
-          ec);
+      std::filesystem::remove_all(process_dir(), ec);
     });
     return d;
   }();
