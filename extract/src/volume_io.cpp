@@ -198,7 +198,8 @@ bool safe_slice_pattern(std::string_view value, std::string& why) {
 // in a damaged header where it finds a field cannot be told from the lines. Every line up to
 // ElementDataFile (the last field) must therefore be a plain "Key = value" line, in which case
 // MetaIO reads the same fields: a key of at most 64 letters, digits and '_', '=' or ':', and a
-// value of printable ASCII, not empty, of at most 255 characters. Blank lines pass.
+// value without control characters (UTF-8 passes), not empty, of at most 255 bytes. Blank lines
+// pass.
 void check_metaimage_header(const fs::path& path) {
   std::string e = path.extension().string();
   for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -232,8 +233,6 @@ void check_metaimage_header(const fs::path& path) {
     for (std::size_t j = i + 1; j < line.size(); ++j)
       if (static_cast<unsigned char>(line[j]) < 0x20 && line[j] != '\t')
         throw bad("a control character in the value of " + key);
-      else if (static_cast<unsigned char>(line[j]) > 0x7e)
-        throw bad("a byte that is not ASCII in the value of " + key);
     i = line.find_first_not_of("=: \t", i);
     if (i == std::string::npos) throw bad(key + " has no value");
     std::string value = line.substr(i);

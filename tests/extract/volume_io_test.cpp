@@ -113,6 +113,10 @@ TEST(VolumeIo, MetaImageSlicePatternsReadAndDamagedHeadersAreRefused) {
   for (int z = 0; z < 4; ++z)
     for (int i = 0; i < 12; ++i) EXPECT_EQ(v.labels[z * 12 + i], (z + 1) * 16 + i);
   EXPECT_DOUBLE_EQ(v.grid.spacing.z, 2.0);
+  EXPECT_EQ(
+      read_label_volume(header("utf8.mhd", "3", "Comment = M\xc3\xbcller\n", "slice%03d.raw 1 4 1"))
+          .labels,
+      v.labels);
   const auto refused = [&](const fs::path& file, const std::string& says) {
     try {
       read_label_volume(file);
