@@ -42,11 +42,15 @@ struct GzFile {
   }
 };
 
-// The first bytes of a single-file NIfTI-1 or NIfTI-2 (.nii or .nii.gz), if the file is one and
-// holds a whole header.
+// The first bytes of a single-file NIfTI (.nii or .nii.gz), if the file is one and holds a
+// whole NIfTI-1 header. ITK 5.2's bundled niftilib reads NIfTI-1 only, and reads any header
+// under a NIfTI name as one whatever its sizeof_hdr and magic say (a fuzzer's file with
+// sizeof_hdr 540 and "n+1" at 344 was): its byte order from dim[0] (1 to 7 as it stands or
+// swapped), or from sizeof_hdr when dim[0] is 0, as niftilib's need_nhdr_swap() decides.
 struct Head {
-  unsigned char bytes[540];
-  bool two = false, swap = false, gz = false;
+  unsigned char bytes[540] = {};
+  bool two = false;  // a NIfTI-2 header: sizeof_hdr 540 and the magic "n+2" or "ni2" at 4
+  bool swap = false, gz = false;
 };
 std::optional<Head> read_head(const std::filesystem::path& path) {
   const std::string name = path.filename().string();
@@ -60,24 +64,15 @@ std::optional<Head> read_head(const std::filesystem::path& path) {
   Head head;
   const int got = gzread(file.f, head.bytes, sizeof head.bytes);
   if (got < 348) return std::nullopt;  // ITK will say the file is short
-  // As niftilib tells them apart (it does not insist on sizeof_hdr): NIfTI-2 by its size or its
-  // magic at 4, else NIfTI-1; the byte order by dim[0], which must be 1 to 7.
   const std::int32_t size = field<std::int32_t>(head.bytes, 0, false);
-  auto magic = [&](std::size_t at, char version) {
-    return (head.bytes[at] == 'n') && (head.bytes[at + 1] == '+' || head.bytes[at + 1] == 'i') &&
-           head.bytes[at + 2] == version;
-  };
-  head.two = size == 540 || swapped(size) == 540 || magic(4, '2');
-  if (head.two && got < 540) return std::nullopt;
-  // Anything else under a NIfTI name is read by ITK as NIfTI-1, whatever its size and magic say
-  // (a fuzzer's "n+2" at 344 with sizeof_hdr 1245532 was), so it is checked as one.
-  if (head.two) {
-    const auto d0 = field<std::int64_t>(head.bytes, 16, false);
-    head.swap = !(d0 >= 1 && d0 <= 7);
-  } else {
-    const auto d0 = field<std::int16_t>(head.bytes, 40, false);
-    head.swap = !(d0 >= 1 && d0 <= 7);
-  }
+  const unsigned char* m = head.bytes + 4;
+  head.two = (size == 540 || swapped(size) == 540) && m[0] == 'n' && (m[1] == '+' || m[1] == 'i') &&
+             m[2] == '2';
+  const std::int16_t d0 = field<std::int16_t>(head.bytes, 40, false);
+  if (d0 != 0)
+    head.swap = !(d0 >= 1 && d0 <= 7) && swapped(d0) >= 1 && swapped(d0) <= 7;
+  else
+    head.swap = size != 348 && swapped(size) == 348;
   head.gz = ends(".gz");
   return head;
 }
@@ -87,23 +82,24 @@ std::optional<Head> read_head(const std::filesystem::path& path) {
 void check_nifti_header(const std::filesystem::path& path) {
   const auto head = read_head(path);
   if (!head) return;
+  if (head->two)
+    throw Error(FileLoc(path),
+                "a NIfTI-2 file: ITK 5.2, which Fabrica reads NIfTI with, reads NIfTI-1 only "
+                "(save it as NIfTI-1)");
   const unsigned char* h = head->bytes;
-  const bool two = head->two, swap = head->swap;
+  const bool swap = head->swap;
   // Every field ITK may build the geometry from: pixdim (all eight), the quaternion and its
   // offsets, the sform rows, whatever qform_code and sform_code say (ITK 5.2 reads more of them
   // than the codes ask: a fuzzer found an abort with both codes 0). Finite, and small enough that
-  // the 4 x 4 products stay finite in float. Float in NIfTI-1, double in NIfTI-2.
+  // the 4 x 4 products stay finite in float.
   struct Run {
-    std::size_t first, count;
-    std::size_t offset1, offset2;
+    std::size_t count, offset;
     const char* name;
   };
-  const std::vector<Run> runs = {
-      {0, 8, 76, 104, "pixdim"}, {0, 6, 256, 352, "quatern/qoffset"}, {0, 12, 280, 400, "srow"}};
+  const std::vector<Run> runs = {{8, 76, "pixdim"}, {6, 256, "quatern/qoffset"}, {12, 280, "srow"}};
   for (const Run& r : runs)
-    for (std::size_t k = r.first; k < r.first + r.count; ++k) {
-      const double v = two ? field<double>(h, r.offset2 + 8 * k, swap)
-                           : double(field<float>(h, r.offset1 + 4 * k, swap));
+    for (std::size_t k = 0; k < r.count; ++k) {
+      const double v = double(field<float>(h, r.offset + 4 * k, swap));
       if (!std::isfinite(v) || std::abs(v) > 1e12)
         throw Error(FileLoc(path),
                     std::string("header field ") + r.name + "[" + std::to_string(k) + "] is " +
@@ -117,22 +113,17 @@ void check_nifti_header(const std::filesystem::path& path) {
 void check_nifti_size(const std::filesystem::path& path) {
   const auto head = read_head(path);
   if (!head) return;
+  if (head->two) return;  // refused by check_nifti_header()
   const unsigned char* h = head->bytes;
-  const bool two = head->two, swap = head->swap;
-  const std::int32_t size = two ? 540 : 348;
+  const bool swap = head->swap;
+  const std::int32_t size = 348;
   // The voxel data's size against the file's, before ITK allocates for it: a .nii holds it
   // all; a .nii.gz at most 1032 times its own size (zlib's largest ratio).
   std::int64_t dims[8] = {}, bitpix = 0, offset = 0;
-  if (two) {
-    for (int d = 0; d < 8; ++d) dims[d] = field<std::int64_t>(h, 16 + 8 * d, swap);
-    bitpix = field<std::int16_t>(h, 14, swap);
-    offset = field<std::int64_t>(h, 168, swap);
-  } else {
-    for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
-    bitpix = field<std::int16_t>(h, 72, swap);
-    const float f = field<float>(h, 108, swap);
-    offset = f >= 0 && f < 9e18f ? static_cast<std::int64_t>(f) : 0;
-  }
+  for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
+  bitpix = field<std::int16_t>(h, 72, swap);
+  const float f = field<float>(h, 108, swap);
+  offset = f >= 0 && f < 9e18f ? static_cast<std::int64_t>(f) : 0;
   if (dims[0] < 1 || dims[0] > 7 || bitpix <= 0) return;  // ITK will judge
   long double bytes = std::max<std::int64_t>(offset, size);
   long double data = bitpix / 8.0L;
@@ -152,43 +143,22 @@ void check_nifti_size(const std::filesystem::path& path) {
 }
 
 std::int64_t check_nifti_data(const std::filesystem::path& path, NonFinite mode) {
-  std::string name = path.filename().string();
-  auto ends = [&](const char* s) {
-    std::size_t n = std::strlen(s);
-    return name.size() >= n && name.compare(name.size() - n, n, s) == 0;
-  };
-  if (!ends(".nii") && !ends(".nii.gz")) return 0;
-  GzFile file(path);
-  if (!file.f) return 0;  // ITK already read it; nothing more to check.
-  unsigned char h[540];
-  int got = gzread(file.f, h, sizeof h);
-  if (got < 348) return 0;
-  std::int32_t size = field<std::int32_t>(h, 0, false);
-  bool swap = false;
-  if (size != 348 && size != 540) {
-    swap = true;
-    size = swapped(size);
-  }
+  const auto head = read_head(path);
+  if (!head || head->two) return 0;  // ITK already read it; nothing more to check.
+  const unsigned char* h = head->bytes;
+  const bool swap = head->swap;
+  const std::int64_t size = 348;
   std::int64_t dims[8] = {};
-  std::int16_t datatype = 0;
-  std::int64_t bitpix = 0, offset = 0;
-  if (size == 348) {
-    for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
-    datatype = field<std::int16_t>(h, 70, swap);
-    bitpix = field<std::int16_t>(h, 72, swap);
-    // vox_offset is a float: any bit pattern, NaN and 1e38 included (ITK has judged the file).
-    const float f = field<float>(h, 108, swap);
-    if (!(f >= 0 && f < 9e18f)) return 0;
-    offset = static_cast<std::int64_t>(f);
-  } else if (size == 540 && got >= 540) {
-    datatype = field<std::int16_t>(h, 12, swap);
-    bitpix = field<std::int16_t>(h, 14, swap);
-    for (int d = 0; d < 8; ++d) dims[d] = field<std::int64_t>(h, 16 + 8 * d, swap);
-    offset = field<std::int64_t>(h, 168, swap);
-  } else {
-    return 0;
-  }
+  for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
+  const std::int16_t datatype = field<std::int16_t>(h, 70, swap);
+  const std::int64_t bitpix = field<std::int16_t>(h, 72, swap);
+  // vox_offset is a float: any bit pattern, NaN and 1e38 included (ITK has judged the file).
+  const float vox_offset = field<float>(h, 108, swap);
+  if (!(vox_offset >= 0 && vox_offset < 9e18f)) return 0;
+  const auto offset = static_cast<std::int64_t>(vox_offset);
   if (dims[0] < 1 || dims[0] > 7 || bitpix <= 0 || offset < size) return 0;
+  GzFile file(path);
+  if (!file.f) return 0;
   std::int64_t voxels = 1, bytes = 0, expected = 0;
   for (int d = 1; d <= dims[0]; ++d)
     if (__builtin_mul_overflow(voxels, std::max<std::int64_t>(dims[d], 1), &voxels)) return 0;
@@ -201,7 +171,7 @@ std::int64_t check_nifti_data(const std::filesystem::path& path, NonFinite mode)
   std::error_code ec;
   const auto file_size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));
   if (ec) return 0;
-  const bool gz = ends(".gz");
+  const bool gz = head->gz;
   const bool scan_values = is_float;
   std::int64_t nonfinite = 0;
   if (!scan_values) {

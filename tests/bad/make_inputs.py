@@ -76,6 +76,13 @@ put("long-key.mha", ("ObjectType = Image\nNDims = 3\n" + "K" * 260 + " = 1\nDimS
                      "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n").encode() + cube)
 put("step-zero.mha", "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
     "ElementDataFile = slice%03d.raw 1 4 0\n")
+# A well-formed NIfTI-2 file: ITK 5.2 reads NIfTI-1 only (and anything else as NIfTI-1).
+nifti2 = bytearray(544)
+struct.pack_into("<i8shh8q", nifti2, 0, 540, b"n+2\0\r\n\x1a\n", 2, 8, 3, 4, 4, 4, 1, 1, 1, 1)
+struct.pack_into("<8d", nifti2, 104, 0, 1, 1, 1, 1, 1, 1, 1)
+struct.pack_into("<q", nifti2, 168, 544)
+struct.pack_into("<ii6d12d", nifti2, 344, 1, 1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0)
+put("nifti2.nii", bytes(nifti2) + cube)
 put("claims-a-gigabyte.nii", nifti((1000, 1000, 1000), 2, 8, cube))
 put("claims-a-gigabyte.nii.gz", gzip.compress(nifti((1000, 1000, 1000), 2, 8, cube), mtime=0))
 put("float-labels.nii", nifti((4, 4, 4), 16, 32, b"".join(struct.pack("<f", v / 2) for v in cube)))
