@@ -128,8 +128,9 @@ void check_off(const fs::path& p) {
       continue;
     }
     if (face_lines < faces) {
-      // "k i1 ... ik [colour]": OpenMesh reads k indices whatever k says, and loops on one that
-      // does not parse.
+      // "k i1 ... ik": OpenMesh reads k indices whatever k says, and loops on one that does
+      // not parse. It reads faces by words, not lines: anything after the k indices (a face
+      // colour) becomes the next face's count ("255" corners) or a corner of it, silently.
       std::istringstream f(line);
       long long k = 0;
       if (!(f >> k) || k < 3 || k > vertices)
@@ -142,6 +143,12 @@ void check_off(const fs::path& p) {
                                               std::to_string(j) + " is not a vertex index in [0, " +
                                               std::to_string(vertices) + ")");
       }
+      if (std::string more; f >> more)
+        throw Error(FileLoc(p, number),
+                    "face " + std::to_string(face_lines) + " has more than its " +
+                        std::to_string(k) +
+                        " corners on its line (a face colour?), which OpenMesh would "
+                        "read as the next face");
     }
     ++face_lines;
   }

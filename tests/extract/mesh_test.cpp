@@ -202,6 +202,10 @@ TEST(ReadMesh, RefusesBadMeshesInOneLine) {
                  ":4: vertex 1 has a non-finite coordinate");
   expect_refused("short.off", "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n",
                  "declares 3 faces but 2 follow");
+  // OpenMesh reads faces by words: a face colour became a face of 255 corners, silently, and a
+  // long number after the corners a count it looped on (a fuzzer's find).
+  expect_refused("colour.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 255 0 0\n3 0 2 3\n",
+                 ":7: face 0 has more than its 3 corners on its line");
   expect_refused("flat.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n",
                  "no triangle with an area");
   // Two triangles crossing an edge the same way: one of them is wound the wrong way round.
