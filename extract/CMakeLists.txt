@@ -6,8 +6,9 @@ find_package(OpenMesh REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(Eigen3 3.1 REQUIRED)  # CGAL's jet fitting (src/point_cloud.cpp)
 include(CGAL_Eigen3_support)
-find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta ITKIOGDCM
-  ITKMesh)
+# ITKNIFTI: ITK's niftilib itself, for its datatype sizes in src/nifti_check.cpp.
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKNIFTI ITKIONRRD
+  ITKIOMeta ITKIOGDCM ITKMesh)
 
 add_library(fabrica_extract
   src/grid.cpp

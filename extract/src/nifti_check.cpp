@@ -1,5 +1,6 @@
 #include "nifti_check.h"
 
+#include <nifti1_io.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -77,6 +78,14 @@ std::optional<Head> read_head(const std::filesystem::path& path) {
   return head;
 }
 
+// Bytes a voxel takes as ITK's niftilib counts them: by the datatype code (bitpix is not used),
+// and never less than one byte (an unknown code, which ITK refuses).
+std::int64_t bytes_per_voxel(std::int16_t datatype) {
+  int bytes = 0, swap = 0;
+  nifti_datatype_sizes(datatype, &bytes, &swap);
+  return std::max(bytes, 1);
+}
+
 }  // namespace
 
 void check_nifti_header(const std::filesystem::path& path) {
@@ -119,14 +128,16 @@ void check_nifti_size(const std::filesystem::path& path) {
   const std::int32_t size = 348;
   // The voxel data's size against the file's, before ITK allocates for it: a .nii holds it
   // all; a .nii.gz at most 1032 times its own size (zlib's largest ratio).
-  std::int64_t dims[8] = {}, bitpix = 0, offset = 0;
+  std::int64_t dims[8] = {}, offset = 0;
   for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
-  bitpix = field<std::int16_t>(h, 72, swap);
+  const std::int64_t voxel_bytes = bytes_per_voxel(field<std::int16_t>(h, 70, swap));
   const float f = field<float>(h, 108, swap);
   offset = f >= 0 && f < 9e18f ? static_cast<std::int64_t>(f) : 0;
-  if (dims[0] < 1 || dims[0] > 7 || bitpix <= 0) return;  // ITK will judge
+  if (dims[0] < 1 || dims[0] > 7) return;  // ITK will judge
   long double bytes = std::max<std::int64_t>(offset, size);
-  long double data = bitpix / 8.0L;
+  // By the datatype, as niftilib sizes the data: a fuzzed header with bitpix 0 and 894 million
+  // uint16 voxels in 351 bytes went past this check and had Fabrica allocate 5 GB.
+  long double data = static_cast<long double>(voxel_bytes);
   for (int d = 1; d <= dims[0]; ++d) data *= std::max<std::int64_t>(dims[d], 1);
   bytes += data;
   std::error_code ec;
@@ -151,7 +162,7 @@ std::int64_t check_nifti_data(const std::filesystem::path& path, NonFinite mode)
   std::int64_t dims[8] = {};
   for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
   const std::int16_t datatype = field<std::int16_t>(h, 70, swap);
-  const std::int64_t bitpix = field<std::int16_t>(h, 72, swap);
+  const std::int64_t bitpix = 8 * bytes_per_voxel(datatype);  // as ITK read it
   // vox_offset is a float: any bit pattern, NaN and 1e38 included (ITK has judged the file).
   const float vox_offset = field<float>(h, 108, swap);
   if (!(vox_offset >= 0 && vox_offset < 9e18f)) return 0;

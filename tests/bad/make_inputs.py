@@ -84,6 +84,8 @@ struct.pack_into("<q", nifti2, 168, 544)
 struct.pack_into("<ii6d12d", nifti2, 344, 1, 1, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0)
 put("nifti2.nii", bytes(nifti2) + cube)
 put("claims-a-gigabyte.nii", nifti((1000, 1000, 1000), 2, 8, cube))
+# bitpix 0 with uint16 voxels: niftilib sizes the data by the datatype, and so must the check.
+put("bitpix-zero.nii", nifti((1000, 1000, 1000), 512, 0, cube))
 put("claims-a-gigabyte.nii.gz", gzip.compress(nifti((1000, 1000, 1000), 2, 8, cube), mtime=0))
 put("float-labels.nii", nifti((4, 4, 4), 16, 32, b"".join(struct.pack("<f", v / 2) for v in cube)))
 put("inf-intensity.nii", nifti((4, 4, 4), 16, 32, b"".join(struct.pack("<f", float("inf") if i == 5 else 100.0)
