@@ -128,11 +128,11 @@ void check_nifti_size(const std::filesystem::path& path) {
   const std::int32_t size = 348;
   // The voxel data's size against the file's, before ITK allocates for it: a .nii holds it
   // all; a .nii.gz at most 1032 times its own size (zlib's largest ratio).
-  std::int64_t dims[8] = {}, offset = 0;
+  std::int64_t dims[8] = {};
   for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
   const std::int64_t voxel_bytes = bytes_per_voxel(field<std::int16_t>(h, 70, swap));
   const float f = field<float>(h, 108, swap);
-  offset = f >= 0 && f < 9e18f ? static_cast<std::int64_t>(f) : 0;
+  const std::int64_t offset = f >= 0 && f < 9e18f ? static_cast<std::int64_t>(f) : 0;
   if (dims[0] < 1 || dims[0] > 7) return;  // ITK will judge
   long double bytes = std::max<std::int64_t>(offset, size);
   // By the datatype, as niftilib sizes the data: a fuzzed header with bitpix 0 and 894 million
@@ -162,22 +162,22 @@ std::int64_t check_nifti_data(const std::filesystem::path& path, NonFinite mode)
   std::int64_t dims[8] = {};
   for (int d = 0; d < 8; ++d) dims[d] = field<std::int16_t>(h, 40 + 2 * d, swap);
   const std::int16_t datatype = field<std::int16_t>(h, 70, swap);
-  const std::int64_t bitpix = 8 * bytes_per_voxel(datatype);  // as ITK read it
+  const std::int64_t voxel_bytes = bytes_per_voxel(datatype);  // as ITK read it
   // vox_offset is a float: any bit pattern, NaN and 1e38 included (ITK has judged the file).
   const float vox_offset = field<float>(h, 108, swap);
   if (!(vox_offset >= 0 && vox_offset < 9e18f)) return 0;
   const auto offset = static_cast<std::int64_t>(vox_offset);
-  if (dims[0] < 1 || dims[0] > 7 || bitpix <= 0 || offset < size) return 0;
+  if (dims[0] < 1 || dims[0] > 7 || offset < size) return 0;
   GzFile file(path);
   if (!file.f) return 0;
   std::int64_t voxels = 1, bytes = 0, expected = 0;
   for (int d = 1; d <= dims[0]; ++d)
     if (__builtin_mul_overflow(voxels, std::max<std::int64_t>(dims[d], 1), &voxels)) return 0;
-  if (__builtin_mul_overflow(voxels, bitpix / 8, &bytes) ||
+  if (__builtin_mul_overflow(voxels, voxel_bytes, &bytes) ||
       __builtin_add_overflow(offset, bytes, &expected))
     return 0;  // more than any file holds: ITK's header check refuses such sizes
   const bool is_float = datatype == 16 || datatype == 64;
-  const int width = datatype == 64 ? 8 : 4;
+  const auto width = static_cast<int>(voxel_bytes);
 
   std::error_code ec;
   const auto file_size = static_cast<std::int64_t>(std::filesystem::file_size(path, ec));

@@ -240,9 +240,9 @@ void check_metaimage_header(const fs::path& path) {
     if (value.size() > 255) throw bad("the value of " + key + " is over 255 characters");
     if (key == "NDims") {
       // MetaIO reads that many numbers for each of DimSize, ElementSpacing, ...
-      if (value.size() != 1 || value[0] < '1' || value[0] > '9')
-        if (value != "10")
-          throw Error(FileLoc(path, n), "NDims must be 1 to 10, not " + value.substr(0, 40));
+      const bool digit = value.size() == 1 && value[0] >= '1' && value[0] <= '9';
+      if (!digit && value != "10")
+        throw Error(FileLoc(path, n), "NDims must be 1 to 10, not " + value.substr(0, 40));
     } else if (key == "ElementDataFile") {
       std::string why;
       if (value.find('%') != std::string::npos && !safe_slice_pattern(value, why))
