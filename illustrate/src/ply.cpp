@@ -22,12 +22,16 @@ static_assert(std::endian::native == std::endian::little, "Fabrica assumes a lit
 constexpr const char* kSpacingKey = "fabrica spacing ";
 constexpr const char* kProvenanceKey = "fabrica ";
 
-// Comments must stay on one header line.
+// A comment's text as it is written and as it is read: on one header line, control characters
+// as spaces, each run of spaces one space, none at either end. Applying it twice changes
+// nothing, so a comment read and written again reads back the same, and the reader sees
+// exactly what the writer wrote ("fabrica spacing\t5" read is the spacing, not provenance that
+// would come back as the spacing).
 std::string header_safe(const std::string& s) {
-  std::string out = one_line(s);
+  std::string out = s;
   for (char& c : out)
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
-  return out;
+  return one_line(out);
 }
 
 enum class Type { i8, u8, i16, u16, i32, u32, f32, f64 };
@@ -138,8 +142,13 @@ std::string ply_bytes(const PointSet& points) {
   std::ostringstream h;
   h << "ply\nformat binary_little_endian 1.0\n";
   h << "comment " << kSpacingKey << std::setprecision(9) << points.spacing << "\n";
-  for (const auto& line : points.provenance)
-    h << "comment " << kProvenanceKey << header_safe(line) << "\n";
+  for (const auto& line : points.provenance) {
+    const std::string text = kProvenanceKey + header_safe(line);
+    if (text.rfind(kSpacingKey, 0) == 0)
+      throw Error(FileLoc(), "provenance line \"" + text.substr(0, 60) +
+                                 "\" would read back as the spacing comment");
+    h << "comment " << text << "\n";
+  }
   h << "element vertex " << points.size() << "\n";
   for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) h << "property float " << p << "\n";
   h << "end_header\n";
@@ -194,8 +203,8 @@ PointSet read_elements(const std::filesystem::path& path, bool structure_only) {
     if (word == "end_header") break;
     if (word.empty() || word == "obj_info") continue;
     if (word == "comment") {
-      std::string rest = line.substr(std::min(line.size(), line.find("comment") + 7));
-      rest.erase(0, std::min(rest.size(), rest.find_first_not_of(" \t")));
+      const std::string rest =
+          header_safe(line.substr(std::min(line.size(), line.find("comment") + 7)));
       if (rest.rfind(kSpacingKey, 0) == 0) {
         result.spacing = std::strtof(rest.c_str() + std::strlen(kSpacingKey), nullptr);
         if (!(result.spacing >= 0) || !std::isfinite(result.spacing))

@@ -56,6 +56,44 @@ TEST(Ply, ProvenanceCannotBreakTheHeader) {
   fs::remove(f);
 }
 
+// A comment is read as it would be written: "fabrica spacing" then a tab or a control character
+// is the spacing (the fuzzer found it read as provenance, which came back as the spacing).
+TEST(Ply, CommentsReadAsTheyWouldBeWritten) {
+  const std::string body =
+      "element vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+      "property float nx\nproperty float ny\nproperty float nz\nend_header\n0 0 0 0 0 1\n";
+  fs::path f = temp("comments.ply");
+  std::ofstream(f, std::ios::binary)
+      << "ply\nformat ascii 1.0\ncomment fabrica spacing 1\ncomment fabrica spacing\t5\n"
+         "comment \t fabrica \x01source\t a.nii \x7f\r\n"
+      << body;
+  PointSet q = read_ply(f);
+  EXPECT_EQ(q.spacing, 5.0f);
+  EXPECT_EQ(q.provenance, std::vector<std::string>{"source a.nii"});
+  const std::string again = ply_bytes(q);
+  std::ofstream(f, std::ios::binary) << again;
+  PointSet r = read_ply(f);
+  EXPECT_EQ(r.spacing, q.spacing);
+  EXPECT_EQ(r.provenance, q.provenance);
+  std::ofstream(f, std::ios::binary) << "ply\nformat ascii 1.0\ncomment fabrica spacing\x02 2.5\n"
+                                     << body;
+  EXPECT_EQ(read_ply(f).spacing, 2.5f);
+  fs::remove(f);
+}
+
+TEST(Ply, ProvenanceThatWouldReadAsTheSpacingIsRefused) {
+  PointSet p = sample();
+  p.provenance = {"spacing\t9"};
+  EXPECT_THROW(ply_bytes(p), Error);
+  p.provenance = {"spacing"};  // no value: provenance, and it reads back as provenance
+  fs::path f = temp("spacing-word.ply");
+  write_ply(p, f);
+  PointSet q = read_ply(f);
+  EXPECT_EQ(q.spacing, 0.75f);
+  EXPECT_EQ(q.provenance, p.provenance);
+  fs::remove(f);
+}
+
 TEST(Ply, ReadsAsciiWithExtraPropertiesAndFaces) {
   fs::path f = temp("ascii.ply");
   std::ofstream(f)
