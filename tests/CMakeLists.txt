@@ -39,9 +39,10 @@ target_link_libraries(fabrica_extract_tests PRIVATE fabrica::extract ${ITK_LIBRA
 # tests use are unpacked into the build tree when it is configured.
 set(FABRICA_CGAL_DATA "/usr/share/doc/libcgal-demo/data.tar.gz" CACHE FILEPATH "CGAL's demo data")
 set(FABRICA_CGAL_MESHES "${CMAKE_CURRENT_BINARY_DIR}/cgal-data/data/meshes")
-if(EXISTS "${FABRICA_CGAL_DATA}" AND NOT EXISTS "${FABRICA_CGAL_MESHES}/head.off")
+if(EXISTS "${FABRICA_CGAL_DATA}" AND NOT EXISTS "${FABRICA_CGAL_MESHES}/cube_poly.off")
   file(ARCHIVE_EXTRACT INPUT "${FABRICA_CGAL_DATA}" DESTINATION "${CMAKE_CURRENT_BINARY_DIR}/cgal-data"
-    PATTERNS data/meshes/femur.off data/meshes/bones.off data/meshes/head.off)
+    PATTERNS data/meshes/femur.off data/meshes/bones.off data/meshes/head.off
+    data/meshes/quint_tris.off data/meshes/cube_poly.off)
 endif()
 target_compile_definitions(fabrica_extract_tests PRIVATE FABRICA_AAL="${FABRICA_AAL}"
   FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}")

@@ -7,14 +7,17 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/IO/importer/ImporterT.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Smoother/JacobiLaplaceSmootherT.hh>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <glm/geometric.hpp>
 #include <iterator>
@@ -61,104 +64,124 @@ bool is_mesh_file(const fs::path& path) {
 
 namespace {
 
-// OpenMesh's readers are lenient (a truncated file gains a face, a vertex that does not parse
-// drops the file's faces silently, a non-manifold face gets copies of its vertices): before
-// OpenMesh reads an OFF file, its counts and vertex lines are checked, so that a problem gets a
-// line number.
-void check_off(const fs::path& p) {
+// A text OFF file as Geomview defines it (http://www.geomview.org/docs/html/OFF.html):
+// [ST][C][N][4]OFF, optional on its own; the vertex, face and edge counts (the edge count may
+// be left out); one vertex a line (x y z, then w for 4OFF, then any normal, colour or texture
+// numbers, which Fabrica does not use); one face a line (k, k vertex indices, then a colour
+// of 0 to 4 numbers); "#" to the end of a line anywhere is a comment.
+//
+// Read by Fabrica, and the mesh built by OpenMesh's own importer (ImporterT, through which
+// OpenMesh's OFF reader builds its meshes). OpenMesh 9.0's reader cannot be given these files:
+// it reads by words, not lines, so a comment past the first line or a face colour in plain OFF
+// becomes data (a face colour of 255 a face of 255 corners; a long number a count it loops
+// on), and it takes the counts on trust to reserve memory. 11 of the 139 OFF files of CGAL's
+// demo data have comments or face colours.
+struct OffData {
+  std::vector<std::array<double, 3>> vertices;
+  std::vector<std::vector<unsigned>> faces;
+};
+
+OffData read_off(const fs::path& p) {
   std::ifstream in(p);
+  if (!in) throw Error(FileLoc(p), std::string("cannot open: ") + std::strerror(errno));
+  OffData off;
   std::string line;
   int number = 0;
-  long long vertices = -1, faces = -1, vertex_lines = 0, face_lines = 0;
-  bool magic = false;
+  long long vertices = -1, faces = -1;
+  bool magic = false, homogeneous = false;
+  // A line's words, as numbers: false at the first that is not one.
+  auto numbers = [&](std::istringstream& ls, std::vector<double>& out) {
+    out.clear();
+    for (std::string word; ls >> word;) {
+      char* end = nullptr;
+      const double x = std::strtod(word.c_str(), &end);
+      if (end == word.c_str() || *end)
+        throw Error(FileLoc(p, number), "\"" + one_line(word.substr(0, 40)) + "\" is not a number");
+      out.push_back(x);
+    }
+  };
+  std::vector<double> values;
   while (std::getline(in, line)) {
     ++number;
-    if (const auto hash = line.find('#'); hash != std::string::npos) {
-      // OpenMesh takes the line after OFF as the counts and reads on by words: a comment
-      // anywhere past the magic is data to it.
-      if (magic)
-        throw Error(FileLoc(p, number),
-                    "a comment inside OFF data (Fabrica's OFF reader, "
-                    "OpenMesh's, takes none past the first line)");
-      line.erase(hash);
-    }
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
     std::istringstream ls(line);
-    std::string first;
-    if (!(ls >> first)) continue;
-    if (!magic) {
-      if (first.find("OFF") == std::string::npos) return;  // OpenMesh will say
+    if (!magic && vertices < 0) {
+      std::string first;
+      if (!(ls >> first)) continue;
       magic = true;
-      // OFF with its prefixes (ST texture, C colour, N normal, 4 homogeneous). OpenMesh takes a
-      // header's counts on trust and reserves memory for them, so only text OFF, whose counts
-      // the lines below must bear out, goes to it.
-      static const std::regex kMagic("(ST)?C?N?4?OFF");
-      if (!std::regex_match(first, kMagic))
-        throw Error(FileLoc(p, number), "unknown OFF header '" + one_line(first) + "'");
-      std::string rest(std::istreambuf_iterator<char>(ls), {});
-      if (rest.find("BINARY") != std::string::npos)
-        throw Error(FileLoc(p, number),
-                    "binary OFF is not supported (text OFF, OBJ, PLY and STL are)");
-      // OpenMesh reads the counts from the next line only, whatever follows OFF on its own.
-      std::istringstream counts(rest);
-      std::string word;
-      if (counts >> word)
-        throw Error(FileLoc(p, number), "the counts go on the line after OFF, not on it");
-      continue;
+      if (first.find("OFF") != std::string::npos) {
+        static const std::regex kMagic("(ST)?C?N?(4)?OFF");
+        std::smatch m;
+        if (!std::regex_match(first, m, kMagic))
+          throw Error(FileLoc(p, number), "unknown OFF header '" + one_line(first) + "'");
+        homogeneous = m[2].matched;
+        const std::string rest(std::istreambuf_iterator<char>(ls), {});
+        if (rest.find("BINARY") != std::string::npos)
+          throw Error(FileLoc(p, number),
+                      "binary OFF is not supported (text OFF, OBJ, PLY and STL are)");
+        ls = std::istringstream(rest);  // the counts may follow on the same line
+      } else {
+        ls = std::istringstream(line);  // no header keyword: this line holds the counts
+      }
     }
     if (vertices < 0) {
-      std::istringstream counts(line);
-      if (!(counts >> vertices >> faces) || vertices < 0 || faces < 0)
-        throw Error(FileLoc(p, number), "expected the vertex and face counts");
+      numbers(ls, values);
+      if (values.empty()) continue;
+      if (values.size() < 2 || values.size() > 3 || values[0] < 0 || values[1] < 0 ||
+          values[0] > 2e9 || values[1] > 2e9 || values[0] != std::floor(values[0]) ||
+          values[1] != std::floor(values[1]))
+        throw Error(FileLoc(p, number), "expected the vertex, face and edge counts");
+      vertices = static_cast<long long>(values[0]);
+      faces = static_cast<long long>(values[1]);
       continue;
     }
+    numbers(ls, values);
+    if (values.empty()) continue;
+    const long long vertex_lines = static_cast<long long>(off.vertices.size());
     if (vertex_lines < vertices) {
-      std::istringstream v(line);
-      std::string word;
-      for (int k = 0; k < 3; ++k) {
-        if (!(v >> word)) throw Error(FileLoc(p, number), "a vertex needs three coordinates");
-        char* end = nullptr;
-        const double x = std::strtod(word.c_str(), &end);
-        if (end == word.c_str() || *end)
-          throw Error(FileLoc(p, number), "\"" + word + "\" is not a number");
-        if (!std::isfinite(x))
-          throw Error(FileLoc(p, number),
-                      "vertex " + std::to_string(vertex_lines) + " has a non-finite coordinate");
-      }
-      ++vertex_lines;
+      const std::size_t need = homogeneous ? 4 : 3;
+      if (values.size() < need)
+        throw Error(FileLoc(p, number), "a vertex needs " + std::to_string(need) +
+                                            " coordinates (x y z" + (homogeneous ? " w)" : ")"));
+      const double w = homogeneous ? values[3] : 1.0;
+      std::array<double, 3> v{values[0] / w, values[1] / w, values[2] / w};
+      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+        throw Error(FileLoc(p, number),
+                    "vertex " + std::to_string(vertex_lines) + " has a non-finite coordinate");
+      off.vertices.push_back(v);
       continue;
     }
-    if (face_lines < faces) {
-      // "k i1 ... ik": OpenMesh reads k indices whatever k says, and loops on one that does
-      // not parse. It reads faces by words, not lines: anything after the k indices (a face
-      // colour) becomes the next face's count ("255" corners) or a corner of it, silently.
-      std::istringstream f(line);
-      long long k = 0;
-      if (!(f >> k) || k < 3 || k > vertices)
-        throw Error(FileLoc(p, number), "a face needs a corner count from 3 to the " +
-                                            std::to_string(vertices) + " vertices");
-      for (long long j = 0; j < k; ++j) {
-        long long i = -1;
-        if (!(f >> i) || i < 0 || i >= vertices)
-          throw Error(FileLoc(p, number), "face " + std::to_string(face_lines) + ": corner " +
-                                              std::to_string(j) + " is not a vertex index in [0, " +
-                                              std::to_string(vertices) + ")");
-      }
-      if (std::string more; f >> more)
-        throw Error(FileLoc(p, number),
-                    "face " + std::to_string(face_lines) + " has more than its " +
-                        std::to_string(k) +
-                        " corners on its line (a face colour?), which OpenMesh would "
-                        "read as the next face");
+    const long long face = static_cast<long long>(off.faces.size());
+    if (face >= faces) continue;  // what follows the faces (an edge list) is not read
+    const double k = values[0];
+    if (k < 3 || k > static_cast<double>(vertices) || k != std::floor(k))
+      throw Error(FileLoc(p, number), "a face needs a corner count from 3 to the " +
+                                          std::to_string(vertices) + " vertices");
+    const std::size_t corners = static_cast<std::size_t>(k);
+    if (values.size() > 1 + corners + 4)
+      throw Error(FileLoc(p, number), "face " + std::to_string(face) + " has " +
+                                          std::to_string(values.size() - 1 - corners) +
+                                          " numbers after its " + std::to_string(corners) +
+                                          " corners (a colour has at most 4)");
+    std::vector<unsigned> f(corners);
+    for (std::size_t j = 0; j < corners; ++j) {
+      const double i = j + 1 < values.size() ? values[j + 1] : -1;
+      if (!(i >= 0 && i < static_cast<double>(vertices) && i == std::floor(i)))
+        throw Error(FileLoc(p, number), "face " + std::to_string(face) + ": corner " +
+                                            std::to_string(j) + " is not a vertex index in [0, " +
+                                            std::to_string(vertices) + ")");
+      f[j] = static_cast<unsigned>(i);
     }
-    ++face_lines;
+    off.faces.push_back(std::move(f));
   }
-  if (magic && vertices < 0) throw Error(FileLoc(p), "no vertex and face counts after OFF");
-  if (vertex_lines < vertices)
+  if (vertices < 0) throw Error(FileLoc(p), "no vertex and face counts (an empty OFF file?)");
+  if (static_cast<long long>(off.vertices.size()) < vertices)
     throw Error(FileLoc(p), "the header declares " + std::to_string(vertices) + " vertices but " +
-                                std::to_string(vertex_lines) + " follow (truncated)");
-  if (face_lines < faces)
+                                std::to_string(off.vertices.size()) + " follow (truncated)");
+  if (static_cast<long long>(off.faces.size()) < faces)
     throw Error(FileLoc(p), "the header declares " + std::to_string(faces) + " faces but " +
-                                std::to_string(face_lines) + " follow (truncated)");
+                                std::to_string(off.faces.size()) + " follow (truncated)");
+  return off;
 }
 
 // The faces an OBJ file lists ("f" lines).
@@ -298,36 +321,52 @@ void check_obj(const fs::path& p) {
   }
 }
 
-// The checks made before OpenMesh reads a file.
-void check_for_openmesh(const fs::path& path) {
+using Poly = OpenMesh::PolyMesh_ArrayKernelT<>;
+
+// The file as an OpenMesh polygon mesh, after Fabrica's checks: OFF read by Fabrica and built by
+// OpenMesh's importer, the other formats read by OpenMesh once their checks pass.
+void load_poly(const fs::path& path, Poly& mesh) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file");
-  if (extension(path) == ".off") check_off(path);
-  if (extension(path) == ".ply") {
-    check_ply_header(path);  // what OpenMesh's reader needs of the header
-    check_ply(path);         // and of the data: OpenMesh loops on an ascii value that is not one
-  }
-  if (extension(path) == ".obj") check_obj(path);
-}
-
-}  // namespace
-
-MeshInfo read_mesh_info(const fs::path& path) {
-  check_for_openmesh(path);
-  using Mesh = OpenMesh::PolyMesh_ArrayKernelT<>;
-  Mesh mesh;
   // OpenMesh reports problems on its own streams; Fabrica reports one line of its own.
   omerr().disable();
   omlog().disable();
-  OpenMesh::IO::Options options;
-  if (!OpenMesh::IO::read_mesh(mesh, path.string(), options))
-    throw Error(FileLoc(path),
-                "cannot read as a mesh (OBJ, OFF, PLY or STL): malformed or unsupported");
+  const std::string ext = extension(path);
+  if (ext == ".off") {
+    const OffData off = read_off(path);
+    OpenMesh::IO::ImporterT<Poly> importer(mesh);
+    importer.prepare();
+    for (const auto& p : off.vertices) importer.add_vertex(OpenMesh::Vec3d(p[0], p[1], p[2]));
+    OpenMesh::IO::BaseImporter::VHandles corners;
+    for (const auto& f : off.faces) {
+      corners.clear();
+      for (unsigned i : f) corners.push_back(OpenMesh::VertexHandle(static_cast<int>(i)));
+      importer.add_face(corners);  // a face OpenMesh cannot attach gets copies of its vertices
+    }
+    importer.finish();
+  } else {
+    if (ext == ".ply") {
+      check_ply_header(path);  // what OpenMesh's reader needs of the header
+      check_ply(path);         // and of the data: OpenMesh loops on an ascii value that is not one
+    }
+    if (ext == ".obj") check_obj(path);
+    OpenMesh::IO::Options options;
+    if (!OpenMesh::IO::read_mesh(mesh, path.string(), options))
+      throw Error(FileLoc(path),
+                  "cannot read as a mesh (OBJ, OFF, PLY or STL): malformed or unsupported");
+  }
   // OpenMesh's readers are lenient: a truncated or garbled file reads as a mesh with
   // vertices and no faces. Such a file is not a mesh Fabrica can use.
   if (mesh.n_faces() == 0)
     throw Error(FileLoc(path), "no faces read (" + std::to_string(mesh.n_vertices()) +
                                    " vertices): malformed, or not a mesh");
+}
+
+}  // namespace
+
+MeshInfo read_mesh_info(const fs::path& path) {
+  Poly mesh;
+  load_poly(path, mesh);
   MeshInfo info;
   info.vertices = mesh.n_vertices();
   info.faces = mesh.n_faces();
@@ -341,18 +380,8 @@ MeshInfo read_mesh_info(const fs::path& path) {
 }
 
 Mesh read_mesh(const fs::path& path, MeshRepairs* repairs) {
-  check_for_openmesh(path);
-  using Poly = OpenMesh::PolyMesh_ArrayKernelT<>;
   Poly in;
-  omerr().disable();
-  omlog().disable();
-  OpenMesh::IO::Options options;
-  if (!OpenMesh::IO::read_mesh(in, path.string(), options))
-    throw Error(FileLoc(path),
-                "cannot read as a mesh (OBJ, OFF, PLY or STL): malformed or unsupported");
-  if (in.n_faces() == 0)
-    throw Error(FileLoc(path), "no faces read (" + std::to_string(in.n_vertices()) +
-                                   " vertices): malformed, or not a mesh");
+  load_poly(path, in);
   if (extension(path) == ".obj") {
     const long long listed = obj_declared_faces(path);
     if (listed > static_cast<long long>(in.n_faces()))

@@ -202,10 +202,17 @@ TEST(ReadMesh, RefusesBadMeshesInOneLine) {
                  ":4: vertex 1 has a non-finite coordinate");
   expect_refused("short.off", "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n",
                  "declares 3 faces but 2 follow");
-  // OpenMesh reads faces by words: a face colour became a face of 255 corners, silently, and a
-  // long number after the corners a count it looped on (a fuzzer's find).
-  expect_refused("colour.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 255 0 0\n3 0 2 3\n",
-                 ":7: face 0 has more than its 3 corners on its line");
+  // A face colour has at most four numbers: more after the corners is not OFF (a fuzzer's find:
+  // OpenMesh's reader took a long number there for the next face's count and looped on it).
+  expect_refused("colour.off",
+                 "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 255 0 0 0 7\n3 0 2 3\n",
+                 ":7: face 0 has 5 numbers after its 3 corners");
+  expect_refused("word.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 two\n",
+                 ":6: \"two\" is not a number");
+  expect_refused("corner.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n",
+                 ":6: face 0: corner 2 is not a vertex index in [0, 3)");
+  expect_refused("w0.off", "4OFF\n3 1 0\n0 0 0 1\n1 0 0 0\n0 1 0 1\n3 0 1 2\n",
+                 ":4: vertex 1 has a non-finite coordinate");
   expect_refused("flat.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n",
                  "no triangle with an area");
   // Two triangles crossing an edge the same way: one of them is wound the wrong way round.
@@ -215,6 +222,56 @@ TEST(ReadMesh, RefusesBadMeshesInOneLine) {
   expect_refused("fin.off",
                  "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n",
                  "not a manifold");
+}
+
+// Geomview's OFF as it is written in the wild: comments anywhere, face colours after the corners
+// (OpenMesh's own reader took both for data), the counts on the header line or no header
+// keyword at all, homogeneous 4OFF, and the vertex extras of COFF and NOFF.
+TEST(ReadMesh, ReadsOffWithCommentsColoursAndEveryHeader) {
+  const std::string tetra_faces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"comments.off",
+       "# a tetrahedron\nOFF # the keyword\n# counts\n4 4 6\n0 0 0 # origin\n"
+       "1 0 0\n\n0 1 0\n# last vertex\n0 0 1\n# faces\n" +
+           tetra_faces + "# the end\n"},
+      {"colours.off",
+       "OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1 255 0 0\n"
+       "3 0 1 3 0.5 0.5 0.5 1\n3 0 3 2 7\n3 1 2 3\n"},
+      {"counts.off", "OFF 4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" + tetra_faces},
+      {"nokeyword.off", "4 4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" + tetra_faces},
+      {"homogeneous.off", "4OFF\n4 4 6\n0 0 0 1\n2 0 0 2\n0 0.5 0 0.5\n0 0 -1 -1\n" + tetra_faces},
+      {"coloured.off",
+       "CNOFF\n4 4 6\n0 0 0 0 0 -1 1 0 0 1\n1 0 0 0 0 -1 1 0 0 1\n"
+       "0 1 0 0 0 -1 1 0 0 1\n0 0 1 0 0 1 1 0 0 1\n" +
+           tetra_faces},
+  };
+  for (const auto& [name, text] : files) {
+    const fs::path f = temp(name);
+    std::ofstream(f) << text;
+    const Mesh m = read_mesh(f);
+    EXPECT_EQ(m.vertices.size(), 4u) << name;
+    ASSERT_EQ(m.triangles.size(), 4u) << name;
+    EXPECT_EQ(m.vertices[1], glm::vec3(1, 0, 0)) << name;
+    EXPECT_EQ(m.vertices[3], glm::vec3(0, 0, 1)) << name;
+    EXPECT_EQ(m.triangles[3], (std::array<std::uint32_t, 3>{1, 2, 3})) << name;
+    EXPECT_NEAR(m.area(), 1.5 + std::sqrt(3.0) / 2, 1e-6) << name;
+    fs::remove(f);
+  }
+}
+
+// CGAL's demo data: a pentagonal prism whose every face carries a colour (OpenMesh's reader made
+// it one face) and a cube of two triangles and five quads between comment lines.
+TEST(ReadMesh, ReadsCgalDemoOffWithColoursAndComments) {
+  MeshRepairs r;
+  const Mesh prism = read_mesh(fs::path(FABRICA_CGAL_MESHES) / "quint_tris.off", &r);
+  EXPECT_EQ(prism.vertices.size(), 12u);
+  EXPECT_EQ(prism.triangles.size(), 20u);
+  EXPECT_EQ(r.unused_vertices, 0u);
+  const Mesh cube = read_mesh(fs::path(FABRICA_CGAL_MESHES) / "cube_poly.off", &r);
+  EXPECT_EQ(cube.vertices.size(), 8u);
+  EXPECT_EQ(cube.triangles.size(), 12u);
+  EXPECT_EQ(r.polygons_split, 5u);
+  EXPECT_NEAR(cube.area(), 24.0, 1e-9);  // a cube of side 2
 }
 
 TEST(ReadMesh, RepairsPolygonsDegenerateAndRepeatedTriangles) {

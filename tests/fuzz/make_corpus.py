@@ -143,6 +143,11 @@ put("mesh", "tetra.obj", "\x00# tetrahedron\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\
 put("mesh", "quads.obj", "\x00v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1 4//1\n")
 put("mesh", "cube.off", "\x01OFF\n8 6 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
     "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n")
+put("mesh", "coloured.off", "\x01# Geomview OFF\nCOFF 4 4 6 # counts on the header line\n0 0 0 1 0 0 1\n"
+    "1 0 0 0 1 0 1\n0 1 0 0 0 1 1\n# the last vertex\n0 0 1 0.5 0.5 0.5 1\n3 0 2 1 255 0 0\n"
+    "3 0 1 3 0.5 0.5 0.5 1\n3 0 3 2 7\n3 1 2 3\n")
+put("mesh", "homogeneous.off", "\x014OFF\n4 4\n0 0 0 1\n2 0 0 2\n0 0.5 0 0.5\n0 0 -1 -1\n"
+    "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
 put("mesh", "tetra.ply", "\x02ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
     "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n"
     "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
