@@ -45,7 +45,7 @@ int main(int argc, char** argv) try {
     else if (a == "--height")
       h = v;
   }
-  const Scene scene = load_scene(argv[1]);
+  Scene scene = load_scene(argv[1]);
   SceneVolumes volumes;
   std::vector<PointSet> points;
   Bounds bounds;
@@ -57,8 +57,10 @@ int main(int argc, char** argv) try {
   }
   const Camera camera = frame(scene.camera.view.value_or(AnatomicalView::left), bounds,
                               double(w) / h, scene.camera.projection, scene.camera.fov_deg);
+  const Nesting nested = nesting(points);
+  apply_interest(scene, nested);
   std::vector<ViewDisks> layers;
-  for (std::size_t n : drawing_order(scene, nesting(points)))
+  for (std::size_t n : drawing_order(scene, nested))
     layers.push_back(classify(points[n], camera, {w, h},
                               disk_params(scene.objects[n], world_light(scene.light, camera)),
                               static_cast<int>(n)));

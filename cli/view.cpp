@@ -84,6 +84,7 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
   }
   v.light = world_light(scene.light, camera);
   v.nested = nesting(v.points);
+  apply_interest(scene, v.nested);  // opacities from the degrees of interest, level by level
   v.order = drawing_order(scene, v.nested);
   for (std::size_t n : v.order)
     v.layers.push_back(classify(v.points[n], camera, viewport,
@@ -98,6 +99,12 @@ void print_layers(const PreparedView& v) {
     for (std::size_t j = 0; j < v.scene.objects.size(); ++j)
       if (k < v.nested.size() && j < v.nested[k].size() && v.nested[k][j])
         inside += (inside.empty() ? "  inside " : ", ") + v.scene.objects[j].name;
+    if (v.scene.objects[k].interest) {  // the opacity apply_interest() gave it
+      char buf[80];
+      std::snprintf(buf, sizeof buf, "  opacity %.3g from interest %.3g",
+                    v.scene.objects[k].opacity, *v.scene.objects[k].interest);
+      inside += buf;
+    }
     std::printf(
         "  %-24s %8zu points  %8zu occluders  %7zu silhouettes (%zu visible)  %8zu halftone%s\n",
         v.scene.objects[k].name.c_str(), v.points[k].size(), v.layers[n].occluders.size(),

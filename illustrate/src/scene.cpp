@@ -9,6 +9,7 @@
 #include <fstream>
 #include <glm/geometric.hpp>
 #include <initializer_list>
+#include <map>
 #include <sstream>
 
 #include "fabrica/illustrate/errors.h"
@@ -165,7 +166,7 @@ class Reader {
 
 ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index) {
   r.only({"name", "source", "labels", "threshold", "role", "style", "shading", "color", "opacity",
-          "scale", "silhouette", "halftone", "shade", "noise"});
+          "interest", "scale", "silhouette", "halftone", "shade", "noise"});
   ObjectSpec o;
   o.name = r.text("name").value_or("object" + std::to_string(index + 1));
   auto source = r.text("source");
@@ -207,6 +208,7 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
       r.choice("shading", o.shading, {"standard", "halftone", "cool-warm", "discrete", "none"});
   o.color = r.color("color", o.color);
   o.opacity = r.number("opacity", o.opacity, 0, 1);
+  if (r.node("interest")) o.interest = r.number("interest", 1, 0, 1, true);
   o.scale = r.number("scale", o.scale, 0, INFINITY, true);
   if (const toml::table* t = r.subtable("silhouette")) {
     Reader s(r.file(), *t, "silhouette");
@@ -267,8 +269,9 @@ void apply_role(ObjectSpec& o) {
 bool ObjectSpec::operator==(const ObjectSpec& o) const {
   return name == o.name && source == o.source && labels == o.labels && threshold == o.threshold &&
          role == o.role && style == o.style && shading == o.shading && color == o.color &&
-         opacity == o.opacity && scale == o.scale && silhouette == o.silhouette &&
-         halftone == o.halftone && shade == o.shade && noise == o.noise;
+         opacity == o.opacity && interest == o.interest && scale == o.scale &&
+         silhouette == o.silhouette && halftone == o.halftone && shade == o.shade &&
+         noise == o.noise;
 }
 
 bool Scene::operator==(const Scene& o) const {
@@ -443,6 +446,20 @@ std::vector<std::size_t> drawing_order(const Scene& scene, const Nesting& nested
   return composition_order(opacity, nested);
 }
 
+void apply_interest(Scene& scene, const Nesting& nested) {
+  const std::size_t n = scene.objects.size();
+  std::vector<std::size_t> depth(n, 0);
+  for (std::size_t i = 0; i < n && i < nested.size(); ++i)
+    for (std::size_t j = 0; j < n && j < nested[i].size(); ++j) depth[i] += nested[i][j];
+  std::map<std::size_t, double> highest;  // by level
+  for (std::size_t i = 0; i < n; ++i)
+    if (const auto& d = scene.objects[i].interest)
+      highest[depth[i]] = std::max(highest[depth[i]], *d);
+  for (std::size_t i = 0; i < n; ++i)
+    if (const auto& d = scene.objects[i].interest)
+      scene.objects[i].opacity *= *d / highest[depth[i]];
+}
+
 Scene load_scene(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(FileLoc(path), "cannot open scene file");
@@ -508,6 +525,7 @@ std::string save_scene(const Scene& scene) {
     t.insert("shading", o.shading);
     t.insert("color", format_color(o.color));
     t.insert("opacity", o.opacity);
+    if (o.interest) t.insert("interest", *o.interest);
     t.insert("scale", o.scale);
     t.insert("silhouette", toml::table{{"threshold", o.silhouette.threshold},
                                        {"scale", o.silhouette.scale},

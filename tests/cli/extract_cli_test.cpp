@@ -215,6 +215,35 @@ TEST(RenderCli, TheContainerSceneFindsItsNestingFromTheSurfaces) {
   fs::remove(png);
 }
 
+// The degree of interest on real data: the three deep structures of scenes/interest.toml are
+// found at one nesting level (inside the brain, none inside another), so each is drawn with its
+// interest over the hippocampus's as its opacity, and the translucent ones more opaque first.
+TEST(RenderCli, TheInterestSceneGetsItsOpacitiesFromTheNesting) {
+  fs::path png = temp("interest.png");
+  ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/interest.toml", "--width", "320",
+                         "--height", "240", "-o", png.string()},
+                        kGlChildEnv);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<std::string> rows;
+  std::istringstream lines(r.out);
+  for (std::string l; std::getline(lines, l);)
+    if (l.rfind("  ", 0) == 0) rows.push_back(l);
+  ASSERT_EQ(rows.size(), 4u) << r.out;
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"hippocampus", "inside brain  opacity 1 from interest 1"},
+      {"thalamus", "inside brain  opacity 0.6 from interest 0.6"},
+      {"caudate", "inside brain  opacity 0.3 from interest 0.3"},
+      {"brain", ""}};
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(rows[k].substr(2, expected[k].first.size()), expected[k].first) << r.out;
+    if (!expected[k].second.empty()) {
+      EXPECT_NE(rows[k].find(expected[k].second), std::string::npos) << rows[k];
+    }
+  }
+  EXPECT_EQ(rows[3].find("opacity"), std::string::npos) << rows[3];  // no interest: unchanged
+  fs::remove(png);
+}
+
 TEST(RenderCli, AnExrHasEveryLayerAsOpenExrsOwnToolReadsIt) {
   fs::path exr = temp("brain.exr");
   ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "--width", "320",

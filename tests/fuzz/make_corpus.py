@@ -56,6 +56,7 @@ source = "/usr/share/mricron/templates/aal.nii.gz"
 labels = ["Hippocampus_L", 38]
 role = "focus"
 style = "points"
+interest = 0.75
 """)
 put("scene", "threshold.toml", """[[object]]
 source = "/usr/share/mricron/templates/ch2bet.nii.gz"

@@ -2,8 +2,10 @@
 
 #include <fstream>
 
+#include "fabrica/illustrate/disks.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/scene.h"
+#include "sphere_points.h"
 
 namespace fabrica {
 namespace {
@@ -199,6 +201,52 @@ TEST_F(SceneTest, AnOrderOverridesTheComputedOne) {
       scene_path() + ":1:9: \"order\": does not list object \"vessel\" (list every object once)");
   EXPECT_EQ(error_of("order = 3\n" + objects),
             scene_path() + ":1:9: \"order\": must be an array of object names");
+}
+
+// The degree of interest: read, range-checked and saved; drawn, it scales each object's opacity
+// by its interest over the highest of its nesting level.
+TEST_F(SceneTest, InterestSetsOpacitiesLevelByLevel) {
+  const std::string src = "source = \"data/atlas.nii.gz\"\n";
+  // A skin (no interest) around two organs side by side, one holding a small core.
+  Scene s = parse("[[object]]\nname = \"skin\"\nrole = \"container\"\n" + src +
+                  "[[object]]\nname = \"heart\"\ninterest = 1\n" + src +
+                  "[[object]]\nname = \"lung\"\ninterest = 0.4\nopacity = 0.9\n" + src +
+                  "[[object]]\nname = \"core\"\ninterest = 0.1\nopacity = 0.8\n" + src);
+  ASSERT_EQ(s.objects.size(), 4u);
+  EXPECT_FALSE(s.objects[0].interest);
+  EXPECT_EQ(s.objects[2].interest, 0.4);
+  EXPECT_EQ(parse_scene(save_scene(s), dir_ / "s.toml"), s);
+  EXPECT_EQ(error_of("[[object]]\n" + src + "interest = 0\n"),
+            scene_path() + ":3:12: \"interest\": must be in (0, 1], got 0");
+  EXPECT_EQ(error_of("[[object]]\n" + src + "interest = 1.5\n"),
+            scene_path() + ":3:12: \"interest\": must be in (0, 1], got 1.5");
+
+  // The nesting from the geometry: organs inside the skin, the core inside the lung.
+  std::vector<PointSet> points;
+  points.push_back(test::fibonacci_sphere({0, 0, 0}, 60, 6000));
+  points.push_back(test::fibonacci_sphere({-25, 0, 0}, 20, 2000));
+  points.push_back(test::fibonacci_sphere({25, 0, 0}, 20, 2000));
+  points.push_back(test::fibonacci_sphere({25, 3, 0}, 6, 400));
+  const Nesting nested = nesting(points);
+  ASSERT_TRUE(nested[1][0] && nested[2][0] && nested[3][2] && nested[3][0]);
+  ASSERT_FALSE(nested[1][2] || nested[2][1] || nested[3][1]);
+  Scene drawn = s;
+  apply_interest(drawn, nested);
+  EXPECT_DOUBLE_EQ(drawn.objects[0].opacity, 0.25);       // no interest: as it was
+  EXPECT_DOUBLE_EQ(drawn.objects[1].opacity, 1.0);        // the most interesting of its level
+  EXPECT_DOUBLE_EQ(drawn.objects[2].opacity, 0.9 * 0.4);  // 0.4 of the heart's interest
+  EXPECT_DOUBLE_EQ(drawn.objects[3].opacity, 0.8);        // alone at its level
+  // Drawn opaque first, then the translucent ones in to out: the core, the lung, the skin.
+  EXPECT_EQ(drawing_order(drawn, nested), (std::vector<std::size_t>{1, 3, 2, 0}));
+  // Were the heart inside the lung, the lung would be alone at its level and keep its opacity,
+  // and the core would share the heart's level (both inside the skin and the lung).
+  Nesting heart_in_lung = nested;
+  heart_in_lung[1][2] = true;
+  Scene apart = s;
+  apply_interest(apart, heart_in_lung);
+  EXPECT_DOUBLE_EQ(apart.objects[1].opacity, 1.0);
+  EXPECT_DOUBLE_EQ(apart.objects[2].opacity, 0.9);
+  EXPECT_DOUBLE_EQ(apart.objects[3].opacity, 0.8 * 0.1);
 }
 
 TEST_F(SceneTest, StringsFromTheSceneStayStringsWhenSaved) {

@@ -89,7 +89,11 @@ struct ObjectSpec {
   std::string shading = "halftone";  // standard | halftone | cool-warm | discrete | none
   glm::vec4 color{0.8f, 0.8f, 0.8f, 1};
   double opacity = 1.0;  // [0, 1]
-  double scale = 1.0;    // S_all > 0
+  // Degree of interest (doi) in (0, 1], or none: scales the opacity by the interest relative to
+  // the most interesting object at the same nesting level when the scene is drawn
+  // (apply_interest()).
+  std::optional<double> interest;
+  double scale = 1.0;  // S_all > 0
   SilhouetteSpec silhouette;
   HalftoneSpec halftone;
   ShadeSpec shade;
@@ -118,6 +122,16 @@ Scene load_scene(const std::filesystem::path& path);
 // The order to draw the scene's objects in: the scene's `order` when it gives one, else
 // composition_order() of the objects' opacities (opacity times colour alpha) and `nested`.
 std::vector<std::size_t> drawing_order(const Scene& scene, const Nesting& nested);
+
+// The 2006 paper's degree of interest (Section 2.3: "objects that lie within the same nesting
+// level from the viewer are given transparencies inversely proportional to their degree of
+// interest"). Objects at the same nesting level are those enclosed by as many objects (`nested`
+// as nesting() gives it, in scene order). Each object with an `interest` has its opacity
+// multiplied by its interest over the highest interest among the objects of its level that
+// have one: the most interesting keeps its opacity, the others grow more transparent as their
+// interest falls. Objects without an interest are left as they are. Call it once, before
+// drawing_order() and disk_params().
+void apply_interest(Scene& scene, const Nesting& nested);
 
 // Width and height in mm of A5, A4, A3, A2, letter or legal, portrait, or with "-landscape"
 // appended; nullopt for another name.
