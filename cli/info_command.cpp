@@ -19,7 +19,7 @@ namespace {
 
 constexpr const char* kHelp = R"(usage: fabrica info FILE [--labels-file TABLE]
 
-Prints what FILE holds. Volumes (NIfTI, NRRD, MetaImage, a DICOM folder): size, spacing,
+Prints what FILE holds. Volumes (NIfTI, NRRD, MetaImage, INRIMAGE, a DICOM folder): size, spacing,
 origin, orientation, value range, and for label images every label present with its voxel
 count and name. Point sets (PLY): point count, bounds, spacing and provenance. Meshes
 (OBJ, OFF, STL, PLY with faces): vertex, face and edge counts and bounds.

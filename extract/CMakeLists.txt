@@ -2,7 +2,8 @@
 # OpenMesh; their headers stay in src/volume_io.cpp and src/mesh_io.cpp.
 find_package(ZLIB REQUIRED)
 find_package(OpenMesh REQUIRED)
-# CGAL (Debian's libcgal-dev, header-only) in src/resample.cpp only.
+# CGAL (Debian's libcgal-dev, header-only) in src/resample.cpp, src/point_cloud.cpp and
+# src/inr.cpp (its ImageIO, with zlib).
 find_package(CGAL REQUIRED)
 find_package(Eigen3 3.1 REQUIRED)  # CGAL's jet fitting (src/point_cloud.cpp)
 include(CGAL_Eigen3_support)
@@ -12,6 +13,7 @@ find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITK
 
 add_library(fabrica_extract
   src/grid.cpp
+  src/inr.cpp
   src/isosurface.cpp
   src/label_table.cpp
   src/mesh_io.cpp

@@ -32,20 +32,24 @@ add_executable(fabrica_extract_tests
   extract/subsample_test.cpp
   extract/mesh_test.cpp
   extract/point_cloud_test.cpp
+  extract/inr_test.cpp
 )
 target_include_directories(fabrica_extract_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
-target_link_libraries(fabrica_extract_tests PRIVATE fabrica::extract ${ITK_LIBRARIES} GTest::gtest_main)
+find_package(ZLIB REQUIRED)  # inr_test.cpp writes and reads gzipped INRIMAGE files itself
+target_link_libraries(fabrica_extract_tests PRIVATE fabrica::extract ${ITK_LIBRARIES} ZLIB::ZLIB
+  GTest::gtest_main)
 # CGAL's demo data (Debian's libcgal-demo) holds anatomical meshes in a tarball: the ones the
 # tests use are unpacked into the build tree when it is configured.
 set(FABRICA_CGAL_DATA "/usr/share/doc/libcgal-demo/data.tar.gz" CACHE FILEPATH "CGAL's demo data")
 set(FABRICA_CGAL_MESHES "${CMAKE_CURRENT_BINARY_DIR}/cgal-data/data/meshes")
-if(EXISTS "${FABRICA_CGAL_DATA}" AND NOT EXISTS "${FABRICA_CGAL_MESHES}/cube_poly.off")
+set(FABRICA_CGAL_IMAGES "${CMAKE_CURRENT_BINARY_DIR}/cgal-data/data/images")
+if(EXISTS "${FABRICA_CGAL_DATA}" AND NOT EXISTS "${FABRICA_CGAL_IMAGES}/liver.inr.gz")
   file(ARCHIVE_EXTRACT INPUT "${FABRICA_CGAL_DATA}" DESTINATION "${CMAKE_CURRENT_BINARY_DIR}/cgal-data"
     PATTERNS data/meshes/femur.off data/meshes/bones.off data/meshes/head.off
-    data/meshes/quint_tris.off data/meshes/cube_poly.off)
+    data/meshes/quint_tris.off data/meshes/cube_poly.off data/images/liver.inr.gz)
 endif()
 target_compile_definitions(fabrica_extract_tests PRIVATE FABRICA_AAL="${FABRICA_AAL}"
-  FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}")
+  FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}" FABRICA_CGAL_IMAGES="${FABRICA_CGAL_IMAGES}")
 fabrica_module(fabrica_extract_tests)
 gtest_discover_tests(fabrica_extract_tests DISCOVERY_TIMEOUT 60)
 
@@ -58,7 +62,7 @@ add_executable(fabrica_cli_tests
 )
 target_link_libraries(fabrica_cli_tests PRIVATE fabrica::illustrate PNG::PNG GTest::gtest_main)
 target_compile_definitions(fabrica_cli_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>" FABRICA_AAL="${FABRICA_AAL}"
-  FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}"
+  FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}" FABRICA_CGAL_IMAGES="${FABRICA_CGAL_IMAGES}"
   FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes")
 add_dependencies(fabrica_cli_tests fabrica)
 fabrica_module(fabrica_cli_tests)

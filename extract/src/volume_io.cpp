@@ -24,8 +24,10 @@
 
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
+#include "inr.h"
 #include "memory.h"
 #include "nifti_check.h"
+#include "quiet_stderr.h"
 
 namespace fabrica {
 namespace fs = std::filesystem;
@@ -42,29 +44,7 @@ void register_io() {
   });
 }
 
-// Third-party readers (niftilib, GDCM) print to stderr on their own; Fabrica reports one line
-// of its own instead, so their chatter is held back while a file is read.
-class QuietStderr {
- public:
-  QuietStderr() {
-    std::fflush(stderr);
-    saved_ = ::dup(2);
-    if (std::FILE* null = std::fopen("/dev/null", "w")) {
-      ::dup2(::fileno(null), 2);
-      std::fclose(null);
-    }
-  }
-  ~QuietStderr() {
-    std::fflush(stderr);
-    if (saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
-    }
-  }
-
- private:
-  int saved_ = -1;
-};
+using detail::QuietStderr;
 
 bool is_dicom_folder(const fs::path& p) {
   std::error_code ec;
@@ -289,7 +269,8 @@ Header read_header(const fs::path& path) {
       io = itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
       if (!io)
         throw Error(FileLoc(path),
-                    "not an image file Fabrica can read (NIfTI, NRRD, MetaImage, DICOM folder)");
+                    "not an image file Fabrica can read (NIfTI, NRRD, MetaImage, INRIMAGE, DICOM "
+                    "folder)");
       io->SetFileName(path.string());
       io->ReadImageInformation();
       dims = io->GetNumberOfDimensions();
@@ -516,6 +497,7 @@ std::int64_t max_voxels() {
 }
 
 ImageInfo read_image_info(const fs::path& path) {
+  if (detail::is_inr(path)) return detail::read_inr_info(path);
   Header h = read_header(path);
   ImageInfo info;
   info.path = path;
@@ -527,6 +509,7 @@ ImageInfo read_image_info(const fs::path& path) {
 }
 
 LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) {
+  if (detail::is_inr(path)) return detail::read_inr_labels(path, options);
   Header h = read_header(path);
   LabelVolume v;
   v.path = path;
@@ -561,6 +544,7 @@ LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) 
 }
 
 IntensityVolume read_intensity_volume(const fs::path& path, const ReadOptions& options) {
+  if (detail::is_inr(path)) return detail::read_inr_intensities(path, options);
   Header h = read_header(path);
   IntensityVolume v;
   v.path = path;

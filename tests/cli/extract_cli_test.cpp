@@ -192,6 +192,15 @@ TEST(RenderCli, TheDefaultSceneRendersToAPng) {
   fs::remove(png);
 }
 
+// The lines fabrica render prints for its layers, one an object, in drawing order.
+std::vector<std::string> layer_rows(const std::string& out) {
+  std::vector<std::string> rows;
+  std::istringstream lines(out);
+  for (std::string l; std::getline(lines, l);)
+    if (l.rfind("  ", 0) == 0) rows.push_back(l);
+  return rows;
+}
+
 // The nesting found from the surfaces on real data: the deep AAL structures of
 // scenes/container.toml lie inside ch2bet's brain mask, the mask inside none of them; the
 // translucent ones are drawn in to out, after the opaque focus.
@@ -201,10 +210,7 @@ TEST(RenderCli, TheContainerSceneFindsItsNestingFromTheSurfaces) {
                          "--height", "240", "-o", png.string()},
                         kGlChildEnv);
   ASSERT_EQ(r.code, 0) << r.err;
-  std::vector<std::string> rows;
-  std::istringstream lines(r.out);
-  for (std::string l; std::getline(lines, l);)
-    if (l.rfind("  ", 0) == 0) rows.push_back(l);
+  const std::vector<std::string> rows = layer_rows(r.out);
   ASSERT_EQ(rows.size(), 4u) << r.out;
   const std::vector<std::string> order = {"hippocampus", "thalamus", "caudate", "brain"};
   for (std::size_t k = 0; k < 4; ++k) {
@@ -224,10 +230,7 @@ TEST(RenderCli, TheInterestSceneGetsItsOpacitiesFromTheNesting) {
                          "--height", "240", "-o", png.string()},
                         kGlChildEnv);
   ASSERT_EQ(r.code, 0) << r.err;
-  std::vector<std::string> rows;
-  std::istringstream lines(r.out);
-  for (std::string l; std::getline(lines, l);)
-    if (l.rfind("  ", 0) == 0) rows.push_back(l);
+  const std::vector<std::string> rows = layer_rows(r.out);
   ASSERT_EQ(rows.size(), 4u) << r.out;
   const std::vector<std::pair<std::string, std::string>> expected = {
       {"hippocampus", "inside brain  opacity 1 from interest 1"},
@@ -241,6 +244,35 @@ TEST(RenderCli, TheInterestSceneGetsItsOpacitiesFromTheNesting) {
     }
   }
   EXPECT_EQ(rows[3].find("opacity"), std::string::npos) << rows[3];  // no interest: unchanged
+  fs::remove(png);
+}
+
+// CGAL's demo liver, an INRIMAGE, through extract and render: scenes/liver.toml (its source
+// pointed at this build's unpacked copy) draws its three structures, the focus halftoned.
+TEST(RenderCli, TheLiverSceneDrawsCgalsInrimage) {
+  std::ifstream in(FABRICA_SCENES "/liver.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string scene = text.str();
+  const std::string from = "../build/tests/cgal-data/data/images/liver.inr.gz";
+  const std::string to = FABRICA_CGAL_IMAGES "/liver.inr.gz";
+  int replaced = 0;
+  for (std::size_t at; (at = scene.find(from)) != std::string::npos; ++replaced)
+    scene.replace(at, from.size(), to);
+  ASSERT_EQ(replaced, 3);
+  const fs::path toml = temp("liver.toml"), png = temp("liver.png");
+  std::ofstream(toml) << scene;
+  ProcessResult r = run({FABRICA_BIN, "render", toml.string(), "--width", "320", "--height", "240",
+                         "-o", png.string()},
+                        kGlChildEnv);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> rows = layer_rows(r.out);
+  ASSERT_EQ(rows.size(), 3u) << r.out;
+  EXPECT_EQ(rows[0].substr(2, 12), "structure 85") << r.out;  // the opaque focus first
+  EXPECT_EQ(rows[2].substr(2, 5), "liver") << r.out;
+  EXPECT_EQ(rows[0].find(" 0 halftone"), std::string::npos) << rows[0];
+  EXPECT_GT(fs::file_size(png), 1000u);
+  fs::remove(toml);
   fs::remove(png);
 }
 

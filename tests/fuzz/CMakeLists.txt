@@ -37,6 +37,7 @@ fabrica_fuzzer(scene LIBS fabrica::illustrate INPUTS ${PROJECT_SOURCE_DIR}/scene
 fabrica_fuzzer(ply LIBS fabrica::illustrate)
 fabrica_fuzzer(label_table LIBS fabrica::extract)
 fabrica_fuzzer(volume LIBS fabrica::extract)
+fabrica_fuzzer(inr LIBS fabrica::extract)
 fabrica_fuzzer(mesh LIBS fabrica::extract)
 fabrica_fuzzer(point_cloud LIBS fabrica::extract)
 find_package(LibXml2 REQUIRED)

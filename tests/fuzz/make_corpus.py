@@ -138,6 +138,25 @@ put("volume", "ct.nrrd", b"\x06" + b"NRRD0004\ntype: float\ndimension: 3\nsizes:
 put("volume", "ct.mha", b"\x87" + b"ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_FLOAT\n"
     b"ElementDataFile = LOCAL\n" + ct)
 
+
+def inr(fields, data):
+    """An INRIMAGE-4 file as CGAL writes one: the header padded to 256 bytes, then the data."""
+    h = "#INRIMAGE-4#{\n" + fields
+    h += "\n" * (252 - len(h)) + "##}\n"
+    return h.encode() + data
+
+
+# INRIMAGE: the first byte picks .inr (even) or .inr.gz (odd), labels or intensities (bit 1).
+inr_fields = "XDIM=4\nYDIM=4\nZDIM=4\nVDIM=1\nTYPE={}\nPIXSIZE={} bits\nSCALE=2**0\nCPU={}\nVX=1\nVY=1\nVZ=2.5\n"
+put("inr", "labels.inr", b"\x00" + inr(inr_fields.format("unsigned fixed", 8, "decm"), labels))
+put("inr", "labels.inr.gz", b"\x01" + gzip.compress(inr(inr_fields.format("unsigned fixed", 8, "decm") +
+    "TX=-10\nTY=5.5\nTZ=0\n", labels), mtime=0))
+put("inr", "labels16.inr", b"\x00" + inr(inr_fields.format("signed fixed", 16, "sun"),
+    b"".join(struct.pack(">h", v) for v in labels)))
+put("inr", "ct.inr", b"\x02" + inr(inr_fields.format("float", 32, "pc"), ct))
+put("inr", "ct64.inr.gz", b"\x83" + gzip.compress(inr(inr_fields.format("float", 64, "sgi"),
+    b"".join(struct.pack(">d", v) for v in [-1000.0] * 30 + [400.0] * 4 + [-1000.0] * 30)), mtime=0))
+
 # Meshes: the first byte picks the format (0 .obj, 1 .off, 2 .ply, 3 .stl).
 put("mesh", "tetra.obj", "\x00# tetrahedron\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
     "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")

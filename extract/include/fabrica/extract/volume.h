@@ -66,7 +66,8 @@ struct IntensityVolume {
 };
 
 // Reads with ITK: NIfTI (.nii, .nii.gz), NRRD (.nrrd, .seg.nrrd), MetaImage (.mha, .mhd),
-// or a folder holding one DICOM series. Throws Error naming the file and the problem for a
+// or a folder holding one DICOM series; with CGAL's ImageIO: INRIMAGE (.inr, .inr.gz), whose
+// axes, having no orientation, are taken as RAS. Throws Error naming the file and the problem for a
 // missing or unreadable file, an image that is not 3D, one too large for this machine, a
 // multi-component image, and (labels) non-integral or NaN values.
 struct ReadOptions {
