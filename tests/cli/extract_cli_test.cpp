@@ -13,6 +13,22 @@ namespace fabrica::test {
 namespace {
 namespace fs = std::filesystem;
 
+// fabrica render of a scene at 320 x 240 into `png`.
+ProcessResult render_small(const std::string& scene, const fs::path& png) {
+  return run(
+      {FABRICA_BIN, "render", scene, "--width", "320", "--height", "240", "-o", png.string()},
+      kGlChildEnv);
+}
+
+// The lines fabrica render prints for its layers, one an object, in drawing order.
+std::vector<std::string> layer_rows(const std::string& out) {
+  std::vector<std::string> rows;
+  std::istringstream lines(out);
+  for (std::string l; std::getline(lines, l);)
+    if (l.rfind("  ", 0) == 0) rows.push_back(l);
+  return rows;
+}
+
 fs::path temp(const std::string& name) {
   fs::path d =
       fs::temp_directory_path() / ("fabrica_cli_" + std::to_string(::getpid()) + "_" + name);
@@ -179,9 +195,7 @@ namespace {
 
 TEST(RenderCli, TheDefaultSceneRendersToAPng) {
   fs::path png = temp("brain.png");
-  ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "--width", "320",
-                         "--height", "240", "-o", png.string()},
-                        kGlChildEnv);
+  ProcessResult r = render_small(FABRICA_SCENES "/brain.toml", png);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("hippocampus"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("320 x 240"), std::string::npos) << r.out;
@@ -192,23 +206,12 @@ TEST(RenderCli, TheDefaultSceneRendersToAPng) {
   fs::remove(png);
 }
 
-// The lines fabrica render prints for its layers, one an object, in drawing order.
-std::vector<std::string> layer_rows(const std::string& out) {
-  std::vector<std::string> rows;
-  std::istringstream lines(out);
-  for (std::string l; std::getline(lines, l);)
-    if (l.rfind("  ", 0) == 0) rows.push_back(l);
-  return rows;
-}
-
 // The nesting found from the surfaces on real data: the deep AAL structures of
 // scenes/container.toml lie inside ch2bet's brain mask, the mask inside none of them; the
 // translucent ones are drawn in to out, after the opaque focus.
 TEST(RenderCli, TheContainerSceneFindsItsNestingFromTheSurfaces) {
   fs::path png = temp("container.png");
-  ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/container.toml", "--width", "320",
-                         "--height", "240", "-o", png.string()},
-                        kGlChildEnv);
+  ProcessResult r = render_small(FABRICA_SCENES "/container.toml", png);
   ASSERT_EQ(r.code, 0) << r.err;
   const std::vector<std::string> rows = layer_rows(r.out);
   ASSERT_EQ(rows.size(), 4u) << r.out;
@@ -226,9 +229,7 @@ TEST(RenderCli, TheContainerSceneFindsItsNestingFromTheSurfaces) {
 // interest over the hippocampus's as its opacity, and the translucent ones more opaque first.
 TEST(RenderCli, TheInterestSceneGetsItsOpacitiesFromTheNesting) {
   fs::path png = temp("interest.png");
-  ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/interest.toml", "--width", "320",
-                         "--height", "240", "-o", png.string()},
-                        kGlChildEnv);
+  ProcessResult r = render_small(FABRICA_SCENES "/interest.toml", png);
   ASSERT_EQ(r.code, 0) << r.err;
   const std::vector<std::string> rows = layer_rows(r.out);
   ASSERT_EQ(rows.size(), 4u) << r.out;

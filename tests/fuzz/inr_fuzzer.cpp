@@ -8,22 +8,14 @@
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
 #include "fuzz_support.h"
+#include "volume_checks.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace fabrica;
   if (size < 1) return 0;
   const auto path = fuzz::input_file(data[0] % 2 ? "volume.inr.gz" : "volume.inr",
                                      fuzz::as_text(data + 1, size - 1));
-  try {
-    const ImageInfo info = read_image_info(path);
-    FABRICA_FUZZ_CHECK(info.grid.voxels() > 0, "an image of no voxels");
-    for (int a = 0; a < 3; ++a)
-      FABRICA_FUZZ_CHECK(info.grid.spacing[a] > 0 && std::isfinite(info.grid.spacing[a]) &&
-                             std::isfinite(info.grid.origin[a]),
-                         "a spacing or origin that is not a positive finite number");
-  } catch (const Error& e) {
-    fuzz::expect_error(e, path);
-  }
+  fuzz::check_image_info(path);
   try {
     if ((data[0] / 2) % 2 == 0) {
       const LabelVolume v = read_label_volume(path);

@@ -6,6 +6,7 @@
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
 #include "fuzz_support.h"
+#include "volume_checks.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace fabrica;
@@ -13,17 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const char* kNames[] = {"volume.nii", "volume.nii.gz", "volume.nrrd", "volume.mha"};
   const auto path = fuzz::input_file(kNames[data[0] % 4], fuzz::as_text(data + 1, size - 1));
   const bool labels = (data[0] / 4) % 2 == 0;
-  try {
-    const ImageInfo info = read_image_info(path);
-    fuzz::note(info.component + " " + std::to_string(info.grid.voxels()) + " voxels");
-    FABRICA_FUZZ_CHECK(info.grid.voxels() > 0, "an image of no voxels");
-    for (int a = 0; a < 3; ++a)
-      FABRICA_FUZZ_CHECK(info.grid.spacing[a] > 0 && std::isfinite(info.grid.spacing[a]) &&
-                             std::isfinite(info.grid.origin[a]),
-                         "a spacing or origin that is not a positive finite number");
-  } catch (const Error& e) {
-    fuzz::expect_error(e, path);
-  }
+  fuzz::check_image_info(path);
   try {
     if (labels) {
       const LabelVolume v = read_label_volume(path);
