@@ -29,6 +29,7 @@
 #include "inr.h"
 #include "memory.h"
 #include "quiet_stderr.h"
+#include "voxel_values.h"
 
 namespace fabrica::detail {
 namespace fs = std::filesystem;
@@ -264,12 +265,6 @@ std::vector<Pixel> read_voxels(const fs::path& path, const InrHeader& h) {
   return out;
 }
 
-std::string voxel_at(const Grid& g, std::size_t index) {
-  const auto n = static_cast<std::int64_t>(index);
-  return "(" + std::to_string(n % g.size[0]) + ", " + std::to_string((n / g.size[0]) % g.size[1]) +
-         ", " + std::to_string(n / (g.size[0] * g.size[1])) + ")";
-}
-
 }  // namespace
 
 bool is_inr(const fs::path& path) {
@@ -299,17 +294,7 @@ LabelVolume read_inr_labels(const fs::path& path, const ReadOptions& options) {
   if (!h.is_float && (h.bytes < 4 || h.is_signed)) {
     v.labels = read_voxels<std::int32_t>(path, h);
   } else {  // uint32 and floating-point labels: each must be an int32 value
-    const std::vector<double> wide = read_voxels<double>(path, h);
-    v.labels.resize(wide.size());
-    for (std::size_t n = 0; n < wide.size(); ++n) {
-      const double x = wide[n];
-      if (!(x == std::floor(x)) || x < -2147483648.0 || x > 2147483647.0)
-        throw Error(FileLoc(path), "value " + std::to_string(x) + " at voxel " +
-                                       voxel_at(v.grid, n) +
-                                       " is not a label (an integer); for an intensity image "
-                                       "use --threshold");
-      v.labels[n] = static_cast<std::int32_t>(x);
-    }
+    v.labels = labels_from_values(path, v.grid, read_voxels<double>(path, h));
   }
   if (options.progress) options.progress(1.0);
   if (auto table = find_label_table(path)) v.table = read_label_table(*table);
@@ -325,7 +310,8 @@ IntensityVolume read_inr_intensities(const fs::path& path, const ReadOptions& op
   for (std::size_t n = 0; n < v.values.size(); ++n) {
     if (std::isfinite(v.values[n])) continue;
     if (!options.allow_nonfinite)
-      throw Error(FileLoc(path), "a NaN or infinite value at voxel " + voxel_at(v.grid, n));
+      throw Error(FileLoc(path), "a NaN or infinite value at voxel " +
+                                     voxel_string(v.grid, static_cast<std::int64_t>(n)));
     ++v.nonfinite;
     v.values[n] = 0;  // as ITK gives them for the other formats (see volume.h)
   }

@@ -88,7 +88,7 @@ OffData read_off(const fs::path& p) {
   std::string line;
   int number = 0;
   long long vertices = -1, faces = -1;
-  bool magic = false, homogeneous = false;
+  bool header_seen = false, homogeneous = false;
   // A line's words, as numbers: false at the first that is not one.
   auto numbers = [&](std::istringstream& ls, std::vector<double>& out) {
     out.clear();
@@ -105,10 +105,10 @@ OffData read_off(const fs::path& p) {
     ++number;
     if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
     std::istringstream ls(line);
-    if (!magic && vertices < 0) {
+    if (!header_seen && vertices < 0) {
       std::string first;
       if (!(ls >> first)) continue;
-      magic = true;
+      header_seen = true;
       if (first.find("OFF") != std::string::npos) {
         static const std::regex kMagic("(ST)?C?N?(4)?OFF");
         std::smatch m;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "fabrica/illustrate/errors.h"
+#include "voxel_values.h"
 
 namespace fabrica {
 namespace {
@@ -14,12 +15,6 @@ std::optional<std::int64_t> as_integer(const std::string& s) {
   auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
   return v;
-}
-
-std::string voxel_string(const Grid& g, std::size_t index) {
-  const auto n = static_cast<std::int64_t>(index);
-  return "(" + std::to_string(n % g.size[0]) + ", " + std::to_string((n / g.size[0]) % g.size[1]) +
-         ", " + std::to_string(n / (g.size[0] * g.size[1])) + ")";
 }
 
 }  // namespace
@@ -106,7 +101,9 @@ std::vector<std::uint8_t> threshold_mask(const IntensityVolume& volume, double l
   for (std::size_t n = 0; n < volume.values.size(); ++n) {
     const float v = volume.values[n];
     if (std::isnan(v))
-      throw Error(FileLoc(volume.path), "NaN intensity at voxel " + voxel_string(volume.grid, n));
+      throw Error(FileLoc(volume.path),
+                  "NaN intensity at voxel " +
+                      detail::voxel_string(volume.grid, static_cast<std::int64_t>(n)));
     mask[n] = (v >= lo) & (v <= hi);
     inside += mask[n];
   }

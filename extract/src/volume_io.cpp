@@ -28,6 +28,7 @@
 #include "memory.h"
 #include "nifti_check.h"
 #include "quiet_stderr.h"
+#include "voxel_values.h"
 
 namespace fabrica {
 namespace fs = std::filesystem;
@@ -460,12 +461,6 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid, const Rea
   return std::vector<Pixel>(data, data + grid.voxels());
 }
 
-std::string voxel_string(const Grid& g, std::int64_t index) {
-  std::int64_t i = index % g.size[0], j = (index / g.size[0]) % g.size[1],
-               k = index / (g.size[0] * g.size[1]);
-  return "(" + std::to_string(i) + ", " + std::to_string(j) + ", " + std::to_string(k) + ")";
-}
-
 // 3D Slicer's .seg.nrrd names its segments in the header: SegmentN_Name, SegmentN_LabelValue.
 std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDataDictionary& dict) {
   LabelTable table;
@@ -520,21 +515,7 @@ LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) 
     v.labels = read_voxels<std::int32_t>(path, v.grid, options);
   } else {
     // Wide or floating-point labels: read exactly, then check that each is an int32 value.
-    std::vector<double> wide = read_voxels<double>(path, v.grid, options);
-    v.labels.resize(wide.size());
-    for (std::size_t n = 0; n < wide.size(); ++n) {
-      double x = wide[n];
-      if (std::isnan(x))
-        throw Error(FileLoc(path), "NaN at voxel " +
-                                       voxel_string(v.grid, static_cast<std::int64_t>(n)) +
-                                       " of a label image");
-      if (x != std::floor(x) || x < -2147483648.0 || x > 2147483647.0)
-        throw Error(FileLoc(path),
-                    "value " + std::to_string(x) + " at voxel " +
-                        voxel_string(v.grid, static_cast<std::int64_t>(n)) +
-                        " is not a label (an integer); for an intensity image use --threshold");
-      v.labels[n] = static_cast<std::int32_t>(x);
-    }
+    v.labels = detail::labels_from_values(path, v.grid, read_voxels<double>(path, v.grid, options));
   }
   v.table = segment_names(path, h.dictionary);
   if (!v.table) {
