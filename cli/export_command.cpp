@@ -62,6 +62,18 @@ std::string lower_extension(const fs::path& file) {
   return ext;
 }
 
+// The exporters draw point-style objects only, so far: a polygon-style one is refused rather than
+// left out.
+void refuse_polygons(const PreparedView& v, const std::string& format) {
+  for (const ObjectSpec& o : v.scene.objects)
+    if (o.style == "polygons")
+      throw Error(FileLoc(v.scene.file, o.line, 1),
+                  "object \"" + o.name +
+                      "\": style = \"polygons\" is drawn by fabrica render and "
+                      "view; fabrica export " +
+                      format + " does not write polygons yet");
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -213,6 +225,7 @@ int export_command(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     { AtomicFile probe(file); }
     const PreparedView v = prepare_view(args.positional()[1], args, kMaxSide, quiet);
+    refuse_polygons(v, format);
     export_vector(v, file, format == "svg" ? vector::Format::svg : vector::Format::pdf,
                   args.has("--merge-silhouettes"), quiet);
     if (!quiet) std::printf("done in %.2f s\n", seconds_since(t0));
@@ -256,6 +269,7 @@ int export_command(int argc, char** argv) {
   if (render.blend) AtomicFile probe(*render.blend);
 
   const PreparedView v = prepare_view(args.positional()[1], args, kMaxSide, quiet);
+  refuse_polygons(v, format);
   if (to_blender)
     export_blender(v, dir, image, render, quiet);
   else

@@ -5,6 +5,7 @@
 #include "fabrica/extract/scene_objects.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/limits.h"
+#include "fabrica/illustrate/polygons.h"
 #include "progress.h"
 
 namespace fabrica::cli {
@@ -57,7 +58,14 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
   SceneVolumes volumes;
   Bounds bounds;
   for (std::size_t n = 0; n < scene.objects.size(); ++n) {
-    v.points.push_back(volumes.points(scene.objects[n]));
+    const ObjectSpec& o = scene.objects[n];
+    if (o.style == "polygons") {
+      v.meshes.push_back(volumes.mesh(o));
+      v.points.push_back(mesh_points(v.meshes.back()));
+    } else {
+      v.meshes.emplace_back();
+      v.points.push_back(volumes.points(o));
+    }
     if (v.points.back().empty())
       throw Error(FileLoc(scene.objects[n].source),
                   "object \"" + scene.objects[n].name + "\" has no points");
@@ -87,8 +95,9 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
   apply_interest(scene, v.nested);  // opacities from the degrees of interest, level by level
   v.order = drawing_order(scene, v.nested);
   for (std::size_t n : v.order)
-    v.layers.push_back(classify(v.points[n], camera, viewport,
-                                disk_params(scene.objects[n], v.light), static_cast<int>(n)));
+    v.layers.push_back(classify_object(v.points[n], v.meshes[n], camera, viewport,
+                                       disk_params(scene.objects[n], v.light),
+                                       static_cast<int>(n)));
   return v;
 }
 
@@ -104,6 +113,15 @@ void print_layers(const PreparedView& v) {
       std::snprintf(buf, sizeof buf, "  opacity %.3g from interest %.3g",
                     v.scene.objects[k].opacity, *v.scene.objects[k].interest);
       inside += buf;
+    }
+    const Polygons& g = v.layers[n].polygons;
+    if (!g.empty()) {
+      std::printf(
+          "  %-24s %8zu vertices  %8zu triangles  %7zu silhouette edges (%zu visible "
+          "pieces)  %8zu halftone%s\n",
+          v.scene.objects[k].name.c_str(), g.positions.size(), g.triangles.size(),
+          g.silhouette_edges, g.visible_edges.size(), v.layers[n].halftone.size(), inside.c_str());
+      continue;
     }
     std::printf(
         "  %-24s %8zu points  %8zu occluders  %7zu silhouettes (%zu visible)  %8zu halftone%s\n",

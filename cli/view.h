@@ -10,6 +10,7 @@
 
 #include "args.h"
 #include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/mesh.h"
 #include "fabrica/illustrate/point_set.h"
 #include "fabrica/illustrate/scene.h"
 
@@ -20,7 +21,8 @@ struct PreparedView {
   int width = 0, height = 0;  // pixels
   Camera camera;
   std::optional<glm::dvec3> light;  // world, toward the light; absent: the default light
-  std::vector<PointSet> points;     // one per scene object
+  std::vector<PointSet> points;     // one per scene object (a polygon object's: its vertices)
+  std::vector<Mesh> meshes;         // one per scene object: a polygon object's mesh, else empty
   // One per scene object, in the order they are drawn (composition_order()): layer n shows
   // scene object order[n]; its disks carry that object's index.
   std::vector<ViewDisks> layers;
@@ -41,7 +43,8 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
                           const std::function<double(int, int)>& memory = {});
 
 // The per-object table the commands print, in drawing order: points, occluders, silhouettes,
-// halftone disks, and the objects each lies inside.
+// halftone disks (a polygon object: vertices, triangles, silhouette edges, halftone disks), and
+// the objects each lies inside.
 void print_layers(const PreparedView& view);
 
 }  // namespace fabrica::cli

@@ -53,7 +53,7 @@ int view_command(int argc, char** argv) {
   const bool quiet = args.has("--quiet");
   gl::check_display();  // before the extraction, which takes a while
   PreparedView v = prepare_view(args.positional()[0], args, 16384, quiet);
-  gl::run_window(v.scene, v.points, v.camera, o);
+  gl::run_window(v.scene, v.points, v.meshes, v.camera, o);
   if (!quiet && !o.screenshot.empty()) std::printf("wrote %s\n", o.screenshot.c_str());
   return 0;
 }

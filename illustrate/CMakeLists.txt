@@ -8,6 +8,7 @@ add_library(fabrica_illustrate
   src/limits.cpp
   src/mesh.cpp
   src/point_set.cpp
+  src/polygons.cpp
   src/ply.cpp
   src/scene.cpp
   src/strings.cpp

@@ -10,6 +10,14 @@
 #include "fabrica/illustrate/ply.h"
 
 namespace fabrica {
+namespace {
+// A PLY without faces or an XYZ file (is_mesh_file() is asked first).
+bool point_set_file(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".ply" || ext == ".xyz";
+}
+}  // namespace
 
 PointSet SceneVolumes::points(const ObjectSpec& o) {
   if (is_mesh_file(o.source)) {
@@ -20,23 +28,55 @@ PointSet SceneVolumes::points(const ObjectSpec& o) {
       throw Error(FileLoc(o.source), e.reason());
     }
   }
-  std::string ext = o.source.extension().string();
-  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".ply" || ext == ".xyz") return read_point_cloud(o.source);
+  if (point_set_file(o.source)) return read_point_cloud(o.source);
   if (o.threshold) {
     IntensityVolume v = read_intensity_volume(o.source);
     return surface_points(threshold_mask(v, o.threshold->first, o.threshold->second), v.grid);
   }
+  LabelVolume& v = volume(o);
+  Selection sel;
+  sel.labels = o.labels;
+  LabelSets sets;
+  resolve(sel, v, label_counts(v.labels), sets);
+  return std::move(surface_points(v.labels, v.grid, sets)[0]);
+}
+
+LabelVolume& SceneVolumes::volume(const ObjectSpec& o) {
   if (o.labels.empty())
     throw Error(FileLoc(o.source),
                 "object \"" + o.name + "\" needs labels or a threshold to select a structure");
   auto& v = volumes_[o.source];
   if (!v) v = std::make_shared<LabelVolume>(read_label_volume(o.source));
-  Selection sel;
-  sel.labels = o.labels;
-  LabelSets sets;
-  resolve(sel, *v, label_counts(v->labels), sets);
-  return std::move(surface_points(v->labels, v->grid, sets)[0]);
+  return *v;
+}
+
+Mesh SceneVolumes::mesh(const ObjectSpec& o) {
+  if (is_mesh_file(o.source)) return read_mesh(o.source);
+  if (point_set_file(o.source))
+    throw Error(FileLoc(o.source), "object \"" + o.name +
+                                       "\" is a point set, which has no faces to draw as polygons "
+                                       "(style = \"points\" draws it)");
+  std::vector<std::uint8_t> mask;
+  Grid grid;
+  if (o.threshold) {
+    IntensityVolume v = read_intensity_volume(o.source);
+    mask = threshold_mask(v, o.threshold->first, o.threshold->second);
+    grid = v.grid;
+  } else {
+    LabelVolume& v = volume(o);
+    Selection sel;
+    sel.labels = o.labels;
+    LabelSets sets;
+    resolve(sel, v, label_counts(v.labels), sets);
+    mask.resize(v.labels.size());
+    for (std::size_t k = 0; k < mask.size(); ++k) mask[k] = sets.set_of(v.labels[k]) >= 0;
+    grid = v.grid;
+  }
+  try {
+    return smooth_mesh(isosurface(mask, grid), o.smooth);
+  } catch (const Error& e) {
+    throw Error(FileLoc(o.source), "object \"" + o.name + "\": " + e.reason());
+  }
 }
 
 }  // namespace fabrica

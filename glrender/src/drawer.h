@@ -49,7 +49,17 @@ class Drawer {
   int attachments = 1;
   GLuint msaa_fbo = 0, msaa_depth = 0, fbo = 0;
   GLuint msaa_colour[kAttachments] = {}, colour[kAttachments] = {};
+  // Draws a polygon layer's faces (colour and depth, or depth only) or its silhouette edges.
+  void draw_faces(const Polygons& g, int object);
+  void draw_edges(const Polygons& g, int object, float width);
+  void upload(const Polygons& g);
   GLuint program = 0, silhouette = 0, vao = 0, buffer = 0;
+  // Polygon style: the programs, the mesh's buffers (position, diffuse, tone, triangles) and
+  // the shading scale as a 1D texture.
+  GLuint faces = 0, edges = 0, mesh_vao = 0, mesh_buffers[4] = {}, scale_texture = 0;
+  std::vector<GLint> face_uniform;  // view_proj, view, scale, object
+  std::vector<GLint> edge_uniform;  // view_proj, view, viewport, half_width, colour, object
+  const Polygons* uploaded = nullptr;
   GLint view_proj_loc = -1, view_loc = -1;
   std::vector<GLint> silhouette_uniform;  // view, proj, viewport, width, perspective
   GLint max_viewport[2] = {0, 0};

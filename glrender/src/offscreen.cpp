@@ -234,8 +234,110 @@ void main() {
 }
 )";
 
-// A layer drawn blended: an occluder disk with alpha below one.
+// Polygon-style faces (the 2006 paper's first pass): per vertex the position, the diffuse term L
+// and the noise's tone; the colour is the entry of the object's shading scale nearest the
+// interpolated L, its linear value times the interpolated tone.
+constexpr const char* kFaceVertex = R"(#version 450 core
+invariant gl_Position;
+layout(location = 0) in vec3 position;
+layout(location = 1) in float diffuse;
+layout(location = 2) in float tone;
+uniform mat4 view_proj;
+uniform mat4 view;
+out float l;
+out float t;
+out float eye_depth;
+void main() {
+  l = diffuse;
+  t = tone;
+  eye_depth = -(view * vec4(position, 1.0)).z;
+  gl_Position = view_proj * vec4(position, 1.0);
+}
+)";
+
+constexpr const char* kFaceFragment = R"(in float l;
+in float t;
+in float eye_depth;
+uniform sampler1D scale;
+uniform int object;
+vec3 to_linear(vec3 c) {
+  return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), greaterThan(c, vec3(0.04045)));
+}
+vec3 to_srgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
+}
+void main() {
+  int n = textureSize(scale, 0);
+  vec4 c = texelFetch(scale, clamp(int(round((l + 1.0) * 0.5 * float(n - 1))), 0, n - 1), 0);
+  if (t != 1.0) c.rgb = to_srgb(to_linear(c.rgb) * t);
+  write(c, 0u, eye_depth, uint(object + 1));
+}
+)";
+
+// Polygon-style silhouettes (the paper's second pass): the back faces' edges as lines, drawn
+// with LEQUAL over the front faces' depth, so that only the edges on the outline show. Each edge
+// of a back-facing triangle becomes a screen-space quad `half_width` pixels to each side of it
+// (and past its ends), at the depth of the edge itself: its outer half shows beyond the outline.
+constexpr const char* kEdgeVertex = R"(#version 450 core
+invariant gl_Position;
+layout(location = 0) in vec3 position;
+uniform mat4 view_proj;
+uniform mat4 view;
+out float v_depth;
+void main() {
+  v_depth = -(view * vec4(position, 1.0)).z;
+  gl_Position = view_proj * vec4(position, 1.0);
+}
+)";
+
+constexpr const char* kEdgeGeometry = R"(#version 450 core
+layout(triangles) in;
+layout(triangle_strip, max_vertices = 12) out;
+in float v_depth[];
+noperspective out float eye_depth;
+uniform vec2 viewport;
+uniform float half_width;
+void corner(vec2 px, float z, float depth) {
+  gl_Position = vec4(px / viewport * 2.0 - 1.0, z, 1.0);
+  eye_depth = depth;
+  EmitVertex();
+}
+void main() {
+  vec3 s[3];
+  for (int i = 0; i < 3; ++i) {
+    vec4 c = gl_in[i].gl_Position;
+    if (c.w <= 0.0) return;
+    s[i] = vec3((c.xy / c.w * 0.5 + 0.5) * viewport, c.z / c.w);
+  }
+  // Counter-clockwise on screen faces the viewer: those are the first pass's. (A boundary edge
+  // comes as a triangle of no area.)
+  if ((s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x) > 0.0) return;
+  for (int e = 0; e < 3; ++e) {
+    int i = e, j = (e + 1) % 3;
+    vec2 d = s[j].xy - s[i].xy;
+    float len = length(d);
+    d = len > 1e-6 ? d / len : vec2(1.0, 0.0);
+    vec2 n = vec2(-d.y, d.x) * half_width;
+    vec2 a = s[i].xy - d * half_width, b = s[j].xy + d * half_width;
+    corner(a + n, s[i].z, v_depth[i]);
+    corner(a - n, s[i].z, v_depth[i]);
+    corner(b + n, s[j].z, v_depth[j]);
+    corner(b - n, s[j].z, v_depth[j]);
+    EndPrimitive();
+  }
+}
+)";
+
+constexpr const char* kEdgeFragment = R"(noperspective in float eye_depth;
+uniform vec4 colour;
+uniform int object;
+void main() { write(colour, 1u, eye_depth, uint(object + 1)); }
+)";
+
+// A layer drawn blended: an occluder disk, or the polygons' colour, with alpha below one.
 bool translucent(const ViewDisks& l) {
+  if (!l.polygons.empty()) return !l.polygons.scale.empty() && l.polygons.scale[0].a < 1.0f;
   for (const Disk& d : l.occluders)
     if (d.colour.a < 1.0f) return true;
   return false;
@@ -262,15 +364,17 @@ GLuint compile(GLenum type, const char* head, const char* body) {
   return s;
 }
 
-GLuint link(const char* vertex, const char* fragment) {
-  const GLuint vs = compile(GL_VERTEX_SHADER, kVertexHead, vertex),
-               fs = compile(GL_FRAGMENT_SHADER, kFragmentHead, fragment);
+// A program from a vertex shader (after `vertex_head`, which may be empty when the body has its
+// own), an optional geometry shader and a fragment shader after kFragmentHead.
+GLuint link(const char* vertex_head, const char* vertex, const char* fragment,
+            const char* geometry = nullptr) {
+  std::vector<GLuint> shaders = {compile(GL_VERTEX_SHADER, vertex_head, vertex),
+                                 compile(GL_FRAGMENT_SHADER, kFragmentHead, fragment)};
+  if (geometry) shaders.push_back(compile(GL_GEOMETRY_SHADER, "", geometry));
   const GLuint program = glCreateProgram();
-  glAttachShader(program, vs);
-  glAttachShader(program, fs);
+  for (GLuint sh : shaders) glAttachShader(program, sh);
   glLinkProgram(program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
+  for (GLuint sh : shaders) glDeleteShader(sh);
   GLint linked = 0;
   glGetProgramiv(program, GL_LINK_STATUS, &linked);
   if (!linked) {
@@ -333,10 +437,16 @@ Drawer::Drawer(int width, int height, bool layers)
     : width_(width), height_(height), attachments(layers ? kAttachments : 1) {
   make_framebuffers();
   glGetIntegerv(GL_MAX_VIEWPORT_DIMS, max_viewport);
-  program = link(kVertex, kFragment);
+  program = link(kVertexHead, kVertex, kFragment);
   view_proj_loc = glGetUniformLocation(program, "view_proj");
   view_loc = glGetUniformLocation(program, "view");
-  silhouette = link(kSilhouetteVertex, kSilhouetteFragment);
+  silhouette = link(kVertexHead, kSilhouetteVertex, kSilhouetteFragment);
+  faces = link("", kFaceVertex, kFaceFragment);
+  edges = link("", kEdgeVertex, kEdgeFragment, kEdgeGeometry);
+  for (const char* name : {"view_proj", "view", "scale", "object"})
+    face_uniform.push_back(glGetUniformLocation(faces, name));
+  for (const char* name : {"view_proj", "view", "viewport", "half_width", "colour", "object"})
+    edge_uniform.push_back(glGetUniformLocation(edges, name));
   for (const char* name : {"view", "proj", "viewport", "width", "perspective"})
     silhouette_uniform.push_back(glGetUniformLocation(silhouette, name));
 
@@ -361,6 +471,73 @@ Drawer::Drawer(int width, int height, bool layers)
     glEnableVertexAttribArray(a);
     glVertexAttribDivisor(a, 1);
   }
+
+  // Polygon style: per vertex position, diffuse term and tone, each in its own buffer.
+  glGenVertexArrays(1, &mesh_vao);
+  glBindVertexArray(mesh_vao);
+  glGenBuffers(4, mesh_buffers);
+  const GLint sizes[3] = {3, 1, 1};
+  for (GLuint a = 0; a < 3; ++a) {
+    glBindBuffer(GL_ARRAY_BUFFER, mesh_buffers[a]);
+    glVertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(a);
+  }
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_buffers[3]);
+  glBindVertexArray(vao);
+  glGenTextures(1, &scale_texture);
+  glBindTexture(GL_TEXTURE_1D, scale_texture);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, kScaleEntries, 0, GL_RGBA, GL_FLOAT, nullptr);
+}
+
+void Drawer::upload(const Polygons& g) {
+  if (uploaded == &g) return;
+  glBindVertexArray(mesh_vao);
+  auto fill = [](GLenum target, GLuint b, std::size_t bytes, const void* data) {
+    glBindBuffer(target, b);
+    glBufferData(target, static_cast<GLsizeiptr>(bytes), data, GL_STREAM_DRAW);
+  };
+  fill(GL_ARRAY_BUFFER, mesh_buffers[0], g.positions.size() * sizeof(glm::vec3),
+       g.positions.data());
+  fill(GL_ARRAY_BUFFER, mesh_buffers[1], g.diffuse.size() * sizeof(float), g.diffuse.data());
+  fill(GL_ARRAY_BUFFER, mesh_buffers[2], g.tone.size() * sizeof(float), g.tone.data());
+  // The triangles, then each boundary edge (a, b) as the degenerate triangle (a, b, b): of no
+  // area, it passes the edge pass's back-face test and draws the edge (and a dot at b).
+  std::vector<std::array<std::uint32_t, 3>> indices = g.triangles;
+  for (const auto& e : g.boundary) indices.push_back({e[0], e[1], e[1]});
+  fill(GL_ELEMENT_ARRAY_BUFFER, mesh_buffers[3], indices.size() * sizeof(indices[0]),
+       indices.data());
+  glBindTexture(GL_TEXTURE_1D, scale_texture);
+  if (static_cast<int>(g.scale.size()) == kScaleEntries)
+    glTexSubImage1D(GL_TEXTURE_1D, 0, 0, kScaleEntries, GL_RGBA, GL_FLOAT, g.scale.data());
+  uploaded = &g;
+}
+
+void Drawer::draw_faces(const Polygons& g, int object) {
+  upload(g);
+  glUseProgram(faces);
+  glUniform1i(face_uniform[3], object);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_1D, scale_texture);
+  glUniform1i(face_uniform[2], 0);
+  glEnable(GL_CULL_FACE);  // the first pass: front faces (counter-clockwise) only
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * g.triangles.size()), GL_UNSIGNED_INT,
+                 nullptr);
+  glDisable(GL_CULL_FACE);
+}
+
+void Drawer::draw_edges(const Polygons& g, int object, float width) {
+  upload(g);
+  glUseProgram(edges);
+  glUniform1f(edge_uniform[3], width);
+  glUniform4fv(edge_uniform[4], 1, &g.silhouette_colour.r);
+  glUniform1i(edge_uniform[5], object);
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * (g.triangles.size() + g.boundary.size())),
+                 GL_UNSIGNED_INT, nullptr);
 }
 
 Drawer::~Drawer() {
@@ -369,6 +546,11 @@ Drawer::~Drawer() {
   glDeleteProgram(silhouette);
   glDeleteBuffers(1, &buffer);
   glDeleteVertexArrays(1, &vao);
+  glDeleteProgram(faces);
+  glDeleteProgram(edges);
+  glDeleteBuffers(4, mesh_buffers);
+  glDeleteVertexArrays(1, &mesh_vao);
+  glDeleteTextures(1, &scale_texture);
 }
 
 void Drawer::free_framebuffers() {
@@ -439,6 +621,12 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
         lo = std::min(lo, z - d.radius);
         hi = std::max(hi, z + d.radius);
       }
+  for (const auto& l : layers)
+    for (const glm::vec3& p : l.polygons.positions) {
+      const double z = glm::dot(glm::dvec3(p) - camera.eye, f);
+      lo = std::min(lo, z);
+      hi = std::max(hi, z);
+    }
   if (!(hi > 0)) lo = 1, hi = 2;
   const double near = std::max(lo * 0.98, hi * 1e-4), far = hi * 1.02;
   glm::dmat4 proj;
@@ -501,6 +689,8 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
   const ViewDisks* current = nullptr;
   auto draw = [&](const std::vector<Disk>& disks, GLenum depth_func) {
     if (disks.empty()) return;
+    glBindVertexArray(vao);
+    glBindBuffer(GL_ARRAY_BUFFER, buffer);
     glDepthFunc(depth_func);
     glUseProgram(&disks == &current->silhouettes ? silhouette : program);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(disks.size() * sizeof(Disk)),
@@ -513,8 +703,42 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
   glUniformMatrix4fv(su[1], 1, GL_FALSE, glm::value_ptr(projection));
   glUniform2f(su[2], float(vw), float(vh));
   glUniform1i(su[4], camera.projection == Projection::perspective);
+  uploaded = nullptr;
+  glUseProgram(faces);
+  glUniformMatrix4fv(face_uniform[0], 1, GL_FALSE, glm::value_ptr(view_proj));
+  glUniformMatrix4fv(face_uniform[1], 1, GL_FALSE, glm::value_ptr(view));
+  glUseProgram(edges);
+  glUniformMatrix4fv(edge_uniform[0], 1, GL_FALSE, glm::value_ptr(view_proj));
+  glUniformMatrix4fv(edge_uniform[1], 1, GL_FALSE, glm::value_ptr(view));
+  glUniform2f(edge_uniform[2], float(vw), float(vh));
+  auto colour_mask = [&](GLboolean on) {
+    glColorMask(on, on, on, on);
+    for (int n = 1; n < attachments; ++n) glColorMaski(n, on, on, on, on);
+  };
   for (const auto& l : layers) {
     current = &l;
+    if (const Polygons& g = l.polygons; !g.empty()) {
+      // The 2006 paper's two passes: front faces shaded, then the back faces' edges with
+      // LEQUAL; the halftone disks over them. Translucent: the faces' depth first, then their
+      // colour where they are the nearest surface, blended.
+      const bool blend = translucent(l);
+      if (blend) {
+        colour_mask(GL_FALSE);
+        glDepthFunc(GL_LESS);
+        draw_faces(g, g.object);
+        colour_mask(GL_TRUE);
+        glEnablei(GL_BLEND, 0);
+        glBlendFuncSeparatei(0, GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE,
+                             GL_ONE_MINUS_SRC_ALPHA);
+      }
+      glDepthFunc(blend ? GL_LEQUAL : GL_LESS);
+      draw_faces(g, g.object);
+      glDepthFunc(GL_LEQUAL);
+      draw_edges(g, g.object, l.silhouette_width);
+      draw(l.halftone, GL_LEQUAL);
+      if (blend) glDisablei(GL_BLEND, 0);
+      continue;
+    }
     glUseProgram(silhouette);
     glUniform1f(su[3], l.silhouette_width);
     if (!translucent(l)) {

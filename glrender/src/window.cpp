@@ -20,6 +20,7 @@
 #include "drawer.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/polygons.h"
 
 namespace fabrica::gl {
 namespace {
@@ -101,10 +102,10 @@ bool slider(const char* label, double* v, double lo, double hi, const char* form
 
 void check_display() { GlfwSession glfw; }
 
-void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera& first,
-                const WindowOptions& options) {
-  if (points.size() != scene.objects.size())
-    throw Error(FileLoc(scene.file), "one point set per object is needed");
+void run_window(Scene& scene, const std::vector<PointSet>& points, const std::vector<Mesh>& meshes,
+                const Camera& first, const WindowOptions& options) {
+  if (points.size() != scene.objects.size() || meshes.size() != points.size())
+    throw Error(FileLoc(scene.file), "one point set and one mesh per object are needed");
   GlfwSession glfw;
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
@@ -164,8 +165,8 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera&
     const auto light = world_light(scene.light, c);
     for (std::size_t n : drawing_order(scene, nested))
       if (visible[n])
-        out.push_back(classify(points[n], c, {w, h}, disk_params(scene.objects[n], light),
-                               static_cast<int>(n)));
+        out.push_back(classify_object(points[n], meshes[n], c, {w, h},
+                                      disk_params(scene.objects[n], light), static_cast<int>(n)));
     return out;
   };
 

@@ -196,6 +196,16 @@ bool project(const Camera& camera, const Viewport& viewport, const glm::dvec3& p
   return Projector(camera, viewport).project(point, x, y, depth);
 }
 
+Viewport visibility_viewport(const Viewport& viewport) {
+  Viewport raster = viewport;
+  if (const int side = std::max(viewport.width, viewport.height); side > kVisibilityRaster) {
+    const double s = double(kVisibilityRaster) / side;
+    raster = {std::max(1, int(std::lround(viewport.width * s))),
+              std::max(1, int(std::lround(viewport.height * s)))};
+  }
+  return raster;
+}
+
 ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
                    const DiskParams& p, int object) {
   ViewDisks out;
@@ -229,12 +239,7 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
   // A silhouette disk is visible when its centre is not behind the nearest occluder there.
   // Rasterised at most kVisibilityRaster pixels a side: the flags are per disk, and a finer
   // raster would only cost time at print sizes.
-  Viewport raster = viewport;
-  if (const int side = std::max(viewport.width, viewport.height); side > kVisibilityRaster) {
-    const double s = double(kVisibilityRaster) / side;
-    raster = {std::max(1, int(std::lround(viewport.width * s))),
-              std::max(1, int(std::lround(viewport.height * s)))};
-  }
+  const Viewport raster = visibility_viewport(viewport);
   const Projector pj(camera, raster);
   std::vector<const Disk*> occluders;
   occluders.reserve(out.occluders.size());

@@ -166,7 +166,7 @@ class Reader {
 
 ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index) {
   r.only({"name", "source", "labels", "threshold", "role", "style", "shading", "color", "opacity",
-          "interest", "scale", "silhouette", "halftone", "shade", "noise"});
+          "interest", "scale", "smooth", "silhouette", "halftone", "shade", "noise"});
   ObjectSpec o;
   o.name = r.text("name").value_or("object" + std::to_string(index + 1));
   auto source = r.text("source");
@@ -210,6 +210,7 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
   o.opacity = r.number("opacity", o.opacity, 0, 1);
   if (r.node("interest")) o.interest = r.number("interest", 1, 0, 1, true);
   o.scale = r.number("scale", o.scale, 0, INFINITY, true);
+  o.smooth = r.integer("smooth", o.smooth, 0, 1000);
   if (const toml::table* t = r.subtable("silhouette")) {
     Reader s(r.file(), *t, "silhouette");
     s.only({"threshold", "scale", "width", "color"});
@@ -269,7 +270,7 @@ void apply_role(ObjectSpec& o) {
 bool ObjectSpec::operator==(const ObjectSpec& o) const {
   return name == o.name && source == o.source && labels == o.labels && threshold == o.threshold &&
          role == o.role && style == o.style && shading == o.shading && color == o.color &&
-         opacity == o.opacity && interest == o.interest && scale == o.scale &&
+         opacity == o.opacity && interest == o.interest && scale == o.scale && smooth == o.smooth &&
          silhouette == o.silhouette && halftone == o.halftone && shade == o.shade &&
          noise == o.noise;
 }
@@ -527,6 +528,7 @@ std::string save_scene(const Scene& scene) {
     t.insert("opacity", o.opacity);
     if (o.interest) t.insert("interest", *o.interest);
     t.insert("scale", o.scale);
+    t.insert("smooth", o.smooth);
     t.insert("silhouette", toml::table{{"threshold", o.silhouette.threshold},
                                        {"scale", o.silhouette.scale},
                                        {"width", o.silhouette.width},

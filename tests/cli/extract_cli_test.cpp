@@ -1,6 +1,8 @@
 // `fabrica extract` and `fabrica info` end to end, on the AAL atlas.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <fstream>
 #include <glm/geometric.hpp>
@@ -413,6 +415,72 @@ TEST(ExtractCli, MeshWritesTheIsosurfaceOfASelection) {
   EXPECT_NE(stl.err.find("a mesh is written as .ply or .obj"), std::string::npos) << stl.err;
   EXPECT_FALSE(fs::exists(temp("h.stl")));
   fs::remove(obj);
+}
+
+// scenes/polygons.toml: the context and the container drawn as isosurfaces (polygon style), the
+// focus as points. A polygon object's mesh is the isosurface `fabrica extract --mesh` writes,
+// smoothed by the object's `smooth` steps.
+TEST(RenderCli, ThePolygonsSceneDrawsIsosurfacesWithTheirSilhouettes) {
+  fs::path png = temp("polygons.png"), ply = temp("caudate.ply");
+  ProcessResult r = render_small(FABRICA_SCENES "/polygons.toml", png);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> rows = layer_rows(r.out);
+  ASSERT_EQ(rows.size(), 4u) << r.out;
+  EXPECT_EQ(rows[0].substr(2, 11), "hippocampus");
+  EXPECT_NE(rows[0].find(" points "), std::string::npos) << rows[0];
+  for (std::size_t k = 1; k < 4; ++k) {
+    EXPECT_NE(rows[k].find(" triangles "), std::string::npos) << rows[k];
+    EXPECT_NE(rows[k].find(" silhouette edges ("), std::string::npos) << rows[k];
+  }
+  EXPECT_EQ(rows[3].substr(2, 5), "brain");  // the translucent container last
+  EXPECT_GT(fs::file_size(png), 1000u);
+  // The caudate's triangles are those of its isosurface, smoothed 10 steps (the default).
+  ProcessResult mesh = run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "Caudate_L", "--label",
+                            "Caudate_R", "--mesh", "--smooth-mesh", "10", "-o", ply.string()});
+  ASSERT_EQ(mesh.code, 0) << mesh.err;
+  const auto at = mesh.out.find(" triangles");
+  ASSERT_NE(at, std::string::npos) << mesh.out;
+  const std::string count =
+      mesh.out.substr(mesh.out.rfind(' ', at - 1) + 1, at - mesh.out.rfind(' ', at - 1) - 1);
+  const std::string row = *std::find_if(
+      rows.begin(), rows.end(), [](const std::string& l) { return l.find("caudate") == 2; });
+  EXPECT_NE(row.find(" " + count + " triangles"), std::string::npos) << row << "\n" << mesh.out;
+  fs::remove(png);
+  fs::remove(ply);
+}
+
+// A point set has no faces: style = "polygons" on one is one line naming it, and nothing is
+// written.
+TEST(RenderCli, APointSetCannotBeDrawnAsPolygons) {
+  fs::path cloud = temp("cloud.ply"), scene = temp("cloud.toml"), png = temp("cloud.png");
+  std::ofstream(cloud) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty "
+                          "float y\nproperty float z\nproperty float nx\nproperty float "
+                          "ny\nproperty float nz\nend_header\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 "
+                          "0 1\n";
+  std::ofstream(scene) << "[[object]]\nsource = \"" << cloud.string()
+                       << "\"\nstyle = \"polygons\"\n";
+  ProcessResult r =
+      run({FABRICA_BIN, "render", scene.string(), "-q", "-o", png.string()}, kGlChildEnv);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(cloud.string() + ": object \"object1\" is a point set, which has no faces"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  EXPECT_FALSE(fs::exists(png));
+  fs::remove(cloud);
+  fs::remove(scene);
+}
+
+// Until the exporters write polygons, a polygon-style object is refused, not left out.
+TEST(ExportCli, APolygonObjectIsRefusedRatherThanLeftOut) {
+  fs::path dir = temp("polygons-pov");
+  ProcessResult r = run({FABRICA_BIN, "export", "pov", FABRICA_SCENES "/polygons.toml", "--width",
+                         "160", "--height", "120", "-q", "-o", dir.string()},
+                        kGlChildEnv);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("polygons.toml:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("object \"thalamus\": style = \"polygons\""), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir));
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <map>
 #include <random>
 
+#include "../illustrate/meshes.h"
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
 #include "phantoms.h"
@@ -16,52 +17,10 @@
 namespace fabrica {
 namespace {
 namespace fs = std::filesystem;
+using test::icosphere;
 
 fs::path temp(const std::string& name) {
   return fs::temp_directory_path() / ("fabrica_mesh_" + std::to_string(::getpid()) + "_" + name);
-}
-
-// An icosahedron subdivided `levels` times onto the sphere of `radius`.
-Mesh icosphere(int levels, double radius) {
-  const double t = (1 + std::sqrt(5.0)) / 2;
-  Mesh m;
-  for (auto v : std::vector<glm::dvec3>{{-1, t, 0},
-                                        {1, t, 0},
-                                        {-1, -t, 0},
-                                        {1, -t, 0},
-                                        {0, -1, t},
-                                        {0, 1, t},
-                                        {0, -1, -t},
-                                        {0, 1, -t},
-                                        {t, 0, -1},
-                                        {t, 0, 1},
-                                        {-t, 0, -1},
-                                        {-t, 0, 1}})
-    m.vertices.emplace_back(glm::normalize(v) * radius);
-  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
-    auto middle = [&](std::uint32_t a, std::uint32_t b) {
-      auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      m.vertices.emplace_back(glm::normalize(glm::dvec3(m.vertices[a] + m.vertices[b])) * radius);
-      return mid[key] = static_cast<std::uint32_t>(m.vertices.size() - 1);
-    };
-    std::vector<std::array<std::uint32_t, 3>> next;
-    for (auto [a, b, c] : m.triangles) {
-      const auto ab = middle(a, b), bc = middle(b, c), ca = middle(c, a);
-      next.push_back({a, ab, ca});
-      next.push_back({b, bc, ab});
-      next.push_back({c, ca, bc});
-      next.push_back({ab, bc, ca});
-    }
-    m.triangles = std::move(next);
-  }
-  return m;
 }
 
 Mesh cube(double side) {

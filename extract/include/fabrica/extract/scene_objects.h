@@ -1,13 +1,14 @@
 #pragma once
-// The points of a scene's objects (docs/scene-format.md): a PLY point set as it is, a mesh
-// resampled (resample(), its defaults), or the surface points of a label selection or an
-// intensity threshold on a volume.
+// The geometry of a scene's objects (docs/scene-format.md). Points: a PLY point set as it is, a
+// mesh resampled (resample(), its defaults), or the surface points of a label selection or an
+// intensity threshold on a volume. Polygons: a mesh as it is, or the isosurface of the selection.
 
 #include <filesystem>
 #include <map>
 #include <memory>
 
 #include "fabrica/extract/volume.h"
+#include "fabrica/illustrate/mesh.h"
 #include "fabrica/illustrate/point_set.h"
 #include "fabrica/illustrate/scene.h"
 
@@ -19,8 +20,13 @@ class SceneVolumes {
   // The object's points. Throws Error naming the source for a point set without normals, an
   // object with neither labels nor a threshold, and every reading or selection error.
   PointSet points(const ObjectSpec& object);
+  // The object's mesh, for polygon style: a mesh file as it is read (read_mesh(), repaired), or
+  // the isosurface of the volume's selection (isosurface()) smoothed by `object.smooth` steps.
+  // Throws Error naming the source for a point set, which has no faces, and as points() does.
+  Mesh mesh(const ObjectSpec& object);
 
  private:
+  LabelVolume& volume(const ObjectSpec& object);
   std::map<std::filesystem::path, std::shared_ptr<LabelVolume>> volumes_;
 };
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fabrica/illustrate/camera.h"
+#include "fabrica/illustrate/mesh.h"
 #include "fabrica/illustrate/point_set.h"
 #include "fabrica/illustrate/scene.h"
 
@@ -21,7 +22,8 @@ struct WindowOptions {
   int frames = 3;
 };
 
-// Shows `scene` (its objects' points in `points`, one per object; the first view `camera`, or,
+// Shows `scene` (its objects' points in `points`, one per object, and a polygon-style object's
+// mesh in `meshes`, empty for the others; the first view `camera`, or,
 // when the scene names a view rather than an eye, that view framed beside the panel)
 // until the window is closed. The panel edits `scene` in place: "Save scene" writes it back to
 // scene.file (atomically, camera included), "Snapshot" renders the view offscreen at any size to
@@ -29,7 +31,7 @@ struct WindowOptions {
 // Throws the Error run_window() would when there is no display, before any slow work.
 void check_display();
 
-void run_window(Scene& scene, const std::vector<PointSet>& points, const Camera& camera,
-                const WindowOptions& options = {});
+void run_window(Scene& scene, const std::vector<PointSet>& points, const std::vector<Mesh>& meshes,
+                const Camera& camera, const WindowOptions& options = {});
 
 }  // namespace fabrica::gl

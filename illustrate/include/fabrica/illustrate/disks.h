@@ -2,6 +2,7 @@
 // Per-view disk sets: the 2005 paper's silhouette, occluder and halftone disks, as plain data
 // that glrender and the exporters draw. No OpenGL here.
 
+#include <array>
 #include <cstdint>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
@@ -79,8 +80,47 @@ struct Viewport {
   double aspect() const { return double(width) / double(height); }
 };
 
+// Polygon-style drawing (polygons.h), plain data as the disk sets are: glrender draws the faces
+// and finds the silhouettes with the 2006 paper's two-pass z-buffer method; the exporters, which
+// cannot, take the object-space silhouette edges.
+// A straight piece of line in world millimetres.
+struct Segment {
+  glm::vec3 a{0}, b{0};
+};
+
+// The entries of a polygon object's shading scale.
+inline constexpr int kScaleEntries = 1024;
+
+struct Polygons {
+  // Per vertex, in world millimetres: position, unit normal (the area-weighted mean of its
+  // faces'), the diffuse term L = n . l in [-1, 1] there, and the factor Perlin noise puts on
+  // the linear colour there (1 without noise).
+  std::vector<glm::vec3> positions, normals;
+  std::vector<float> diffuse, tone;
+  std::vector<std::array<std::uint32_t, 3>> triangles;  // counter-clockwise seen from outside
+  // The object's shading scale, sRGB with the object's alpha: entry i is shaded_colour() at
+  // L = -1 + 2 i / (kScaleEntries - 1). A face's colour at a point is the entry nearest its L,
+  // interpolated between the vertices (Gouraud shading of the intensity, then the scale), its
+  // linear value times the interpolated tone.
+  std::vector<glm::vec4> scale;
+  glm::vec4 silhouette_colour{0, 0, 0, 1};
+  int object = 0;  // as Disk::object
+  // The mesh's boundary edges (on one triangle only: an open mesh's rim), vertex index pairs.
+  // They outline the mesh from either side; glrender draws them with the back faces' edges.
+  std::vector<std::array<std::uint32_t, 2>> boundary;
+  // Object-space silhouettes for this view: the edges between a front- and a back-facing
+  // triangle, and the boundary edges, cut to their visible parts (visible_edges()).
+  // `silhouette_edges` counts the edges before the cut.
+  std::vector<Segment> visible_edges;
+  std::size_t silhouette_edges = 0;
+  bool empty() const { return triangles.empty(); }
+};
+
 struct ViewDisks {
   std::vector<Disk> occluders, silhouettes, halftone;
+  // A polygon-style object's faces and silhouette edges (empty for a point-style one, whose
+  // occluders and silhouettes are disks); its halftone disks are in `halftone`.
+  Polygons polygons;
   // One flag per silhouette disk: its centre passes the depth of the occluder disks (within two
   // occluder radii: the disks of its own surface overlap it in depth near the rim).
   std::vector<std::uint8_t> silhouette_visible;
@@ -145,6 +185,8 @@ bool project(const Camera& camera, const Viewport& viewport, const glm::dvec3& p
 
 // The largest side of the raster classify() tests silhouette visibility on.
 inline constexpr int kVisibilityRaster = 2048;
+// `viewport` scaled down to at most kVisibilityRaster a side (the same aspect).
+Viewport visibility_viewport(const Viewport& viewport);
 
 // Splits `points` for one view: silhouette disks where |n . v| <= T_sil (v the unit vector from
 // the eye, or the view direction), occluder disks at the other points, halftone disks at the

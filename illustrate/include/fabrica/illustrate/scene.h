@@ -94,6 +94,9 @@ struct ObjectSpec {
   // (apply_interest()).
   std::optional<double> interest;
   double scale = 1.0;  // S_all > 0
+  // Steps of Laplace smoothing (smooth_mesh()) on a volume's isosurface drawn as polygons, so
+  // the voxels' terraces fade; 0 .. 1000.
+  int smooth = 10;
   SilhouetteSpec silhouette;
   HalftoneSpec halftone;
   ShadeSpec shade;

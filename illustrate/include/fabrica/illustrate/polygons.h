@@ -1,0 +1,68 @@
+#pragma once
+// Polygon-style drawing, the 2006 paper's Section 2.1: a mesh's faces coloured through the
+// object's shading scale, its silhouette edges (between a front- and a back-facing triangle),
+// and halftone disks at the triangle midpoints, facing the viewer (Polygons, in disks.h). No
+// OpenGL here.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "fabrica/illustrate/camera.h"
+#include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/mesh.h"
+
+namespace fabrica {
+
+// Unit vertex normals of a mesh: each vertex's faces' normals weighted by their areas (a vertex
+// with no face, or only degenerate ones, gets (0, 0, 1)).
+std::vector<glm::vec3> vertex_normals(const Mesh& mesh);
+
+// The mesh's vertices as a point set (positions, vertex_normals(), spacing the mean edge length),
+// for what works on points: bounds, nesting, the tables printed.
+PointSet mesh_points(const Mesh& mesh);
+
+// The spacing of halftone disks at the midpoints of a triangle of `area` mm^2: the distance
+// between the midpoints of neighbouring triangles of an equilateral mesh, sqrt(4 area / 3^1.5).
+double midpoint_spacing(double area);
+
+// Whether each triangle faces the eye: its normal points toward the eye (perspective: from any
+// point of its plane; orthographic: against the view direction). Degenerate triangles face away.
+std::vector<std::uint8_t> front_facing(const Mesh& mesh, const Camera& camera);
+
+// One view of a polygon-style object: ViewDisks with `polygons` filled, no occluder or silhouette
+// disks, and the halftone disks (when the shading is halftone): one at each front-facing
+// triangle's midpoint whose halftone_scale() of the face's L is positive, of radius that scale
+// times S_all times midpoint_spacing(), facing the viewer, moved toward the eye by enough that
+// the face it stands for does not cut it (radius x tan of the face's tilt, at most 3 radii, plus
+// the silhouette shift). `viewport` sizes the raster the silhouette edges' visibility is tested
+// on (at most kVisibilityRaster a side).
+ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewport,
+                   const DiskParams& params = {}, int object = 0);
+
+// The nearest triangle at each pixel of a viewport, as rasterise() gives it for disks: the depth
+// along the view direction where the ray through the pixel's centre meets it (perspective-correct;
+// infinity where none does) and its index (-1 where none). Rows top first.
+DiskRaster rasterise(const Mesh& mesh, const Camera& camera, const Viewport& viewport);
+
+// The parts of `edges` (pairs of vertex indices of `mesh`) that are not hidden in `raster`:
+// each edge is sampled every half pixel, and a sample is hidden where each of the 3 x 3 pixels
+// round it holds a triangle other than `faces_of` the edge more than two pixels' width (in mm,
+// at the sample's depth) nearer than the sample. Outside the raster is visible.
+std::vector<Segment> visible_edges(const Mesh& mesh,
+                                   const std::vector<std::array<std::uint32_t, 2>>& edges,
+                                   const std::vector<std::array<std::int32_t, 2>>& faces_of,
+                                   const DiskRaster& raster, const Camera& camera);
+
+// The silhouette edges of a mesh for a view, as vertex index pairs, and the (up to two) faces on
+// each (-1 for none): edges between a front- and a back-facing triangle, and boundary edges
+// (on one triangle), whichever way it faces.
+void silhouette_edges(const Mesh& mesh, const std::vector<std::uint8_t>& front,
+                      std::vector<std::array<std::uint32_t, 2>>& edges,
+                      std::vector<std::array<std::int32_t, 2>>& faces_of);
+
+// classify() of the object's mesh when it has triangles (polygon style), else of its points.
+ViewDisks classify_object(const PointSet& points, const Mesh& mesh, const Camera& camera,
+                          const Viewport& viewport, const DiskParams& params, int object);
+
+}  // namespace fabrica

@@ -1,0 +1,277 @@
+#include "fabrica/illustrate/polygons.h"
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <limits>
+#include <unordered_map>
+
+namespace fabrica {
+
+std::vector<glm::vec3> vertex_normals(const Mesh& mesh) {
+  std::vector<glm::dvec3> sum(mesh.vertices.size(), glm::dvec3(0));
+  for (const auto& t : mesh.triangles) {
+    const glm::dvec3 p(mesh.vertices[t[0]]), q(mesh.vertices[t[1]]), r(mesh.vertices[t[2]]);
+    const glm::dvec3 n = glm::cross(q - p, r - p);  // its length is twice the area
+    for (auto v : t) sum[v] += n;
+  }
+  std::vector<glm::vec3> out(sum.size());
+  for (std::size_t k = 0; k < sum.size(); ++k) {
+    const double l = glm::length(sum[k]);
+    out[k] = l > 0 ? glm::vec3(sum[k] / l) : glm::vec3(0, 0, 1);
+  }
+  return out;
+}
+
+PointSet mesh_points(const Mesh& mesh) {
+  PointSet p;
+  p.positions = mesh.vertices;
+  p.normals = vertex_normals(mesh);
+  double total = 0;
+  std::size_t edges = 0;
+  for (const auto& t : mesh.triangles)
+    for (int e = 0; e < 3; ++e, ++edges)
+      total +=
+          glm::length(glm::dvec3(mesh.vertices[t[e]]) - glm::dvec3(mesh.vertices[t[(e + 1) % 3]]));
+  p.spacing = edges ? static_cast<float>(total / edges) : 1.0f;
+  return p;
+}
+
+double midpoint_spacing(double area) {
+  return std::sqrt(4.0 * std::max(area, 0.0) / std::pow(3.0, 1.5));
+}
+
+namespace {
+
+glm::dvec3 face_normal(const Mesh& m, const std::array<std::uint32_t, 3>& t,
+                       double* area = nullptr) {
+  const glm::dvec3 p(m.vertices[t[0]]), q(m.vertices[t[1]]), r(m.vertices[t[2]]);
+  const glm::dvec3 c = glm::cross(q - p, r - p);
+  const double l = glm::length(c);
+  if (area) *area = 0.5 * l;
+  return l > 0 ? c / l : glm::dvec3(0);
+}
+
+glm::dvec3 centroid(const Mesh& m, const std::array<std::uint32_t, 3>& t) {
+  return (glm::dvec3(m.vertices[t[0]]) + glm::dvec3(m.vertices[t[1]]) +
+          glm::dvec3(m.vertices[t[2]])) /
+         3.0;
+}
+
+// The size of a pixel of `viewport`, in mm, at `depth` along the view direction.
+double pixel_mm(const Camera& camera, const Viewport& viewport, double depth) {
+  if (camera.projection == Projection::orthographic) return camera.height_mm / viewport.height;
+  return 2 * depth * std::tan(0.5 * camera.fov_deg * 3.14159265358979323846 / 180.0) /
+         viewport.height;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> front_facing(const Mesh& mesh, const Camera& camera) {
+  std::vector<std::uint8_t> front(mesh.triangles.size(), 0);
+  const glm::dvec3 f = camera.forward();
+  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
+    const auto& t = mesh.triangles[k];
+    const glm::dvec3 n = face_normal(mesh, t);
+    // The sign of n . (p - eye) is the same for every point p of the face's plane.
+    const glm::dvec3 to = camera.projection == Projection::perspective
+                              ? glm::dvec3(mesh.vertices[t[0]]) - camera.eye
+                              : f;
+    front[k] = glm::dot(n, to) < 0;
+  }
+  return front;
+}
+
+void silhouette_edges(const Mesh& mesh, const std::vector<std::uint8_t>& front,
+                      std::vector<std::array<std::uint32_t, 2>>& edges,
+                      std::vector<std::array<std::int32_t, 2>>& faces_of) {
+  edges.clear();
+  faces_of.clear();
+  // Every edge once, with the facings of the triangles on it: bit 0 a front face, bit 1 a back
+  // face, and up to two of them.
+  struct On {
+    std::uint8_t facings = 0, count = 0;
+    std::array<std::int32_t, 2> faces{-1, -1};
+  };
+  std::unordered_map<std::uint64_t, On> on;
+  on.reserve(mesh.triangles.size() * 2);
+  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
+    const auto& t = mesh.triangles[k];
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = std::min(t[e], t[(e + 1) % 3]), b = std::max(t[e], t[(e + 1) % 3]);
+      On& o = on[(std::uint64_t(a) << 32) | b];
+      o.facings |= front[k] ? 1 : 2;
+      if (o.count < 2) o.faces[o.count] = static_cast<std::int32_t>(k);
+      o.count = static_cast<std::uint8_t>(std::min(o.count + 1, 255));
+    }
+  }
+  for (const auto& [key, o] : on) {
+    const bool silhouette = o.facings == 3 || o.count == 1;
+    if (!silhouette) continue;
+    edges.push_back({static_cast<std::uint32_t>(key >> 32), static_cast<std::uint32_t>(key)});
+    faces_of.push_back(o.faces);
+  }
+  // A fixed order, whatever the hash table's: by first vertex, then second.
+  std::vector<std::size_t> idx(edges.size());
+  for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = k;
+  std::sort(idx.begin(), idx.end(),
+            [&](std::size_t x, std::size_t y) { return edges[x] < edges[y]; });
+  std::vector<std::array<std::uint32_t, 2>> e2;
+  std::vector<std::array<std::int32_t, 2>> f2;
+  for (std::size_t k : idx) e2.push_back(edges[k]), f2.push_back(faces_of[k]);
+  edges.swap(e2);
+  faces_of.swap(f2);
+}
+
+DiskRaster rasterise(const Mesh& mesh, const Camera& camera, const Viewport& viewport) {
+  DiskRaster out;
+  out.viewport = viewport;
+  const int w = viewport.width, h = viewport.height;
+  out.depth.assign(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity());
+  out.index.assign(out.depth.size(), -1);
+  const bool perspective = camera.projection == Projection::perspective;
+  std::vector<glm::dvec3> px(mesh.vertices.size());  // x, y in pixels, depth
+  std::vector<std::uint8_t> ok(mesh.vertices.size());
+  for (std::size_t k = 0; k < mesh.vertices.size(); ++k)
+    ok[k] = project(camera, viewport, glm::dvec3(mesh.vertices[k]), px[k].x, px[k].y, px[k].z);
+  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
+    const auto& t = mesh.triangles[k];
+    if (!ok[t[0]] || !ok[t[1]] || !ok[t[2]]) continue;
+    const glm::dvec3 a = px[t[0]], b = px[t[1]], c = px[t[2]];
+    const double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    if (std::abs(area) < 1e-12) continue;
+    const int i0 = std::max(0, int(std::floor(std::min({a.x, b.x, c.x}))));
+    const int i1 = std::min(w - 1, int(std::ceil(std::max({a.x, b.x, c.x}))));
+    const int j0 = std::max(0, int(std::floor(std::min({a.y, b.y, c.y}))));
+    const int j1 = std::min(h - 1, int(std::ceil(std::max({a.y, b.y, c.y}))));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const double x = i + 0.5, y = j + 0.5;
+        // Screen-space barycentric coordinates; inside where all three are non-negative.
+        const double l0 = ((b.x - x) * (c.y - y) - (b.y - y) * (c.x - x)) / area;
+        const double l1 = ((c.x - x) * (a.y - y) - (c.y - y) * (a.x - x)) / area;
+        const double l2 = 1 - l0 - l1;
+        if (l0 < 0 || l1 < 0 || l2 < 0) continue;
+        // Depth is linear on screen in orthographic views, its reciprocal in perspective ones.
+        const double d =
+            perspective ? 1 / (l0 / a.z + l1 / b.z + l2 / c.z) : l0 * a.z + l1 * b.z + l2 * c.z;
+        const std::size_t cell = static_cast<std::size_t>(j) * w + i;
+        if (d > 0 && d < out.depth[cell])
+          out.depth[cell] = static_cast<float>(d), out.index[cell] = static_cast<std::int32_t>(k);
+      }
+  }
+  return out;
+}
+
+std::vector<Segment> visible_edges(const Mesh& mesh,
+                                   const std::vector<std::array<std::uint32_t, 2>>& edges,
+                                   const std::vector<std::array<std::int32_t, 2>>& faces_of,
+                                   const DiskRaster& raster, const Camera& camera) {
+  std::vector<Segment> out;
+  const Viewport& vp = raster.viewport;
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    const glm::dvec3 p(mesh.vertices[edges[e][0]]), q(mesh.vertices[edges[e][1]]);
+    double ax = 0, ay = 0, ad = 0, bx = 0, by = 0, bd = 0;
+    if (!project(camera, vp, p, ax, ay, ad) || !project(camera, vp, q, bx, by, bd)) continue;
+    const int steps = std::clamp(int(std::ceil(2 * std::hypot(bx - ax, by - ay))), 1, 1 << 16);
+    // Samples at the middles of `steps` equal pieces; a run of visible pieces is one segment.
+    int run = -1;
+    auto close = [&](int end) {
+      if (run < 0) return;
+      out.push_back({glm::vec3(p + (q - p) * (double(run) / steps)),
+                     glm::vec3(p + (q - p) * (double(end) / steps))});
+      run = -1;
+    };
+    for (int s = 0; s < steps; ++s) {
+      const glm::dvec3 x = p + (q - p) * ((s + 0.5) / steps);
+      double px = 0, py = 0, d = 0;
+      bool visible = false;
+      if (project(camera, vp, x, px, py, d)) {
+        const int i = int(std::floor(px)), j = int(std::floor(py));
+        const double tolerance = 2 * pixel_mm(camera, vp, d);
+        // Hidden only where all nine pixels round it hold a nearer surface of other faces: the
+        // pixel centres miss the edge by up to a pixel, and next to an outline, where the
+        // surface turns away, that pixel's depth can be far from the edge's.
+        for (int dj = -1; dj <= 1 && !visible; ++dj)
+          for (int di = -1; di <= 1 && !visible; ++di) {
+            const int x = i + di, y = j + dj;
+            if (x < 0 || y < 0 || x >= vp.width || y >= vp.height) {
+              visible = true;
+              continue;
+            }
+            const std::size_t cell = static_cast<std::size_t>(y) * vp.width + x;
+            const std::int32_t f = raster.index[cell];
+            visible = f < 0 || f == faces_of[e][0] || f == faces_of[e][1] ||
+                      raster.depth[cell] >= d - tolerance;
+          }
+      }
+      if (visible && run < 0) run = s;
+      if (!visible) close(s);
+    }
+    close(steps);
+  }
+  return out;
+}
+
+ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewport,
+                   const DiskParams& p, int object) {
+  ViewDisks out;
+  out.silhouette_width = static_cast<float>(p.silhouette_width);
+  Polygons& g = out.polygons;
+  const glm::dvec3 light = p.light ? glm::normalize(*p.light) : default_light(camera);
+  g.positions = mesh.vertices;
+  g.normals = vertex_normals(mesh);
+  g.triangles = mesh.triangles;
+  g.diffuse.resize(g.positions.size());
+  g.tone.assign(g.positions.size(), 1.0f);
+  for (std::size_t k = 0; k < g.positions.size(); ++k) {
+    g.diffuse[k] = static_cast<float>(glm::dot(glm::dvec3(g.normals[k]), light));
+    if (p.noise_amount > 0)
+      g.tone[k] = static_cast<float>(
+          std::max(0.0, 1 + p.noise_amount * (2 * turbulence(glm::dvec3(g.positions[k]), p) - 1)));
+  }
+  g.scale.resize(kScaleEntries);
+  for (int i = 0; i < kScaleEntries; ++i)
+    g.scale[i] = shaded_colour(-1 + 2.0 * i / (kScaleEntries - 1), p);
+  g.silhouette_colour = p.silhouette_colour;
+  g.object = object;
+
+  const std::vector<std::uint8_t> front = front_facing(mesh, camera);
+  if (p.halftone)
+    for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
+      if (!front[k]) continue;
+      const auto& t = mesh.triangles[k];
+      double area = 0;
+      const glm::dvec3 n = face_normal(mesh, t, &area), c = centroid(mesh, t);
+      const double noise = p.noise_amount > 0 ? 1 + p.noise_amount * (2 * turbulence(c, p) - 1) : 1;
+      const double spacing = midpoint_spacing(area);
+      const double r =
+          halftone_scale(glm::dot(n, light), p) * std::max(noise, 0.0) * p.scale_all * spacing;
+      if (!(r > 0)) continue;
+      const glm::dvec3 v = camera.view_direction(c);  // unit, from the eye
+      const double cos_tilt = std::abs(glm::dot(n, v));
+      const double tan_tilt =
+          std::sqrt(std::max(0.0, 1 - cos_tilt * cos_tilt)) / std::max(cos_tilt, 1e-9);
+      const double lift = r * std::min(tan_tilt, 3.0) + p.silhouette_shift * spacing;
+      out.halftone.push_back({glm::vec3(c - v * lift), glm::vec3(-v), static_cast<float>(r),
+                              p.halftone_colour, Pass::halftone, object});
+    }
+
+  std::vector<std::array<std::uint32_t, 2>> edges;
+  std::vector<std::array<std::int32_t, 2>> faces_of;
+  silhouette_edges(mesh, front, edges, faces_of);
+  g.silhouette_edges = edges.size();
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    if (faces_of[e][1] < 0) g.boundary.push_back(edges[e]);
+  const DiskRaster raster = rasterise(mesh, camera, visibility_viewport(viewport));
+  g.visible_edges = visible_edges(mesh, edges, faces_of, raster, camera);
+  return out;
+}
+
+ViewDisks classify_object(const PointSet& points, const Mesh& mesh, const Camera& camera,
+                          const Viewport& viewport, const DiskParams& params, int object) {
+  return mesh.triangles.empty() ? classify(points, camera, viewport, params, object)
+                                : classify(mesh, camera, viewport, params, object);
+}
+
+}  // namespace fabrica
