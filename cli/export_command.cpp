@@ -90,9 +90,13 @@ void export_pov(const PreparedView& v, const fs::path& dir, const std::optional<
   const auto t1 = std::chrono::steady_clock::now();
   const pov::ExportSummary summary = pov::write_scene(v.layers, v.camera, options, dir);
   if (!quiet) {
-    std::printf("%s: %zu object%s, %zu discs -> %s (%zu files, %.1f MB, %.2f s)\n",
+    std::string polygons;
+    if (summary.triangles)
+      polygons = ", " + std::to_string(summary.triangles) + " triangles, " +
+                 std::to_string(summary.edges) + " silhouette pieces";
+    std::printf("%s: %zu object%s, %zu discs%s -> %s (%zu files, %.1f MB, %.2f s)\n",
                 v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s",
-                summary.disks, (dir / "scene.pov").c_str(), summary.files.size(),
+                summary.disks, polygons.c_str(), (dir / "scene.pov").c_str(), summary.files.size(),
                 summary.bytes / 1e6, seconds_since(t1));
     print_layers(v);
   }
@@ -269,7 +273,7 @@ int export_command(int argc, char** argv) {
   if (render.blend) AtomicFile probe(*render.blend);
 
   const PreparedView v = prepare_view(args.positional()[1], args, kMaxSide, quiet);
-  refuse_polygons(v, format);
+  if (to_blender) refuse_polygons(v, format);
   if (to_blender)
     export_blender(v, dir, image, render, quiet);
   else

@@ -63,6 +63,18 @@ class Writer {
       buf_.append(t, end);
     return *this;
   }
+  // Shortest text that reads back as the same double: for the camera's vectors, which POV-Ray
+  // checks for perpendicularity to 1e-10.
+  Writer& exact(const glm::dvec3& v) {
+    buf_.push_back('<');
+    for (int k = 0; k < 3; ++k) {
+      char t[32];
+      auto r = std::to_chars(t, t + sizeof t, std::isfinite(v[k]) ? v[k] : 0.0);
+      buf_.append(t, r.ptr);
+      buf_.push_back(k < 2 ? ',' : '>');
+    }
+    return *this;
+  }
   Writer& vec(const glm::dvec3& v, int digits) {
     buf_.push_back('<');
     num(v.x, digits).buf_.push_back(',');
@@ -147,6 +159,67 @@ std::vector<Group> groups_of(const ViewDisks& l, int layer) {
   return out;
 }
 
+std::string edge_texture(std::size_t layer) {
+  return "Fabrica_" + std::to_string(layer) + "_edges";
+}
+
+// A polygon layer: its faces as one mesh2 whose vertices carry their colours (POV-Ray blends
+// them across each face, as glrender interpolates the shading), then its visible silhouette
+// edges as cylinders of the line's width in millimetres at their depth, with a sphere at each
+// end so that the pieces join.
+void write_polygons(Writer& w, const Polygons& g, const std::string& edges_texture, float width,
+                    const exporters::PixelSize& pixel) {
+  std::map<std::uint32_t, std::size_t> palette;
+  std::vector<std::size_t> texture(g.positions.size());
+  for (std::size_t k = 0; k < g.positions.size(); ++k)
+    texture[k] = palette.emplace(colour_key(g.colour(k)), palette.size()).first->second;
+  std::vector<std::uint32_t> keys(palette.size());
+  for (auto [key, index] : palette) keys[index] = key;
+  w << "// faces: " << g.triangles.size() << " triangles, " << keys.size() << " colours\n"
+    << "mesh2 {\nvertex_vectors { " << g.positions.size() << ",\n";
+  for (std::size_t k = 0; k < g.positions.size(); ++k) {
+    w.vec(glm::dvec3(g.positions[k]), 4) << (k + 1 < g.positions.size() ? ",\n" : "\n");
+    w.maybe_flush();
+  }
+  w << "}\ntexture_list { " << keys.size() << ",\n";
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    w << "texture { pigment { ";
+    write_rgb(w, keys[k]);
+    w << " } finish { ambient 0 diffuse 0 specular 0 emission 1 } }"
+      << (k + 1 < keys.size() ? ",\n" : "\n");
+  }
+  w << "}\nface_indices { " << g.triangles.size() << ",\n";
+  for (std::size_t k = 0; k < g.triangles.size(); ++k) {
+    const auto& t = g.triangles[k];
+    w << '<' << static_cast<long long>(t[0]) << ',' << static_cast<long long>(t[1]) << ','
+      << static_cast<long long>(t[2]) << ">," << texture[t[0]] << ',' << texture[t[1]] << ','
+      << texture[t[2]] << (k + 1 < g.triangles.size() ? ",\n" : "\n");
+    w.maybe_flush();
+  }
+  w << "}\n}\n";
+  std::size_t written = 0;
+  for (const Segment& e : g.visible_edges) {
+    const glm::dvec3 a(e.a), b(e.b);
+    const double r = width * pixel.at(0.5 * (a + b));
+    if (!(r > 0)) continue;
+    if (written == 0) w << "// silhouette: the visible parts of the silhouette edges\nunion {\n";
+    if (glm::length(b - a) > 1e-6 * r) {
+      w << "cylinder{";
+      w.vec(a, 4) << ',';
+      w.vec(b, 4) << ',';
+      w.num(r, 5) << "}\n";
+    }
+    w << "sphere{";
+    w.vec(a, 4) << ',';
+    w.num(r, 5) << "}\nsphere{";
+    w.vec(b, 4) << ',';
+    w.num(r, 5) << "}\n";
+    ++written;
+    w.maybe_flush();
+  }
+  if (written) w << "texture { " << edges_texture << " }\n}\n";
+}
+
 }  // namespace
 
 std::string comment_text(const std::string& text) {
@@ -221,6 +294,11 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
       }
       w << "texture { " << g.texture << " }\n}\n";
     }
+    if (!layers[n].polygons.empty()) {
+      write_polygons(w, layers[n].polygons, edge_texture(n), layers[n].silhouette_width, pixel);
+      summary.triangles += layers[n].polygons.triangles.size();
+      summary.edges += layers[n].polygons.visible_edges.size();
+    }
     summary.bytes += w.close();
   }
 
@@ -246,10 +324,10 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
          "// camera's right and up vectors are given explicitly, so the picture is not mirrored.\n";
     w << "camera {\n  " << (perspective ? "perspective" : "orthographic") << "\n  location ";
     w.vec(camera.eye, 5) << "\n  direction ";
-    w.vec(forward, 7) << "\n  right ";
+    w.exact(forward) << "\n  right ";
     const double up_len = perspective ? 2.0 * tan_half : camera.height_mm;
-    w.vec(camera.right() * (up_len * aspect), 7) << "\n  up ";
-    w.vec(camera.image_up() * up_len, 7) << "\n}\n";
+    w.exact(camera.right() * (up_len * aspect)) << "\n  up ";
+    w.exact(camera.image_up() * up_len) << "\n}\n";
     const glm::dvec3 light = o.light.value_or(default_light(camera));
     const double far = 1e5;
     w << "// The light of the view (the flat textures below ignore it; styles that shade use it).\n"
@@ -264,12 +342,23 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
         write_rgb(w, g.colour);
         w << " } finish { ambient 0 diffuse 0 specular 0 emission 1 } }\n";
       }
+    for (std::size_t n = 0; n < layers.size(); ++n)
+      if (const Polygons& g = layers[n].polygons; !g.empty()) {
+        w << "#declare " << edge_texture(n) << " = texture { pigment { ";
+        write_rgb(w, colour_key(g.silhouette_colour));
+        w << " } finish { ambient 0 diffuse 0 specular 0 emission 1 } }\n";
+      }
     w << '\n';
     for (std::size_t n = 0; n < layers.size(); ++n) {
       const ViewDisks& l = layers[n];
-      w << "// object " << n << ": " << comment_text(n < o.names.size() ? o.names[n] : "") << " ("
-        << l.occluders.size() << " occluders, " << l.visible_silhouettes()
-        << " visible silhouettes, " << l.halftone.size() << " halftone)\n"
+      w << "// object " << n << ": " << comment_text(n < o.names.size() ? o.names[n] : "") << " (";
+      if (l.polygons.empty())
+        w << l.occluders.size() << " occluders, " << l.visible_silhouettes()
+          << " visible silhouettes, ";
+      else
+        w << l.polygons.triangles.size() << " triangles, " << l.polygons.visible_edges.size()
+          << " silhouette pieces, ";
+      w << l.halftone.size() << " halftone)\n"
         << "#include \"" << includes[n] << "\"\n";
     }
     summary.bytes += w.close();

@@ -36,6 +36,14 @@ glm::vec4 modulated(const glm::vec4& c, double f) {
 }
 }  // namespace
 
+glm::vec4 Polygons::colour(std::size_t k) const {
+  if (scale.empty()) return {0, 0, 0, 1};
+  const int n = static_cast<int>(scale.size());
+  const int i =
+      std::clamp(static_cast<int>(std::lround((diffuse[k] + 1.0) * 0.5 * (n - 1))), 0, n - 1);
+  return tone[k] == 1.0f ? scale[i] : modulated(scale[i], tone[k]);
+}
+
 glm::vec4 shaded_colour(double diffuse, const DiskParams& p) {
   if (p.shading == Shading::flat) return p.object_colour;
   const glm::dvec3 kd = linear(p.object_colour);

@@ -473,8 +473,8 @@ TEST(RenderCli, APointSetCannotBeDrawnAsPolygons) {
 
 // Until the exporters write polygons, a polygon-style object is refused, not left out.
 TEST(ExportCli, APolygonObjectIsRefusedRatherThanLeftOut) {
-  fs::path dir = temp("polygons-pov");
-  ProcessResult r = run({FABRICA_BIN, "export", "pov", FABRICA_SCENES "/polygons.toml", "--width",
+  fs::path dir = temp("polygons-blender");
+  ProcessResult r = run({FABRICA_BIN, "export", "blender", FABRICA_SCENES "/polygons.toml", "--width",
                          "160", "--height", "120", "-q", "-o", dir.string()},
                         kGlChildEnv);
   EXPECT_EQ(r.code, 1);

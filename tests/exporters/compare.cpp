@@ -1,5 +1,8 @@
 #include "compare.h"
 
+#include "../illustrate/meshes.h"
+#include "fabrica/illustrate/polygons.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -74,6 +77,21 @@ PhantomView sphere_view(int width, int height) {
   d.object_colour = glm::vec4(blue, 1);
   d.halftone = false;
   v.layers = {classify(extract(sphere(r)), v.camera, {width, height}, d)};
+  v.palette = {glm::vec3(1), blue};
+  return v;
+}
+
+PhantomView polygon_view() {
+  const double r = 60;
+  PhantomView v;
+  v.camera = orthographic_along_y(2.5 * r);
+  v.camera.eye = glm::normalize(glm::dvec3(0.3, -1, 0.4)) * 1000.0;
+  v.width = v.height = 800;
+  DiskParams d;
+  const glm::vec3 blue(0.5f, 0.62f, 0.78f);
+  d.object_colour = glm::vec4(blue, 1);
+  d.halftone_intensity = 0.9;
+  v.layers = {classify(icosphere(2, r), v.camera, {v.width, v.height}, d)};
   v.palette = {glm::vec3(1), blue};
   return v;
 }

@@ -33,6 +33,9 @@ struct PhantomView {
 };
 // The sphere, r = 60 mm, orthographic along y, one flat blue, no halftone.
 PhantomView sphere_view(int width, int height);
+// A 320-face icosphere, r = 60 mm, drawn as polygons: flat blue faces, silhouettes, halftone
+// disks at the face midpoints; orthographic, from a direction no face is seen edge-on, 800 x 800.
+PhantomView polygon_view();
 // The ellipsoid of axes 70, 40, 45 mm at spacing 0.5/0.5/0.75, halftoned, focus red, in
 // perspective from anterior at 1000 x 750.
 PhantomView ellipsoid_view();

@@ -109,6 +109,23 @@ TEST(PovExport, HalftonedEllipsoidMatchesGlrenderInPerspective) {
   EXPECT_GE(object, 0.98);
 }
 
+// A polygon object: the faces as a mesh2, the silhouette edges as cylinders, the halftone disks
+// at the midpoints, from an oblique direction (the camera's vectors written exactly: POV-Ray
+// warns when they are not perpendicular to 1e-10).
+TEST(PovExport, APolygonObjectMatchesGlrender) {
+  const test::PhantomView v = test::polygon_view();
+  Pictures p = render_both(v.layers, v.camera, v.width, v.height, "polygons");
+  EXPECT_TRUE(p.povray.warnings.empty()) << joined(p.povray.warnings);
+  const auto a = test::masks(p.gl, v.palette), b = test::masks(p.pov, v.palette);
+  expect_drawn(a, b);
+  const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
+  RecordProperty("ink_iou", std::to_string(ink));
+  RecordProperty("object_iou", std::to_string(object));
+  EXPECT_GE(ink, 0.95);  // issue 6's goal, met here (0.993 measured): lines on an outline only
+  EXPECT_GE(object, 0.98);
+  expect_flat_colours_agree(p.gl, p.pov);
+}
+
 // The real AAL scene end to end through `fabrica render` and `fabrica export pov --render`, at
 // its own size (2400 x 1800).
 TEST(PovExport, BrainSceneThroughTheCommandLineMatchesGlrender) {

@@ -27,6 +27,8 @@ struct SceneOptions {
 
 struct ExportSummary {
   std::size_t disks = 0;           // discs written (each silhouette disc with its pen torus)
+  std::size_t triangles = 0;       // polygon objects' faces written
+  std::size_t edges = 0;           // polygon objects' visible silhouette pieces written
   std::size_t bytes = 0;           // of every file written
   std::vector<std::string> files;  // names inside the folder, scene.pov first
 };
@@ -37,7 +39,10 @@ struct ExportSummary {
 // is the silhouette pen (half of ViewDisks::silhouette_width pixels at the disk's depth, for
 // this width and height), so the line keeps glrender's width: all of them for an opaque layer
 // (POV-Ray hides them as glrender's depth test does), only those classify() marked visible for
-// a translucent one. Names never reach POV-Ray code: identifiers are Fabrica's own, file names
+// a translucent one. A polygon layer's faces are one mesh2 with a colour per vertex, its
+// visible silhouette edges (Polygons::visible_edges) cylinders of radius silhouette_width
+// pixels at their depth, the width glrender's line shows beyond the outline. Names never
+// reach POV-Ray code: identifiers are Fabrica's own, file names
 // and comments keep letters, digits and a few safe marks. Throws Error.
 ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& camera,
                           const SceneOptions& options, const std::filesystem::path& dir);

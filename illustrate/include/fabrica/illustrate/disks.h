@@ -114,6 +114,9 @@ struct Polygons {
   std::vector<Segment> visible_edges;
   std::size_t silhouette_edges = 0;
   bool empty() const { return triangles.empty(); }
+  // The colour at vertex k, as glrender gives it there: the scale's entry nearest its L, the
+  // linear value times its tone. For the exporters, whose faces blend vertex colours.
+  glm::vec4 colour(std::size_t k) const;
 };
 
 struct ViewDisks {
