@@ -74,6 +74,13 @@ void refuse_polygons(const PreparedView& v, const std::string& format) {
                       format + " does not write polygons yet");
 }
 
+// ", 51402 triangles, 2180 silhouette pieces" where polygon objects were written, else "".
+std::string polygon_counts(std::size_t triangles, std::size_t edges) {
+  if (triangles == 0) return "";
+  return ", " + std::to_string(triangles) + " triangles, " + std::to_string(edges) +
+         " silhouette pieces";
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -90,10 +97,7 @@ void export_pov(const PreparedView& v, const fs::path& dir, const std::optional<
   const auto t1 = std::chrono::steady_clock::now();
   const pov::ExportSummary summary = pov::write_scene(v.layers, v.camera, options, dir);
   if (!quiet) {
-    std::string polygons;
-    if (summary.triangles)
-      polygons = ", " + std::to_string(summary.triangles) + " triangles, " +
-                 std::to_string(summary.edges) + " silhouette pieces";
+    const std::string polygons = polygon_counts(summary.triangles, summary.edges);
     std::printf("%s: %zu object%s, %zu discs%s -> %s (%zu files, %.1f MB, %.2f s)\n",
                 v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s",
                 summary.disks, polygons.c_str(), (dir / "scene.pov").c_str(), summary.files.size(),
@@ -159,10 +163,11 @@ void export_blender(const PreparedView& v, const fs::path& dir,
   const auto t1 = std::chrono::steady_clock::now();
   const blender::BundleSummary summary = blender::write_bundle(v.layers, v.camera, options, dir);
   if (!quiet) {
-    std::printf("%s: %zu object%s, %zu disks -> %s (%zu files, %.1f MB, %.2f s)\n",
+    std::printf("%s: %zu object%s, %zu disks%s -> %s (%zu files, %.1f MB, %.2f s)\n",
                 v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s",
-                summary.disks, (dir / "manifest.json").c_str(), summary.files.size(),
-                summary.bytes / 1e6, seconds_since(t1));
+                summary.disks, polygon_counts(summary.triangles, summary.edges).c_str(),
+                (dir / "manifest.json").c_str(), summary.files.size(), summary.bytes / 1e6,
+                seconds_since(t1));
     print_layers(v);
   }
   if (!image) return;
@@ -273,7 +278,6 @@ int export_command(int argc, char** argv) {
   if (render.blend) AtomicFile probe(*render.blend);
 
   const PreparedView v = prepare_view(args.positional()[1], args, kMaxSide, quiet);
-  if (to_blender) refuse_polygons(v, format);
   if (to_blender)
     export_blender(v, dir, image, render, quiet);
   else

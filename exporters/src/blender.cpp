@@ -11,6 +11,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <type_traits>
 
 #include "common.h"
 #include "fabrica/exporters/process.h"
@@ -28,11 +29,15 @@ namespace {
 static_assert(std::endian::native == std::endian::little, "the .npy files are written '<f4'");
 
 // NumPy's .npy format, version 1.0: magic, header length, a Python-literal header padded with
-// spaces to a multiple of 64 bytes, then the C-ordered little-endian float32 data.
-std::size_t write_npy(const fs::path& path, const std::vector<float>& data, std::size_t rows,
+// spaces to a multiple of 64 bytes, then the C-ordered little-endian data: float32 ('<f4') or,
+// for vertex indices, int32 ('<i4').
+template <typename T>
+std::size_t write_npy(const fs::path& path, const std::vector<T>& data, std::size_t rows,
                       int columns) {
-  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" +
-                       std::to_string(rows) +
+  static_assert(sizeof(T) == 4);
+  const char* descr = std::is_floating_point_v<T> ? "<f4" : "<i4";
+  std::string header = std::string("{'descr': '") + descr +
+                       "', 'fortran_order': False, 'shape': (" + std::to_string(rows) +
                        (columns == 1 ? std::string(",") : ", " + std::to_string(columns)) + "), }";
   const std::size_t fixed = 10;  // magic (6), version (2), header length (2)
   header.append(64 - (fixed + header.size() + 1) % 64, ' ');
@@ -52,10 +57,10 @@ std::size_t write_npy(const fs::path& path, const std::vector<float>& data, std:
   out.write(reinterpret_cast<const char*>(head), sizeof head);
   out << header;
   out.write(reinterpret_cast<const char*>(data.data()),
-            static_cast<std::streamsize>(data.size() * sizeof(float)));
+            static_cast<std::streamsize>(data.size() * sizeof(T)));
   out.close();
   if (!out) throw Error(FileLoc(path), "write failed (disk full?)");
-  return fixed + header.size() + data.size() * sizeof(float);
+  return fixed + header.size() + data.size() * sizeof(T);
 }
 
 nlohmann::ordered_json vec(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
@@ -155,10 +160,57 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
       summary.disks += a.count;
     }
     obj["passes"] = std::move(passes);
+    if (const Polygons& g = l.polygons; !g.empty()) {
+      // The faces (positions, sRGB colours per vertex, triangles) and the visible silhouette
+      // pieces (ends, the line's width in mm at their middles).
+      std::vector<float> position, colour, a, b, pen;
+      std::vector<std::int32_t> triangles;
+      for (std::size_t k = 0; k < g.positions.size(); ++k) {
+        const glm::vec3 p = g.positions[k];
+        const glm::vec4 c = g.colour(k);
+        position.insert(position.end(), {p.x, p.y, p.z});
+        colour.insert(colour.end(), {c.r, c.g, c.b, c.a});
+        lo = glm::min(lo, glm::dvec3(p));
+        hi = glm::max(hi, glm::dvec3(p));
+      }
+      for (const auto& t : g.triangles)
+        for (auto v : t) triangles.push_back(static_cast<std::int32_t>(v));
+      for (const Segment& e : g.visible_edges) {
+        a.insert(a.end(), {e.a.x, e.a.y, e.a.z});
+        b.insert(b.end(), {e.b.x, e.b.y, e.b.z});
+        pen.push_back(static_cast<float>(std::max(
+            0.0, l.silhouette_width * pixel.at(0.5 * (glm::dvec3(e.a) + glm::dvec3(e.b))))));
+      }
+      auto put = [&](const std::string& what, const auto& data, std::size_t rows, int columns) {
+        const std::string file = stem + "-" + what + ".npy";
+        summary.bytes += write_npy(folder.staging_path(file), data, rows, columns);
+        summary.files.push_back(file);
+        return file;
+      };
+      const std::size_t v = g.positions.size(), t = g.triangles.size(), e = g.visible_edges.size();
+      nlohmann::ordered_json faces;
+      faces["vertices"] = v;
+      faces["triangles"] = t;
+      faces["arrays"] = {{"position", put("faces-position", position, v, 3)},
+                         {"colour", put("faces-colour", colour, v, 4)},
+                         {"triangles", put("faces-triangles", triangles, t, 3)}};
+      obj["faces"] = std::move(faces);
+      nlohmann::ordered_json edges;
+      edges["count"] = e;
+      edges["colour"] = rgba(g.silhouette_colour);
+      if (e > 0)
+        edges["arrays"] = {{"a", put("edges-a", a, e, 3)},
+                           {"b", put("edges-b", b, e, 3)},
+                           {"pen", put("edges-pen", pen, e, 1)}};
+      obj["edges"] = std::move(edges);
+      summary.triangles += t;
+      summary.edges += e;
+    }
     objects.push_back(std::move(obj));
   }
   m["objects"] = std::move(objects);
-  if (summary.disks > 0) m["bounds"] = {{"min", vec(lo)}, {"max", vec(hi)}};
+  if (summary.disks > 0 || summary.triangles > 0)
+    m["bounds"] = {{"min", vec(lo)}, {"max", vec(hi)}};
   {
     std::ofstream out(folder.staging_path("manifest.json"), std::ios::binary);
     // Names are any bytes (a label table in Latin-1, say): what is not UTF-8 becomes U+FFFD.

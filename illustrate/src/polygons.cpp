@@ -65,7 +65,65 @@ double pixel_mm(const Camera& camera, const Viewport& viewport, double depth) {
          viewport.height;
 }
 
+// The squared distance transform of one line (Felzenszwalb and Huttenlocher 2012): d[q] =
+// min over p of (q - p)^2 + f[p].
+void distance_line(const float* f, float* d, int n, int stride, std::vector<int>& v,
+                   std::vector<float>& z, std::vector<float>& g) {
+  const float inf = std::numeric_limits<float>::infinity();
+  v.assign(n, 0);
+  z.assign(n + 1, 0);
+  g.resize(n);
+  for (int q = 0; q < n; ++q) g[q] = f[q * stride];
+  int k = 0;
+  z[0] = -inf, z[1] = inf;
+  for (int q = 1; q < n; ++q) {
+    if (std::isinf(g[q])) continue;
+    if (std::isinf(g[v[k]])) {
+      v[k] = q;
+      continue;
+    }
+    float s = 0;
+    while (true) {
+      s = ((g[q] + float(q) * q) - (g[v[k]] + float(v[k]) * v[k])) / (2.0f * (q - v[k]));
+      if (s > z[k] || k == 0) break;
+      --k;
+    }
+    if (s <= z[k] && k == 0) {
+      v[0] = q;
+      z[1] = inf;
+      continue;
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = inf;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) ++k;
+    const float dq = float(q - v[k]);
+    d[q * stride] = std::isinf(g[v[k]]) ? inf : dq * dq + g[v[k]];
+  }
+}
+
 }  // namespace
+
+std::vector<float> distance_inside(const DiskRaster& raster) {
+  const int w = raster.viewport.width, h = raster.viewport.height;
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> f(raster.index.size()), d(raster.index.size());
+  // Zero on the pixels no triangle covers, and all round the raster.
+  for (std::size_t k = 0; k < f.size(); ++k) f[k] = raster.index[k] < 0 ? 0 : inf;
+  for (int x = 0; x < w; ++x) f[x] = f[std::size_t(h - 1) * w + x] = std::min(f[x], 0.0f);
+  for (int y = 0; y < h; ++y) f[std::size_t(y) * w] = f[std::size_t(y) * w + w - 1] = 0;
+  std::vector<int> v;
+  std::vector<float> z, g;
+  for (int y = 0; y < h; ++y)
+    distance_line(&f[std::size_t(y) * w], &d[std::size_t(y) * w], w, 1, v, z, g);
+  for (int x = 0; x < w; ++x) distance_line(&d[x], &f[x], h, w, v, z, g);
+  for (float& x : f) x = std::sqrt(x);
+  return f;
+}
 
 std::vector<std::uint8_t> front_facing(const Mesh& mesh, const Camera& camera) {
   std::vector<std::uint8_t> front(mesh.triangles.size(), 0);
@@ -237,6 +295,8 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
   g.object = object;
 
   const std::vector<std::uint8_t> front = front_facing(mesh, camera);
+  const DiskRaster raster = rasterise(mesh, camera, visibility_viewport(viewport));
+  const std::vector<float> inside = distance_inside(raster);
   if (p.halftone)
     for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
       if (!front[k]) continue;
@@ -245,13 +305,23 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
       const glm::dvec3 n = face_normal(mesh, t, &area), c = centroid(mesh, t);
       const double noise = p.noise_amount > 0 ? 1 + p.noise_amount * (2 * turbulence(c, p) - 1) : 1;
       const double spacing = midpoint_spacing(area);
-      const double r =
+      double r =
           halftone_scale(glm::dot(n, light), p) * std::max(noise, 0.0) * p.scale_all * spacing;
       if (!(r > 0)) continue;
       const glm::dvec3 v = camera.view_direction(c);  // unit, from the eye
       const double cos_tilt = std::abs(glm::dot(n, v));
       const double tan_tilt =
           std::sqrt(std::max(0.0, 1 - cos_tilt * cos_tilt)) / std::max(cos_tilt, 1e-9);
+      // No dot reaches past the object's outline: where the midpoint lies nearer the outline
+      // than the disk's radius, on screen, the radius is cut to that distance.
+      double px = 0, py = 0, depth = 0;
+      if (!project(camera, raster.viewport, c, px, py, depth)) continue;
+      const int i = std::clamp(int(std::floor(px)), 0, raster.viewport.width - 1);
+      const int j = std::clamp(int(std::floor(py)), 0, raster.viewport.height - 1);
+      const double room = inside[static_cast<std::size_t>(j) * raster.viewport.width + i] *
+                          pixel_mm(camera, raster.viewport, depth);
+      r = std::min(r, room);
+      if (!(r > 0)) continue;
       const double lift = r * std::min(tan_tilt, 3.0) + p.silhouette_shift * spacing;
       out.halftone.push_back({glm::vec3(c - v * lift), glm::vec3(-v), static_cast<float>(r),
                               p.halftone_colour, Pass::halftone, object});
@@ -263,7 +333,6 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
   g.silhouette_edges = edges.size();
   for (std::size_t e = 0; e < edges.size(); ++e)
     if (faces_of[e][1] < 0) g.boundary.push_back(edges[e]);
-  const DiskRaster raster = rasterise(mesh, camera, visibility_viewport(viewport));
   g.visible_edges = visible_edges(mesh, edges, faces_of, raster, camera);
   return out;
 }

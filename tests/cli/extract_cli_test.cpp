@@ -471,16 +471,16 @@ TEST(RenderCli, APointSetCannotBeDrawnAsPolygons) {
   fs::remove(scene);
 }
 
-// Until the exporters write polygons, a polygon-style object is refused, not left out.
+// Until the vector exporter writes polygons, a polygon-style object is refused, not left out.
 TEST(ExportCli, APolygonObjectIsRefusedRatherThanLeftOut) {
-  fs::path dir = temp("polygons-blender");
-  ProcessResult r = run({FABRICA_BIN, "export", "blender", FABRICA_SCENES "/polygons.toml", "--width",
-                         "160", "--height", "120", "-q", "-o", dir.string()},
+  fs::path svg = temp("polygons.svg");
+  ProcessResult r = run({FABRICA_BIN, "export", "svg", FABRICA_SCENES "/polygons.toml", "--width",
+                         "160", "--height", "120", "-q", "-o", svg.string()},
                         kGlChildEnv);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("polygons.toml:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("object \"thalamus\": style = \"polygons\""), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir));
+  EXPECT_FALSE(fs::exists(svg));
 }
 
 }  // namespace

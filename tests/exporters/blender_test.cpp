@@ -111,6 +111,22 @@ TEST(BlenderExport, SphereMatchesGlrender) {
   expect_flat_colours_agree(p.gl, p.blender);
 }
 
+// A polygon object: the faces as a mesh with a colour per vertex, the silhouette pieces as
+// tubes, the halftone disks at the midpoints.
+TEST(BlenderExport, APolygonObjectMatchesGlrender) {
+  const test::PhantomView v = test::polygon_view();
+  Pictures p = render_both(v.layers, v.camera, v.width, v.height, "polygons");
+  EXPECT_TRUE(p.result.warnings.empty()) << joined(p.result.warnings);
+  const auto a = test::masks(p.gl, v.palette), b = test::masks(p.blender, v.palette, kCycles);
+  expect_drawn(a, b);
+  const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
+  RecordProperty("ink_iou", std::to_string(ink));
+  RecordProperty("object_iou", std::to_string(object));
+  EXPECT_GE(ink, 0.95);
+  EXPECT_GE(object, 0.98);
+  expect_flat_colours_agree(p.gl, p.blender);
+}
+
 TEST(BlenderExport, HalftonedEllipsoidMatchesGlrenderInPerspective) {
   const test::PhantomView v = test::ellipsoid_view();
   Pictures p = render_both(v.layers, v.camera, v.width, v.height, "ellipsoid");

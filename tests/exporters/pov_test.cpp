@@ -121,7 +121,7 @@ TEST(PovExport, APolygonObjectMatchesGlrender) {
   const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
   RecordProperty("ink_iou", std::to_string(ink));
   RecordProperty("object_iou", std::to_string(object));
-  EXPECT_GE(ink, 0.95);  // issue 6's goal, met here (0.993 measured): lines on an outline only
+  EXPECT_GE(ink, 0.95);  // issue 6's goal, met here (0.988 measured): lines on an outline only
   EXPECT_GE(object, 0.98);
   expect_flat_colours_agree(p.gl, p.pov);
 }

@@ -136,6 +136,25 @@ TEST(Polygons, TheTriangleRasterIsTheNearestRayHit) {
   }
 }
 
+TEST(Polygons, TheDistanceInsideIsExact) {
+  const Mesh m = test::icosphere(1, 20);
+  const DiskRaster r = rasterise(m, camera_from(kEye, Projection::perspective), {61, 47});
+  const std::vector<float> d = distance_inside(r);
+  const int w = r.viewport.width, h = r.viewport.height;
+  std::size_t inside = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i)
+          if (r.index[std::size_t(j) * w + i] < 0 || i == 0 || j == 0 || i == w - 1 || j == h - 1)
+            best = std::min(best, std::hypot(double(i - x), double(j - y)));
+      EXPECT_NEAR(d[std::size_t(y) * w + x], best, 1e-4) << x << ", " << y;
+      inside += best > 0;
+    }
+  EXPECT_GT(inside, 200u);
+}
+
 // Two spheres, one half in front of the other: the far one's outline is cut where the near one
 // covers it, and nowhere else.
 TEST(Polygons, SilhouetteEdgesAreCutWhereANearerSurfaceHidesThem) {
@@ -178,20 +197,35 @@ TEST(Polygons, HalftoneDisksSitAtFrontFaceMidpointsFacingTheViewer) {
   const ViewDisks v = classify(m, c, kView, p, 3);
   const glm::dvec3 light = default_light(c);
   const auto front = front_facing(m, c);
-  std::size_t expected = 0, k = 0;
+  const auto outline = projected_hull(c, m);
+  std::size_t expected = 0, k = 0, cut = 0;
   for (std::size_t t = 0; t < m.triangles.size(); ++t) {
     const auto& tri = m.triangles[t];
     const glm::dvec3 x(m.vertices[tri[0]]), y(m.vertices[tri[1]]), z(m.vertices[tri[2]]);
     const glm::dvec3 cr = glm::cross(y - x, z - x), n = glm::normalize(cr);
     const double scale = halftone_scale(glm::dot(n, light), p);
     if (!front[t] || scale <= 0) continue;
-    ++expected;
-    ASSERT_LT(k, v.halftone.size());
-    const Disk& d = v.halftone[k++];
     const glm::dvec3 mid = (x + y + z) / 3.0, dir = c.view_direction(mid);
+    // The radius, cut where the outline is nearer on screen than it reaches: the exact
+    // distance from the midpoint to the projected outline, within the raster's 1.5 pixels. A
+    // midpoint within that of the outline may get no disk.
+    const double full = scale * midpoint_spacing(0.5 * glm::length(cr));
+    double depth = 0, px = 0, py = 0;
+    ASSERT_TRUE(project(c, kView, mid, px, py, depth));
+    const double mm =
+        2 * depth * std::tan(0.5 * c.fov_deg * 3.14159265358979323846 / 180) / kView.height;
+    const double room = distance_to_outline({px, py}, outline) * mm;
+    ASSERT_LT(k, v.halftone.size());
+    const Disk& d = v.halftone[k];
+    if (room < 1.5 * mm && glm::length(glm::cross(glm::dvec3(d.centre) - mid, dir)) > 1e-4)
+      continue;  // none for this face
+    ++k;
+    ++expected;
     EXPECT_EQ(d.object, 3);
     EXPECT_EQ(d.pass, Pass::halftone);
-    EXPECT_NEAR(d.radius, scale * midpoint_spacing(0.5 * glm::length(cr)), 1e-5);
+    EXPECT_LE(d.radius, std::min(full, room + 1.5 * mm) + 1e-5);
+    EXPECT_GE(d.radius, std::min(full, room - 1.5 * mm) - 1e-5);
+    cut += d.radius < full - 1e-5;
     EXPECT_NEAR(glm::dot(glm::dvec3(d.normal), -dir), 1.0, 1e-6);  // facing the eye
     // On the eye's ray through the midpoint, in front of it...
     const glm::dvec3 off = glm::dvec3(d.centre) - mid;
@@ -207,6 +241,7 @@ TEST(Polygons, HalftoneDisksSitAtFrontFaceMidpointsFacingTheViewer) {
   }
   EXPECT_EQ(v.halftone.size(), expected);
   EXPECT_GT(expected, 50u);
+  EXPECT_GT(cut, 5u);  // the rim's disks are cut, and the test sees it
   EXPECT_TRUE(v.occluders.empty());
   EXPECT_TRUE(v.silhouettes.empty());
 }

@@ -15,7 +15,7 @@ import numpy as np
 from mathutils import Matrix, Vector
 
 FORMAT = "fabrica-blender-bundle"
-VERSION = 1
+VERSION = 2  # 2: polygon objects ("faces", "edges")
 PASSES = ("occluder", "silhouette", "halftone")
 ROLES = {"": "Objects", "focus": "Focus", "context": "Context", "container": "Container"}
 DISK_VERTICES = 24
@@ -101,13 +101,39 @@ def read_manifest(folder):
             if not isinstance(arrays, dict) or any(not isinstance(arrays.get(k), str) for k in need):
                 _fail(path, "%s.arrays must name %s" % (pw, ", ".join(need)))
             for k in need:
-                name = arrays[k]
-                if os.path.basename(name) != name or name.startswith(".") or not name.endswith(".npy"):
-                    _fail(path, "%s.arrays.%s: %r is not a .npy file name inside the bundle" % (pw, k, name))
+                _file_name(path, "%s.arrays.%s" % (pw, k), arrays[k])
+        faces = o.get("faces")
+        if faces is not None:
+            fw = where + ".faces"
+            for k in ("vertices", "triangles"):
+                if not isinstance(faces, dict) or not isinstance(faces.get(k), int) or faces[k] < 0:
+                    _fail(path, "%s.%s must be a whole number" % (fw, k))
+            arrays = faces.get("arrays")
+            if not isinstance(arrays, dict):
+                _fail(path, fw + ".arrays must name position, colour, triangles")
+            for k in ("position", "colour", "triangles"):
+                _file_name(path, "%s.arrays.%s" % (fw, k), arrays.get(k))
+        edges = o.get("edges")
+        if edges is not None:
+            ew = where + ".edges"
+            if not isinstance(edges, dict) or not isinstance(edges.get("count"), int) or edges["count"] < 0:
+                _fail(path, ew + ".count must be a whole number")
+            _vector(path, ew + ".colour", edges.get("colour"), 4)
+            if edges["count"] > 0:
+                arrays = edges.get("arrays")
+                if not isinstance(arrays, dict):
+                    _fail(path, ew + ".arrays must name a, b, pen")
+                for k in ("a", "b", "pen"):
+                    _file_name(path, "%s.arrays.%s" % (ew, k), arrays.get(k))
     return m
 
 
-def _array(folder, name, count, columns):
+def _file_name(path, where, name):
+    if not isinstance(name, str) or os.path.basename(name) != name or name.startswith(".") or not name.endswith(".npy"):
+        _fail(path, "%s: %r is not a .npy file name inside the bundle" % (where, name))
+
+
+def _array(folder, name, count, columns, dtype=np.float32):
     path = os.path.join(folder, name)
     try:
         a = np.load(path, allow_pickle=False)
@@ -116,8 +142,8 @@ def _array(folder, name, count, columns):
     except (OSError, ValueError) as e:
         _fail(path, "not a NumPy array file (%s)" % e)
     shape = (count,) if columns == 1 else (count, columns)
-    if a.dtype != np.float32 or a.shape != shape:
-        _fail(path, "holds %s %s; the manifest says float32 %s" % (a.dtype, a.shape, shape))
+    if a.dtype != dtype or a.shape != shape:
+        _fail(path, "holds %s %s; the manifest says %s %s" % (a.dtype, a.shape, np.dtype(dtype).name, shape))
     if not np.all(np.isfinite(a)):
         _fail(path, "holds a value that is not a finite number")
     return a
@@ -263,6 +289,94 @@ def _point_object(name, arrays, pen, collection, group):
     collection.objects.link(obj)
     mod = obj.modifiers.new("Fabrica disks", "NODES")
     mod.node_group = group
+    return obj
+
+
+def _attribute_material(name, attribute_type, attribute_name):
+    """Emission of a colour attribute (linear RGB, straight alpha), mixed with a holdout by
+    alpha, as flat_material() is; `attribute_type` "GEOMETRY" reads the mesh's own attribute."""
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    attr = nt.nodes.new("ShaderNodeAttribute")
+    attr.attribute_type = attribute_type
+    attr.attribute_name = attribute_name
+    emit = nt.nodes.new("ShaderNodeEmission")
+    emit.inputs["Strength"].default_value = 1.0
+    hold = nt.nodes.new("ShaderNodeHoldout")
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    nt.links.new(attr.outputs["Color"], emit.inputs["Color"])
+    nt.links.new(attr.outputs["Alpha"], mix.inputs[0])
+    nt.links.new(hold.outputs[0], mix.inputs[1])
+    nt.links.new(emit.outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out.inputs["Surface"])
+    return mat
+
+
+def _linear_colours(colour):
+    c = np.array(colour, dtype=np.float32).reshape(-1, 4)
+    c[:, :3] = srgb_to_linear(c[:, :3])
+    c[:, 3] = np.clip(c[:, 3], 0.0, 1.0)
+    return c
+
+
+def _faces_object(name, faces, collection, material):
+    """A polygon object's faces: a mesh with a colour per vertex ("fabrica_colour", linear),
+    which Cycles interpolates across each face."""
+    position, colour, triangles = faces["position"], faces["colour"], faces["triangles"]
+    v, t = len(position), len(triangles)
+    mesh = bpy.data.meshes.new(name)
+    mesh.vertices.add(v)
+    mesh.vertices.foreach_set("co", position.ravel())
+    mesh.loops.add(3 * t)
+    mesh.loops.foreach_set("vertex_index", triangles.ravel())
+    mesh.polygons.add(t)
+    mesh.polygons.foreach_set("loop_start", np.arange(0, 3 * t, 3, dtype=np.int32))
+    mesh.polygons.foreach_set("loop_total", np.full(t, 3, dtype=np.int32))
+    a = mesh.attributes.new("fabrica_colour", "FLOAT_COLOR", "POINT")
+    a.data.foreach_set("color", _linear_colours(colour).ravel())
+    mesh.update()
+    mesh.materials.append(material)
+    obj = bpy.data.objects.new(name, mesh)
+    collection.objects.link(obj)
+    return obj
+
+
+def _edges_object(name, edges, colour, collection):
+    """A polygon object's visible silhouette pieces: one two-point poly spline each, a round
+    tube whose radius is the line's width in mm there (bevel depth 1 x the points' radii)."""
+    curve = bpy.data.curves.new(name, "CURVE")
+    curve.dimensions = "3D"
+    curve.fill_mode = "FULL"
+    curve.bevel_depth = 1.0
+    curve.bevel_resolution = 2
+    a, b, pen = edges["a"], edges["b"], edges["pen"]
+    for k in range(len(pen)):
+        spline = curve.splines.new("POLY")
+        spline.points.add(1)
+        spline.points[0].co = (float(a[k, 0]), float(a[k, 1]), float(a[k, 2]), 1.0)
+        spline.points[1].co = (float(b[k, 0]), float(b[k, 1]), float(b[k, 2]), 1.0)
+        spline.points[0].radius = spline.points[1].radius = float(pen[k])
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    emit = nt.nodes.new("ShaderNodeEmission")
+    lin = _linear_colours(colour)[0]
+    emit.inputs["Color"].default_value = (float(lin[0]), float(lin[1]), float(lin[2]), 1.0)
+    emit.inputs["Strength"].default_value = 1.0
+    hold = nt.nodes.new("ShaderNodeHoldout")
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    mix.inputs[0].default_value = float(lin[3])
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    nt.links.new(hold.outputs[0], mix.inputs[1])
+    nt.links.new(emit.outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out.inputs["Surface"])
+    curve.materials.append(mat)
+    obj = bpy.data.objects.new(name, curve)
+    collection.objects.link(obj)
     return obj
 
 
@@ -446,7 +560,22 @@ def load(folder, scene=None, samples=16, setup_render=True):
             names = ("centre", "normal", "radius", "colour") + (("pen",) if p["pass"] == "silhouette" else ())
             arrays = {k: _array(folder, p["arrays"][k], p["count"], cols[k]) for k in names}
             passes.append((p["pass"], arrays))
-        objects.append((o, passes))
+        faces = edges = None
+        if o.get("faces") is not None:
+            f = o["faces"]
+            v, t = f["vertices"], f["triangles"]
+            faces = {"position": _array(folder, f["arrays"]["position"], v, 3),
+                     "colour": _array(folder, f["arrays"]["colour"], v, 4),
+                     "triangles": _array(folder, f["arrays"]["triangles"], t, 3, np.int32)}
+            tri = faces["triangles"]
+            if t and (tri.min() < 0 or tri.max() >= v):
+                _fail(os.path.join(folder, f["arrays"]["triangles"]), "a vertex index outside 0 .. %d" % (v - 1))
+        if o.get("edges") is not None and o["edges"]["count"] > 0:
+            e = o["edges"]
+            edges = {"a": _array(folder, e["arrays"]["a"], e["count"], 3),
+                     "b": _array(folder, e["arrays"]["b"], e["count"], 3),
+                     "pen": _array(folder, e["arrays"]["pen"], e["count"], 1)}
+        objects.append((o, passes, faces, edges))
 
     bounds = None
     if isinstance(m.get("bounds"), dict):
@@ -462,7 +591,8 @@ def load(folder, scene=None, samples=16, setup_render=True):
     groups = {False: disk_group(material, False), True: disk_group(material, True)}
     summary = {"objects": [], "disks": 0, "warnings": []}
     opaque, translucent = [], []
-    for i, (o, passes) in enumerate(objects):
+    mesh_material = None
+    for i, (o, passes, faces, edges) in enumerate(objects):
         role = ROLES[o.get("role", "")]
         if role not in roles:
             roles[role] = bpy.data.collections.new(role)
@@ -478,6 +608,17 @@ def load(folder, scene=None, samples=16, setup_render=True):
             obj["fabrica_disks"] = len(arrays["radius"])
             entry["passes"][pass_name] = {"object": obj.name, "disks": len(arrays["radius"])}
             summary["disks"] += len(arrays["radius"])
+        if faces is not None:
+            if mesh_material is None:
+                mesh_material = _attribute_material("Fabrica faces", "GEOMETRY", "fabrica_colour")
+            obj = _faces_object("%s / faces" % name, faces, coll, mesh_material)
+            obj["fabrica_pass"] = "faces"
+            entry["faces"] = {"object": obj.name, "triangles": len(faces["triangles"])}
+            summary["triangles"] = summary.get("triangles", 0) + len(faces["triangles"])
+        if edges is not None:
+            obj = _edges_object("%s / silhouette edges" % name, edges, o["edges"]["colour"], coll)
+            obj["fabrica_pass"] = "silhouette"
+            entry["edges"] = {"object": obj.name, "pieces": len(edges["pen"])}
         summary["objects"].append(entry)
         if o.get("translucent"):
             translucent.append((coll, name))

@@ -20,7 +20,7 @@ namespace fabrica::blender {
 
 // The manifest's "format" and "version": the add-on refuses a bundle of another version.
 inline constexpr const char* kFormat = "fabrica-blender-bundle";
-inline constexpr int kVersion = 1;
+inline constexpr int kVersion = 2;  // 2: polygon objects
 
 struct LayerInfo {
   std::string name;  // any text: the add-on reads it as data, never as code
@@ -38,6 +38,8 @@ struct BundleOptions {
 
 struct BundleSummary {
   std::size_t disks = 0;           // disks written, all passes
+  std::size_t triangles = 0;       // polygon objects' faces written
+  std::size_t edges = 0;           // polygon objects' visible silhouette pieces written
   std::size_t bytes = 0;           // of every file written
   std::vector<std::string> files;  // names inside the folder, manifest.json first
 };
@@ -46,8 +48,12 @@ struct BundleSummary {
 // radius,colour}.npy (float32: N x 3, N x 3, N, N x 4 sRGB-encoded RGBA) and, for silhouettes,
 // -pen.npy (N: the pen's half width in mm at each disk, half of ViewDisks::silhouette_width
 // pixels for this width and height). The disks are those POV-Ray gets (all silhouettes of an
-// opaque layer; only the visible ones of a translucent layer). Written through an AtomicFolder,
-// manifest.json last. Throws Error.
+// opaque layer; only the visible ones of a translucent layer). A polygon layer also has
+// "faces" (NN-name-faces-{position,colour,triangles}.npy: V x 3 and V x 4 float32, sRGB
+// colours per vertex as glrender shades them, T x 3 int32 vertex indices) and "edges" (its
+// visible silhouette pieces, NN-name-edges-{a,b,pen}.npy: the ends, E x 3, and the line's width
+// in mm at each, E: silhouette_width pixels, what glrender's line shows beyond the outline).
+// Written through an AtomicFolder, manifest.json last. Throws Error.
 BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& camera,
                            const BundleOptions& options, const std::filesystem::path& dir);
 

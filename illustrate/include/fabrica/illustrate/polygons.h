@@ -35,8 +35,10 @@ std::vector<std::uint8_t> front_facing(const Mesh& mesh, const Camera& camera);
 // triangle's midpoint whose halftone_scale() of the face's L is positive, of radius that scale
 // times S_all times midpoint_spacing(), facing the viewer, moved toward the eye by enough that
 // the face it stands for does not cut it (radius x tan of the face's tilt, at most 3 radii, plus
-// the silhouette shift). `viewport` sizes the raster the silhouette edges' visibility is tested
-// on (at most kVisibilityRaster a side).
+// the silhouette shift). A disk whose midpoint lies nearer the object's outline on screen than
+// its radius has the radius cut to that distance (distance_inside()), so no dot sticks out past
+// the outline. `viewport` sizes the raster for that and for the silhouette edges' visibility
+// (at most kVisibilityRaster a side).
 ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewport,
                    const DiskParams& params = {}, int object = 0);
 
@@ -44,6 +46,11 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
 // along the view direction where the ray through the pixel's centre meets it (perspective-correct;
 // infinity where none does) and its index (-1 where none). Rows top first.
 DiskRaster rasterise(const Mesh& mesh, const Camera& camera, const Viewport& viewport);
+
+// For each pixel of a raster, the distance in pixels to the nearest pixel no triangle covers
+// (the raster's border counts as uncovered): 0 outside the object, growing inward. An exact
+// Euclidean distance transform (Felzenszwalb and Huttenlocher's).
+std::vector<float> distance_inside(const DiskRaster& raster);
 
 // The parts of `edges` (pairs of vertex indices of `mesh`) that are not hidden in `raster`:
 // each edge is sampled every half pixel, and a sample is hidden where each of the 3 x 3 pixels
