@@ -62,18 +62,6 @@ std::string lower_extension(const fs::path& file) {
   return ext;
 }
 
-// The exporters draw point-style objects only, so far: a polygon-style one is refused rather than
-// left out.
-void refuse_polygons(const PreparedView& v, const std::string& format) {
-  for (const ObjectSpec& o : v.scene.objects)
-    if (o.style == "polygons")
-      throw Error(FileLoc(v.scene.file, o.line, 1),
-                  "object \"" + o.name +
-                      "\": style = \"polygons\" is drawn by fabrica render and "
-                      "view; fabrica export " +
-                      format + " does not write polygons yet");
-}
-
 // ", 51402 triangles, 2180 silhouette pieces" where polygon objects were written, else "".
 std::string polygon_counts(std::size_t triangles, std::size_t edges) {
   if (triangles == 0) return "";
@@ -140,11 +128,12 @@ void export_vector(const PreparedView& v, const fs::path& file, vector::Format f
     const std::string lines =
         merge ? "; silhouettes as " + std::to_string(s.lines) + " lines" : std::string();
     std::printf(
-        "%s: %zu object%s, %zu disks in %zu groups (%zu hidden left out%s) -> %s "
+        "%s: %zu object%s, %zu disks%s in %zu groups (%zu hidden left out%s) -> %s "
         "(%.0f x %.0f mm, %.1f MB, %.2f s)\n",
         v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s", s.ellipses,
-        s.groups, s.culled, lines.c_str(), file.c_str(), s.width_pt / 72 * 25.4,
-        s.height_pt / 72 * 25.4, s.bytes / 1e6, seconds_since(t1));
+        polygon_counts(s.faces, s.segments).c_str(), s.groups, s.culled, lines.c_str(),
+        file.c_str(), s.width_pt / 72 * 25.4, s.height_pt / 72 * 25.4, s.bytes / 1e6,
+        seconds_since(t1));
     print_layers(v);
   }
 }
@@ -234,7 +223,6 @@ int export_command(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     { AtomicFile probe(file); }
     const PreparedView v = prepare_view(args.positional()[1], args, kMaxSide, quiet);
-    refuse_polygons(v, format);
     export_vector(v, file, format == "svg" ? vector::Format::svg : vector::Format::pdf,
                   args.has("--merge-silhouettes"), quiet);
     if (!quiet) std::printf("done in %.2f s\n", seconds_since(t0));

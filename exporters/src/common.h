@@ -13,8 +13,11 @@ namespace fabrica::exporters {
 
 inline constexpr const char* kPassName[] = {"occluder", "silhouette", "halftone"};
 
-// A layer glrender blends: an occluder or halftone disk with alpha below one.
+// A layer glrender blends: an occluder or halftone disk, or a polygon object's faces, with
+// alpha below one.
 inline bool translucent_layer(const ViewDisks& l) {
+  if (!l.polygons.empty() && !l.polygons.scale.empty() && l.polygons.scale.front().a < 1.0f)
+    return true;
   for (const auto* set : {&l.occluders, &l.halftone})
     for (const Disk& d : *set)
       if (d.colour.a < 1.0f) return true;

@@ -7,6 +7,7 @@
 #include <libxml/tree.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <glm/geometric.hpp>
@@ -17,6 +18,7 @@
 #include "common.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
+#include "fabrica/illustrate/polygons.h"
 #include "fabrica/illustrate/strings.h"
 
 namespace fabrica::vector {
@@ -80,7 +82,76 @@ struct Group {
   bool pen = false;
   float pen_px = 0;
   std::vector<Ellipse> ellipses;
+  // A polygon object's faces (triangles in pixels, back to front, each one colour) and its
+  // silhouette pieces (segments in pixels, stroked pen_px wide with round ends).
+  struct Face {
+    glm::dvec2 p[3];
+    glm::vec4 colour;
+    double depth = 0;
+  };
+  std::vector<Face> faces;
+  std::vector<std::array<glm::dvec2, 2>> segments;
+  glm::vec4 segment_colour{0, 0, 0, 1};
+  std::size_t items() const { return ellipses.size() + faces.size() + segments.size(); }
 };
+
+// A polygon layer's faces as they are drawn: the front faces not hidden in `raster` (the
+// layer's own triangle raster: a face is kept where it is the nearest at some pixel, or its
+// midpoint is no more than two pixels' width behind the nearest surface there), in pixels,
+// each filled with the mean of its vertices' colours, back to front.
+std::vector<Group::Face> visible_faces(const Polygons& g, const Mesh& mesh, const Camera& camera,
+                                       const Viewport& view, const DiskRaster& raster,
+                                       std::size_t& culled) {
+  const std::vector<std::uint8_t> front = front_facing(mesh, camera);
+  std::vector<std::uint8_t> owns(mesh.triangles.size(), 0);
+  for (const std::int32_t i : raster.index)
+    if (i >= 0) owns[static_cast<std::size_t>(i)] = 1;
+  const exporters::PixelSize pixel(camera, raster.viewport.height);
+  std::vector<Group::Face> out;
+  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
+    const auto& t = mesh.triangles[k];
+    if (!front[k]) {
+      ++culled;
+      continue;
+    }
+    const glm::dvec3 mid = (glm::dvec3(mesh.vertices[t[0]]) + glm::dvec3(mesh.vertices[t[1]]) +
+                            glm::dvec3(mesh.vertices[t[2]])) /
+                           3.0;
+    double x = 0, y = 0, z = 0;
+    if (!project(camera, raster.viewport, mid, x, y, z)) {
+      ++culled;
+      continue;
+    }
+    bool keep = owns[k];
+    if (!keep) {
+      const int i = int(std::floor(x)), j = int(std::floor(y));
+      keep = i < 0 || j < 0 || i >= raster.viewport.width || j >= raster.viewport.height ||
+             z <= raster.depth[std::size_t(j) * raster.viewport.width + i] + 2 * pixel.at(mid);
+    }
+    Group::Face f;
+    for (int v = 0; v < 3 && keep; ++v) {
+      double d = 0;
+      keep = project(camera, view, glm::dvec3(mesh.vertices[t[v]]), f.p[v].x, f.p[v].y, d);
+    }
+    if (!keep) {
+      ++culled;
+      continue;
+    }
+    f.colour = (g.colour(t[0]) + g.colour(t[1]) + g.colour(t[2])) / 3.0f;
+    f.depth = z;
+    out.push_back(f);
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Group::Face& a, const Group::Face& b) { return a.depth > b.depth; });
+  return out;
+}
+
+Mesh mesh_of(const Polygons& g) {
+  Mesh m;
+  m.vertices = g.positions;
+  m.triangles = g.triangles;
+  return m;
+}
 
 // An ellipse's semi-axes and the direction of its major one, in pixels.
 struct Axes {
@@ -331,10 +402,24 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     for (const auto* set : {&layers[n].occluders, &layers[n].halftone})
       for (const Disk& d : *set) hiding.push_back(&d), hiding_layer.push_back(n);
   }
-  const DiskRaster nearest = rasterise(hiding, camera, raster);
+  DiskRaster nearest = rasterise(hiding, camera, raster);
   std::unordered_set<const Disk*> owns;
   for (const std::int32_t i : nearest.index)
     if (i >= 0) owns.insert(hiding[static_cast<std::size_t>(i)]);
+  // The opaque polygon objects' faces hide too: where one is nearer, the pixel is that layer's
+  // (index -2 - layer).
+  std::vector<Mesh> meshes(layers.size());
+  std::vector<DiskRaster> mesh_rasters(layers.size());
+  for (std::size_t n = 0; n < layers.size(); ++n) {
+    if (layers[n].polygons.empty()) continue;
+    meshes[n] = mesh_of(layers[n].polygons);
+    mesh_rasters[n] = rasterise(meshes[n], camera, raster);
+    if (translucent[n]) continue;
+    for (std::size_t p = 0; p < nearest.depth.size(); ++p)
+      if (mesh_rasters[n].depth[p] < nearest.depth[p])
+        nearest.depth[p] = mesh_rasters[n].depth[p],
+        nearest.index[p] = -2 - static_cast<std::int32_t>(n);
+  }
   auto hidden = [&](const Disk& d, double tolerance) {
     if (owns.count(&d)) return false;
     double x = 0, y = 0, z = 0;
@@ -351,6 +436,8 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   for (std::size_t p = 0; p < nearest.index.size(); ++p)
     if (const std::int32_t i = nearest.index[p]; i >= 0)
       shown[hiding_layer[static_cast<std::size_t>(i)]].push_back(nearest.depth[p]);
+    else if (i <= -2)
+      shown[static_cast<std::size_t>(-2 - i)].push_back(nearest.depth[p]);
   std::vector<double> median(layers.size(), 0);
   for (std::size_t n = 0; n < layers.size(); ++n)
     if (!shown[n].empty()) {
@@ -383,6 +470,30 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
       if (p == 0 && translucent[n] && !l.occluders.empty()) {
         g.alpha = l.occluders.front().colour.a;
         g.opaque_fill = true;
+      }
+      if (const Polygons& poly = l.polygons; !poly.empty() && p < 2) {
+        if (p == 0) {
+          g.name = printable_utf8(name) + " / faces";
+          g.id = exporters::layer_stem(n, name) + "-faces";
+          g.faces = visible_faces(poly, meshes[n], camera, view, mesh_rasters[n], summary.culled);
+          if (translucent[n]) g.alpha = poly.scale.front().a, g.opaque_fill = true;
+        } else {
+          g.segment_colour = poly.silhouette_colour;
+          for (const Segment& e : poly.visible_edges) {
+            std::array<glm::dvec2, 2> s2;
+            double za = 0, zb = 0;
+            if (!project(camera, view, glm::dvec3(e.a), s2[0].x, s2[0].y, za) ||
+                !project(camera, view, glm::dvec3(e.b), s2[1].x, s2[1].y, zb))
+              continue;
+            // Another object in front covers it: the objects are painted back to front.
+            g.segments.push_back(s2);
+          }
+        }
+        if (g.items() == 0) continue;
+        summary.faces += g.faces.size();
+        summary.segments += g.segments.size();
+        groups.push_back(std::move(g));
+        continue;
       }
       const std::vector<Disk>& set = *sets[p];
       for (std::size_t k = 0; k < set.size(); ++k) {
@@ -448,6 +559,30 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
       }
     } else {
       for (const Ellipse& e : g.ellipses) ellipses.push_back(&e);
+    }
+    // Faces: each filled, and stroked a pixel wide in its own colour so that neighbours
+    // meet without the hairline gaps of two anti-aliased edges.
+    cairo_set_line_width(cr, 1.0);
+    for (const Group::Face& f : g.faces) {
+      cairo_set_source_rgba(cr, f.colour.r, f.colour.g, f.colour.b,
+                            g.opaque_fill ? 1.0 : f.colour.a);
+      cairo_move_to(cr, f.p[0].x, f.p[0].y);
+      cairo_line_to(cr, f.p[1].x, f.p[1].y);
+      cairo_line_to(cr, f.p[2].x, f.p[2].y);
+      cairo_close_path(cr);
+      cairo_fill_preserve(cr);
+      cairo_stroke(cr);
+    }
+    if (!g.segments.empty()) {
+      const glm::vec4 c = g.segment_colour;
+      cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a);
+      cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+      cairo_set_line_width(cr, g.pen_px);
+      for (const auto& e : g.segments) {
+        cairo_move_to(cr, e[0].x, e[0].y);
+        cairo_line_to(cr, e[1].x, e[1].y);
+      }
+      cairo_stroke(cr);
     }
     cairo_set_line_width(cr, g.pen_px);
     for (const Ellipse* ep : ellipses) {

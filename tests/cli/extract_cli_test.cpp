@@ -471,16 +471,27 @@ TEST(RenderCli, APointSetCannotBeDrawnAsPolygons) {
   fs::remove(scene);
 }
 
-// Until the vector exporter writes polygons, a polygon-style object is refused, not left out.
-TEST(ExportCli, APolygonObjectIsRefusedRatherThanLeftOut) {
+// scenes/polygons.toml through `fabrica export svg`: each polygon object gets its faces and
+// silhouette layers, the translucent container laid over last.
+TEST(ExportCli, ThePolygonsSceneExportsItsFacesAndSilhouettes) {
   fs::path svg = temp("polygons.svg");
   ProcessResult r = run({FABRICA_BIN, "export", "svg", FABRICA_SCENES "/polygons.toml", "--width",
-                         "160", "--height", "120", "-q", "-o", svg.string()},
+                         "320", "--height", "240", "-o", svg.string()},
                         kGlChildEnv);
-  EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("polygons.toml:"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("object \"thalamus\": style = \"polygons\""), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(svg));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find(" triangles, "), std::string::npos) << r.out;
+  std::ifstream in(svg);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  std::vector<std::size_t> at;
+  for (const char* layer : {"caudate / faces", "caudate / silhouette", "brain / faces",
+                            "brain / silhouette"}) {
+    at.push_back(doc.find("inkscape:label=\"" + std::string(layer) + "\""));
+    EXPECT_NE(at.back(), std::string::npos) << layer;
+  }
+  EXPECT_LT(at[1], at[2]);  // the opaque context before the translucent container
+  fs::remove(svg);
 }
 
 }  // namespace

@@ -127,6 +127,27 @@ TEST(VectorExport, SphereMatchesGlrender) {
   }
 }
 
+// A polygon object: its faces back to front, its silhouette pieces as strokes, the halftone
+// disks at the midpoints; the far faces left out.
+TEST(VectorExport, APolygonObjectMatchesGlrender) {
+  const test::PhantomView v = test::polygon_view();
+  const Result p = draw_all(v.layers, v.camera, v.width, v.height, "polygons");
+  EXPECT_GT(p.summary.faces, 100u);
+  EXPECT_GT(p.summary.segments, 10u);
+  EXPECT_GE(p.summary.culled, v.layers[0].polygons.triangles.size() / 3);  // the back faces
+  const auto a = test::masks(p.gl, v.palette);
+  for (const test::Rgba* im : {&p.svg, &p.pdf}) {
+    const auto b = test::masks(*im, v.palette);
+    expect_drawn(a, b);
+    const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
+    RecordProperty(im == &p.svg ? "svg_ink_iou" : "pdf_ink_iou", std::to_string(ink));
+    RecordProperty(im == &p.svg ? "svg_object_iou" : "pdf_object_iou", std::to_string(object));
+    EXPECT_GE(ink, 0.95);
+    EXPECT_GE(object, 0.98);
+    test::expect_flat_colours_agree(p.gl, *im);
+  }
+}
+
 TEST(VectorExport, HalftonedEllipsoidMatchesGlrenderInPerspective) {
   const test::PhantomView v = test::ellipsoid_view();
   const Result p = draw_all(v.layers, v.camera, v.width, v.height, "ellipsoid");

@@ -29,7 +29,9 @@ struct PageOptions {
 
 struct VectorSummary {
   std::size_t ellipses = 0;  // disks written
-  std::size_t culled = 0;    // disks left out as hidden
+  std::size_t faces = 0;     // polygon objects' triangles written
+  std::size_t segments = 0;  // polygon objects' silhouette pieces written
+  std::size_t culled = 0;    // disks and triangles left out as hidden
   std::size_t groups = 0;    // one per object and non-empty pass
   std::size_t lines = 0;     // merged silhouette lines (merge_silhouettes)
   std::size_t bytes = 0;     // of the file written
@@ -46,7 +48,10 @@ struct VectorSummary {
 // drawn opaque in their group and the group laid over with the object's opacity, so it shows
 // its nearest surface once, as glrender does. SVG groups carry the name "object / pass" as an
 // Inkscape layer label and an id made from it; PDF groups are unnamed (cairo 1.16 writes no
-// optional content). Throws Error.
+// optional content). A polygon object's groups are its faces (the front faces not hidden, back
+// to front, each filled with the mean of its vertices' colours), its silhouette (its visible
+// silhouette pieces stroked silhouette_width pixels wide, round ends) and its halftone disks;
+// its opaque faces hide the disks of other objects as occluders do. Throws Error.
 VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
                     const PageOptions& options, const std::filesystem::path& path, Format format);
 
