@@ -23,3 +23,7 @@ fabrica_module(bench_resample)
 add_executable(bench_isosurface isosurface_bench.cpp)
 target_link_libraries(bench_isosurface PRIVATE fabrica::extract)
 fabrica_module(bench_isosurface)
+
+add_executable(bench_polygons polygon_bench.cpp)
+target_link_libraries(bench_polygons PRIVATE fabrica::glrender fabrica::extract)
+fabrica_module(bench_polygons)

@@ -54,9 +54,9 @@ class Drawer {
   void draw_edges(const Polygons& g, int object, float width);
   void upload(const Polygons& g);
   GLuint program = 0, silhouette = 0, vao = 0, buffer = 0;
-  // Polygon style: the programs, the mesh's buffers (position, diffuse, tone, triangles) and
-  // the shading scale as a 1D texture.
-  GLuint faces = 0, edges = 0, mesh_vao = 0, mesh_buffers[4] = {}, scale_texture = 0;
+  // Polygon style: the programs, the mesh's buffers (position, diffuse, tone, triangles,
+  // triangles with adjacency) and the shading scale as a 1D texture.
+  GLuint faces = 0, edges = 0, mesh_vao = 0, mesh_buffers[5] = {}, scale_texture = 0;
   std::vector<GLint> face_uniform;  // view_proj, view, scale, object
   std::vector<GLint> edge_uniform;  // view_proj, view, viewport, half_width, colour, object
   const Polygons* uploaded = nullptr;

@@ -292,29 +292,37 @@ void main() {
 )";
 
 constexpr const char* kEdgeGeometry = R"(#version 450 core
-layout(triangles) in;
+layout(triangles_adjacency) in;
 layout(triangle_strip, max_vertices = 12) out;
 in float v_depth[];
 noperspective out float eye_depth;
 uniform vec2 viewport;
 uniform float half_width;
+vec3 s[6];
 void corner(vec2 px, float z, float depth) {
   gl_Position = vec4(px / viewport * 2.0 - 1.0, z, 1.0);
   eye_depth = depth;
   EmitVertex();
 }
+// Twice the signed area on screen: positive counter-clockwise, facing the viewer.
+float area(int a, int b, int c) {
+  return (s[b].x - s[a].x) * (s[c].y - s[a].y) - (s[b].y - s[a].y) * (s[c].x - s[a].x);
+}
 void main() {
-  vec3 s[3];
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 6; ++i) {
     vec4 c = gl_in[i].gl_Position;
     if (c.w <= 0.0) return;
     s[i] = vec3((c.xy / c.w * 0.5 + 0.5) * viewport, c.z / c.w);
   }
-  // Counter-clockwise on screen faces the viewer: those are the first pass's. (A boundary edge
-  // comes as a triangle of no area.)
-  if ((s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x) > 0.0) return;
+  // Vertices 0, 2, 4 are the triangle, 1, 3, 5 the vertices across its edges. The front faces
+  // were the first pass's; of a back face, only the edges toward a front face can be on the
+  // outline (the others lie behind the front faces), and those are drawn. A boundary edge has
+  // the triangle's own third vertex across it and is drawn whichever way the face looks.
+  bool back = area(0, 2, 4) <= 0.0;
   for (int e = 0; e < 3; ++e) {
-    int i = e, j = (e + 1) % 3;
+    int i = 2 * e, j = (2 * e + 2) % 6, across = 2 * e + 1, third = (2 * e + 4) % 6;
+    bool boundary = gl_in[across].gl_Position == gl_in[third].gl_Position;
+    if (!boundary && !(back && area(j, i, across) > 0.0)) continue;
     vec2 d = s[j].xy - s[i].xy;
     float len = length(d);
     d = len > 1e-6 ? d / len : vec2(1.0, 0.0);
@@ -475,7 +483,7 @@ Drawer::Drawer(int width, int height, bool layers)
   // Polygon style: per vertex position, diffuse term and tone, each in its own buffer.
   glGenVertexArrays(1, &mesh_vao);
   glBindVertexArray(mesh_vao);
-  glGenBuffers(4, mesh_buffers);
+  glGenBuffers(5, mesh_buffers);
   const GLint sizes[3] = {3, 1, 1};
   for (GLuint a = 0; a < 3; ++a) {
     glBindBuffer(GL_ARRAY_BUFFER, mesh_buffers[a]);
@@ -493,8 +501,8 @@ Drawer::Drawer(int width, int height, bool layers)
 }
 
 void Drawer::upload(const Polygons& g) {
+  glBindVertexArray(mesh_vao);  // also when uploaded: a disk pass may have bound its own since
   if (uploaded == &g) return;
-  glBindVertexArray(mesh_vao);
   auto fill = [](GLenum target, GLuint b, std::size_t bytes, const void* data) {
     glBindBuffer(target, b);
     glBufferData(target, static_cast<GLsizeiptr>(bytes), data, GL_STREAM_DRAW);
@@ -503,12 +511,11 @@ void Drawer::upload(const Polygons& g) {
        g.positions.data());
   fill(GL_ARRAY_BUFFER, mesh_buffers[1], g.diffuse.size() * sizeof(float), g.diffuse.data());
   fill(GL_ARRAY_BUFFER, mesh_buffers[2], g.tone.size() * sizeof(float), g.tone.data());
-  // The triangles, then each boundary edge (a, b) as the degenerate triangle (a, b, b): of no
-  // area, it passes the edge pass's back-face test and draws the edge (and a dot at b).
-  std::vector<std::array<std::uint32_t, 3>> indices = g.triangles;
-  for (const auto& e : g.boundary) indices.push_back({e[0], e[1], e[1]});
-  fill(GL_ELEMENT_ARRAY_BUFFER, mesh_buffers[3], indices.size() * sizeof(indices[0]),
-       indices.data());
+  fill(GL_ELEMENT_ARRAY_BUFFER, mesh_buffers[3], g.triangles.size() * sizeof(g.triangles[0]),
+       g.triangles.data());
+  fill(GL_ELEMENT_ARRAY_BUFFER, mesh_buffers[4], g.adjacency.size() * sizeof(g.adjacency[0]),
+       g.adjacency.data());
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_buffers[3]);  // the VAO's own: the triangles
   glBindTexture(GL_TEXTURE_1D, scale_texture);
   if (static_cast<int>(g.scale.size()) == kScaleEntries)
     glTexSubImage1D(GL_TEXTURE_1D, 0, 0, kScaleEntries, GL_RGBA, GL_FLOAT, g.scale.data());
@@ -517,6 +524,9 @@ void Drawer::upload(const Polygons& g) {
 
 void Drawer::draw_faces(const Polygons& g, int object) {
   upload(g);
+  // Triangles are anti-aliased by the multisampling itself: one shading a pixel, not a sample
+  // (the disks need a sample each, for their round edges cut in the shader).
+  glDisable(GL_SAMPLE_SHADING);
   glUseProgram(faces);
   glUniform1i(face_uniform[3], object);
   glActiveTexture(GL_TEXTURE0);
@@ -528,16 +538,22 @@ void Drawer::draw_faces(const Polygons& g, int object) {
   glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * g.triangles.size()), GL_UNSIGNED_INT,
                  nullptr);
   glDisable(GL_CULL_FACE);
+  glEnable(GL_SAMPLE_SHADING);
 }
 
 void Drawer::draw_edges(const Polygons& g, int object, float width) {
   upload(g);
+  glDisable(GL_SAMPLE_SHADING);
   glUseProgram(edges);
   glUniform1f(edge_uniform[3], width);
   glUniform4fv(edge_uniform[4], 1, &g.silhouette_colour.r);
   glUniform1i(edge_uniform[5], object);
-  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * (g.triangles.size() + g.boundary.size())),
+  // The triangles with their neighbours (Polygons::adjacency), from their own index buffer.
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_buffers[4]);
+  glDrawElements(GL_TRIANGLES_ADJACENCY, static_cast<GLsizei>(6 * g.adjacency.size()),
                  GL_UNSIGNED_INT, nullptr);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_buffers[3]);
+  glEnable(GL_SAMPLE_SHADING);
 }
 
 Drawer::~Drawer() {
@@ -548,7 +564,7 @@ Drawer::~Drawer() {
   glDeleteVertexArrays(1, &vao);
   glDeleteProgram(faces);
   glDeleteProgram(edges);
-  glDeleteBuffers(4, mesh_buffers);
+  glDeleteBuffers(5, mesh_buffers);
   glDeleteVertexArrays(1, &mesh_vao);
   glDeleteTextures(1, &scale_texture);
 }

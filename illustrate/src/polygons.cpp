@@ -109,20 +109,37 @@ void distance_line(const float* f, float* d, int n, int stride, std::vector<int>
 }  // namespace
 
 std::vector<float> distance_inside(const DiskRaster& raster) {
-  const int w = raster.viewport.width, h = raster.viewport.height;
+  const int W = raster.viewport.width, H = raster.viewport.height;
   const float inf = std::numeric_limits<float>::infinity();
-  std::vector<float> f(raster.index.size()), d(raster.index.size());
-  // Zero on the pixels no triangle covers, and all round the raster.
-  for (std::size_t k = 0; k < f.size(); ++k) f[k] = raster.index[k] < 0 ? 0 : inf;
-  for (int x = 0; x < w; ++x) f[x] = f[std::size_t(h - 1) * w + x] = std::min(f[x], 0.0f);
-  for (int y = 0; y < h; ++y) f[std::size_t(y) * w] = f[std::size_t(y) * w + w - 1] = 0;
+  std::vector<float> out(raster.index.size(), 0.0f);
+  // Only the covered pixels' box matters, grown by a pixel (uncovered, or the raster's edge):
+  // a small object on a large raster costs its own size.
+  int x0 = W, y0 = H, x1 = -1, y1 = -1;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (raster.index[std::size_t(y) * W + x] >= 0)
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  if (x1 < 0) return out;
+  x0 = std::max(0, x0 - 1), y0 = std::max(0, y0 - 1);
+  x1 = std::min(W - 1, x1 + 1), y1 = std::min(H - 1, y1 + 1);
+  const int w = x1 - x0 + 1, h = y1 - y0 + 1;
+  std::vector<float> f(std::size_t(w) * h), d(f.size());
+  // Zero on the pixels no triangle covers, and all round the box.
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      f[std::size_t(y) * w + x] = raster.index[std::size_t(y + y0) * W + x + x0] < 0 || x == 0 ||
+                                          y == 0 || x == w - 1 || y == h - 1
+                                      ? 0
+                                      : inf;
   std::vector<int> v;
   std::vector<float> z, g;
   for (int y = 0; y < h; ++y)
     distance_line(&f[std::size_t(y) * w], &d[std::size_t(y) * w], w, 1, v, z, g);
   for (int x = 0; x < w; ++x) distance_line(&d[x], &f[x], h, w, v, z, g);
-  for (float& x : f) x = std::sqrt(x);
-  return f;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      out[std::size_t(y + y0) * W + x + x0] = std::sqrt(f[std::size_t(y) * w + x]);
+  return out;
 }
 
 std::vector<std::uint8_t> front_facing(const Mesh& mesh, const Camera& camera) {
@@ -331,9 +348,29 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
   std::vector<std::array<std::int32_t, 2>> faces_of;
   silhouette_edges(mesh, front, edges, faces_of);
   g.silhouette_edges = edges.size();
-  for (std::size_t e = 0; e < edges.size(); ++e)
-    if (faces_of[e][1] < 0) g.boundary.push_back(edges[e]);
+  g.adjacency = triangle_adjacency(mesh);
   g.visible_edges = visible_edges(mesh, edges, faces_of, raster, camera);
+  return out;
+}
+
+std::vector<std::array<std::uint32_t, 6>> triangle_adjacency(const Mesh& mesh) {
+  // Each directed edge a -> b of a triangle, with the triangle's third vertex; the triangle
+  // across a -> b holds b -> a.
+  std::unordered_map<std::uint64_t, std::uint32_t> third;
+  third.reserve(mesh.triangles.size() * 3);
+  for (const auto& t : mesh.triangles)
+    for (int e = 0; e < 3; ++e)
+      third.emplace((std::uint64_t(t[e]) << 32) | t[(e + 1) % 3], t[(e + 2) % 3]);
+  std::vector<std::array<std::uint32_t, 6>> out(mesh.triangles.size());
+  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
+    const auto& t = mesh.triangles[k];
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = t[e], b = t[(e + 1) % 3], own = t[(e + 2) % 3];
+      auto it = third.find((std::uint64_t(b) << 32) | a);
+      out[k][2 * e] = a;
+      out[k][2 * e + 1] = it != third.end() ? it->second : own;
+    }
+  }
   return out;
 }
 

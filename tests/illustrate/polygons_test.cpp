@@ -297,14 +297,30 @@ TEST(Polygons, AnOpenMeshsBoundaryIsPartOfItsOutline) {
   double length = 0;
   for (const Segment& s : v.polygons.visible_edges) length += glm::length(s.b - s.a);
   EXPECT_NEAR(length, 80, 1e-4);
-  EXPECT_EQ(v.polygons.boundary.size(), 4u);
+  // Across each of the four rim edges stands the triangle's own third vertex; across the
+  // diagonal, the other triangle's.
+  ASSERT_EQ(v.polygons.adjacency.size(), 2u);
+  const std::array<std::uint32_t, 6> first{0, 2, 1, 0, 2, 3}, second{0, 1, 2, 0, 3, 2};
+  EXPECT_EQ(v.polygons.adjacency[0], first);
+  EXPECT_EQ(v.polygons.adjacency[1], second);
   // Seen from behind, the square faces away, and its rim still outlines it.
   const ViewDisks back = classify(m, camera_from({0, 300, 0}, Projection::orthographic), kView);
   EXPECT_EQ(back.polygons.silhouette_edges, 4u);
-  // A closed mesh has no boundary.
-  EXPECT_TRUE(
-      classify(test::icosphere(1, 20), camera_from({0, -300, 0}, Projection::orthographic), kView)
-          .polygons.boundary.empty());
+  // A closed mesh has no boundary: across every edge stands another triangle's vertex, the one
+  // whose triangle holds the edge the other way round.
+  const Mesh sphere = test::icosphere(1, 20);
+  const auto adj = triangle_adjacency(sphere);
+  for (std::size_t k = 0; k < sphere.triangles.size(); ++k)
+    for (int e = 0; e < 3; ++e) {
+      const auto& t = sphere.triangles[k];
+      const std::uint32_t a = t[e], b = t[(e + 1) % 3], across = adj[k][2 * e + 1];
+      EXPECT_NE(across, t[(e + 2) % 3]);
+      bool found = false;
+      for (const auto& u : sphere.triangles)
+        for (int f = 0; f < 3; ++f)
+          found = found || (u[f] == b && u[(f + 1) % 3] == a && u[(f + 2) % 3] == across);
+      EXPECT_TRUE(found) << k << ", " << e;
+    }
 }
 
 TEST(Polygons, MeshPointsAreTheVerticesWithTheirNormals) {

@@ -105,9 +105,12 @@ struct Polygons {
   std::vector<glm::vec4> scale;
   glm::vec4 silhouette_colour{0, 0, 0, 1};
   int object = 0;  // as Disk::object
-  // The mesh's boundary edges (on one triangle only: an open mesh's rim), vertex index pairs.
-  // They outline the mesh from either side; glrender draws them with the back faces' edges.
-  std::vector<std::array<std::uint32_t, 2>> boundary;
+  // Per triangle, its vertices with the vertex across each edge, as OpenGL's triangles with
+  // adjacency take them: v0, across v0-v1, v1, across v1-v2, v2, across v2-v0. Across a
+  // boundary edge (an open mesh's rim, on one triangle only) stands the triangle's own third
+  // vertex. glrender's silhouette pass draws a back face's edge where the face across it faces
+  // the eye, and every boundary edge.
+  std::vector<std::array<std::uint32_t, 6>> adjacency;
   // Object-space silhouettes for this view: the edges between a front- and a back-facing
   // triangle, and the boundary edges, cut to their visible parts (visible_edges()).
   // `silhouette_edges` counts the edges before the cut.

@@ -68,6 +68,9 @@ void silhouette_edges(const Mesh& mesh, const std::vector<std::uint8_t>& front,
                       std::vector<std::array<std::uint32_t, 2>>& edges,
                       std::vector<std::array<std::int32_t, 2>>& faces_of);
 
+// Polygons::adjacency of a mesh (an edge on more than two triangles takes one of the others).
+std::vector<std::array<std::uint32_t, 6>> triangle_adjacency(const Mesh& mesh);
+
 // classify() of the object's mesh when it has triangles (polygon style), else of its points.
 ViewDisks classify_object(const PointSet& points, const Mesh& mesh, const Camera& camera,
                           const Viewport& viewport, const DiskParams& params, int object);
