@@ -330,10 +330,16 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
       }
     }
     ImGui::TextWrapped("%s", status.c_str());
-    std::size_t disks = 0;
-    for (const auto& l : layers)
+    std::size_t disks = 0, triangles = 0;
+    for (const auto& l : layers) {
       disks += l.occluders.size() + l.silhouettes.size() + l.halftone.size();
-    ImGui::Text("%zu disks  classify %.0f ms  draw %.0f ms", disks, classify_ms, draw_ms);
+      triangles += l.polygons.triangles.size();
+    }
+    if (triangles > 0)
+      ImGui::Text("%zu disks  %zu triangles  classify %.0f ms  draw %.0f ms", disks, triangles,
+                  classify_ms, draw_ms);
+    else
+      ImGui::Text("%zu disks  classify %.0f ms  draw %.0f ms", disks, classify_ms, draw_ms);
     ImGui::TextUnformatted("drag: orbit   right drag: pan   wheel: zoom");
     ImGui::End();
 

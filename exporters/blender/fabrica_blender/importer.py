@@ -238,17 +238,16 @@ def disk_group(material, pen):
     return g
 
 
-def flat_material():
-    """Emission of each disk's colour (disk_colour, linear RGB and straight alpha, read from the
-    instancer), mixed with a holdout by alpha: a translucent disk covers what lies behind it in
-    its own view layer and lets the compositor blend it, as glrender does."""
-    mat = bpy.data.materials.new("Fabrica flat")
+def _attribute_material(name, attribute_type, attribute_name):
+    """Emission of a colour attribute (linear RGB, straight alpha), mixed with a holdout by
+    alpha, as flat_material() is; `attribute_type` "GEOMETRY" reads the mesh's own attribute."""
+    mat = bpy.data.materials.new(name)
     mat.use_nodes = True
     nt = mat.node_tree
     nt.nodes.clear()
     attr = nt.nodes.new("ShaderNodeAttribute")
-    attr.attribute_type = "INSTANCER"
-    attr.attribute_name = "disk_colour"
+    attr.attribute_type = attribute_type
+    attr.attribute_name = attribute_name
     emit = nt.nodes.new("ShaderNodeEmission")
     emit.inputs["Strength"].default_value = 1.0
     hold = nt.nodes.new("ShaderNodeHoldout")
@@ -263,6 +262,13 @@ def flat_material():
         n.location = (250 * i, 0)
     hold.location = (250, -200)
     return mat
+
+
+def flat_material():
+    """Emission of each disk's colour (disk_colour, linear RGB and straight alpha, read from the
+    instancer), mixed with a holdout by alpha: a translucent disk covers what lies behind it in
+    its own view layer and lets the compositor blend it, as glrender does."""
+    return _attribute_material("Fabrica flat", "INSTANCER", "disk_colour")
 
 
 def _point_object(name, arrays, pen, collection, group):
@@ -290,29 +296,6 @@ def _point_object(name, arrays, pen, collection, group):
     mod = obj.modifiers.new("Fabrica disks", "NODES")
     mod.node_group = group
     return obj
-
-
-def _attribute_material(name, attribute_type, attribute_name):
-    """Emission of a colour attribute (linear RGB, straight alpha), mixed with a holdout by
-    alpha, as flat_material() is; `attribute_type` "GEOMETRY" reads the mesh's own attribute."""
-    mat = bpy.data.materials.new(name)
-    mat.use_nodes = True
-    nt = mat.node_tree
-    nt.nodes.clear()
-    attr = nt.nodes.new("ShaderNodeAttribute")
-    attr.attribute_type = attribute_type
-    attr.attribute_name = attribute_name
-    emit = nt.nodes.new("ShaderNodeEmission")
-    emit.inputs["Strength"].default_value = 1.0
-    hold = nt.nodes.new("ShaderNodeHoldout")
-    mix = nt.nodes.new("ShaderNodeMixShader")
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
-    nt.links.new(attr.outputs["Color"], emit.inputs["Color"])
-    nt.links.new(attr.outputs["Alpha"], mix.inputs[0])
-    nt.links.new(hold.outputs[0], mix.inputs[1])
-    nt.links.new(emit.outputs[0], mix.inputs[2])
-    nt.links.new(mix.outputs[0], out.inputs["Surface"])
-    return mat
 
 
 def _linear_colours(colour):
