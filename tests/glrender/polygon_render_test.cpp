@@ -210,6 +210,49 @@ TEST(PolygonRender, DiscreteShadingGivesItsLevelsPerPixel) {
   EXPECT_GE(double(in_levels) / face_pixels, 0.97);
 }
 
+// Cool-to-warm on a polygon object: the side toward the light (upper left, the default) warm,
+// the side away from it cool.
+TEST(PolygonRender, CoolToWarmIsWarmOnTheLitSideAndCoolOnTheOther) {
+  const Mesh m = test::icosphere(3, 100);
+  const Camera c = looking_along_y(260);
+  DiskParams p = plain(2);
+  p.shading = Shading::cool_warm;
+  p.blend = 1;  // the cool-to-warm scale alone
+  const Image im = render({classify(m, c, kView, p)}, c, "cool_warm");
+  // The light is behind the viewer: most of the disc is lit; the least lit is the lower right
+  // rim (L = -0.65 at 0.95 of the radius), the most the upper left (L = 0.91 at half of it).
+  const double r_px = 100.0 * kSize / 260, lit_d = 0.5 * r_px / std::sqrt(2.0),
+               unlit_d = 0.95 * r_px / std::sqrt(2.0);
+  const std::uint8_t* lit = im.pixel(int(kSize / 2 - lit_d), int(kSize / 2 - lit_d));
+  const std::uint8_t* unlit = im.pixel(int(kSize / 2 + unlit_d), int(kSize / 2 + unlit_d));
+  EXPECT_GT(lit[0], lit[2] + 60) << "warm: yellow over blue";
+  EXPECT_GT(unlit[2], unlit[0] + 60) << "cool: blue over yellow";
+}
+
+// Noise on a polygon object: the same seed gives the same picture, another seed another, and
+// amount 0 none at all.
+TEST(PolygonRender, NoiseIsSeededAndAmountZeroIsNone) {
+  const Mesh m = test::icosphere(3, 100);
+  const Camera c = looking_along_y(260);
+  auto draw = [&](double amount, int seed) {
+    DiskParams p = plain(2);
+    p.shading = Shading::standard;
+    p.noise_amount = amount;
+    p.noise_scale = 20;
+    p.noise_seed = static_cast<std::uint32_t>(seed);
+    OffscreenRenderer r(kSize, kSize);
+    return r.render({classify(m, c, kView, p)}, c, {1, 1, 1, 1}).rgba;
+  };
+  const auto plain_image = draw(0, 0), a = draw(0.5, 1), b = draw(0.5, 1), other = draw(0.5, 2);
+  EXPECT_EQ(a, b);
+  std::size_t differ = 0, from_plain = 0;
+  for (std::size_t k = 0; k < a.size(); k += 4)
+    differ += a[k] != other[k], from_plain += a[k] != plain_image[k];
+  EXPECT_GT(differ, 10000u);
+  EXPECT_GT(from_plain, 10000u);
+  EXPECT_EQ(draw(0, 7), plain_image);  // amount 0: the seed does nothing
+}
+
 // A translucent square over an opaque one: the colour, and the far square's outline, blended
 // once.
 TEST(PolygonRender, ATranslucentPolygonObjectBlendsOnceOverWhatIsBehind) {
