@@ -386,12 +386,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   if (!(o.dpi > 0)) throw Error(FileLoc(path), "dpi must be positive");
   AtomicFile out(path);
   const Viewport view{o.width, o.height};
-  Viewport raster = view;
-  if (const int side = std::max(o.width, o.height); side > kCullRaster) {
-    const double s = double(kCullRaster) / side;
-    raster = {std::max(1, int(std::lround(o.width * s))),
-              std::max(1, int(std::lround(o.height * s)))};
-  }
+  const Viewport raster = visibility_viewport(view);  // kCullRaster a side at most
   // What hides: the occluder and halftone disks of the opaque objects.
   std::vector<const Disk*> hiding;
   std::vector<std::size_t> hiding_layer;  // the layer of each
