@@ -163,19 +163,33 @@ std::string edge_texture(std::size_t layer) {
   return "Fabrica_" + std::to_string(layer) + "_edges";
 }
 
-// A polygon layer: its faces as one mesh2 whose vertices carry their colours (POV-Ray blends
-// them across each face, as glrender interpolates the shading), then its visible silhouette
-// edges as cylinders of the line's width in millimetres at their depth, with a sphere at each
-// end so that the pieces join.
+// A polygon layer: its faces as one mesh2, then its visible silhouette edges as cylinders of the
+// line's width in millimetres at their depth, with a sphere at each end so that the pieces join.
+// An opaque mesh's vertices carry their colours (POV-Ray blends them across each face, as
+// glrender interpolates the shading). A translucent mesh's faces are flat, each the mean of its
+// vertices' colours (as the vector exporter draws them): POV-Ray shades each of a face's three
+// textures in full, so a translucent face would send three transmitted rays on and the rays
+// through a mesh of n layers would grow as 3^n (the Colin 27 brain, 492k triangles: 4200 rays a
+// sample, 185 s at 200 x 150, flat 0.3 s; PovExport.ATranslucentMeshSendsOneRayOnPerLayer).
 void write_polygons(Writer& w, const Polygons& g, const std::string& edges_texture, float width,
                     const exporters::PixelSize& pixel) {
+  bool translucent = false;
+  for (const glm::vec4& c : g.scale) translucent = translucent || colour_key(c) % 256 != 255;
   std::map<std::uint32_t, std::size_t> palette;
-  std::vector<std::size_t> texture(g.positions.size());
-  for (std::size_t k = 0; k < g.positions.size(); ++k)
-    texture[k] = palette.emplace(colour_key(g.colour(k)), palette.size()).first->second;
+  auto index = [&](const glm::vec4& c) {
+    return palette.emplace(colour_key(c), palette.size()).first->second;
+  };
+  std::vector<std::size_t> texture;  // per vertex, or per face when translucent
+  if (translucent) {
+    for (const auto& t : g.triangles)
+      texture.push_back(index((g.colour(t[0]) + g.colour(t[1]) + g.colour(t[2])) / 3.0f));
+  } else {
+    for (std::size_t k = 0; k < g.positions.size(); ++k) texture.push_back(index(g.colour(k)));
+  }
   std::vector<std::uint32_t> keys(palette.size());
-  for (auto [key, index] : palette) keys[index] = key;
-  w << "// faces: " << g.triangles.size() << " triangles, " << keys.size() << " colours\n"
+  for (auto [key, i] : palette) keys[i] = key;
+  w << "// faces: " << g.triangles.size() << " triangles, " << keys.size() << " colours"
+    << (translucent ? ", flat (translucent)" : "") << "\n"
     << "mesh2 {\nvertex_vectors { " << g.positions.size() << ",\n";
   for (std::size_t k = 0; k < g.positions.size(); ++k) {
     w.vec(glm::dvec3(g.positions[k]), 4) << (k + 1 < g.positions.size() ? ",\n" : "\n");
@@ -192,8 +206,12 @@ void write_polygons(Writer& w, const Polygons& g, const std::string& edges_textu
   for (std::size_t k = 0; k < g.triangles.size(); ++k) {
     const auto& t = g.triangles[k];
     w << '<' << static_cast<long long>(t[0]) << ',' << static_cast<long long>(t[1]) << ','
-      << static_cast<long long>(t[2]) << ">," << texture[t[0]] << ',' << texture[t[1]] << ','
-      << texture[t[2]] << (k + 1 < g.triangles.size() ? ",\n" : "\n");
+      << static_cast<long long>(t[2]) << ">,";
+    if (translucent)
+      w << texture[k];
+    else
+      w << texture[t[0]] << ',' << texture[t[1]] << ',' << texture[t[2]];
+    w << (k + 1 < g.triangles.size() ? ",\n" : "\n");
     w.maybe_flush();
   }
   w << "}\n}\n";

@@ -13,12 +13,14 @@
 
 #include "../cli/nifti_writer.h"
 #include "../extract/phantoms.h"
+#include "../illustrate/meshes.h"
 #include "compare.h"
 #include "fabrica/exporters/pov.h"
 #include "fabrica/exporters/process.h"
 #include "fabrica/extract/surface.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/polygons.h"
 #include "fabrica/illustrate/scene.h"
 #include "images.h"
 
@@ -124,6 +126,52 @@ TEST(PovExport, APolygonObjectMatchesGlrender) {
   EXPECT_GE(ink, 0.95);  // issue 6's goal, met here (0.988 measured): lines on an outline only
   EXPECT_GE(object, 0.98);
   expect_flat_colours_agree(p.gl, p.pov);
+}
+
+// A translucent polygon object: POV-Ray shades each texture of an interpolated face in full, so
+// a translucent face with three different vertex textures would send three rays on, and the rays
+// through a mesh of n layers would grow as 3^n (four thousand a sample through the Colin 27
+// brain). Its faces are flat instead: one transmitted ray per layer, two through a sphere. Shaded,
+// so that its vertices differ; flat, the colour seen through its middle is the two layers over
+// the background, composited exactly.
+TEST(PovExport, ATranslucentMeshSendsOneRayOnPerLayer) {
+  const double r = 60;
+  const Camera camera = orthographic_along_y(2.5 * r);
+  const int size = 240;
+  DiskParams d;
+  d.object_colour = {0.5f, 0.62f, 0.78f, 0.3f};
+  d.halftone = false;
+  d.shading = Shading::standard;
+  d.light = glm::normalize(glm::dvec3(-1, -1, 1));
+  Pictures shaded = render_both({classify(test::icosphere(3, r), camera, {size, size}, d)}, camera,
+                                size, size, "translucent_mesh");
+  EXPECT_TRUE(shaded.povray.warnings.empty()) << joined(shaded.povray.warnings);
+  auto stat = [&](const std::string& name) {
+    const std::size_t at = shaded.povray.output.find(name);
+    if (at == std::string::npos) return -1.0;
+    return std::strtod(shaded.povray.output.c_str() + at + name.size(), nullptr);
+  };
+  // Primary rays: one a pixel corner and one an anti-aliasing sample (Rays = both + transmitted).
+  const double primary = stat("Pixels:") + stat("Samples:"),
+               transmitted = stat("Transmitted Rays:");
+  ASSERT_GT(primary, 0) << shaded.povray.output;
+  ASSERT_GE(transmitted, 0) << shaded.povray.output;
+  RecordProperty("transmitted_per_ray", std::to_string(transmitted / primary));
+  // Half the picture is sphere: about one ray on a primary ray with flat faces, several (3 + 9
+  // on the sphere) with interpolated ones.
+  EXPECT_LE(transmitted, 2.0 * primary) << shaded.povray.output;
+
+  d.shading = Shading::flat;
+  Pictures flat = render_both({classify(test::icosphere(3, r), camera, {size, size}, d)}, camera,
+                              size, size, "translucent_mesh_flat");
+  auto q = [](float v) { return std::lround(v * 255.0f) / 255.0; };
+  const double a = q(d.object_colour.a);
+  const std::uint8_t* centre = flat.pov.at(size / 2, size / 2);
+  for (int c = 0; c < 3; ++c) {
+    const double face = q(d.object_colour[c]);
+    const double expected = a * face + (1 - a) * (a * face + (1 - a) * 1.0);
+    EXPECT_NEAR(centre[c], expected * 255, 2.0) << "channel " << c;
+  }
 }
 
 // The real AAL scene end to end through `fabrica render` and `fabrica export pov --render`, at
