@@ -1,6 +1,7 @@
 // Multi-object frame time (issue 5): a scene's objects drawn together by the offscreen renderer,
 // against the sum of each drawn alone, same size and camera; medians of --frames frames. Objects
-// with labels or a threshold on a volume (the scenes in scenes/ are).
+// with labels or a threshold on a volume (the scenes in scenes/ are); polygon-style objects (the
+// container role's default) as their isosurfaces, as `fabrica render` draws them.
 //
 // usage: bench_compose SCENE.toml [--frames F] [--width W] [--height H]
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include "fabrica/extract/scene_objects.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/polygons.h"
 #include "fabrica/illustrate/scene.h"
 
 using namespace fabrica;
@@ -48,9 +50,17 @@ int main(int argc, char** argv) try {
   Scene scene = load_scene(argv[1]);
   SceneVolumes volumes;
   std::vector<PointSet> points;
+  std::vector<Mesh> meshes;
   Bounds bounds;
-  for (const auto& o : scene.objects) {
-    points.push_back(volumes.points(o));
+  for (auto& o : scene.objects) {
+    resolve_style(o);
+    if (o.style == "polygons") {
+      meshes.push_back(volumes.mesh(o));
+      points.push_back(mesh_points(meshes.back()));
+    } else {
+      meshes.emplace_back();
+      points.push_back(volumes.points(o));
+    }
     const Bounds b = points.back().bounds();
     bounds.add(b.lo);
     bounds.add(b.hi);
@@ -60,10 +70,11 @@ int main(int argc, char** argv) try {
   const Nesting nested = nesting(points);
   apply_interest(scene, nested);
   std::vector<ViewDisks> layers;
-  for (std::size_t n : drawing_order(scene, nested))
-    layers.push_back(classify(points[n], camera, {w, h},
-                              disk_params(scene.objects[n], world_light(scene.light, camera)),
-                              static_cast<int>(n)));
+  const std::vector<std::size_t> order = drawing_order(scene, nested);
+  for (std::size_t n : order)
+    layers.push_back(classify_object(
+        points[n], meshes[n], camera, {w, h},
+        disk_params(scene.objects[n], world_light(scene.light, camera)), static_cast<int>(n)));
   gl::OffscreenRenderer renderer(w, h);
   auto time = [&](const std::vector<ViewDisks>& l) {
     renderer.render(l, camera, scene.output.background);  // warm-up
@@ -78,16 +89,19 @@ int main(int argc, char** argv) try {
   const double together = time(layers);
   double alone = 0;
   std::printf("renderer: %s, %d x %d, %d frames\n", renderer.renderer().c_str(), w, h, frames);
-  for (const auto& l : layers) {
+  for (std::size_t k = 0; k < layers.size(); ++k) {
+    const ViewDisks& l = layers[k];
     const double ms = time({l});
     alone += ms;
-    std::printf(
-        "  %-16s %-9s %8zu disks %8.1f ms alone\n",
-        scene.objects[static_cast<std::size_t>(l.occluders.empty() ? 0 : l.occluders[0].object)]
-            .name.c_str(),
-        scene.objects[static_cast<std::size_t>(l.occluders.empty() ? 0 : l.occluders[0].object)]
-            .shading.c_str(),
-        l.occluders.size() + l.silhouettes.size() + l.halftone.size(), ms);
+    const ObjectSpec& o = scene.objects[order[k]];
+    char what[64];
+    if (l.polygons.empty())
+      std::snprintf(what, sizeof what, "%zu disks",
+                    l.occluders.size() + l.silhouettes.size() + l.halftone.size());
+    else
+      std::snprintf(what, sizeof what, "%zu triangles", l.polygons.triangles.size());
+    std::printf("  %-16s %-9s %-9s %16s %8.1f ms alone\n", o.name.c_str(), o.style.c_str(),
+                o.shading.c_str(), what, ms);
   }
   std::printf("together %.1f ms, sum alone %.1f ms, ratio %.2f\n", together, alone,
               together / alone);

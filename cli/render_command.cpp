@@ -3,6 +3,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "fabrica/extract/scene_objects.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
@@ -50,7 +51,9 @@ int render_command(int argc, char** argv) {
   if (args.positional().size() != 1)
     throw Error(cmd, "fabrica render takes one SCENE.toml (see --help)");
   if (args.has("--explain")) {
-    std::fputs(save_scene(load_scene(args.positional()[0])).c_str(), stdout);
+    Scene scene = load_scene(args.positional()[0]);
+    for (ObjectSpec& o : scene.objects) resolve_style(o);  // the style a point set falls back to
+    std::fputs(save_scene(scene).c_str(), stdout);
     return 0;
   }
   const auto out = args.get("--output");

@@ -35,6 +35,7 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
   PreparedView v;
   v.scene = load_scene(scene_path);
   Scene& scene = v.scene;
+  for (ObjectSpec& o : scene.objects) resolve_style(o);
   const long width = args.integer("--width", scene.output.width);
   const long height = args.integer("--height", scene.output.height);
   if (width < 1 || height < 1 || width > max_side || height > max_side)

@@ -19,6 +19,13 @@ bool point_set_file(const std::filesystem::path& path) {
 }
 }  // namespace
 
+void resolve_style(ObjectSpec& o) {
+  if (o.style_by_role && o.style == "polygons" && !is_mesh_file(o.source) &&
+      point_set_file(o.source))
+    o.style = "points";
+  o.style_by_role = false;
+}
+
 PointSet SceneVolumes::points(const ObjectSpec& o) {
   if (is_mesh_file(o.source)) {
     const Mesh mesh = read_mesh(o.source);

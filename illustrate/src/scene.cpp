@@ -203,6 +203,7 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
   }
   o.role = r.choice("role", "", {"focus", "context", "container"});
   apply_role(o);  // the role's defaults; every key below may override them
+  if (r.node("style")) o.style_by_role = false;
   o.style = r.choice("style", o.style, {"points", "polygons"});
   o.shading =
       r.choice("shading", o.shading, {"standard", "halftone", "cool-warm", "discrete", "none"});
@@ -259,8 +260,10 @@ void apply_role(ObjectSpec& o) {
     o.shading = "cool-warm";
     o.opacity = 1;
     o.silhouette.width = 2;
-  } else if (o.role == "container") {  // very translucent, light skin-like, standard, thin line
+  } else if (o.role == "container") {  // very translucent, skin-like, standard, polygons, thin
     o.color = *parse_color("#f0d2b4");
+    o.style = "polygons";
+    o.style_by_role = true;
     o.shading = "standard";
     o.opacity = 0.25;
     o.silhouette.width = 1;
@@ -269,8 +272,9 @@ void apply_role(ObjectSpec& o) {
 
 bool ObjectSpec::operator==(const ObjectSpec& o) const {
   return name == o.name && source == o.source && labels == o.labels && threshold == o.threshold &&
-         role == o.role && style == o.style && shading == o.shading && color == o.color &&
-         opacity == o.opacity && interest == o.interest && scale == o.scale && smooth == o.smooth &&
+         role == o.role && style == o.style && style_by_role == o.style_by_role &&
+         shading == o.shading && color == o.color && opacity == o.opacity &&
+         interest == o.interest && scale == o.scale && smooth == o.smooth &&
          silhouette == o.silhouette && halftone == o.halftone && shade == o.shade &&
          noise == o.noise;
 }
@@ -522,7 +526,7 @@ std::string save_scene(const Scene& scene) {
         t.insert("threshold", toml::array{o.threshold->first, o.threshold->second});
     }
     if (!o.role.empty()) t.insert("role", o.role);
-    t.insert("style", o.style);
+    if (!o.style_by_role) t.insert("style", o.style);
     t.insert("shading", o.shading);
     t.insert("color", format_color(o.color));
     t.insert("opacity", o.opacity);

@@ -471,6 +471,43 @@ TEST(RenderCli, APointSetCannotBeDrawnAsPolygons) {
   fs::remove(scene);
 }
 
+// The container role draws polygons (the 2006 paper's container, Sec. 2.3): the brain of
+// scenes/container.toml as its isosurface, with triangles; a point set, which has no faces, as
+// points, as --explain says of it.
+TEST(RenderCli, TheContainerRoleDrawsPolygonsAndAPointSetAsPoints) {
+  ProcessResult explain =
+      run({FABRICA_BIN, "render", FABRICA_SCENES "/container.toml", "--explain"}, kGlChildEnv);
+  ASSERT_EQ(explain.code, 0) << explain.err;
+  const std::size_t brain = explain.out.find("name = 'brain'");
+  ASSERT_NE(brain, std::string::npos) << explain.out;
+  EXPECT_NE(explain.out.find("style = 'polygons'", brain), std::string::npos) << explain.out;
+  fs::path png = temp("container.png");
+  ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/container.toml", "--width", "320",
+                         "--height", "240", "-o", png.string()},
+                        kGlChildEnv);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::size_t line = r.out.find("  brain ");
+  ASSERT_NE(line, std::string::npos) << r.out;
+  EXPECT_NE(r.out.substr(line, r.out.find('\n', line) - line).find(" triangles"), std::string::npos)
+      << r.out;
+  fs::remove(png);
+
+  fs::path cloud = temp("shell.ply"), scene = temp("shell.toml");
+  std::ofstream(cloud) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty "
+                          "float y\nproperty float z\nproperty float nx\nproperty float "
+                          "ny\nproperty float nz\nend_header\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 "
+                          "0 1\n";
+  std::ofstream(scene) << "[[object]]\nsource = \"" << cloud.string()
+                       << "\"\nrole = \"container\"\n";
+  explain = run({FABRICA_BIN, "render", scene.string(), "--explain"}, kGlChildEnv);
+  ASSERT_EQ(explain.code, 0) << explain.err;
+  EXPECT_NE(explain.out.find("style = 'points'"), std::string::npos) << explain.out;
+  r = run({FABRICA_BIN, "render", scene.string(), "-q", "-o", png.string()}, kGlChildEnv);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(png));
+  for (const fs::path& p : {cloud, scene, png}) fs::remove(p);
+}
+
 // scenes/polygons.toml through `fabrica export svg`: each polygon object gets its faces and
 // silhouette layers, the translucent container laid over last.
 TEST(ExportCli, ThePolygonsSceneExportsItsFacesAndSilhouettes) {
@@ -485,8 +522,8 @@ TEST(ExportCli, ThePolygonsSceneExportsItsFacesAndSilhouettes) {
   text << in.rdbuf();
   const std::string doc = text.str();
   std::vector<std::size_t> at;
-  for (const char* layer : {"caudate / faces", "caudate / silhouette", "brain / faces",
-                            "brain / silhouette"}) {
+  for (const char* layer :
+       {"caudate / faces", "caudate / silhouette", "brain / faces", "brain / silhouette"}) {
     at.push_back(doc.find("inkscape:label=\"" + std::string(layer) + "\""));
     EXPECT_NE(at.back(), std::string::npos) << layer;
   }

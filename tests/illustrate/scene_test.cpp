@@ -345,7 +345,7 @@ TEST(Roles, SetThePapersDefaultsAndEveryOneCanBeOverridden) {
       parse_scene("[[object]]\nrole = \"focus\"\n" + src + "[[object]]\nrole = \"context\"\n" +
                       src + "[[object]]\nrole = \"container\"\n" + src +
                       "[[object]]\nrole = \"container\"\nopacity = 0.6\n"
-                      "shading = \"discrete\"\ncolor = \"#123456\"\n" +
+                      "shading = \"discrete\"\ncolor = \"#123456\"\nstyle = \"points\"\n" +
                       src + "[[object]]\n" + src,
                   "roles.toml");
   ASSERT_EQ(s.objects.size(), 5u);
@@ -359,14 +359,21 @@ TEST(Roles, SetThePapersDefaultsAndEveryOneCanBeOverridden) {
   EXPECT_EQ(context.shading, "cool-warm");
   EXPECT_EQ(container.shading, "standard");
   EXPECT_DOUBLE_EQ(container.opacity, 0.25);
+  EXPECT_EQ(container.style, "polygons");  // the role's: a point set falls back to points
+  EXPECT_TRUE(container.style_by_role);
+  EXPECT_EQ(tuned.style, "points");  // the scene's own word
+  EXPECT_FALSE(tuned.style_by_role);
+  EXPECT_EQ(focus.style, "points");
+  EXPECT_EQ(context.style, "points");
   EXPECT_DOUBLE_EQ(tuned.opacity, 0.6);
   EXPECT_EQ(tuned.shading, "discrete");
   EXPECT_EQ(format_color(tuned.color), "#123456");
   EXPECT_DOUBLE_EQ(tuned.silhouette.width, 1);  // the role's, not overridden
   EXPECT_EQ(none.shading, "halftone");          // no role: the plain defaults
   EXPECT_EQ(format_color(none.color), "#cccccc");
-  // Saved with their resolved values, they load the same.
+  // Saved with their resolved values, they load the same; the container's style stays the role's.
   EXPECT_EQ(parse_scene(save_scene(s), "roles.toml"), s);
+  EXPECT_EQ(save_scene(s).find("'polygons'"), std::string::npos) << save_scene(s);
 }
 
 TEST(Scenes, TheContainerSceneLoadsWithItsRoles) {

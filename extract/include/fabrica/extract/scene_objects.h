@@ -14,6 +14,11 @@
 
 namespace fabrica {
 
+// The style the object is drawn in: a style the container role gave (ObjectSpec::style_by_role)
+// falls back to points for a point-set source (a PLY without faces, XYZ), which has no faces to
+// draw; then the style is the object's own. Reads no more than a PLY's header.
+void resolve_style(ObjectSpec& object);
+
 // Reads each label volume once for all the objects that select from it.
 class SceneVolumes {
  public:

@@ -86,6 +86,10 @@ struct ObjectSpec {
   std::optional<std::pair<double, double>> threshold;  // intensity [lo, hi]
   std::string role;                                    // "", "focus", "context" or "container"
   std::string style = "points";                        // "points" or "polygons"
+  // The style is the container role's polygons, not the scene's word: a point-set source, which
+  // has no faces, is then drawn as points (resolve_style() in extract/), where a `style =
+  // "polygons"` the scene gives is an error. save_scene() leaves such a style to the role.
+  bool style_by_role = false;
   std::string shading = "halftone";  // standard | halftone | cool-warm | discrete | none
   glm::vec4 color{0.8f, 0.8f, 0.8f, 1};
   double opacity = 1.0;  // [0, 1]
@@ -147,8 +151,9 @@ std::string save_scene(const Scene& scene);
 // The 2006 paper's defaults for the object's role (Sec. 2.3): focus a saturated warm colour,
 // halftone, opaque, the thickest silhouette (scale 1.5, 3 px); context a cooler colour,
 // cool-to-warm, outlined; container very translucent (0.25), a light skin-like colour, standard
-// shading, a thin line. No role: nothing changes. load_scene() applies them before the object's
-// own keys, so every default can be overridden.
+// shading, polygons (the isosurface of a volume's selection, a mesh as it is), a thin line. No
+// role: nothing changes. load_scene() applies them before the object's own keys, so every default
+// can be overridden.
 void apply_role(ObjectSpec& object);
 
 // The method's parameters for one scene object (its colours, T_sil, S_all, S_sil, pen width,
