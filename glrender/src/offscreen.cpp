@@ -542,6 +542,7 @@ void Drawer::draw_faces(const Polygons& g, int object) {
 }
 
 void Drawer::draw_edges(const Polygons& g, int object, float width) {
+  if (g.adjacency.empty()) return;  // silhouette.draw = false
   upload(g);
   glDisable(GL_SAMPLE_SHADING);
   glUseProgram(edges);

@@ -225,7 +225,7 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
   for (std::size_t k = 0; k < points.size(); ++k) {
     const glm::dvec3 x(points.positions[k]), n(points.normals[k]);
     const double nv = glm::dot(n, camera.view_direction(x));
-    if (std::abs(nv) <= p.silhouette_threshold) {
+    if (p.silhouettes && std::abs(nv) <= p.silhouette_threshold) {
       out.silhouettes.push_back({glm::vec3(x + n * (p.silhouette_shift * h)), glm::vec3(n),
                                  silhouette_radius, p.silhouette_colour, Pass::silhouette, object});
       continue;

@@ -344,6 +344,7 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
                               p.halftone_colour, Pass::halftone, object});
     }
 
+  if (!p.silhouettes) return out;  // no edges: glrender's second pass draws nothing
   std::vector<std::array<std::uint32_t, 2>> edges;
   std::vector<std::array<std::int32_t, 2>> faces_of;
   silhouette_edges(mesh, front, edges, faces_of);

@@ -90,6 +90,13 @@ class Reader {
     return static_cast<int>(v);
   }
 
+  bool boolean(const char* key, bool fallback) const {
+    const toml::node* n = node(key);
+    if (!n) return fallback;
+    if (!n->is_boolean()) throw error(key, "must be true or false, got " + type_name(*n));
+    return *n->value<bool>();
+  }
+
   std::optional<std::string> text(const char* key) const {
     const toml::node* n = node(key);
     if (!n) return std::nullopt;
@@ -214,7 +221,8 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
   o.smooth = r.integer("smooth", o.smooth, 0, 1000);
   if (const toml::table* t = r.subtable("silhouette")) {
     Reader s(r.file(), *t, "silhouette");
-    s.only({"threshold", "scale", "width", "color"});
+    s.only({"draw", "threshold", "scale", "width", "color"});
+    o.silhouette.draw = s.boolean("draw", o.silhouette.draw);
     o.silhouette.threshold = s.number("threshold", o.silhouette.threshold, 0, 1);
     o.silhouette.scale = s.number("scale", o.silhouette.scale, 0, INFINITY, true);
     o.silhouette.width = s.number("width", o.silhouette.width, 0, INFINITY, true);
@@ -533,7 +541,8 @@ std::string save_scene(const Scene& scene) {
     if (o.interest) t.insert("interest", *o.interest);
     t.insert("scale", o.scale);
     t.insert("smooth", o.smooth);
-    t.insert("silhouette", toml::table{{"threshold", o.silhouette.threshold},
+    t.insert("silhouette", toml::table{{"draw", o.silhouette.draw},
+                                       {"threshold", o.silhouette.threshold},
                                        {"scale", o.silhouette.scale},
                                        {"width", o.silhouette.width},
                                        {"color", format_color(o.silhouette.color)}});
@@ -564,6 +573,7 @@ std::string save_scene(const Scene& scene) {
 
 DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& light) {
   DiskParams p;
+  p.silhouettes = o.silhouette.draw;
   p.silhouette_threshold = o.silhouette.threshold;
   p.scale_all = o.scale;
   p.scale_silhouette = o.silhouette.scale;

@@ -44,7 +44,7 @@ role = "container"
 shading = "cool-warm"
 color = "#e0b090"
 opacity = 0.3
-silhouette = { threshold = 0.25, scale = 1.2, width = 2.5, color = "#202020" }
+silhouette = { draw = true, threshold = 0.25, scale = 1.2, width = 2.5, color = "#202020" }
 halftone = { intensity = 1.0, area = 1.2, exponent = 2.0 }
 shade = { levels = 4, ambient = 0.1, cool = "#0000aa", warm = "#aaaa00", blend = 0.5 }
 noise = { amount = 0.3, scale = 6, seed = 3 }

@@ -144,6 +144,32 @@ TEST(PolygonRender, TheLineWidthIsControllable) {
   EXPECT_GE(wide.precision, 0.95);
 }
 
+// silhouette.draw = false: the faces alone, no line anywhere (grey faces, never ink), and no
+// silhouette edges for the exporters either.
+TEST(PolygonRender, NoSilhouetteWhenItIsNotDrawn) {
+  const Mesh m = test::icosphere(1, 100);
+  const Camera c = looking_along_y(260);
+  DiskParams p = plain(5);
+  p.silhouettes = false;
+  const ViewDisks l = classify(m, c, kView, p);
+  EXPECT_TRUE(l.polygons.visible_edges.empty());
+  EXPECT_EQ(l.polygons.silhouette_edges, 0u);
+  const Image im = render({l}, c, "no_silhouette");
+  std::size_t inked = 0, drawn = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      inked += ink(im, x, y);
+      drawn += im.pixel(x, y)[0] < 250;
+    }
+  EXPECT_EQ(inked, 0u);
+  EXPECT_GT(drawn, std::size_t(kSize * kSize / 4));  // the faces are there
+  // The same with the line: ink along the outline.
+  EXPECT_GT(
+      measure(render({classify(m, c, kView, plain(5))}, c, "with_silhouette"), outline(c, m), 6.0)
+          .ink,
+      std::size_t(4 * test::perimeter(outline(c, m))));
+}
+
 // The far sphere's outline behind the near one: the z-buffer hides it, however wide the line.
 TEST(PolygonRender, NoHiddenSilhouetteShowsThroughANearerSurface) {
   const Mesh a = test::icosphere(2, 60, {-40, -50, 0}), b = test::icosphere(2, 60, {40, 80, 20});

@@ -49,6 +49,19 @@ TEST(Disks, SilhouettesAreExactlyThePointsWithinTheThreshold) {
   EXPECT_NEAR(double(ortho.silhouettes.size()) / s.size(), 0.2, 0.005);
 }
 
+// silhouette.draw = false (the 2006 paper's container may go without a line): no silhouette set,
+// every point an occluder, as if no point were within T_sil.
+TEST(Disks, NoSilhouettesWhenTheyAreNotDrawn) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 5000);
+  DiskParams p;
+  p.silhouettes = false;
+  p.silhouette_threshold = 1;  // every point would be a silhouette point
+  const ViewDisks v = classify(s, looking_along_y(Projection::orthographic), {200, 200}, p);
+  EXPECT_TRUE(v.silhouettes.empty());
+  EXPECT_EQ(v.occluders.size(), s.size());
+  EXPECT_EQ(v.visible_silhouettes(), 0u);
+}
+
 TEST(Disks, RadiiFollowTheSpacingAndTheScales) {
   PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 5000);
   DiskParams p;

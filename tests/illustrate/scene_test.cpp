@@ -376,6 +376,27 @@ TEST(Roles, SetThePapersDefaultsAndEveryOneCanBeOverridden) {
   EXPECT_EQ(save_scene(s).find("'polygons'"), std::string::npos) << save_scene(s);
 }
 
+// The container's silhouette is optional (2006 paper, Sec. 2.3): silhouette.draw.
+TEST(Scenes, TheSilhouetteCanBeLeftOut) {
+  const std::string src = "source = \"" FABRICA_SCENES "/brain.toml\"\n";
+  const Scene s = parse_scene("[[object]]\nrole = \"container\"\n" + src +
+                                  "silhouette = { draw = false }\n[[object]]\n" + src,
+                              "draw.toml");
+  EXPECT_FALSE(s.objects[0].silhouette.draw);
+  EXPECT_FALSE(disk_params(s.objects[0]).silhouettes);
+  EXPECT_TRUE(s.objects[1].silhouette.draw);  // drawn by default
+  EXPECT_TRUE(disk_params(s.objects[1]).silhouettes);
+  EXPECT_EQ(parse_scene(save_scene(s), "draw.toml"), s);
+  try {
+    parse_scene("[[object]]\n" + src + "silhouette = { draw = 0 }\n", "draw.toml");
+    ADD_FAILURE() << "draw = 0 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("\"draw\": must be true or false, got an integer"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Scenes, TheContainerSceneLoadsWithItsRoles) {
   Scene s = load_scene(FABRICA_SCENES "/container.toml");
   ASSERT_EQ(s.objects.size(), 4u);

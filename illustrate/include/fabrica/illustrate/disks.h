@@ -39,6 +39,9 @@ enum class Shading {
 
 // The method's parameters (symbols are the papers'; shared/DESIGN.md defines them).
 struct DiskParams {
+  // False: no silhouettes at all. Points: every point an occluder (no silhouette set, as with
+  // no point within T_sil); polygons: no silhouette edges, for glrender or the exporters.
+  bool silhouettes = true;
   double silhouette_threshold = 0.2;  // T_sil >= 0: silhouette where |n . v| <= T_sil
   double scale_all = 1.0;             // S_all > 0: occluder radius = S_all * spacing
   double scale_silhouette = 1.0;      // S_sil > 0: silhouette radius = S_sil * S_all * spacing

@@ -47,6 +47,7 @@ struct LightSpec {
 };
 
 struct SilhouetteSpec {
+  bool draw = true;        // false: no silhouette (the 2006 paper's container may go without)
   double threshold = 0.2;  // T_sil in [0, 1]
   double scale = 1.0;      // S_sil > 0
   double width = 2.0;      // pixels > 0: the least width of the line on screen
