@@ -7,8 +7,10 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "../illustrate/meshes.h"
 #include "../illustrate/sphere_points.h"
 #include "fabrica/glrender/offscreen.h"
+#include "fabrica/illustrate/polygons.h"
 
 namespace fabrica::gl {
 namespace {
@@ -104,6 +106,45 @@ TEST(Transparency, TheWrongOrderLosesTheCore) {
   EXPECT_NEAR(p[0] / 255.0, green_over_white.r, 3 / 255.0);
 }
 
+// The same shells as polygon objects (the container role's style): icospheres of 5120 faces.
+Image draw_polygons(const Shells& s, const std::vector<std::size_t>& order,
+                    const std::string& name) {
+  const Camera c = along_y();
+  const double radius[] = {20, 14, 8};
+  std::vector<ViewDisks> layers;
+  for (std::size_t k : order)
+    layers.push_back(classify(test::icosphere(4, radius[k]), c, {kSize, kSize}, s.params[k],
+                              static_cast<int>(k)));
+  Image im = render_image(layers, c, {1, 1, 1, 1}, kSize, kSize);
+  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
+    write_png(im, std::filesystem::path(keep) / (name + ".png"));
+  return im;
+}
+
+TEST(Transparency, PolygonShellsShowTheCoreTintedInTheComputedOrderAndLoseItInTheWrongOne) {
+  const Shells s = shells();
+  std::vector<Bounds> bounds;
+  for (const double r : {20.0, 14.0, 8.0})
+    bounds.push_back(mesh_points(test::icosphere(4, r)).bounds());
+  const std::vector<std::size_t> order = composition_order(s.opacity, bounds);
+  ASSERT_EQ(order, (std::vector<std::size_t>{2, 1, 0}));
+  const Image im = draw_polygons(s, order, "polygon_shells_in_order");
+  const glm::vec3 want = expected_centre();
+  for (int dy = -4; dy <= 4; dy += 2)
+    for (int dx = -4; dx <= 4; dx += 2) {
+      const std::uint8_t* p = im.pixel(kSize / 2 + dx, kSize / 2 + dy);
+      for (int ch = 0; ch < 3; ++ch)
+        EXPECT_NEAR(p[ch] / 255.0, want[ch], 3 / 255.0)
+            << "channel " << ch << " at " << dx << ", " << dy;
+    }
+  // Fig. 3a: out to in, the outer shell's depth hides the rest; green over white is left.
+  const Image wrong = draw_polygons(s, {0, 1, 2}, "polygon_shells_out_to_in");
+  const std::uint8_t* p = wrong.pixel(kSize / 2, kSize / 2);
+  const glm::vec3 green_over_white = 0.4f * glm::vec3(0.1f, 0.7f, 0.1f) + 0.6f * glm::vec3(1);
+  EXPECT_NEAR(p[0] / 255.0, green_over_white.r, 3 / 255.0);
+  EXPECT_GT(std::abs(p[0] / 255.0 - want.r), 0.1) << "the order made no difference";
+}
+
 // A hollow translucent shell (outer surface facing out, inner facing in, one object): the inner
 // surface's contour is a silhouette hidden behind the shell's own near side; not one pixel of it
 // may be ink, while the outer contour is drawn.
@@ -137,6 +178,39 @@ TEST(Transparency, ATranslucentShellHidesItsOwnHiddenLines) {
       if (ink && std::abs(r - 20) < 1.0) ++outer_ink;
     }
   EXPECT_EQ(inner_ink, 0u) << "the inner contour shines through the shell";
+  EXPECT_GE(tinted, near_inner * 95 / 100) << "the shell is not one blend of its near surface";
+  EXPECT_GT(outer_ink, 500u);
+}
+
+// The same hollow shell as one polygon object (an icosphere round an inverted one): the inner
+// sphere's outline is a silhouette of front and back faces, behind the shell's near side.
+TEST(Transparency, ATranslucentPolygonShellHidesItsOwnHiddenLines) {
+  Mesh inner = test::icosphere(4, 12);
+  for (auto& t : inner.triangles) std::swap(t[1], t[2]);  // facing in
+  const Mesh shell = test::merged(test::icosphere(4, 20), inner);
+  const Camera c = along_y();
+  const ViewDisks l = classify(shell, c, {kSize, kSize}, plain({0.3f, 0.5f, 0.9f, 0.4f}));
+  ASSERT_GT(l.polygons.silhouette_edges, 0u);
+  Image im = render_image({l}, c, {1, 1, 1, 1}, kSize, kSize);
+  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
+    write_png(im, std::filesystem::path(keep) / "hollow_polygon_shell.png");
+  const glm::vec3 once = 0.4f * glm::vec3(0.3f, 0.5f, 0.9f) + 0.6f * glm::vec3(1);
+  std::size_t inner_ink = 0, outer_ink = 0, tinted = 0, near_inner = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const double r = std::hypot(x + 0.5 - kSize / 2.0, y + 0.5 - kSize / 2.0) / 8.0;
+      const std::uint8_t* p = im.pixel(x, y);
+      const bool ink = p[0] < 60 && p[2] < 60;
+      if (std::abs(r - 12) < 1.0) {
+        ++near_inner;
+        inner_ink += ink;
+        tinted += std::abs(p[0] / 255.0 - once.r) < 3 / 255.0 &&
+                  std::abs(p[1] / 255.0 - once.g) < 3 / 255.0 &&
+                  std::abs(p[2] / 255.0 - once.b) < 3 / 255.0;
+      }
+      if (ink && std::abs(r - 20) < 1.0) ++outer_ink;
+    }
+  EXPECT_EQ(inner_ink, 0u) << "the inner outline shines through the shell";
   EXPECT_GE(tinted, near_inner * 95 / 100) << "the shell is not one blend of its near surface";
   EXPECT_GT(outer_ink, 500u);
 }
