@@ -7,12 +7,27 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <glm/geometric.hpp>
 
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
 
 namespace fabrica {
+namespace {
+
+// The first byte of [p, end) that is not 0, or end: eight bytes at a time.
+const std::uint8_t* first_set(const std::uint8_t* p, const std::uint8_t* end) {
+  for (; end - p >= 8; p += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, p, 8);
+    if (w) break;
+  }
+  while (p < end && !*p) ++p;
+  return p;
+}
+
+}  // namespace
 
 Mesh isosurface(const std::vector<std::uint8_t>& mask, const Grid& grid) {
   using Image = itk::Image<unsigned char, 3>;
@@ -22,14 +37,21 @@ Mesh isosurface(const std::vector<std::uint8_t>& mask, const Grid& grid) {
   // The selection's bounding box with one voxel of background all round (so that a structure
   // touching the volume's edge closes), in index space (spacing 1, no origin); placed in the
   // world below. A small structure in a large volume costs only its box.
-  std::array<std::int64_t, 3> lo{grid.size[0], grid.size[1], grid.size[2]}, hi{-1, -1, -1};
-  for (std::int64_t k = 0; k < grid.size[2]; ++k)
-    for (std::int64_t j = 0; j < grid.size[1]; ++j)
-      for (std::int64_t i = 0; i < grid.size[0]; ++i)
-        if (mask[static_cast<std::size_t>(i + grid.size[0] * (j + grid.size[1] * k))]) {
-          const std::array<std::int64_t, 3> x{i, j, k};
-          for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], x[a]), hi[a] = std::max(hi[a], x[a]);
-        }
+  // Row by row: the first and last set voxel of each row found by a scan of its bytes.
+  const std::int64_t nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
+  std::array<std::int64_t, 3> lo{nx, ny, nz}, hi{-1, -1, -1};
+  for (std::int64_t k = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j) {
+      const std::uint8_t* row = mask.data() + static_cast<std::size_t>(nx * (j + ny * k));
+      const std::uint8_t* first = first_set(row, row + nx);
+      if (first == row + nx) continue;
+      const std::uint8_t* last = row + nx - 1;
+      while (!*last) --last;
+      lo[0] = std::min<std::int64_t>(lo[0], first - row);
+      hi[0] = std::max<std::int64_t>(hi[0], last - row);
+      lo[1] = std::min(lo[1], j), hi[1] = std::max(hi[1], j);
+      lo[2] = std::min(lo[2], k), hi[2] = std::max(hi[2], k);
+    }
   if (hi[0] < 0) throw Error(FileLoc("isosurface"), "the selection is empty");
   auto image = Image::New();
   Image::SizeType size;
@@ -37,11 +59,16 @@ Mesh isosurface(const std::vector<std::uint8_t>& mask, const Grid& grid) {
   image->SetRegions(Image::RegionType(size));
   image->Allocate();
   image->FillBuffer(0);
+  // The box's rows copied into the image's buffer (x fastest, as the mask), set voxels as 1.
+  unsigned char* buffer = image->GetBufferPointer();
+  const std::int64_t sx = hi[0] - lo[0] + 3, sy = hi[1] - lo[1] + 3;
   for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
-    for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
-      for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
-        if (mask[static_cast<std::size_t>(i + grid.size[0] * (j + grid.size[1] * k))])
-          image->SetPixel({{i - lo[0] + 1, j - lo[1] + 1, k - lo[2] + 1}}, 1);
+    for (std::int64_t j = lo[1]; j <= hi[1]; ++j) {
+      const std::uint8_t* row = mask.data() + static_cast<std::size_t>(lo[0] + nx * (j + ny * k));
+      unsigned char* to =
+          buffer + static_cast<std::size_t>(1 + sx * ((j - lo[1] + 1) + sy * (k - lo[2] + 1)));
+      for (std::int64_t i = 0; i <= hi[0] - lo[0]; ++i) to[i] = row[i] ? 1 : 0;
+    }
   auto mc = itk::BinaryMask3DMeshSource<Image, ItkMesh>::New();
   mc->SetInput(image);
   mc->SetObjectValue(1);

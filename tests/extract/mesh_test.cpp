@@ -278,6 +278,33 @@ TEST(Isosurface, AVoxelisedSphereGivesAClosedManifoldWithinHalfAVoxel) {
   }
 }
 
+// A block of voxels against the volume's corner, anisotropic spacing, an origin: the surface is
+// closed where the block touches the edge (the box padded by a voxel of background), and its
+// extent is the block's to half a voxel, exactly, in world millimetres.
+TEST(Isosurface, ABlockAtTheVolumesEdgeClosesAndKeepsItsExtent) {
+  Grid g;
+  g.size = {7, 6, 9};
+  g.spacing = {0.5, 1, 2};
+  g.origin = {10, 20, 30};
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(g.voxels()), 0);
+  const std::array<std::int64_t, 3> lo{2, 0, 4}, hi{6, 3, 8};  // touches x = 6, y = 0, z = 8
+  for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
+    for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+      for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+        mask[static_cast<std::size_t>(i + g.size[0] * (j + g.size[1] * k))] = 7;  // any non-zero
+  const Mesh m = isosurface(mask, g);
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k) ++edges[std::minmax(t[k], t[(k + 1) % 3])];
+  for (const auto& [e, n] : edges) ASSERT_EQ(n, 2) << "an open or non-manifold edge";
+  glm::dvec3 a(INFINITY), b(-INFINITY);
+  for (const auto& v : m.vertices) a = glm::min(a, glm::dvec3(v)), b = glm::max(b, glm::dvec3(v));
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_NEAR(a[d], g.origin[d] + (lo[d] - 0.5) * g.spacing[d], 1e-4) << "axis " << d;
+    EXPECT_NEAR(b[d], g.origin[d] + (hi[d] + 0.5) * g.spacing[d], 1e-4) << "axis " << d;
+  }
+}
+
 TEST(Isosurface, WrittenAsPlyAndObjReadsBack) {
   const test::Phantom p = test::sphere(8);
   const Mesh m = isosurface(std::vector<std::uint8_t>(p.labels.begin(), p.labels.end()), p.grid);
