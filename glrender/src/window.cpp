@@ -164,9 +164,11 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
     std::vector<ViewDisks> out;
     const auto light = world_light(scene.light, c);
     for (std::size_t n : drawing_order(scene, nested))
-      if (visible[n])
-        out.push_back(classify_object(points[n], meshes[n], c, {w, h},
-                                      disk_params(scene.objects[n], light), static_cast<int>(n)));
+      if (visible[n]) {
+        DiskParams p = disk_params(scene.objects[n], light);
+        p.object_space_edges = false;  // the exporters' edges: glrender draws its own
+        out.push_back(classify_object(points[n], meshes[n], c, {w, h}, p, static_cast<int>(n)));
+      }
     return out;
   };
 

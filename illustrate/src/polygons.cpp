@@ -4,7 +4,6 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <limits>
-#include <unordered_map>
 
 namespace fabrica {
 
@@ -157,45 +156,71 @@ std::vector<std::uint8_t> front_facing(const Mesh& mesh, const Camera& camera) {
   return front;
 }
 
-void silhouette_edges(const Mesh& mesh, const std::vector<std::uint8_t>& front,
+EdgeTable edge_table(const Mesh& mesh) {
+  // Each triangle edge under its lower vertex (a counting sort), then each vertex's few edges
+  // ordered by the higher vertex; equal neighbours are one edge. Linear, no hashing.
+  const std::size_t nv = mesh.vertices.size(), nt = mesh.triangles.size();
+  std::vector<std::uint32_t> start(nv + 1, 0);
+  for (const auto& t : mesh.triangles)
+    for (int e = 0; e < 3; ++e) ++start[std::min(t[e], t[(e + 1) % 3]) + 1];
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  struct Entry {
+    std::uint32_t hi;
+    std::int32_t face;
+  };
+  std::vector<Entry> entries(3 * nt);
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < nt; ++k) {
+      const auto& t = mesh.triangles[k];
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t a = t[e], b = t[(e + 1) % 3];
+        entries[fill[std::min(a, b)]++] = {std::max(a, b), static_cast<std::int32_t>(k)};
+      }
+    }
+  }
+  EdgeTable out;
+  out.ends.reserve(3 * nt / 2 + 1);
+  out.first.reserve(3 * nt / 2 + 2);
+  out.faces.reserve(3 * nt);
+  for (std::size_t v = 0; v < nv; ++v) {
+    Entry* begin = entries.data() + start[v];
+    Entry* end = entries.data() + start[v + 1];
+    std::sort(begin, end, [](const Entry& x, const Entry& y) {
+      return x.hi < y.hi || (x.hi == y.hi && x.face < y.face);
+    });
+    for (Entry* e = begin; e < end;) {
+      out.ends.push_back({static_cast<std::uint32_t>(v), e->hi});
+      out.first.push_back(static_cast<std::uint32_t>(out.faces.size()));
+      const std::uint32_t hi = e->hi;
+      for (; e < end && e->hi == hi; ++e) out.faces.push_back(e->face);
+    }
+  }
+  out.first.push_back(static_cast<std::uint32_t>(out.faces.size()));
+  return out;
+}
+
+void silhouette_edges(const EdgeTable& table, const std::vector<std::uint8_t>& front,
                       std::vector<std::array<std::uint32_t, 2>>& edges,
                       std::vector<std::array<std::int32_t, 2>>& faces_of) {
   edges.clear();
   faces_of.clear();
-  // Every edge once, with the facings of the triangles on it: bit 0 a front face, bit 1 a back
-  // face, and up to two of them.
-  struct On {
-    std::uint8_t facings = 0, count = 0;
-    std::array<std::int32_t, 2> faces{-1, -1};
-  };
-  std::unordered_map<std::uint64_t, On> on;
-  on.reserve(mesh.triangles.size() * 2);
-  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
-    const auto& t = mesh.triangles[k];
-    for (int e = 0; e < 3; ++e) {
-      const std::uint32_t a = std::min(t[e], t[(e + 1) % 3]), b = std::max(t[e], t[(e + 1) % 3]);
-      On& o = on[(std::uint64_t(a) << 32) | b];
-      o.facings |= front[k] ? 1 : 2;
-      if (o.count < 2) o.faces[o.count] = static_cast<std::int32_t>(k);
-      o.count = static_cast<std::uint8_t>(std::min(o.count + 1, 255));
-    }
-  }
-  for (const auto& [key, o] : on) {
-    const bool silhouette = o.facings == 3 || o.count == 1;
+  for (std::size_t i = 0; i < table.ends.size(); ++i) {
+    const std::uint32_t b = table.first[i], e = table.first[i + 1];
+    // Between a front and a back face, or on one face only (a boundary).
+    bool silhouette = e - b == 1;
+    for (std::uint32_t f = b + 1; f < e && !silhouette; ++f)
+      silhouette = front[table.faces[f]] != front[table.faces[b]];
     if (!silhouette) continue;
-    edges.push_back({static_cast<std::uint32_t>(key >> 32), static_cast<std::uint32_t>(key)});
-    faces_of.push_back(o.faces);
+    edges.push_back(table.ends[i]);
+    faces_of.push_back({table.faces[b], e - b > 1 ? table.faces[b + 1] : -1});
   }
-  // A fixed order, whatever the hash table's: by first vertex, then second.
-  std::vector<std::size_t> idx(edges.size());
-  for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = k;
-  std::sort(idx.begin(), idx.end(),
-            [&](std::size_t x, std::size_t y) { return edges[x] < edges[y]; });
-  std::vector<std::array<std::uint32_t, 2>> e2;
-  std::vector<std::array<std::int32_t, 2>> f2;
-  for (std::size_t k : idx) e2.push_back(edges[k]), f2.push_back(faces_of[k]);
-  edges.swap(e2);
-  faces_of.swap(f2);
+}
+
+void silhouette_edges(const Mesh& mesh, const std::vector<std::uint8_t>& front,
+                      std::vector<std::array<std::uint32_t, 2>>& edges,
+                      std::vector<std::array<std::int32_t, 2>>& faces_of) {
+  silhouette_edges(edge_table(mesh), front, edges, faces_of);
 }
 
 DiskRaster rasterise(const Mesh& mesh, const Camera& camera, const Viewport& viewport) {
@@ -312,8 +337,10 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
   g.object = object;
 
   const std::vector<std::uint8_t> front = front_facing(mesh, camera);
-  const DiskRaster raster = rasterise(mesh, camera, visibility_viewport(viewport));
-  const std::vector<float> inside = distance_inside(raster);
+  const bool exact_edges = p.silhouettes && p.object_space_edges;
+  DiskRaster raster;  // for the halftone disks' outline cut and the edges' visibility
+  if (p.halftone || exact_edges) raster = rasterise(mesh, camera, visibility_viewport(viewport));
+  const std::vector<float> inside = p.halftone ? distance_inside(raster) : std::vector<float>();
   if (p.halftone)
     for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
       if (!front[k]) continue;
@@ -344,35 +371,55 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
                               p.halftone_colour, Pass::halftone, object});
     }
 
-  if (!p.silhouettes) return out;  // no edges: glrender's second pass draws nothing
+  if (!p.silhouettes) return out;            // no edges: glrender's second pass draws nothing
+  const EdgeTable table = edge_table(mesh);  // one table for both
+  g.adjacency = triangle_adjacency(mesh, table);
+  if (!exact_edges) return out;
   std::vector<std::array<std::uint32_t, 2>> edges;
   std::vector<std::array<std::int32_t, 2>> faces_of;
-  silhouette_edges(mesh, front, edges, faces_of);
+  silhouette_edges(table, front, edges, faces_of);
   g.silhouette_edges = edges.size();
-  g.adjacency = triangle_adjacency(mesh);
   g.visible_edges = visible_edges(mesh, edges, faces_of, raster, camera);
   return out;
 }
 
-std::vector<std::array<std::uint32_t, 6>> triangle_adjacency(const Mesh& mesh) {
-  // Each directed edge a -> b of a triangle, with the triangle's third vertex; the triangle
-  // across a -> b holds b -> a.
-  std::unordered_map<std::uint64_t, std::uint32_t> third;
-  third.reserve(mesh.triangles.size() * 3);
-  for (const auto& t : mesh.triangles)
-    for (int e = 0; e < 3; ++e)
-      third.emplace((std::uint64_t(t[e]) << 32) | t[(e + 1) % 3], t[(e + 2) % 3]);
+std::vector<std::array<std::uint32_t, 6>> triangle_adjacency(const Mesh& mesh,
+                                                             const EdgeTable& table) {
+  // Each triangle's edges with its own third vertex (a boundary: no neighbour), then, for an
+  // edge between two triangles, each one's third vertex across it. An edge on more than two
+  // triangles pairs its first two.
   std::vector<std::array<std::uint32_t, 6>> out(mesh.triangles.size());
   for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
     const auto& t = mesh.triangles[k];
-    for (int e = 0; e < 3; ++e) {
-      const std::uint32_t a = t[e], b = t[(e + 1) % 3], own = t[(e + 2) % 3];
-      auto it = third.find((std::uint64_t(b) << 32) | a);
-      out[k][2 * e] = a;
-      out[k][2 * e + 1] = it != third.end() ? it->second : own;
-    }
+    for (int e = 0; e < 3; ++e) out[k][2 * e] = t[e], out[k][2 * e + 1] = t[(e + 2) % 3];
+  }
+  auto third = [&](std::int32_t f, std::uint32_t a, std::uint32_t b) {
+    const auto& t = mesh.triangles[static_cast<std::size_t>(f)];
+    for (std::uint32_t v : t)
+      if (v != a && v != b) return v;
+    return t[0];
+  };
+  auto set = [&](std::int32_t f, std::uint32_t a, std::uint32_t b, std::uint32_t across) {
+    const auto& t = mesh.triangles[static_cast<std::size_t>(f)];
+    for (int e = 0; e < 3; ++e)
+      if (std::minmax(t[e], t[(e + 1) % 3]) == std::minmax(a, b)) {
+        out[static_cast<std::size_t>(f)][2 * e + 1] = across;
+        return;
+      }
+  };
+  for (std::size_t i = 0; i < table.ends.size(); ++i) {
+    const std::uint32_t b = table.first[i];
+    if (table.first[i + 1] - b < 2) continue;
+    const auto [lo, hi] = table.ends[i];
+    const std::int32_t f = table.faces[b], g = table.faces[b + 1];
+    set(f, lo, hi, third(g, lo, hi));
+    set(g, lo, hi, third(f, lo, hi));
   }
   return out;
+}
+
+std::vector<std::array<std::uint32_t, 6>> triangle_adjacency(const Mesh& mesh) {
+  return triangle_adjacency(mesh, edge_table(mesh));
 }
 
 ViewDisks classify_object(const PointSet& points, const Mesh& mesh, const Camera& camera,

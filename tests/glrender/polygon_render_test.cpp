@@ -170,6 +170,28 @@ TEST(PolygonRender, NoSilhouetteWhenItIsNotDrawn) {
       std::size_t(4 * test::perimeter(outline(c, m))));
 }
 
+// The window leaves out the exporters' object-space edges (DiskParams::object_space_edges): the
+// same picture, since glrender draws its silhouettes from the adjacency, with halftone and
+// without.
+TEST(PolygonRender, TheExportersEdgesChangeNothingGlrenderDraws) {
+  const Mesh m = test::icosphere(3, 100);
+  const Camera c = looking_along_y(260);
+  for (const bool halftone : {false, true}) {
+    DiskParams p = plain(3);
+    p.halftone = halftone;
+    p.shading = Shading::standard;
+    const ViewDisks full = classify(m, c, kView, p);
+    p.object_space_edges = false;
+    const ViewDisks light = classify(m, c, kView, p);
+    EXPECT_FALSE(full.polygons.visible_edges.empty());
+    EXPECT_TRUE(light.polygons.visible_edges.empty());
+    EXPECT_EQ(light.polygons.adjacency, full.polygons.adjacency);
+    EXPECT_EQ(light.halftone.size(), full.halftone.size());
+    const Image a = render({full}, c, "edges_full"), b = render({light}, c, "edges_left_out");
+    EXPECT_EQ(a.rgba, b.rgba) << "halftone " << halftone;
+  }
+}
+
 // The far sphere's outline behind the near one: the z-buffer hides it, however wide the line.
 TEST(PolygonRender, NoHiddenSilhouetteShowsThroughANearerSurface) {
   const Mesh a = test::icosphere(2, 60, {-40, -50, 0}), b = test::icosphere(2, 60, {40, 80, 20});

@@ -42,6 +42,10 @@ struct DiskParams {
   // False: no silhouettes at all. Points: every point an occluder (no silhouette set, as with
   // no point within T_sil); polygons: no silhouette edges, for glrender or the exporters.
   bool silhouettes = true;
+  // Polygons: also find the visible parts of the object-space silhouette edges
+  // (Polygons::visible_edges), which the exporters draw; glrender draws its own from the
+  // adjacency, so the window, which redoes a view at every move, leaves them out.
+  bool object_space_edges = true;
   double silhouette_threshold = 0.2;  // T_sil >= 0: silhouette where |n . v| <= T_sil
   double scale_all = 1.0;             // S_all > 0: occluder radius = S_all * spacing
   double scale_silhouette = 1.0;      // S_sil > 0: silhouette radius = S_sil * S_all * spacing

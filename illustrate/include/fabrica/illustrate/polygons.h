@@ -61,14 +61,28 @@ std::vector<Segment> visible_edges(const Mesh& mesh,
                                    const std::vector<std::array<std::int32_t, 2>>& faces_of,
                                    const DiskRaster& raster, const Camera& camera);
 
-// The silhouette edges of a mesh for a view, as vertex index pairs, and the (up to two) faces on
-// each (-1 for none): edges between a front- and a back-facing triangle, and boundary edges
-// (on one triangle), whichever way it faces.
+// Every edge of a mesh once, with the triangles on it; it does not depend on the view.
+// silhouette_edges() and triangle_adjacency() read it.
+struct EdgeTable {
+  std::vector<std::array<std::uint32_t, 2>> ends;  // vertex indices, the lower first; ascending
+  std::vector<std::uint32_t> first;  // edge i's triangles: faces[first[i] .. first[i + 1])
+  std::vector<std::int32_t> faces;   // in ascending order on each edge
+};
+EdgeTable edge_table(const Mesh& mesh);
+
+// The silhouette edges of a mesh for a view, as vertex index pairs in ascending order, and the
+// (up to two) faces on each (-1 for none): edges between a front- and a back-facing triangle,
+// and boundary edges (on one triangle), whichever way it faces.
+void silhouette_edges(const EdgeTable& table, const std::vector<std::uint8_t>& front,
+                      std::vector<std::array<std::uint32_t, 2>>& edges,
+                      std::vector<std::array<std::int32_t, 2>>& faces_of);
 void silhouette_edges(const Mesh& mesh, const std::vector<std::uint8_t>& front,
                       std::vector<std::array<std::uint32_t, 2>>& edges,
                       std::vector<std::array<std::int32_t, 2>>& faces_of);
 
-// Polygons::adjacency of a mesh (an edge on more than two triangles takes one of the others).
+// Polygons::adjacency of a mesh (an edge on more than two triangles pairs its first two).
+std::vector<std::array<std::uint32_t, 6>> triangle_adjacency(const Mesh& mesh,
+                                                             const EdgeTable& table);
 std::vector<std::array<std::uint32_t, 6>> triangle_adjacency(const Mesh& mesh);
 
 // classify() of the object's mesh when it has triangles (polygon style), else of its points.
