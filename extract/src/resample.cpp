@@ -1,31 +1,31 @@
-// Mesh to points: area-uniform candidates thinned by weighted sample elimination (Yuksel,
-// "Sample Elimination for Generating Poisson Disk Sample Sets", 2015) into a blue-noise set.
-// The one translation unit of extract/ that includes CGAL (its kernel's points). Neighbours come
-// from a grid of our own, not from CGAL's k-d tree: measured on 100k points from CGAL's
-// armadillo (bench/resample_bench.cpp), the k-d tree's fuzzy-sphere queries took 9.3 s in all,
-// the grid with the candidates stored cell by cell 1.6 s, at the same five candidates a point.
-#include <CGAL/Simple_cartesian.h>
-
+// Mesh to points: area-uniform candidates thinned by Poisson-disk dart throwing into a
+// blue-noise set of exactly the points asked for. Neighbours come from a grid of our own, not
+// from CGAL's k-d tree: measured on 100k points from CGAL's armadillo (bench/resample_bench.cpp),
+// the k-d tree's fuzzy-sphere queries took 9.3 s in all, the grid with the candidates stored cell
+// by cell 1.6 s (for weighted sample elimination, Yuksel 2015, which this replaced: 12.5 s for
+// 1M points from CGAL's refined elephant, dart throwing 1.5 to 1.9 s; BENCHMARKS.md). CGAL's
+// own sampler (PMP::sample_triangle_mesh) is the benchmark's reference, not a part of it.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <iomanip>
+#include <limits>
 #include <random>
 #include <sstream>
-#include <unordered_map>
+#include <thread>
+#include <utility>
 
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/limits.h"
+#include "memory.h"
 
 namespace fabrica {
 namespace {
-
-using K = CGAL::Simple_cartesian<double>;
-using Point = K::Point_3;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -63,163 +63,259 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   double wanted = double(o.points);
   if (o.spacing > 0) wanted = std::ceil(area / (std::sqrt(3.0) / 2 * o.spacing * o.spacing));
   if (wanted == 0) wanted = std::max(20000.0, std::floor(area));
-  // Each point takes three candidates (position, face, barycentric coordinates, elimination
-  // weight and heap entry, grid cell) and its output: about 280 bytes. Refused before any of it
-  // is allocated.
+  // Each point takes three candidates (position, face and barycentric coordinates; their keys,
+  // twice while sorted; a copy while gathered), its grid cells and its output: about 300 bytes.
+  // Refused before any of it is allocated.
   std::ostringstream what;
   what << std::setprecision(3);
   if (o.spacing > 0) what << "a spacing of " << o.spacing << " mm over " << area << " mm^2 (";
   what << std::setprecision(15) << wanted << " points" << (o.spacing > 0 ? ")" : "");
-  check_memory(FileLoc("resample"), what.str(), wanted * 280.0);
+  check_memory(FileLoc("resample"), what.str(), wanted * 300.0);
   const auto n = static_cast<std::size_t>(wanted);
 
-  // Candidates: three per point, uniform by area (five gave a nearest-neighbour CV of 0.108
-  // against 0.123 here, in more than twice the time).
-  std::vector<double> cumulative(m.triangles.size());
-  double total = 0;
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    const auto& tri = m.triangles[t];
-    const glm::dvec3 a(m.vertices[tri[0]]), b(m.vertices[tri[1]]), c(m.vertices[tri[2]]);
-    total += 0.5 * glm::length(glm::cross(b - a, c - a));
-    cumulative[t] = total;
-  }
-  const std::size_t candidates = 3 * n;
-  std::mt19937_64 rng(o.seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<Point> points(candidates);
-  std::vector<std::uint32_t> face(candidates);
-  std::vector<glm::dvec2> bary(candidates);
-  for (std::size_t k = 0; k < candidates; ++k) {
-    const double pick = unit(rng) * total;
-    const std::size_t t = std::min<std::size_t>(
-        std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
-        m.triangles.size() - 1);
-    double u = unit(rng), v = unit(rng);
-    if (u + v > 1) u = 1 - u, v = 1 - v;
-    const auto& tri = m.triangles[t];
-    const glm::dvec3 a(m.vertices[tri[0]]), b(m.vertices[tri[1]]), c(m.vertices[tri[2]]);
-    const glm::dvec3 p = a + u * (b - a) + v * (c - a);
-    points[k] = Point(p.x, p.y, p.z);
-    face[k] = static_cast<std::uint32_t>(t);
-    bary[k] = {u, v};
-  }
-
-  // Weighted sample elimination: the candidate with the most close neighbours goes first.
-  // Neighbours within d_max: a grid of cells d_max wide, 27 cells a query.
-  const double r_max = std::sqrt(area / (2 * std::sqrt(3.0) * n)), d_max = 2 * r_max;
-  const Bounds box = m.bounds();
-  auto cell_of = [&](const glm::dvec3& p) {
-    return glm::ivec3(glm::floor((p - glm::dvec3(box.lo)) / d_max));
-  };
-  auto key_of = [](const glm::ivec3& c) {
-    return (std::uint64_t(std::uint32_t(c.x + 1)) << 42) |
-           (std::uint64_t(std::uint32_t(c.y + 1)) << 21) | std::uint64_t(std::uint32_t(c.z + 1));
-  };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(candidates);
-  for (std::size_t k = 0; k < candidates; ++k)
-    keyed[k] = {key_of(cell_of(glm::dvec3(points[k].x(), points[k].y(), points[k].z()))),
-                static_cast<std::uint32_t>(k)};
-  std::sort(keyed.begin(), keyed.end());
-  // The candidates stored cell by cell: a query then reads neighbouring memory (in candidate
-  // order, the loads of the points were most of the time).
+  // Candidates: three per point, uniform by area: the triangle by Walker's alias method (one
+  // draw, one compare), the point by two more.
+  const std::size_t nt = m.triangles.size();
+  std::vector<double> prob(nt);
+  std::vector<std::uint32_t> alias(nt);
   {
-    std::vector<Point> p2(candidates);
-    std::vector<std::uint32_t> f2(candidates);
-    std::vector<glm::dvec2> b2(candidates);
-    for (std::size_t k = 0; k < candidates; ++k) {
-      p2[k] = points[keyed[k].second];
-      f2[k] = face[keyed[k].second];
-      b2[k] = bary[keyed[k].second];
-      keyed[k].second = static_cast<std::uint32_t>(k);
+    std::vector<double> w(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+      const auto& tri = m.triangles[t];
+      const glm::dvec3 a(m.vertices[tri[0]]), b(m.vertices[tri[1]]), c(m.vertices[tri[2]]);
+      w[t] = 0.5 * glm::length(glm::cross(b - a, c - a)) * double(nt) / area;
     }
-    points.swap(p2);
-    face.swap(f2);
-    bary.swap(b2);
+    std::vector<std::uint32_t> small, large;
+    for (std::size_t t = 0; t < nt; ++t)
+      (w[t] < 1 ? small : large).push_back(static_cast<std::uint32_t>(t));
+    while (!small.empty() && !large.empty()) {
+      const std::uint32_t s = small.back(), l = large.back();
+      small.pop_back();
+      prob[s] = w[s], alias[s] = l;
+      w[l] -= 1 - w[s];
+      if (w[l] < 1) large.pop_back(), small.push_back(l);
+    }
+    for (auto t : small) prob[t] = 1, alias[t] = t;
+    for (auto t : large) prob[t] = 1, alias[t] = t;
   }
-  // Cells in key order, each with the candidates it holds and the cells around it (27 at most),
-  // looked up once here rather than per query.
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> cell_range;
-  std::vector<std::uint32_t> cell_of_candidate(candidates);
-  std::unordered_map<std::uint64_t, std::uint32_t> cell_index;
-  cell_index.reserve(candidates / 2);
-  for (std::size_t k = 0; k < candidates;) {
-    std::size_t e = k;
-    while (e < candidates && keyed[e].first == keyed[k].first) ++e;
-    const auto c = static_cast<std::uint32_t>(cell_range.size());
-    cell_index.emplace(keyed[k].first, c);
-    cell_range.push_back({static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(e)});
-    for (std::size_t q = k; q < e; ++q) cell_of_candidate[q] = c;
-    k = e;
+  // Poisson-disk dart throwing: a candidate is kept when no kept one lies within r of it, the
+  // candidates taken cell by cell. Where they give fewer than n, r shrinks and the rejected ones
+  // are tried again, until there are n or more; the few too many go where they are closest to a
+  // neighbour. The grid's cells are as wide as the first r, so the points within r of a
+  // candidate lie in the 27 cells round its own. The first r is measured, not derived: three
+  // candidates a point keep somewhat fewer than n at 0.68 sqrt(area / n) on CGAL's meshes, 81%
+  // of random sequential adsorption's jamming distance on a plane (0.6965 / r^2 points a unit
+  // of area; a thin part, whose sides are nearer than r, keeps fewer), and a pass at a smaller r
+  // makes up the rest.
+  double r = 0.68 * std::sqrt(area / double(n));
+  const glm::dvec3 lo(m.bounds().lo), extent = glm::dvec3(m.bounds().hi) - lo;
+  // A cell's key: z, y, x as bit fields, so that the cells of a row are consecutive in key order
+  // and a key's coordinates are shifts away.
+  const std::array<std::int64_t, 3> grid{std::int64_t(extent.x / r) + 1,
+                                         std::int64_t(extent.y / r) + 1,
+                                         std::int64_t(extent.z / r) + 1};
+  auto bits = [](std::int64_t v) {
+    int b = 1;
+    while ((std::int64_t{1} << b) < v) ++b;
+    return b;
+  };
+  const int bx = bits(grid[0]), by = bits(grid[1]), bz = bits(grid[2]);
+  if (bx + by + bz > 63)
+    throw Error(FileLoc("resample"), "the mesh is too large for its spacing (" +
+                                         std::to_string(bx + by + bz) + " bits of grid)");
+  auto key_of = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return static_cast<std::uint64_t>(z) << (bx + by) | static_cast<std::uint64_t>(y) << bx |
+           static_cast<std::uint64_t>(x);
+  };
+  auto axis = [&](float x, int a) {
+    return std::clamp<std::int64_t>(std::int64_t((double(x) - lo[a]) / r), 0, grid[a] - 1);
+  };
+  const std::size_t candidates = 3 * n;
+  struct Candidate {
+    float x, y, z;
+    std::uint32_t face;
+    float u, v;  // barycentric: the point is a + u (b - a) + v (c - a)
+  };
+  struct Keyed {
+    std::uint64_t key;
+    std::uint32_t index;
+  };
+  std::vector<Candidate> cand = detail::huge_vector<Candidate>(candidates);
+  std::vector<Keyed> keyed = detail::huge_vector<Keyed>(candidates);
+  // Drawn in 64 blocks, each from its own generator seeded by the seed and the block: the same
+  // points whatever the number of threads (two here, the machine's cores).
+  constexpr std::size_t kBlocks = 64;
+  auto draw = [&](std::size_t block) {
+    std::mt19937_64 rng(o.seed * 0x9e3779b97f4a7c15ull + block);
+    auto unit = [&rng] { return double(rng() >> 11) * 0x1.0p-53; };
+    const std::size_t from = candidates * block / kBlocks, to = candidates * (block + 1) / kBlocks;
+    for (std::size_t k = from; k < to; ++k) {
+      const double pick = unit() * double(nt);
+      std::size_t t = std::min(static_cast<std::size_t>(pick), nt - 1);
+      if (pick - double(t) >= prob[t]) t = alias[t];
+      double u = unit(), v = unit();
+      if (u + v > 1) u = 1 - u, v = 1 - v;
+      const auto& tri = m.triangles[t];
+      const glm::dvec3 a(m.vertices[tri[0]]), b(m.vertices[tri[1]]), c(m.vertices[tri[2]]);
+      const glm::dvec3 p = a + u * (b - a) + v * (c - a);
+      const Candidate x{float(p.x), float(p.y), float(p.z), static_cast<std::uint32_t>(t),
+                        float(u),   float(v)};
+      cand[k] = x;
+      keyed[k] = {key_of(axis(x.x, 0), axis(x.y, 1), axis(x.z, 2)), static_cast<std::uint32_t>(k)};
+    }
+  };
+  {
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+      for (std::size_t b; (b = next++) < kBlocks;) draw(b);
+    };
+    std::thread helper(work);
+    work();
+    helper.join();
   }
-  std::vector<std::uint32_t> around_start(cell_range.size() + 1, 0), around;
-  around.reserve(cell_range.size() * 9);
-  for (std::size_t c = 0; c < cell_range.size(); ++c) {
-    const std::size_t first = cell_range[c].first;
-    const glm::ivec3 cc =
-        cell_of(glm::dvec3(points[first].x(), points[first].y(), points[first].z()));
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const auto it = cell_index.find(key_of(cc + glm::ivec3(dx, dy, dz)));
-          if (it != cell_index.end()) around.push_back(it->second);
+  const std::uint64_t top = key_of(grid[0] - 1, grid[1] - 1, grid[2] - 1);
+  // The candidates stored cell by cell, the cells in key order (z, then y, then x), each cell's
+  // candidates in the order they were drawn: an LSD radix sort (16 bits a pass, stable) of the
+  // keys with the candidates' indices, then one gather.
+  {
+    std::vector<Keyed> other = detail::huge_vector<Keyed>(candidates);
+    std::vector<std::uint32_t> count(1 << 16);
+    for (int shift = 0; shift < 64 && (top >> shift) != 0; shift += 16) {
+      std::fill(count.begin(), count.end(), 0);
+      for (const Keyed& e : keyed) ++count[(e.key >> shift) & 0xffff];
+      std::uint32_t sum = 0;
+      for (auto& c : count) sum += std::exchange(c, sum);
+      for (const Keyed& e : keyed) other[count[(e.key >> shift) & 0xffff]++] = e;
+      keyed.swap(other);
+    }
+    std::vector<Candidate> sorted = detail::huge_vector<Candidate>(candidates);
+    for (std::size_t k = 0; k < candidates; ++k) sorted[k] = cand[keyed[k].index];
+    cand.swap(sorted);
+  }
+  std::vector<std::uint32_t> cell_begin;
+  std::vector<std::uint64_t> cell_key;
+  for (std::size_t k = 0; k < candidates; ++k)
+    if (k == 0 || keyed[k].key != keyed[k - 1].key) {
+      cell_begin.push_back(static_cast<std::uint32_t>(k));
+      cell_key.push_back(keyed[k].key);
+    }
+  const std::size_t cells = cell_key.size();
+  cell_begin.push_back(static_cast<std::uint32_t>(candidates));
+  std::vector<Keyed>().swap(keyed);
+  // The cells round a cell, without a hash table: for each of the nine rows (dy, dz) round it,
+  // the cells x - 1 .. x + 1 of that row are consecutive in key order, and where they begin only
+  // moves forward as the cells are visited in order. `rows` walks the cells so, giving each the
+  // ranges [first, last) of cell indices round it.
+  struct Rows {
+    std::array<std::size_t, 9> at{};
+    std::array<std::array<std::uint32_t, 2>, 9> range{};
+  };
+  // The cell's own row first: a conflict is found soonest there.
+  static constexpr std::array<std::array<int, 2>, 9> kRows{
+      {{0, 0}, {-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, -1}, {1, -1}, {-1, 1}, {1, 1}}};
+  const std::uint64_t x_mask = (std::uint64_t{1} << bx) - 1, y_mask = (std::uint64_t{1} << by) - 1;
+  auto advance = [&](Rows& w, std::size_t c) {
+    const std::uint64_t kc = cell_key[c];
+    const std::int64_t x = std::int64_t(kc & x_mask), y = std::int64_t((kc >> bx) & y_mask),
+                       z = std::int64_t(kc >> (bx + by));
+    for (std::size_t q = 0; q < 9; ++q) {
+      auto& range = w.range[q];
+      range = {0, 0};
+      const std::int64_t yy = y + kRows[q][0], zz = z + kRows[q][1];
+      if (yy < 0 || yy >= grid[1] || zz < 0 || zz >= grid[2]) continue;
+      const std::uint64_t from = key_of(std::max<std::int64_t>(x - 1, 0), yy, zz);
+      const std::uint64_t to = key_of(std::min<std::int64_t>(x + 1, grid[0] - 1), yy, zz);
+      std::size_t& at = w.at[q];
+      while (at < cells && cell_key[at] < from) ++at;
+      std::size_t end = at;
+      while (end < cells && cell_key[end] <= to) ++end;
+      range = {static_cast<std::uint32_t>(at), static_cast<std::uint32_t>(end)};
+    }
+  };
+  // Each cell keeps its kept candidates at the front of its range: kept[c] of them; those kept
+  // in the last pass are marked.
+  std::vector<std::uint32_t> kept(cells, 0);
+  std::vector<std::uint8_t> last_pass(candidates, 0);
+  std::size_t total_kept = 0;
+  auto conflict = [&](const Rows& w, const Candidate& p, float r2) {
+    for (const auto& [first, last] : w.range)
+      for (std::uint32_t d = first; d < last; ++d)
+        for (std::uint32_t j = cell_begin[d], e = cell_begin[d] + kept[d]; j < e; ++j) {
+          const float ex = cand[j].x - p.x, ey = cand[j].y - p.y, ez = cand[j].z - p.z;
+          if (ex * ex + ey * ey + ez * ez < r2) return true;
         }
-    around_start[c + 1] = static_cast<std::uint32_t>(around.size());
-  }
-  const double d2_max = d_max * d_max;
-  auto neighbours = [&](std::size_t i, auto&& visit) {
-    const std::uint32_t c = cell_of_candidate[i];
-    const double px = points[i].x(), py = points[i].y(), pz = points[i].z();
-    for (std::uint32_t a = around_start[c]; a < around_start[c + 1]; ++a) {
-      const auto [begin, end] = cell_range[around[a]];
-      for (std::uint32_t j = begin; j < end; ++j) {
-        const double ex = points[j].x() - px, ey = points[j].y() - py, ez = points[j].z() - pz;
-        const double d2 = ex * ex + ey * ey + ez * ez;
-        if (d2 < d2_max && j != i) {
-          const double f = 1 - std::sqrt(d2) / d_max, f2 = f * f, f4 = f2 * f2;
-          visit(j, f4 * f4);  // Yuksel's (1 - d / d_max)^8
-        }
+    return false;
+  };
+  for (int pass = 0; total_kept < n && pass < 64; ++pass) {
+    // Density goes as 1 / r^2, but the points of a later pass only fill the gaps: r shrinks by
+    // the square of that ratio (and 2%), which overshoots a little rather than take passes.
+    if (pass > 0) r *= double(total_kept) / double(n) * 0.98;
+    const float r2 = float(r * r);
+    std::fill(last_pass.begin(), last_pass.end(), 0);
+    Rows w;
+    for (std::size_t c = 0; c < cells; ++c) {
+      advance(w, c);
+      for (std::size_t k = cell_begin[c] + kept[c]; k < cell_begin[c + 1]; ++k) {
+        if (conflict(w, cand[k], r2)) continue;
+        const std::size_t to = cell_begin[c] + kept[c];
+        std::swap(cand[k], cand[to]);
+        last_pass[to] = 1;
+        ++kept[c];
+        ++total_kept;
       }
     }
-  };
-  std::vector<double> w(candidates, 0);
-  for (std::size_t i = 0; i < candidates; ++i)
-    neighbours(i, [&](std::size_t, double x) { w[i] += x; });
-  // A max-heap on the weights with the position of each candidate in it, so that a weight that
-  // falls moves down in place.
-  std::vector<std::uint32_t> heap(candidates), at(candidates);
-  for (std::size_t k = 0; k < candidates; ++k) heap[k] = static_cast<std::uint32_t>(k);
-  std::make_heap(heap.begin(), heap.end(),
-                 [&](std::uint32_t a, std::uint32_t b) { return w[a] < w[b]; });
-  for (std::size_t k = 0; k < candidates; ++k) at[heap[k]] = static_cast<std::uint32_t>(k);
-  auto swap_at = [&](std::size_t a, std::size_t b) {
-    std::swap(heap[a], heap[b]);
-    at[heap[a]] = static_cast<std::uint32_t>(a);
-    at[heap[b]] = static_cast<std::uint32_t>(b);
-  };
-  std::size_t size = candidates;
-  auto sift_down = [&](std::size_t k) {
-    for (;;) {
-      std::size_t big = k;
-      const std::size_t l = 2 * k + 1, r = l + 1;
-      if (l < size && w[heap[l]] > w[heap[big]]) big = l;
-      if (r < size && w[heap[r]] > w[heap[big]]) big = r;
-      if (big == k) return;
-      swap_at(k, big);
-      k = big;
+  }
+  std::vector<std::uint8_t> removed(candidates, 1);
+  for (std::size_t c = 0; c < cells; ++c)
+    for (std::size_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k) removed[k] = 0;
+  // Too many: those nearest a kept neighbour go, one of each close pair at a time. Points kept
+  // before the last pass are farther apart than the last r was short of theirs, so the
+  // closest pairs hold a point of the last pass: only those are weighed (all, if the first
+  // pass gave too many).
+  std::size_t in_last_pass = 0;
+  for (auto b : last_pass) in_last_pass += b;
+  const bool all =
+      in_last_pass < total_kept - std::min(total_kept, n) || in_last_pass == total_kept;
+  if (total_kept > n) {
+    struct Nearest {
+      float d2;
+      std::uint32_t self, partner;
+    };
+    std::vector<Nearest> nearest;
+    nearest.reserve(total_kept);
+    Rows w;
+    for (std::size_t c = 0; c < cells; ++c) {
+      advance(w, c);
+      for (std::uint32_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k) {
+        if (!all && !last_pass[k]) continue;
+        Nearest best{INFINITY, k, k};
+        for (const auto& [first, last] : w.range)
+          for (std::uint32_t d = first; d < last; ++d)
+            for (std::uint32_t j = cell_begin[d], e = cell_begin[d] + kept[d]; j < e; ++j) {
+              const float ex = cand[j].x - cand[k].x, ey = cand[j].y - cand[k].y,
+                          ez = cand[j].z - cand[k].z;
+              const float d2 = ex * ex + ey * ey + ez * ez;
+              if (j != k && d2 < best.d2) best.d2 = d2, best.partner = j;
+            }
+        nearest.push_back(best);
+      }
     }
-  };
-  std::vector<std::uint8_t> removed(candidates, 0);
-  while (size > n) {
-    const std::size_t i = heap[0];
-    swap_at(0, size - 1);
-    --size;
-    sift_down(0);
-    removed[i] = 1;
-    neighbours(i, [&](std::size_t j, double x) {
-      if (removed[j]) return;
-      w[j] -= x;
-      sift_down(at[j]);  // a weight only falls
-    });
+    // Only the closest few matter: a margin of twice the excess sorted, the rest left alone.
+    std::size_t excess = total_kept - n;
+    const std::size_t look = std::min(nearest.size(), 2 * excess + 64);
+    auto closer = [](const Nearest& a, const Nearest& b) {
+      return a.d2 < b.d2 || (a.d2 == b.d2 && a.self < b.self);
+    };
+    std::nth_element(nearest.begin(), nearest.begin() + look - 1, nearest.end(), closer);
+    std::sort(nearest.begin(), nearest.begin() + look, closer);
+    for (int round = 0; round < 2 && excess > 0; ++round)
+      for (const Nearest& e : nearest) {
+        if (excess == 0) break;
+        if (removed[e.self]) continue;
+        if (round == 0 && e.partner != e.self && removed[e.partner]) continue;  // one of a pair
+        removed[e.self] = 1;
+        --excess;
+      }
   }
 
   // A closed mesh wound inward still gives outward normals.
@@ -233,9 +329,10 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   out.normals.reserve(n);
   for (std::size_t k = 0; k < candidates; ++k) {
     if (removed[k]) continue;
-    const auto& c = corners[face[k]];
-    const double u = bary[k].x, v = bary[k].y;
-    out.positions.emplace_back(points[k].x(), points[k].y(), points[k].z());
+    const Candidate& p = cand[k];
+    const auto& c = corners[p.face];
+    const double u = p.u, v = p.v;
+    out.positions.emplace_back(p.x, p.y, p.z);
     out.normals.emplace_back(glm::normalize((1 - u - v) * c[0] + u * c[1] + v * c[2]));
   }
   out.spacing = static_cast<float>(std::sqrt(area / (std::sqrt(3.0) / 2 * out.positions.size())));

@@ -56,12 +56,14 @@ struct ResampleOptions {
   std::uint64_t seed = 0;  // the same seed, the same points
 };
 
-// A dense, uniform, blue-noise (Poisson-disk) point set on the mesh's surface: three times the
-// points drawn uniformly by area, then thinned by weighted sample elimination (Yuksel 2015), the
-// neighbours from a grid. Normals are interpolated from the surface: each corner
-// takes the mean of the face normals around its vertex that lie within 40 degrees of its own
-// face's, so sharp edges keep their sides' normals. `spacing` of the result is the hexagonal
-// packing distance of that many points over the area.
+// A dense, uniform, blue-noise (Poisson-disk) point set on the mesh's surface, of exactly the
+// points asked for: three times that many drawn uniformly by area, then thinned by dart
+// throwing (a candidate is kept when no kept point lies within r of it; r shrinks in a further
+// pass where too few are kept, and the few too many go where they are closest to a neighbour),
+// the neighbours from a grid. The same seed gives the same points. Normals are interpolated from
+// the surface: each corner takes the mean of the face normals around its vertex that lie within
+// 40 degrees of its own face's, so sharp edges keep their sides' normals. `spacing` of the
+// result is the hexagonal packing distance of that many points over the area.
 PointSet resample(const Mesh& mesh, const ResampleOptions& options = {});
 
 // True for the extensions OpenMesh reads as meshes (.obj, .off, .stl); a .ply is a mesh when
