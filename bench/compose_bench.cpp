@@ -53,14 +53,9 @@ int main(int argc, char** argv) try {
   std::vector<Mesh> meshes;
   Bounds bounds;
   for (auto& o : scene.objects) {
-    resolve_style(o);
-    if (o.style == "polygons") {
-      meshes.push_back(volumes.mesh(o));
-      points.push_back(mesh_points(meshes.back()));
-    } else {
-      meshes.emplace_back();
-      points.push_back(volumes.points(o));
-    }
+    SceneVolumes::Geometry g = volumes.geometry(o);
+    meshes.push_back(std::move(g.mesh));
+    points.push_back(std::move(g.points));
     const Bounds b = points.back().bounds();
     bounds.add(b.lo);
     bounds.add(b.hi);

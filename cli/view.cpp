@@ -35,7 +35,6 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
   PreparedView v;
   v.scene = load_scene(scene_path);
   Scene& scene = v.scene;
-  for (ObjectSpec& o : scene.objects) resolve_style(o);
   const long width = args.integer("--width", scene.output.width);
   const long height = args.integer("--height", scene.output.height);
   if (width < 1 || height < 1 || width > max_side || height > max_side)
@@ -59,17 +58,9 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
   SceneVolumes volumes;
   Bounds bounds;
   for (std::size_t n = 0; n < scene.objects.size(); ++n) {
-    const ObjectSpec& o = scene.objects[n];
-    if (o.style == "polygons") {
-      v.meshes.push_back(volumes.mesh(o));
-      v.points.push_back(mesh_points(v.meshes.back()));
-    } else {
-      v.meshes.emplace_back();
-      v.points.push_back(volumes.points(o));
-    }
-    if (v.points.back().empty())
-      throw Error(FileLoc(scene.objects[n].source),
-                  "object \"" + scene.objects[n].name + "\" has no points");
+    SceneVolumes::Geometry g = volumes.geometry(scene.objects[n]);
+    v.meshes.push_back(std::move(g.mesh));
+    v.points.push_back(std::move(g.points));
     Bounds b = v.points.back().bounds();
     bounds.add(b.lo);
     bounds.add(b.hi);

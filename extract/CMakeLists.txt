@@ -2,8 +2,8 @@
 # OpenMesh; their headers stay in src/volume_io.cpp and src/mesh_io.cpp.
 find_package(ZLIB REQUIRED)
 find_package(OpenMesh REQUIRED)
-# CGAL (Debian's libcgal-dev, header-only) in src/resample.cpp, src/point_cloud.cpp and
-# src/inr.cpp (its ImageIO, with zlib).
+# CGAL (Debian's libcgal-dev, header-only) in src/point_cloud.cpp and src/inr.cpp (its ImageIO,
+# with zlib); src/resample.cpp's sampler and grid are Fabrica's own (BENCHMARKS.md).
 find_package(CGAL REQUIRED)
 find_package(Eigen3 3.1 REQUIRED)  # CGAL's jet fitting (src/point_cloud.cpp)
 include(CGAL_Eigen3_support)

@@ -171,18 +171,16 @@ std::string edge_texture(std::size_t layer) {
 // textures in full, so a translucent face would send three transmitted rays on and the rays
 // through a mesh of n layers would grow as 3^n (the Colin 27 brain, 492k triangles: 4200 rays a
 // sample, 185 s at 200 x 150, flat 0.3 s; PovExport.ATranslucentMeshSendsOneRayOnPerLayer).
-void write_polygons(Writer& w, const Polygons& g, const std::string& edges_texture, float width,
+void write_polygons(Writer& w, const Polygons& g, bool translucent,
+                    const std::string& edges_texture, float width,
                     const exporters::PixelSize& pixel) {
-  bool translucent = false;
-  for (const glm::vec4& c : g.scale) translucent = translucent || colour_key(c) % 256 != 255;
   std::map<std::uint32_t, std::size_t> palette;
   auto index = [&](const glm::vec4& c) {
     return palette.emplace(colour_key(c), palette.size()).first->second;
   };
   std::vector<std::size_t> texture;  // per vertex, or per face when translucent
   if (translucent) {
-    for (const auto& t : g.triangles)
-      texture.push_back(index((g.colour(t[0]) + g.colour(t[1]) + g.colour(t[2])) / 3.0f));
+    for (std::size_t t = 0; t < g.triangles.size(); ++t) texture.push_back(index(g.face_colour(t)));
   } else {
     for (std::size_t k = 0; k < g.positions.size(); ++k) texture.push_back(index(g.colour(k)));
   }
@@ -313,7 +311,8 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
       w << "texture { " << g.texture << " }\n}\n";
     }
     if (!layers[n].polygons.empty()) {
-      write_polygons(w, layers[n].polygons, edge_texture(n), layers[n].silhouette_width, pixel);
+      write_polygons(w, layers[n].polygons, exporters::translucent_layer(layers[n]),
+                     edge_texture(n), layers[n].silhouette_width, pixel);
       summary.triangles += layers[n].polygons.triangles.size();
       summary.edges += layers[n].polygons.visible_edges.size();
     }

@@ -137,7 +137,7 @@ std::vector<Group::Face> visible_faces(const Polygons& g, const Mesh& mesh, cons
       ++culled;
       continue;
     }
-    f.colour = (g.colour(t[0]) + g.colour(t[1]) + g.colour(t[2])) / 3.0f;
+    f.colour = g.face_colour(k);
     f.depth = z;
     out.push_back(f);
   }

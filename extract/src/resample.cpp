@@ -3,7 +3,7 @@
 // from CGAL's k-d tree: measured on 100k points from CGAL's armadillo (bench/resample_bench.cpp),
 // the k-d tree's fuzzy-sphere queries took 9.3 s in all, the grid with the candidates stored cell
 // by cell 1.6 s (for weighted sample elimination, Yuksel 2015, which this replaced: 12.5 s for
-// 1M points from CGAL's refined elephant, dart throwing 1.5 to 1.9 s; BENCHMARKS.md). CGAL's
+// 1M points from CGAL's refined elephant, dart throwing 1.5 to 1.7 s; BENCHMARKS.md). CGAL's
 // own sampler (PMP::sample_triangle_mesh) is the benchmark's reference, not a part of it.
 #include <algorithm>
 #include <atomic>
@@ -131,6 +131,8 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
     return std::clamp<std::int64_t>(std::int64_t((double(x) - lo[a]) / r), 0, grid[a] - 1);
   };
   const std::size_t candidates = 3 * n;
+  if (candidates >= (std::size_t{1} << 32))  // indices are 32-bit
+    throw Error(FileLoc("resample"), what.str() + ": more than 1431655765 points");
   struct Candidate {
     float x, y, z;
     std::uint32_t face;
@@ -204,7 +206,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   std::vector<Keyed>().swap(keyed);
   // The cells round a cell, without a hash table: for each of the nine rows (dy, dz) round it,
   // the cells x - 1 .. x + 1 of that row are consecutive in key order, and where they begin only
-  // moves forward as the cells are visited in order. `rows` walks the cells so, giving each the
+  // moves forward as the cells are visited in order. `advance` walks the cells so, giving each the
   // ranges [first, last) of cell indices round it.
   struct Rows {
     std::array<std::size_t, 9> at{};
@@ -247,9 +249,14 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
     return false;
   };
   for (int pass = 0; total_kept < n && pass < 64; ++pass) {
-    // Density goes as 1 / r^2, but the points of a later pass only fill the gaps: r shrinks by
-    // the square of that ratio (and 2%), which overshoots a little rather than take passes.
-    if (pass > 0) r *= double(total_kept) / double(n) * 0.98;
+    // Density goes as 1 / r^2, but the points of a later pass only fill the gaps between the
+    // kept ones: r shrinks by the kept share q itself (and 2%), which overshoots a little rather
+    // than take more passes; by sqrt(q) at most (a thin part, whose sides lie within r of each
+    // other, can keep half in the first pass).
+    if (pass > 0) {
+      const double q = double(total_kept) / double(n);
+      r *= std::max(q * 0.98, std::sqrt(q) * 0.9);
+    }
     const float r2 = float(r * r);
     std::fill(last_pass.begin(), last_pass.end(), 0);
     Rows w;
@@ -265,24 +272,27 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
       }
     }
   }
-  std::vector<std::uint8_t> removed(candidates, 1);
-  for (std::size_t c = 0; c < cells; ++c)
-    for (std::size_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k) removed[k] = 0;
-  // Too many: those nearest a kept neighbour go, one of each close pair at a time. Points kept
-  // before the last pass are farther apart than the last r was short of theirs, so the
-  // closest pairs hold a point of the last pass: only those are weighed (all, if the first
-  // pass gave too many).
-  std::size_t in_last_pass = 0;
-  for (auto b : last_pass) in_last_pass += b;
-  const bool all =
-      in_last_pass < total_kept - std::min(total_kept, n) || in_last_pass == total_kept;
-  if (total_kept > n) {
-    struct Nearest {
-      float d2;
-      std::uint32_t self, partner;
-    };
-    std::vector<Nearest> nearest;
-    nearest.reserve(total_kept);
+  if (total_kept < n)  // only where the candidates coincide: a mesh of almost no extent
+    throw Error(FileLoc("resample"), "only " + std::to_string(total_kept) + " of " +
+                                         std::to_string(n) +
+                                         " points are distinct on this mesh (too small for them)");
+  // Too many: in rounds, those nearest a kept neighbour go, one of each close pair a round, and
+  // the neighbours are found again. Points kept before the last pass are farther apart than the
+  // last r, so the closest pairs hold a point of the last pass: only those are weighed while
+  // there are enough of them.
+  struct Nearest {
+    float d2;
+    std::uint32_t self, partner;
+  };
+  std::vector<Nearest> nearest;
+  std::vector<std::uint8_t> gone(candidates, 0);
+  while (total_kept > n) {
+    std::size_t excess = total_kept - n, in_last_pass = 0;
+    for (std::size_t c = 0; c < cells; ++c)
+      for (std::size_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k)
+        in_last_pass += last_pass[k];
+    const bool all = in_last_pass < 2 * excess;
+    nearest.clear();
     Rows w;
     for (std::size_t c = 0; c < cells; ++c) {
       advance(w, c);
@@ -300,23 +310,37 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
         nearest.push_back(best);
       }
     }
-    // Only the closest few matter: a margin of twice the excess sorted, the rest left alone.
-    std::size_t excess = total_kept - n;
+    // Only the closest matter: twice the excess (and some) sorted, and only those looked at.
     const std::size_t look = std::min(nearest.size(), 2 * excess + 64);
-    auto closer = [](const Nearest& a, const Nearest& b) {
-      return a.d2 < b.d2 || (a.d2 == b.d2 && a.self < b.self);
+    auto closer = [](const Nearest& x, const Nearest& y) {
+      return x.d2 < y.d2 || (x.d2 == y.d2 && x.self < y.self);
     };
-    std::nth_element(nearest.begin(), nearest.begin() + look - 1, nearest.end(), closer);
+    std::nth_element(nearest.begin(), nearest.begin() + (look - 1), nearest.end(), closer);
     std::sort(nearest.begin(), nearest.begin() + look, closer);
-    for (int round = 0; round < 2 && excess > 0; ++round)
-      for (const Nearest& e : nearest) {
-        if (excess == 0) break;
-        if (removed[e.self]) continue;
-        if (round == 0 && e.partner != e.self && removed[e.partner]) continue;  // one of a pair
-        removed[e.self] = 1;
-        --excess;
+    for (std::size_t i = 0; i < look && excess > 0; ++i) {
+      const Nearest& e = nearest[i];
+      if (gone[e.partner] || gone[e.self]) continue;  // its pair lost one this round
+      gone[e.self] = 1;
+      --excess;
+    }
+    // The survivors stay at the front of their cells, the last pass's marks with them.
+    for (std::size_t c = 0; c < cells; ++c) {
+      std::size_t to = cell_begin[c];
+      for (std::size_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k) {
+        if (gone[k]) {
+          gone[k] = 0;
+          continue;
+        }
+        if (to != k) std::swap(cand[to], cand[k]), std::swap(last_pass[to], last_pass[k]);
+        ++to;
       }
+      total_kept -= cell_begin[c] + kept[c] - to;
+      kept[c] = static_cast<std::uint32_t>(to - cell_begin[c]);
+    }
   }
+  std::vector<std::uint8_t> removed(candidates, 1);
+  for (std::size_t c = 0; c < cells; ++c)
+    for (std::size_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k) removed[k] = 0;
 
   // A closed mesh wound inward still gives outward normals.
   double volume = 0;

@@ -8,14 +8,15 @@
 #include "fabrica/extract/surface.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/ply.h"
+#include "fabrica/illustrate/polygons.h"
 
 namespace fabrica {
 namespace {
-// A PLY without faces or an XYZ file (is_mesh_file() is asked first).
+// A PLY or OFF without faces or an XYZ file (is_mesh_file() is asked first).
 bool point_set_file(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".ply" || ext == ".xyz";
+  return ext == ".ply" || ext == ".xyz" || ext == ".off";
 }
 }  // namespace
 
@@ -55,6 +56,19 @@ LabelVolume& SceneVolumes::volume(const ObjectSpec& o) {
   auto& v = volumes_[o.source];
   if (!v) v = std::make_shared<LabelVolume>(read_label_volume(o.source));
   return *v;
+}
+
+SceneVolumes::Geometry SceneVolumes::geometry(ObjectSpec& o) {
+  resolve_style(o);
+  Geometry g;
+  if (o.style == "polygons") {
+    g.mesh = mesh(o);
+    g.points = mesh_points(g.mesh);
+  } else {
+    g.points = points(o);
+  }
+  if (g.points.empty()) throw Error(FileLoc(o.source), "object \"" + o.name + "\" has no points");
+  return g;
 }
 
 Mesh SceneVolumes::mesh(const ObjectSpec& o) {

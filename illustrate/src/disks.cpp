@@ -44,6 +44,11 @@ glm::vec4 Polygons::colour(std::size_t k) const {
   return tone[k] == 1.0f ? scale[i] : modulated(scale[i], tone[k]);
 }
 
+glm::vec4 Polygons::face_colour(std::size_t t) const {
+  const auto& v = triangles[t];
+  return (colour(v[0]) + colour(v[1]) + colour(v[2])) / 3.0f;
+}
+
 glm::vec4 shaded_colour(double diffuse, const DiskParams& p) {
   if (p.shading == Shading::flat) return p.object_colour;
   const glm::dvec3 kd = linear(p.object_colour);

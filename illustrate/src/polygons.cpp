@@ -385,35 +385,45 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
 
 std::vector<std::array<std::uint32_t, 6>> triangle_adjacency(const Mesh& mesh,
                                                              const EdgeTable& table) {
-  // Each triangle's edges with its own third vertex (a boundary: no neighbour), then, for an
-  // edge between two triangles, each one's third vertex across it. An edge on more than two
-  // triangles pairs its first two.
+  // Each triangle's edges with its own third vertex (a boundary: no neighbour); then, for each
+  // triangle on an edge a -> b, the third vertex of the first triangle (by index) that holds
+  // the edge as b -> a, the one across it on a consistently wound surface. An edge of more than
+  // two triangles so pairs each with one wound against it.
   std::vector<std::array<std::uint32_t, 6>> out(mesh.triangles.size());
   for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
     const auto& t = mesh.triangles[k];
     for (int e = 0; e < 3; ++e) out[k][2 * e] = t[e], out[k][2 * e + 1] = t[(e + 2) % 3];
   }
-  auto third = [&](std::int32_t f, std::uint32_t a, std::uint32_t b) {
+  // The local edge of triangle f that joins lo and hi, and whether it runs lo -> hi.
+  auto local = [&](std::int32_t f, std::uint32_t lo, std::uint32_t hi, bool& forward) {
     const auto& t = mesh.triangles[static_cast<std::size_t>(f)];
-    for (std::uint32_t v : t)
-      if (v != a && v != b) return v;
-    return t[0];
-  };
-  auto set = [&](std::int32_t f, std::uint32_t a, std::uint32_t b, std::uint32_t across) {
-    const auto& t = mesh.triangles[static_cast<std::size_t>(f)];
-    for (int e = 0; e < 3; ++e)
-      if (std::minmax(t[e], t[(e + 1) % 3]) == std::minmax(a, b)) {
-        out[static_cast<std::size_t>(f)][2 * e + 1] = across;
-        return;
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = t[e], b = t[(e + 1) % 3];
+      if ((a == lo && b == hi) || (a == hi && b == lo)) {
+        forward = a == lo;
+        return e;
       }
+    }
+    return -1;
   };
   for (std::size_t i = 0; i < table.ends.size(); ++i) {
-    const std::uint32_t b = table.first[i];
-    if (table.first[i + 1] - b < 2) continue;
+    const std::uint32_t begin = table.first[i], end = table.first[i + 1];
+    if (end - begin < 2) continue;
     const auto [lo, hi] = table.ends[i];
-    const std::int32_t f = table.faces[b], g = table.faces[b + 1];
-    set(f, lo, hi, third(g, lo, hi));
-    set(g, lo, hi, third(f, lo, hi));
+    for (std::uint32_t x = begin; x < end; ++x) {
+      bool fx = false;
+      const int ex = local(table.faces[x], lo, hi, fx);
+      if (ex < 0) continue;
+      for (std::uint32_t y = begin; y < end; ++y) {
+        bool fy = false;
+        const int ey = local(table.faces[y], lo, hi, fy);
+        if (y == x || ey < 0 || fy == fx) continue;
+        // Across: the vertex of y's triangle after its edge, the one not on it.
+        out[static_cast<std::size_t>(table.faces[x])][2 * ex + 1] =
+            mesh.triangles[static_cast<std::size_t>(table.faces[y])][(ey + 2) % 3];
+        break;
+      }
+    }
   }
   return out;
 }

@@ -222,9 +222,9 @@ TEST(BlenderExport, BrainSceneThroughTheCommandLineMatchesGlrender) {
   RecordProperty("mean_difference", std::to_string(mean_difference(s.gl, s.blender, both)));
 }
 
-// Translucent objects nested in each other (scenes/container.toml: a translucent brain mask
-// over translucent deep structures over the opaque focus): the view layers and the compositor
-// blend them in glrender's order, each showing its nearest surface once.
+// A translucent container over nested structures (scenes/container.toml: the brain, drawn as
+// polygons, translucent, over the opaque context and focus): the view layers and the
+// compositor blend them in glrender's order, each showing its nearest surface once.
 TEST(BlenderExport, TranslucentContainerMatchesGlrender) {
   SceneRun s = scene_both("container.toml", 800, 600);
   ASSERT_FALSE(s.gl.px.empty());

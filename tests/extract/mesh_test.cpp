@@ -101,6 +101,7 @@ TEST(Resample, AnIcosphereGivesBlueNoiseWithRadialNormals) {
 
 TEST(Resample, SharpEdgesKeepTheirSidesNormals) {
   const PointSet p = resample(cube(20), {0, 3000, 1});
+  ASSERT_EQ(p.size(), 3000u);
   for (std::size_t k = 0; k < p.size(); ++k) {
     const glm::vec3 n = glm::abs(p.normals[k]);
     EXPECT_NEAR(std::max({n.x, n.y, n.z}), 1.0f, 1e-4f) << "a cube's normal is an axis";
@@ -119,6 +120,44 @@ TEST(Resample, SpacingSetsTheDensity) {
   EXPECT_NEAR(double(p.size()), m.area() / (std::sqrt(3.0) / 2 * 1.5 * 1.5), 2.0);
 }
 
+// A box of 40 x 40 x 0.3 mm: at a spacing of 1 mm its two faces lie within the sampler's
+// distance of each other, so the first pass keeps about half the points and the next ones make
+// up the rest, without overshooting into a clustered set.
+TEST(Resample, AThinPlateStillGetsExactlyItsPointsUniformly) {
+  Mesh plate = cube(1);
+  for (auto& v : plate.vertices) v *= glm::vec3(40, 40, 0.3f);
+  const PointSet p = resample(plate, {0, 4000, 5});
+  ASSERT_EQ(p.size(), 4000u);
+  const double cv = nn_cv(p);
+  RecordProperty("nn_cv", std::to_string(cv));
+  EXPECT_LE(cv, 0.2);
+  EXPECT_LE(largest_gap(plate, p, 2000), 2 * p.spacing);
+}
+
+// Few points, one triangle, a flat square: exactly what is asked, or a clear refusal.
+TEST(Resample, FewPointsOnOneTriangleAndAFlatSquare) {
+  Mesh triangle;
+  triangle.vertices = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}};
+  triangle.triangles = {{0, 1, 2}};
+  for (const std::size_t n : {1u, 2u, 10u, 300u}) {
+    const PointSet p = resample(triangle, {0, n, 2});
+    ASSERT_EQ(p.size(), n);
+    for (std::size_t k = 0; k < n; ++k) {
+      EXPECT_GE(p.positions[k].x, -1e-4f);
+      EXPECT_GE(p.positions[k].y, -1e-4f);
+      EXPECT_LE(p.positions[k].x + p.positions[k].y, 10 + 1e-4f);
+      EXPECT_FLOAT_EQ(p.positions[k].z, 0);
+      EXPECT_FLOAT_EQ(p.normals[k].z, 1);
+    }
+  }
+  Mesh square;
+  square.vertices = {{0, 0, 5}, {30, 0, 5}, {30, 30, 5}, {0, 30, 5}};
+  square.triangles = {{0, 1, 2}, {0, 2, 3}};
+  const PointSet p = resample(square, {0, 2000, 4});
+  ASSERT_EQ(p.size(), 2000u);
+  EXPECT_LE(nn_cv(p), 0.2);
+}
+
 class CgalMeshes : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CgalMeshes, ResampleUniformlyWithNoHoles) {
@@ -127,6 +166,7 @@ TEST_P(CgalMeshes, ResampleUniformlyWithNoHoles) {
   const Mesh m = read_mesh(path, &repairs);
   ASSERT_GT(m.triangles.size(), 1000u);
   const PointSet p = resample(m, {0, 5000, 3});
+  ASSERT_EQ(p.size(), 5000u);
   const double cv = nn_cv(p);
   RecordProperty("nn_cv", std::to_string(cv));
   EXPECT_LE(cv, 0.2) << GetParam();

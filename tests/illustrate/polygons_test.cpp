@@ -323,6 +323,45 @@ TEST(Polygons, AnOpenMeshsBoundaryIsPartOfItsOutline) {
     }
 }
 
+// Two closed tetrahedra sharing one edge: four triangles on it (not a manifold). Each still
+// finds one wound against it across the edge, none is taken for a boundary, which glrender
+// would outline in every view.
+TEST(Polygons, AnEdgeOfFourTrianglesPairsEachWithOneWoundAgainstIt) {
+  Mesh m;
+  m.vertices = {{0, 0, 0}, {10, 0, 0}, {5, 8, 1}, {5, 3, 9}, {5, -8, 1}, {5, -3, -9}};
+  auto tetra = [&](std::array<std::uint32_t, 4> v) {
+    const std::array<std::array<int, 3>, 4> faces{{{0, 1, 2}, {0, 3, 1}, {1, 3, 2}, {0, 2, 3}}};
+    glm::dvec3 centre(0);
+    for (auto i : v) centre += glm::dvec3(m.vertices[i]) / 4.0;
+    for (const auto& f : faces) {
+      std::array<std::uint32_t, 3> t{v[f[0]], v[f[1]], v[f[2]]};
+      const glm::dvec3 a(m.vertices[t[0]]), b(m.vertices[t[1]]), c(m.vertices[t[2]]);
+      if (glm::dot(glm::cross(b - a, c - a), a - centre) < 0) std::swap(t[1], t[2]);  // outward
+      m.triangles.push_back(t);
+    }
+  };
+  tetra({0, 1, 2, 3});
+  tetra({0, 1, 4, 5});
+  const EdgeTable table = edge_table(m);
+  std::size_t shared = 0;
+  for (std::size_t i = 0; i < table.ends.size(); ++i)
+    shared += table.first[i + 1] - table.first[i] == 4;
+  ASSERT_EQ(shared, 1u);
+  const auto adj = triangle_adjacency(m, table);
+  EXPECT_EQ(adj, triangle_adjacency(m));
+  for (std::size_t k = 0; k < m.triangles.size(); ++k)
+    for (int e = 0; e < 3; ++e) {
+      const auto& t = m.triangles[k];
+      const std::uint32_t a = t[e], b = t[(e + 1) % 3], across = adj[k][2 * e + 1];
+      EXPECT_NE(across, t[(e + 2) % 3]) << "triangle " << k << " taken for a boundary";
+      bool found = false;
+      for (const auto& u : m.triangles)
+        for (int f = 0; f < 3; ++f)
+          found = found || (u[f] == b && u[(f + 1) % 3] == a && u[(f + 2) % 3] == across);
+      EXPECT_TRUE(found) << k << ", " << e;
+    }
+}
+
 TEST(Polygons, MeshPointsAreTheVerticesWithTheirNormals) {
   const Mesh m = test::icosphere(1, 20);
   const PointSet p = mesh_points(m);

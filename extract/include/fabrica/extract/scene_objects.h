@@ -29,6 +29,14 @@ class SceneVolumes {
   // the isosurface of the volume's selection (isosurface()) smoothed by `object.smooth` steps.
   // Throws Error naming the source for a point set, which has no faces, and as points() does.
   Mesh mesh(const ObjectSpec& object);
+  // The object as it is drawn, its style resolved first (resolve_style()): polygons, the mesh
+  // and its vertices as points (mesh_points(), for framing and nesting); points, no mesh and
+  // the points. Throws as points() and mesh() do, and for an object with no points.
+  struct Geometry {
+    Mesh mesh;
+    PointSet points;
+  };
+  Geometry geometry(ObjectSpec& object);
 
  private:
   LabelVolume& volume(const ObjectSpec& object);

@@ -127,6 +127,9 @@ struct Polygons {
   // The colour at vertex k, as glrender gives it there: the scale's entry nearest its L, the
   // linear value times its tone. For the exporters, whose faces blend vertex colours.
   glm::vec4 colour(std::size_t k) const;
+  // Triangle t's one flat colour, for exporters that cannot blend across a face: the mean of
+  // its vertices' colours.
+  glm::vec4 face_colour(std::size_t t) const;
 };
 
 struct ViewDisks {

@@ -80,7 +80,9 @@ void silhouette_edges(const Mesh& mesh, const std::vector<std::uint8_t>& front,
                       std::vector<std::array<std::uint32_t, 2>>& edges,
                       std::vector<std::array<std::int32_t, 2>>& faces_of);
 
-// Polygons::adjacency of a mesh (an edge on more than two triangles pairs its first two).
+// Polygons::adjacency of a mesh: across each triangle's edge a -> b, the third vertex of the
+// first triangle that holds it as b -> a (on an edge of more than two triangles too), or its own
+// third vertex where none does (a boundary).
 std::vector<std::array<std::uint32_t, 6>> triangle_adjacency(const Mesh& mesh,
                                                              const EdgeTable& table);
 std::vector<std::array<std::uint32_t, 6>> triangle_adjacency(const Mesh& mesh);
