@@ -225,7 +225,7 @@ int extract_command(int argc, char** argv) {
   if (is_mesh_file(input)) return extract_mesh(input, out, args, quiet);
   if (args.has("--mesh")) return extract_isosurface(input, out, args, quiet);
   if (std::string e = input.extension().string();
-      e == ".xyz" || e == ".XYZ" || e == ".ply" || e == ".PLY")
+      e == ".xyz" || e == ".XYZ" || e == ".ply" || e == ".PLY" || e == ".off" || e == ".OFF")
     return extract_cloud(input, out, quiet);
   const bool all = args.has("--all-labels");
   const auto threshold = args.get("--threshold");

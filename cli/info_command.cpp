@@ -82,9 +82,23 @@ int info_command(int argc, char** argv) {
     std::printf(
         "file         %s\nkind         point set (PLY)\npoints       %zu\nnormals      %s\n",
         path.c_str(), p.size(), p.normals.empty() ? "no" : "yes");
-    std::printf("spacing      %g mm\n", p.spacing);
+    if (p.spacing > 0)
+      std::printf("spacing      %g mm\n", p.spacing);
+    else
+      std::printf("spacing      not stored (estimated when it is read)\n");
     std::cout << "bounds       " << b << " mm\n";
     for (const auto& line : p.provenance) std::printf("provenance   %s\n", line.c_str());
+    return 0;
+  }
+
+  if (std::string e = path.extension().string(); e == ".off" || e == ".OFF") {
+    const std::vector<glm::dvec3> v = read_off_vertices(path);  // no faces: a point set
+    Bounds b;
+    for (const auto& x : v) b.add(glm::vec3(x));
+    std::printf("file         %s\nkind         point set (OFF, no faces)\npoints       %zu\n",
+                path.c_str(), v.size());
+    std::printf("normals      no (estimated when it is read)\n");
+    if (!v.empty()) std::cout << "bounds       " << b << " mm\n";
     return 0;
   }
 

@@ -44,13 +44,16 @@ target_link_libraries(fabrica_extract_tests PRIVATE fabrica::extract ${ITK_LIBRA
 set(FABRICA_CGAL_DATA "/usr/share/doc/libcgal-demo/data.tar.gz" CACHE FILEPATH "CGAL's demo data")
 set(FABRICA_CGAL_MESHES "${CMAKE_CURRENT_BINARY_DIR}/cgal-data/data/meshes")
 set(FABRICA_CGAL_IMAGES "${CMAKE_CURRENT_BINARY_DIR}/cgal-data/data/images")
-if(EXISTS "${FABRICA_CGAL_DATA}" AND NOT EXISTS "${FABRICA_CGAL_IMAGES}/liver.inr.gz")
+set(FABRICA_CGAL_POINTS "${CMAKE_CURRENT_BINARY_DIR}/cgal-data/data/points_3")
+if(EXISTS "${FABRICA_CGAL_DATA}" AND NOT EXISTS "${FABRICA_CGAL_POINTS}/kitten.xyz")
   file(ARCHIVE_EXTRACT INPUT "${FABRICA_CGAL_DATA}" DESTINATION "${CMAKE_CURRENT_BINARY_DIR}/cgal-data"
     PATTERNS data/meshes/femur.off data/meshes/bones.off data/meshes/head.off
-    data/meshes/quint_tris.off data/meshes/cube_poly.off data/images/liver.inr.gz)
+    data/meshes/quint_tris.off data/meshes/cube_poly.off data/images/liver.inr.gz
+    data/points_3/kitten.off data/points_3/kitten.xyz)
 endif()
 target_compile_definitions(fabrica_extract_tests PRIVATE FABRICA_AAL="${FABRICA_AAL}"
-  FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}" FABRICA_CGAL_IMAGES="${FABRICA_CGAL_IMAGES}")
+  FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}" FABRICA_CGAL_IMAGES="${FABRICA_CGAL_IMAGES}"
+  FABRICA_CGAL_POINTS="${FABRICA_CGAL_POINTS}")
 fabrica_module(fabrica_extract_tests)
 gtest_discover_tests(fabrica_extract_tests DISCOVERY_TIMEOUT 60)
 

@@ -56,12 +56,6 @@ bool ply_declares_faces(const fs::path& p) {
 
 }  // namespace
 
-bool is_mesh_file(const fs::path& path) {
-  const std::string e = extension(path);
-  if (e == ".obj" || e == ".off" || e == ".stl") return true;
-  return e == ".ply" && ply_declares_faces(path);
-}
-
 namespace {
 
 // A text OFF file as Geomview defines it (http://www.geomview.org/docs/html/OFF.html):
@@ -79,9 +73,11 @@ namespace {
 struct OffData {
   std::vector<std::array<double, 3>> vertices;
   std::vector<std::vector<unsigned>> faces;
+  long long declared_faces = -1;  // the header's face count
 };
 
-OffData read_off(const fs::path& p) {
+// `header_only`: up to the counts.
+OffData read_off(const fs::path& p, bool header_only = false) {
   std::ifstream in(p);
   if (!in) throw Error(FileLoc(p), std::string("cannot open: ") + std::strerror(errno));
   OffData off;
@@ -133,6 +129,8 @@ OffData read_off(const fs::path& p) {
         throw Error(FileLoc(p, number), "expected the vertex, face and edge counts");
       vertices = static_cast<long long>(values[0]);
       faces = static_cast<long long>(values[1]);
+      off.declared_faces = faces;
+      if (header_only) return off;
       continue;
     }
     numbers(ls, values);
@@ -363,6 +361,29 @@ void load_poly(const fs::path& path, Poly& mesh) {
 }
 
 }  // namespace
+
+bool is_mesh_file(const fs::path& path) {
+  const std::string e = extension(path);
+  if (e == ".obj" || e == ".stl") return true;
+  if (e == ".off") {  // no faces: a point set (CGAL's demo kitten.off); unreadable: read_mesh says
+    try {
+      return read_off(path, true).declared_faces != 0;
+    } catch (const Error&) {
+      return true;
+    }
+  }
+  return e == ".ply" && ply_declares_faces(path);
+}
+
+std::vector<glm::dvec3> read_off_vertices(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file");
+  const OffData off = read_off(path);
+  std::vector<glm::dvec3> out;
+  out.reserve(off.vertices.size());
+  for (const auto& v : off.vertices) out.emplace_back(v[0], v[1], v[2]);
+  return out;
+}
 
 MeshInfo read_mesh_info(const fs::path& path) {
   Poly mesh;

@@ -20,6 +20,8 @@
 #include <vector>
 
 #include "fabrica/extract/point_cloud.h"
+
+#include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/ply.h"
 
@@ -153,11 +155,29 @@ PointSet read_point_cloud(const std::filesystem::path& path, NormalEstimate* est
       p.normals.emplace_back(d / len);
     }
     if (p.empty()) throw Error(FileLoc(path), "no points");
+  } else if (ext == ".off") {  // an OFF without faces: its vertices
+    for (const glm::dvec3& v : read_off_vertices(path)) {
+      if (!(std::abs(v.x) <= 1e9) || !(std::abs(v.y) <= 1e9) || !(std::abs(v.z) <= 1e9))
+        throw Error(FileLoc(path), "a point has a coordinate that is not finite or beyond 1e9 mm");
+      p.positions.emplace_back(v);
+    }
+    if (p.empty()) throw Error(FileLoc(path), "no points");
   } else {
     p = read_ply(path);
   }
   p.provenance.push_back("source " + std::filesystem::absolute(path).lexically_normal().string());
-  if (!p.normals.empty()) return p;
+  if (!p.normals.empty()) {
+    // Normals given but no spacing (an XYZ file, a PLY from another program): CGAL's average
+    // distance to the six nearest, as for estimated normals, so that disks are sized to it.
+    if (!(p.spacing > 0) && p.size() > 6) {
+      std::vector<Point> pts;
+      pts.reserve(p.size());
+      for (const auto& x : p.positions) pts.emplace_back(x.x, x.y, x.z);
+      p.spacing = static_cast<float>(CGAL::compute_average_spacing<CGAL::Sequential_tag>(pts, 6));
+      p.provenance.push_back("average spacing estimated (CGAL, 6 neighbours)");
+    }
+    return p;
+  }
   NormalEstimate local;
   NormalEstimate& e = estimate ? *estimate : local;
   try {

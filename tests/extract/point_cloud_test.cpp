@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <glm/geometric.hpp>
@@ -10,6 +11,7 @@
 #include <random>
 #include <tuple>
 
+#include "fabrica/extract/mesh.h"
 #include "fabrica/extract/point_cloud.h"
 #include "fabrica/illustrate/errors.h"
 
@@ -109,6 +111,60 @@ TEST(PointCloud, XyzFilesAreReadAndGetNormals) {
     EXPECT_NE(std::string(e.what()).find("at least 19 points"), std::string::npos) << e.what();
   }
   fs::remove(f);
+}
+
+// The mean distance to the six nearest other points, by brute force.
+double mean_six_nearest(const PointSet& p) {
+  double sum = 0;
+  std::vector<double> d;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    d.clear();
+    for (std::size_t j = 0; j < p.size(); ++j)
+      if (j != i) d.push_back(glm::length(glm::dvec3(p.positions[i] - p.positions[j])));
+    std::partial_sort(d.begin(), d.begin() + 6, d.end());
+    for (int k = 0; k < 6; ++k) sum += d[static_cast<std::size_t>(k)] / 6;
+  }
+  return sum / double(p.size());
+}
+
+// CGAL's demo kitten twice: kitten.off, an OFF of vertices and no faces (a point set, not a
+// mesh), and kitten.xyz, the same points with their normals. The OFF gets normals estimated,
+// which agree with the XYZ's; both get the spacing of their points (the XYZ has none stored).
+TEST(PointCloud, CgalsKittenAsAnOffOfPointsAndAsXyzWithNormals) {
+  const fs::path off = fs::path(FABRICA_CGAL_POINTS) / "kitten.off",
+                 xyz = fs::path(FABRICA_CGAL_POINTS) / "kitten.xyz";
+  EXPECT_FALSE(is_mesh_file(off)) << "no faces: not a mesh";
+  const std::vector<glm::dvec3> vertices = read_off_vertices(off);
+  ASSERT_EQ(vertices.size(), 5210u);
+  NormalEstimate e;
+  const PointSet a = read_point_cloud(off, &e);
+  const PointSet b = read_point_cloud(xyz);
+  ASSERT_EQ(b.size(), 5210u);
+  ASSERT_EQ(b.normals.size(), b.size());  // as given
+  EXPECT_EQ(a.size() + e.unoriented + e.coincident, 5210u);
+  ASSERT_EQ(a.normals.size(), a.size());
+  // The same points (the OFF's written with fewer digits): each of the OFF's within 1e-5 of one
+  // of the XYZ's, whose normal the estimated one must be near.
+  std::size_t agree = 0, matched = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    std::size_t best = 0;
+    double d = INFINITY;
+    for (std::size_t j = 0; j < b.size(); ++j)
+      if (const double x = glm::length(glm::dvec3(a.positions[k] - b.positions[j])); x < d)
+        d = x, best = j;
+    if (d > 1e-5) continue;
+    ++matched;
+    agree += glm::dot(a.normals[k], b.normals[best]) > std::cos(0.5);
+  }
+  EXPECT_EQ(matched, a.size()) << "the OFF's points are the XYZ's";
+  RecordProperty("normals_within_30_degrees", std::to_string(double(agree) / matched));
+  EXPECT_GE(agree, matched * 9 / 10) << "estimated normals against kitten.xyz's";
+  // Spacing: CGAL's average spacing over six neighbours, which counts the point itself among its
+  // seven nearest (at distance 0): 6/7 of the mean distance to the six nearest others.
+  const double exact = mean_six_nearest(b) * 6.0 / 7.0;
+  EXPECT_NEAR(b.spacing, exact, 1e-5 * exact);
+  EXPECT_NEAR(a.spacing, exact, 0.01 * exact);  // less the few points dropped, if any
+  EXPECT_NE(b.provenance.back().find("average spacing estimated"), std::string::npos);
 }
 
 }  // namespace

@@ -66,8 +66,11 @@ struct ResampleOptions {
 // result is the hexagonal packing distance of that many points over the area.
 PointSet resample(const Mesh& mesh, const ResampleOptions& options = {});
 
-// True for the extensions OpenMesh reads as meshes (.obj, .off, .stl); a .ply is a mesh when
-// its header declares faces.
+// True for the extensions OpenMesh reads as meshes (.obj, .stl); a .ply or .off is a mesh when
+// its header declares faces (an unreadable .off too, so that read_mesh() says what is wrong).
 bool is_mesh_file(const std::filesystem::path& path);
+// The vertices of a text OFF file (a point set where it declares no faces, as CGAL's demo
+// kitten.off), read as read_mesh() reads them; Error naming the file and line otherwise.
+std::vector<glm::dvec3> read_off_vertices(const std::filesystem::path& path);
 
 }  // namespace fabrica
