@@ -5,9 +5,11 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <string>
+#include <vector>
 
 #include "fabrica/illustrate/camera.h"
 #include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/polygons.h"
 
 namespace fabrica::exporters {
 
@@ -52,6 +54,44 @@ class PixelSize {
   glm::dvec3 eye_, forward_;
   double per_depth_, ortho_;
 };
+
+// A polygon layer's mesh (its triangles over its vertices).
+inline Mesh mesh_of(const Polygons& g) {
+  Mesh m;
+  m.vertices = g.positions;
+  m.triangles = g.triangles;
+  return m;
+}
+
+// The faces of a polygon layer a view shows: front-facing, and the nearest at some pixel of
+// `raster` (the layer's own triangle raster), or with the midpoint no more than two pixels'
+// width behind the nearest surface there (or off the raster). What glrender blends of a
+// translucent object, its nearest surface: the vector exporter draws these faces, POV-Ray gets
+// only these of a translucent mesh, so that no ray meets a second layer of it.
+inline std::vector<std::uint8_t> shown_faces(const Mesh& mesh, const Camera& camera,
+                                             const DiskRaster& raster) {
+  std::vector<std::uint8_t> shown = front_facing(mesh, camera);
+  std::vector<std::uint8_t> owns(mesh.triangles.size(), 0);
+  for (const std::int32_t i : raster.index)
+    if (i >= 0) owns[static_cast<std::size_t>(i)] = 1;
+  const PixelSize pixel(camera, raster.viewport.height);
+  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
+    if (!shown[k] || owns[k]) continue;
+    const auto& t = mesh.triangles[k];
+    const glm::dvec3 mid = (glm::dvec3(mesh.vertices[t[0]]) + glm::dvec3(mesh.vertices[t[1]]) +
+                            glm::dvec3(mesh.vertices[t[2]])) /
+                           3.0;
+    double x = 0, y = 0, z = 0;
+    if (!project(camera, raster.viewport, mid, x, y, z)) {
+      shown[k] = 0;
+      continue;
+    }
+    const int i = int(std::floor(x)), j = int(std::floor(y));
+    shown[k] = i < 0 || j < 0 || i >= raster.viewport.width || j >= raster.viewport.height ||
+               z <= raster.depth[std::size_t(j) * raster.viewport.width + i] + 2 * pixel.at(mid);
+  }
+  return shown;
+}
 
 // A name as part of a file name: letters, digits, '-' and '_', other runs '_', at most 40
 // characters, never empty.

@@ -171,37 +171,46 @@ std::string edge_texture(std::size_t layer) {
 // textures in full, so a translucent face would send three transmitted rays on and the rays
 // through a mesh of n layers would grow as 3^n (the Colin 27 brain, 492k triangles: 4200 rays a
 // sample, 185 s at 200 x 150, flat 0.3 s; PovExport.ATranslucentMeshSendsOneRayOnPerLayer).
-void write_polygons(Writer& w, const Polygons& g, bool translucent,
+// And a translucent mesh keeps only the faces the view shows (exporters::shown_faces()), its
+// nearest surface, which is what glrender blends: a ray meets one layer of it, not every fold
+// behind.
+void write_polygons(Writer& w, const Polygons& g, const std::vector<std::uint8_t>* shown,
                     const std::string& edges_texture, float width,
                     const exporters::PixelSize& pixel) {
+  const bool translucent = shown != nullptr;
   std::map<std::uint32_t, std::size_t> palette;
   auto index = [&](const glm::vec4& c) {
     return palette.emplace(colour_key(c), palette.size()).first->second;
   };
   std::vector<std::size_t> texture;  // per vertex, or per face when translucent
+  std::size_t faces = g.triangles.size();
   if (translucent) {
-    for (std::size_t t = 0; t < g.triangles.size(); ++t) texture.push_back(index(g.face_colour(t)));
+    faces = 0;
+    texture.assign(g.triangles.size(), 0);
+    for (std::size_t t = 0; t < g.triangles.size(); ++t)
+      if ((*shown)[t]) texture[t] = index(g.face_colour(t)), ++faces;
   } else {
     for (std::size_t k = 0; k < g.positions.size(); ++k) texture.push_back(index(g.colour(k)));
   }
   std::vector<std::uint32_t> keys(palette.size());
   for (auto [key, i] : palette) keys[i] = key;
-  w << "// faces: " << g.triangles.size() << " triangles, " << keys.size() << " colours"
-    << (translucent ? ", flat (translucent)" : "") << "\n"
-    << "mesh2 {\nvertex_vectors { " << g.positions.size() << ",\n";
-  for (std::size_t k = 0; k < g.positions.size(); ++k) {
+  w << "// faces: " << faces << " of " << g.triangles.size() << " triangles, " << keys.size()
+    << " colours" << (translucent ? ", flat, the nearest surface (translucent)" : "") << "\n";
+  if (faces > 0) w << "mesh2 {\nvertex_vectors { " << g.positions.size() << ",\n";
+  for (std::size_t k = 0; k < g.positions.size() && faces > 0; ++k) {
     w.vec(glm::dvec3(g.positions[k]), 4) << (k + 1 < g.positions.size() ? ",\n" : "\n");
     w.maybe_flush();
   }
-  w << "}\ntexture_list { " << keys.size() << ",\n";
-  for (std::size_t k = 0; k < keys.size(); ++k) {
+  if (faces > 0) w << "}\ntexture_list { " << keys.size() << ",\n";
+  for (std::size_t k = 0; k < keys.size() && faces > 0; ++k) {
     w << "texture { pigment { ";
     write_rgb(w, keys[k]);
     w << " } finish { ambient 0 diffuse 0 specular 0 emission 1 } }"
       << (k + 1 < keys.size() ? ",\n" : "\n");
   }
-  w << "}\nface_indices { " << g.triangles.size() << ",\n";
-  for (std::size_t k = 0; k < g.triangles.size(); ++k) {
+  if (faces > 0) w << "}\nface_indices { " << faces << ",\n";
+  for (std::size_t k = 0, written = 0; k < g.triangles.size() && faces > 0; ++k) {
+    if (translucent && !(*shown)[k]) continue;
     const auto& t = g.triangles[k];
     w << '<' << static_cast<long long>(t[0]) << ',' << static_cast<long long>(t[1]) << ','
       << static_cast<long long>(t[2]) << ">,";
@@ -209,10 +218,10 @@ void write_polygons(Writer& w, const Polygons& g, bool translucent,
       w << texture[k];
     else
       w << texture[t[0]] << ',' << texture[t[1]] << ',' << texture[t[2]];
-    w << (k + 1 < g.triangles.size() ? ",\n" : "\n");
+    w << (++written < faces ? ",\n" : "\n");
     w.maybe_flush();
   }
-  w << "}\n}\n";
+  if (faces > 0) w << "}\n}\n";
   std::size_t written = 0;
   for (const Segment& e : g.visible_edges) {
     const glm::dvec3 a(e.a), b(e.b);
@@ -311,8 +320,16 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
       w << "texture { " << g.texture << " }\n}\n";
     }
     if (!layers[n].polygons.empty()) {
-      write_polygons(w, layers[n].polygons, exporters::translucent_layer(layers[n]),
-                     edge_texture(n), layers[n].silhouette_width, pixel);
+      const Polygons& g = layers[n].polygons;
+      std::vector<std::uint8_t> shown;
+      const bool translucent = exporters::translucent_layer(layers[n]);
+      if (translucent) {
+        const Mesh mesh = exporters::mesh_of(g);
+        shown = exporters::shown_faces(
+            mesh, camera, rasterise(mesh, camera, visibility_viewport({o.width, o.height})));
+      }
+      write_polygons(w, g, translucent ? &shown : nullptr, edge_texture(n),
+                     layers[n].silhouette_width, pixel);
       summary.triangles += layers[n].polygons.triangles.size();
       summary.edges += layers[n].polygons.visible_edges.size();
     }

@@ -95,44 +95,26 @@ struct Group {
   std::size_t items() const { return ellipses.size() + faces.size() + segments.size(); }
 };
 
-// A polygon layer's faces as they are drawn: the front faces not hidden in `raster` (the
-// layer's own triangle raster: a face is kept where it is the nearest at some pixel, or its
-// midpoint is no more than two pixels' width behind the nearest surface there), in pixels,
-// each filled with the mean of its vertices' colours, back to front.
+// A polygon layer's faces as they are drawn: those shown_faces() keeps, in pixels, each filled
+// with the mean of its vertices' colours, back to front.
 std::vector<Group::Face> visible_faces(const Polygons& g, const Mesh& mesh, const Camera& camera,
                                        const Viewport& view, const DiskRaster& raster,
                                        std::size_t& culled) {
-  const std::vector<std::uint8_t> front = front_facing(mesh, camera);
-  std::vector<std::uint8_t> owns(mesh.triangles.size(), 0);
-  for (const std::int32_t i : raster.index)
-    if (i >= 0) owns[static_cast<std::size_t>(i)] = 1;
-  const exporters::PixelSize pixel(camera, raster.viewport.height);
+  const std::vector<std::uint8_t> shown = exporters::shown_faces(mesh, camera, raster);
   std::vector<Group::Face> out;
   for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
     const auto& t = mesh.triangles[k];
-    if (!front[k]) {
-      ++culled;
-      continue;
-    }
-    const glm::dvec3 mid = (glm::dvec3(mesh.vertices[t[0]]) + glm::dvec3(mesh.vertices[t[1]]) +
-                            glm::dvec3(mesh.vertices[t[2]])) /
-                           3.0;
-    double x = 0, y = 0, z = 0;
-    if (!project(camera, raster.viewport, mid, x, y, z)) {
-      ++culled;
-      continue;
-    }
-    bool keep = owns[k];
-    if (!keep) {
-      const int i = int(std::floor(x)), j = int(std::floor(y));
-      keep = i < 0 || j < 0 || i >= raster.viewport.width || j >= raster.viewport.height ||
-             z <= raster.depth[std::size_t(j) * raster.viewport.width + i] + 2 * pixel.at(mid);
-    }
+    bool keep = shown[k];
     Group::Face f;
     for (int v = 0; v < 3 && keep; ++v) {
       double d = 0;
       keep = project(camera, view, glm::dvec3(mesh.vertices[t[v]]), f.p[v].x, f.p[v].y, d);
     }
+    const glm::dvec3 mid = (glm::dvec3(mesh.vertices[t[0]]) + glm::dvec3(mesh.vertices[t[1]]) +
+                            glm::dvec3(mesh.vertices[t[2]])) /
+                           3.0;
+    double x = 0, y = 0, z = 0;
+    keep = keep && project(camera, raster.viewport, mid, x, y, z);
     if (!keep) {
       ++culled;
       continue;
@@ -144,13 +126,6 @@ std::vector<Group::Face> visible_faces(const Polygons& g, const Mesh& mesh, cons
   std::stable_sort(out.begin(), out.end(),
                    [](const Group::Face& a, const Group::Face& b) { return a.depth > b.depth; });
   return out;
-}
-
-Mesh mesh_of(const Polygons& g) {
-  Mesh m;
-  m.vertices = g.positions;
-  m.triangles = g.triangles;
-  return m;
 }
 
 // An ellipse's semi-axes and the direction of its major one, in pixels.
@@ -407,7 +382,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   std::vector<DiskRaster> mesh_rasters(layers.size());
   for (std::size_t n = 0; n < layers.size(); ++n) {
     if (layers[n].polygons.empty()) continue;
-    meshes[n] = mesh_of(layers[n].polygons);
+    meshes[n] = exporters::mesh_of(layers[n].polygons);
     mesh_rasters[n] = rasterise(meshes[n], camera, raster);
     if (translucent[n]) continue;
     for (std::size_t p = 0; p < nearest.depth.size(); ++p)

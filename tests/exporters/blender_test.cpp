@@ -183,27 +183,6 @@ SceneRun scene_both(const std::string& scene_name, int w, int h) {
   return s;
 }
 
-// Pixels that differ from white by more than 6/255 in a channel: what a picture shows.
-std::vector<std::uint8_t> drawn(const test::Rgba& im) {
-  std::vector<std::uint8_t> m(std::size_t(im.width) * im.height);
-  for (std::size_t i = 0; i < m.size(); ++i)
-    m[i] = std::min({im.px[4 * i], im.px[4 * i + 1], im.px[4 * i + 2]}) < 249;
-  return m;
-}
-
-// The mean difference per channel (in 8-bit steps) where both pictures show something.
-double mean_difference(const test::Rgba& a, const test::Rgba& b,
-                       const std::vector<std::uint8_t>& where) {
-  double sum = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < where.size(); ++i) {
-    if (!where[i]) continue;
-    for (int c = 0; c < 3; ++c) sum += std::abs(int(a.px[4 * i + c]) - int(b.px[4 * i + c]));
-    n += 3;
-  }
-  return n ? sum / n : 0;
-}
-
 // The real AAL scene end to end through the command line.
 TEST(BlenderExport, BrainSceneThroughTheCommandLineMatchesGlrender) {
   SceneRun s = scene_both("brain.toml", 1200, 900);
@@ -219,7 +198,7 @@ TEST(BlenderExport, BrainSceneThroughTheCommandLineMatchesGlrender) {
   expect_flat_colours_agree(s.gl, s.blender);
   std::vector<std::uint8_t> both(s.a.object.size());
   for (std::size_t i = 0; i < both.size(); ++i) both[i] = s.a.object[i] && s.b.object[i];
-  RecordProperty("mean_difference", std::to_string(mean_difference(s.gl, s.blender, both)));
+  RecordProperty("mean_difference", std::to_string(test::mean_difference(s.gl, s.blender, both)));
 }
 
 // A translucent container over nested structures (scenes/container.toml: the brain, drawn as
@@ -228,10 +207,10 @@ TEST(BlenderExport, BrainSceneThroughTheCommandLineMatchesGlrender) {
 TEST(BlenderExport, TranslucentContainerMatchesGlrender) {
   SceneRun s = scene_both("container.toml", 800, 600);
   ASSERT_FALSE(s.gl.px.empty());
-  const auto a = drawn(s.gl), b = drawn(s.blender);
+  const auto a = test::drawn(s.gl), b = test::drawn(s.blender);
   std::vector<std::uint8_t> both(a.size());
   for (std::size_t i = 0; i < a.size(); ++i) both[i] = a[i] && b[i];
-  const double object = test::iou(a, b), diff = mean_difference(s.gl, s.blender, both);
+  const double object = test::iou(a, b), diff = test::mean_difference(s.gl, s.blender, both);
   RecordProperty("object_iou", std::to_string(object));
   RecordProperty("mean_difference", std::to_string(diff));
   EXPECT_GT(test::count(a), a.size() / 10);

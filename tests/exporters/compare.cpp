@@ -119,4 +119,22 @@ Camera orthographic_along_y(double height_mm) {
   return c;
 }
 
+std::vector<std::uint8_t> drawn(const Rgba& im) {
+  std::vector<std::uint8_t> m(std::size_t(im.width) * im.height);
+  for (std::size_t i = 0; i < m.size(); ++i)
+    m[i] = std::min({im.px[4 * i], im.px[4 * i + 1], im.px[4 * i + 2]}) < 249;
+  return m;
+}
+
+double mean_difference(const Rgba& a, const Rgba& b, const std::vector<std::uint8_t>& where) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < where.size(); ++i) {
+    if (!where[i]) continue;
+    for (int c = 0; c < 3; ++c) sum += std::abs(int(a.px[4 * i + c]) - int(b.px[4 * i + c]));
+    n += 3;
+  }
+  return n ? sum / double(n) : 0;
+}
+
 }  // namespace fabrica::test

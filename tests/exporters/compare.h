@@ -52,4 +52,10 @@ void expect_flat_colours_agree(const Rgba& a, const Rgba& b);
 
 std::string joined(const std::vector<std::string>& lines);
 
+// Pixels that differ from white by more than 6/255 in a channel: what a picture shows.
+std::vector<std::uint8_t> drawn(const Rgba& im);
+
+// The mean difference per channel (in 8-bit steps) where `where` is set.
+double mean_difference(const Rgba& a, const Rgba& b, const std::vector<std::uint8_t>& where);
+
 }  // namespace fabrica::test

@@ -131,9 +131,10 @@ TEST(PovExport, APolygonObjectMatchesGlrender) {
 // A translucent polygon object: POV-Ray shades each texture of an interpolated face in full, so
 // a translucent face with three different vertex textures would send three rays on, and the rays
 // through a mesh of n layers would grow as 3^n (four thousand a sample through the Colin 27
-// brain). Its faces are flat instead: one transmitted ray per layer, two through a sphere. Shaded,
-// so that its vertices differ; flat, the colour seen through its middle is the two layers over
-// the background, composited exactly.
+// brain). Its faces are flat instead, and only its nearest surface is exported (what glrender
+// blends): one transmitted ray a layer, one layer through a sphere. Shaded, so that its vertices
+// differ; flat, the colour seen through its middle is that one layer over the background,
+// exactly, as glrender gives it.
 TEST(PovExport, ATranslucentMeshSendsOneRayOnPerLayer) {
   const double r = 60;
   const Camera camera = orthographic_along_y(2.5 * r);
@@ -157,9 +158,9 @@ TEST(PovExport, ATranslucentMeshSendsOneRayOnPerLayer) {
   ASSERT_GT(primary, 0) << shaded.povray.output;
   ASSERT_GE(transmitted, 0) << shaded.povray.output;
   RecordProperty("transmitted_per_ray", std::to_string(transmitted / primary));
-  // Half the picture is sphere: about one ray on a primary ray with flat faces, several (3 + 9
-  // on the sphere) with interpolated ones.
-  EXPECT_LE(transmitted, 2.0 * primary) << shaded.povray.output;
+  // Half the picture is sphere: about half a ray on a primary ray with its near faces only (one
+  // with its far ones too), several (3 + 9 on the sphere) with interpolated ones.
+  EXPECT_LE(transmitted, 0.75 * primary) << shaded.povray.output;
 
   d.shading = Shading::flat;
   Pictures flat = render_both({classify(test::icosphere(3, r), camera, {size, size}, d)}, camera,
@@ -167,10 +168,12 @@ TEST(PovExport, ATranslucentMeshSendsOneRayOnPerLayer) {
   auto q = [](float v) { return std::lround(v * 255.0f) / 255.0; };
   const double a = q(d.object_colour.a);
   const std::uint8_t* centre = flat.pov.at(size / 2, size / 2);
+  const std::uint8_t* gl = flat.gl.at(size / 2, size / 2);
   for (int c = 0; c < 3; ++c) {
     const double face = q(d.object_colour[c]);
-    const double expected = a * face + (1 - a) * (a * face + (1 - a) * 1.0);
+    const double expected = a * face + (1 - a) * 1.0;  // the near surface over white, once
     EXPECT_NEAR(centre[c], expected * 255, 2.0) << "channel " << c;
+    EXPECT_NEAR(centre[c], gl[c], 2.0) << "channel " << c << " against glrender";
   }
 }
 
@@ -202,6 +205,54 @@ TEST(PovExport, BrainSceneThroughTheCommandLineMatchesGlrender) {
   EXPECT_GE(ink, kInkIouBrain);
   EXPECT_GE(object, 0.98);
   expect_flat_colours_agree(a_png, b_png);
+  fs::remove_all(dir);
+}
+
+// scenes/container.toml through the command line at 800 x 600: the brain a translucent polygon
+// container over three opaque structures. POV-Ray gets only the container's nearest surface, as
+// glrender blends it; with every fold of the cortex layered behind it, the picture was darker.
+TEST(PovExport, TheTranslucentContainerSceneMatchesGlrender) {
+  const fs::path dir = temp("container"), scene = fs::path(FABRICA_SCENES) / "container.toml";
+  fs::create_directories(dir);
+  const std::vector<std::string> size = {"--width", "800", "--height", "600"};
+  std::vector<std::string> gl = {FABRICA_BIN, "render", scene.string(),
+                                 "-q",        "-o",     (dir / "gl.png").string()};
+  gl.insert(gl.end(), size.begin(), size.end());
+  test::ProcessResult g = test::run(gl, test::kGlChildEnv);
+  ASSERT_EQ(g.code, 0) << g.err;
+  std::vector<std::string> pv = {FABRICA_BIN, "export",
+                                 "pov",       scene.string(),
+                                 "-o",        (dir / "pov").string(),
+                                 "--render",  (dir / "pov.png").string()};
+  pv.insert(pv.end(), size.begin(), size.end());
+  test::ProcessResult pov = test::run(pv);
+  ASSERT_EQ(pov.code, 0) << pov.err;
+  const test::Rgba a_png = test::read_png(dir / "gl.png"), b_png = test::read_png(dir / "pov.png");
+  const auto a = test::drawn(a_png), b = test::drawn(b_png);
+  // The surfaces: where both show something and neither has ink (lines and dots fall a pixel
+  // apart between the two renderers, as in the opaque scenes).
+  std::vector<std::uint8_t> surface(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto dark = [&](const test::Rgba& im) {
+      return std::min({im.px[4 * i], im.px[4 * i + 1], im.px[4 * i + 2]}) < 120;
+    };
+    surface[i] = a[i] && b[i] && !dark(a_png) && !dark(b_png);
+  }
+  const double object = test::iou(a, b), diff = test::mean_difference(a_png, b_png, surface);
+  RecordProperty("object_iou", std::to_string(object));
+  RecordProperty("surface_mean_difference", std::to_string(diff));
+  EXPECT_GT(test::count(a), a.size() / 10);
+  EXPECT_GT(test::count(surface), a.size() / 10);
+  EXPECT_GE(object, 0.98);
+  // Measured 3.7 steps; every fold layered (the export before) made the brain several times
+  // darker than glrender's.
+  EXPECT_LE(diff, 5.0);
+  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES")) {
+    fs::copy_file(dir / "gl.png", fs::path(keep) / "container_gl.png",
+                  fs::copy_options::overwrite_existing);
+    fs::copy_file(dir / "pov.png", fs::path(keep) / "container_pov.png",
+                  fs::copy_options::overwrite_existing);
+  }
   fs::remove_all(dir);
 }
 
