@@ -451,12 +451,17 @@ TEST(RenderCli, ThePolygonsSceneDrawsIsosurfacesWithTheirSilhouettes) {
 
 // A point set has no faces: style = "polygons" on one is one line naming it, and nothing is
 // written.
+// A PLY point set of three points with normals, no faces.
+void write_three_points(const fs::path& path) {
+  std::ofstream(path) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty "
+                         "float y\nproperty float z\nproperty float nx\nproperty float "
+                         "ny\nproperty float nz\nend_header\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 "
+                         "0 1\n";
+}
+
 TEST(RenderCli, APointSetCannotBeDrawnAsPolygons) {
   fs::path cloud = temp("cloud.ply"), scene = temp("cloud.toml"), png = temp("cloud.png");
-  std::ofstream(cloud) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty "
-                          "float y\nproperty float z\nproperty float nx\nproperty float "
-                          "ny\nproperty float nz\nend_header\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 "
-                          "0 1\n";
+  write_three_points(cloud);
   std::ofstream(scene) << "[[object]]\nsource = \"" << cloud.string()
                        << "\"\nstyle = \"polygons\"\n";
   ProcessResult r =
@@ -493,10 +498,7 @@ TEST(RenderCli, TheContainerRoleDrawsPolygonsAndAPointSetAsPoints) {
   fs::remove(png);
 
   fs::path cloud = temp("shell.ply"), scene = temp("shell.toml");
-  std::ofstream(cloud) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty "
-                          "float y\nproperty float z\nproperty float nx\nproperty float "
-                          "ny\nproperty float nz\nend_header\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 "
-                          "0 1\n";
+  write_three_points(cloud);
   std::ofstream(scene) << "[[object]]\nsource = \"" << cloud.string()
                        << "\"\nrole = \"container\"\n";
   explain = run({FABRICA_BIN, "render", scene.string(), "--explain"}, kGlChildEnv);

@@ -76,14 +76,8 @@ glm::vec3 expected_centre() {
   return c;
 }
 
-TEST(Transparency, TheCoreShowsThroughItsShellsTintedByThem) {
-  const Shells s = shells();
-  std::vector<Bounds> bounds;
-  for (const auto& p : s.points) bounds.push_back(p.bounds());
-  // Listed outermost first, the order puts the core first and the shells in to out.
-  const std::vector<std::size_t> order = composition_order(s.opacity, bounds);
-  ASSERT_EQ(order, (std::vector<std::size_t>{2, 1, 0}));
-  const Image im = draw(s, order, "shells_in_order");
+// Round the middle, the core under both shells, as expected_centre() composites it.
+void expect_core_tinted(const Image& im) {
   const glm::vec3 want = expected_centre();
   for (int dy = -4; dy <= 4; dy += 2)
     for (int dx = -4; dx <= 4; dx += 2) {
@@ -94,16 +88,29 @@ TEST(Transparency, TheCoreShowsThroughItsShellsTintedByThem) {
     }
 }
 
+// Fig. 3a: in the middle only the green shell over the white background is left.
+void expect_core_lost(const Image& im) {
+  const std::uint8_t* p = im.pixel(kSize / 2, kSize / 2);
+  EXPECT_GT(std::abs(p[0] / 255.0 - expected_centre().r), 0.1) << "the order made no difference";
+  const glm::vec3 green_over_white = 0.4f * glm::vec3(0.1f, 0.7f, 0.1f) + 0.6f * glm::vec3(1);
+  EXPECT_NEAR(p[0] / 255.0, green_over_white.r, 3 / 255.0);
+}
+
+TEST(Transparency, TheCoreShowsThroughItsShellsTintedByThem) {
+  const Shells s = shells();
+  std::vector<Bounds> bounds;
+  for (const auto& p : s.points) bounds.push_back(p.bounds());
+  // Listed outermost first, the order puts the core first and the shells in to out.
+  const std::vector<std::size_t> order = composition_order(s.opacity, bounds);
+  ASSERT_EQ(order, (std::vector<std::size_t>{2, 1, 0}));
+  const Image im = draw(s, order, "shells_in_order");
+  expect_core_tinted(im);
+}
+
 // Fig. 3a: drawn out to in, the depth of the outer shell hides everything inside it.
 TEST(Transparency, TheWrongOrderLosesTheCore) {
   const Shells s = shells();
-  const Image im = draw(s, {0, 1, 2}, "shells_out_to_in");
-  const std::uint8_t* p = im.pixel(kSize / 2, kSize / 2);
-  const glm::vec3 want = expected_centre();
-  EXPECT_GT(std::abs(p[0] / 255.0 - want.r), 0.1) << "the order made no difference";
-  // Only the green shell over the white background is left.
-  const glm::vec3 green_over_white = 0.4f * glm::vec3(0.1f, 0.7f, 0.1f) + 0.6f * glm::vec3(1);
-  EXPECT_NEAR(p[0] / 255.0, green_over_white.r, 3 / 255.0);
+  expect_core_lost(draw(s, {0, 1, 2}, "shells_out_to_in"));
 }
 
 // The same shells as polygon objects (the container role's style): icospheres of 5120 faces.
@@ -129,71 +136,15 @@ TEST(Transparency, PolygonShellsShowTheCoreTintedInTheComputedOrderAndLoseItInTh
   const std::vector<std::size_t> order = composition_order(s.opacity, bounds);
   ASSERT_EQ(order, (std::vector<std::size_t>{2, 1, 0}));
   const Image im = draw_polygons(s, order, "polygon_shells_in_order");
-  const glm::vec3 want = expected_centre();
-  for (int dy = -4; dy <= 4; dy += 2)
-    for (int dx = -4; dx <= 4; dx += 2) {
-      const std::uint8_t* p = im.pixel(kSize / 2 + dx, kSize / 2 + dy);
-      for (int ch = 0; ch < 3; ++ch)
-        EXPECT_NEAR(p[ch] / 255.0, want[ch], 3 / 255.0)
-            << "channel " << ch << " at " << dx << ", " << dy;
-    }
-  // Fig. 3a: out to in, the outer shell's depth hides the rest; green over white is left.
-  const Image wrong = draw_polygons(s, {0, 1, 2}, "polygon_shells_out_to_in");
-  const std::uint8_t* p = wrong.pixel(kSize / 2, kSize / 2);
-  const glm::vec3 green_over_white = 0.4f * glm::vec3(0.1f, 0.7f, 0.1f) + 0.6f * glm::vec3(1);
-  EXPECT_NEAR(p[0] / 255.0, green_over_white.r, 3 / 255.0);
-  EXPECT_GT(std::abs(p[0] / 255.0 - want.r), 0.1) << "the order made no difference";
+  expect_core_tinted(im);
+  // Fig. 3a: out to in, the outer shell's depth hides the rest.
+  expect_core_lost(draw_polygons(s, {0, 1, 2}, "polygon_shells_out_to_in"));
 }
 
-// A hollow translucent shell (outer surface facing out, inner facing in, one object): the inner
-// surface's contour is a silhouette hidden behind the shell's own near side; not one pixel of it
-// may be ink, while the outer contour is drawn.
-TEST(Transparency, ATranslucentShellHidesItsOwnHiddenLines) {
-  PointSet shell = test::fibonacci_sphere({0, 0, 0}, 20, 160000);
-  const PointSet inner = test::fibonacci_sphere({0, 0, 0}, 12, 57600);
-  for (std::size_t k = 0; k < inner.size(); ++k) {
-    shell.positions.push_back(inner.positions[k]);
-    shell.normals.push_back(-inner.normals[k]);
-  }
-  const Camera c = along_y();
-  const ViewDisks l = classify(shell, c, {kSize, kSize}, plain({0.3f, 0.5f, 0.9f, 0.4f}));
-  Image im = render_image({l}, c, {1, 1, 1, 1}, kSize, kSize);
-  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
-    write_png(im, std::filesystem::path(keep) / "hollow_shell.png");
-  // Blended once: the near surface over white, not the far one as well.
-  const glm::vec3 once = 0.4f * glm::vec3(0.3f, 0.5f, 0.9f) + 0.6f * glm::vec3(1);
-  std::size_t inner_ink = 0, outer_ink = 0, tinted = 0, near_inner = 0;
-  for (int y = 0; y < kSize; ++y)
-    for (int x = 0; x < kSize; ++x) {
-      const double r = std::hypot(x + 0.5 - kSize / 2.0, y + 0.5 - kSize / 2.0) / 8.0;
-      const bool ink = im.pixel(x, y)[0] < 60 && im.pixel(x, y)[2] < 60;
-      if (ink && std::abs(r - 12) < 1.0) ++inner_ink;
-      if (std::abs(r - 12) < 1.0) {
-        ++near_inner;
-        const std::uint8_t* p = im.pixel(x, y);
-        tinted += std::abs(p[0] / 255.0 - once.r) < 3 / 255.0 &&
-                  std::abs(p[1] / 255.0 - once.g) < 3 / 255.0 &&
-                  std::abs(p[2] / 255.0 - once.b) < 3 / 255.0;
-      }
-      if (ink && std::abs(r - 20) < 1.0) ++outer_ink;
-    }
-  EXPECT_EQ(inner_ink, 0u) << "the inner contour shines through the shell";
-  EXPECT_GE(tinted, near_inner * 95 / 100) << "the shell is not one blend of its near surface";
-  EXPECT_GT(outer_ink, 500u);
-}
-
-// The same hollow shell as one polygon object (an icosphere round an inverted one): the inner
-// sphere's outline is a silhouette of front and back faces, behind the shell's near side.
-TEST(Transparency, ATranslucentPolygonShellHidesItsOwnHiddenLines) {
-  Mesh inner = test::icosphere(4, 12);
-  for (auto& t : inner.triangles) std::swap(t[1], t[2]);  // facing in
-  const Mesh shell = test::merged(test::icosphere(4, 20), inner);
-  const Camera c = along_y();
-  const ViewDisks l = classify(shell, c, {kSize, kSize}, plain({0.3f, 0.5f, 0.9f, 0.4f}));
-  ASSERT_GT(l.polygons.silhouette_edges, 0u);
-  Image im = render_image({l}, c, {1, 1, 1, 1}, kSize, kSize);
-  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
-    write_png(im, std::filesystem::path(keep) / "hollow_polygon_shell.png");
+// The hollow shells below, seen along y: blended once (the near surface over white, not the far
+// one as well), no ink on the inner sphere's outline (r = 12 mm) behind the near side, the outer
+// outline (r = 20 mm) drawn.
+void expect_blended_once_without_the_inner_outline(const Image& im) {
   const glm::vec3 once = 0.4f * glm::vec3(0.3f, 0.5f, 0.9f) + 0.6f * glm::vec3(1);
   std::size_t inner_ink = 0, outer_ink = 0, tinted = 0, near_inner = 0;
   for (int y = 0; y < kSize; ++y)
@@ -213,6 +164,39 @@ TEST(Transparency, ATranslucentPolygonShellHidesItsOwnHiddenLines) {
   EXPECT_EQ(inner_ink, 0u) << "the inner outline shines through the shell";
   EXPECT_GE(tinted, near_inner * 95 / 100) << "the shell is not one blend of its near surface";
   EXPECT_GT(outer_ink, 500u);
+}
+
+// A hollow translucent shell (outer surface facing out, inner facing in, one object): the inner
+// surface's contour is a silhouette hidden behind the shell's own near side; not one pixel of it
+// may be ink, while the outer contour is drawn.
+TEST(Transparency, ATranslucentShellHidesItsOwnHiddenLines) {
+  PointSet shell = test::fibonacci_sphere({0, 0, 0}, 20, 160000);
+  const PointSet inner = test::fibonacci_sphere({0, 0, 0}, 12, 57600);
+  for (std::size_t k = 0; k < inner.size(); ++k) {
+    shell.positions.push_back(inner.positions[k]);
+    shell.normals.push_back(-inner.normals[k]);
+  }
+  const Camera c = along_y();
+  const ViewDisks l = classify(shell, c, {kSize, kSize}, plain({0.3f, 0.5f, 0.9f, 0.4f}));
+  Image im = render_image({l}, c, {1, 1, 1, 1}, kSize, kSize);
+  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
+    write_png(im, std::filesystem::path(keep) / "hollow_shell.png");
+  expect_blended_once_without_the_inner_outline(im);
+}
+
+// The same hollow shell as one polygon object (an icosphere round an inverted one): the inner
+// sphere's outline is a silhouette of front and back faces, behind the shell's near side.
+TEST(Transparency, ATranslucentPolygonShellHidesItsOwnHiddenLines) {
+  Mesh inner = test::icosphere(4, 12);
+  for (auto& t : inner.triangles) std::swap(t[1], t[2]);  // facing in
+  const Mesh shell = test::merged(test::icosphere(4, 20), inner);
+  const Camera c = along_y();
+  const ViewDisks l = classify(shell, c, {kSize, kSize}, plain({0.3f, 0.5f, 0.9f, 0.4f}));
+  ASSERT_GT(l.polygons.silhouette_edges, 0u);
+  Image im = render_image({l}, c, {1, 1, 1, 1}, kSize, kSize);
+  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
+    write_png(im, std::filesystem::path(keep) / "hollow_polygon_shell.png");
+  expect_blended_once_without_the_inner_outline(im);
 }
 
 }  // namespace
