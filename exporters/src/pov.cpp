@@ -196,32 +196,34 @@ void write_polygons(Writer& w, const Polygons& g, const std::vector<std::uint8_t
   for (auto [key, i] : palette) keys[i] = key;
   w << "// faces: " << faces << " of " << g.triangles.size() << " triangles, " << keys.size()
     << " colours" << (translucent ? ", flat, the nearest surface (translucent)" : "") << "\n";
-  if (faces > 0) w << "mesh2 {\nvertex_vectors { " << g.positions.size() << ",\n";
-  for (std::size_t k = 0; k < g.positions.size() && faces > 0; ++k) {
-    w.vec(glm::dvec3(g.positions[k]), 4) << (k + 1 < g.positions.size() ? ",\n" : "\n");
-    w.maybe_flush();
+  if (faces > 0) {  // POV-Ray refuses a mesh2 of no faces
+    w << "mesh2 {\nvertex_vectors { " << g.positions.size() << ",\n";
+    for (std::size_t k = 0; k < g.positions.size(); ++k) {
+      w.vec(glm::dvec3(g.positions[k]), 4) << (k + 1 < g.positions.size() ? ",\n" : "\n");
+      w.maybe_flush();
+    }
+    w << "}\ntexture_list { " << keys.size() << ",\n";
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      w << "texture { pigment { ";
+      write_rgb(w, keys[k]);
+      w << " } finish { ambient 0 diffuse 0 specular 0 emission 1 } }"
+        << (k + 1 < keys.size() ? ",\n" : "\n");
+    }
+    w << "}\nface_indices { " << faces << ",\n";
+    for (std::size_t k = 0, written = 0; k < g.triangles.size(); ++k) {
+      if (translucent && !(*shown)[k]) continue;
+      const auto& t = g.triangles[k];
+      w << '<' << static_cast<long long>(t[0]) << ',' << static_cast<long long>(t[1]) << ','
+        << static_cast<long long>(t[2]) << ">,";
+      if (translucent)
+        w << texture[k];
+      else
+        w << texture[t[0]] << ',' << texture[t[1]] << ',' << texture[t[2]];
+      w << (++written < faces ? ",\n" : "\n");
+      w.maybe_flush();
+    }
+    w << "}\n}\n";
   }
-  if (faces > 0) w << "}\ntexture_list { " << keys.size() << ",\n";
-  for (std::size_t k = 0; k < keys.size() && faces > 0; ++k) {
-    w << "texture { pigment { ";
-    write_rgb(w, keys[k]);
-    w << " } finish { ambient 0 diffuse 0 specular 0 emission 1 } }"
-      << (k + 1 < keys.size() ? ",\n" : "\n");
-  }
-  if (faces > 0) w << "}\nface_indices { " << faces << ",\n";
-  for (std::size_t k = 0, written = 0; k < g.triangles.size() && faces > 0; ++k) {
-    if (translucent && !(*shown)[k]) continue;
-    const auto& t = g.triangles[k];
-    w << '<' << static_cast<long long>(t[0]) << ',' << static_cast<long long>(t[1]) << ','
-      << static_cast<long long>(t[2]) << ">,";
-    if (translucent)
-      w << texture[k];
-    else
-      w << texture[t[0]] << ',' << texture[t[1]] << ',' << texture[t[2]];
-    w << (++written < faces ? ",\n" : "\n");
-    w.maybe_flush();
-  }
-  if (faces > 0) w << "}\n}\n";
   std::size_t written = 0;
   for (const Segment& e : g.visible_edges) {
     const glm::dvec3 a(e.a), b(e.b);

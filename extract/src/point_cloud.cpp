@@ -155,12 +155,10 @@ PointSet read_point_cloud(const std::filesystem::path& path, NormalEstimate* est
       p.normals.emplace_back(d / len);
     }
     if (p.empty()) throw Error(FileLoc(path), "no points");
-  } else if (ext == ".off") {  // an OFF without faces: its vertices
-    for (const glm::dvec3& v : read_off_vertices(path)) {
-      if (!(std::abs(v.x) <= 1e9) || !(std::abs(v.y) <= 1e9) || !(std::abs(v.z) <= 1e9))
-        throw Error(FileLoc(path), "a point has a coordinate that is not finite or beyond 1e9 mm");
-      p.positions.emplace_back(v);
-    }
+  } else if (ext == ".off") {
+    // An OFF without faces: its vertices, finite as read_off_vertices() checks; their range is
+    // estimate_normals()'s to check, as for a PLY without normals.
+    for (const glm::dvec3& v : read_off_vertices(path)) p.positions.emplace_back(v);
     if (p.empty()) throw Error(FileLoc(path), "no points");
   } else {
     p = read_ply(path);

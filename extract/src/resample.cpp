@@ -239,14 +239,19 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   std::vector<std::uint32_t> kept(cells, 0);
   std::vector<std::uint8_t> last_pass(candidates, 0);
   std::size_t total_kept = 0;
-  auto conflict = [&](const Rows& w, const Candidate& p, float r2) {
+  // Calls stop(j, d2) for the kept candidates j in the cells round (the squared distance d2 to
+  // p) until it returns true; whether one did.
+  auto near_kept = [&](const Rows& w, const Candidate& p, auto&& stop) {
     for (const auto& [first, last] : w.range)
       for (std::uint32_t d = first; d < last; ++d)
         for (std::uint32_t j = cell_begin[d], e = cell_begin[d] + kept[d]; j < e; ++j) {
           const float ex = cand[j].x - p.x, ey = cand[j].y - p.y, ez = cand[j].z - p.z;
-          if (ex * ex + ey * ey + ez * ez < r2) return true;
+          if (stop(j, ex * ex + ey * ey + ez * ez)) return true;
         }
     return false;
+  };
+  auto conflict = [&](const Rows& w, const Candidate& p, float r2) {
+    return near_kept(w, p, [r2](std::uint32_t, float d2) { return d2 < r2; });
   };
   for (int pass = 0; total_kept < n && pass < 64; ++pass) {
     // Density goes as 1 / r^2, but the points of a later pass only fill the gaps between the
@@ -299,14 +304,10 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
       for (std::uint32_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k) {
         if (!all && !last_pass[k]) continue;
         Nearest best{INFINITY, k, k};
-        for (const auto& [first, last] : w.range)
-          for (std::uint32_t d = first; d < last; ++d)
-            for (std::uint32_t j = cell_begin[d], e = cell_begin[d] + kept[d]; j < e; ++j) {
-              const float ex = cand[j].x - cand[k].x, ey = cand[j].y - cand[k].y,
-                          ez = cand[j].z - cand[k].z;
-              const float d2 = ex * ex + ey * ey + ez * ez;
-              if (j != k && d2 < best.d2) best.d2 = d2, best.partner = j;
-            }
+        near_kept(w, cand[k], [&](std::uint32_t j, float d2) {
+          if (j != k && d2 < best.d2) best.d2 = d2, best.partner = j;
+          return false;
+        });
         nearest.push_back(best);
       }
     }
@@ -338,9 +339,6 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
       kept[c] = static_cast<std::uint32_t>(to - cell_begin[c]);
     }
   }
-  std::vector<std::uint8_t> removed(candidates, 1);
-  for (std::size_t c = 0; c < cells; ++c)
-    for (std::size_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k) removed[k] = 0;
 
   // A closed mesh wound inward still gives outward normals.
   double volume = 0;
@@ -351,14 +349,14 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   PointSet out;
   out.positions.reserve(n);
   out.normals.reserve(n);
-  for (std::size_t k = 0; k < candidates; ++k) {
-    if (removed[k]) continue;
-    const Candidate& p = cand[k];
-    const auto& c = corners[p.face];
-    const double u = p.u, v = p.v;
-    out.positions.emplace_back(p.x, p.y, p.z);
-    out.normals.emplace_back(glm::normalize((1 - u - v) * c[0] + u * c[1] + v * c[2]));
-  }
+  for (std::size_t cell = 0; cell < cells; ++cell)  // the kept: each cell's first kept[cell]
+    for (std::size_t k = cell_begin[cell]; k < cell_begin[cell] + kept[cell]; ++k) {
+      const Candidate& p = cand[k];
+      const auto& c = corners[p.face];
+      const double u = p.u, v = p.v;
+      out.positions.emplace_back(p.x, p.y, p.z);
+      out.normals.emplace_back(glm::normalize((1 - u - v) * c[0] + u * c[1] + v * c[2]));
+    }
   out.spacing = static_cast<float>(std::sqrt(area / (std::sqrt(3.0) / 2 * out.positions.size())));
   return out;
 }
