@@ -53,7 +53,12 @@ class Drawer {
   void draw_faces(const Polygons& g, int object);
   void draw_edges(const Polygons& g, int object, float width);
   void upload(const Polygons& g);
-  GLuint program = 0, silhouette = 0, vao = 0, buffer = 0;
+  GLuint program = 0, silhouette = 0, vao = 0;
+  struct DiskBuffer {
+    GLuint name = 0;
+    std::size_t capacity = 0;  // bytes
+  };
+  std::vector<DiskBuffer> disk_buffers;  // one per disk draw of a frame, in drawing order
   // Polygon style: the programs, the mesh's buffers (position, diffuse, tone, triangles,
   // triangles with adjacency) and the shading scale as a 1D texture.
   GLuint faces = 0, edges = 0, mesh_vao = 0, mesh_buffers[5] = {}, scale_texture = 0;

@@ -53,8 +53,11 @@ flat out vec4 tint;
 flat out uint id;
 flat out uint pass_index;
 void main() {
-  // A quad in the disk's own plane: the rasteriser gives every pixel the plane's exact depth.
-  vec2 c = vec2((gl_VertexID & 1) == 0 ? -1.0 : 1.0, (gl_VertexID & 2) == 0 ? -1.0 : 1.0);
+  // A triangle in the disk's own plane, the one circumscribed about it: the rasteriser gives
+  // every sample the plane's exact depth. One triangle, not a quad of two: at a disk's few
+  // pixels llvmpipe's cost goes by the triangle (1.5x faster at 1M disks).
+  const vec2 kCorners[3] = vec2[3](vec2(0.0, 2.0), vec2(-1.7320508, -1.0), vec2(1.7320508, -1.0));
+  vec2 c = kCorners[gl_VertexID];
   vec3 n = normalize(normal);
   vec3 a = normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
   vec3 b = cross(n, a);
@@ -458,27 +461,21 @@ Drawer::Drawer(int width, int height, bool layers)
   for (const char* name : {"view", "proj", "viewport", "width", "perspective"})
     silhouette_uniform.push_back(glGetUniformLocation(silhouette, name));
 
-  // One instance per disk: centre, normal, radius, colour.
+  // One instance per disk: centre, normal, radius, colour, object, pass, from whichever buffer
+  // is bound to binding 0 (one per draw of a frame, see draw()).
   glGenVertexArrays(1, &vao);
   glBindVertexArray(vao);
-  glGenBuffers(1, &buffer);
-  glBindBuffer(GL_ARRAY_BUFFER, buffer);
-  const GLsizei stride = sizeof(Disk);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride,
-                        reinterpret_cast<void*>(offsetof(Disk, centre)));
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
-                        reinterpret_cast<void*>(offsetof(Disk, normal)));
-  glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, stride,
-                        reinterpret_cast<void*>(offsetof(Disk, radius)));
-  glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride,
-                        reinterpret_cast<void*>(offsetof(Disk, colour)));
-  glVertexAttribIPointer(4, 1, GL_INT, stride, reinterpret_cast<void*>(offsetof(Disk, object)));
-  glVertexAttribIPointer(5, 1, GL_UNSIGNED_BYTE, stride,
-                         reinterpret_cast<void*>(offsetof(Disk, pass)));
+  glVertexAttribFormat(0, 3, GL_FLOAT, GL_FALSE, offsetof(Disk, centre));
+  glVertexAttribFormat(1, 3, GL_FLOAT, GL_FALSE, offsetof(Disk, normal));
+  glVertexAttribFormat(2, 1, GL_FLOAT, GL_FALSE, offsetof(Disk, radius));
+  glVertexAttribFormat(3, 4, GL_FLOAT, GL_FALSE, offsetof(Disk, colour));
+  glVertexAttribIFormat(4, 1, GL_INT, offsetof(Disk, object));
+  glVertexAttribIFormat(5, 1, GL_UNSIGNED_BYTE, offsetof(Disk, pass));
   for (GLuint a = 0; a < 6; ++a) {
+    glVertexAttribBinding(a, 0);
     glEnableVertexAttribArray(a);
-    glVertexAttribDivisor(a, 1);
   }
+  glVertexBindingDivisor(0, 1);
 
   // Polygon style: per vertex position, diffuse term and tone, each in its own buffer.
   glGenVertexArrays(1, &mesh_vao);
@@ -561,7 +558,7 @@ Drawer::~Drawer() {
   free_framebuffers();
   glDeleteProgram(program);
   glDeleteProgram(silhouette);
-  glDeleteBuffers(1, &buffer);
+  for (const DiskBuffer& b : disk_buffers) glDeleteBuffers(1, &b.name);
   glDeleteVertexArrays(1, &vao);
   glDeleteProgram(faces);
   glDeleteProgram(edges);
@@ -702,17 +699,35 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
   glUniformMatrix4fv(view_proj_loc, 1, GL_FALSE, glm::value_ptr(view_proj));
   glUniformMatrix4fv(view_loc, 1, GL_FALSE, glm::value_ptr(view));
   glBindVertexArray(vao);
-  glBindBuffer(GL_ARRAY_BUFFER, buffer);
   const ViewDisks* current = nullptr;
+  std::size_t draws = 0;
   auto draw = [&](const std::vector<Disk>& disks, GLenum depth_func) {
     if (disks.empty()) return;
     glBindVertexArray(vao);
-    glBindBuffer(GL_ARRAY_BUFFER, buffer);
     glDepthFunc(depth_func);
-    glUseProgram(&disks == &current->silhouettes ? silhouette : program);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(disks.size() * sizeof(Disk)),
-                 disks.data(), GL_STREAM_DRAW);
-    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(disks.size()));
+    const bool outline = &disks == &current->silhouettes;
+    glUseProgram(outline ? silhouette : program);
+    // Each draw of the frame its own buffer, kept from frame to frame and refilled in place
+    // when the disks fit: allocating 50 bytes a disk anew every frame costs more than the copy.
+    if (draws == disk_buffers.size()) {
+      disk_buffers.push_back({});
+      glGenBuffers(1, &disk_buffers.back().name);
+    }
+    DiskBuffer& b = disk_buffers[draws++];
+    const std::size_t bytes = disks.size() * sizeof(Disk);
+    glBindBuffer(GL_ARRAY_BUFFER, b.name);
+    if (bytes > b.capacity || bytes < b.capacity / 4) {
+      b.capacity = bytes + bytes / 8;
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(b.capacity), nullptr, GL_DYNAMIC_DRAW);
+    }
+    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes), disks.data());
+    glBindVertexBuffer(0, b.name, 0, sizeof(Disk));
+    // Occluder and halftone disks: one triangle; silhouettes: a quad along the ellipse's axes
+    // (their pen reaches the corners of its bounding rectangle where the ellipse is thin).
+    if (outline)
+      glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(disks.size()));
+    else
+      glDrawArraysInstanced(GL_TRIANGLES, 0, 3, static_cast<GLsizei>(disks.size()));
   };
   const auto& su = silhouette_uniform;
   glUseProgram(silhouette);

@@ -171,6 +171,28 @@ TEST_F(Offscreen, TheSameDisksGiveTheSameBytes) {
   std::filesystem::remove(pb);
 }
 
+// The renderer keeps its disk buffers from frame to frame and refills them in place: after a
+// larger scene of two objects (more draws, more disks a draw), a smaller one draws exactly as
+// on a renderer that never saw the larger, and the larger again as it did the first time.
+TEST_F(Offscreen, BuffersKeptFromFrameToFrameLeaveNothingBehind) {
+  Camera c = ortho_along_y();
+  DiskParams p;
+  p.object_colour = {0.8f, 0.3f, 0.2f, 1};
+  const std::vector<ViewDisks> large = {
+      classify(test::fibonacci_sphere({-8, 0, 0}, 10, 30000), c, {kSize, kSize}, p, 0),
+      classify(test::fibonacci_sphere({9, 0, 4}, 7, 20000), c, {kSize, kSize}, p, 1)};
+  const std::vector<ViewDisks> small = {
+      classify(test::fibonacci_sphere({3, 0, -2}, 12, 4000), c, {kSize, kSize}, p)};
+  const Image first = renderer_->render(large, c, {1, 1, 1, 1});
+  const Image after = renderer_->render(small, c, {1, 1, 1, 1});
+  const Image again = renderer_->render(large, c, {1, 1, 1, 1});
+  OffscreenRenderer fresh(kSize, kSize);
+  const Image alone = fresh.render(small, c, {1, 1, 1, 1});
+  EXPECT_EQ(after.rgba, alone.rgba);
+  EXPECT_EQ(again.rgba, first.rgba);
+  EXPECT_NE(first.rgba, alone.rgba);
+}
+
 // Tiles, each with its part of the frustum, add up to the image one framebuffer gives: the same
 // sphere in one piece and in 3 x 3 tiles of 150 px (the last ones overhanging the edge), in
 // orthographic and in perspective.
