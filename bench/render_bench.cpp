@@ -100,13 +100,20 @@ int main(int argc, char** argv) {
     write_ply(pts, ply);
     DiskParams p;
     p.object_colour = {0.5f, 0.5f, 0.5f, 1};
-    // Classification alone and with the silhouette visibility raster, median of `frames`.
-    std::vector<double> cls;
+    // Classification alone (the sets glrender draws) and with the silhouette visibility
+    // raster (which the exporters need), medians of `frames`.
+    std::vector<double> cls, sets;
     ViewDisks disks;
     for (int f = 0; f < std::max(3, frames); ++f) {
-      const auto t0 = Clock::now();
+      auto t0 = Clock::now();
       disks = classify(pts, c, {w, h}, p);
       cls.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      DiskParams only = p;
+      only.silhouette_visibility = false;
+      disks = {};
+      t0 = Clock::now();
+      disks = classify(pts, c, {w, h}, only);
+      sets.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
     const std::vector<ViewDisks> layers = {std::move(disks)};
     renderer.render(layers, c, {1, 1, 1, 1});  // warm-up: shaders, buffers
@@ -129,9 +136,9 @@ int main(int argc, char** argv) {
     const std::size_t disk_count =
         layers[0].occluders.size() + layers[0].silhouettes.size() + layers[0].halftone.size();
     std::printf(
-        "points %zu | disks %zu | classify %.1f ms | frame %.1f ms (%.1f fps) | peak RSS %.0f MB | "
+        "points %zu | disks %zu | classify %.1f ms (sets %.1f ms) | frame %.1f ms (%.1f fps) | peak RSS %.0f MB | "
         "splat radius %.3f mm | %s\n",
-        n, disk_count, median(cls), median(frame), 1000.0 / median(frame), ru.ru_maxrss / 1024.0,
+        n, disk_count, median(cls), median(sets), median(frame), 1000.0 / median(frame), ru.ru_maxrss / 1024.0,
         pts.spacing, ply.c_str());
   }
   return 0;

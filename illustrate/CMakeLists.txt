@@ -16,5 +16,5 @@ add_library(fabrica_illustrate
 add_library(fabrica::illustrate ALIAS fabrica_illustrate)
 target_include_directories(fabrica_illustrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(tomlplusplus REQUIRED)
-target_link_libraries(fabrica_illustrate PUBLIC glm::glm PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(fabrica_illustrate PUBLIC glm::glm PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
 fabrica_module(fabrica_illustrate)

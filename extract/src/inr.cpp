@@ -27,7 +27,7 @@
 
 #include "fabrica/illustrate/errors.h"
 #include "inr.h"
-#include "memory.h"
+#include "fabrica/illustrate/memory.h"
 #include "quiet_stderr.h"
 #include "voxel_values.h"
 

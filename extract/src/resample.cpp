@@ -22,7 +22,7 @@
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/limits.h"
-#include "memory.h"
+#include "fabrica/illustrate/memory.h"
 
 namespace fabrica {
 namespace {

@@ -17,7 +17,8 @@
 #endif
 
 #include "fabrica/illustrate/errors.h"
-#include "memory.h"
+#include "fabrica/illustrate/memory.h"
+#include "fabrica/illustrate/parallel.h"
 
 namespace fabrica {
 
@@ -42,38 +43,8 @@ int LabelSets::set_of(std::int32_t label) const {
 
 namespace {
 
-// Worker threads for `items` pieces of work: the request (0 = one per core), never more than
-// the cores or the pieces.
-int worker_count(int requested, std::size_t items) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int want = requested > 0 ? std::min(requested, cores) : cores;
-  return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(want, items)));
-}
-
-// Runs fn(w) for w in [0, workers), w = 0 on the calling thread. Every thread is joined
-// whatever happens; the first exception thrown by any of them is rethrown here.
-template <class Fn>
-void parallel(int workers, Fn&& fn) {
-  std::vector<std::exception_ptr> errors(workers);
-  auto guarded = [&](int w) {
-    try {
-      fn(w);
-    } catch (...) {
-      errors[w] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  try {
-    for (int w = 1; w < workers; ++w) pool.emplace_back(guarded, w);
-  } catch (...) {
-    // Could not start another thread: the work is pulled from shared counters, so the
-    // threads already running, and this one, still do all of it.
-  }
-  guarded(0);
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
+using detail::parallel;
+using detail::worker_count;
 
 // How the extractor asks about voxels: code(v) gives set + 1 (0 for none), set_of(v) the set (-1
 // for none); in(v, s) whether it belongs to set s; bits(p, taps, s) the pattern of `taps`

@@ -25,7 +25,7 @@
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
 #include "inr.h"
-#include "memory.h"
+#include "fabrica/illustrate/memory.h"
 #include "nifti_check.h"
 #include "quiet_stderr.h"
 #include "voxel_values.h"

@@ -166,7 +166,9 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
     for (std::size_t n : drawing_order(scene, nested))
       if (visible[n]) {
         DiskParams p = disk_params(scene.objects[n], light);
-        p.object_space_edges = false;  // the exporters' edges: glrender draws its own
+        // What only the exporters need: glrender draws its own edges and depth-tests lines.
+        p.object_space_edges = false;
+        p.silhouette_visibility = false;
         out.push_back(classify_object(points[n], meshes[n], c, {w, h}, p, static_cast<int>(n)));
       }
     return out;

@@ -7,6 +7,9 @@
 #include <glm/vector_relational.hpp>
 #include <limits>
 
+#include "fabrica/illustrate/memory.h"
+#include "fabrica/illustrate/parallel.h"
+
 namespace fabrica {
 
 std::ostream& operator<<(std::ostream& os, const Disk& d) {
@@ -49,33 +52,58 @@ glm::vec4 Polygons::face_colour(std::size_t t) const {
   return (colour(v[0]) + colour(v[1]) + colour(v[2])) / 3.0f;
 }
 
-glm::vec4 shaded_colour(double diffuse, const DiskParams& p) {
-  if (p.shading == Shading::flat) return p.object_colour;
-  const glm::dvec3 kd = linear(p.object_colour);
-  const int n = std::max(2, p.levels);
-  const double lit = std::clamp(diffuse, 0.0, 1.0);
-  glm::dvec3 c;
-  switch (p.shading) {
-    case Shading::standard:
-      c = kd * (p.ambient + (1 - p.ambient) * lit);
-      break;
-    case Shading::discrete: {
-      const double level = std::min(n - 1.0, std::floor(lit * n)) / (n - 1);
-      c = kd * (p.ambient + (1 - p.ambient) * level);
-      break;
-    }
-    default: {  // cool_warm
-      const double t = std::clamp((1 + diffuse) / 2, 0.0, 1.0);
-      const double s = std::min(n - 1.0, std::floor(t * n)) / (n - 1);
-      const glm::dvec3 cool = linear(p.cool) + p.gooch_alpha * kd,
-                       warm = linear(p.warm) + p.gooch_beta * kd;
-      c = p.blend * glm::mix(cool, warm, s) + (1 - p.blend) * (kd * s);
-      break;
+namespace {
+
+// shaded_colour() for one object's parameters, with what depends on them alone done once: the
+// linear colours and, with `tabulate`, each colour of a scale of few entries (discrete and
+// cool-to-warm shading take one of `levels` colours), computed as shaded_colour() computes it.
+class Shader {
+ public:
+  Shader(const DiskParams& p, bool tabulate)
+      : p_(p), n_(std::max(2, p.levels)), kd_(linear(p.object_colour)) {
+    if (p.shading == Shading::cool_warm)
+      cool_ = linear(p.cool) + p.gooch_alpha * kd_, warm_ = linear(p.warm) + p.gooch_beta * kd_;
+    if (tabulate && (p.shading == Shading::discrete || p.shading == Shading::cool_warm) &&
+        n_ <= 4096)
+      for (int k = 0; k < n_; ++k) table_.push_back(entry(k));
+  }
+  glm::vec4 operator()(double diffuse) const {
+    const double lit = std::clamp(diffuse, 0.0, 1.0);
+    switch (p_.shading) {
+      case Shading::flat:
+        return p_.object_colour;
+      case Shading::standard:
+        return srgb(kd_ * (p_.ambient + (1 - p_.ambient) * lit));
+      case Shading::discrete:
+        return at(static_cast<int>(std::min(n_ - 1.0, std::floor(lit * n_))));
+      default: {
+        const double t = std::clamp((1 + diffuse) / 2, 0.0, 1.0);
+        return at(static_cast<int>(std::min(n_ - 1.0, std::floor(t * n_))));
+      }
     }
   }
-  return {static_cast<float>(to_srgb(c.x)), static_cast<float>(to_srgb(c.y)),
-          static_cast<float>(to_srgb(c.z)), p.object_colour.a};
-}
+
+ private:
+  glm::vec4 at(int k) const { return table_.empty() ? entry(k) : table_[k]; }
+  // Entry k of the discrete or the cool-to-warm scale.
+  glm::vec4 entry(int k) const {
+    const double s = double(k) / (n_ - 1);
+    if (p_.shading == Shading::discrete) return srgb(kd_ * (p_.ambient + (1 - p_.ambient) * s));
+    return srgb(p_.blend * glm::mix(cool_, warm_, s) + (1 - p_.blend) * (kd_ * s));
+  }
+  glm::vec4 srgb(const glm::dvec3& c) const {
+    return {static_cast<float>(to_srgb(c.x)), static_cast<float>(to_srgb(c.y)),
+            static_cast<float>(to_srgb(c.z)), p_.object_colour.a};
+  }
+  const DiskParams& p_;
+  int n_;
+  glm::dvec3 kd_, cool_{0}, warm_{0};
+  std::vector<glm::vec4> table_;
+};
+
+}  // namespace
+
+glm::vec4 shaded_colour(double diffuse, const DiskParams& p) { return Shader(p, false)(diffuse); }
 
 double turbulence(const glm::dvec3& x, const DiskParams& p) {
   // The seed picks a far corner of the noise's domain (deterministically, on every platform).
@@ -100,8 +128,10 @@ double halftone_scale(double diffuse, const DiskParams& p) {
   const double x = p.halftone_area - diffuse;
   // Normalised so that the darkest point (L = -1) gets I_shd: the disks never outgrow the
   // occluders at I_shd <= 1, whatever A_shd and n.
-  return x > 0 ? p.halftone_intensity * std::pow(x / (1.0 + p.halftone_area), p.halftone_exponent)
-               : 0.0;
+  if (!(x > 0)) return 0.0;
+  const double y = x / (1.0 + p.halftone_area);
+  // n = 1 (the default) without pow(), which gives y itself there, at a tenth of the time.
+  return p.halftone_intensity * (p.halftone_exponent == 1 ? y : std::pow(y, p.halftone_exponent));
 }
 
 namespace {
@@ -150,49 +180,130 @@ struct Projector {
   }
 };
 
-// The nearest disk per pixel, each disk rasterised exactly: a pixel is covered where the ray
-// through its centre meets the disk.
-void rasterise_into(DiskRaster& out, const std::vector<const Disk*>& disks, const Projector& pj) {
+// Visits the pixels whose centre's ray meets disk d, each with the depth along the view
+// direction of the point where it does: hit(cell, depth). The disk's exact projection: along
+// a row, the ray's point on the disk's plane moves linearly (orthographic) or as the ratio of
+// two linear functions (perspective), so each pixel costs a few multiply-adds.
+template <class Hit>
+void scan_disk(const Disk& d, const Projector& pj, Hit&& hit) {
   const int w = pj.vp.width, h = pj.vp.height;
-  out.viewport = pj.vp;
-  out.depth.assign(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity());
-  out.index.assign(out.depth.size(), -1);
-  for (std::size_t k = 0; k < disks.size(); ++k) {
-    const Disk& d = *disks[k];
-    const glm::dvec3 c(d.centre), n(d.normal);
+  const glm::dvec3 c(d.centre), n(d.normal);
+  const double radius = d.radius, r2 = radius * radius;
+  // The disk's bounding box on screen: exact extents in orthographic projection, the projected
+  // corners of its bounding square in perspective.
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  if (!pj.perspective()) {
+    double px = 0, py = 0, depth = 0;
+    pj.project(c, px, py, depth);
+    const double sx = pj.vp.width / (2 * pj.half_h * pj.vp.aspect()),
+                 sy = pj.vp.height / (2 * pj.half_h);
+    const double nr = glm::dot(n, pj.r), nu = glm::dot(n, pj.u);
+    const double ex = radius * std::sqrt(std::max(0.0, 1 - nr * nr)) * sx,
+                 ey = radius * std::sqrt(std::max(0.0, 1 - nu * nu)) * sy;
+    x0 = px - ex, x1 = px + ex, y0 = py - ey, y1 = py + ey;
+  } else {
     const glm::dvec3 a = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0))
                                                             : glm::cross(n, glm::dvec3(0, 1, 0)));
     const glm::dvec3 b = glm::cross(n, a);
-    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
-    bool ok = true;
-    for (int s = 0; s < 4 && ok; ++s) {  // the disk lies inside its bounding square
-      const glm::dvec3 corner =
-          c + double(d.radius) * ((s & 1 ? 1.0 : -1.0) * a + (s & 2 ? 1.0 : -1.0) * b);
+    x0 = y0 = 1e30, x1 = y1 = -1e30;
+    for (int s = 0; s < 4; ++s) {
+      const glm::dvec3 corner = c + radius * ((s & 1 ? 1.0 : -1.0) * a + (s & 2 ? 1.0 : -1.0) * b);
       double px = 0, py = 0, depth = 0;
-      ok = pj.project(corner, px, py, depth);
-      if (ok)
-        x0 = std::min(x0, px), x1 = std::max(x1, px), y0 = std::min(y0, py), y1 = std::max(y1, py);
+      if (!pj.project(corner, px, py, depth)) return;  // reaches behind the eye
+      x0 = std::min(x0, px), x1 = std::max(x1, px), y0 = std::min(y0, py), y1 = std::max(y1, py);
     }
-    if (!ok) continue;
-    const int i0 = std::max(0, int(std::floor(x0))), i1 = std::min(w - 1, int(std::ceil(x1)));
-    const int j0 = std::max(0, int(std::floor(y0))), j1 = std::min(h - 1, int(std::ceil(y1)));
-    const double r2 = double(d.radius) * d.radius;
-    for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i) {
-        glm::dvec3 o, dir;
-        pj.ray(i, j, o, dir);
-        const double den = glm::dot(n, dir);
-        if (std::abs(den) < 1e-12) continue;
-        const double t = glm::dot(n, c - o) / den;
-        const glm::dvec3 p = o + t * dir;
-        const glm::dvec3 e = p - c;
-        if (glm::dot(e, e) > r2) continue;
-        const float depth = static_cast<float>(glm::dot(p - pj.eye, pj.f));
-        const std::size_t cell = static_cast<std::size_t>(j) * w + i;
-        if (depth > 0 && depth < out.depth[cell])
-          out.depth[cell] = depth, out.index[cell] = static_cast<std::int32_t>(k);
-      }
   }
+  if (!(x1 >= 0 && y1 >= 0 && x0 < w && y0 < h)) return;  // off the viewport (or NaN)
+  const int i0 = std::max(0, int(std::floor(x0))), i1 = std::min(w - 1, int(std::ceil(x1)));
+  const int j0 = std::max(0, int(std::floor(y0))), j1 = std::min(h - 1, int(std::ceil(y1)));
+  // Pixel (i, j)'s centre as screen coordinates X = kx i + bx, Y = ky j + by (millimetres on
+  // the image plane at unit distance in perspective, on the film in orthographic).
+  const double aspect = pj.vp.aspect();
+  const double span_x = pj.perspective() ? pj.tan_half * aspect : pj.half_h * aspect,
+               span_y = pj.perspective() ? pj.tan_half : pj.half_h;
+  const double kx = 2 * span_x / w, bx = (1.0 / w - 1) * span_x;
+  const double ky = -2 * span_y / h, by = (1 - 1.0 / h) * span_y;
+  const glm::dvec3 to_c = c - pj.eye;
+  const double nr = glm::dot(n, pj.r), nu = glm::dot(n, pj.u), nf = glm::dot(n, pj.f);
+  const double nc = glm::dot(n, to_c);
+
+  if (pj.perspective()) {
+    // The ray eye + s D, D = f + X r + Y u (D . f = 1: s is the depth), meets the plane at
+    // s = (n . (c - eye)) / (n . D); along a row, D and n . D grow by fixed steps.
+    const glm::dvec3 dD = kx * pj.r;
+    const double dden = kx * nr;
+    for (int j = j0; j <= j1; ++j) {
+      const double Y = ky * j + by, X0 = kx * i0 + bx;
+      glm::dvec3 D = pj.f + X0 * pj.r + Y * pj.u;
+      double den = nf + X0 * nr + Y * nu;
+      const std::size_t row = static_cast<std::size_t>(j) * w;
+      for (int i = i0; i <= i1; ++i, D += dD, den += dden) {
+        if (den * den < 1e-24 * glm::dot(D, D)) continue;  // along the plane
+        const double t = nc / den;
+        const glm::dvec3 e = D * t - to_c;
+        if (glm::dot(e, e) > r2 || !(t > 0)) continue;
+        hit(row + static_cast<std::size_t>(i), static_cast<float>(t));
+      }
+    }
+    return;
+  }
+  // The ray o + t f, o = eye + X r + Y u (t is the depth), meets the plane at
+  // t = (n . (c - eye) - X n . r - Y n . u) / (n . f): t and the point's offset from the centre
+  // grow by fixed steps along a row.
+  if (std::abs(nf) < 1e-12) return;  // edge-on: no pixel centre's ray meets it
+  const double inv = 1 / nf, dt = -kx * nr * inv;
+  const glm::dvec3 de = kx * pj.r + dt * pj.f;
+  for (int j = j0; j <= j1; ++j) {
+    const double Y = ky * j + by, X0 = kx * i0 + bx;
+    double t = (nc - X0 * nr - Y * nu) * inv;
+    glm::dvec3 e = X0 * pj.r + Y * pj.u + t * pj.f - to_c;
+    const std::size_t row = static_cast<std::size_t>(j) * w;
+    for (int i = i0; i <= i1; ++i, t += dt, e += de)
+      if (glm::dot(e, e) <= r2 && t > 0)
+        hit(row + static_cast<std::size_t>(i), static_cast<float>(t));
+  }
+}
+
+// The nearest disk per pixel, each disk rasterised exactly: a pixel is covered where the ray
+// through its centre meets the disk. On ties the first disk keeps the pixel.
+void rasterise_into(DiskRaster& out, const std::vector<const Disk*>& disks, const Projector& pj) {
+  out.viewport = pj.vp;
+  out.depth.assign(static_cast<std::size_t>(pj.vp.width) * pj.vp.height,
+                   std::numeric_limits<float>::infinity());
+  out.index.assign(out.depth.size(), -1);
+  for (std::size_t k = 0; k < disks.size(); ++k)
+    scan_disk(*disks[k], pj, [&](std::size_t cell, float depth) {
+      if (depth < out.depth[cell])
+        out.depth[cell] = depth, out.index[cell] = static_cast<std::int32_t>(k);
+    });
+}
+
+// The nearest depth per pixel of `disks` (as rasterise_into() finds it), on every core: each
+// worker rasterises pieces of the disks into its own buffer, and the buffers are merged.
+std::vector<float> nearest_depth(const std::vector<Disk>& disks, const Projector& pj) {
+  const std::size_t cells = static_cast<std::size_t>(pj.vp.width) * pj.vp.height;
+  constexpr std::size_t kPiece = 16384;
+  const std::size_t pieces = (disks.size() + kPiece - 1) / kPiece;
+  const int workers = detail::worker_count(0, pieces);
+  std::vector<std::vector<float>> depth(std::max(1, workers));
+  auto buffer = [&](int w) -> std::vector<float>& {
+    if (depth[w].empty()) {
+      depth[w] = detail::huge_vector<float>(cells);
+      std::fill(depth[w].begin(), depth[w].end(), std::numeric_limits<float>::infinity());
+    }
+    return depth[w];
+  };
+  buffer(0);
+  detail::parallel_pieces(pieces, workers, [&](std::size_t k, int w) {
+    std::vector<float>& z = buffer(w);
+    const std::size_t end = std::min(disks.size(), (k + 1) * kPiece);
+    for (std::size_t q = k * kPiece; q < end; ++q)
+      scan_disk(disks[q], pj, [&](std::size_t cell, float d) { z[cell] = std::min(z[cell], d); });
+  });
+  for (std::size_t w = 1; w < depth.size(); ++w)
+    if (!depth[w].empty())
+      for (std::size_t c = 0; c < cells; ++c) depth[0][c] = std::min(depth[0][c], depth[w][c]);
+  return std::move(depth[0]);
 }
 
 }  // namespace
@@ -227,39 +338,83 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
   const double h = points.spacing > 0 ? points.spacing : 1.0;
   const float occluder_radius = static_cast<float>(p.scale_all * h);
   const float silhouette_radius = static_cast<float>(p.scale_silhouette * p.scale_all * h);
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const glm::dvec3 x(points.positions[k]), n(points.normals[k]);
-    const double nv = glm::dot(n, camera.view_direction(x));
-    if (p.silhouettes && std::abs(nv) <= p.silhouette_threshold) {
-      out.silhouettes.push_back({glm::vec3(x + n * (p.silhouette_shift * h)), glm::vec3(n),
-                                 silhouette_radius, p.silhouette_colour, Pass::silhouette, object});
-      continue;
+  const Shader shade(p, true);
+  const bool noisy = p.noise_amount > 0;
+  const bool ortho = camera.projection == Projection::orthographic;
+  const glm::dvec3 forward = camera.forward();
+  // Pieces of the points, each classified by one worker, twice: first the sets each point
+  // falls in, counted per piece; then, each piece writing from its own offsets, the disks,
+  // in the order of the points (as one thread would).
+  enum : std::uint8_t { kSilhouette, kOccluder, kOccluderHalftone };
+  constexpr std::size_t kPiece = 32768;
+  const std::size_t n = points.size(), pieces = (n + kPiece - 1) / kPiece;
+  std::vector<std::uint8_t> set(n);
+  std::vector<double> noise(noisy ? n : 0);
+  std::vector<std::array<std::size_t, 3>> count(pieces + 1, {0, 0, 0});
+  auto view = [&](const glm::dvec3& x) { return ortho ? forward : camera.view_direction(x); };
+  auto halftone_of = [&](double diffuse, double noise_factor) {
+    return p.halftone ? halftone_scale(diffuse, p) * std::max(noise_factor, 0.0) : 0.0;
+  };
+  detail::parallel_pieces(pieces, 0, [&](std::size_t k, int) {
+    std::array<std::size_t, 3> c = {0, 0, 0};
+    for (std::size_t q = k * kPiece; q < std::min(n, (k + 1) * kPiece); ++q) {
+      const glm::dvec3 x(points.positions[q]), nrm(points.normals[q]);
+      std::uint8_t s = kOccluder;
+      if (p.silhouettes && std::abs(glm::dot(nrm, view(x))) <= p.silhouette_threshold) {
+        s = kSilhouette;
+      } else {
+        const double f = noisy ? 1 + p.noise_amount * (2 * turbulence(x, p) - 1) : 1;
+        if (noisy) noise[q] = f;
+        if (halftone_of(glm::dot(nrm, light), f) > 0) s = kOccluderHalftone;
+      }
+      set[q] = s;
+      ++c[s == kSilhouette ? 0 : 1];
+      c[2] += s == kOccluderHalftone;
     }
-    const double diffuse = glm::dot(n, light);
-    const double noise = p.noise_amount > 0 ? 1 + p.noise_amount * (2 * turbulence(x, p) - 1) : 1;
-    glm::vec4 colour = shaded_colour(diffuse, p);
-    if (noise != 1) colour = modulated(colour, noise);
-    out.occluders.push_back(
-        {glm::vec3(x), glm::vec3(n), occluder_radius, colour, Pass::occluder, object});
-    if (!p.halftone) continue;
-    const double scale = halftone_scale(diffuse, p) * std::max(noise, 0.0);
-    if (scale > 0)
-      // Off the occluder's plane, as the silhouettes are: coplanar disks would z-fight.
-      out.halftone.push_back({glm::vec3(x + n * (p.silhouette_shift * h)), glm::vec3(n),
-                              static_cast<float>(scale * h), p.halftone_colour, Pass::halftone,
-                              object});
-  }
+    count[k + 1] = c;
+  });
+  for (std::size_t k = 1; k <= pieces; ++k)  // count[k]: the disks of the pieces before k
+    for (int s = 0; s < 3; ++s) count[k][s] += count[k - 1][s];
+  out.silhouettes = detail::huge_vector<Disk>(count[pieces][0]);
+  out.occluders = detail::huge_vector<Disk>(count[pieces][1]);
+  out.halftone = detail::huge_vector<Disk>(count[pieces][2]);
+  detail::parallel_pieces(pieces, 0, [&](std::size_t k, int) {
+    Disk* sil = out.silhouettes.data() + count[k][0];
+    Disk* occ = out.occluders.data() + count[k][1];
+    Disk* ht = out.halftone.data() + count[k][2];
+    for (std::size_t q = k * kPiece; q < std::min(n, (k + 1) * kPiece); ++q) {
+      const glm::dvec3 x(points.positions[q]), nrm(points.normals[q]);
+      if (set[q] == kSilhouette) {
+        *sil++ = {glm::vec3(x + nrm * (p.silhouette_shift * h)),
+                  glm::vec3(nrm),
+                  silhouette_radius,
+                  p.silhouette_colour,
+                  Pass::silhouette,
+                  object};
+        continue;
+      }
+      const double diffuse = glm::dot(nrm, light);
+      const double f = noisy ? noise[q] : 1;
+      glm::vec4 colour = shade(diffuse);
+      if (f != 1) colour = modulated(colour, f);
+      *occ++ = {glm::vec3(x), glm::vec3(nrm), occluder_radius, colour, Pass::occluder, object};
+      if (set[q] == kOccluderHalftone)
+        // Off the occluder's plane, as the silhouettes are: coplanar disks would z-fight.
+        *ht++ = {glm::vec3(x + nrm * (p.silhouette_shift * h)),
+                 glm::vec3(nrm),
+                 static_cast<float>(halftone_of(diffuse, f) * h),
+                 p.halftone_colour,
+                 Pass::halftone,
+                 object};
+    }
+  });
+  if (!p.silhouette_visibility) return out;
   // A silhouette disk is visible when its centre is not behind the nearest occluder there.
   // Rasterised at most kVisibilityRaster pixels a side: the flags are per disk, and a finer
   // raster would only cost time at print sizes.
   const Viewport raster = visibility_viewport(viewport);
   const Projector pj(camera, raster);
-  std::vector<const Disk*> occluders;
-  occluders.reserve(out.occluders.size());
-  for (const Disk& d : out.occluders) occluders.push_back(&d);
-  DiskRaster nearest;
-  rasterise_into(nearest, occluders, pj);
-  const std::vector<float>& depth = nearest.depth;
+  const std::vector<float> depth = nearest_depth(out.occluders, pj);
   out.silhouette_visible.assign(out.silhouettes.size(), 0);
   // Near the rim, the tangent disks of the silhouette's own surface overlap it in depth by about
   // a disk radius; only an occluder more than two radii nearer hides it (a surface that close

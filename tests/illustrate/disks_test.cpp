@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <glm/geometric.hpp>
+#include <limits>
+#include <string>
 
 #include "fabrica/illustrate/disks.h"
 #include "sphere_points.h"
@@ -257,6 +259,137 @@ TEST(Disks, HalftoneAreaTwoCoversTheModelAndZeroOnlyTheSideAwayFromTheLight) {
   // Darkness grows monotonically as the diffuse term falls.
   for (double l = 1.0; l > -1.0; l -= 0.05)
     EXPECT_LE(halftone_scale(l, p), halftone_scale(l - 0.05, p));
+}
+
+// classify() spreads the points over the cores in pieces; its disks must be those of the plain
+// loop over the points, in the points' order, for every style: the loop written out here from
+// the definitions (shaded_colour(), halftone_scale(), turbulence()), on 150k points (five
+// pieces), perspective so that each point has its own view direction.
+TEST(Disks, ClassifiedOnEveryCoreAsByOnePlainLoop) {
+  PointSet s = test::fibonacci_sphere({3, 1, -2}, 20, 150000);
+  const Camera c = looking_along_y(Projection::perspective);
+  for (Shading shading : {Shading::flat, Shading::standard, Shading::discrete, Shading::cool_warm})
+    for (double noise : {0.0, 0.4}) {
+      DiskParams p;
+      p.shading = shading;
+      p.levels = 5;
+      p.noise_amount = noise;
+      p.halftone_exponent = noise > 0 ? 1.7 : 1.0;
+      p.object_colour = {0.7f, 0.4f, 0.3f, 0.8f};
+      p.silhouette_visibility = false;
+      const ViewDisks v = classify(s, c, {400, 400}, p, 3);
+      std::vector<Disk> sil, occ, ht;
+      const glm::dvec3 light = default_light(c);
+      const double h = s.spacing;
+      for (std::size_t k = 0; k < s.size(); ++k) {
+        const glm::dvec3 x(s.positions[k]), n(s.normals[k]);
+        if (std::abs(glm::dot(n, c.view_direction(x))) <= p.silhouette_threshold) {
+          sil.push_back({glm::vec3(x + n * (p.silhouette_shift * h)), glm::vec3(n), float(h),
+                         p.silhouette_colour, Pass::silhouette, 3});
+          continue;
+        }
+        const double l = glm::dot(n, light);
+        const double f = noise > 0 ? 1 + noise * (2 * turbulence(x, p) - 1) : 1;
+        glm::vec4 colour = shaded_colour(l, p);
+        if (f != 1) {  // the linear colour times f, back to sRGB
+          auto lin = [](double u) {
+            return u <= 0.04045 ? u / 12.92 : std::pow((u + 0.055) / 1.055, 2.4);
+          };
+          auto srgb = [](double u) {
+            u = std::clamp(u, 0.0, 1.0);
+            return u <= 0.0031308 ? 12.92 * u : 1.055 * std::pow(u, 1 / 2.4) - 0.055;
+          };
+          colour = {float(srgb(lin(colour.r) * f)), float(srgb(lin(colour.g) * f)),
+                    float(srgb(lin(colour.b) * f)), colour.a};
+        }
+        occ.push_back({glm::vec3(x), glm::vec3(n), float(h), colour, Pass::occluder, 3});
+        if (const double scale = halftone_scale(l, p) * std::max(f, 0.0); scale > 0)
+          ht.push_back({glm::vec3(x + n * (p.silhouette_shift * h)), glm::vec3(n), float(scale * h),
+                        p.halftone_colour, Pass::halftone, 3});
+      }
+      auto same = [](const std::vector<Disk>& a, const std::vector<Disk>& b) {
+        if (a.size() != b.size()) return false;
+        for (std::size_t k = 0; k < a.size(); ++k)
+          if (a[k].centre != b[k].centre || a[k].normal != b[k].normal ||
+              a[k].radius != b[k].radius || a[k].colour != b[k].colour || a[k].pass != b[k].pass ||
+              a[k].object != b[k].object)
+            return false;
+        return true;
+      };
+      const std::string what =
+          "shading " + std::to_string(int(shading)) + ", noise " + std::to_string(noise);
+      ASSERT_GT(sil.size(), 10000u);
+      ASSERT_GT(ht.size(), 10000u);
+      EXPECT_TRUE(same(v.silhouettes, sil)) << what;
+      EXPECT_TRUE(same(v.occluders, occ)) << what;
+      EXPECT_TRUE(same(v.halftone, ht)) << what;
+      EXPECT_TRUE(v.silhouette_visible.empty()) << "no visibility asked for";
+    }
+}
+
+// rasterise() against the ray through each pixel's centre intersected with every disk, the
+// nearest kept: oblique disks of random sizes, orthographic and perspective.
+TEST(Disks, TheRasterIsTheNearestDiskThroughEachPixelCentre) {
+  std::vector<Disk> disks;
+  std::uint64_t state = 12345;
+  auto uniform = [&] {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return double(state >> 11) * (1.0 / 9007199254740992.0);
+  };
+  for (int k = 0; k < 300; ++k) {
+    const glm::dvec3 n =
+        glm::normalize(glm::dvec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5));
+    disks.push_back({glm::vec3(60 * uniform() - 30, 60 * uniform() - 30, 60 * uniform() - 30),
+                     glm::vec3(n),
+                     float(1 + 6 * uniform()),
+                     {1, 1, 1, 1},
+                     Pass::occluder,
+                     0});
+  }
+  std::vector<const Disk*> ptrs;
+  for (const Disk& d : disks) ptrs.push_back(&d);
+  const Viewport vp{160, 120};
+  for (Projection proj : {Projection::orthographic, Projection::perspective}) {
+    const Camera c = looking_along_y(proj);
+    const DiskRaster r = rasterise(ptrs, c, vp);
+    const glm::dvec3 f = c.forward(), right = c.right(), up = c.image_up();
+    const double tan_half = std::tan(0.5 * c.fov_deg * M_PI / 180), half_h = 0.5 * c.height_mm;
+    std::size_t covered = 0, mismatched = 0;
+    for (int j = 0; j < vp.height; ++j)
+      for (int i = 0; i < vp.width; ++i) {
+        const double x = 2 * (i + 0.5) / vp.width - 1, y = 1 - 2 * (j + 0.5) / vp.height;
+        glm::dvec3 o = c.eye, dir = f;
+        if (proj == Projection::perspective)
+          dir = glm::normalize(f + right * (x * tan_half * vp.aspect()) + up * (y * tan_half));
+        else
+          o = c.eye + right * (x * half_h * vp.aspect()) + up * (y * half_h);
+        double best = std::numeric_limits<double>::infinity();
+        int which = -1;
+        for (std::size_t k = 0; k < disks.size(); ++k) {
+          const glm::dvec3 centre(disks[k].centre), n(disks[k].normal);
+          const double t = glm::dot(n, centre - o) / glm::dot(n, dir);
+          const glm::dvec3 e = o + t * dir - centre;
+          const double depth = glm::dot(o + t * dir - c.eye, f);
+          if (glm::dot(e, e) <= double(disks[k].radius) * disks[k].radius && depth > 0 &&
+              depth < best)
+            best = depth, which = int(k);
+        }
+        const std::size_t cell = std::size_t(j) * vp.width + i;
+        covered += which >= 0;
+        if (which != r.index[cell]) {
+          // Only where two disks meet at the same depth may the nearest be either.
+          const bool tie =
+              which >= 0 && r.index[cell] >= 0 && std::abs(best - r.depth[cell]) < 1e-4 * best;
+          mismatched += !tie;
+          continue;
+        }
+        if (which >= 0) {
+          EXPECT_NEAR(r.depth[cell], best, 1e-5 * best);
+        }
+      }
+    EXPECT_GT(covered, std::size_t(vp.width) * vp.height / 4);
+    EXPECT_EQ(mismatched, 0u) << (proj == Projection::perspective ? "perspective" : "orthographic");
+  }
 }
 
 TEST(Disks, SilhouettesBehindAnotherSurfaceAreHidden) {

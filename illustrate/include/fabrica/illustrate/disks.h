@@ -46,6 +46,9 @@ struct DiskParams {
   // (Polygons::visible_edges), which the exporters draw; glrender draws its own from the
   // adjacency, so the window, which redoes a view at every move, leaves them out.
   bool object_space_edges = true;
+  // Points: also mark which silhouette disks are visible (ViewDisks::silhouette_visible), which
+  // the exporters need for translucent objects; glrender's depth test does it per pixel.
+  bool silhouette_visibility = true;
   double silhouette_threshold = 0.2;  // T_sil >= 0: silhouette where |n . v| <= T_sil
   double scale_all = 1.0;             // S_all > 0: occluder radius = S_all * spacing
   double scale_silhouette = 1.0;      // S_sil > 0: silhouette radius = S_sil * S_all * spacing
@@ -206,8 +209,9 @@ Viewport visibility_viewport(const Viewport& viewport);
 
 // Splits `points` for one view: silhouette disks where |n . v| <= T_sil (v the unit vector from
 // the eye, or the view direction), occluder disks at the other points, halftone disks at the
-// occluder points with a positive halftone scale; then marks which silhouette disks are
-// visible by rasterising the occluders' exact per-pixel depth over `viewport`.
+// occluder points with a positive halftone scale; then, with `params.silhouette_visibility`,
+// marks which silhouette disks are visible by rasterising the occluders' exact per-pixel depth
+// over `viewport`. On every core; the disks come in the order of the points.
 ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
                    const DiskParams& params = {}, int object = 0);
 
