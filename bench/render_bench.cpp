@@ -1,7 +1,8 @@
 // Per-view classification and frame time of Fabrica's offscreen renderer, on points spread
 // evenly over a torus (major radius 100 mm, minor 40 mm, axis y) with their exact normals, at
-// 1920 x 1080, orthographic, looking along +y tilted up by --tilt degrees (0: face on). Writes each
-// point set as PLY so that bench/vtk_splats.py can draw the very same points with
+// 1920 x 1080, orthographic, looking along +y tilted up by --tilt degrees (0: face on), drawn with
+// the paper's disk sets and with hidden back faces culled (DiskParams::cull_back_faces). Writes
+// each point set as PLY so that bench/vtk_splats.py can draw the very same points with
 // vtkPointGaussianMapper.
 //
 // usage: bench_render OUT_DIR [--frames F] [--tilt DEG] [--points N]...
@@ -115,31 +116,45 @@ int main(int argc, char** argv) {
       disks = classify(pts, c, {w, h}, only);
       sets.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
-    const std::vector<ViewDisks> layers = {std::move(disks)};
-    renderer.render(layers, c, {1, 1, 1, 1});  // warm-up: shaders, buffers
-    std::vector<double> frame;
-    for (int f = 0; f < frames; ++f) {
-      const auto t0 = Clock::now();
-      gl::Image im = renderer.render(layers, c, {1, 1, 1, 1});
-      frame.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      if (f == 0) {
+    // Frames of the paper's disk sets, then of the same view with the hidden back faces culled
+    // (DiskParams::cull_back_faces: the torus is closed), medians of `frames`.
+    auto frames_of = [&](const std::vector<ViewDisks>& layers, double& ms) {
+      renderer.render(layers, c, {1, 1, 1, 1});  // warm-up: shaders, buffers
+      std::vector<double> frame;
+      for (int f = 0; f < frames; ++f) {
+        const auto t0 = Clock::now();
+        gl::Image im = renderer.render(layers, c, {1, 1, 1, 1});
+        frame.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         std::size_t ink = 0;
         for (std::size_t k = 0; k < im.rgba.size(); k += 4) ink += im.rgba[k] != 255;
         if (ink < im.rgba.size() / 400) {
           std::fprintf(stderr, "bench_render: the image is nearly empty\n");
-          return 1;
+          return false;
         }
       }
-    }
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
+      ms = median(frame);
+      return true;
+    };
+    const std::vector<ViewDisks> layers = {std::move(disks)};
+    double frame_ms = 0, culled_ms = 0;
+    if (!frames_of(layers, frame_ms)) return 1;
     const std::size_t disk_count =
         layers[0].occluders.size() + layers[0].silhouettes.size() + layers[0].halftone.size();
+    pts.closed = true;
+    DiskParams cull = p;
+    cull.cull_back_faces = true;
+    cull.silhouette_visibility = false;
+    std::vector<ViewDisks> culled = {classify(pts, c, {w, h}, cull)};
+    const std::size_t culled_count =
+        culled[0].occluders.size() + culled[0].silhouettes.size() + culled[0].halftone.size();
+    if (!frames_of(culled, culled_ms)) return 1;
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
     std::printf(
-        "points %zu | disks %zu | classify %.1f ms (sets %.1f ms) | frame %.1f ms (%.1f fps) | peak RSS %.0f MB | "
-        "splat radius %.3f mm | %s\n",
-        n, disk_count, median(cls), median(sets), median(frame), 1000.0 / median(frame), ru.ru_maxrss / 1024.0,
-        pts.spacing, ply.c_str());
+        "points %zu | disks %zu | classify %.1f ms (sets %.1f ms) | frame %.1f ms (%.1f fps) | "
+        "culled: disks %zu, frame %.1f ms | peak RSS %.0f MB | splat radius %.3f mm | %s\n",
+        n, disk_count, median(cls), median(sets), frame_ms, 1000.0 / frame_ms, culled_count,
+        culled_ms, ru.ru_maxrss / 1024.0, pts.spacing, ply.c_str());
   }
   return 0;
 }

@@ -115,6 +115,7 @@ void print_layers(const PreparedView& v) {
           g.silhouette_edges, g.visible_edges.size(), v.layers[n].halftone.size(), inside.c_str());
       continue;
     }
+    if (v.layers[n].culled) inside = "  " + std::to_string(v.layers[n].culled) + " culled" + inside;
     std::printf(
         "  %-24s %8zu points  %8zu occluders  %7zu silhouettes (%zu visible)  %8zu halftone%s\n",
         v.scene.objects[k].name.c_str(), v.points[k].size(), v.layers[n].occluders.size(),

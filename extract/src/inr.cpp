@@ -26,8 +26,8 @@
 #include <vector>
 
 #include "fabrica/illustrate/errors.h"
-#include "inr.h"
 #include "fabrica/illustrate/memory.h"
+#include "inr.h"
 #include "quiet_stderr.h"
 #include "voxel_values.h"
 

@@ -23,6 +23,7 @@
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/limits.h"
 #include "fabrica/illustrate/memory.h"
+#include "fabrica/illustrate/polygons.h"
 
 namespace fabrica {
 namespace {
@@ -358,6 +359,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
       out.normals.emplace_back(glm::normalize((1 - u - v) * c[0] + u * c[1] + v * c[2]));
     }
   out.spacing = static_cast<float>(std::sqrt(area / (std::sqrt(3.0) / 2 * out.positions.size())));
+  out.closed = closed(m);
   return out;
 }
 

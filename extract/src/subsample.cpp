@@ -65,6 +65,7 @@ PointSet subsample(const PointSet& points, double cell_mm) {
   }
   out.spacing = std::max(points.spacing, static_cast<float>(cell_mm));
   out.provenance = points.provenance;
+  out.closed = points.closed && !points.normals.empty();
   return out;
 }
 

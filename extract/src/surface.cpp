@@ -494,6 +494,7 @@ class Extractor {
       detail::advise_huge_pages(result[s].positions.data(), count[s] * sizeof(glm::vec3));
       detail::advise_huge_pages(result[s].normals.data(), count[s] * sizeof(glm::vec3));
       result[s].spacing = spacing;
+      result[s].closed = true;  // a shell: voxels on the volume's border count as surface
     }
     for (auto& ch : chunks) {
       for (const auto& x : ch.samples) {

@@ -24,8 +24,8 @@
 
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
-#include "inr.h"
 #include "fabrica/illustrate/memory.h"
+#include "inr.h"
 #include "nifti_check.h"
 #include "quiet_stderr.h"
 #include "voxel_values.h"

@@ -257,6 +257,7 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
         changed |= ImGui::ColorEdit3("line", &o.silhouette.color.r);
         changed |= slider("opacity", &o.opacity, 0, 1);
         changed |= ImGui::Checkbox("silhouette", &o.silhouette.draw);
+        changed |= ImGui::Checkbox("cull hidden back faces", &o.cull);
         changed |= slider("T_sil", &o.silhouette.threshold, 0, 1);
         changed |= slider("S_all", &o.scale, 0.2, 4);
         changed |= slider("S_sil", &o.silhouette.scale, 0.2, 4);

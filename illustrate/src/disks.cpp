@@ -345,13 +345,21 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
   // Pieces of the points, each classified by one worker, twice: first the sets each point
   // falls in, counted per piece; then, each piece writing from its own offsets, the disks,
   // in the order of the points (as one thread would).
-  enum : std::uint8_t { kSilhouette, kOccluder, kOccluderHalftone };
+  enum : std::uint8_t { kSilhouette, kOccluder, kOccluderHalftone, kHidden };
   constexpr std::size_t kPiece = 32768;
   const std::size_t n = points.size(), pieces = (n + kPiece - 1) / kPiece;
   std::vector<std::uint8_t> set(n);
   std::vector<double> noise(noisy ? n : 0);
   std::vector<std::array<std::size_t, 3>> count(pieces + 1, {0, 0, 0});
   auto view = [&](const glm::dvec3& x) { return ortho ? forward : camera.view_direction(x); };
+  // An orthographic eye is at infinity; a perspective one must be outside the surfaces.
+  bool cull = p.cull_back_faces && points.closed;
+  if (cull && !ortho) {
+    const Bounds b = points.bounds();
+    const glm::vec3 e(camera.eye);
+    cull = glm::any(glm::lessThan(e, b.lo)) || glm::any(glm::greaterThan(e, b.hi));
+  }
+  const double hidden = std::max(kHiddenFacing, p.silhouette_threshold);
   auto halftone_of = [&](double diffuse, double noise_factor) {
     return p.halftone ? halftone_scale(diffuse, p) * std::max(noise_factor, 0.0) : 0.0;
   };
@@ -360,14 +368,18 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
     for (std::size_t q = k * kPiece; q < std::min(n, (k + 1) * kPiece); ++q) {
       const glm::dvec3 x(points.positions[q]), nrm(points.normals[q]);
       std::uint8_t s = kOccluder;
-      if (p.silhouettes && std::abs(glm::dot(nrm, view(x))) <= p.silhouette_threshold) {
+      const double nv = glm::dot(nrm, view(x));
+      if (p.silhouettes && std::abs(nv) <= p.silhouette_threshold) {
         s = kSilhouette;
+      } else if (cull && nv > hidden) {
+        s = kHidden;
       } else {
         const double f = noisy ? 1 + p.noise_amount * (2 * turbulence(x, p) - 1) : 1;
         if (noisy) noise[q] = f;
         if (halftone_of(glm::dot(nrm, light), f) > 0) s = kOccluderHalftone;
       }
       set[q] = s;
+      if (s == kHidden) continue;
       ++c[s == kSilhouette ? 0 : 1];
       c[2] += s == kOccluderHalftone;
     }
@@ -375,6 +387,7 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
   });
   for (std::size_t k = 1; k <= pieces; ++k)  // count[k]: the disks of the pieces before k
     for (int s = 0; s < 3; ++s) count[k][s] += count[k - 1][s];
+  out.culled = n - count[pieces][0] - count[pieces][1];
   out.silhouettes = detail::huge_vector<Disk>(count[pieces][0]);
   out.occluders = detail::huge_vector<Disk>(count[pieces][1]);
   out.halftone = detail::huge_vector<Disk>(count[pieces][2]);
@@ -383,6 +396,7 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
     Disk* occ = out.occluders.data() + count[k][1];
     Disk* ht = out.halftone.data() + count[k][2];
     for (std::size_t q = k * kPiece; q < std::min(n, (k + 1) * kPiece); ++q) {
+      if (set[q] == kHidden) continue;
       const glm::dvec3 x(points.positions[q]), nrm(points.normals[q]);
       if (set[q] == kSilhouette) {
         *sil++ = {glm::vec3(x + nrm * (p.silhouette_shift * h)),

@@ -21,6 +21,8 @@ static_assert(std::endian::native == std::endian::little, "Fabrica assumes a lit
 
 constexpr const char* kSpacingKey = "fabrica spacing ";
 constexpr const char* kProvenanceKey = "fabrica ";
+// PointSet::closed: the whole comment, exactly.
+constexpr const char* kClosedComment = "fabrica closed surface";
 
 // A comment's text as it is written and as it is read: on one header line, control characters
 // as spaces, each run of spaces one space, none at either end. Applying it twice changes
@@ -144,11 +146,13 @@ std::string ply_bytes(const PointSet& points) {
   h << "comment " << kSpacingKey << std::setprecision(9) << points.spacing << "\n";
   for (const auto& line : points.provenance) {
     const std::string text = kProvenanceKey + header_safe(line);
-    if (text.rfind(kSpacingKey, 0) == 0)
-      throw Error(FileLoc(), "provenance line \"" + text.substr(0, 60) +
-                                 "\" would read back as the spacing comment");
+    if (text.rfind(kSpacingKey, 0) == 0 || text == kClosedComment)
+      throw Error(FileLoc(),
+                  "provenance line \"" + text.substr(0, 60) + "\" would read back as the " +
+                      (text == kClosedComment ? "closed-surface" : "spacing") + " comment");
     h << "comment " << text << "\n";
   }
+  if (points.closed) h << "comment " << kClosedComment << "\n";
   h << "element vertex " << points.size() << "\n";
   for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) h << "property float " << p << "\n";
   h << "end_header\n";
@@ -209,6 +213,8 @@ PointSet read_elements(const std::filesystem::path& path, bool structure_only) {
         result.spacing = std::strtof(rest.c_str() + std::strlen(kSpacingKey), nullptr);
         if (!(result.spacing >= 0) || !std::isfinite(result.spacing))
           throw fail("spacing comment is not a non-negative number");
+      } else if (rest == kClosedComment) {
+        result.closed = true;
       } else if (rest.rfind(kProvenanceKey, 0) == 0) {
         result.provenance.push_back(rest.substr(std::strlen(kProvenanceKey)));
       }

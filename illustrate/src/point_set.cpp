@@ -21,6 +21,7 @@ PointSet PointSet::clone() const {
   p.positions = positions;
   p.normals = normals;
   p.spacing = spacing;
+  p.closed = closed;
   p.provenance = provenance;
   return p;
 }
@@ -32,6 +33,7 @@ Bounds PointSet::bounds() const {
 }
 
 void PointSet::append(const PointSet& other) {
+  closed = empty() ? other.closed : closed && other.closed;
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());
   normals.insert(normals.end(), other.normals.begin(), other.normals.end());
   spacing = std::max(spacing, other.spacing);

@@ -200,6 +200,26 @@ EdgeTable edge_table(const Mesh& mesh) {
   return out;
 }
 
+bool closed(const Mesh& mesh, const EdgeTable& table) {
+  if (mesh.triangles.empty()) return false;
+  // Whether triangle t runs from a to b (a, b two of its corners).
+  auto runs = [&](std::int32_t t, std::uint32_t a, std::uint32_t b) {
+    const auto& v = mesh.triangles[static_cast<std::size_t>(t)];
+    for (int e = 0; e < 3; ++e)
+      if (v[e] == a) return v[(e + 1) % 3] == b;
+    return false;
+  };
+  for (std::size_t i = 0; i < table.ends.size(); ++i) {
+    if (table.first[i + 1] - table.first[i] != 2) return false;
+    const auto [a, b] = table.ends[i];
+    if (runs(table.faces[table.first[i]], a, b) == runs(table.faces[table.first[i] + 1], a, b))
+      return false;
+  }
+  return true;
+}
+
+bool closed(const Mesh& mesh) { return closed(mesh, edge_table(mesh)); }
+
 void silhouette_edges(const EdgeTable& table, const std::vector<std::uint8_t>& front,
                       std::vector<std::array<std::uint32_t, 2>>& edges,
                       std::vector<std::array<std::int32_t, 2>>& faces_of) {

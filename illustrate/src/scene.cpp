@@ -173,7 +173,7 @@ class Reader {
 
 ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index) {
   r.only({"name", "source", "labels", "threshold", "role", "style", "shading", "color", "opacity",
-          "interest", "scale", "smooth", "silhouette", "halftone", "shade", "noise"});
+          "interest", "scale", "smooth", "cull", "silhouette", "halftone", "shade", "noise"});
   ObjectSpec o;
   o.name = r.text("name").value_or("object" + std::to_string(index + 1));
   auto source = r.text("source");
@@ -219,6 +219,7 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
   if (r.node("interest")) o.interest = r.number("interest", 1, 0, 1, true);
   o.scale = r.number("scale", o.scale, 0, INFINITY, true);
   o.smooth = r.integer("smooth", o.smooth, 0, 1000);
+  o.cull = r.boolean("cull", o.cull);
   if (const toml::table* t = r.subtable("silhouette")) {
     Reader s(r.file(), *t, "silhouette");
     s.only({"draw", "threshold", "scale", "width", "color"});
@@ -282,7 +283,7 @@ bool ObjectSpec::operator==(const ObjectSpec& o) const {
   return name == o.name && source == o.source && labels == o.labels && threshold == o.threshold &&
          role == o.role && style == o.style && style_by_role == o.style_by_role &&
          shading == o.shading && color == o.color && opacity == o.opacity &&
-         interest == o.interest && scale == o.scale && smooth == o.smooth &&
+         interest == o.interest && scale == o.scale && smooth == o.smooth && cull == o.cull &&
          silhouette == o.silhouette && halftone == o.halftone && shade == o.shade &&
          noise == o.noise;
 }
@@ -541,6 +542,7 @@ std::string save_scene(const Scene& scene) {
     if (o.interest) t.insert("interest", *o.interest);
     t.insert("scale", o.scale);
     t.insert("smooth", o.smooth);
+    t.insert("cull", o.cull);
     t.insert("silhouette", toml::table{{"draw", o.silhouette.draw},
                                        {"threshold", o.silhouette.threshold},
                                        {"scale", o.silhouette.scale},
@@ -574,6 +576,7 @@ std::string save_scene(const Scene& scene) {
 DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& light) {
   DiskParams p;
   p.silhouettes = o.silhouette.draw;
+  p.cull_back_faces = o.cull;
   p.silhouette_threshold = o.silhouette.threshold;
   p.scale_all = o.scale;
   p.scale_silhouette = o.silhouette.scale;

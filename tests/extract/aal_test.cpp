@@ -4,6 +4,7 @@
 #include "fabrica/extract/selection.h"
 #include "fabrica/extract/surface.h"
 #include "fabrica/extract/volume.h"
+#include "fabrica/illustrate/disks.h"
 #include "fabrica/illustrate/errors.h"
 
 namespace fabrica::test {
@@ -45,6 +46,52 @@ TEST_F(Aal, ALabelByNameGivesTheSamePointsAsItsNumber) {
   ASSERT_GT(by_name.size(), 1000u);
   EXPECT_EQ(by_name.positions, by_number.positions);
   EXPECT_EQ(by_name.normals, by_number.normals);
+}
+
+// A shell is closed (PointSet::closed): a point facing away from the eye by more than
+// kHiddenFacing lies behind the surface in front of it, so classify() may cull it. Checked on
+// real structures from the six views: each culled point's depth against the nearest kept
+// disk at its pixel.
+TEST_F(Aal, ShellPointsFacingAwayLieBehindTheSurfaceInFrontOfThem) {
+  for (const char* label : {"Hippocampus_L", "Caudate_R", "Cerebelum_Crus1_L"}) {
+    const PointSet s = select({label});
+    ASSERT_TRUE(s.closed);
+    for (AnatomicalView view :
+         {AnatomicalView::anterior, AnatomicalView::posterior, AnatomicalView::left,
+          AnatomicalView::right, AnatomicalView::superior, AnatomicalView::inferior}) {
+      const Viewport vp{600, 600};
+      const Camera c = frame(view, s.bounds(), vp.aspect());
+      DiskParams p;
+      p.cull_back_faces = true;
+      const ViewDisks v = classify(s, c, vp, p);
+      std::vector<const Disk*> kept;
+      for (const auto* set : {&v.occluders, &v.silhouettes})
+        for (const Disk& d : *set) kept.push_back(&d);
+      const DiskRaster r = rasterise(kept, c, vp);
+      std::size_t culled = 0, in_front = 0, uncovered = 0;
+      for (std::size_t k = 0; k < s.size(); ++k) {
+        const glm::dvec3 x(s.positions[k]);
+        if (glm::dot(glm::dvec3(s.normals[k]), c.view_direction(x)) <= kHiddenFacing) continue;
+        ++culled;
+        double px = 0, py = 0, depth = 0;
+        ASSERT_TRUE(project(c, vp, x, px, py, depth));
+        const int i = int(px), j = int(py);
+        ASSERT_TRUE(i >= 0 && j >= 0 && i < vp.width && j < vp.height);
+        // Behind the nearest kept disk there, by more than a voxel's half diagonal less.
+        const float nearest = r.depth[std::size_t(j) * vp.width + i];
+        uncovered += std::isinf(nearest);
+        in_front += depth < nearest - 0.5 * s.spacing;
+      }
+      EXPECT_EQ(culled, v.culled);
+      EXPECT_GT(culled, s.size() / 5) << label << " " << to_string(view);
+      // A few lie at the outline of thin parts, past every kept disk (measured at most 8 of
+      // 2846, 0.3%, nearly all with no disk at their pixel): culled, the outline is that much
+      // thinner there (docs/scene-format.md says so).
+      EXPECT_LE(in_front, culled / 200)
+          << label << " " << to_string(view) << ": " << in_front << " of " << culled
+          << " culled points in front of the surface, " << uncovered << " where no disk is";
+    }
+  }
 }
 
 TEST_F(Aal, LeftStructuresLieAtNegativeXInRas) {

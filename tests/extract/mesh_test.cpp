@@ -11,6 +11,7 @@
 
 #include "../illustrate/meshes.h"
 #include "fabrica/extract/mesh.h"
+#include "fabrica/extract/subsample.h"
 #include "fabrica/illustrate/errors.h"
 #include "phantoms.h"
 
@@ -135,6 +136,17 @@ TEST(Resample, AThinPlateStillGetsExactlyItsPointsUniformly) {
 }
 
 // Few points, one triangle, a flat square: exactly what is asked, or a clear refusal.
+// A watertight, consistently wound mesh gives a closed point set (PointSet::closed, which lets
+// classify() cull hidden back faces); an open one does not, nor its subsample's without normals.
+TEST(Resample, AClosedMeshGivesAClosedPointSetAndAnOpenOneDoesNot) {
+  const PointSet sphere = resample(icosphere(2, 20), {0, 3000, 1});
+  EXPECT_TRUE(sphere.closed);
+  EXPECT_TRUE(subsample(sphere, 3).closed);
+  Mesh open = icosphere(2, 20);
+  open.triangles.resize(open.triangles.size() / 2);
+  EXPECT_FALSE(resample(open, {0, 3000, 1}).closed);
+}
+
 TEST(Resample, FewPointsOnOneTriangleAndAFlatSquare) {
   Mesh triangle;
   triangle.vertices = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}};

@@ -57,6 +57,7 @@ labels = ["Hippocampus_L", 38]
 role = "focus"
 style = "points"
 interest = 0.75
+cull = true
 """)
 put("scene", "threshold.toml", """[[object]]
 source = "/usr/share/mricron/templates/ch2bet.nii.gz"
@@ -83,6 +84,8 @@ put("ply", "ascii.ply", head.format("ascii 1.0") + props + "end_header\n" +
     "".join(" ".join(map(str, p)) + "\n" for p in pts))
 put("ply", "binary_le.ply", (head.format("binary_little_endian 1.0") + props + "end_header\n").encode() +
     b"".join(struct.pack("<6f", *p) for p in pts))
+put("ply", "closed.ply", head.format("ascii 1.0").replace("element", "comment fabrica closed surface\nelement") +
+    props + "end_header\n" + "".join(" ".join(map(str, p)) + "\n" for p in pts))
 put("ply", "binary_be_double.ply", ("ply\nformat binary_big_endian 1.0\nelement vertex 3\n"
     "property double x\nproperty double y\nproperty double z\nproperty uchar red\n"
     "element face 1\nproperty list uchar int vertex_indices\nend_header\n").encode() +

@@ -1,6 +1,7 @@
 // Point-set PLY files: any bytes either read to a point set whose every position is finite and
 // whose normals are unit length (or absent), or throw one Error naming the file; an oriented set
-// that reads writes back to bytes that read to the same set, spacing and provenance included.
+// that reads writes back to bytes that read to the same set, spacing, provenance and the
+// closed-surface mark included.
 #include <cmath>
 
 #include "fabrica/illustrate/errors.h"
@@ -37,5 +38,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FABRICA_FUZZ_CHECK(again.normals == points.normals, "normals round trip");
   FABRICA_FUZZ_CHECK(again.spacing == points.spacing, "spacing round trip");
   FABRICA_FUZZ_CHECK(again.provenance == points.provenance, "provenance round trip");
+  FABRICA_FUZZ_CHECK(again.closed == points.closed, "closed round trip");
   return 0;
 }

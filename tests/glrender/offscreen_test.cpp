@@ -171,6 +171,27 @@ TEST_F(Offscreen, TheSameDisksGiveTheSameBytes) {
   std::filesystem::remove(pb);
 }
 
+// Culled back faces (DiskParams::cull_back_faces) lie behind the sphere's front: on a convex
+// shape sampled this finely the picture is the very same, from a third fewer disks.
+TEST_F(Offscreen, CulledBackFacesLeaveAConvexShapesPictureAsItWas) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 15, 40000);
+  s.closed = true;
+  for (Projection proj : {Projection::orthographic, Projection::perspective}) {
+    Camera c = ortho_along_y();
+    c.projection = proj;
+    DiskParams p;
+    p.object_colour = {0.8f, 0.3f, 0.2f, 1};
+    const ViewDisks all = classify(s, c, {kSize, kSize}, p);
+    p.cull_back_faces = true;
+    const ViewDisks culled = classify(s, c, {kSize, kSize}, p);
+    ASSERT_GT(culled.culled, s.size() / 4);
+    ASSERT_GT(all.halftone.size(), culled.halftone.size() + s.size() / 4);
+    const Image a = renderer_->render({all}, c, {1, 1, 1, 1});
+    const Image b = renderer_->render({culled}, c, {1, 1, 1, 1});
+    EXPECT_EQ(a.rgba, b.rgba) << (proj == Projection::perspective ? "perspective" : "ortho");
+  }
+}
+
 // The renderer keeps its disk buffers from frame to frame and refills them in place: after a
 // larger scene of two objects (more draws, more disks a draw), a smaller one draws exactly as
 // on a renderer that never saw the larger, and the larger again as it did the first time.

@@ -392,6 +392,50 @@ TEST(Disks, TheRasterIsTheNearestDiskThroughEachPixelCentre) {
   }
 }
 
+// DiskParams::cull_back_faces: a closed set loses exactly its points with n . v above
+// kHiddenFacing (or T_sil where larger), seen from outside; an open set, the option off, or a
+// perspective eye inside the set's bounds lose none.
+TEST(Disks, CullingLeavesOutExactlyTheClosedSetsPointsFacingAway) {
+  PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 20000);
+  s.closed = true;
+  for (Projection proj : {Projection::orthographic, Projection::perspective})
+    for (double t_sil : {0.2, 0.5}) {
+      const Camera c = looking_along_y(proj);
+      DiskParams p;
+      p.silhouette_threshold = t_sil;
+      p.cull_back_faces = true;
+      const ViewDisks v = classify(s, c, {400, 400}, p);
+      std::size_t away = 0;
+      for (std::size_t k = 0; k < s.size(); ++k)
+        away += glm::dot(glm::dvec3(s.normals[k]), c.view_direction(glm::dvec3(s.positions[k]))) >
+                std::max(kHiddenFacing, t_sil);
+      ASSERT_GT(away, s.size() / 5);
+      EXPECT_EQ(v.culled, away);
+      EXPECT_EQ(v.occluders.size() + v.silhouettes.size() + away, s.size());
+      for (const Disk& d : v.occluders)
+        EXPECT_LE(glm::dot(glm::dvec3(d.normal), c.view_direction(glm::dvec3(d.centre))),
+                  std::max(kHiddenFacing, t_sil) + 1e-6);
+      const ViewDisks all = classify(s, c, {400, 400}, DiskParams{});
+      EXPECT_EQ(all.culled, 0u);
+      EXPECT_EQ(v.silhouettes.size(), classify(s, c, {400, 400},
+                                               [&] {
+                                                 DiskParams q;
+                                                 q.silhouette_threshold = t_sil;
+                                                 return q;
+                                               }())
+                                          .silhouettes.size());
+    }
+  DiskParams p;
+  p.cull_back_faces = true;
+  const Camera c = looking_along_y(Projection::perspective);
+  s.closed = false;
+  EXPECT_EQ(classify(s, c, {400, 400}, p).culled, 0u) << "not known to be closed";
+  s.closed = true;
+  Camera inside = c;
+  inside.eye = {0, -5, 0};
+  EXPECT_EQ(classify(s, inside, {400, 400}, p).culled, 0u) << "the eye inside";
+}
+
 TEST(Disks, SilhouettesBehindAnotherSurfaceAreHidden) {
   // A small sphere in front hides part of the rim of a larger one behind it.
   const glm::dvec3 front_centre(0, -40, 0), back_centre(12, 40, 0);

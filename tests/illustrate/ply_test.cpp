@@ -94,6 +94,30 @@ TEST(Ply, ProvenanceThatWouldReadAsTheSpacingIsRefused) {
   fs::remove(f);
 }
 
+// PointSet::closed travels as one exact comment; provenance that would read as it is refused.
+TEST(Ply, AClosedSurfaceReadsBackClosed) {
+  PointSet p = sample();
+  const fs::path f = temp("closed.ply");
+  auto again = [&](const PointSet& x) {
+    write_ply(x, f);
+    return read_ply(f);
+  };
+  EXPECT_FALSE(again(p).closed);
+  p.closed = true;
+  EXPECT_NE(ply_bytes(p).find("comment fabrica closed surface\n"), std::string::npos);
+  const PointSet q = again(p);
+  EXPECT_TRUE(q.closed);
+  EXPECT_EQ(q.provenance, p.provenance);
+  p.provenance = {"closed\tsurface"};
+  EXPECT_THROW(ply_bytes(p), Error);
+  p.provenance = {"closed surface, mostly"};  // not the whole comment: provenance
+  p.closed = false;
+  const PointSet r = again(p);
+  EXPECT_FALSE(r.closed);
+  EXPECT_EQ(r.provenance, p.provenance);
+  fs::remove(f);
+}
+
 TEST(Ply, ReadsAsciiWithExtraPropertiesAndFaces) {
   fs::path f = temp("ascii.ply");
   std::ofstream(f)

@@ -47,6 +47,25 @@ std::vector<glm::dvec2> projected_hull(const Camera& c, const Mesh& m) {
 // An 80-face icosphere from a direction where no face is seen edge-on.
 const glm::dvec3 kEye = glm::normalize(glm::dvec3(0.31, -1, 0.47)) * 300.0;
 
+// closed(): watertight and wound one way. An icosphere is; with a face removed (a hole) or
+// turned over (wound against its neighbours), or two of its faces stacked on one edge, not.
+TEST(Polygons, AClosedMeshHasEveryEdgeOnTwoFacesWoundOpposite) {
+  const Mesh sphere = test::icosphere(2, 10);
+  EXPECT_TRUE(closed(sphere));
+  Mesh holed = sphere;
+  holed.triangles.pop_back();
+  EXPECT_FALSE(closed(holed));
+  Mesh flipped = sphere;
+  std::swap(flipped.triangles[7][0], flipped.triangles[7][1]);
+  EXPECT_FALSE(closed(flipped));
+  Mesh fin = sphere;
+  const auto t = fin.triangles[3];
+  fin.vertices.push_back({50, 50, 50});
+  fin.triangles.push_back({t[1], t[0], static_cast<std::uint32_t>(fin.vertices.size() - 1)});
+  EXPECT_FALSE(closed(fin)) << "an edge on three faces";
+  EXPECT_FALSE(closed(Mesh{}));
+}
+
 TEST(Polygons, AConvexShapesSilhouetteEdgesAreItsProjectedHullsOutline) {
   const Mesh m = test::icosphere(1, 20);
   ASSERT_EQ(m.triangles.size(), 80u);

@@ -54,6 +54,7 @@ labels = ["Hippocampus_L", 38]
 role = "focus"
 shading = "halftone"
 color = "#c8321e"
+cull = true
 silhouette = { threshold = 0.15, scale = 1.5, color = "#101010" }
 halftone = { intensity = 0.8, area = 1.1, exponent = 2 }
 
@@ -81,6 +82,8 @@ TEST_F(SceneTest, ReadsEveryKeyWithPathsRelativeToTheSceneFile) {
   EXPECT_DOUBLE_EQ(h.silhouette.threshold, 0.15);
   EXPECT_EQ(format_color(h.silhouette.color), "#101010");
   EXPECT_DOUBLE_EQ(h.halftone.exponent, 2);
+  EXPECT_TRUE(h.cull);
+  EXPECT_TRUE(disk_params(h, std::nullopt).cull_back_faces);
   const ObjectSpec& b = s.objects[1];
   EXPECT_EQ(b.name, "object2");
   ASSERT_TRUE(b.threshold);
@@ -88,6 +91,7 @@ TEST_F(SceneTest, ReadsEveryKeyWithPathsRelativeToTheSceneFile) {
   EXPECT_EQ(b.style, "polygons");
   EXPECT_DOUBLE_EQ(b.opacity, 0.25);
   EXPECT_EQ(b.shading, "halftone");  // the default
+  EXPECT_FALSE(b.cull);
 }
 
 TEST_F(SceneTest, SavedScenesLoadToTheSameScene) {

@@ -49,6 +49,12 @@ struct DiskParams {
   // Points: also mark which silhouette disks are visible (ViewDisks::silhouette_visible), which
   // the exporters need for translucent objects; glrender's depth test does it per pixel.
   bool silhouette_visibility = true;
+  // Points of a closed set (PointSet::closed) that face away from the eye by more than
+  // kHiddenFacing (n . v above it) lie behind the surface in front of them: with this on, they
+  // are left out (no occluder or halftone disk), unless the eye is inside the set's bounds. Not
+  // the paper's method, whose occluders are all the other points: at the outline a tangent disk
+  // behind the rim can reach in front of it, and culled it no longer covers what is there.
+  bool cull_back_faces = false;
   double silhouette_threshold = 0.2;  // T_sil >= 0: silhouette where |n . v| <= T_sil
   double scale_all = 1.0;             // S_all > 0: occluder radius = S_all * spacing
   double scale_silhouette = 1.0;      // S_sil > 0: silhouette radius = S_sil * S_all * spacing
@@ -83,6 +89,11 @@ struct DiskParams {
   // Unit vector toward the light; default_light(camera) when absent.
   std::optional<glm::dvec3> light;
 };
+
+// n . v beyond which a point of a closed set faces so far away that it is hidden (about 17
+// degrees past edge-on): the margin keeps points whose estimated normal is off by less than
+// that, near the outline.
+inline constexpr double kHiddenFacing = 0.3;
 
 // The image the view is drawn into, in pixels.
 struct Viewport {
@@ -145,6 +156,8 @@ struct ViewDisks {
   std::vector<std::uint8_t> silhouette_visible;
   // DiskParams::silhouette_width: the least on-screen width of a silhouette disk, in pixels.
   float silhouette_width = 2.0f;
+  // Points left out as hidden back faces (DiskParams::cull_back_faces).
+  std::size_t culled = 0;
   std::size_t visible_silhouettes() const;
 };
 

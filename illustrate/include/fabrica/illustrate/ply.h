@@ -3,7 +3,8 @@
 // extraction and illustration, readable by CGAL, MeshLab, CloudCompare and Blender.
 //
 // Written: binary_little_endian 1.0, one `vertex` element with float32 x y z nx ny nz;
-// the spacing as "comment fabrica spacing <mm>", provenance as "comment fabrica <line>".
+// the spacing as "comment fabrica spacing <mm>", provenance as "comment fabrica <line>", and
+// PointSet::closed as "comment fabrica closed surface".
 // A comment's text is read and written with control characters as spaces and runs of spaces
 // as one, so a set read and written again reads back the same.
 // Read: ascii or binary (either endianness) PLY whose vertex element has x, y, z and

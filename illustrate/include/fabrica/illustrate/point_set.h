@@ -25,6 +25,10 @@ class PointSet {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;
   float spacing = 0.0f;
+  // The points sample closed, consistently oriented surfaces (a volume's shell, a watertight
+  // mesh): a point whose normal faces away from an eye outside them is hidden by the surface in
+  // front of it, so classify() may leave it out. False where that is not known (point clouds).
+  bool closed = false;
   // Free-text lines saying where the points came from (source file, selection, options).
   std::vector<std::string> provenance;
 
@@ -38,7 +42,8 @@ class PointSet {
   std::size_t size() const { return positions.size(); }
   bool empty() const { return positions.empty(); }
   Bounds bounds() const;
-  // Appends every point of `other` (spacing becomes the larger of the two).
+  // Appends every point of `other` (spacing becomes the larger of the two; closed when both
+  // are, or when this set was empty).
   void append(const PointSet& other);
 };
 std::ostream& operator<<(std::ostream& os, const PointSet& p);

@@ -70,6 +70,11 @@ struct EdgeTable {
 };
 EdgeTable edge_table(const Mesh& mesh);
 
+// Whether the mesh is watertight and consistently wound: every edge on exactly two triangles,
+// which run along it in opposite directions. Its outside is then one side of it everywhere.
+bool closed(const Mesh& mesh, const EdgeTable& table);
+bool closed(const Mesh& mesh);
+
 // The silhouette edges of a mesh for a view, as vertex index pairs in ascending order, and the
 // (up to two) faces on each (-1 for none): edges between a front- and a back-facing triangle,
 // and boundary edges (on one triangle), whichever way it faces.

@@ -102,6 +102,9 @@ struct ObjectSpec {
   // Steps of Laplace smoothing (smooth_mesh()) on a volume's isosurface drawn as polygons, so
   // the voxels' terraces fade; 0 .. 1000.
   int smooth = 10;
+  // Points: leave out those facing away from the eye on a closed surface (DiskParams::
+  // cull_back_faces).
+  bool cull = false;
   SilhouetteSpec silhouette;
   HalftoneSpec halftone;
   ShadeSpec shade;
