@@ -92,8 +92,8 @@ uniform mat4 proj;
 uniform vec2 viewport;
 uniform float width;
 uniform int perspective;
-noperspective sample out vec2 local;  // pixels along the ellipse's axes
-noperspective sample out vec3 ray;
+noperspective out vec2 local;  // pixels along the ellipse's axes
+noperspective out vec3 ray;
 flat out vec2 axes;  // the ellipse's semi-axes in pixels
 flat out vec2 centre_px;  // the ellipse's centre in pixels
 flat out vec2 axis1;      // its major axis on screen (unit)
@@ -147,8 +147,8 @@ void main() {
 }
 )";
 
-constexpr const char* kSilhouetteFragment = R"(noperspective sample in vec2 local;
-noperspective sample in vec3 ray;
+constexpr const char* kSilhouetteFragment = R"(noperspective in vec2 local;
+noperspective in vec3 ray;
 flat in vec2 axes;
 flat in vec2 centre_px;
 flat in vec2 axis1;
@@ -162,6 +162,7 @@ flat in uint pass_index;
 uniform mat4 proj;
 uniform vec2 viewport;
 uniform int perspective;
+uniform vec2 sample_offsets[4];  // the framebuffer's sample positions, from the pixel's centre
 // Distance from p (first quadrant) to the ellipse of semi-axes a >= b, zero inside, and the
 // ellipse's point nearest p: a few steps of the curvature-based iteration, and a segment where
 // the ellipse is too thin to iterate on.
@@ -201,9 +202,25 @@ bool on_plane(vec2 px, vec3 c, vec3 n, out vec3 q) {
 }
 
 void main() {
-  // A pen of the line's width traced round the disk's exact footprint.
+  // A pen of the line's width traced round the disk's exact footprint. Shaded once a pixel
+  // (four times the speed on llvmpipe), which covers the samples within the pen: the signed
+  // distance at each is the centre's plus the step along its gradient. Outside the ellipse
+  // that is the exact distance's; inside, the implicit function's first-order distance.
   vec2 nearest;
-  if (ellipse_distance(abs(local), axes.x, axes.y, nearest) > half_width) discard;
+  float dist = ellipse_distance(abs(local), axes.x, axes.y, nearest);
+  if (dist > half_width + 0.75) discard;
+  vec2 g = local / (axes * axes);  // half the gradient of (x/a)^2 + (y/b)^2 - 1
+  float lq = length(g);
+  vec2 gradient = dist > 0.0 ? sign(local) * (abs(local) - nearest) / dist
+                  : lq > 1e-6 ? g / lq : vec2(0.0);
+  float base = dist > 0.0 ? dist : lq > 1e-6 ? 0.5 * (dot(local, g) - 1.0) / lq : -1e6;
+  int mask = 0;
+  for (int s = 0; s < 4; ++s) {
+    vec2 step = vec2(dot(sample_offsets[s], axis1), dot(sample_offsets[s], vec2(-axis1.y, axis1.x)));
+    if (base + dot(gradient, step) <= half_width) mask |= 1 << s;
+  }
+  if (mask == 0) discard;
+  gl_SampleMask[0] = mask;
   vec3 o = perspective != 0 ? vec3(0.0) : ray;
   vec3 d = perspective != 0 ? ray : vec3(0.0, 0.0, -1.0);
   float den = dot(n_eye, d);
@@ -460,6 +477,18 @@ Drawer::Drawer(int width, int height, bool layers)
     edge_uniform.push_back(glGetUniformLocation(edges, name));
   for (const char* name : {"view", "proj", "viewport", "width", "perspective"})
     silhouette_uniform.push_back(glGetUniformLocation(silhouette, name));
+  {
+    // The 4x framebuffer's sample positions, for the silhouette program's coverage.
+    glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+    GLfloat offsets[8];
+    for (GLuint k = 0; k < 4; ++k) {
+      glGetMultisamplefv(GL_SAMPLE_POSITION, k, offsets + 2 * k);
+      offsets[2 * k] -= 0.5f;
+      offsets[2 * k + 1] -= 0.5f;
+    }
+    glUseProgram(silhouette);
+    glUniform2fv(glGetUniformLocation(silhouette, "sample_offsets"), 4, offsets);
+  }
 
   // One instance per disk: centre, normal, radius, colour, object, pass, from whichever buffer
   // is bound to binding 0 (one per draw of a frame, see draw()).
@@ -707,6 +736,12 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     glDepthFunc(depth_func);
     const bool outline = &disks == &current->silhouettes;
     glUseProgram(outline ? silhouette : program);
+    // Occluder and halftone disks shade each sample (their round edge is cut in the shader);
+    // silhouettes once a pixel, which finds the samples its pen covers.
+    if (outline)
+      glDisable(GL_SAMPLE_SHADING);
+    else
+      glEnable(GL_SAMPLE_SHADING);
     // Each draw of the frame its own buffer, kept from frame to frame and refilled in place
     // when the disks fit: allocating 50 bytes a disk anew every frame costs more than the copy.
     if (draws == disk_buffers.size()) {
