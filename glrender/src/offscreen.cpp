@@ -85,8 +85,14 @@ void main() {
 
 // Silhouette disks: the disk's projected ellipse widened by `width` pixels, so that a disk seen
 // edge-on still draws a line. The quad is laid out in screen space along the widened ellipse's
-// axes; each sample's depth is that of the disk plane where its ray meets the disk, and, in the
-// widening outside the disk itself, that of the disk's point nearest the eye.
+// axes, shaded once a pixel: its covered samples take the depth found for the pixel's centre.
+// On the disk, that of the disk plane where the centre's ray meets it; in the widening outside
+// the disk, that of the rim point the pen is on, or of the disk's point nearest the eye where
+// the ellipse is thinner than the pen (as it is for a silhouette nearly edge-on, so the
+// samples' depths would be the same there). Where a pen passes behind the edge of a nearer
+// surface, a covered sample can take a depth up to half a pixel's slope off its own: the
+// farthest of the samples' instead hid too much of the pens' own rims (sphere ink IoU against
+// Cycles 0.951 -> 0.944).
 constexpr const char* kSilhouetteVertex = R"(uniform mat4 view;
 uniform mat4 proj;
 uniform vec2 viewport;
@@ -162,7 +168,8 @@ flat in uint pass_index;
 uniform mat4 proj;
 uniform vec2 viewport;
 uniform int perspective;
-uniform vec2 sample_offsets[4];  // the framebuffer's sample positions, from the pixel's centre
+uniform int samples;  // the framebuffer's, at most 16
+uniform vec2 sample_offsets[16];  // their positions, from the pixel's centre
 // Distance from p (first quadrant) to the ellipse of semi-axes a >= b, zero inside, and the
 // ellipse's point nearest p: a few steps of the curvature-based iteration, and a segment where
 // the ellipse is too thin to iterate on.
@@ -209,13 +216,13 @@ void main() {
   vec2 nearest;
   float dist = ellipse_distance(abs(local), axes.x, axes.y, nearest);
   if (dist > half_width + 0.75) discard;
-  vec2 g = local / (axes * axes);  // half the gradient of (x/a)^2 + (y/b)^2 - 1
+  vec2 g = local / max(axes * axes, vec2(1e-12));  // half the gradient of (x/a)^2 + (y/b)^2 - 1
   float lq = length(g);
   vec2 gradient = dist > 0.0 ? sign(local) * (abs(local) - nearest) / dist
                   : lq > 1e-6 ? g / lq : vec2(0.0);
   float base = dist > 0.0 ? dist : lq > 1e-6 ? 0.5 * (dot(local, g) - 1.0) / lq : -1e6;
   int mask = 0;
-  for (int s = 0; s < 4; ++s) {
+  for (int s = 0; s < samples; ++s) {
     vec2 step = vec2(dot(sample_offsets[s], axis1), dot(sample_offsets[s], vec2(-axis1.y, axis1.x)));
     if (base + dot(gradient, step) <= half_width) mask |= 1 << s;
   }
@@ -478,16 +485,23 @@ Drawer::Drawer(int width, int height, bool layers)
   for (const char* name : {"view", "proj", "viewport", "width", "perspective"})
     silhouette_uniform.push_back(glGetUniformLocation(silhouette, name));
   {
-    // The 4x framebuffer's sample positions, for the silhouette program's coverage.
+    // The multisampled framebuffer's samples (4 asked for; an implementation may give more),
+    // for the silhouette program's coverage.
     glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
-    GLfloat offsets[8];
-    for (GLuint k = 0; k < 4; ++k) {
-      glGetMultisamplefv(GL_SAMPLE_POSITION, k, offsets + 2 * k);
+    GLint samples = 0;
+    glGetIntegerv(GL_SAMPLES, &samples);
+    if (samples < 1 || samples > 16)
+      throw Error(FileLoc("glrender"), "the multisampled framebuffer has " +
+                                           std::to_string(samples) + " samples (1 to 16 drawn)");
+    GLfloat offsets[32] = {};
+    for (GLint k = 0; k < samples; ++k) {
+      glGetMultisamplefv(GL_SAMPLE_POSITION, static_cast<GLuint>(k), offsets + 2 * k);
       offsets[2 * k] -= 0.5f;
       offsets[2 * k + 1] -= 0.5f;
     }
     glUseProgram(silhouette);
-    glUniform2fv(glGetUniformLocation(silhouette, "sample_offsets"), 4, offsets);
+    glUniform1i(glGetUniformLocation(silhouette, "samples"), samples);
+    glUniform2fv(glGetUniformLocation(silhouette, "sample_offsets"), samples, offsets);
   }
 
   // One instance per disk: centre, normal, radius, colour, object, pass, from whichever buffer
@@ -743,7 +757,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     else
       glEnable(GL_SAMPLE_SHADING);
     // Each draw of the frame its own buffer, kept from frame to frame and refilled in place
-    // when the disks fit: allocating 50 bytes a disk anew every frame costs more than the copy.
+    // when the disks fit: fresh pages for every frame's disks cost more than copying them.
     if (draws == disk_buffers.size()) {
       disk_buffers.push_back({});
       glGenBuffers(1, &disk_buffers.back().name);

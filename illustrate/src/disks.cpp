@@ -214,8 +214,9 @@ void scan_disk(const Disk& d, const Projector& pj, Hit&& hit) {
     }
   }
   if (!(x1 >= 0 && y1 >= 0 && x0 < w && y0 < h)) return;  // off the viewport (or NaN)
-  const int i0 = std::max(0, int(std::floor(x0))), i1 = std::min(w - 1, int(std::ceil(x1)));
-  const int j0 = std::max(0, int(std::floor(y0))), j1 = std::min(h - 1, int(std::ceil(y1)));
+  // Clamped before the casts: a corner just in front of a perspective eye lands far off.
+  const int i0 = int(std::max(0.0, std::floor(x0))), i1 = int(std::min(w - 1.0, std::ceil(x1)));
+  const int j0 = int(std::max(0.0, std::floor(y0))), j1 = int(std::min(h - 1.0, std::ceil(y1)));
   // Pixel (i, j)'s centre as screen coordinates X = kx i + bx, Y = ky j + by (millimetres on
   // the image plane at unit distance in perspective, on the film in orthographic).
   const double aspect = pj.vp.aspect();
@@ -350,14 +351,26 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
   const std::size_t n = points.size(), pieces = (n + kPiece - 1) / kPiece;
   std::vector<std::uint8_t> set(n);
   std::vector<double> noise(noisy ? n : 0);
+  std::vector<double> scale(p.halftone ? n : 0);  // each point's halftone scale, from pass one
   std::vector<std::array<std::size_t, 3>> count(pieces + 1, {0, 0, 0});
   auto view = [&](const glm::dvec3& x) { return ortho ? forward : camera.view_direction(x); };
-  // An orthographic eye is at infinity; a perspective one must be outside the surfaces.
+  // The rays must start outside the surfaces: a perspective eye outside their bounds; an
+  // orthographic one's plane (where the rays start, and glrender's near plane) in front of
+  // all of them, or a cut-open object would show its inside, which is its back faces.
   bool cull = p.cull_back_faces && points.closed;
-  if (cull && !ortho) {
+  if (cull) {
     const Bounds b = points.bounds();
-    const glm::vec3 e(camera.eye);
-    cull = glm::any(glm::lessThan(e, b.lo)) || glm::any(glm::greaterThan(e, b.hi));
+    const glm::dvec3 e(camera.eye);
+    if (ortho) {
+      for (int k = 0; k < 8 && cull; ++k) {
+        const glm::dvec3 corner(k & 1 ? b.hi.x : b.lo.x, k & 2 ? b.hi.y : b.lo.y,
+                                k & 4 ? b.hi.z : b.lo.z);
+        cull = glm::dot(corner - e, forward) > 0;
+      }
+    } else {
+      cull = glm::any(glm::lessThan(e, glm::dvec3(b.lo))) ||
+             glm::any(glm::greaterThan(e, glm::dvec3(b.hi)));
+    }
   }
   const double hidden = std::max(kHiddenFacing, p.silhouette_threshold);
   auto halftone_of = [&](double diffuse, double noise_factor) {
@@ -376,7 +389,10 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
       } else {
         const double f = noisy ? 1 + p.noise_amount * (2 * turbulence(x, p) - 1) : 1;
         if (noisy) noise[q] = f;
-        if (halftone_of(glm::dot(nrm, light), f) > 0) s = kOccluderHalftone;
+        if (p.halftone) {
+          scale[q] = halftone_of(glm::dot(nrm, light), f);
+          if (scale[q] > 0) s = kOccluderHalftone;
+        }
       }
       set[q] = s;
       if (s == kHidden) continue;
@@ -416,7 +432,7 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
         // Off the occluder's plane, as the silhouettes are: coplanar disks would z-fight.
         *ht++ = {glm::vec3(x + nrm * (p.silhouette_shift * h)),
                  glm::vec3(nrm),
-                 static_cast<float>(halftone_of(diffuse, f) * h),
+                 static_cast<float>(scale[q] * h),
                  p.halftone_colour,
                  Pass::halftone,
                  object};
@@ -437,8 +453,8 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
   for (std::size_t k = 0; k < out.silhouettes.size(); ++k) {
     double px = 0, py = 0, d = 0;
     if (!pj.project(glm::dvec3(out.silhouettes[k].centre), px, py, d)) continue;
-    const int i = int(std::floor(px)), j = int(std::floor(py));
-    if (i < 0 || j < 0 || i >= raster.width || j >= raster.height) continue;
+    if (!(px >= 0 && py >= 0 && px < raster.width && py < raster.height)) continue;
+    const int i = int(px), j = int(py);
     out.silhouette_visible[k] =
         d <= depth[static_cast<std::size_t>(j) * raster.width + i] + tolerance;
   }

@@ -33,6 +33,7 @@ Bounds PointSet::bounds() const {
 }
 
 void PointSet::append(const PointSet& other) {
+  if (other.empty()) return;
   closed = empty() ? other.closed : closed && other.closed;
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());
   normals.insert(normals.end(), other.normals.begin(), other.normals.end());
@@ -40,8 +41,8 @@ void PointSet::append(const PointSet& other) {
 }
 
 std::ostream& operator<<(std::ostream& os, const PointSet& p) {
-  return os << "PointSet{" << p.size() << " points, spacing " << p.spacing << " mm, bounds "
-            << p.bounds() << "}";
+  return os << "PointSet{" << p.size() << " points, spacing " << p.spacing << " mm, "
+            << (p.closed ? "closed, " : "") << "bounds " << p.bounds() << "}";
 }
 
 }  // namespace fabrica

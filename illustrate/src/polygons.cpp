@@ -209,12 +209,32 @@ bool closed(const Mesh& mesh, const EdgeTable& table) {
       if (v[e] == a) return v[(e + 1) % 3] == b;
     return false;
   };
+  // The pieces: faces joined across their edges (union-find).
+  std::vector<std::uint32_t> root(mesh.triangles.size());
+  for (std::uint32_t t = 0; t < root.size(); ++t) root[t] = t;
+  auto find = [&](std::uint32_t t) {
+    while (root[t] != t) t = root[t] = root[root[t]];
+    return t;
+  };
   for (std::size_t i = 0; i < table.ends.size(); ++i) {
     if (table.first[i + 1] - table.first[i] != 2) return false;
     const auto [a, b] = table.ends[i];
-    if (runs(table.faces[table.first[i]], a, b) == runs(table.faces[table.first[i] + 1], a, b))
-      return false;
+    const std::int32_t f = table.faces[table.first[i]], g = table.faces[table.first[i] + 1];
+    if (runs(f, a, b) == runs(g, a, b)) return false;
+    root[find(static_cast<std::uint32_t>(f))] = find(static_cast<std::uint32_t>(g));
   }
+  std::vector<double> volume(mesh.triangles.size(), 0.0);
+  double total = 0;
+  for (std::uint32_t t = 0; t < root.size(); ++t) {
+    const auto& v = mesh.triangles[t];
+    const double six_v =
+        glm::dot(glm::dvec3(mesh.vertices[v[0]]),
+                 glm::cross(glm::dvec3(mesh.vertices[v[1]]), glm::dvec3(mesh.vertices[v[2]])));
+    volume[find(t)] += six_v;
+    total += six_v;
+  }
+  for (std::uint32_t t = 0; t < root.size(); ++t)
+    if (root[t] == t && volume[t] * total <= 0) return false;
   return true;
 }
 

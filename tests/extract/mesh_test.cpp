@@ -135,18 +135,22 @@ TEST(Resample, AThinPlateStillGetsExactlyItsPointsUniformly) {
   EXPECT_LE(largest_gap(plate, p, 2000), 2 * p.spacing);
 }
 
-// Few points, one triangle, a flat square: exactly what is asked, or a clear refusal.
 // A watertight, consistently wound mesh gives a closed point set (PointSet::closed, which lets
-// classify() cull hidden back faces); an open one does not, nor its subsample's without normals.
+// classify() cull hidden back faces), and so does its subsample; an open mesh does not, nor a
+// subsample of points without normals.
 TEST(Resample, AClosedMeshGivesAClosedPointSetAndAnOpenOneDoesNot) {
   const PointSet sphere = resample(icosphere(2, 20), {0, 3000, 1});
   EXPECT_TRUE(sphere.closed);
   EXPECT_TRUE(subsample(sphere, 3).closed);
+  PointSet bare = sphere.clone();
+  bare.normals.clear();
+  EXPECT_FALSE(subsample(bare, 3).closed);
   Mesh open = icosphere(2, 20);
   open.triangles.resize(open.triangles.size() / 2);
   EXPECT_FALSE(resample(open, {0, 3000, 1}).closed);
 }
 
+// Few points, one triangle, a flat square: exactly what is asked, or a clear refusal.
 TEST(Resample, FewPointsOnOneTriangleAndAFlatSquare) {
   Mesh triangle;
   triangle.vertices = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}};

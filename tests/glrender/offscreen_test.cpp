@@ -193,8 +193,9 @@ TEST_F(Offscreen, CulledBackFacesLeaveAConvexShapesPictureAsItWas) {
 }
 
 // The renderer keeps its disk buffers from frame to frame and refills them in place: after a
-// larger scene of two objects (more draws, more disks a draw), a smaller one draws exactly as
-// on a renderer that never saw the larger, and the larger again as it did the first time.
+// larger scene of two objects (more draws, more disks a draw), other disks that fit its
+// buffers (refilled in place) and a much smaller scene (buffers made anew) draw exactly as on a
+// renderer that never saw the larger, and the larger again as it did the first time.
 TEST_F(Offscreen, BuffersKeptFromFrameToFrameLeaveNothingBehind) {
   Camera c = ortho_along_y();
   DiskParams p;
@@ -202,13 +203,18 @@ TEST_F(Offscreen, BuffersKeptFromFrameToFrameLeaveNothingBehind) {
   const std::vector<ViewDisks> large = {
       classify(test::fibonacci_sphere({-8, 0, 0}, 10, 30000), c, {kSize, kSize}, p, 0),
       classify(test::fibonacci_sphere({9, 0, 4}, 7, 20000), c, {kSize, kSize}, p, 1)};
+  const std::vector<ViewDisks> fits = {
+      classify(test::fibonacci_sphere({2, 0, 1}, 11, 20000), c, {kSize, kSize}, p)};
   const std::vector<ViewDisks> small = {
       classify(test::fibonacci_sphere({3, 0, -2}, 12, 4000), c, {kSize, kSize}, p)};
   const Image first = renderer_->render(large, c, {1, 1, 1, 1});
+  const Image refilled = renderer_->render(fits, c, {1, 1, 1, 1});
   const Image after = renderer_->render(small, c, {1, 1, 1, 1});
   const Image again = renderer_->render(large, c, {1, 1, 1, 1});
   OffscreenRenderer fresh(kSize, kSize);
-  const Image alone = fresh.render(small, c, {1, 1, 1, 1});
+  EXPECT_EQ(refilled.rgba, fresh.render(fits, c, {1, 1, 1, 1}).rgba);
+  OffscreenRenderer fresh2(kSize, kSize);
+  const Image alone = fresh2.render(small, c, {1, 1, 1, 1});
   EXPECT_EQ(after.rgba, alone.rgba);
   EXPECT_EQ(again.rgba, first.rgba);
   EXPECT_NE(first.rgba, alone.rgba);

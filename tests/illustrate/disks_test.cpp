@@ -434,6 +434,11 @@ TEST(Disks, CullingLeavesOutExactlyTheClosedSetsPointsFacingAway) {
   Camera inside = c;
   inside.eye = {0, -5, 0};
   EXPECT_EQ(classify(s, inside, {400, 400}, p).culled, 0u) << "the eye inside";
+  Camera cut = looking_along_y(Projection::orthographic);
+  EXPECT_GT(classify(s, cut, {400, 400}, p).culled, 0u);
+  cut.eye = {0, -10, 0};  // the rays start in the sphere: it is drawn cut open
+  cut.target = {0, 30, 0};
+  EXPECT_EQ(classify(s, cut, {400, 400}, p).culled, 0u) << "an orthographic eye plane inside";
 }
 
 TEST(Disks, SilhouettesBehindAnotherSurfaceAreHidden) {

@@ -63,6 +63,16 @@ TEST(Polygons, AClosedMeshHasEveryEdgeOnTwoFacesWoundOpposite) {
   fin.vertices.push_back({50, 50, 50});
   fin.triangles.push_back({t[1], t[0], static_cast<std::uint32_t>(fin.vertices.size() - 1)});
   EXPECT_FALSE(closed(fin)) << "an edge on three faces";
+  // Two spheres, each wound one way, the second inward: one flip cannot turn both outward.
+  Mesh two = sphere;
+  const Mesh other = test::icosphere(2, 5, {40, 0, 0});
+  const auto base = static_cast<std::uint32_t>(two.vertices.size());
+  two.vertices.insert(two.vertices.end(), other.vertices.begin(), other.vertices.end());
+  for (auto t : other.triangles) two.triangles.push_back({t[0] + base, t[2] + base, t[1] + base});
+  EXPECT_FALSE(closed(two));
+  for (std::size_t k = sphere.triangles.size(); k < two.triangles.size(); ++k)
+    std::swap(two.triangles[k][1], two.triangles[k][2]);
+  EXPECT_TRUE(closed(two)) << "both outward";
   EXPECT_FALSE(closed(Mesh{}));
 }
 

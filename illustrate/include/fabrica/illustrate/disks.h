@@ -50,8 +50,9 @@ struct DiskParams {
   // the exporters need for translucent objects; glrender's depth test does it per pixel.
   bool silhouette_visibility = true;
   // Points of a closed set (PointSet::closed) that face away from the eye by more than
-  // kHiddenFacing (n . v above it) lie behind the surface in front of them: with this on, they
-  // are left out (no occluder or halftone disk), unless the eye is inside the set's bounds. Not
+  // max(kHiddenFacing, T_sil) (n . v above it) lie behind the surface in front of them: with
+  // this on, they are left out (no occluder or halftone disk), unless the rays start inside
+  // the set's bounds (a perspective eye in them, an orthographic eye's plane through them). Not
   // the paper's method, whose occluders are all the other points: at the outline a tangent disk
   // behind the rim can reach in front of it, and culled it no longer covers what is there.
   bool cull_back_faces = false;

@@ -19,7 +19,7 @@ inline int worker_count(int requested, std::size_t items) {
 }
 
 // Runs fn(w) for w in [0, workers), w = 0 on the calling thread. Every thread is joined
-// whatever happens; the first exception thrown by any of them is rethrown here.
+// whatever happens; then the exception of the lowest-numbered worker that threw is rethrown.
 template <class Fn>
 void parallel(int workers, Fn&& fn) {
   std::vector<std::exception_ptr> errors(workers);

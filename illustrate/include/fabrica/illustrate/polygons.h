@@ -71,7 +71,9 @@ struct EdgeTable {
 EdgeTable edge_table(const Mesh& mesh);
 
 // Whether the mesh is watertight and consistently wound: every edge on exactly two triangles,
-// which run along it in opposite directions. Its outside is then one side of it everywhere.
+// which run along it in opposite directions, and every connected piece enclosing a volume of
+// the sign of the whole's (so that one flip, by the whole's sign, turns every piece outward).
+// Its outside is then one side of it everywhere.
 bool closed(const Mesh& mesh, const EdgeTable& table);
 bool closed(const Mesh& mesh);
 
