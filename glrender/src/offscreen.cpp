@@ -55,7 +55,7 @@ flat out uint pass_index;
 void main() {
   // A triangle in the disk's own plane, the one circumscribed about it: the rasteriser gives
   // every sample the plane's exact depth. One triangle, not a quad of two: at a disk's few
-  // pixels llvmpipe's cost goes by the triangle (1.5x faster at 1M disks).
+  // pixels llvmpipe's cost goes by the triangle (occluder pass at 1M disks 1025 -> 575 ms).
   const vec2 kCorners[3] = vec2[3](vec2(0.0, 2.0), vec2(-1.7320508, -1.0), vec2(1.7320508, -1.0));
   vec2 c = kCorners[gl_VertexID];
   vec3 n = normalize(normal);
@@ -210,8 +210,8 @@ bool on_plane(vec2 px, vec3 c, vec3 n, out vec3 q) {
 
 void main() {
   // A pen of the line's width traced round the disk's exact footprint. Shaded once a pixel
-  // (four times the speed on llvmpipe), which covers the samples within the pen: the signed
-  // distance at each is the centre's plus the step along its gradient. Outside the ellipse
+  // (the 1M-point frame 1.86 -> 1.24 s on llvmpipe), which covers the samples within the pen:
+  // the signed distance at each is the centre's plus the step along its gradient. Outside the ellipse
   // that is the exact distance's; inside, the implicit function's first-order distance.
   vec2 nearest;
   float dist = ellipse_distance(abs(local), axes.x, axes.y, nearest);

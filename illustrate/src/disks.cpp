@@ -130,7 +130,8 @@ double halftone_scale(double diffuse, const DiskParams& p) {
   // occluders at I_shd <= 1, whatever A_shd and n.
   if (!(x > 0)) return 0.0;
   const double y = x / (1.0 + p.halftone_area);
-  // n = 1 (the default) without pow(), which gives y itself there, at a tenth of the time.
+  // n = 1 (the default) without pow(), which gives y itself there (pow() had been a third of
+  // classify()'s time).
   return p.halftone_intensity * (p.halftone_exponent == 1 ? y : std::pow(y, p.halftone_exponent));
 }
 
