@@ -25,10 +25,6 @@ namespace fabrica::vector {
 namespace fs = std::filesystem;
 namespace {
 
-// The culling raster's largest side, classify()'s: hidden is decided per disk, and a finer
-// raster only costs time at print sizes (4096 took 1.8 s for scenes/brain.toml on A4).
-constexpr int kCullRaster = kVisibilityRaster;
-
 // A disk as it is drawn: the ellipse centre and the images of its two radii, in pixels.
 struct Ellipse {
   const Disk* disk = nullptr;
@@ -361,7 +357,9 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   if (!(o.dpi > 0)) throw Error(FileLoc(path), "dpi must be positive");
   AtomicFile out(path);
   const Viewport view{o.width, o.height};
-  const Viewport raster = visibility_viewport(view);  // kCullRaster a side at most
+  // Hidden is decided per disk on classify()'s raster (kVisibilityRaster a side at most): a finer
+  // one only costs time at print sizes (4096 took 1.8 s for scenes/brain.toml on A4).
+  const Viewport raster = visibility_viewport(view);
   // What hides: the occluder and halftone disks of the opaque objects.
   std::vector<const Disk*> hiding;
   std::vector<std::size_t> hiding_layer;  // the layer of each

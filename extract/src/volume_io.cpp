@@ -12,7 +12,6 @@
 #include <sstream>
 
 #include <itkGDCMImageIO.h>
-#include <itkGDCMImageIOFactory.h>
 #include <itkGDCMSeriesFileNames.h>
 #include <itkImageFileReader.h>
 #include <itkImageIOFactory.h>
@@ -41,7 +40,9 @@ void register_io() {
     itk::NiftiImageIOFactory::RegisterOneFactory();
     itk::NrrdImageIOFactory::RegisterOneFactory();
     itk::MetaImageIOFactory::RegisterOneFactory();
-    itk::GDCMImageIOFactory::RegisterOneFactory();
+    // Not GDCM: its CanReadFile parses any file it is shown, and a few damaged bytes declaring
+    // a 4 GB element make it allocate and clear 4 GB first (found by the volume fuzzer). DICOM
+    // is read from a series folder only, with GDCMImageIO named outright.
   });
 }
 
@@ -50,6 +51,16 @@ using detail::QuietStderr;
 bool is_dicom_folder(const fs::path& p) {
   std::error_code ec;
   return fs::is_directory(p, ec);
+}
+
+// A DICOM Part 10 file: a 128-byte preamble, then "DICM". Fabrica reads DICOM series from their
+// folder (the slices of one series are ordered by their positions, which one file cannot do).
+void refuse_single_dicom_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[132];
+  if (!in.read(head, sizeof head) || std::memcmp(head + 128, "DICM", 4) != 0) return;
+  throw Error(FileLoc(path),
+              "a single DICOM file: Fabrica reads a DICOM series from the folder that holds it");
 }
 
 // A DICOM folder's file names, slices in order; throws when the folder holds no series.
@@ -244,6 +255,7 @@ Header read_header(const fs::path& path) {
          direction[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   detail::check_nifti_header(path);
   check_metaimage_header(path);
+  if (!is_dicom_folder(path)) refuse_single_dicom_file(path);
   try {
     QuietStderr quiet;
     itk::ImageIOBase::Pointer io;

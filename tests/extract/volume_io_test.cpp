@@ -73,6 +73,18 @@ TEST(VolumeIo, ADicomSeriesFolderReadsAsOneVolume) {
   LabelVolume o = read_label_volume(dir / "oblique");
   expect_same_grid(o.grid, e.grid, 1e-3);
   EXPECT_EQ(o.labels, e.labels);
+
+  // One slice of it on its own is refused, with the way to read it: its folder.
+  const fs::path slice = dir / "series" / "slice002.dcm";
+  try {
+    read_label_volume(slice);
+    ADD_FAILURE() << slice << " was read";
+  } catch (const Error& x) {
+    EXPECT_NE(std::string(x.what()).find(slice.string() + ": a single DICOM file"),
+              std::string::npos)
+        << x.what();
+    EXPECT_NE(std::string(x.what()).find("from the folder that holds it"), std::string::npos);
+  }
   fs::remove_all(dir);
 }
 
