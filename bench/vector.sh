@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # SVG and PDF export of scenes/brain.toml on an A4 page (issue 8), with the silhouettes as disks
-# and merged into lines (--merge-silhouettes): file size (and the SVG's silhouette layers alone)
+# and merged into lines (--merge-silhouettes): file size (and the SVG's silhouette layers alone,
+# with their clip paths)
 # and export time
 # (the file only, as the command reports it, and the whole command's wall time including
 # extraction and classification), beside `fabrica render` of the same view to PNG; medians of
@@ -46,8 +47,21 @@ for variant in svg pdf svg-merged pdf-merged; do
   wall=$(median <"$dir/wall.txt")
   sil="-"
   if [ "$fmt" = svg ]; then
-    sil=$(awk '/<g [^>]*-silhouette"/ { on = 1 } on { n += length($0) + 1 } on && /<\/g>/ { on = 0 }
-               END { printf "%.0f", n / 1000 }' "$dir/a4.svg")
+    # The layers and the clip paths they are clipped by.
+    sil=$(awk 'NR == FNR {
+                 if (match($0, /<g [^>]*-silhouette"[^>]*clip-path="url\(#[^)]*\)/)) {
+                   s = substr($0, RSTART, RLENGTH); sub(/.*url\(#/, "", s); sub(/\)$/, "", s)
+                   clip[s] = 1
+                 }
+                 next
+               }
+               /<g [^>]*-silhouette"/ { on = 1 }
+               /<clipPath id="/ { id = $0; sub(/.*<clipPath id="/, "", id); sub(/".*/, "", id)
+                                  if (id in clip) c = 1 }
+               on || c { n += length($0) + 1 }
+               on && /<\/g>/ { on = 0 }
+               c && /<\/clipPath>/ { c = 0 }
+               END { printf "%.0f", n / 1000 }' "$dir/a4.svg" "$dir/a4.svg")
   fi
   echo "| $variant | $ellipses | $culled | $mb | $sil | $exp_s | $wall | $gl |"
 done

@@ -18,6 +18,7 @@
 #include "common.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
+#include "fabrica/illustrate/parallel.h"
 #include "fabrica/illustrate/polygons.h"
 #include "fabrica/illustrate/strings.h"
 
@@ -88,6 +89,10 @@ struct Group {
   std::vector<Face> faces;
   std::vector<std::array<glm::dvec2, 2>> segments;
   glm::vec4 segment_colour{0, 0, 0, 1};
+  // Where a point object's silhouette or halftone disks are hidden (shown_pixels()): rectangles
+  // (x, y, width, height in the view's pixels) that the group is clipped out of.
+  std::vector<std::array<double, 4>> clip;
+  int clip_layer = -1;  // the layer whose disks these are, where they are clipped
   std::size_t items() const { return ellipses.size() + faces.size() + segments.size(); }
 };
 
@@ -261,6 +266,47 @@ void line_path(cairo_t* cr, const std::vector<glm::dvec2>& p) {
   }
 }
 
+// The largest side of the raster a group's clip is found on: the view's own pixels up to A3 at
+// 300 dpi on the long side.
+constexpr int kClipRaster = 5000;
+
+// The pixels where `mask` is `value` as rectangles in the view's pixels (`scale` of them a raster
+// pixel): the runs of each row, a run that repeats the row above's exactly joining its
+// rectangle.
+std::vector<std::array<double, 4>> rectangles(const std::vector<std::uint8_t>& mask,
+                                              std::uint8_t value, const Viewport& raster,
+                                              double scale) {
+  struct Run {
+    int i0, i1, j0;
+  };
+  std::vector<std::array<double, 4>> out;
+  std::vector<Run> open, next;
+  auto close = [&](const Run& r, int j1) {
+    out.push_back({r.i0 * scale, r.j0 * scale, (r.i1 - r.i0) * scale, (j1 - r.j0) * scale});
+  };
+  for (int j = 0; j <= raster.height; ++j) {
+    next.clear();
+    std::size_t k = 0;  // open runs are in order of i0, as each row's are found
+    for (int i = 0; j < raster.height && i < raster.width;) {
+      const std::uint8_t* row = mask.data() + static_cast<std::size_t>(j) * raster.width;
+      if (row[i] != value) {
+        ++i;
+        continue;
+      }
+      const int i0 = i;
+      while (i < raster.width && row[i] == value) ++i;
+      while (k < open.size() && open[k].i0 < i0) close(open[k++], j);
+      if (k < open.size() && open[k].i0 == i0 && open[k].i1 == i)
+        next.push_back(open[k++]);
+      else
+        next.push_back({i0, i, j});
+    }
+    while (k < open.size()) close(open[k++], j);
+    std::swap(open, next);
+  }
+  return out;
+}
+
 cairo_status_t append(void* closure, const unsigned char* data, unsigned int length) {
   static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
   return CAIRO_STATUS_SUCCESS;
@@ -268,7 +314,8 @@ cairo_status_t append(void* closure, const unsigned char* data, unsigned int len
 
 const xmlChar* X(const char* s) { return reinterpret_cast<const xmlChar*>(s); }
 
-// Cairo writes each group into <defs> and a <use> of it in the page; the groups become the
+// Cairo writes each group into <defs> and a <use> of it in the page (wrapped in a <g> holding
+// its clip where it has one); the groups become the
 // page's own named layers (Inkscape's layer label and group mode), in drawing order.
 std::string named_svg(const std::string& svg, const std::vector<Group>& groups,
                       const std::string& title, const fs::path& path) {
@@ -298,8 +345,13 @@ std::string named_svg(const std::string& svg, const std::vector<Group>& groups,
   std::size_t k = 0;
   for (xmlNodePtr n = page->children; n;) {
     xmlNodePtr next = n->next;
-    if (n->type == XML_ELEMENT_NODE && xmlStrEqual(n->name, X("use"))) {
-      xmlChar* href = xmlGetProp(n, X("href"));
+    // A clipped group's <use> is wrapped in a <g> that holds the clip.
+    xmlNodePtr use = n, clipped = nullptr;
+    if (n->type == XML_ELEMENT_NODE && xmlStrEqual(n->name, X("g")) && n->children &&
+        !n->children->next && xmlStrEqual(n->children->name, X("use")))
+      use = n->children, clipped = n;
+    if (use->type == XML_ELEMENT_NODE && xmlStrEqual(use->name, X("use"))) {
+      xmlChar* href = xmlGetProp(use, X("href"));
       const std::string ref = href ? reinterpret_cast<const char*>(href) : "";
       xmlFree(href);
       const auto found = ref.size() > 1 ? defined.find(ref.substr(1)) : defined.end();
@@ -307,7 +359,12 @@ std::string named_svg(const std::string& svg, const std::vector<Group>& groups,
         throw Error(FileLoc(path), "cairo's SVG does not hold the groups drawn");
       xmlNodePtr g = found->second;
       xmlUnlinkNode(g);
-      xmlUnsetProp(g, X("clip-path"));
+      xmlUnsetProp(g, X("clip-path"));  // the page's
+      if (clipped)
+        if (xmlChar* clip = xmlGetProp(clipped, X("clip-path"))) {
+          xmlSetProp(g, X("clip-path"), clip);
+          xmlFree(clip);
+        }
       xmlSetProp(g, X("id"), X(groups[k].id.c_str()));
       xmlSetNsProp(g, ink, X("label"), X(groups[k].name.c_str()));
       xmlSetNsProp(g, ink, X("groupmode"), X("layer"));
@@ -481,10 +538,78 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
       if (g.ellipses.empty()) continue;
       std::stable_sort(g.ellipses.begin(), g.ellipses.end(),
                        [](const Ellipse& a, const Ellipse& b) { return a.depth > b.depth; });
+      if (p > 0) g.clip_layer = static_cast<int>(n);
       summary.ellipses += g.ellipses.size();
       groups.push_back(std::move(g));
     }
   }
+  // Each point object's silhouette and halftone groups clipped to what of them a depth buffer
+  // shows: in front of the opaque objects' occluders and faces (and a translucent object's own
+  // occluders), as glrender tests them; drawn whole, the occluders nearer than a disk's
+  // centre would not cut it.
+  Viewport clip_raster = view;
+  if (const int side = std::max(view.width, view.height); side > kClipRaster) {
+    const double f = double(kClipRaster) / side;
+    clip_raster = {std::max(1, int(std::lround(view.width * f))),
+                   std::max(1, int(std::lround(view.height * f)))};
+  }
+  const double to_view = double(view.width) / clip_raster.width;
+  // Merged silhouette lines stay unclipped: they are for editing, and the clip would weigh
+  // four times the lines (283 kB against 69 kB for scenes/brain.toml at 1200 x 900).
+  std::vector<std::size_t> clipped;
+  for (std::size_t k = 0; k < groups.size(); ++k)
+    if (groups[k].clip_layer >= 0 && !(groups[k].pen && o.merge_silhouettes)) clipped.push_back(k);
+  std::vector<float> front;
+  std::map<std::size_t, std::vector<float>> own_front;  // a translucent layer's, with its own
+  if (!clipped.empty()) {
+    auto occluders_of = [&](auto&& take) {
+      std::vector<const Disk*> out;
+      for (std::size_t n = 0; n < layers.size(); ++n)
+        if (take(n))
+          for (const Disk& d : layers[n].occluders) out.push_back(&d);
+      return out;
+    };
+    front = nearest_depth(occluders_of([&](std::size_t n) { return !translucent[n]; }), camera,
+                          clip_raster);
+    for (std::size_t n = 0; n < layers.size(); ++n)
+      if (!translucent[n] && !layers[n].polygons.empty()) {
+        const DiskRaster faces = rasterise(meshes[n], camera, clip_raster);
+        for (std::size_t p = 0; p < front.size(); ++p)
+          front[p] = std::min(front[p], faces.depth[p]);
+      }
+    for (const std::size_t k : clipped)
+      if (const auto n = static_cast<std::size_t>(groups[k].clip_layer);
+          translucent[n] && !own_front.count(n)) {
+        std::vector<float> own =
+            nearest_depth(occluders_of([&](std::size_t m) { return m == n; }), camera, clip_raster);
+        for (std::size_t p = 0; p < own.size(); ++p) own[p] = std::min(own[p], front[p]);
+        own_front[n] = std::move(own);
+      }
+  }
+  std::vector<std::uint8_t> all_hidden(groups.size(), 0);
+  detail::parallel_pieces(clipped.size(), 0, [&](std::size_t q, int) {
+    Group& g = groups[clipped[q]];
+    const auto n = static_cast<std::size_t>(g.clip_layer);
+    std::vector<const Disk*> disks;
+    for (const Ellipse& e : g.ellipses) disks.push_back(e.disk);
+    const std::vector<std::uint8_t> shown =
+        shown_pixels(disks, camera, clip_raster, translucent[n] ? own_front.at(n) : front,
+                     g.pen ? g.pen_px / to_view : 0.0);
+    if (std::find(shown.begin(), shown.end(), 2) == shown.end())
+      all_hidden[clipped[q]] = 1;
+    else
+      g.clip = rectangles(shown, 1, clip_raster, to_view);
+  });
+  std::vector<Group> kept;
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    if (all_hidden[k]) {
+      summary.culled += groups[k].ellipses.size();
+      summary.ellipses -= groups[k].ellipses.size();
+      continue;
+    }
+    kept.push_back(std::move(groups[k]));
+  }
+  groups = std::move(kept);
   summary.groups = groups.size();
 
   // Points: the page is the view at `dpi`; drawing is in the view's pixels.
@@ -564,10 +689,20 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
         cairo_fill(cr);
     }
     cairo_pop_group_to_source(cr);
+    // Laid over whole, less the pixels where it is hidden (one clip for the group: cairo writes
+    // a clip of its own for every shape drawn under one).
+    cairo_save(cr);
+    if (!g.clip.empty()) {
+      cairo_rectangle(cr, 0, 0, o.width, o.height);
+      for (const auto& r : g.clip) cairo_rectangle(cr, r[0], r[1], r[2], r[3]);
+      cairo_set_fill_rule(cr, CAIRO_FILL_RULE_EVEN_ODD);
+      cairo_clip(cr);
+    }
     if (g.alpha < 1)
       cairo_paint_with_alpha(cr, g.alpha);
     else
       cairo_paint(cr);
+    cairo_restore(cr);
   }
   const cairo_status_t status = cairo_status(cr);
   cairo_destroy(cr);

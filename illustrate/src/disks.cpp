@@ -280,12 +280,14 @@ void rasterise_into(DiskRaster& out, const std::vector<const Disk*>& disks, cons
     });
 }
 
-// The nearest depth per pixel of `disks` (as rasterise_into() finds it), on every core: each
-// worker rasterises pieces of the disks into its own buffer, and the buffers are merged.
-std::vector<float> nearest_depth(const std::vector<Disk>& disks, const Projector& pj) {
+// The nearest depth per pixel of `count` disks, disk(k) the k-th (as rasterise_into() finds it),
+// on every core: each worker rasterises pieces of the disks into its own buffer, and the buffers
+// are merged.
+template <class At>
+std::vector<float> nearest_depth(std::size_t count, At&& disk, const Projector& pj) {
   const std::size_t cells = static_cast<std::size_t>(pj.vp.width) * pj.vp.height;
   constexpr std::size_t kPiece = 16384;
-  const std::size_t pieces = (disks.size() + kPiece - 1) / kPiece;
+  const std::size_t pieces = (count + kPiece - 1) / kPiece;
   const int workers = detail::worker_count(0, pieces);
   std::vector<std::vector<float>> depth(std::max(1, workers));
   auto buffer = [&](int w) -> std::vector<float>& {
@@ -298,14 +300,19 @@ std::vector<float> nearest_depth(const std::vector<Disk>& disks, const Projector
   buffer(0);
   detail::parallel_pieces(pieces, workers, [&](std::size_t k, int w) {
     std::vector<float>& z = buffer(w);
-    const std::size_t end = std::min(disks.size(), (k + 1) * kPiece);
+    const std::size_t end = std::min(count, (k + 1) * kPiece);
     for (std::size_t q = k * kPiece; q < end; ++q)
-      scan_disk(disks[q], pj, [&](std::size_t cell, float d) { z[cell] = std::min(z[cell], d); });
+      scan_disk(disk(q), pj, [&](std::size_t cell, float d) { z[cell] = std::min(z[cell], d); });
   });
   for (std::size_t w = 1; w < depth.size(); ++w)
     if (!depth[w].empty())
       for (std::size_t c = 0; c < cells; ++c) depth[0][c] = std::min(depth[0][c], depth[w][c]);
   return std::move(depth[0]);
+}
+
+// Millimetres a pixel spans at `depth` (on the film in orthographic projection).
+double mm_per_pixel(const Projector& pj, double depth) {
+  return (pj.perspective() ? 2 * depth * pj.tan_half : 2 * pj.half_h) / pj.vp.height;
 }
 
 }  // namespace
@@ -315,6 +322,79 @@ DiskRaster rasterise(const std::vector<const Disk*>& disks, const Camera& camera
   DiskRaster out;
   rasterise_into(out, disks, Projector(camera, viewport));
   return out;
+}
+
+std::vector<float> nearest_depth(const std::vector<const Disk*>& disks, const Camera& camera,
+                                 const Viewport& viewport) {
+  return nearest_depth(
+      disks.size(), [&](std::size_t k) -> const Disk& { return *disks[k]; },
+      Projector(camera, viewport));
+}
+
+std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, const Camera& camera,
+                                       const Viewport& viewport, const std::vector<float>& front,
+                                       double pen_px) {
+  const Projector pj(camera, viewport);
+  const int w = viewport.width, h = viewport.height;
+  std::vector<std::uint8_t> shown(static_cast<std::size_t>(w) * h, 0);
+  // glrender's LEQUAL, with room for the float depth of two triangles in one plane.
+  auto mark = [&](std::size_t cell, double depth) {
+    const double f = front[cell];
+    shown[cell] =
+        std::max<std::uint8_t>(shown[cell], depth <= f + 1e-5 * std::abs(f) + 1e-4 ? 2 : 1);
+  };
+  for (const Disk* d : disks) {
+    const glm::dvec3 c(d->centre), n(d->normal);
+    double px = 0, py = 0, depth = 0;
+    if (!pj.project(c, px, py, depth)) continue;
+    const double mm = mm_per_pixel(pj, depth);
+    if (pen_px <= 0) {
+      Disk grown = *d;
+      grown.radius = static_cast<float>(d->radius + kShownGrowPx * mm);
+      scan_disk(grown, pj, [&](std::size_t cell, float z) { mark(cell, z); });
+      continue;
+    }
+    // A pen: points of the disk on rings about a pixel apart on screen, each marking the pixels
+    // near it at its own depth, the rim's those within half the pen (and the grown rim) of it.
+    // Inside the ellipse this is the plane's depth, in the pen's widening the rim's, where the
+    // ellipse is thinner than the pen the nearest of the points under it: the silhouette
+    // shader's depths.
+    const glm::dvec3 a = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0))
+                                                            : glm::cross(n, glm::dvec3(0, 1, 0)));
+    const glm::dvec3 b = glm::cross(n, a);
+    const double radius_px = d->radius / mm;
+    const int rings = std::clamp(int(std::ceil(radius_px)), 1, 64);
+    const double gap = std::max(1.0, radius_px / rings);  // between rings, in pixels
+    for (int k = 0; k <= rings; ++k) {
+      const double rho = double(d->radius) * k / rings;
+      // The rim's points, half a pixel apart, reach over the pen; those inside only over the
+      // gaps between them.
+      const bool rim = k == rings;
+      const double reach = rim ? 0.5 * pen_px + kShownGrowPx : 0.75 * gap, reach2 = reach * reach;
+      const int around =
+          std::max(1, int(std::ceil(2 * 3.14159265358979323846 * rho / mm / (rim ? 0.5 : gap))));
+      const double step = 2 * 3.14159265358979323846 / around;
+      const double cs = std::cos(step), sn = std::sin(step);
+      double u = rho, v = 0;  // the point's offset along a and b, turned a step at a time
+      for (int m = 0; m < around; ++m) {
+        double x = 0, y = 0, z = 0;
+        const glm::dvec3 at = c + u * a + v * b;
+        const double u_next = u * cs - v * sn;
+        v = u * sn + v * cs, u = u_next;
+        if (!pj.project(at, x, y, z)) continue;
+        const int i0 = std::max(0, int(std::ceil(x - reach - 0.5))),
+                  i1 = std::min(w - 1, int(std::floor(x + reach - 0.5)));
+        const int j0 = std::max(0, int(std::ceil(y - reach - 0.5))),
+                  j1 = std::min(h - 1, int(std::floor(y + reach - 0.5)));
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const double dx = i + 0.5 - x, dy = j + 0.5 - y;
+            if (dx * dx + dy * dy <= reach2) mark(static_cast<std::size_t>(j) * w + i, z);
+          }
+      }
+    }
+  }
+  return shown;
 }
 
 bool project(const Camera& camera, const Viewport& viewport, const glm::dvec3& point, double& x,
@@ -445,7 +525,8 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
   // raster would only cost time at print sizes.
   const Viewport raster = visibility_viewport(viewport);
   const Projector pj(camera, raster);
-  const std::vector<float> depth = nearest_depth(out.occluders, pj);
+  const std::vector<float> depth = nearest_depth(
+      out.occluders.size(), [&](std::size_t k) -> const Disk& { return out.occluders[k]; }, pj);
   out.silhouette_visible.assign(out.silhouettes.size(), 0);
   // Near the rim, the tangent disks of the silhouette's own surface overlap it in depth by about
   // a disk radius; only an occluder more than two radii nearer hides it (a surface that close

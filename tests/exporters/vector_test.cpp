@@ -102,13 +102,14 @@ Result draw_all(const std::vector<ViewDisks>& layers, const Camera& camera, int 
 
 const glm::vec3 kWhite(1);
 
-// Issue 8 asks for an ink IoU of 0.95 against glrender. Ellipses drawn whole, back to front and a
-// pass at a time, differ from glrender's per-pixel depth: there the front occluders hide the
-// inner half of each silhouette line and the edges of halftone dots under tilted neighbours;
-// here lines and dots are drawn whole on top (measured: sphere 0.900 SVG, 0.890 PDF; ellipsoid
-// 0.882, 0.835; brain scene 0.724, 0.719). These bounds hold the figures reached, not the goal;
-// docs/export-vector.md says more.
-constexpr double kInkIouSphere = 0.88, kInkIouEllipsoid = 0.82, kInkIouBrain = 0.70;
+// Issue 8 asks for an ink IoU of 0.95 against glrender. The silhouette and halftone groups are
+// clipped out of the pixels where glrender's depth test hides them (shown_pixels()), so the front
+// occluders cut the inner half of each silhouette line and the edges of halftone dots under
+// tilted neighbours, as there; what is left differs within pixels, where glrender counts four
+// samples and the clip whole pixels (measured: sphere 0.951 SVG, 0.927 PDF; ellipsoid 0.889,
+// 0.842; brain scene 0.856, 0.830; drawn whole they were 0.900, 0.890; 0.882, 0.835; 0.724,
+// 0.719). These bounds hold the figures reached, not the goal; docs/export-vector.md says more.
+constexpr double kInkIouSphere = 0.91, kInkIouEllipsoid = 0.825, kInkIouBrain = 0.81;
 
 TEST(VectorExport, SphereMatchesGlrender) {
   const test::PhantomView v = test::sphere_view(800, 600);
@@ -200,6 +201,21 @@ TEST(VectorExport, BrainSceneThroughTheCommandLine) {
       EXPECT_NE(text.str().find(label), std::string::npos) << label;
     }
   EXPECT_NE(text.str().find("width=\"288pt\" height=\"216pt\""), std::string::npos);
+  // The silhouette and halftone layers are clipped out of where they are hidden: each layer
+  // element holds its clip, which is defined.
+  for (const char* pass : {"-silhouette\"", "-halftone\""}) {
+    std::size_t layers = 0;
+    for (std::size_t at = 0; (at = text.str().find(pass, at)) != std::string::npos; ++at) {
+      const std::size_t start = text.str().rfind("<g ", at);
+      const std::string head = text.str().substr(start, text.str().find('>', at) - start);
+      const std::size_t url = head.find("clip-path=\"url(#");
+      ASSERT_NE(url, std::string::npos) << head;
+      const std::string id = head.substr(url + 16, head.find(')', url) - url - 16);
+      EXPECT_NE(text.str().find("<clipPath id=\"" + id + "\""), std::string::npos) << id;
+      ++layers;
+    }
+    EXPECT_EQ(layers, load_scene(scene).objects.size()) << pass;
+  }
 
   std::vector<glm::vec3> palette{kWhite};
   for (const auto& o : load_scene(scene).objects) palette.emplace_back(o.color);
@@ -222,13 +238,22 @@ TEST(VectorExport, BrainSceneThroughTheCommandLine) {
   fs::remove_all(dir);
 }
 
-// The bytes of an SVG's silhouette layers.
+// The bytes of an SVG's silhouette layers, with the clip paths they are clipped by.
 std::size_t silhouette_bytes(const std::string& svg) {
   std::size_t total = 0;
   for (std::size_t at = 0; (at = svg.find("-silhouette\"", at)) != std::string::npos;) {
     const std::size_t start = svg.rfind("<g ", at), end = svg.find("</g>", at);
     if (start == std::string::npos || end == std::string::npos) break;
     total += end - start;
+    const std::string head = svg.substr(start, svg.find('>', start) - start);
+    if (const std::size_t url = head.find("clip-path=\"url(#"); url != std::string::npos) {
+      const std::size_t id = url + 16;
+      const std::string name = head.substr(id, head.find(')', id) - id);
+      const std::size_t clip = svg.find("<clipPath id=\"" + name + "\""),
+                        clip_end = svg.find("</clipPath>", clip);
+      EXPECT_NE(clip, std::string::npos) << name;
+      if (clip != std::string::npos) total += clip_end - clip;
+    }
     at = end;
   }
   return total;
@@ -275,9 +300,12 @@ TEST(VectorExport, MergedSilhouettesAreLinesAndFarLighter) {
   RecordProperty("ink_iou_plain", std::to_string(ink_plain));
   RecordProperty("ink_iou_merged", std::to_string(ink_merged));
   EXPECT_GE(test::iou(a.object, m.object), 0.98);
-  // The lines stand in for the disks: their ink is within 0.05 of the disks' (measured 0.690
-  // against 0.724: the smoothed line cuts the corners of the voxel terraces' jagged contours).
-  EXPECT_GE(ink_merged, ink_plain - 0.05);
+  // The lines are drawn whole, not clipped to what the disks show (a clip would weigh four
+  // times the lines): their ink is that of the disks drawn whole less the corners the smoothed
+  // line cuts from the voxel terraces' jagged contours (measured 0.782 with the halftone
+  // clipped; 0.690 before it was; the clipped disks 0.856). The bound holds the figure reached.
+  EXPECT_GE(ink_merged, 0.76);
+  EXPECT_GT(ink_plain, ink_merged);
   fs::remove_all(dir);
 }
 

@@ -392,6 +392,113 @@ TEST(Disks, TheRasterIsTheNearestDiskThroughEachPixelCentre) {
   }
 }
 
+// shown_pixels() for halftone disks: a pixel is covered where the ray through its centre meets
+// the disk grown by kShownGrowPx pixels, and shown where that point is no farther than the
+// nearest occluder there; checked against brute-force ray casting, and nearest_depth() against
+// rasterise().
+TEST(Disks, ShownPixelsAreWhereTheGrownDiskMeetsTheRayInFrontOfTheOccluders) {
+  std::uint64_t state = 987;
+  auto uniform = [&] {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return double(state >> 11) * (1.0 / 9007199254740992.0);
+  };
+  auto random_disks = [&](int count) {
+    std::vector<Disk> out;
+    for (int k = 0; k < count; ++k) {
+      const glm::dvec3 n =
+          glm::normalize(glm::dvec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5));
+      out.push_back({glm::vec3(60 * uniform() - 30, 60 * uniform() - 30, 60 * uniform() - 30),
+                     glm::vec3(n),
+                     float(1 + 6 * uniform()),
+                     {0, 0, 0, 1},
+                     Pass::occluder,
+                     0});
+    }
+    return out;
+  };
+  const std::vector<Disk> occluders = random_disks(200), dots = random_disks(100);
+  std::vector<const Disk*> front_ptrs, dot_ptrs;
+  for (const Disk& d : occluders) front_ptrs.push_back(&d);
+  for (const Disk& d : dots) dot_ptrs.push_back(&d);
+  const Viewport vp{160, 120};
+  for (Projection proj : {Projection::orthographic, Projection::perspective}) {
+    const Camera c = looking_along_y(proj);
+    const std::vector<float> front = nearest_depth(front_ptrs, c, vp);
+    EXPECT_EQ(front, rasterise(front_ptrs, c, vp).depth);
+    const std::vector<std::uint8_t> shown = shown_pixels(dot_ptrs, c, vp, front);
+    const glm::dvec3 f = c.forward(), right = c.right(), up = c.image_up();
+    const double tan_half = std::tan(0.5 * c.fov_deg * M_PI / 180), half_h = 0.5 * c.height_mm;
+    std::size_t counts[3] = {0, 0, 0}, mismatched = 0;
+    for (int j = 0; j < vp.height; ++j)
+      for (int i = 0; i < vp.width; ++i) {
+        const double x = 2 * (i + 0.5) / vp.width - 1, y = 1 - 2 * (j + 0.5) / vp.height;
+        glm::dvec3 o = c.eye, dir = f;
+        if (proj == Projection::perspective)
+          dir = glm::normalize(f + right * (x * tan_half * vp.aspect()) + up * (y * tan_half));
+        else
+          o = c.eye + right * (x * half_h * vp.aspect()) + up * (y * half_h);
+        const std::size_t cell = std::size_t(j) * vp.width + i;
+        int expected = 0;
+        bool near_edge = false;  // within a rounding of a disk's rim or the occluders' depth
+        for (const Disk& d : dots) {
+          const glm::dvec3 centre(d.centre), n(d.normal);
+          const double at = glm::dot(centre - c.eye, f);
+          const double px = proj == Projection::perspective ? 2 * at * tan_half / vp.height
+                                                            : 2 * half_h / vp.height;
+          const double grown = d.radius + kShownGrowPx * px;
+          const double t = glm::dot(n, centre - o) / glm::dot(n, dir);
+          const glm::dvec3 e = o + t * dir - centre;
+          const double depth = glm::dot(o + t * dir - c.eye, f);
+          if (!(depth > 0)) continue;
+          const double r = std::sqrt(glm::dot(e, e));
+          if (std::abs(r - grown) < 1e-6 * grown) near_edge = true;
+          if (r > grown) continue;
+          if (std::abs(depth - front[cell]) < 1e-3) near_edge = true;
+          expected = std::max(expected, depth <= front[cell] ? 2 : 1);
+        }
+        ++counts[shown[cell]];
+        mismatched += shown[cell] != expected && !near_edge;
+      }
+    EXPECT_EQ(mismatched, 0u) << (proj == Projection::perspective ? "perspective" : "orthographic");
+    EXPECT_GT(counts[1], 500u);  // hidden parts
+    EXPECT_GT(counts[2], 500u);  // and shown ones
+  }
+}
+
+// shown_pixels() for silhouette pens: an edge-on disk (a vertical line on screen), half of it
+// behind a facing occluder, shows where the occluder is not, over half the pen and the grown rim
+// either side of the line, and is hidden (covered, 1) behind it.
+TEST(Disks, ShownPixelsOfAPenAreItsWidthAndStopAtTheOccluder) {
+  const Camera c = looking_along_y(Projection::orthographic);  // 80 mm high
+  const Viewport vp{200, 200};                                 // 0.4 mm a pixel
+  // In the plane x = 0.3 (pixel centres 0.25, 0.75, 1.25 ... pixels from it), radius 20 mm:
+  // depths 380-420.
+  const Disk pen{{0.3f, 0, 0}, {1, 0, 0}, 20, {0, 0, 0, 1}, Pass::silhouette, 0};
+  // Facing the eye at depth 300 (y = -100), covering z > 0 only: x in [-30, 30], z in [0, 60].
+  const Disk occluder{{0, -100, 30}, {0, -1, 0}, 30, {1, 1, 1, 1}, Pass::occluder, 0};
+  const std::vector<float> front = nearest_depth({&occluder}, c, vp);
+  const double pen_px = 3;
+  const std::vector<std::uint8_t> shown = shown_pixels({&pen}, c, vp, front, pen_px);
+  const double reach = 0.5 * pen_px + kShownGrowPx;
+  for (int j = 0; j < vp.height; ++j)
+    for (int i = 0; i < vp.width; ++i) {
+      const double x = (i + 0.5 - 100) * 0.4, z = (100 - (j + 0.5)) * 0.4;  // mm
+      const double off = std::abs(x - 0.3) / 0.4;                           // pixels
+      const std::uint8_t got = shown[std::size_t(j) * vp.width + i];
+      if (off > reach + 0.01 || std::abs(z) > 20 + reach * 0.4 + 0.01) {
+        EXPECT_EQ(got, 0) << i << "," << j;  // beyond the pen
+      } else if (off < reach - 0.1 && std::abs(z) < 19) {
+        // Within the pen: hidden above z = 0 (the occluder, 30 mm with its rim at z = 0), shown
+        // below.
+        if (z > 0.5) {
+          EXPECT_EQ(got, 1) << i << "," << j;
+        } else if (z < -0.5) {
+          EXPECT_EQ(got, 2) << i << "," << j;
+        }
+      }
+    }
+}
+
 // DiskParams::cull_back_faces: a closed set loses exactly its points with n . v above
 // kHiddenFacing (or T_sil where larger), seen from outside; an open set, the option off, or a
 // perspective eye inside the set's bounds lose none.

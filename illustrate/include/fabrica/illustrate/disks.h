@@ -211,6 +211,24 @@ struct DiskRaster {
 DiskRaster rasterise(const std::vector<const Disk*>& disks, const Camera& camera,
                      const Viewport& viewport);
 
+// The nearest depth at each pixel of `viewport` (DiskRaster's depth, without the index), on
+// every core.
+std::vector<float> nearest_depth(const std::vector<const Disk*>& disks, const Camera& camera,
+                                 const Viewport& viewport);
+
+// The pixels of `viewport` that `disks` cover (1), and of those the ones where they show in
+// front of `front`, a nearest depth per pixel as nearest_depth() gives it (2); 0 elsewhere. This
+// is glrender's LEQUAL depth test of its silhouette and halftone passes against the occluders'
+// depth, at pixel centres. Each disk is grown by kShownGrowPx pixels (half a pixel: a pixel
+// whose centre is that near is partly covered). With pen_px > 0 the disks are silhouette pens
+// pen_px wide, each pixel taking the depth the silhouette shader gives it: the disk's plane
+// inside the ellipse, the rim's in the pen's widening. For vector output, which draws whole
+// disks: where a renderer with a depth buffer would hide them.
+inline constexpr double kShownGrowPx = 0.5;
+std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, const Camera& camera,
+                                       const Viewport& viewport, const std::vector<float>& front,
+                                       double pen_px = 0);
+
 // A world point in pixels of `viewport` (x right, y down, pixel centres at .5) and its depth along
 // the view direction, as glrender projects it; false behind a perspective eye.
 bool project(const Camera& camera, const Viewport& viewport, const glm::dvec3& point, double& x,
