@@ -93,6 +93,32 @@ inline std::vector<std::uint8_t> shown_faces(const Mesh& mesh, const Camera& cam
   return shown;
 }
 
+// The disks of a translucent point layer a view shows, its nearest surface (what glrender blends
+// once a sample, its occluders' depth drawn first): each disk nearest at some pixel of `raster`
+// (the layer's own occluders rasterised), or with the centre no more than two occluder radii
+// behind the nearest there (a surface that close behind is the same surface, as classify()
+// takes it), or off the raster. POV-Ray gets only these, so that no ray meets a second layer of
+// the object, nor the halftone dots of its far side through its near one.
+inline std::vector<std::uint8_t> shown_disks(const std::vector<Disk>& disks,
+                                             const std::vector<Disk>& occluders,
+                                             const Camera& camera, const DiskRaster& raster) {
+  std::vector<std::uint8_t> shown(disks.size(), 0);
+  const bool own = &disks == &occluders;  // the raster's own disks: an owner is shown
+  if (own)
+    for (const std::int32_t i : raster.index)
+      if (i >= 0) shown[static_cast<std::size_t>(i)] = 1;
+  const double tolerance = 2.0 * (occluders.empty() ? 0.0 : double(occluders.front().radius));
+  for (std::size_t k = 0; k < disks.size(); ++k) {
+    if (shown[k]) continue;
+    double x = 0, y = 0, z = 0;
+    if (!project(camera, raster.viewport, glm::dvec3(disks[k].centre), x, y, z)) continue;
+    const int i = int(std::floor(x)), j = int(std::floor(y));
+    shown[k] = i < 0 || j < 0 || i >= raster.viewport.width || j >= raster.viewport.height ||
+               z <= raster.depth[std::size_t(j) * raster.viewport.width + i] + tolerance;
+  }
+  return shown;
+}
+
 // A name as part of a file name: letters, digits, '-' and '_', other runs '_', at most 40
 // characters, never empty.
 inline std::string slug(const std::string& name) {

@@ -139,14 +139,27 @@ struct Group {
   std::string texture;  // its identifier
 };
 
-std::vector<Group> groups_of(const ViewDisks& l, int layer) {
+// A translucent layer keeps only the occluder and halftone disks of its nearest surface
+// (exporters::shown_disks() on `raster`, its occluders' own).
+std::vector<Group> groups_of(const ViewDisks& l, int layer, const Camera& camera,
+                             const Viewport& raster) {
   std::map<std::pair<int, std::uint32_t>, std::vector<const Disk*>> by;
-  for (const Disk& d : l.occluders) by[{0, colour_key(d.colour)}].push_back(&d);
   const bool translucent = exporters::translucent_layer(l);
+  std::vector<std::uint8_t> occluders(l.occluders.size(), 1), halftone(l.halftone.size(), 1);
+  if (translucent && l.polygons.empty() && !l.occluders.empty()) {
+    std::vector<const Disk*> own;
+    for (const Disk& d : l.occluders) own.push_back(&d);
+    const DiskRaster nearest = rasterise(own, camera, raster);
+    occluders = exporters::shown_disks(l.occluders, l.occluders, camera, nearest);
+    halftone = exporters::shown_disks(l.halftone, l.occluders, camera, nearest);
+  }
+  for (std::size_t n = 0; n < l.occluders.size(); ++n)
+    if (occluders[n]) by[{0, colour_key(l.occluders[n].colour)}].push_back(&l.occluders[n]);
   for (std::size_t n = 0; n < l.silhouettes.size(); ++n)
     if (exporters::exported_silhouette(l, n, translucent))
       by[{1, colour_key(l.silhouettes[n].colour)}].push_back(&l.silhouettes[n]);
-  for (const Disk& d : l.halftone) by[{2, colour_key(d.colour)}].push_back(&d);
+  for (std::size_t n = 0; n < l.halftone.size(); ++n)
+    if (halftone[n]) by[{2, colour_key(l.halftone[n].colour)}].push_back(&l.halftone[n]);
   std::vector<Group> out;
   std::map<int, int> count;
   for (auto& [key, disks] : by) {
@@ -270,7 +283,8 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
   std::vector<std::vector<Group>> groups;
   std::vector<std::string> includes;
   for (std::size_t n = 0; n < layers.size(); ++n) {
-    groups.push_back(groups_of(layers[n], static_cast<int>(n)));
+    groups.push_back(groups_of(layers[n], static_cast<int>(n), camera,
+                               visibility_viewport({o.width, o.height})));
     includes.push_back(exporters::layer_stem(n, n < o.names.size() ? o.names[n] : "") + ".inc");
     summary.files.push_back(includes.back());
   }
