@@ -89,7 +89,7 @@ struct Group {
   std::vector<Face> faces;
   std::vector<std::array<glm::dvec2, 2>> segments;
   glm::vec4 segment_colour{0, 0, 0, 1};
-  // Where a point object's silhouette or halftone disks are hidden (shown_pixels()): rectangles
+  // Where a silhouette or halftone group's disks are hidden (shown_pixels()): rectangles
   // (x, y, width, height in the view's pixels) that the group is clipped out of.
   std::vector<std::array<double, 4>> clip;
   int clip_layer = -1;  // the layer whose disks these are, where they are clipped
@@ -270,19 +270,19 @@ void line_path(cairo_t* cr, const std::vector<glm::dvec2>& p) {
 // 300 dpi on the long side.
 constexpr int kClipRaster = 5000;
 
-// The pixels where `mask` is `value` as rectangles in the view's pixels (`scale` of them a raster
-// pixel): the runs of each row, a run that repeats the row above's exactly joining its
+// The pixels where `mask` is `value` as rectangles in the view's pixels (sx by sy of them a
+// raster pixel): the runs of each row, a run that repeats the row above's exactly joining its
 // rectangle.
 std::vector<std::array<double, 4>> rectangles(const std::vector<std::uint8_t>& mask,
-                                              std::uint8_t value, const Viewport& raster,
-                                              double scale) {
+                                              std::uint8_t value, const Viewport& raster, double sx,
+                                              double sy) {
   struct Run {
     int i0, i1, j0;
   };
   std::vector<std::array<double, 4>> out;
   std::vector<Run> open, next;
   auto close = [&](const Run& r, int j1) {
-    out.push_back({r.i0 * scale, r.j0 * scale, (r.i1 - r.i0) * scale, (j1 - r.j0) * scale});
+    out.push_back({r.i0 * sx, r.j0 * sy, (r.i1 - r.i0) * sx, (j1 - r.j0) * sy});
   };
   for (int j = 0; j <= raster.height; ++j) {
     next.clear();
@@ -343,39 +343,55 @@ std::string named_svg(const std::string& svg, const std::vector<Group>& groups,
   }
   if (!page) throw Error(FileLoc(path), "cairo's SVG has no page group");
   std::size_t k = 0;
+  // The group a <use> shows, named, in place of the <use> (before `at`); `clip` the <g> that
+  // clips it, if any.
+  auto take = [&](xmlNodePtr use, xmlNodePtr clip, xmlNodePtr at) {
+    xmlChar* href = xmlGetProp(use, X("href"));
+    const std::string ref = href ? reinterpret_cast<const char*>(href) : "";
+    xmlFree(href);
+    const auto found = ref.size() > 1 ? defined.find(ref.substr(1)) : defined.end();
+    if (found == defined.end() || k >= groups.size())
+      throw Error(FileLoc(path), "cairo's SVG does not hold the groups drawn");
+    xmlNodePtr g = found->second;
+    defined.erase(found);
+    xmlUnlinkNode(g);
+    xmlUnsetProp(g, X("clip-path"));  // the page's
+    if (clip)
+      for (const char* attribute : {"clip-path", "clip-rule"})
+        if (xmlChar* value = xmlGetProp(clip, X(attribute))) {
+          xmlSetProp(g, X(attribute), value);
+          xmlFree(value);
+        }
+    xmlSetProp(g, X("id"), X(groups[k].id.c_str()));
+    xmlSetNsProp(g, ink, X("label"), X(groups[k].name.c_str()));
+    xmlSetNsProp(g, ink, X("groupmode"), X("layer"));
+    if (groups[k].alpha < 1) {
+      char op[32];
+      std::snprintf(op, sizeof op, "%.4g", groups[k].alpha);
+      xmlSetProp(g, X("opacity"), X(op));
+    }
+    xmlAddPrevSibling(at, g);
+    ++k;
+  };
+  auto is = [](xmlNodePtr n, const char* name) {
+    return n->type == XML_ELEMENT_NODE && xmlStrEqual(n->name, X(name));
+  };
   for (xmlNodePtr n = page->children; n;) {
     xmlNodePtr next = n->next;
-    // A clipped group's <use> is wrapped in a <g> that holds the clip.
-    xmlNodePtr use = n, clipped = nullptr;
-    if (n->type == XML_ELEMENT_NODE && xmlStrEqual(n->name, X("g")) && n->children &&
-        !n->children->next && xmlStrEqual(n->children->name, X("use")))
-      use = n->children, clipped = n;
-    if (use->type == XML_ELEMENT_NODE && xmlStrEqual(use->name, X("use"))) {
-      xmlChar* href = xmlGetProp(use, X("href"));
-      const std::string ref = href ? reinterpret_cast<const char*>(href) : "";
-      xmlFree(href);
-      const auto found = ref.size() > 1 ? defined.find(ref.substr(1)) : defined.end();
-      if (found == defined.end() || k >= groups.size())
-        throw Error(FileLoc(path), "cairo's SVG does not hold the groups drawn");
-      xmlNodePtr g = found->second;
-      xmlUnlinkNode(g);
-      xmlUnsetProp(g, X("clip-path"));  // the page's
-      if (clipped)
-        if (xmlChar* clip = xmlGetProp(clipped, X("clip-path"))) {
-          xmlSetProp(g, X("clip-path"), clip);
-          xmlFree(clip);
-        }
-      xmlSetProp(g, X("id"), X(groups[k].id.c_str()));
-      xmlSetNsProp(g, ink, X("label"), X(groups[k].name.c_str()));
-      xmlSetNsProp(g, ink, X("groupmode"), X("layer"));
-      if (groups[k].alpha < 1) {
-        char op[32];
-        std::snprintf(op, sizeof op, "%.4g", groups[k].alpha);
-        xmlSetProp(g, X("opacity"), X(op));
-      }
-      xmlReplaceNode(n, g);
+    if (is(n, "use")) {
+      take(n, nullptr, n);
+      xmlUnlinkNode(n);
       xmlFreeNode(n);
-      ++k;
+    } else if (is(n, "g") && n->children) {
+      // Clipped groups' <use>s are wrapped in a <g> that holds the clip: one for each, or
+      // one for several in a row when their clips are the same (cairo sets it once).
+      bool uses = true;
+      for (xmlNodePtr c = n->children; c; c = c->next) uses = uses && is(c, "use");
+      if (uses) {
+        for (xmlNodePtr c = n->children; c; c = c->next) take(c, n, n);
+        xmlUnlinkNode(n);
+        xmlFreeNode(n);
+      }
     }
     n = next;
   }
@@ -543,17 +559,18 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
       groups.push_back(std::move(g));
     }
   }
-  // Each point object's silhouette and halftone groups clipped to what of them a depth buffer
+  // Each silhouette and halftone group of disks clipped to what of them a depth buffer
   // shows: in front of the opaque objects' occluders and faces (and a translucent object's own
-  // occluders), as glrender tests them; drawn whole, the occluders nearer than a disk's
-  // centre would not cut it.
+  // occluders or faces), as glrender tests them; drawn whole, the occluders nearer than a
+  // disk's centre would not cut it. A polygon object's halftone disks too.
   Viewport clip_raster = view;
   if (const int side = std::max(view.width, view.height); side > kClipRaster) {
     const double f = double(kClipRaster) / side;
     clip_raster = {std::max(1, int(std::lround(view.width * f))),
                    std::max(1, int(std::lround(view.height * f)))};
   }
-  const double to_view = double(view.width) / clip_raster.width;
+  const double to_view = double(view.width) / clip_raster.width,
+               to_view_y = double(view.height) / clip_raster.height;
   // Merged silhouette lines stay unclipped: they are for editing, and the clip would weigh
   // four times the lines (283 kB against 69 kB for scenes/brain.toml at 1200 x 900).
   std::vector<std::size_t> clipped;
@@ -580,8 +597,12 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     for (const std::size_t k : clipped)
       if (const auto n = static_cast<std::size_t>(groups[k].clip_layer);
           translucent[n] && !own_front.count(n)) {
+        // glrender writes a translucent layer's own depth first: its occluders', or its faces'.
         std::vector<float> own =
-            nearest_depth(occluders_of([&](std::size_t m) { return m == n; }), camera, clip_raster);
+            layers[n].polygons.empty()
+                ? nearest_depth(occluders_of([&](std::size_t m) { return m == n; }), camera,
+                                clip_raster)
+                : rasterise(meshes[n], camera, clip_raster).depth;
         for (std::size_t p = 0; p < own.size(); ++p) own[p] = std::min(own[p], front[p]);
         own_front[n] = std::move(own);
       }
@@ -595,10 +616,13 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     const std::vector<std::uint8_t> shown =
         shown_pixels(disks, camera, clip_raster, translucent[n] ? own_front.at(n) : front,
                      g.pen ? g.pen_px / to_view : 0.0);
-    if (std::find(shown.begin(), shown.end(), 2) == shown.end())
+    // Covered somewhere and shown nowhere: all of it hidden. (Covered nowhere: a disk whose
+    // bounding square reaches behind a perspective eye, drawn as it is.)
+    const bool covered = std::find(shown.begin(), shown.end(), 1) != shown.end();
+    if (covered && std::find(shown.begin(), shown.end(), 2) == shown.end())
       all_hidden[clipped[q]] = 1;
     else
-      g.clip = rectangles(shown, 1, clip_raster, to_view);
+      g.clip = rectangles(shown, 1, clip_raster, to_view, to_view_y);
   });
   std::vector<Group> kept;
   for (std::size_t k = 0; k < groups.size(); ++k) {

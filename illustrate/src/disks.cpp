@@ -6,6 +6,7 @@
 #include <glm/gtc/noise.hpp>
 #include <glm/vector_relational.hpp>
 #include <limits>
+#include <stdexcept>
 
 #include "fabrica/illustrate/memory.h"
 #include "fabrica/illustrate/parallel.h"
@@ -288,7 +289,10 @@ std::vector<float> nearest_depth(std::size_t count, At&& disk, const Projector& 
   const std::size_t cells = static_cast<std::size_t>(pj.vp.width) * pj.vp.height;
   constexpr std::size_t kPiece = 16384;
   const std::size_t pieces = (count + kPiece - 1) / kPiece;
-  const int workers = detail::worker_count(0, pieces);
+  // Each worker its own buffer: as many as 512 MB of them hold (one at least).
+  const std::size_t fit = (std::size_t{512} << 20) / (cells * sizeof(float) + 1);
+  const int workers = std::min(detail::worker_count(0, pieces),
+                               static_cast<int>(std::clamp<std::size_t>(fit, 1, 1024)));
   std::vector<std::vector<float>> depth(std::max(1, workers));
   auto buffer = [&](int w) -> std::vector<float>& {
     if (depth[w].empty()) {
@@ -337,6 +341,8 @@ std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, co
   const Projector pj(camera, viewport);
   const int w = viewport.width, h = viewport.height;
   std::vector<std::uint8_t> shown(static_cast<std::size_t>(w) * h, 0);
+  if (front.size() != shown.size())
+    throw std::invalid_argument("shown_pixels: the front depth is not the viewport's size");
   // glrender's LEQUAL, with room for the float depth of two triangles in one plane.
   auto mark = [&](std::size_t cell, double depth) {
     const double f = front[cell];
@@ -363,7 +369,9 @@ std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, co
                                                             : glm::cross(n, glm::dvec3(0, 1, 0)));
     const glm::dvec3 b = glm::cross(n, a);
     const double radius_px = d->radius / mm;
-    const int rings = std::clamp(int(std::ceil(radius_px)), 1, 64);
+    if (!std::isfinite(radius_px)) continue;  // at a perspective eye
+    // Clamped before the casts (a disk just in front of a perspective eye is huge on screen).
+    const int rings = int(std::clamp(std::ceil(radius_px), 1.0, 64.0));
     const double gap = std::max(1.0, radius_px / rings);  // between rings, in pixels
     for (int k = 0; k <= rings; ++k) {
       const double rho = double(d->radius) * k / rings;
@@ -371,8 +379,8 @@ std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, co
       // gaps between them.
       const bool rim = k == rings;
       const double reach = rim ? 0.5 * pen_px + kShownGrowPx : 0.75 * gap, reach2 = reach * reach;
-      const int around =
-          std::max(1, int(std::ceil(2 * 3.14159265358979323846 * rho / mm / (rim ? 0.5 : gap))));
+      const int around = int(std::clamp(
+          std::ceil(2 * 3.14159265358979323846 * rho / mm / (rim ? 0.5 : gap)), 1.0, 65536.0));
       const double step = 2 * 3.14159265358979323846 / around;
       const double cs = std::cos(step), sn = std::sin(step);
       double u = rho, v = 0;  // the point's offset along a and b, turned a step at a time
@@ -382,6 +390,7 @@ std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, co
         const double u_next = u * cs - v * sn;
         v = u * sn + v * cs, u = u_next;
         if (!pj.project(at, x, y, z)) continue;
+        if (!(x + reach >= 0 && y + reach >= 0 && x - reach <= w && y - reach <= h)) continue;
         const int i0 = std::max(0, int(std::ceil(x - reach - 0.5))),
                   i1 = std::min(w - 1, int(std::floor(x + reach - 0.5)));
         const int j0 = std::max(0, int(std::ceil(y - reach - 0.5))),

@@ -109,7 +109,9 @@ const glm::vec3 kWhite(1);
 // samples and the clip whole pixels (measured: sphere 0.951 SVG, 0.927 PDF; ellipsoid 0.889,
 // 0.842; brain scene 0.856, 0.830; drawn whole they were 0.900, 0.890; 0.882, 0.835; 0.724,
 // 0.719). These bounds hold the figures reached, not the goal; docs/export-vector.md says more.
-constexpr double kInkIouSphere = 0.91, kInkIouEllipsoid = 0.825, kInkIouBrain = 0.81;
+// SVG then PDF; each above the figure drawn whole, so that losing the clip fails.
+constexpr double kInkIouSphere[2] = {0.94, 0.92}, kInkIouEllipsoid[2] = {0.885, 0.838},
+                 kInkIouBrain[2] = {0.84, 0.81};
 
 TEST(VectorExport, SphereMatchesGlrender) {
   const test::PhantomView v = test::sphere_view(800, 600);
@@ -122,7 +124,7 @@ TEST(VectorExport, SphereMatchesGlrender) {
     const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
     RecordProperty(im == &p.svg ? "svg_ink_iou" : "pdf_ink_iou", std::to_string(ink));
     RecordProperty(im == &p.svg ? "svg_object_iou" : "pdf_object_iou", std::to_string(object));
-    EXPECT_GE(ink, kInkIouSphere);
+    EXPECT_GE(ink, kInkIouSphere[im == &p.svg ? 0 : 1]);
     EXPECT_GE(object, 0.98);
     test::expect_flat_colours_agree(p.gl, *im);  // the scene's colours, exactly
   }
@@ -160,7 +162,7 @@ TEST(VectorExport, HalftonedEllipsoidMatchesGlrenderInPerspective) {
     const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
     RecordProperty(im == &p.svg ? "svg_ink_iou" : "pdf_ink_iou", std::to_string(ink));
     RecordProperty(im == &p.svg ? "svg_object_iou" : "pdf_object_iou", std::to_string(object));
-    EXPECT_GE(ink, kInkIouEllipsoid);
+    EXPECT_GE(ink, kInkIouEllipsoid[im == &p.svg ? 0 : 1]);
     EXPECT_GE(object, 0.98);
   }
 }
@@ -231,7 +233,7 @@ TEST(VectorExport, BrainSceneThroughTheCommandLine) {
     const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
     RecordProperty(std::string(f) + "_ink_iou", std::to_string(ink));
     RecordProperty(std::string(f) + "_object_iou", std::to_string(object));
-    EXPECT_GE(ink, kInkIouBrain);
+    EXPECT_GE(ink, kInkIouBrain[std::string(f) == "brain.svg" ? 0 : 1]);
     EXPECT_GE(object, 0.98);
   }
   keep(dir / "gl.png", "brain_vector_gl.png");

@@ -453,8 +453,10 @@ TEST(Disks, ShownPixelsAreWhereTheGrownDiskMeetsTheRayInFrontOfTheOccluders) {
           const double r = std::sqrt(glm::dot(e, e));
           if (std::abs(r - grown) < 1e-6 * grown) near_edge = true;
           if (r > grown) continue;
-          if (std::abs(depth - front[cell]) < 1e-3) near_edge = true;
-          expected = std::max(expected, depth <= front[cell] ? 2 : 1);
+          // shown_pixels()'s tolerance: float depths of two disks in one plane.
+          const double f = front[cell], at_most = f + 1e-5 * std::abs(f) + 1e-4;
+          if (std::abs(depth - at_most) < 1e-3) near_edge = true;
+          expected = std::max(expected, depth <= at_most ? 2 : 1);
         }
         ++counts[shown[cell]];
         mismatched += shown[cell] != expected && !near_edge;
@@ -463,6 +465,18 @@ TEST(Disks, ShownPixelsAreWhereTheGrownDiskMeetsTheRayInFrontOfTheOccluders) {
     EXPECT_GT(counts[1], 500u);  // hidden parts
     EXPECT_GT(counts[2], 500u);  // and shown ones
   }
+  // Enough disks for several pieces on several workers, merged.
+  std::vector<Disk> many;
+  for (int k = 0; k < 40000; ++k) {
+    Disk d = dots[k % dots.size()];
+    d.centre += glm::vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5) * 20.0f;
+    d.radius *= 0.3f;
+    many.push_back(d);
+  }
+  std::vector<const Disk*> many_ptrs;
+  for (const Disk& d : many) many_ptrs.push_back(&d);
+  const Camera c = looking_along_y(Projection::perspective);
+  EXPECT_EQ(nearest_depth(many_ptrs, c, vp), rasterise(many_ptrs, c, vp).depth);
 }
 
 // shown_pixels() for silhouette pens: an edge-on disk (a vertical line on screen), half of it

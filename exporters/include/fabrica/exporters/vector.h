@@ -43,8 +43,8 @@ struct VectorSummary {
 // silhouette pen (ViewDisks::silhouette_width pixels), as glrender widens it. A disk is left out
 // when it is hidden: where it covers a pixel of the view no opaque occluder or halftone disk is
 // nearer there, else its centre lies more than two radii behind the nearest one there. The
-// rest are drawn back to front within each group; a point object's silhouette and halftone
-// groups are clipped out of the pixels where glrender's depth test would hide them
+// rest are drawn back to front within each group; the silhouette disk and halftone groups are
+// clipped out of the pixels where glrender's depth test would hide them
 // (shown_pixels(); not with merge_silhouettes, for the lines). The groups go in the layers' order,
 // each object's occluders, then silhouettes, then halftone. A translucent object's occluders are
 // drawn opaque in their group and the group laid over with the object's opacity, so it shows
