@@ -208,6 +208,20 @@ TEST(PovExport, BrainSceneThroughTheCommandLineMatchesGlrender) {
   fs::remove_all(dir);
 }
 
+// The surfaces two pictures share: where both show something and neither has ink (lines and
+// dots fall a pixel apart between the two renderers, as in the opaque scenes).
+std::vector<std::uint8_t> surface_of(const test::Rgba& a_png, const test::Rgba& b_png) {
+  const auto a = test::drawn(a_png), b = test::drawn(b_png);
+  std::vector<std::uint8_t> surface(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto dark = [&](const test::Rgba& im) {
+      return std::min({im.px[4 * i], im.px[4 * i + 1], im.px[4 * i + 2]}) < 120;
+    };
+    surface[i] = a[i] && b[i] && !dark(a_png) && !dark(b_png);
+  }
+  return surface;
+}
+
 // scenes/container.toml through the command line at 800 x 600: the brain a translucent polygon
 // container over three opaque structures. POV-Ray gets only the container's nearest surface, as
 // glrender blends it; with every fold of the cortex layered behind it, the picture was darker.
@@ -229,15 +243,7 @@ TEST(PovExport, TheTranslucentContainerSceneMatchesGlrender) {
   ASSERT_EQ(pov.code, 0) << pov.err;
   const test::Rgba a_png = test::read_png(dir / "gl.png"), b_png = test::read_png(dir / "pov.png");
   const auto a = test::drawn(a_png), b = test::drawn(b_png);
-  // The surfaces: where both show something and neither has ink (lines and dots fall a pixel
-  // apart between the two renderers, as in the opaque scenes).
-  std::vector<std::uint8_t> surface(a.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const auto dark = [&](const test::Rgba& im) {
-      return std::min({im.px[4 * i], im.px[4 * i + 1], im.px[4 * i + 2]}) < 120;
-    };
-    surface[i] = a[i] && b[i] && !dark(a_png) && !dark(b_png);
-  }
+  const std::vector<std::uint8_t> surface = surface_of(a_png, b_png);
   const double object = test::iou(a, b), diff = test::mean_difference(a_png, b_png, surface);
   RecordProperty("object_iou", std::to_string(object));
   RecordProperty("surface_mean_difference", std::to_string(diff));
@@ -276,14 +282,7 @@ TEST(PovExport, ATranslucentPointObjectShowsItsNearestSurfaceOnce) {
   Pictures p = render_both(layers, camera, size, size, "translucent_points");
   EXPECT_TRUE(p.povray.warnings.empty()) << joined(p.povray.warnings);
   const auto a = test::drawn(p.gl), b = test::drawn(p.pov);
-  // The surface between the lines and dots, where both show it.
-  std::vector<std::uint8_t> surface(a.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const auto dark = [&](const test::Rgba& im) {
-      return std::min({im.px[4 * i], im.px[4 * i + 1], im.px[4 * i + 2]}) < 120;
-    };
-    surface[i] = a[i] && b[i] && !dark(p.gl) && !dark(p.pov);
-  }
+  const std::vector<std::uint8_t> surface = surface_of(p.gl, p.pov);
   const double object = test::iou(a, b), diff = test::mean_difference(p.gl, p.pov, surface);
   RecordProperty("object_iou", std::to_string(object));
   RecordProperty("surface_mean_difference", std::to_string(diff));

@@ -329,23 +329,33 @@ TEST(Disks, ClassifiedOnEveryCoreAsByOnePlainLoop) {
 
 // rasterise() against the ray through each pixel's centre intersected with every disk, the
 // nearest kept: oblique disks of random sizes, orthographic and perspective.
-TEST(Disks, TheRasterIsTheNearestDiskThroughEachPixelCentre) {
-  std::vector<Disk> disks;
-  std::uint64_t state = 12345;
-  auto uniform = [&] {
+// A deterministic uniform draw in [0, 1) (xorshift), and `count` disks of random centre (within
+// 30 mm of the origin), orientation and radius (1 to 7 mm) drawn with it.
+struct Draws {
+  std::uint64_t state;
+  double operator()() {
     state ^= state << 13, state ^= state >> 7, state ^= state << 17;
     return double(state >> 11) * (1.0 / 9007199254740992.0);
-  };
-  for (int k = 0; k < 300; ++k) {
+  }
+};
+std::vector<Disk> random_disks(Draws& uniform, int count) {
+  std::vector<Disk> out;
+  for (int k = 0; k < count; ++k) {
     const glm::dvec3 n =
         glm::normalize(glm::dvec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5));
-    disks.push_back({glm::vec3(60 * uniform() - 30, 60 * uniform() - 30, 60 * uniform() - 30),
-                     glm::vec3(n),
-                     float(1 + 6 * uniform()),
-                     {1, 1, 1, 1},
-                     Pass::occluder,
-                     0});
+    out.push_back({glm::vec3(60 * uniform() - 30, 60 * uniform() - 30, 60 * uniform() - 30),
+                   glm::vec3(n),
+                   float(1 + 6 * uniform()),
+                   {1, 1, 1, 1},
+                   Pass::occluder,
+                   0});
   }
+  return out;
+}
+
+TEST(Disks, TheRasterIsTheNearestDiskThroughEachPixelCentre) {
+  Draws uniform{12345};
+  const std::vector<Disk> disks = random_disks(uniform, 300);
   std::vector<const Disk*> ptrs;
   for (const Disk& d : disks) ptrs.push_back(&d);
   const Viewport vp{160, 120};
@@ -397,26 +407,8 @@ TEST(Disks, TheRasterIsTheNearestDiskThroughEachPixelCentre) {
 // nearest occluder there; checked against brute-force ray casting, and nearest_depth() against
 // rasterise().
 TEST(Disks, ShownPixelsAreWhereTheGrownDiskMeetsTheRayInFrontOfTheOccluders) {
-  std::uint64_t state = 987;
-  auto uniform = [&] {
-    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
-    return double(state >> 11) * (1.0 / 9007199254740992.0);
-  };
-  auto random_disks = [&](int count) {
-    std::vector<Disk> out;
-    for (int k = 0; k < count; ++k) {
-      const glm::dvec3 n =
-          glm::normalize(glm::dvec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5));
-      out.push_back({glm::vec3(60 * uniform() - 30, 60 * uniform() - 30, 60 * uniform() - 30),
-                     glm::vec3(n),
-                     float(1 + 6 * uniform()),
-                     {0, 0, 0, 1},
-                     Pass::occluder,
-                     0});
-    }
-    return out;
-  };
-  const std::vector<Disk> occluders = random_disks(200), dots = random_disks(100);
+  Draws uniform{987};
+  const std::vector<Disk> occluders = random_disks(uniform, 200), dots = random_disks(uniform, 100);
   std::vector<const Disk*> front_ptrs, dot_ptrs;
   for (const Disk& d : occluders) front_ptrs.push_back(&d);
   for (const Disk& d : dots) dot_ptrs.push_back(&d);
