@@ -329,6 +329,19 @@ TEST(Disks, ClassifiedOnEveryCoreAsByOnePlainLoop) {
 
 // rasterise() against the ray through each pixel's centre intersected with every disk, the
 // nearest kept: oblique disks of random sizes, orthographic and perspective.
+// The ray through the centre of pixel (i, j), worked out from the camera on its own (the
+// brute-force reference of the rasteriser tests).
+void pixel_ray(const Camera& c, const Viewport& vp, int i, int j, glm::dvec3& o, glm::dvec3& dir) {
+  const glm::dvec3 f = c.forward(), right = c.right(), up = c.image_up();
+  const double tan_half = std::tan(0.5 * c.fov_deg * M_PI / 180), half_h = 0.5 * c.height_mm;
+  const double x = 2 * (i + 0.5) / vp.width - 1, y = 1 - 2 * (j + 0.5) / vp.height;
+  o = c.eye, dir = f;
+  if (c.projection == Projection::perspective)
+    dir = glm::normalize(f + right * (x * tan_half * vp.aspect()) + up * (y * tan_half));
+  else
+    o = c.eye + right * (x * half_h * vp.aspect()) + up * (y * half_h);
+}
+
 // A deterministic uniform draw in [0, 1) (xorshift), and `count` disks of random centre (within
 // 30 mm of the origin), orientation and radius (1 to 7 mm) drawn with it.
 struct Draws {
@@ -362,17 +375,12 @@ TEST(Disks, TheRasterIsTheNearestDiskThroughEachPixelCentre) {
   for (Projection proj : {Projection::orthographic, Projection::perspective}) {
     const Camera c = looking_along_y(proj);
     const DiskRaster r = rasterise(ptrs, c, vp);
-    const glm::dvec3 f = c.forward(), right = c.right(), up = c.image_up();
-    const double tan_half = std::tan(0.5 * c.fov_deg * M_PI / 180), half_h = 0.5 * c.height_mm;
+    const glm::dvec3 f = c.forward();
     std::size_t covered = 0, mismatched = 0;
     for (int j = 0; j < vp.height; ++j)
       for (int i = 0; i < vp.width; ++i) {
-        const double x = 2 * (i + 0.5) / vp.width - 1, y = 1 - 2 * (j + 0.5) / vp.height;
-        glm::dvec3 o = c.eye, dir = f;
-        if (proj == Projection::perspective)
-          dir = glm::normalize(f + right * (x * tan_half * vp.aspect()) + up * (y * tan_half));
-        else
-          o = c.eye + right * (x * half_h * vp.aspect()) + up * (y * half_h);
+        glm::dvec3 o, dir;
+        pixel_ray(c, vp, i, j, o, dir);
         double best = std::numeric_limits<double>::infinity();
         int which = -1;
         for (std::size_t k = 0; k < disks.size(); ++k) {
@@ -418,17 +426,13 @@ TEST(Disks, ShownPixelsAreWhereTheGrownDiskMeetsTheRayInFrontOfTheOccluders) {
     const std::vector<float> front = nearest_depth(front_ptrs, c, vp);
     EXPECT_EQ(front, rasterise(front_ptrs, c, vp).depth);
     const std::vector<std::uint8_t> shown = shown_pixels(dot_ptrs, c, vp, front);
-    const glm::dvec3 f = c.forward(), right = c.right(), up = c.image_up();
+    const glm::dvec3 f = c.forward();
     const double tan_half = std::tan(0.5 * c.fov_deg * M_PI / 180), half_h = 0.5 * c.height_mm;
     std::size_t counts[3] = {0, 0, 0}, mismatched = 0;
     for (int j = 0; j < vp.height; ++j)
       for (int i = 0; i < vp.width; ++i) {
-        const double x = 2 * (i + 0.5) / vp.width - 1, y = 1 - 2 * (j + 0.5) / vp.height;
-        glm::dvec3 o = c.eye, dir = f;
-        if (proj == Projection::perspective)
-          dir = glm::normalize(f + right * (x * tan_half * vp.aspect()) + up * (y * tan_half));
-        else
-          o = c.eye + right * (x * half_h * vp.aspect()) + up * (y * half_h);
+        glm::dvec3 o, dir;
+        pixel_ray(c, vp, i, j, o, dir);
         const std::size_t cell = std::size_t(j) * vp.width + i;
         int expected = 0;
         bool near_edge = false;  // within a rounding of a disk's rim or the occluders' depth
@@ -446,7 +450,7 @@ TEST(Disks, ShownPixelsAreWhereTheGrownDiskMeetsTheRayInFrontOfTheOccluders) {
           if (std::abs(r - grown) < 1e-6 * grown) near_edge = true;
           if (r > grown) continue;
           // shown_pixels()'s tolerance: float depths of two disks in one plane.
-          const double f = front[cell], at_most = f + 1e-5 * std::abs(f) + 1e-4;
+          const double z = front[cell], at_most = z + 1e-5 * std::abs(z) + 1e-4;
           if (std::abs(depth - at_most) < 1e-3) near_edge = true;
           expected = std::max(expected, depth <= at_most ? 2 : 1);
         }
