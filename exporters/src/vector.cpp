@@ -586,13 +586,20 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
           for (const Disk& d : layers[n].occluders) out.push_back(&d);
       return out;
     };
+    // A polygon layer's face depth on the clip raster: the culling raster's where the two are
+    // one (views up to kVisibilityRaster a side), rasterised again where not.
+    auto face_depth = [&](std::size_t n) {
+      const DiskRaster& done = mesh_rasters[n];
+      if (done.viewport.width == clip_raster.width && done.viewport.height == clip_raster.height)
+        return done.depth;
+      return rasterise(meshes[n], camera, clip_raster).depth;
+    };
     front = nearest_depth(occluders_of([&](std::size_t n) { return !translucent[n]; }), camera,
                           clip_raster);
     for (std::size_t n = 0; n < layers.size(); ++n)
       if (!translucent[n] && !layers[n].polygons.empty()) {
-        const DiskRaster faces = rasterise(meshes[n], camera, clip_raster);
-        for (std::size_t p = 0; p < front.size(); ++p)
-          front[p] = std::min(front[p], faces.depth[p]);
+        const std::vector<float> faces = face_depth(n);
+        for (std::size_t p = 0; p < front.size(); ++p) front[p] = std::min(front[p], faces[p]);
       }
     for (const std::size_t k : clipped)
       if (const auto n = static_cast<std::size_t>(groups[k].clip_layer);
@@ -602,7 +609,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
             layers[n].polygons.empty()
                 ? nearest_depth(occluders_of([&](std::size_t m) { return m == n; }), camera,
                                 clip_raster)
-                : rasterise(meshes[n], camera, clip_raster).depth;
+                : face_depth(n);
         for (std::size_t p = 0; p < own.size(); ++p) own[p] = std::min(own[p], front[p]);
         own_front[n] = std::move(own);
       }
