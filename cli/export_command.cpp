@@ -41,7 +41,7 @@ named layers in SVG), on a page of the scene's size at its dpi (or its paper, e.
 options:
   --render OUT.png        also render the scene: POV-Ray (Debian's povray) for pov, Blender's
                           Cycles on the CPU (Debian's blender, run headless) for blender
-  --samples N             blender: Cycles samples per pixel (default 16)
+  --samples N             blender: Cycles samples per pixel (default 32)
   --blend OUT.blend       blender, with --render: also save the imported Blender scene
   --merge-silhouettes     svg, pdf: each object's silhouette disks as stroked, smoothed lines
   --width W, --height H   image size in pixels (default: the scene's [output])
@@ -247,7 +247,7 @@ int export_command(int argc, char** argv) {
     if (to_blender) render.addon = blender::default_addon_dir();
   }
   if (args.has("--samples")) {
-    const long samples = args.integer("--samples", 16);
+    const long samples = args.integer("--samples", 32);
     if (samples < 1 || samples > 65536)
       throw Error(cmd, "--samples must be in [1, 65536], got " + std::to_string(samples));
     render.samples = static_cast<int>(samples);

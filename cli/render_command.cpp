@@ -1,5 +1,6 @@
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 
 #include "args.h"
 #include "commands.h"
@@ -27,6 +28,8 @@ options:
   --width W, --height H   image size in pixels (default: the scene's [output])
   --dpi D                 print resolution stored in the image (default: the scene's, 300)
   --view NAME             anterior, posterior, left, right, superior or inferior
+  --supersample K         draw each pixel as K x K, each 4x multisampled, and average
+                          them: 1 to 4 (default 2, 16 samples a pixel; 1 is 4x faster)
   --explain               print the scene with every value resolved (role defaults
                           included) as TOML, and render nothing
   --quiet, -q             print nothing but errors
@@ -40,6 +43,7 @@ int render_command(int argc, char** argv) {
   args.value("--output", "-o");
   declare_view_options(args);
   args.value("--dpi");
+  args.value("--supersample");
   args.flag("--quiet", "-q");
   args.flag("--explain");
   args.parse(argc, argv, 2);
@@ -74,18 +78,27 @@ int render_command(int argc, char** argv) {
     if (end == d->c_str() || *end || !(dpi > 0) || dpi > 1e6)
       throw Error(cmd, "--dpi must be a positive number, not \"" + *d + "\"");
   }
+  int supersample = gl::kPrintSupersample;
+  if (auto k = args.get("--supersample")) {
+    char* end = nullptr;
+    const long v = std::strtol(k->c_str(), &end, 10);
+    if (end == k->c_str() || *end || v < 1 || v > gl::kMaxSupersample)
+      throw Error(cmd, "--supersample must be a whole number from 1 to " +
+                           std::to_string(gl::kMaxSupersample) + ", not \"" + *k + "\"");
+    supersample = static_cast<int>(v);
+  }
   // Claim the output first: an unwritable destination fails before the work.
   { AtomicFile probe(out_path); }
 
-  const PreparedView v =
-      prepare_view(args.positional()[0], args, gl::kMaxImageSide, quiet,
-                   [exr](int w, int h) { return gl::image_memory(w, h, exr, gl::kTileSize); });
+  const PreparedView v = prepare_view(
+      args.positional()[0], args, gl::kMaxImageSide, quiet,
+      [&](int w, int h) { return gl::image_memory(w, h, exr, gl::kTileSize, supersample); });
   const Scene& scene = v.scene;
   if (!(dpi > 0)) dpi = scene.output.dpi;
   ProgressBar drawing("rendering", !quiet);
   gl::Image image = gl::render_image(
       v.layers, v.camera, scene.output.background, v.width, v.height,
-      [&](double f) { drawing.update(f); }, gl::kTileSize, exr);
+      [&](double f) { drawing.update(f); }, gl::kTileSize, exr, supersample);
   drawing.finish();
   if (exr) {
     gl::write_exr(image, out_path, v.names(), dpi);

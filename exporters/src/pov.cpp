@@ -418,7 +418,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
     w << "; Fabrica: POV-Ray settings for scene.pov. Render with:  povray scene.ini\n"
       << "Input_File_Name=scene.pov\nOutput_File_Name=scene.png\nOutput_File_Type=N8\n"
       << "Output_Alpha=on\nFile_Gamma=2.2\nWidth=" << o.width << "\nHeight=" << o.height << "\n"
-      << "Antialias=on\nSampling_Method=2\nAntialias_Threshold=0.1\nAntialias_Depth=3\n"
+      << "Antialias=on\nSampling_Method=2\nAntialias_Threshold=0.1\nAntialias_Depth=4\n"
       << "Jitter=off\nDisplay=off\nPause_When_Done=off\n";
     summary.bytes += w.close();
   }

@@ -815,13 +815,13 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
       glDepthFunc(blend ? GL_LEQUAL : GL_LESS);
       draw_faces(g, g.object);
       glDepthFunc(GL_LEQUAL);
-      draw_edges(g, g.object, l.silhouette_width);
+      draw_edges(g, g.object, l.silhouette_width * float(region.pen_scale));
       draw(l.halftone, GL_LEQUAL);
       if (blend) glDisablei(GL_BLEND, 0);
       continue;
     }
     glUseProgram(silhouette);
-    glUniform1f(su[3], l.silhouette_width);
+    glUniform1f(su[3], l.silhouette_width * float(region.pen_scale));
     if (!translucent(l)) {
       draw(l.occluders, GL_LESS);
       draw(l.silhouettes, GL_LEQUAL);
@@ -914,8 +914,9 @@ Image render_tiled(const TileDrawer& draw, int width, int height,
     if (progress) progress(1.0);
     return im;
   }
-  const int tw = std::min(width, tile), th = std::min(height, tile);
-  const int nx = (width + tw - 1) / tw, ny = (height + th - 1) / th;
+  // As few tiles as `tile` allows, of even sizes, so the last ones overhang the edge little.
+  const int nx = (width + tile - 1) / tile, ny = (height + tile - 1) / tile;
+  const int tw = (width + nx - 1) / nx, th = (height + ny - 1) / ny;
   Image out;
   out.width = width;
   out.height = height;
@@ -944,25 +945,81 @@ Image render_tiled(const TileDrawer& draw, int width, int height,
   return out;
 }
 
-double image_memory(int width, int height, bool layers, int tile) {
+double image_memory(int width, int height, bool layers, int tile, int supersample) {
   const double per_pixel = layers ? 16 + 14 : 4;
-  const double tile_pixels = double(std::min(width, tile)) * std::min(height, tile);
+  const int k = std::max(1, supersample), t = std::max(1, tile / k);
+  const double tile_pixels = double(std::min(width, t)) * std::min(height, t) * k * k;
   return double(width) * height * per_pixel + tile_pixels * (layers ? 16 : 4);
 }
 
+namespace {
+
+// A k x k supersampled image averaged down to one pixel a block: colour and coverage averaged
+// (rounded), depth and object those of the block's nearest pixel.
+Image downsampled(const Image& big, int k) {
+  Image out;
+  out.width = big.width / k;
+  out.height = big.height / k;
+  out.renderer = big.renderer;
+  const std::size_t pixels = std::size_t(out.width) * out.height;
+  const int n = k * k;
+  auto average = [&](const std::vector<std::uint8_t>& from, std::vector<std::uint8_t>& to) {
+    to.resize(pixels * 4);
+    for (int y = 0; y < out.height; ++y)
+      for (int x = 0; x < out.width; ++x) {
+        unsigned sum[4] = {0, 0, 0, 0};
+        for (int j = 0; j < k; ++j) {
+          const std::uint8_t* row =
+              from.data() + 4 * ((std::size_t(y) * k + j) * big.width + std::size_t(x) * k);
+          for (int i = 0; i < 4 * k; ++i) sum[i & 3] += row[i];
+        }
+        std::uint8_t* px = to.data() + 4 * (std::size_t(y) * out.width + x);
+        for (int c = 0; c < 4; ++c) px[c] = static_cast<std::uint8_t>((sum[c] + n / 2) / n);
+      }
+  };
+  average(big.rgba, out.rgba);
+  if (!big.has_layers()) return out;
+  average(big.coverage, out.coverage);
+  out.depth.resize(pixels);
+  out.object.resize(pixels);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) {
+      std::size_t nearest = (std::size_t(y) * k) * big.width + std::size_t(x) * k;
+      for (int j = 0; j < k; ++j)
+        for (int i = 0; i < k; ++i) {
+          const std::size_t at = (std::size_t(y) * k + j) * big.width + std::size_t(x) * k + i;
+          if (big.depth[at] < big.depth[nearest]) nearest = at;
+        }
+      out.depth[std::size_t(y) * out.width + x] = big.depth[nearest];
+      out.object[std::size_t(y) * out.width + x] = big.object[nearest];
+    }
+  return out;
+}
+
+}  // namespace
+
 Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
                    const glm::vec4& background, int width, int height,
-                   const std::function<void(double)>& progress, int tile, bool layers) {
+                   const std::function<void(double)>& progress, int tile, bool layers,
+                   int supersample) {
+  if (supersample < 1 || supersample > kMaxSupersample)
+    throw Error(FileLoc("render"), "supersampling must be 1 to " + std::to_string(kMaxSupersample) +
+                                       ", not " + std::to_string(supersample));
   check_memory(FileLoc("render"),
                "a " + std::to_string(width) + " x " + std::to_string(height) + " image",
-               image_memory(width, height, layers, tile));
+               image_memory(width, height, layers, tile, supersample));
+  const int k = supersample;
   std::unique_ptr<OffscreenRenderer> r;
   return render_tiled(
       [&](const Region& region, int tw, int th) {
-        if (!r) r = std::make_unique<OffscreenRenderer>(tw, th, layers);
-        return r->render(disks, camera, background, region);
+        if (!r) r = std::make_unique<OffscreenRenderer>(k * tw, k * th, layers);
+        if (k == 1) return r->render(disks, camera, background, region);
+        const bool whole = region.full_width <= 0 || region.full_height <= 0;
+        const Region big{k * region.x, k * region.y, k * (whole ? tw : region.full_width),
+                         k * (whole ? th : region.full_height), k};
+        return downsampled(r->render(disks, camera, background, big), k);
       },
-      width, height, progress, tile, layers);
+      width, height, progress, std::max(1, tile / k), layers);
 }
 
 }  // namespace fabrica::gl

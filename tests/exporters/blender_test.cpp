@@ -65,7 +65,9 @@ Pictures render_both(const std::vector<ViewDisks>& layers, const Camera& camera,
                      const std::string& name) {
   const fs::path dir = temp(name);
   fs::create_directories(dir);
-  gl::write_png(gl::render_image(layers, camera, glm::vec4(1), w, h), dir / "gl.png");
+  gl::write_png(gl::render_image(layers, camera, glm::vec4(1), w, h, {}, gl::kTileSize, false,
+                                 gl::kPrintSupersample),
+                dir / "gl.png");
   blender::BundleOptions o;
   o.width = w;
   o.height = h;
@@ -85,12 +87,12 @@ Pictures render_both(const std::vector<ViewDisks>& layers, const Camera& camera,
   return p;
 }
 
-// Issue 7 asks for an ink IoU of 0.95 against glrender. It is met for the sphere's contour; where
-// the ink is halftone dots a pixel across and two-pixel lines (the ellipsoid, the brain scene),
-// Cycles' 16 box-filtered samples and glrender's 4x multisampling disagree on a pixel in ten
-// along every dot, as POV-Ray does (measured 0.899 for the ellipsoid, 0.897 for the brain at
-// 1200 x 900; POV-Ray 0.899 and 0.93). These bounds hold the figures reached, not the goal.
-constexpr double kInkIouHalftone = 0.88;
+// Issue 7 asks for an ink IoU of 0.95 against glrender. Against its print render (2 x 2
+// supersampled, 16 samples a pixel, as `fabrica render` draws), with Cycles at 32 box-filtered
+// samples, it is met by the sphere's contour (0.952) and the halftoned ellipsoid (0.957; 0.899
+// against 4x multisampling alone at 16 samples). The brain scene's two-pixel lines and dots still
+// differ within pixels: 0.925 (0.897 before). Its bound holds the figure reached, not the goal.
+constexpr double kInkIouHalftone = 0.95, kInkIouBrain = 0.91;
 
 // Cycles mixes colours in linear light under the Standard view transform.
 constexpr test::Mixing kCycles = test::Mixing::linear;
@@ -188,12 +190,12 @@ TEST(BlenderExport, BrainSceneThroughTheCommandLineMatchesGlrender) {
   SceneRun s = scene_both("brain.toml", 1200, 900);
   ASSERT_FALSE(s.gl.px.empty());
   EXPECT_EQ(s.err.find("blender:"), std::string::npos) << s.err;  // no warning passed on
-  EXPECT_NE(s.out.find("Blender (Cycles, 16 samples): 1200 x 900"), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find("Blender (Cycles, 32 samples): 1200 x 900"), std::string::npos) << s.out;
   expect_drawn(s.a, s.b);
   const double ink = test::iou(s.a.ink, s.b.ink), object = test::iou(s.a.object, s.b.object);
   RecordProperty("ink_iou", std::to_string(ink));
   RecordProperty("object_iou", std::to_string(object));
-  EXPECT_GE(ink, kInkIouHalftone);
+  EXPECT_GE(ink, kInkIouBrain);
   EXPECT_GE(object, 0.98);
   expect_flat_colours_agree(s.gl, s.blender);
   std::vector<std::uint8_t> both(s.a.object.size());

@@ -46,7 +46,9 @@ Pictures render_both(const std::vector<ViewDisks>& layers, const Camera& camera,
   const fs::path dir = temp(name);
   fs::create_directories(dir);
   const glm::vec4 white(1, 1, 1, 1);
-  gl::write_png(gl::render_image(layers, camera, white, w, h), dir / "gl.png");
+  gl::write_png(gl::render_image(layers, camera, white, w, h, {}, gl::kTileSize, false,
+                                 gl::kPrintSupersample),
+                dir / "gl.png");
   pov::SceneOptions o;
   o.width = w;
   o.height = h;
@@ -75,12 +77,12 @@ using test::extract;
 using test::joined;
 using test::orthographic_along_y;
 
-// Issue 6 asks for an ink IoU of 0.95 against glrender. It is met for the smooth contour of the
-// sphere but not where lines are dense and two pixels wide (internal silhouettes of voxel terraces,
-// halftone dots): there a ray tracer's adaptive anti-aliasing and 4x multisampling disagree on a
-// pixel in ten along every edge (measured 0.944 for the sphere, 0.899 for the halftoned ellipsoid,
-// 0.93 for the brain scene). These bounds hold the figures reached, not the goal.
-constexpr double kInkIouSphere = 0.93, kInkIouHalftone = 0.88, kInkIouBrain = 0.91;
+// Issue 6's ink IoU of 0.95 against glrender's print render (2 x 2 supersampled, 16 samples a
+// pixel, as `fabrica render` draws), with POV-Ray's adaptive anti-aliasing to depth 4 (up to
+// 17 x 17 rays a pixel where it varies). Where lines are dense and two pixels wide (internal
+// silhouettes of voxel terraces, halftone dots), 4x multisampling alone and depth 3 disagreed on a
+// pixel in ten along every edge: 0.944, 0.899 and 0.93; now 0.957, 0.956 and 0.959.
+constexpr double kInkIouSphere = 0.95, kInkIouHalftone = 0.95, kInkIouBrain = 0.95;
 
 const glm::vec3 kWhite(1), kBlue(0.5f, 0.62f, 0.78f);  // the caudate's of scenes/brain.toml
 

@@ -78,7 +78,9 @@ struct Result {
 Result draw_all(const std::vector<ViewDisks>& layers, const Camera& camera, int w, int h,
                 const std::string& name) {
   const fs::path dir = temp(name);
-  gl::write_png(gl::render_image(layers, camera, glm::vec4(1), w, h), dir / "gl.png");
+  gl::write_png(gl::render_image(layers, camera, glm::vec4(1), w, h, {}, gl::kTileSize, false,
+                                 gl::kPrintSupersample),
+                dir / "gl.png");
   vector::PageOptions o;
   o.width = w;
   o.height = h;
@@ -105,13 +107,14 @@ const glm::vec3 kWhite(1);
 // Issue 8 asks for an ink IoU of 0.95 against glrender. The silhouette and halftone groups are
 // clipped out of the pixels where glrender's depth test hides them (shown_pixels()), so the front
 // occluders cut the inner half of each silhouette line and the edges of halftone dots under
-// tilted neighbours, as there; what is left differs within pixels, where glrender counts four
-// samples and the clip whole pixels (measured: sphere 0.951 SVG, 0.927 PDF; ellipsoid 0.889,
-// 0.842; brain scene 0.856, 0.830; drawn whole they were 0.900, 0.890; 0.882, 0.835; 0.724,
-// 0.719). These bounds hold the figures reached, not the goal; docs/export-vector.md says more.
-// SVG then PDF; each above the figure drawn whole, so that losing the clip fails.
-constexpr double kInkIouSphere[2] = {0.94, 0.92}, kInkIouEllipsoid[2] = {0.885, 0.838},
-                 kInkIouBrain[2] = {0.84, 0.81};
+// tilted neighbours, as there; what is left differs within pixels, where the clip decides whole
+// pixels. Against glrender's print render (2 x 2 supersampled, 16 samples a pixel), measured:
+// sphere 0.961 SVG, 0.931 PDF; ellipsoid 0.917, 0.874; brain scene 0.883, 0.847; drawn whole
+// they are 0.893, 0.883; 0.908, 0.866; 0.723, 0.719. The sphere's SVG bound is the goal; the
+// others hold the figures reached, each above the figure drawn whole, so that losing the clip
+// fails (docs/export-vector.md says more). SVG then PDF.
+constexpr double kInkIouSphere[2] = {0.95, 0.92}, kInkIouEllipsoid[2] = {0.912, 0.870},
+                 kInkIouBrain[2] = {0.87, 0.835};
 
 TEST(VectorExport, SphereMatchesGlrender) {
   const test::PhantomView v = test::sphere_view(800, 600);
@@ -304,9 +307,10 @@ TEST(VectorExport, MergedSilhouettesAreLinesAndFarLighter) {
   EXPECT_GE(test::iou(a.object, m.object), 0.98);
   // The lines are drawn whole, not clipped to what the disks show (a clip would weigh four
   // times the lines): their ink is that of the disks drawn whole less the corners the smoothed
-  // line cuts from the voxel terraces' jagged contours (measured 0.782 with the halftone
-  // clipped; 0.690 before it was; the clipped disks 0.856). The bound holds the figure reached.
-  EXPECT_GE(ink_merged, 0.76);
+  // line cuts from the voxel terraces' jagged contours (measured 0.802 against the print render,
+  // with the halftone clipped; 0.689 unclipped; the clipped disks 0.883). The bound holds the
+  // figure reached.
+  EXPECT_GE(ink_merged, 0.78);
   EXPECT_GT(ink_plain, ink_merged);
   fs::remove_all(dir);
 }

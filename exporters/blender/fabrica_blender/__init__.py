@@ -39,7 +39,7 @@ class IMPORT_SCENE_OT_fabrica(bpy.types.Operator, ImportHelper):
         "Standard colour management, view layers and the compositor's nodes (replaced)",
         default=True,
     )
-    samples: IntProperty(name="Cycles samples", default=16, min=1, max=65536)
+    samples: IntProperty(name="Cycles samples", default=32, min=1, max=65536)
 
     def execute(self, context):
         path = self.filepath

@@ -525,7 +525,7 @@ def _compositor(scene, m, opaque_layer, opaque, translucent):
     return layers
 
 
-def load(folder, scene=None, samples=16, setup_render=True):
+def load(folder, scene=None, samples=32, setup_render=True):
     """Imports the bundle in `folder` into `scene` (the current one by default). With
     `setup_render`, also sets the scene up to render as Fabrica draws (Cycles, size, colour
     management, view layers and the compositor's nodes); without, only adds the collections,

@@ -21,7 +21,7 @@ def main(argv):
     p = argparse.ArgumentParser(prog="fabrica_blender/render.py")
     p.add_argument("bundle")
     p.add_argument("output")
-    p.add_argument("--samples", type=int, default=16)
+    p.add_argument("--samples", type=int, default=32)
     p.add_argument("--blend")
     p.add_argument("--import-only", action="store_true")
     p.add_argument("--counts", action="store_true", help="print the instances per object")

@@ -60,7 +60,7 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
 struct RenderOptions {
   std::string blender = "blender";             // a name looked up on $PATH, or a path
   std::filesystem::path addon;                 // the folder that holds the fabrica_blender package
-  int samples = 16;                            // Cycles samples per pixel
+  int samples = 32;                            // Cycles samples per pixel
   std::optional<std::filesystem::path> blend;  // also save the imported scene as a .blend
   // Called with the fraction done as Blender reports it (imported, then rendered tiles).
   std::function<void(const std::string& phase, double fraction)> progress;

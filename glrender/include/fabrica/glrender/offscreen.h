@@ -36,8 +36,11 @@ struct Image {
 
 // Part of a larger image (a tile): the renderer's own size of pixels whose top left corner is
 // pixel (x, y) of an image of full_width x full_height. Zero sizes mean the whole image.
+// `pen_scale`: the renderer's pixels per pixel of the picture (supersampling, see
+// render_image()), by which the silhouette pens, given in the picture's pixels, are widened.
 struct Region {
   int x = 0, y = 0, full_width = 0, full_height = 0;
+  int pen_scale = 1;
 };
 
 class OffscreenRenderer {
@@ -71,19 +74,28 @@ class OffscreenRenderer {
 inline constexpr int kTileSize = 4096;
 inline constexpr int kMaxImageSide = 65536;
 
+// The most supersampling render_image() does: 4 x 4 renderer pixels a picture pixel.
+inline constexpr int kMaxSupersample = 4;
+// `fabrica render`'s supersampling, for print: 2 x 2 pixels of 4 samples each a pixel.
+inline constexpr int kPrintSupersample = 2;
+
 // The memory an image of width x height takes, in bytes, from render_image() through write_png()
 // (RGBA, 4 bytes a pixel) or write_exr() (layers: 16 bytes a pixel, and 14 more while the EXR's
-// half-float channels are written), and one tile's read-back.
-double image_memory(int width, int height, bool layers, int tile = 4096);
+// half-float channels are written), and one tile's read-back (supersampled: k x k times larger).
+double image_memory(int width, int height, bool layers, int tile = 4096, int supersample = 1);
 
 // Renders an image of any size up to kMaxImageSide a side: in one piece when it fits in a tile,
 // otherwise tile by tile, each with its own part of the view's frustum, so the pixels are those
 // one large framebuffer would hold. `progress` gets the fraction done. An image larger than
 // memory_budget() (limits.h) is refused, with what it needs, before anything is allocated.
+// `supersample` k (1 to kMaxSupersample): each pixel is drawn as k x k pixels, each 4x
+// multisampled, and averaged (16 samples a pixel at 2, for print), its pens k times wider so
+// that lines keep their width; with layers, a pixel's depth and object are its nearest
+// sample's. `tile` counts the picture's pixels.
 Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
                    const glm::vec4& background, int width, int height,
                    const std::function<void(double)>& progress = {}, int tile = kTileSize,
-                   bool layers = false);
+                   bool layers = false, int supersample = 1);
 
 // Writes an Image with layers as a multi-layer OpenEXR file, atomically: R, G, B, A (half,
 // linear: the sRGB pixels decoded), Z (float, eye depth in mm), object.id (uint, 0 for the
