@@ -3,7 +3,7 @@
 # bench_render as a one-object scene, 800 x 800, orthographic, halftone on. For each size:
 # Fabrica's bundle (write time, MB), the add-on's import in headless Blender (its own time and
 # Blender's wall time from start to exit), `fabrica export blender --render` (Cycles on the CPU,
-# SAMPLES samples, default 16: wall time, start to PNG), `fabrica export pov --render` and
+# SAMPLES samples, default 32: wall time, start to PNG), `fabrica export pov --render` and
 # `fabrica render` (glrender offscreen) at the same size; medians of RUNS runs (default 3).
 # Usage: bench/blender.sh [POINTS...]   (default 100000 1000000)
 set -euo pipefail
@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 sizes=("$@")
 [ ${#sizes[@]} -gt 0 ] || sizes=(100000 1000000)
 runs=${RUNS:-3}
-samples=${SAMPLES:-16}
+samples=${SAMPLES:-32}
 cmake --build build --target fabrica bench_render fabrica_blender_addon >/dev/null
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT

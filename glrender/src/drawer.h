@@ -20,9 +20,11 @@ std::string renderer_name();
 
 // Draws one tile: `region` of the whole image (Region{} for all of it) into tile_w x tile_h.
 using TileDrawer = std::function<Image(const Region& region, int tile_w, int tile_h)>;
-// render_image()'s tiling, for any way of drawing a tile.
+// render_image()'s tiling and supersampling, for any way of drawing a tile: supersampled, the
+// drawer gets regions of a k times larger image (with their pen_scale) and tiles k times larger.
 Image render_tiled(const TileDrawer& draw, int width, int height,
-                   const std::function<void(double)>& progress, int tile, bool layers = false);
+                   const std::function<void(double)>& progress, int tile, bool layers = false,
+                   int supersample = 1);
 
 class Drawer {
  public:

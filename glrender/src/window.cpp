@@ -316,7 +316,7 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
               tiles->draw(snap_layers, c, scene.output.background, region);
               return tiles->read();
             },
-            sw, sh, {}, kTileSize);
+            sw, sh, {}, kTileSize, false, kPrintSupersample);
         tiles.reset();
         write_png(im, snap_path, scene.output.dpi);
         status =
