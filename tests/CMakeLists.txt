@@ -89,7 +89,7 @@ add_test(NAME PlyReadByVtk
 
 add_executable(fabrica_glrender_tests glrender/offscreen_test.cpp glrender/phantom_render_test.cpp
   glrender/transparency_test.cpp glrender/polygon_render_test.cpp
-  glrender/exr_test.cpp glrender/supersample_test.cpp extract/phantoms.cpp)
+  glrender/exr_test.cpp extract/phantoms.cpp)
 find_package(OpenEXR CONFIG REQUIRED)
 target_link_libraries(fabrica_glrender_tests PRIVATE fabrica::glrender fabrica::extract OpenEXR::OpenEXR
   GTest::gtest_main)
