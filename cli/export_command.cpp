@@ -85,7 +85,9 @@ void export_pov(const PreparedView& v, const fs::path& dir, const std::optional<
   const auto t1 = std::chrono::steady_clock::now();
   const pov::ExportSummary summary = pov::write_scene(v.layers, v.camera, options, dir);
   if (!quiet) {
-    const std::string polygons = polygon_counts(summary.triangles, summary.edges);
+    std::string polygons = polygon_counts(summary.triangles, summary.edges);
+    if (summary.sheet_quads)
+      polygons += ", " + std::to_string(summary.sheet_quads) + " nearest-surface quads";
     std::printf("%s: %zu object%s, %zu discs%s -> %s (%zu files, %.1f MB, %.2f s)\n",
                 v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s",
                 summary.disks, polygons.c_str(), (dir / "scene.pov").c_str(), summary.files.size(),

@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <fstream>
 #include <glm/geometric.hpp>
+#include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "common.h"
@@ -139,19 +141,17 @@ struct Group {
   std::string texture;  // its identifier
 };
 
-// A translucent layer keeps only the occluder and halftone disks of its nearest surface
-// (exporters::shown_disks() on `raster`, its occluders' own).
+// A translucent point layer's occluders are drawn as its nearest surface's sheet instead (see
+// nearest_sheet(); `nearest` is its occluders' own raster), and it keeps only the halftone disks
+// of that surface (exporters::shown_disks()).
 std::vector<Group> groups_of(const ViewDisks& l, int layer, const Camera& camera,
-                             const Viewport& raster) {
+                             const DiskRaster* nearest) {
   std::map<std::pair<int, std::uint32_t>, std::vector<const Disk*>> by;
   const bool translucent = exporters::translucent_layer(l);
   std::vector<std::uint8_t> occluders(l.occluders.size(), 1), halftone(l.halftone.size(), 1);
-  if (translucent && l.polygons.empty() && !l.occluders.empty()) {
-    std::vector<const Disk*> own;
-    for (const Disk& d : l.occluders) own.push_back(&d);
-    const DiskRaster nearest = rasterise(own, camera, raster);
-    occluders = exporters::shown_disks(l.occluders, l.occluders, camera, nearest);
-    halftone = exporters::shown_disks(l.halftone, l.occluders, camera, nearest);
+  if (nearest) {
+    occluders.assign(l.occluders.size(), 0);
+    halftone = exporters::shown_disks(l.halftone, l.occluders, camera, *nearest);
   }
   for (std::size_t n = 0; n < l.occluders.size(); ++n)
     if (occluders[n]) by[{0, colour_key(l.occluders[n].colour)}].push_back(&l.occluders[n]);
@@ -170,6 +170,131 @@ std::vector<Group> groups_of(const ViewDisks& l, int layer, const Camera& camera
     out.push_back(std::move(g));
   }
   return out;
+}
+
+// A translucent point object's nearest surface as one sheet of quads. glrender blends the colour
+// of its nearest occluder disk once a sample; POV-Ray blends every transmitting disc a ray
+// passes, and a surface's discs overlap two or three deep (the sphere of
+// PovExport.ATranslucentPointObjectShowsItsNearestSurfaceOnce came out 38.6 steps darker as
+// discs). The sheet covers the pixels of the object's own raster (the nearest disk through each
+// pixel centre): each row's covered pixels in runs of one colour whose depths lie within a tenth
+// of a pixel of a line, each run one quad at that line's depth (tilted down the picture as the
+// rows above and below go), its corners unprojected from the pixel edges, so that the quads tile
+// the covered pixels exactly on screen whatever their depths.
+// It lies two occluder radii behind the surface. A ray meets it once.
+// Neighbouring quads meet on screen but not in depth, so a ray exactly on their common edge
+// would pass both and be tinted twice; POV-Ray's anti-aliasing samples lie at sixteenths of a
+// pixel (pixel edges among them), so the sheet is moved by a thousandth of a pixel off them.
+constexpr double kSheetOffset = 1e-3;
+
+struct Sheet {
+  std::vector<glm::dvec3> corners;    // four a quad, round it
+  std::vector<std::uint32_t> colour;  // one a quad
+};
+
+Sheet nearest_sheet(const std::vector<Disk>& occluders, const DiskRaster& r, const Camera& camera) {
+  Sheet s;
+  // Two occluder radii behind the nearest depth: what shown_disks() takes for the same surface,
+  // so the halftone dots and silhouettes on it stay in front of it where its depth, a line
+  // through pixel centres, strays from theirs.
+  const double behind = 2.0 * double(occluders.front().radius);
+  const Viewport& v = r.viewport;
+  for (int j = 0; j < v.height; ++j) {
+    const std::size_t row = std::size_t(j) * v.width;
+    for (int i = 0; i < v.width;) {
+      const std::int32_t first = r.index[row + i];
+      if (first < 0) {
+        ++i;
+        continue;
+      }
+      const std::uint32_t key = colour_key(occluders[std::size_t(first)].colour);
+      const double z0 = r.depth[row + i] + behind;
+      const double tolerance = 0.1 * glm::distance(unproject(camera, v, i, j + 0.5, z0),
+                                                   unproject(camera, v, i + 1, j + 0.5, z0));
+      // The slopes through the first centre that keep every centre so far within the tolerance.
+      double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+      int last = i;
+      for (int k = i + 1; k < v.width; ++k) {
+        const std::int32_t d = r.index[row + k];
+        if (d < 0 || colour_key(occluders[std::size_t(d)].colour) != key) break;
+        const double dz = r.depth[row + k] + behind - z0, dx = k - i;
+        const double l = std::max(lo, (dz - tolerance) / dx),
+                     h = std::min(hi, (dz + tolerance) / dx);
+        if (l > h) break;
+        lo = l, hi = h, last = k;
+      }
+      const double slope = last > i ? 0.5 * (lo + hi) : 0.0;
+      const double left = z0 - 0.5 * slope, right = z0 + (last - i + 0.5) * slope;
+      // The slope down the picture, the run's mean over the rows above and below where the
+      // surface goes on (within two pixels' depth a pixel): the quad tilts with the surface, so
+      // that a halftone dot on it is in front of it across the pixel, not only at its centre.
+      double down = 0;
+      int counted = 0;
+      for (int k = i; k <= last; ++k) {
+        const double z = r.depth[row + k];
+        auto step = [&](int jj) {
+          if (jj < 0 || jj >= v.height) return std::numeric_limits<double>::quiet_NaN();
+          const std::size_t at = std::size_t(jj) * v.width + k;
+          const double dz = r.index[at] < 0 ? std::numeric_limits<double>::infinity()
+                                            : (r.depth[at] - z) * (jj > j ? 1 : -1);
+          return std::abs(dz) <= 20 * tolerance ? dz : std::numeric_limits<double>::quiet_NaN();
+        };
+        const double above = step(j - 1), below = step(j + 1);
+        if (!std::isnan(above) && !std::isnan(below))
+          down += 0.5 * (above + below), ++counted;
+        else if (!std::isnan(above) || !std::isnan(below))
+          down += std::isnan(above) ? below : above, ++counted;
+      }
+      if (counted) down /= counted;
+      const double x0 = i + kSheetOffset, x1 = last + 1 + kSheetOffset, y0 = j + kSheetOffset,
+                   y1 = j + 1 + kSheetOffset;
+      s.corners.push_back(unproject(camera, v, x0, y0, left - 0.5 * down));
+      s.corners.push_back(unproject(camera, v, x1, y0, right - 0.5 * down));
+      s.corners.push_back(unproject(camera, v, x1, y1, right + 0.5 * down));
+      s.corners.push_back(unproject(camera, v, x0, y1, left + 0.5 * down));
+      s.colour.push_back(key);
+      i = last + 1;
+    }
+  }
+  return s;
+}
+
+// A mesh2's texture_list of flat textures, one per colour.
+void write_texture_list(Writer& w, const std::vector<std::uint32_t>& keys) {
+  w << "}\ntexture_list { " << keys.size() << ",\n";
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    w << "texture { pigment { ";
+    write_rgb(w, keys[k]);
+    w << " } finish { ambient 0 diffuse 0 specular 0 emission 1 } }"
+      << (k + 1 < keys.size() ? ",\n" : "\n");
+  }
+}
+
+void write_sheet(Writer& w, const Sheet& s) {
+  std::map<std::uint32_t, std::size_t> palette;
+  std::vector<std::size_t> texture;
+  for (const std::uint32_t key : s.colour)
+    texture.push_back(palette.emplace(key, palette.size()).first->second);
+  std::vector<std::uint32_t> keys(palette.size());
+  for (auto [key, i] : palette) keys[i] = key;
+  const std::size_t quads = s.colour.size();
+  w << "// occluder: the nearest surface as one sheet, " << quads << " quads, " << keys.size()
+    << " colours (translucent: a ray meets it once)\n";
+  if (quads == 0) return;  // POV-Ray refuses a mesh2 of no faces
+  w << "mesh2 {\nvertex_vectors { " << s.corners.size() << ",\n";
+  for (std::size_t k = 0; k < s.corners.size(); ++k) {
+    w.vec(s.corners[k], 4) << (k + 1 < s.corners.size() ? ",\n" : "\n");
+    w.maybe_flush();
+  }
+  write_texture_list(w, keys);
+  w << "}\nface_indices { " << 2 * quads << ",\n";
+  for (std::size_t q = 0; q < quads; ++q) {
+    const long long a = static_cast<long long>(4 * q);
+    w << '<' << a << ',' << a + 1 << ',' << a + 2 << ">," << texture[q] << ",\n<" << a << ','
+      << a + 2 << ',' << a + 3 << ">," << texture[q] << (q + 1 < quads ? ",\n" : "\n");
+    w.maybe_flush();
+  }
+  w << "}\n}\n";
 }
 
 std::string edge_texture(std::size_t layer) {
@@ -215,13 +340,7 @@ void write_polygons(Writer& w, const Polygons& g, const std::vector<std::uint8_t
       w.vec(glm::dvec3(g.positions[k]), 4) << (k + 1 < g.positions.size() ? ",\n" : "\n");
       w.maybe_flush();
     }
-    w << "}\ntexture_list { " << keys.size() << ",\n";
-    for (std::size_t k = 0; k < keys.size(); ++k) {
-      w << "texture { pigment { ";
-      write_rgb(w, keys[k]);
-      w << " } finish { ambient 0 diffuse 0 specular 0 emission 1 } }"
-        << (k + 1 < keys.size() ? ",\n" : "\n");
-    }
+    write_texture_list(w, keys);
     w << "}\nface_indices { " << faces << ",\n";
     for (std::size_t k = 0, written = 0; k < g.triangles.size(); ++k) {
       if (translucent && !(*shown)[k]) continue;
@@ -282,9 +401,17 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
   summary.files = {"scene.pov", "scene.ini"};
   std::vector<std::vector<Group>> groups;
   std::vector<std::string> includes;
+  // A translucent point layer's own raster: its nearest surface (groups_of(), nearest_sheet()).
+  std::vector<std::optional<DiskRaster>> nearest(layers.size());
   for (std::size_t n = 0; n < layers.size(); ++n) {
-    groups.push_back(groups_of(layers[n], static_cast<int>(n), camera,
-                               visibility_viewport({o.width, o.height})));
+    const ViewDisks& l = layers[n];
+    if (exporters::translucent_layer(l) && l.polygons.empty() && !l.occluders.empty()) {
+      std::vector<const Disk*> own;
+      for (const Disk& d : l.occluders) own.push_back(&d);
+      nearest[n] = rasterise(own, camera, visibility_viewport({o.width, o.height}));
+    }
+    groups.push_back(
+        groups_of(l, static_cast<int>(n), camera, nearest[n] ? &*nearest[n] : nullptr));
     includes.push_back(exporters::layer_stem(n, n < o.names.size() ? o.names[n] : "") + ".inc");
     summary.files.push_back(includes.back());
   }
@@ -302,6 +429,11 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
     w << "// Fabrica: the disks of object " << n << " ("
       << comment_text(n < o.names.size() ? o.names[n] : "") << "), included by scene.pov.\n";
     const double half_pen = 0.5 * layers[n].silhouette_width;
+    if (nearest[n]) {
+      const Sheet sheet = nearest_sheet(layers[n].occluders, *nearest[n], camera);
+      write_sheet(w, sheet);
+      summary.sheet_quads += sheet.colour.size();
+    }
     for (const Group& g : groups[n]) {
       w << "// " << kPassName[static_cast<int>(g.pass)] << ": " << g.disks.size() << " disc"
         << (g.disks.size() == 1 ? "" : "s") << "\n";

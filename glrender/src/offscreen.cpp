@@ -650,9 +650,11 @@ void Drawer::make_framebuffers() {
   }
   glGenRenderbuffers(1, &msaa_depth);
   glBindRenderbuffer(GL_RENDERBUFFER, msaa_depth);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_DEPTH_COMPONENT32F, width_, height_);
+  // Depth, and a stencil for the translucent layers' blend-once (see draw()).
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_DEPTH32F_STENCIL8, width_, height_);
   glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
+                            msaa_depth);
   const GLenum buffers[kAttachments] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
                                         GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3};
   glDrawBuffers(attachments, buffers);
@@ -662,6 +664,8 @@ void Drawer::make_framebuffers() {
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw Error(FileLoc("glrender"), "resolve framebuffer incomplete");
 }
+
+constexpr GLint kNoStencil = 0;
 
 void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
                   const glm::vec4& background, const Region& region_in) {
@@ -719,6 +723,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
   glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
   glDisable(GL_BLEND);  // a window's panel may have left these on
   glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_STENCIL_TEST);
   glDisable(GL_CULL_FACE);
   glDepthMask(GL_TRUE);
   glViewport(vx, vy, vw, vh);
@@ -839,7 +844,15 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     glEnablei(GL_BLEND, 0);
     glBlendFuncSeparatei(0, GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    // Once a sample: where overlapping disks of the surface tie with the nearest depth (facing
+    // the eye, their planes meet within the depth's precision), only the first blends. Without
+    // this a translucent sphere showed a darker ring round its middle, blended twice or more.
+    glClearBufferiv(GL_STENCIL, 0, &kNoStencil);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_EQUAL, 0, 0xff);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
     draw(l.occluders, GL_LEQUAL);
+    glDisable(GL_STENCIL_TEST);
     draw(l.silhouettes, GL_LEQUAL);
     draw(l.halftone, GL_LEQUAL);
     glDisablei(GL_BLEND, 0);

@@ -169,6 +169,12 @@ struct Projector {
     py = 0.5 * (1 - y) * vp.height;
     return true;
   }
+  glm::dvec3 unproject(double px, double py, double depth) const {
+    const double x = 2 * px / vp.width - 1, y = 1 - 2 * py / vp.height;
+    if (perspective())
+      return eye + (f + r * (x * tan_half * vp.aspect()) + u * (y * tan_half)) * depth;
+    return eye + f * depth + r * (x * half_h * vp.aspect()) + u * (y * half_h);
+  }
   // The ray through the centre of pixel (i, j).
   void ray(int i, int j, glm::dvec3& origin, glm::dvec3& dir) const {
     const double x = 2 * (i + 0.5) / vp.width - 1, y = 1 - 2 * (j + 0.5) / vp.height;
@@ -409,6 +415,11 @@ std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, co
 bool project(const Camera& camera, const Viewport& viewport, const glm::dvec3& point, double& x,
              double& y, double& depth) {
   return Projector(camera, viewport).project(point, x, y, depth);
+}
+
+glm::dvec3 unproject(const Camera& camera, const Viewport& viewport, double x, double y,
+                     double depth) {
+  return Projector(camera, viewport).unproject(x, y, depth);
 }
 
 Viewport visibility_viewport(const Viewport& viewport) {

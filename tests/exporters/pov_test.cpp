@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "../cli/nifti_writer.h"
@@ -69,6 +70,13 @@ Pictures render_both(const std::vector<ViewDisks>& layers, const Camera& camera,
   }
   fs::remove_all(dir);
   return p;
+}
+
+// A figure from POV-Ray's statistics ("Transmitted Rays:" and the like), -1 if it has none.
+double povray_stat(const pov::RenderResult& r, const std::string& name) {
+  const std::size_t at = r.output.find(name);
+  if (at == std::string::npos) return -1.0;
+  return std::strtod(r.output.c_str() + at + name.size(), nullptr);
 }
 
 using test::expect_drawn;
@@ -149,11 +157,7 @@ TEST(PovExport, ATranslucentMeshSendsOneRayOnPerLayer) {
   Pictures shaded = render_both({classify(test::icosphere(3, r), camera, {size, size}, d)}, camera,
                                 size, size, "translucent_mesh");
   EXPECT_TRUE(shaded.povray.warnings.empty()) << joined(shaded.povray.warnings);
-  auto stat = [&](const std::string& name) {
-    const std::size_t at = shaded.povray.output.find(name);
-    if (at == std::string::npos) return -1.0;
-    return std::strtod(shaded.povray.output.c_str() + at + name.size(), nullptr);
-  };
+  auto stat = [&](const std::string& name) { return povray_stat(shaded.povray, name); };
   // Primary rays: one a pixel corner and one an anti-aliasing sample (Rays = both + transmitted).
   const double primary = stat("Pixels:") + stat("Samples:"),
                transmitted = stat("Transmitted Rays:");
@@ -210,17 +214,27 @@ TEST(PovExport, BrainSceneThroughTheCommandLineMatchesGlrender) {
   fs::remove_all(dir);
 }
 
-// The surfaces two pictures share: where both show something and neither has ink (lines and
-// dots fall a pixel apart between the two renderers, as in the opaque scenes).
+// The surfaces two pictures share: where both show something and neither has ink within a pixel
+// (lines and dots fall a pixel apart between the two renderers, and their anti-aliased edges mix
+// into the pixels next to them, as in the opaque scenes).
 std::vector<std::uint8_t> surface_of(const test::Rgba& a_png, const test::Rgba& b_png) {
   const auto a = test::drawn(a_png), b = test::drawn(b_png);
+  const int w = a_png.width, h = a_png.height;
+  auto dark = [&](const test::Rgba& im, int x, int y) {
+    if (x < 0 || y < 0 || x >= w || y >= h) return false;
+    const std::uint8_t* p = im.at(x, y);
+    return std::min({p[0], p[1], p[2]}) < 120;
+  };
   std::vector<std::uint8_t> surface(a.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const auto dark = [&](const test::Rgba& im) {
-      return std::min({im.px[4 * i], im.px[4 * i + 1], im.px[4 * i + 2]}) < 120;
-    };
-    surface[i] = a[i] && b[i] && !dark(a_png) && !dark(b_png);
-  }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = std::size_t(y) * w + x;
+      bool ink = false;
+      for (int dy = -1; dy <= 1 && !ink; ++dy)
+        for (int dx = -1; dx <= 1 && !ink; ++dx)
+          ink = dark(a_png, x + dx, y + dy) || dark(b_png, x + dx, y + dy);
+      surface[i] = a[i] && b[i] && !ink;
+    }
   return surface;
 }
 
@@ -265,12 +279,11 @@ TEST(PovExport, TheTranslucentContainerSceneMatchesGlrender) {
 }
 
 // A translucent point object: glrender blends its nearest surface once (its occluders' depth
-// first); POV-Ray gets only that surface's occluder and halftone disks, so no ray meets the far
-// side of the sphere, nor its halftone dots through the near one. Where the near side's discs
-// overlap, POV-Ray's rays still pass two or three of them and blend each: the surface comes out
-// darker than glrender's by 38.6 steps on average (43.9 with the far side too). The bound holds
-// that figure, not the goal; per-layer renders composited in glrender's order are what would
-// meet it (docs/export-pov.md).
+// first). POV-Ray gets that surface as one sheet of quads over the pixels its occluders cover,
+// in their colours (no disc: a ray would blend each of the two or three that overlap there, 38.6
+// steps darker on average), and only that surface's halftone disks, so no ray meets the far side
+// of the sphere, nor its halftone dots through the near one. Each primary ray through the
+// sphere passes one layer.
 TEST(PovExport, ATranslucentPointObjectShowsItsNearestSurfaceOnce) {
   const double r = 60;
   const Camera camera = orthographic_along_y(2.5 * r);
@@ -290,7 +303,37 @@ TEST(PovExport, ATranslucentPointObjectShowsItsNearestSurfaceOnce) {
   RecordProperty("surface_mean_difference", std::to_string(diff));
   EXPECT_GT(test::count(surface), a.size() / 10);
   EXPECT_GE(object, 0.98);
-  EXPECT_LE(diff, 41.0);
+  // What is left is the anti-aliasing of halftone dots smaller than a pixel, which the surface
+  // mask cannot tell from the surface (measured 6.7; 38.6 with the discs, before the ink's
+  // neighbours were left out of the mask).
+  EXPECT_LE(diff, 7.0);
+  // The sphere's commonest colour, its surface between the dots, is the object's colour over
+  // white once, in both pictures.
+  auto commonest = [&](const test::Rgba& im) {
+    std::map<std::uint32_t, std::size_t> count;
+    for (std::size_t i = 0; i < surface.size(); ++i)
+      if (surface[i])
+        ++count[std::uint32_t(im.px[4 * i]) << 16 | std::uint32_t(im.px[4 * i + 1]) << 8 |
+                im.px[4 * i + 2]];
+    return std::max_element(count.begin(), count.end(),
+                            [](const auto& x, const auto& y) { return x.second < y.second; })
+        ->first;
+  };
+  const std::uint32_t gl = commonest(p.gl), pov = commonest(p.pov);
+  auto q = [](float v) { return std::lround(v * 255.0f) / 255.0; };
+  for (int c = 0; c < 3; ++c) {
+    const double once = q(d.object_colour.a) * q(d.object_colour[c]) + 1 - q(d.object_colour.a);
+    EXPECT_NEAR((gl >> (16 - 8 * c)) & 255, once * 255, 2.0) << "glrender, channel " << c;
+    EXPECT_NEAR((pov >> (16 - 8 * c)) & 255, once * 255, 2.0) << "POV-Ray, channel " << c;
+  }
+  auto stat = [&](const std::string& name) { return povray_stat(p.povray, name); };
+  const double primary = stat("Pixels:") + stat("Samples:"),
+               transmitted = stat("Transmitted Rays:");
+  ASSERT_GT(primary, 0) << p.povray.output;
+  RecordProperty("transmitted_per_ray", std::to_string(transmitted / primary));
+  // The sphere covers half the picture: about half a transmitted ray a primary one (more where
+  // anti-aliasing samples its dots); overlapping discs passed two or three.
+  EXPECT_LE(transmitted, 0.75 * primary) << p.povray.output;
 }
 
 // An L-shaped block (the upper right quarter of a square slab missing, seen from the front)

@@ -166,6 +166,40 @@ void expect_blended_once_without_the_inner_outline(const Image& im) {
   EXPECT_GT(outer_ink, 500u);
 }
 
+// A flat translucent patch of overlapping disks in one plane facing the eye, as on the terraces of
+// a surface extracted from voxels: their depths tie exactly, and each sample must still blend
+// one of them only (a translucent sphere from a label volume showed a darker ring where its
+// middle terrace blended two or three).
+TEST(Transparency, CoplanarOverlappingDisksBlendOnce) {
+  ViewDisks l;
+  const glm::vec4 colour(0.3f, 0.5f, 0.9f, 0.4f);
+  for (int i = -10; i <= 10; ++i)
+    for (int k = -10; k <= 10; ++k) {
+      Disk d;
+      d.centre = glm::vec3(i, 0, k);
+      d.normal = {0, -1, 0};
+      d.radius = 1.2f;  // neighbours overlap, as occluder disks do
+      d.colour = colour;
+      l.occluders.push_back(d);
+    }
+  const Camera c = along_y();
+  Image im = render_image({l}, c, {1, 1, 1, 1}, kSize, kSize);
+  const glm::vec3 once = colour.a * glm::vec3(colour) + (1 - colour.a) * glm::vec3(1);
+  std::size_t inside = 0, blended_once = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const double wx = (x + 0.5 - kSize / 2.0) / 8.0, wz = (kSize / 2.0 - y - 0.5) / 8.0;
+      if (std::abs(wx) > 9 || std::abs(wz) > 9) continue;
+      const std::uint8_t* p = im.pixel(x, y);
+      ++inside;
+      blended_once += std::abs(p[0] / 255.0 - once.r) < 3 / 255.0 &&
+                      std::abs(p[1] / 255.0 - once.g) < 3 / 255.0 &&
+                      std::abs(p[2] / 255.0 - once.b) < 3 / 255.0;
+    }
+  ASSERT_GT(inside, 20000u);
+  EXPECT_EQ(blended_once, inside);
+}
+
 // A hollow translucent shell (outer surface facing out, inner facing in, one object): the inner
 // surface's contour is a silhouette hidden behind the shell's own near side; not one pixel of it
 // may be ink, while the outer contour is drawn.

@@ -366,6 +366,29 @@ std::vector<Disk> random_disks(Draws& uniform, int count) {
   return out;
 }
 
+// unproject() inverts project(), in both projections, off the view's centre and at any depth.
+TEST(Disks, UnprojectIsTheInverseOfProject) {
+  for (Projection proj : {Projection::orthographic, Projection::perspective}) {
+    Camera c = looking_along_y(proj);
+    c.eye = {3, -150, 7};
+    c.up = glm::normalize(glm::dvec3(0.2, 0, 1));
+    const Viewport v{640, 360};
+    for (const glm::dvec3 p :
+         {glm::dvec3(0, 0, 0), glm::dvec3(14, 20, -9), glm::dvec3(-25, -40, 12)}) {
+      double x = 0, y = 0, depth = 0;
+      ASSERT_TRUE(project(c, v, p, x, y, depth));
+      const glm::dvec3 q = unproject(c, v, x, y, depth);
+      EXPECT_NEAR(glm::distance(p, q), 0.0, 1e-9) << int(proj);
+    }
+    // A pixel's corner, unprojected, projects back onto it.
+    double x = 0, y = 0, depth = 0;
+    ASSERT_TRUE(project(c, v, unproject(c, v, 17, 301, 120), x, y, depth));
+    EXPECT_NEAR(x, 17, 1e-9);
+    EXPECT_NEAR(y, 301, 1e-9);
+    EXPECT_NEAR(depth, 120, 1e-9);
+  }
+}
+
 TEST(Disks, TheRasterIsTheNearestDiskThroughEachPixelCentre) {
   Draws uniform{12345};
   const std::vector<Disk> disks = random_disks(uniform, 300);

@@ -29,6 +29,7 @@ struct ExportSummary {
   std::size_t disks = 0;           // discs written (each silhouette disc with its pen torus)
   std::size_t triangles = 0;       // polygon objects' faces written
   std::size_t edges = 0;           // polygon objects' visible silhouette pieces written
+  std::size_t sheet_quads = 0;     // translucent point objects' nearest-surface quads written
   std::size_t bytes = 0;           // of every file written
   std::vector<std::string> files;  // names inside the folder, scene.pov first
 };

@@ -233,6 +233,10 @@ std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, co
 // the view direction, as glrender projects it; false behind a perspective eye.
 bool project(const Camera& camera, const Viewport& viewport, const glm::dvec3& point, double& x,
              double& y, double& depth);
+// The inverse: the world point at pixel position (x, y) of `viewport` and `depth` along the view
+// direction.
+glm::dvec3 unproject(const Camera& camera, const Viewport& viewport, double x, double y,
+                     double depth);
 
 // The largest side of the raster classify() tests silhouette visibility on.
 inline constexpr int kVisibilityRaster = 2048;
