@@ -278,6 +278,52 @@ TEST(PovExport, TheTranslucentContainerSceneMatchesGlrender) {
   fs::remove_all(dir);
 }
 
+// A real scene with a translucent point object: the temporal lobes of the AAL atlas as a point
+// container (alpha 0.25) round the hippocampi, through the command line at 800 x 600. POV-Ray
+// gets the container's nearest surface as one sheet; the hippocampi show through it tinted once.
+TEST(PovExport, AnAtlasPointContainerMatchesGlrender) {
+  const fs::path dir = temp("point_container");
+  fs::create_directories(dir);
+  const std::string aal = "/usr/share/mricron/templates/aal.nii.gz";
+  {
+    std::ofstream toml(dir / "scene.toml");
+    toml << "[output]\nwidth = 800\nheight = 600\n[camera]\nview = \"left\"\nfov = 30\n"
+         << "[[object]]\nname = \"hippocampus\"\nsource = \"" << aal
+         << "\"\nlabels = [\"Hippocampus_L\", \"Hippocampus_R\"]\nrole = \"focus\"\n"
+         << "[[object]]\nname = \"temporal\"\nsource = \"" << aal << "\"\nlabels = ["
+         << "\"Temporal_Sup_L\", \"Temporal_Mid_L\", \"Temporal_Inf_L\", \"Temporal_Sup_R\", "
+         << "\"Temporal_Mid_R\", \"Temporal_Inf_R\", \"Fusiform_L\", \"Fusiform_R\"]\n"
+         << "role = \"container\"\nstyle = \"points\"\n";
+  }
+  const std::string scene = (dir / "scene.toml").string();
+  test::ProcessResult g = test::run(
+      {FABRICA_BIN, "render", scene, "-q", "-o", (dir / "gl.png").string()}, test::kGlChildEnv);
+  ASSERT_EQ(g.code, 0) << g.err;
+  test::ProcessResult pov =
+      test::run({FABRICA_BIN, "export", "pov", scene, "-o", (dir / "pov").string(), "--render",
+                 (dir / "pov.png").string()});
+  ASSERT_EQ(pov.code, 0) << pov.err;
+  EXPECT_EQ(pov.err.find("Warning"), std::string::npos) << pov.err;
+  EXPECT_NE(pov.out.find("nearest-surface quads"), std::string::npos) << pov.out;
+  const test::Rgba a_png = test::read_png(dir / "gl.png"), b_png = test::read_png(dir / "pov.png");
+  const auto a = test::drawn(a_png), b = test::drawn(b_png);
+  const std::vector<std::uint8_t> surface = surface_of(a_png, b_png);
+  const double object = test::iou(a, b), diff = test::mean_difference(a_png, b_png, surface);
+  RecordProperty("object_iou", std::to_string(object));
+  RecordProperty("surface_mean_difference", std::to_string(diff));
+  EXPECT_GT(test::count(surface), a.size() / 20);
+  EXPECT_GE(object, 0.98);
+  // Measured 0.92 steps; as overlapping discs, the container came out darker.
+  EXPECT_LE(diff, 2.0);
+  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES")) {
+    fs::copy_file(dir / "gl.png", fs::path(keep) / "point_container_gl.png",
+                  fs::copy_options::overwrite_existing);
+    fs::copy_file(dir / "pov.png", fs::path(keep) / "point_container_pov.png",
+                  fs::copy_options::overwrite_existing);
+  }
+  fs::remove_all(dir);
+}
+
 // A translucent point object: glrender blends its nearest surface once (its occluders' depth
 // first). POV-Ray gets that surface as one sheet of quads over the pixels its occluders cover,
 // in their colours (no disc: a ray would blend each of the two or three that overlap there, 38.6
