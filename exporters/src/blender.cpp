@@ -68,7 +68,7 @@ nlohmann::ordered_json rgba(const glm::vec4& c) { return {c.r, c.g, c.b, c.a}; }
 
 // One pass of one layer, as the arrays go to disk.
 struct Arrays {
-  std::vector<float> centre, normal, radius, colour, pen;
+  std::vector<float> centre, normal, radius, colour, pen, pen_depth;
   std::size_t count = 0;
   void add(const Disk& d) {
     const glm::vec3 n = glm::normalize(d.normal);
@@ -119,9 +119,21 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
     for (const Disk& d : l.occluders) arrays[0].add(d);
     for (std::size_t k = 0; k < l.silhouettes.size(); ++k)
       if (exporters::exported_silhouette(l, k, translucent)) {
-        arrays[1].add(l.silhouettes[k]);
-        arrays[1].pen.push_back(static_cast<float>(
-            std::max(0.0, 0.5 * l.silhouette_width * pixel.at(l.silhouettes[k].centre))));
+        const Disk& d = l.silhouettes[k];
+        arrays[1].add(d);
+        const double pen = std::max(0.0, 0.5 * l.silhouette_width * pixel.at(d.centre));
+        arrays[1].pen.push_back(static_cast<float>(pen));
+        // The add-on's pen is a flat cylinder pen wider than the disk and `pen_depth` thick each
+        // side; seen at angle t to the normal it reaches (r + pen) cos t + depth sin t across
+        // the line, so depth = pen tan(t / 2) makes that r cos t + pen, glrender's pen exactly
+        // (as wide as the pen beyond the ellipse), where a cylinder pen thick reached up to
+        // 0.41 pen further (Blender's lines came out heavier).
+        const glm::dvec3 view =
+            glm::normalize(perspective ? glm::dvec3(d.centre) - camera.eye : camera.forward());
+        const double cos_t =
+            std::min(1.0, std::abs(glm::dot(view, glm::normalize(glm::dvec3(d.normal)))));
+        const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
+        arrays[1].pen_depth.push_back(static_cast<float>(pen * sin_t / (1.0 + cos_t)));
       }
     for (const Disk& d : l.halftone) arrays[2].add(d);
     const std::string stem = exporters::layer_stem(n, info.name);
@@ -154,7 +166,7 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
       put("normal", a.normal, 3);
       put("radius", a.radius, 1);
       put("colour", a.colour, 4);
-      if (p == 1) put("pen", a.pen, 1);
+      if (p == 1) put("pen", a.pen, 1), put("pen_depth", a.pen_depth, 1);
       pass["arrays"] = std::move(files);
       passes.push_back(std::move(pass));
       summary.disks += a.count;

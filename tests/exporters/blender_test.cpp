@@ -87,12 +87,15 @@ Pictures render_both(const std::vector<ViewDisks>& layers, const Camera& camera,
   return p;
 }
 
-// Issue 7 asks for an ink IoU of 0.95 against glrender. Against its print render (2 x 2
-// supersampled, 16 samples a pixel, as `fabrica render` draws), with Cycles at 32 box-filtered
-// samples, it is met by the sphere's contour (0.952) and the halftoned ellipsoid (0.957; 0.899
-// against 4x multisampling alone at 16 samples). The brain scene's two-pixel lines and dots still
-// differ within pixels: 0.925 (0.897 before). Its bound holds the figure reached, not the goal.
-constexpr double kInkIouHalftone = 0.95, kInkIouBrain = 0.91;
+// Issue 7's ink IoU of 0.95 against glrender's print render (2 x 2 supersampled, 16 samples a
+// pixel, as `fabrica render` draws), with Cycles at 32 box-filtered samples and pens as wide as
+// glrender's at every angle (their thickness pen tan(t / 2)). Met for the sphere (0.954) and
+// the halftoned ellipsoid (0.958; 0.953 and 0.899 against 4x multisampling alone, 16 samples
+// and pens a pen thick). The brain scene at its own 2400 x 1800 gives 0.942 (0.932 at
+// 1200 x 900, 0.897 before): where a fat silhouette ellipse lies half behind a nearer surface,
+// glrender hides its inside at the disk's plane while the pen cylinder's face, its thickness in
+// front of that plane, shows. Its bound holds the figure reached, not the goal.
+constexpr double kInkIouHalftone = 0.95, kInkIouBrain = 0.935;
 
 // Cycles mixes colours in linear light under the Standard view transform.
 constexpr test::Mixing kCycles = test::Mixing::linear;
@@ -185,12 +188,12 @@ SceneRun scene_both(const std::string& scene_name, int w, int h) {
   return s;
 }
 
-// The real AAL scene end to end through the command line.
+// The real AAL scene end to end through the command line, at its own size (as POV-Ray's test).
 TEST(BlenderExport, BrainSceneThroughTheCommandLineMatchesGlrender) {
-  SceneRun s = scene_both("brain.toml", 1200, 900);
+  SceneRun s = scene_both("brain.toml", 2400, 1800);
   ASSERT_FALSE(s.gl.px.empty());
   EXPECT_EQ(s.err.find("blender:"), std::string::npos) << s.err;  // no warning passed on
-  EXPECT_NE(s.out.find("Blender (Cycles, 32 samples): 1200 x 900"), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find("Blender (Cycles, 32 samples): 2400 x 1800"), std::string::npos) << s.out;
   expect_drawn(s.a, s.b);
   const double ink = test::iou(s.a.ink, s.b.ink), object = test::iou(s.a.object, s.b.object);
   RecordProperty("ink_iou", std::to_string(ink));
@@ -470,6 +473,51 @@ TEST(BlenderExport, ArraysAreNpyFiles) {
   EXPECT_EQ(data[12], 4.0f);
   in.get();
   EXPECT_TRUE(in.eof());
+  fs::remove_all(dir);
+}
+
+// The pen cylinder's thickness each side is pen tan(t / 2) for a disk at angle t to the view, so
+// that it reaches r cos t + pen across the line, as glrender's pen does: a pen thick edge-on,
+// none face-on.
+TEST(BlenderExport, PenDepthMakesTheCylinderAsWideAsGlrendersPen) {
+  ViewDisks l;
+  const double angles[] = {0, 30, 60, 90};  // between the normal and the view (+y)
+  for (double t : angles) {
+    Disk d;
+    d.radius = 2;
+    d.pass = Pass::silhouette;
+    const double r = t * M_PI / 180;
+    d.normal = glm::vec3(float(std::sin(r)), float(-std::cos(r)), 0);
+    l.silhouettes.push_back(d);
+  }
+  const fs::path dir = temp("pen_depth");
+  blender::BundleOptions bo;
+  bo.layers = {{"a", "", 0}};
+  bo.width = 100;
+  bo.height = 100;
+  blender::write_bundle({l}, orthographic_along_y(10), bo, dir);  // 0.1 mm a pixel
+  auto read = [&](const std::string& name) {
+    std::ifstream in(dir / name, std::ios::binary);
+    std::string head(10, '\0');
+    in.read(head.data(), 10);
+    const std::size_t len =
+        static_cast<unsigned char>(head[8]) | static_cast<unsigned char>(head[9]) << 8;
+    in.seekg(static_cast<std::streamoff>(10 + len));
+    std::vector<float> v(4);
+    in.read(reinterpret_cast<char*>(v.data()), 16);
+    EXPECT_EQ(in.gcount(), 16) << name;
+    return v;
+  };
+  const std::vector<float> pen = read("00-a-silhouette-pen.npy"),
+                           depth = read("00-a-silhouette-pen_depth.npy");
+  for (int k = 0; k < 4; ++k) {
+    const double t = angles[k] * M_PI / 180;
+    EXPECT_NEAR(pen[k], 0.5 * 2.0 * 0.1, 1e-6);  // half the 2-pixel line, in mm
+    EXPECT_NEAR(depth[k], pen[k] * std::tan(t / 2), 1e-6) << angles[k];
+    // Across the line the cylinder reaches (r + pen) cos t + depth sin t: glrender's r cos t + pen.
+    EXPECT_NEAR((2 + pen[k]) * std::cos(t) + depth[k] * std::sin(t), 2 * std::cos(t) + pen[k],
+                1e-6);
+  }
   fs::remove_all(dir);
 }
 

@@ -69,7 +69,7 @@ bool valid_utf8(const std::string& s) {
   }
 }
 
-const std::regex kSafeFile("[0-9]{2,}-[A-Za-z0-9_-]{1,40}(\\.inc|-[a-z]+-[a-z]+\\.npy)");
+const std::regex kSafeFile("[0-9]{2,}-[A-Za-z0-9_-]{1,40}(\\.inc|-[a-z]+-[a-z_]+\\.npy)");
 
 void check_pov(const std::vector<std::string>& names, const std::string& title) {
   const fs::path dir = fuzz::work_dir() / "pov", ref = fuzz::work_dir() / "pov-ref";

@@ -102,6 +102,8 @@ def read_manifest(folder):
                 _fail(path, "%s.arrays must name %s" % (pw, ", ".join(need)))
             for k in need:
                 _file_name(path, "%s.arrays.%s" % (pw, k), arrays[k])
+            if p["pass"] == "silhouette" and "pen_depth" in arrays:
+                _file_name(path, pw + ".arrays.pen_depth", arrays["pen_depth"])
         faces = o.get("faces")
         if faces is not None:
             fw = where + ".faces"
@@ -193,8 +195,9 @@ def _group_sockets(group):
 def disk_group(material, pen):
     """Geometry Nodes: one disk mesh instanced on every point, turned to the disk_rotation
     attribute (+Z to the normal), scaled by disk_radius, with the material. Silhouette disks
-    (pen) are flat cylinders `disk_pen` mm thick each side and that much wider: the silhouette
-    line keeps Fabrica's width where a disk is seen edge-on."""
+    (pen) are flat cylinders `disk_pen` mm wider and `disk_pen_depth` mm thick each side: the
+    silhouette line keeps Fabrica's width where a disk is seen edge-on, and is as wide as
+    glrender's across a disk seen at any angle."""
     name = "Fabrica silhouette disks" if pen else "Fabrica disks"
     g = bpy.data.node_groups.new(name, "GeometryNodeTree")
     _group_sockets(g)
@@ -213,11 +216,11 @@ def disk_group(material, pen):
     radius = _named_attribute(nodes, "disk_radius", "FLOAT")
     scale = nodes.new("ShaderNodeCombineXYZ")
     if pen:
-        thickness = _named_attribute(nodes, "disk_pen", "FLOAT")
+        thickness = _named_attribute(nodes, "disk_pen_depth", "FLOAT")
         wide = nodes.new("ShaderNodeMath")
         wide.operation = "ADD"
         links.new(radius, wide.inputs[0])
-        links.new(thickness, wide.inputs[1])
+        links.new(_named_attribute(nodes, "disk_pen", "FLOAT"), wide.inputs[1])
         links.new(wide.outputs["Value"], scale.inputs["X"])
         links.new(wide.outputs["Value"], scale.inputs["Y"])
         links.new(thickness, scale.inputs["Z"])
@@ -290,6 +293,7 @@ def _point_object(name, arrays, pen, collection, group):
     attribute("disk_colour", "FLOAT_COLOR", "color", colour)
     if pen:
         attribute("disk_pen", "FLOAT", "value", arrays["pen"])
+        attribute("disk_pen_depth", "FLOAT", "value", arrays["pen_depth"])
     mesh.update()
     obj = bpy.data.objects.new(name, mesh)
     collection.objects.link(obj)
@@ -542,6 +546,11 @@ def load(folder, scene=None, samples=32, setup_render=True):
             cols = {"centre": 3, "normal": 3, "radius": 1, "colour": 4, "pen": 1}
             names = ("centre", "normal", "radius", "colour") + (("pen",) if p["pass"] == "silhouette" else ())
             arrays = {k: _array(folder, p["arrays"][k], p["count"], cols[k]) for k in names}
+            if p["pass"] == "silhouette":
+                # The pen's thickness each side; a bundle without it (before 2026-12-16) has the
+                # pen's width there.
+                depth = p["arrays"].get("pen_depth")
+                arrays["pen_depth"] = arrays["pen"] if depth is None else _array(folder, depth, p["count"], 1)
             passes.append((p["pass"], arrays))
         faces = edges = None
         if o.get("faces") is not None:
