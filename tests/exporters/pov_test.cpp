@@ -238,43 +238,64 @@ std::vector<std::uint8_t> surface_of(const test::Rgba& a_png, const test::Rgba& 
   return surface;
 }
 
-// scenes/container.toml through the command line at 800 x 600: the brain a translucent polygon
-// container over three opaque structures. POV-Ray gets only the container's nearest surface, as
-// glrender blends it; with every fold of the cortex layered behind it, the picture was darker.
-TEST(PovExport, TheTranslucentContainerSceneMatchesGlrender) {
-  const fs::path dir = temp("container"), scene = fs::path(FABRICA_SCENES) / "container.toml";
-  fs::create_directories(dir);
-  const std::vector<std::string> size = {"--width", "800", "--height", "600"};
+// One scene file through `fabrica render` and `fabrica export pov --render`, `extra` given to
+// both, in `dir`: the drawn pixels' IoU and the mean difference of the surfaces both show.
+struct SurfaceRun {
+  double object = 0, diff = 0;
+  std::size_t drawn = 0, surface = 0, pixels = 0;
+  std::string out;  // the export's
+};
+SurfaceRun render_scene_both(const fs::path& dir, const fs::path& scene,
+                             const std::vector<std::string>& extra, const std::string& name) {
   std::vector<std::string> gl = {FABRICA_BIN, "render", scene.string(),
                                  "-q",        "-o",     (dir / "gl.png").string()};
-  gl.insert(gl.end(), size.begin(), size.end());
-  test::ProcessResult g = test::run(gl, test::kGlChildEnv);
-  ASSERT_EQ(g.code, 0) << g.err;
+  gl.insert(gl.end(), extra.begin(), extra.end());
+  const test::ProcessResult g = test::run(gl, test::kGlChildEnv);
+  EXPECT_EQ(g.code, 0) << g.err;
   std::vector<std::string> pv = {FABRICA_BIN, "export",
                                  "pov",       scene.string(),
                                  "-o",        (dir / "pov").string(),
                                  "--render",  (dir / "pov.png").string()};
-  pv.insert(pv.end(), size.begin(), size.end());
-  test::ProcessResult pov = test::run(pv);
-  ASSERT_EQ(pov.code, 0) << pov.err;
+  pv.insert(pv.end(), extra.begin(), extra.end());
+  const test::ProcessResult pov = test::run(pv);
+  EXPECT_EQ(pov.code, 0) << pov.err;
+  EXPECT_EQ(pov.err.find("Warning"), std::string::npos) << pov.err;
+  SurfaceRun r;
+  r.out = pov.out;
+  if (g.code != 0 || pov.code != 0) return r;
   const test::Rgba a_png = test::read_png(dir / "gl.png"), b_png = test::read_png(dir / "pov.png");
   const auto a = test::drawn(a_png), b = test::drawn(b_png);
   const std::vector<std::uint8_t> surface = surface_of(a_png, b_png);
-  const double object = test::iou(a, b), diff = test::mean_difference(a_png, b_png, surface);
-  RecordProperty("object_iou", std::to_string(object));
-  RecordProperty("surface_mean_difference", std::to_string(diff));
-  EXPECT_GT(test::count(a), a.size() / 10);
-  EXPECT_GT(test::count(surface), a.size() / 10);
-  EXPECT_GE(object, 0.98);
-  // Measured 3.7 steps; every fold layered (the export before) made the brain several times
-  // darker than glrender's.
-  EXPECT_LE(diff, 5.0);
+  r.object = test::iou(a, b);
+  r.diff = test::mean_difference(a_png, b_png, surface);
+  r.drawn = test::count(a);
+  r.surface = test::count(surface);
+  r.pixels = a.size();
+  ::testing::Test::RecordProperty("object_iou", std::to_string(r.object));
+  ::testing::Test::RecordProperty("surface_mean_difference", std::to_string(r.diff));
   if (const char* keep = std::getenv("FABRICA_TEST_IMAGES")) {
-    fs::copy_file(dir / "gl.png", fs::path(keep) / "container_gl.png",
+    fs::copy_file(dir / "gl.png", fs::path(keep) / (name + "_gl.png"),
                   fs::copy_options::overwrite_existing);
-    fs::copy_file(dir / "pov.png", fs::path(keep) / "container_pov.png",
+    fs::copy_file(dir / "pov.png", fs::path(keep) / (name + "_pov.png"),
                   fs::copy_options::overwrite_existing);
   }
+  return r;
+}
+
+// scenes/container.toml through the command line at 800 x 600: the brain a translucent polygon
+// container over three opaque structures. POV-Ray gets only the container's nearest surface, as
+// glrender blends it; with every fold of the cortex layered behind it, the picture was darker.
+TEST(PovExport, TheTranslucentContainerSceneMatchesGlrender) {
+  const fs::path dir = temp("container");
+  fs::create_directories(dir);
+  const SurfaceRun r = render_scene_both(dir, fs::path(FABRICA_SCENES) / "container.toml",
+                                         {"--width", "800", "--height", "600"}, "container");
+  EXPECT_GT(r.drawn, r.pixels / 10);
+  EXPECT_GT(r.surface, r.pixels / 10);
+  EXPECT_GE(r.object, 0.98);
+  // Measured 0.55 steps away from ink; every fold layered (the export before) made the brain
+  // several times darker than glrender's.
+  EXPECT_LE(r.diff, 5.0);
   fs::remove_all(dir);
 }
 
@@ -295,32 +316,12 @@ TEST(PovExport, AnAtlasPointContainerMatchesGlrender) {
          << "\"Temporal_Mid_R\", \"Temporal_Inf_R\", \"Fusiform_L\", \"Fusiform_R\"]\n"
          << "role = \"container\"\nstyle = \"points\"\n";
   }
-  const std::string scene = (dir / "scene.toml").string();
-  test::ProcessResult g = test::run(
-      {FABRICA_BIN, "render", scene, "-q", "-o", (dir / "gl.png").string()}, test::kGlChildEnv);
-  ASSERT_EQ(g.code, 0) << g.err;
-  test::ProcessResult pov =
-      test::run({FABRICA_BIN, "export", "pov", scene, "-o", (dir / "pov").string(), "--render",
-                 (dir / "pov.png").string()});
-  ASSERT_EQ(pov.code, 0) << pov.err;
-  EXPECT_EQ(pov.err.find("Warning"), std::string::npos) << pov.err;
-  EXPECT_NE(pov.out.find("nearest-surface quads"), std::string::npos) << pov.out;
-  const test::Rgba a_png = test::read_png(dir / "gl.png"), b_png = test::read_png(dir / "pov.png");
-  const auto a = test::drawn(a_png), b = test::drawn(b_png);
-  const std::vector<std::uint8_t> surface = surface_of(a_png, b_png);
-  const double object = test::iou(a, b), diff = test::mean_difference(a_png, b_png, surface);
-  RecordProperty("object_iou", std::to_string(object));
-  RecordProperty("surface_mean_difference", std::to_string(diff));
-  EXPECT_GT(test::count(surface), a.size() / 20);
-  EXPECT_GE(object, 0.98);
-  // Measured 0.92 steps; as overlapping discs, the container came out darker.
-  EXPECT_LE(diff, 2.0);
-  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES")) {
-    fs::copy_file(dir / "gl.png", fs::path(keep) / "point_container_gl.png",
-                  fs::copy_options::overwrite_existing);
-    fs::copy_file(dir / "pov.png", fs::path(keep) / "point_container_pov.png",
-                  fs::copy_options::overwrite_existing);
-  }
+  const SurfaceRun r = render_scene_both(dir, dir / "scene.toml", {}, "point_container");
+  EXPECT_NE(r.out.find("nearest-surface quads"), std::string::npos) << r.out;
+  EXPECT_GT(r.surface, r.pixels / 20);
+  EXPECT_GE(r.object, 0.98);
+  // Measured 0.92 steps; as overlapping discs, the container came out darker (65.4).
+  EXPECT_LE(r.diff, 2.0);
   fs::remove_all(dir);
 }
 
