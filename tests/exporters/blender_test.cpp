@@ -89,13 +89,11 @@ Pictures render_both(const std::vector<ViewDisks>& layers, const Camera& camera,
 
 // Issue 7's ink IoU of 0.95 against glrender's print render (2 x 2 supersampled, 16 samples a
 // pixel, as `fabrica render` draws), with Cycles at 32 box-filtered samples and pens as wide as
-// glrender's at every angle (their thickness pen tan(t / 2)). Met for the sphere (0.954) and
-// the halftoned ellipsoid (0.958; 0.953 and 0.899 against 4x multisampling alone, 16 samples
-// and pens a pen thick). The brain scene at its own 2400 x 1800 gives 0.942 (0.932 at
-// 1200 x 900, 0.897 before): where a fat silhouette ellipse lies half behind a nearer surface,
-// glrender hides its inside at the disk's plane while the pen cylinder's face, its thickness in
-// front of that plane, shows. Its bound holds the figure reached, not the goal.
-constexpr double kInkIouHalftone = 0.95, kInkIouBrain = 0.935;
+// glrender's at every angle (their thickness pen tan(t / 2); a disk thinner than its pen with
+// its faces flattened inside the rim). Measured: sphere 0.954, halftoned ellipsoid 0.958, brain
+// scene at its own 2400 x 1800 0.953 (0.953, 0.899 and 0.897, the brain at 1200 x 900,
+// against 4x multisampling alone, 16 samples and pens a pen thick).
+constexpr double kInkIouHalftone = 0.95, kInkIouBrain = 0.95;
 
 // Cycles mixes colours in linear light under the Standard view transform.
 constexpr test::Mixing kCycles = test::Mixing::linear;

@@ -19,6 +19,10 @@ VERSION = 2  # 2: polygon objects ("faces", "edges")
 PASSES = ("occluder", "silhouette", "halftone")
 ROLES = {"": "Objects", "focus": "Focus", "context": "Context", "container": "Container"}
 DISK_VERTICES = 24
+# The flattened pen of a thin silhouette disk (disk_group()): its faces in rings of a tenth of
+# the radius, flat within 0.9 of it.
+PEN_FILL_SEGMENTS = 10
+PEN_BEVEL = 0.9
 
 
 class BundleError(Exception):
@@ -197,7 +201,8 @@ def disk_group(material, pen):
     attribute (+Z to the normal), scaled by disk_radius, with the material. Silhouette disks
     (pen) are flat cylinders `disk_pen` mm wider and `disk_pen_depth` mm thick each side: the
     silhouette line keeps Fabrica's width where a disk is seen edge-on, and is as wide as
-    glrender's across a disk seen at any angle."""
+    glrender's across a disk seen at any angle; a disk whose ellipse is thinner than the pen
+    (disk_pen_shape 1) gets the cylinder with its faces flattened inside the rim."""
     name = "Fabrica silhouette disks" if pen else "Fabrica disks"
     g = bpy.data.node_groups.new(name, "GeometryNodeTree")
     _group_sockets(g)
@@ -229,7 +234,54 @@ def disk_group(material, pen):
         links.new(radius, scale.inputs["Y"])
         scale.inputs["Z"].default_value = 1.0
     links.new(gin.outputs[0], inst.inputs["Points"])
-    links.new(shape.outputs["Mesh"], inst.inputs["Instance"])
+    if pen:
+        # Two pens, picked per disk by disk_pen_shape. 0: the cylinder. 1, for a disk whose
+        # ellipse is thinner than the pen, where glrender gives the whole pen the depth of the
+        # disk's point nearest the eye: the cylinder's faces flattened onto the disk's plane
+        # inside PEN_BEVEL of its radius and bevelled out to the rim, so that the rim, which
+        # holds that point, alone keeps the pen's thickness (the AAL brain scene's ink 0.942 ->
+        # 0.953; flattening every disk's took the sphere's from 0.954 to 0.942).
+        bevelled = nodes.new("GeometryNodeMeshCylinder")
+        bevelled.fill_type = "NGON"
+        bevelled.inputs["Depth"].default_value = 2.0
+        bevelled.inputs["Vertices"].default_value = DISK_VERTICES
+        bevelled.inputs["Radius"].default_value = 1.0
+        bevelled.inputs["Fill Segments"].default_value = PEN_FILL_SEGMENTS
+        pos = nodes.new("GeometryNodeInputPosition")
+        xyz = nodes.new("ShaderNodeSeparateXYZ")
+        links.new(pos.outputs["Position"], xyz.inputs[0])
+        plane = nodes.new("ShaderNodeCombineXYZ")
+        links.new(xyz.outputs["X"], plane.inputs["X"])
+        links.new(xyz.outputs["Y"], plane.inputs["Y"])
+        rho = nodes.new("ShaderNodeVectorMath")
+        rho.operation = "LENGTH"
+        links.new(plane.outputs["Vector"], rho.inputs[0])
+        ramp = nodes.new("ShaderNodeMapRange")
+        ramp.clamp = True
+        ramp.inputs["From Min"].default_value = PEN_BEVEL
+        ramp.inputs["From Max"].default_value = 1.0
+        ramp.inputs["To Min"].default_value = 0.0
+        ramp.inputs["To Max"].default_value = 1.0
+        links.new(rho.outputs["Value"], ramp.inputs["Value"])
+        z = nodes.new("ShaderNodeMath")
+        z.operation = "MULTIPLY"
+        links.new(xyz.outputs["Z"], z.inputs[0])
+        links.new(ramp.outputs["Result"], z.inputs[1])
+        moved = nodes.new("ShaderNodeCombineXYZ")
+        links.new(xyz.outputs["X"], moved.inputs["X"])
+        links.new(xyz.outputs["Y"], moved.inputs["Y"])
+        links.new(z.outputs["Value"], moved.inputs["Z"])
+        setpos = nodes.new("GeometryNodeSetPosition")
+        links.new(bevelled.outputs["Mesh"], setpos.inputs["Geometry"])
+        links.new(moved.outputs["Vector"], setpos.inputs["Position"])
+        both = nodes.new("GeometryNodeGeometryToInstance")
+        links.new(shape.outputs["Mesh"], both.inputs[0])
+        links.new(setpos.outputs["Geometry"], both.inputs[0])
+        links.new(both.outputs[0], inst.inputs["Instance"])
+        inst.inputs["Pick Instance"].default_value = True
+        links.new(_named_attribute(nodes, "disk_pen_shape", "INT"), inst.inputs["Instance Index"])
+    else:
+        links.new(shape.outputs["Mesh"], inst.inputs["Instance"])
     links.new(_named_attribute(nodes, "disk_rotation", "FLOAT_VECTOR"), inst.inputs["Rotation"])
     links.new(scale.outputs["Vector"], inst.inputs["Scale"])
     setmat = nodes.new("GeometryNodeSetMaterial")
@@ -294,6 +346,13 @@ def _point_object(name, arrays, pen, collection, group):
     if pen:
         attribute("disk_pen", "FLOAT", "value", arrays["pen"])
         attribute("disk_pen_depth", "FLOAT", "value", arrays["pen_depth"])
+        # Which pen (disk_group()): 1 where the disk's ellipse is thinner than the pen, r cos t <
+        # pen, cos t from the thickness pen tan(t / 2); 0 elsewhere.
+        tau = np.divide(arrays["pen_depth"], arrays["pen"], out=np.ones_like(arrays["pen"]), where=arrays["pen"] > 0)
+        cos_t = (1 - tau * tau) / (1 + tau * tau)
+        thin = (arrays["radius"] * cos_t < arrays["pen"]).astype(np.int32)
+        a = mesh.attributes.new("disk_pen_shape", "INT", "POINT")
+        a.data.foreach_set("value", thin)
     mesh.update()
     obj = bpy.data.objects.new(name, mesh)
     collection.objects.link(obj)
