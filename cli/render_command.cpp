@@ -79,13 +79,13 @@ int render_command(int argc, char** argv) {
       throw Error(cmd, "--dpi must be a positive number, not \"" + *d + "\"");
   }
   int supersample = gl::kPrintSupersample;
-  if (auto k = args.get("--supersample")) {
-    char* end = nullptr;
-    const long v = std::strtol(k->c_str(), &end, 10);
-    if (end == k->c_str() || *end || v < 1 || v > gl::kMaxSupersample)
+  if (args.has("--supersample")) {
+    const long k = args.integer("--supersample", supersample);
+    if (k < 1 || k > gl::kMaxSupersample)
       throw Error(cmd, "--supersample must be a whole number from 1 to " +
-                           std::to_string(gl::kMaxSupersample) + ", not \"" + *k + "\"");
-    supersample = static_cast<int>(v);
+                           std::to_string(gl::kMaxSupersample) + ", not \"" + std::to_string(k) +
+                           "\"");
+    supersample = static_cast<int>(k);
   }
   // Claim the output first: an unwritable destination fails before the work.
   { AtomicFile probe(out_path); }

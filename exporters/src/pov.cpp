@@ -148,13 +148,11 @@ std::vector<Group> groups_of(const ViewDisks& l, int layer, const Camera& camera
                              const DiskRaster* nearest) {
   std::map<std::pair<int, std::uint32_t>, std::vector<const Disk*>> by;
   const bool translucent = exporters::translucent_layer(l);
-  std::vector<std::uint8_t> occluders(l.occluders.size(), 1), halftone(l.halftone.size(), 1);
-  if (nearest) {
-    occluders.assign(l.occluders.size(), 0);
+  std::vector<std::uint8_t> halftone(l.halftone.size(), 1);
+  if (nearest)
     halftone = exporters::shown_disks(l.halftone, l.occluders, camera, *nearest);
-  }
-  for (std::size_t n = 0; n < l.occluders.size(); ++n)
-    if (occluders[n]) by[{0, colour_key(l.occluders[n].colour)}].push_back(&l.occluders[n]);
+  else
+    for (const Disk& d : l.occluders) by[{0, colour_key(d.colour)}].push_back(&d);
   for (std::size_t n = 0; n < l.silhouettes.size(); ++n)
     if (exporters::exported_silhouette(l, n, translucent))
       by[{1, colour_key(l.silhouettes[n].colour)}].push_back(&l.silhouettes[n]);
@@ -233,11 +231,12 @@ Sheet nearest_sheet(const std::vector<Disk>& occluders, const DiskRaster& r, con
       for (int k = i; k <= last; ++k) {
         const double z = r.depth[row + k];
         auto step = [&](int jj) {
-          if (jj < 0 || jj >= v.height) return std::numeric_limits<double>::quiet_NaN();
+          const double none = std::numeric_limits<double>::quiet_NaN();
+          if (jj < 0 || jj >= v.height) return none;
           const std::size_t at = std::size_t(jj) * v.width + k;
-          const double dz = r.index[at] < 0 ? std::numeric_limits<double>::infinity()
-                                            : (r.depth[at] - z) * (jj > j ? 1 : -1);
-          return std::abs(dz) <= 20 * tolerance ? dz : std::numeric_limits<double>::quiet_NaN();
+          if (r.index[at] < 0) return none;
+          const double dz = (r.depth[at] - z) * (jj > j ? 1 : -1);
+          return std::abs(dz) <= 20 * tolerance ? dz : none;
         };
         const double above = step(j - 1), below = step(j + 1);
         if (!std::isnan(above) && !std::isnan(below))

@@ -209,14 +209,16 @@ def disk_group(material, pen):
     nodes, links = g.nodes, g.links
     gin = nodes.new("NodeGroupInput")
     gout = nodes.new("NodeGroupOutput")
-    if pen:
-        shape = nodes.new("GeometryNodeMeshCylinder")
-        shape.inputs["Depth"].default_value = 2.0
-    else:
-        shape = nodes.new("GeometryNodeMeshCircle")
-    shape.fill_type = "NGON"
-    shape.inputs["Vertices"].default_value = DISK_VERTICES
-    shape.inputs["Radius"].default_value = 1.0
+    def disk(kind):
+        n = nodes.new(kind)
+        n.fill_type = "NGON"
+        n.inputs["Vertices"].default_value = DISK_VERTICES
+        n.inputs["Radius"].default_value = 1.0
+        if kind == "GeometryNodeMeshCylinder":
+            n.inputs["Depth"].default_value = 2.0
+        return n
+
+    shape = disk("GeometryNodeMeshCylinder" if pen else "GeometryNodeMeshCircle")
     inst = nodes.new("GeometryNodeInstanceOnPoints")
     radius = _named_attribute(nodes, "disk_radius", "FLOAT")
     scale = nodes.new("ShaderNodeCombineXYZ")
@@ -241,11 +243,7 @@ def disk_group(material, pen):
         # inside PEN_BEVEL of its radius and bevelled out to the rim, so that the rim, which
         # holds that point, alone keeps the pen's thickness (the AAL brain scene's ink 0.942 ->
         # 0.953; flattening every disk's took the sphere's from 0.954 to 0.942).
-        bevelled = nodes.new("GeometryNodeMeshCylinder")
-        bevelled.fill_type = "NGON"
-        bevelled.inputs["Depth"].default_value = 2.0
-        bevelled.inputs["Vertices"].default_value = DISK_VERTICES
-        bevelled.inputs["Radius"].default_value = 1.0
+        bevelled = disk("GeometryNodeMeshCylinder")
         bevelled.inputs["Fill Segments"].default_value = PEN_FILL_SEGMENTS
         pos = nodes.new("GeometryNodeInputPosition")
         xyz = nodes.new("ShaderNodeSeparateXYZ")
