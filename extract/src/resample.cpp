@@ -6,23 +6,22 @@
 // 1M points from CGAL's refined elephant, dart throwing 1.3 to 1.7 s; BENCHMARKS.md). CGAL's
 // own sampler (PMP::sample_triangle_mesh) is the benchmark's reference, not a part of it.
 #include <algorithm>
-#include <atomic>
+#include <array>
 #include <cmath>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
-#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <iomanip>
 #include <limits>
 #include <random>
 #include <sstream>
-#include <thread>
 #include <utility>
 
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/limits.h"
 #include "fabrica/illustrate/memory.h"
+#include "fabrica/illustrate/parallel.h"
 #include "fabrica/illustrate/polygons.h"
 
 namespace fabrica {
@@ -32,28 +31,88 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Per triangle corner: the mean of the area-weighted face normals round the corner's vertex
 // that lie within 40 degrees of the triangle's own; so a sharp edge keeps both sides' normals.
-std::vector<std::array<glm::dvec3, 3>> corner_normals(const Mesh& m, double orientation) {
-  const std::size_t nt = m.triangles.size();
+std::vector<std::array<glm::vec3, 3>> corner_normals(const Mesh& m, double orientation) {
+  const std::size_t nt = m.triangles.size(), nv = m.vertices.size();
   std::vector<glm::dvec3> face(nt), weighted(nt);
-  std::vector<std::vector<std::uint32_t>> around(m.vertices.size());
+  // The triangles round each vertex, as one array (first[v] .. first[v + 1]).
+  std::vector<std::uint32_t> first(nv + 1, 0), around(3 * nt);
+  for (const auto& tri : m.triangles)
+    for (auto v : tri) ++first[v + 1];
+  for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  std::vector<std::uint32_t> at(first.begin(), first.end() - 1);
   for (std::size_t t = 0; t < nt; ++t) {
     const auto& tri = m.triangles[t];
     const glm::dvec3 a(m.vertices[tri[0]]), b(m.vertices[tri[1]]), c(m.vertices[tri[2]]);
     weighted[t] = orientation * glm::cross(b - a, c - a);  // twice the area, outward
     face[t] = glm::normalize(weighted[t]);
-    for (auto v : tri) around[v].push_back(static_cast<std::uint32_t>(t));
+    for (auto v : tri) around[at[v]++] = static_cast<std::uint32_t>(t);
   }
   const double cos_sharp = std::cos(40 * kPi / 180);
-  std::vector<std::array<glm::dvec3, 3>> out(nt);
+  std::vector<std::array<glm::vec3, 3>> out(nt);
   for (std::size_t t = 0; t < nt; ++t)
     for (int k = 0; k < 3; ++k) {
       glm::dvec3 sum(0);
-      for (auto g : around[m.triangles[t][k]])
-        if (glm::dot(face[g], face[t]) >= cos_sharp) sum += weighted[g];
-      out[t][k] = glm::length(sum) > 0 ? glm::normalize(sum) : face[t];
+      const auto v = m.triangles[t][k];
+      for (std::uint32_t i = first[v]; i < first[v + 1]; ++i)
+        if (glm::dot(face[around[i]], face[t]) >= cos_sharp) sum += weighted[around[i]];
+      out[t][k] = glm::vec3(glm::length(sum) > 0 ? glm::normalize(sum) : face[t]);
     }
   return out;
 }
+
+// Sorts words by their bits [lo, hi), stably: an LSD radix sort, at most 11 bits a pass (the
+// counts stay in the first-level cache), each pass's counting and scattering split between the
+// cores (the result does not depend on how). `a` holds the sorted words on return (it may have
+// been swapped with `tmp`).
+template <class Word>
+void radix_sort(std::unique_ptr<Word[]>& a, std::unique_ptr<Word[]>& tmp, std::size_t count, int lo,
+                int hi) {
+  if (hi <= lo) return;
+  const int passes = (hi - lo + 10) / 11, width = (hi - lo + passes - 1) / passes;
+  const std::size_t buckets = std::size_t{1} << width;
+  const int parts = detail::worker_count(0, count / 65536 + 1);
+  std::vector<std::uint32_t> counts(parts * buckets);
+  for (int pass = 0; pass < passes; ++pass) {
+    const int shift = lo + pass * width;
+    const Word mask = Word(buckets - 1);
+    Word* from = a.get();
+    Word* to = tmp.get();
+    std::fill(counts.begin(), counts.end(), 0);
+    detail::parallel(parts, [&](int w) {
+      std::uint32_t* c = counts.data() + w * buckets;
+      for (std::size_t k = count * w / parts, e = count * (w + 1) / parts; k < e; ++k)
+        ++c[std::size_t((from[k] >> shift) & mask)];
+    });
+    std::uint32_t sum = 0;
+    for (std::size_t b = 0; b < buckets; ++b)
+      for (int w = 0; w < parts; ++w) sum += std::exchange(counts[w * buckets + b], sum);
+    detail::parallel(parts, [&](int w) {
+      std::uint32_t* c = counts.data() + w * buckets;
+      for (std::size_t k = count * w / parts, e = count * (w + 1) / parts; k < e; ++k)
+        to[c[std::size_t((from[k] >> shift) & mask)]++] = from[k];
+    });
+    a.swap(tmp);
+  }
+}
+
+// A candidate's face and its barycentric coordinates: the point is a + u (b - a) + v (c - a).
+struct FaceUV {
+  std::uint32_t face;
+  float u, v;
+};
+
+// A candidate in cell order: its position and where its face and coordinates are, with kKept
+// set once it is kept.
+struct Candidate {
+  float x, y, z;
+  std::uint32_t id;
+};
+constexpr std::uint32_t kKept = std::uint32_t{1} << 31;
+
+// The candidates of a cell are [begin, next cell's begin); the first `kept` of them are kept.
+struct Cell {
+  std::uint32_t begin, kept;
+};
 
 }  // namespace
 
@@ -64,41 +123,18 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   double wanted = double(o.points);
   if (o.spacing > 0) wanted = std::ceil(area / (std::sqrt(3.0) / 2 * o.spacing * o.spacing));
   if (wanted == 0) wanted = std::max(20000.0, std::floor(area));
-  // Each point takes three candidates (position, face and barycentric coordinates; their keys,
-  // twice while sorted; a copy while gathered), its grid cells and its output: about 300 bytes.
-  // Refused before any of it is allocated.
+  // Each point takes three candidates (position; face and barycentric coordinates; their keys,
+  // twice while sorted; the position again in cell order; a mark), its grid cells and its
+  // output: about 230 bytes. Refused before any of it is allocated.
   std::ostringstream what;
   what << std::setprecision(3);
   if (o.spacing > 0) what << "a spacing of " << o.spacing << " mm over " << area << " mm^2 (";
   what << std::setprecision(15) << wanted << " points" << (o.spacing > 0 ? ")" : "");
-  check_memory(FileLoc("resample"), what.str(), wanted * 300.0);
+  check_memory(FileLoc("resample"), what.str(), wanted * 240.0);
   const auto n = static_cast<std::size_t>(wanted);
+  if (3 * wanted + 1 >= double(kKept))  // candidates' indices are 31-bit
+    throw Error(FileLoc("resample"), what.str() + ": more than 715827882 points");
 
-  // Candidates: three per point, uniform by area: the triangle by Walker's alias method (one
-  // draw, one compare), the point by two more.
-  const std::size_t nt = m.triangles.size();
-  std::vector<double> prob(nt);
-  std::vector<std::uint32_t> alias(nt);
-  {
-    std::vector<double> w(nt);
-    for (std::size_t t = 0; t < nt; ++t) {
-      const auto& tri = m.triangles[t];
-      const glm::dvec3 a(m.vertices[tri[0]]), b(m.vertices[tri[1]]), c(m.vertices[tri[2]]);
-      w[t] = 0.5 * glm::length(glm::cross(b - a, c - a)) * double(nt) / area;
-    }
-    std::vector<std::uint32_t> small, large;
-    for (std::size_t t = 0; t < nt; ++t)
-      (w[t] < 1 ? small : large).push_back(static_cast<std::uint32_t>(t));
-    while (!small.empty() && !large.empty()) {
-      const std::uint32_t s = small.back(), l = large.back();
-      small.pop_back();
-      prob[s] = w[s], alias[s] = l;
-      w[l] -= 1 - w[s];
-      if (w[l] < 1) large.pop_back(), small.push_back(l);
-    }
-    for (auto t : small) prob[t] = 1, alias[t] = t;
-    for (auto t : large) prob[t] = 1, alias[t] = t;
-  }
   // Poisson-disk dart throwing: a candidate is kept when no kept one lies within r of it, the
   // candidates taken cell by cell. Where they give fewer than n, r shrinks and the rejected ones
   // are tried again, until there are n or more; the few too many go where they are closest to a
@@ -115,9 +151,9 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   const std::array<std::int64_t, 3> grid{std::int64_t(extent.x / r) + 1,
                                          std::int64_t(extent.y / r) + 1,
                                          std::int64_t(extent.z / r) + 1};
-  auto bits = [](std::int64_t v) {
+  auto bits = [](std::uint64_t v) {  // the bits that hold 0 .. v - 1
     int b = 1;
-    while ((std::int64_t{1} << b) < v) ++b;
+    while (b < 64 && (std::uint64_t{1} << b) < v) ++b;
     return b;
   };
   const int bx = bits(grid[0]), by = bits(grid[1]), bz = bits(grid[2]);
@@ -128,218 +164,304 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
     return static_cast<std::uint64_t>(z) << (bx + by) | static_cast<std::uint64_t>(y) << bx |
            static_cast<std::uint64_t>(x);
   };
+  const glm::vec3 lo_f(lo);
+  const float per_cell = float(1 / r);
   auto axis = [&](float x, int a) {
-    return std::clamp<std::int64_t>(std::int64_t((double(x) - lo[a]) / r), 0, grid[a] - 1);
+    return std::clamp<std::int64_t>(std::int64_t((x - lo_f[a]) * per_cell), 0, grid[a] - 1);
   };
-  const std::size_t candidates = 3 * n;
-  if (candidates >= (std::size_t{1} << 32))  // indices are 32-bit
-    throw Error(FileLoc("resample"), what.str() + ": more than 1431655765 points");
-  struct Candidate {
-    float x, y, z;
-    std::uint32_t face;
-    float u, v;  // barycentric: the point is a + u (b - a) + v (c - a)
+
+  // Candidates: about three per point, uniform by area, by systematic sampling: with S(t) the
+  // running sum of 3n area(t) / area up to triangle t and U one uniform offset, triangle t gets
+  // the whole numbers in [S(t - 1) + U, S(t) + U), its expected number rounded up or down. So
+  // the candidates are drawn triangle by triangle, in one pass over them (not one random
+  // triangle a candidate), and no triangle gets many more or fewer than its share.
+  struct Triangle {
+    glm::vec3 a, ab, ac;
   };
-  struct Keyed {
-    std::uint64_t key;
-    std::uint32_t index;
-  };
-  std::vector<Candidate> cand = detail::huge_vector<Candidate>(candidates);
-  std::vector<Keyed> keyed = detail::huge_vector<Keyed>(candidates);
-  // Drawn in 64 blocks, each from its own generator seeded by the seed and the block: the same
-  // points whatever the number of threads (two here, the machine's cores).
-  constexpr std::size_t kBlocks = 64;
-  auto draw = [&](std::size_t block) {
-    std::mt19937_64 rng(o.seed * 0x9e3779b97f4a7c15ull + block);
-    auto unit = [&rng] { return double(rng() >> 11) * 0x1.0p-53; };
-    const std::size_t from = candidates * block / kBlocks, to = candidates * (block + 1) / kBlocks;
-    for (std::size_t k = from; k < to; ++k) {
-      const double pick = unit() * double(nt);
-      std::size_t t = std::min(static_cast<std::size_t>(pick), nt - 1);
-      if (pick - double(t) >= prob[t]) t = alias[t];
-      double u = unit(), v = unit();
-      if (u + v > 1) u = 1 - u, v = 1 - v;
+  // The triangles are taken in the order of their centres' cells, so that the candidates come
+  // out nearly in cell order and sorting and gathering them reads memory nearly in order.
+  const std::size_t nt = m.triangles.size();
+  std::vector<std::uint32_t> order(nt);
+  for (std::size_t t = 0; t < nt; ++t) order[t] = static_cast<std::uint32_t>(t);
+  if (const int tb = bits(nt); tb + bx + by + bz <= 64) {
+    auto words = detail::huge_array<std::uint64_t>(nt), tmp = detail::huge_array<std::uint64_t>(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
       const auto& tri = m.triangles[t];
-      const glm::dvec3 a(m.vertices[tri[0]]), b(m.vertices[tri[1]]), c(m.vertices[tri[2]]);
-      const glm::dvec3 p = a + u * (b - a) + v * (c - a);
-      const Candidate x{float(p.x), float(p.y), float(p.z), static_cast<std::uint32_t>(t),
-                        float(u),   float(v)};
-      cand[k] = x;
-      keyed[k] = {key_of(axis(x.x, 0), axis(x.y, 1), axis(x.z, 2)), static_cast<std::uint32_t>(k)};
+      const glm::vec3 c = (m.vertices[tri[0]] + m.vertices[tri[1]] + m.vertices[tri[2]]) / 3.0f;
+      words[t] = key_of(axis(c.x, 0), axis(c.y, 1), axis(c.z, 2)) << tb | t;
     }
+    radix_sort(words, tmp, nt, tb, tb + bx + by + bz);
+    for (std::size_t i = 0; i < nt; ++i)
+      order[i] = static_cast<std::uint32_t>(words[i] & ((std::uint64_t{1} << tb) - 1));
+  }
+  std::vector<Triangle> tris(nt);            // in that order
+  std::vector<std::uint32_t> first(nt + 1);  // triangle i's candidates: first[i] .. first[i + 1]
+  const std::uint64_t seed = o.seed * 0x9e3779b97f4a7c15ull;
+  {
+    std::mt19937_64 rng(seed ^ 0x5bd1e995u);
+    const double offset = double(rng() >> 11) * 0x1.0p-53, per_area = 3 * double(n) / area;
+    double sum = 0;
+    for (std::size_t i = 0; i < nt; ++i) {
+      const auto& tri = m.triangles[order[i]];
+      const glm::vec3 a = m.vertices[tri[0]], b = m.vertices[tri[1]], c = m.vertices[tri[2]];
+      tris[i] = {a, b - a, c - a};
+      first[i] = static_cast<std::uint32_t>(sum + offset);
+      sum += 0.5 * glm::length(glm::cross(glm::dvec3(b - a), glm::dvec3(c - a))) * per_area;
+    }
+    first[nt] = static_cast<std::uint32_t>(sum + offset);
+  }
+  const std::size_t candidates = first[nt];
+  // Drawn in 64 blocks of triangles (those whose candidates begin in each 64th of them), each
+  // block from its own generator seeded by the seed and the block: the same points whatever the
+  // number of threads (the machine's cores). Each candidate's sort word is its cell's key above
+  // its index.
+  const int index_bits = bits(candidates), key_bits = bx + by + bz;
+  constexpr std::size_t kBlocks = 64, kSentinels = 20;
+  auto block_range = [&](std::size_t block) {  // of candidates
+    return std::array<std::size_t, 2>{candidates * block / kBlocks,
+                                      candidates * (block + 1) / kBlocks};
   };
-  {
-    std::atomic<std::size_t> next{0};
-    auto work = [&] {
-      for (std::size_t b; (b = next++) < kBlocks;) draw(b);
-    };
-    std::thread helper(work);
-    work();
-    helper.join();
-  }
-  const std::uint64_t top = key_of(grid[0] - 1, grid[1] - 1, grid[2] - 1);
-  // The candidates stored cell by cell, the cells in key order (z, then y, then x), each cell's
-  // candidates in the order they were drawn: an LSD radix sort (16 bits a pass, stable) of the
-  // keys with the candidates' indices, then one gather.
-  {
-    std::vector<Keyed> other = detail::huge_vector<Keyed>(candidates);
-    std::vector<std::uint32_t> count(1 << 16);
-    for (int shift = 0; shift < 64 && (top >> shift) != 0; shift += 16) {
-      std::fill(count.begin(), count.end(), 0);
-      for (const Keyed& e : keyed) ++count[(e.key >> shift) & 0xffff];
-      std::uint32_t sum = 0;
-      for (auto& c : count) sum += std::exchange(c, sum);
-      for (const Keyed& e : keyed) other[count[(e.key >> shift) & 0xffff]++] = e;
-      keyed.swap(other);
+  std::size_t cells = 0;
+  std::unique_ptr<std::uint64_t[]> cell_key;  // and kSentinels keys past the last cell's
+  std::unique_ptr<Cell[]> cell;               // one more at the end, where the candidates end
+  auto sorted = detail::huge_array<Candidate>(candidates);
+  auto faces = detail::huge_array<FaceUV>(candidates);
+  auto in_cells = [&]<class Word>(Word) {
+    auto words = detail::huge_array<Word>(candidates);
+    auto position = detail::huge_array<glm::vec3>(candidates);
+    detail::parallel_pieces(kBlocks, 0, [&](std::size_t block, int) {
+      std::mt19937_64 rng(seed + block);
+      const auto [from, to] = block_range(block);
+      std::size_t t =
+          std::size_t(std::lower_bound(first.begin(), first.end() - 1, from) - first.begin());
+      const std::size_t t_end =
+          std::size_t(std::lower_bound(first.begin() + t, first.end() - 1, to) - first.begin());
+      for (; t < t_end; ++t) {
+        const Triangle& tri = tris[t];
+        for (std::size_t k = first[t]; k < first[t + 1]; ++k) {
+          const std::uint64_t uv = rng();  // two coordinates of 24 bits
+          float u = float(uv >> 40) * 0x1.0p-24f, v = float((uv >> 8) & 0xffffff) * 0x1.0p-24f;
+          if (u + v > 1) u = 1 - u, v = 1 - v;
+          const glm::vec3 p = tri.a + u * tri.ab + v * tri.ac;
+          position[k] = p;
+          faces[k] = {order[t], u, v};
+          words[k] = Word(key_of(axis(p.x, 0), axis(p.y, 1), axis(p.z, 2))) << index_bits | Word(k);
+        }
+      }
+    });
+    {
+      auto tmp = detail::huge_array<Word>(candidates);
+      radix_sort(words, tmp, candidates, index_bits, index_bits + key_bits);
     }
-    std::vector<Candidate> sorted = detail::huge_vector<Candidate>(candidates);
-    for (std::size_t k = 0; k < candidates; ++k) sorted[k] = cand[keyed[k].index];
-    cand.swap(sorted);
-  }
-  std::vector<std::uint32_t> cell_begin;
-  std::vector<std::uint64_t> cell_key;
-  for (std::size_t k = 0; k < candidates; ++k)
-    if (k == 0 || keyed[k].key != keyed[k - 1].key) {
-      cell_begin.push_back(static_cast<std::uint32_t>(k));
-      cell_key.push_back(keyed[k].key);
-    }
-  const std::size_t cells = cell_key.size();
-  cell_begin.push_back(static_cast<std::uint32_t>(candidates));
-  std::vector<Keyed>().swap(keyed);
+    // The cells where the keys change, counted and then written block by block, with the
+    // candidates' positions gathered into cell order.
+    auto key = [&](std::size_t k) { return std::uint64_t(words[k] >> index_bits); };
+    std::vector<std::size_t> cells_before(kBlocks + 1, 0);
+    detail::parallel_pieces(kBlocks, 0, [&](std::size_t block, int) {
+      const auto [from, to] = block_range(block);
+      std::size_t count = 0;
+      for (std::size_t k = from; k < to; ++k) count += k == 0 || key(k) != key(k - 1);
+      cells_before[block + 1] = count;
+    });
+    for (std::size_t b = 0; b < kBlocks; ++b) cells_before[b + 1] += cells_before[b];
+    cells = cells_before[kBlocks];
+    cell_key = detail::huge_array<std::uint64_t>(cells + kSentinels);
+    std::fill_n(cell_key.get() + cells, kSentinels, std::numeric_limits<std::uint64_t>::max());
+    cell = detail::huge_array<Cell>(cells + 1);
+    cell[cells] = {static_cast<std::uint32_t>(candidates), 0};
+    const Word index_mask = (Word(1) << index_bits) - 1;
+    detail::parallel_pieces(kBlocks, 0, [&](std::size_t block, int) {
+      const auto [from, to] = block_range(block);
+      std::size_t c = cells_before[block];
+      for (std::size_t k = from; k < to; ++k) {
+        if (k == 0 || key(k) != key(k - 1)) {
+          cell_key[c] = key(k);
+          cell[c++] = {static_cast<std::uint32_t>(k), 0};
+        }
+        const auto id = static_cast<std::uint32_t>(words[k] & index_mask);
+        const glm::vec3 p = position[id];
+        sorted[k] = {p.x, p.y, p.z, id};
+      }
+    });
+  };
+  if (index_bits + key_bits <= 64)
+    in_cells(std::uint64_t{});
+  else
+    in_cells((unsigned __int128){});
+
   // The cells round a cell, without a hash table: for each of the nine rows (dy, dz) round it,
   // the cells x - 1 .. x + 1 of that row are consecutive in key order, and where they begin only
-  // moves forward as the cells are visited in order. `advance` walks the cells so, giving each the
-  // ranges [first, last) of cell indices round it.
+  // moves forward as the cells are visited in order. A row is found when it is first needed for
+  // the cell at hand (a conflict is mostly found in the first row or two), by walking on from
+  // where that row was; keys past the last cell's end the walks, and a row's few cells are
+  // counted without branches (which the trip counts of walks, 0 to 3, kept mispredicting).
   struct Rows {
-    std::array<std::size_t, 9> at{};
-    std::array<std::array<std::uint32_t, 2>, 9> range{};
+    std::array<std::uint32_t, 9> at{};                    // where each row's walk has got to
+    std::array<std::array<std::uint32_t, 2>, 9> range{};  // this cell's: [first, last) candidates
+    std::int64_t y = 0, z = 0;
+    std::uint64_t from = 0, to = 0;  // the cell's row's keys at x - 1 and x + 1 (within the grid)
+    std::uint32_t found = 0;         // a bit a row
   };
   // The cell's own row first: a conflict is found soonest there.
   static constexpr std::array<std::array<int, 2>, 9> kRows{
       {{0, 0}, {-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, -1}, {1, -1}, {-1, 1}, {1, 1}}};
   const std::uint64_t x_mask = (std::uint64_t{1} << bx) - 1, y_mask = (std::uint64_t{1} << by) - 1;
-  auto advance = [&](Rows& w, std::size_t c) {
-    const std::uint64_t kc = cell_key[c];
-    const std::int64_t x = std::int64_t(kc & x_mask), y = std::int64_t((kc >> bx) & y_mask),
-                       z = std::int64_t(kc >> (bx + by));
-    for (std::size_t q = 0; q < 9; ++q) {
-      auto& range = w.range[q];
-      range = {0, 0};
-      const std::int64_t yy = y + kRows[q][0], zz = z + kRows[q][1];
-      if (yy < 0 || yy >= grid[1] || zz < 0 || zz >= grid[2]) continue;
-      const std::uint64_t from = key_of(std::max<std::int64_t>(x - 1, 0), yy, zz);
-      const std::uint64_t to = key_of(std::min<std::int64_t>(x + 1, grid[0] - 1), yy, zz);
-      std::size_t& at = w.at[q];
-      while (at < cells && cell_key[at] < from) ++at;
-      std::size_t end = at;
-      while (end < cells && cell_key[end] <= to) ++end;
-      range = {static_cast<std::uint32_t>(at), static_cast<std::uint32_t>(end)};
-    }
+  std::array<std::uint64_t, 9> row_step{};  // from a key to the key in row q, x the same (mod 2^64)
+  for (std::size_t q = 0; q < 9; ++q)
+    row_step[q] = std::uint64_t(std::int64_t(kRows[q][0]) * (std::int64_t{1} << bx) +
+                                std::int64_t(kRows[q][1]) * (std::int64_t{1} << (bx + by)));
+  // The first cell at or after a key.
+  auto cell_at = [&](std::uint64_t key) {
+    return std::uint32_t(std::lower_bound(cell_key.get(), cell_key.get() + cells, key) -
+                         cell_key.get());
   };
-  // Each cell keeps its kept candidates at the front of its range: kept[c] of them; those kept
-  // in the last pass are marked.
-  std::vector<std::uint32_t> kept(cells, 0);
-  std::vector<std::uint8_t> last_pass(candidates, 0);
-  std::size_t total_kept = 0;
-  // Calls stop(j, d2) for the kept candidates j in the cells round (the squared distance d2 to
-  // p) until it returns true; whether one did.
-  auto near_kept = [&](const Rows& w, const Candidate& p, auto&& stop) {
-    for (const auto& [first, last] : w.range)
-      for (std::uint32_t d = first; d < last; ++d)
-        for (std::uint32_t j = cell_begin[d], e = cell_begin[d] + kept[d]; j < e; ++j) {
-          const float ex = cand[j].x - p.x, ey = cand[j].y - p.y, ez = cand[j].z - p.z;
-          if (stop(j, ex * ex + ey * ey + ez * ez)) return true;
-        }
+  // Rows whose walks start at cell c's layer's predecessor: ready for c and the cells after it.
+  auto rows_from = [&](std::size_t c) {
+    const std::int64_t z = std::int64_t(cell_key[c] >> (bx + by));
+    Rows w;
+    w.at.fill(cell_at(key_of(0, 0, std::max<std::int64_t>(z - 1, 0))));
+    return w;
+  };
+  auto visit = [&](Rows& w, std::size_t c) {
+    const std::uint64_t kc = cell_key[c];
+    const std::int64_t x = std::int64_t(kc & x_mask);
+    w.y = std::int64_t((kc >> bx) & y_mask), w.z = std::int64_t(kc >> (bx + by));
+    w.from = kc - std::uint64_t(x > 0), w.to = kc + std::uint64_t(x + 1 < grid[0]);
+    w.found = 0;
+  };
+  auto row = [&](Rows& w, std::size_t q) -> const std::array<std::uint32_t, 2>& {
+    auto& range = w.range[q];
+    if (w.found >> q & 1) return range;
+    w.found |= 1u << q;
+    range = {0, 0};
+    const std::int64_t yy = w.y + kRows[q][0], zz = w.z + kRows[q][1];
+    if (yy < 0 || yy >= grid[1] || zz < 0 || zz >= grid[2]) return range;
+    const std::uint64_t from = w.from + row_step[q], to = w.to + row_step[q];
+    std::uint32_t at = w.at[q];
+    while (cell_key[at + 16] < from) at += 16;
+    for (std::uint32_t step = 4; step == 4; at += step)
+      step = std::uint32_t(cell_key[at] < from) + std::uint32_t(cell_key[at + 1] < from) +
+             std::uint32_t(cell_key[at + 2] < from) + std::uint32_t(cell_key[at + 3] < from);
+    w.at[q] = at;
+    const std::uint32_t end = at + std::uint32_t(cell_key[at] <= to) +
+                              std::uint32_t(cell_key[at + 1] <= to) +
+                              std::uint32_t(cell_key[at + 2] <= to);
+    range = {cell[at].begin, cell[end].begin};  // the row's cells are consecutive, and so theirs
+    return range;
+  };
+  // Whether a kept candidate in the rows round p whose bits are set lies within r2 of p: if so,
+  // `conflict` is set to its squared distance (the nearest found), if not `nearest` to the
+  // nearest kept one's. All the candidates of a row's cells are looked at in one loop, rather
+  // than the kept of each cell in two: the few, varying numbers kept the loops mispredicting.
+  constexpr std::uint32_t kAllRows = 0x1ff;
+  auto blocked = [&](Rows& w, const Candidate& p, std::uint32_t rows, float r2, float& conflict,
+                     float& nearest) {
+    float near = std::numeric_limits<float>::max();
+    for (; rows != 0; rows &= rows - 1) {
+      const auto [first, last] = row(w, std::size_t(__builtin_ctz(rows)));
+      for (std::uint32_t j = first; j < last; ++j) {
+        const Candidate& c = sorted[j];
+        const float ex = c.x - p.x, ey = c.y - p.y, ez = c.z - p.z;
+        // Not kept: as far as a float goes (a multiply, not a branch).
+        near = std::min(near, ex * ex + ey * ey + ez * ez +
+                                  float(~c.id >> 31) * std::numeric_limits<float>::max());
+      }
+      if (near < r2) return conflict = near, true;
+    }
+    nearest = near;
     return false;
   };
-  auto conflict = [&](const Rows& w, const Candidate& p, float r2) {
-    return near_kept(w, p, [r2](std::uint32_t, float d2) { return d2 < r2; });
+
+  // The passes go slab by slab, a slab being `thick` layers of cells (z): the points within r of
+  // a slab's lie in it or in the layers next to it, so the even slabs are thinned at once, one a
+  // core, and then the odd ones. The slabs depend on the grid alone, so the points do not depend
+  // on the cores.
+  const std::int64_t thick = std::max<std::int64_t>(2, (grid[2] + 63) / 64);
+  const std::size_t slabs = std::size_t((grid[2] + thick - 1) / thick);
+  std::vector<std::size_t> slab_begin(slabs + 1);
+  for (std::size_t s = 0; s <= slabs; ++s)
+    slab_begin[s] = cell_at(key_of(0, 0, std::int64_t(s) * thick));
+  std::size_t total_kept = 0;
+  // Each slab's points kept in the pass, in cell order: where they are (a cell's kept stay where
+  // they were put while the pass lasts).
+  struct Weighed {
+    float d2;  // to the nearest point kept before it
+    std::uint32_t self;
   };
+  std::vector<std::vector<Weighed>> kept_in(slabs);
+  // A rejected candidate's squared distance to the kept point that rejected it: a later pass
+  // whose r is larger rejects it again without looking.
+  auto conflict = detail::huge_array<float>(candidates);
   for (int pass = 0; total_kept < n && pass < 64; ++pass) {
     // Density goes as 1 / r^2, but the points of a later pass only fill the gaps between the
-    // kept ones: r shrinks by the kept share q itself (and 2%), which overshoots a little rather
-    // than take more passes; by sqrt(q) at most (a thin part, whose sides lie within r of each
-    // other, can keep half in the first pass).
+    // kept ones: on CGAL's meshes a pass adds about as large a share of points as r shrinks by
+    // (2.9% for 2.9% on the refined elephant), so r shrinks by the share q kept (1 - q being the
+    // share missing), and by 0.25% at least, doubling each pass, so that the passes end soon
+    // with a small excess. The passes after the first are cheap: a candidate is looked at again
+    // only when what rejected it lies beyond the new r. By sqrt(q) at most: a thin part, whose
+    // sides lie within r of each other, can keep half in the first pass.
     if (pass > 0) {
       const double q = double(total_kept) / double(n);
-      r *= std::max(q * 0.98, std::sqrt(q) * 0.9);
+      const double least = 0.0025 * std::ldexp(1.0, pass - 1);
+      r *= std::max(std::min(q, 1 - least), std::sqrt(q) * 0.9);
     }
     const float r2 = float(r * r);
-    std::fill(last_pass.begin(), last_pass.end(), 0);
-    Rows w;
-    for (std::size_t c = 0; c < cells; ++c) {
-      advance(w, c);
-      for (std::size_t k = cell_begin[c] + kept[c]; k < cell_begin[c + 1]; ++k) {
-        if (conflict(w, cand[k], r2)) continue;
-        const std::size_t to = cell_begin[c] + kept[c];
-        std::swap(cand[k], cand[to]);
-        last_pass[to] = 1;
-        ++kept[c];
-        ++total_kept;
-      }
-    }
+    for (auto& k : kept_in) k.clear();
+    for (std::size_t parity = 0; parity < 2; ++parity)
+      detail::parallel_pieces((slabs + 1 - parity) / 2, 0, [&](std::size_t piece, int) {
+        const std::size_t s = 2 * piece + parity;
+        if (slab_begin[s] == slab_begin[s + 1]) return;
+        Rows w = rows_from(slab_begin[s]);
+        std::vector<Weighed>& kept = kept_in[s];
+        const std::int64_t z0 = std::int64_t(s) * thick, z1 = z0 + thick;
+        for (std::size_t c = slab_begin[s]; c < slab_begin[s + 1]; ++c) {
+          if (cell[c].begin + cell[c].kept == cell[c + 1].begin) continue;  // none left to try
+          visit(w, c);
+          // The first pass has kept nothing yet in the rows it comes to later: the next row
+          // (dy = 1), the next layer (unless it is an even slab's, thinned first), and the
+          // layer before when that is an odd slab's and this slab is even.
+          std::uint32_t rows = kAllRows;
+          if (pass == 0) {
+            rows &= ~(1u << 2);
+            if (!(w.z + 1 == z1 && s % 2 == 1)) rows &= ~(1u << 4 | 1u << 7 | 1u << 8);
+            if (w.z == z0 && s % 2 == 0 && s > 0) rows &= ~(1u << 3 | 1u << 5 | 1u << 6);
+          }
+          for (std::size_t k = cell[c].begin + cell[c].kept; k < cell[c + 1].begin; ++k) {
+            if (pass > 0 && conflict[k] < r2) continue;
+            float nearest = INFINITY;
+            if (blocked(w, sorted[k], rows, r2, conflict[k], nearest)) continue;
+            const std::size_t to = cell[c].begin + cell[c].kept;
+            std::swap(sorted[k], sorted[to]);
+            std::swap(conflict[k], conflict[to]);
+            sorted[to].id |= kKept;
+            kept.push_back({nearest, static_cast<std::uint32_t>(to)});
+            ++cell[c].kept;
+          }
+        }
+      });
+    for (const auto& k : kept_in) total_kept += k.size();
   }
   if (total_kept < n)  // only where the candidates coincide: a mesh of almost no extent
     throw Error(FileLoc("resample"), "only " + std::to_string(total_kept) + " of " +
                                          std::to_string(n) +
                                          " points are distinct on this mesh (too small for them)");
-  // Too many: in rounds, those nearest a kept neighbour go, one of each close pair a round, and
-  // the neighbours are found again. Points kept before the last pass are farther apart than the
-  // last r, so the closest pairs hold a point of the last pass: only those are weighed while
-  // there are enough of them.
-  struct Nearest {
-    float d2;
-    std::uint32_t self, partner;
-  };
-  std::vector<Nearest> nearest;
-  std::vector<std::uint8_t> gone(candidates, 0);
-  while (total_kept > n) {
-    std::size_t excess = total_kept - n, in_last_pass = 0;
-    for (std::size_t c = 0; c < cells; ++c)
-      for (std::size_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k)
-        in_last_pass += last_pass[k];
-    const bool all = in_last_pass < 2 * excess;
-    nearest.clear();
-    Rows w;
-    for (std::size_t c = 0; c < cells; ++c) {
-      advance(w, c);
-      for (std::uint32_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k) {
-        if (!all && !last_pass[k]) continue;
-        Nearest best{INFINITY, k, k};
-        near_kept(w, cand[k], [&](std::uint32_t j, float d2) {
-          if (j != k && d2 < best.d2) best.d2 = d2, best.partner = j;
-          return false;
-        });
-        nearest.push_back(best);
-      }
-    }
-    // Only the closest matter: twice the excess (and some) sorted, and only those looked at.
-    const std::size_t look = std::min(nearest.size(), 2 * excess + 64);
-    auto closer = [](const Nearest& x, const Nearest& y) {
+  // Too many: the last pass's points nearest a point kept before them go. Points kept before
+  // the last pass are farther apart than the last r, so each close pair holds a point of the
+  // last pass, and the later one of the pair saw the earlier when it was kept: each point of the
+  // last pass weighs the squared distance to its nearest neighbour as it was kept.
+  auto gone = detail::huge_vector<std::uint8_t>(total_kept > n ? candidates : 0);
+  if (total_kept > n) {
+    const std::size_t excess = total_kept - n;  // no more than the last pass kept
+    std::vector<Weighed> weighed;
+    for (const auto& k : kept_in) weighed.insert(weighed.end(), k.begin(), k.end());
+    auto closer = [](const Weighed& x, const Weighed& y) {
       return x.d2 < y.d2 || (x.d2 == y.d2 && x.self < y.self);
     };
-    std::nth_element(nearest.begin(), nearest.begin() + (look - 1), nearest.end(), closer);
-    std::sort(nearest.begin(), nearest.begin() + look, closer);
-    for (std::size_t i = 0; i < look && excess > 0; ++i) {
-      const Nearest& e = nearest[i];
-      if (gone[e.partner] || gone[e.self]) continue;  // its pair lost one this round
-      gone[e.self] = 1;
-      --excess;
-    }
-    // The survivors stay at the front of their cells, the last pass's marks with them.
-    for (std::size_t c = 0; c < cells; ++c) {
-      std::size_t to = cell_begin[c];
-      for (std::size_t k = cell_begin[c]; k < cell_begin[c] + kept[c]; ++k) {
-        if (gone[k]) {
-          gone[k] = 0;
-          continue;
-        }
-        if (to != k) std::swap(cand[to], cand[k]), std::swap(last_pass[to], last_pass[k]);
-        ++to;
-      }
-      total_kept -= cell_begin[c] + kept[c] - to;
-      kept[c] = static_cast<std::uint32_t>(to - cell_begin[c]);
-    }
+    std::nth_element(weighed.begin(), weighed.begin() + std::ptrdiff_t(excess - 1), weighed.end(),
+                     closer);
+    for (std::size_t i = 0; i < excess; ++i) gone[weighed[i].self] = 1;
   }
+  auto is_gone = [&](std::size_t k) { return !gone.empty() && gone[k]; };
 
   // A closed mesh wound inward still gives outward normals.
   double volume = 0;
@@ -347,17 +469,38 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
     volume += glm::dot(glm::dvec3(m.vertices[tri[0]]),
                        glm::cross(glm::dvec3(m.vertices[tri[1]]), glm::dvec3(m.vertices[tri[2]])));
   const auto corners = corner_normals(m, volume < 0 ? -1.0 : 1.0);
+  // The kept that are not gone, in cell order, written by pieces of cells at their offsets.
+  constexpr std::size_t kPieces = 64;
+  std::vector<std::size_t> offset(kPieces + 1, 0);
+  auto cells_of = [&](std::size_t piece) {
+    return std::array<std::size_t, 2>{cells * piece / kPieces, cells * (piece + 1) / kPieces};
+  };
+  detail::parallel_pieces(kPieces, 0, [&](std::size_t piece, int) {
+    const auto [from, to] = cells_of(piece);
+    std::size_t count = 0;
+    for (std::size_t c = from; c < to; ++c)
+      for (std::size_t k = cell[c].begin; k < cell[c].begin + cell[c].kept; ++k)
+        count += !is_gone(k);
+    offset[piece + 1] = count;
+  });
+  for (std::size_t p = 0; p < kPieces; ++p) offset[p + 1] += offset[p];
   PointSet out;
-  out.positions.reserve(n);
-  out.normals.reserve(n);
-  for (std::size_t cell = 0; cell < cells; ++cell)  // the kept: each cell's first kept[cell]
-    for (std::size_t k = cell_begin[cell]; k < cell_begin[cell] + kept[cell]; ++k) {
-      const Candidate& p = cand[k];
-      const auto& c = corners[p.face];
-      const double u = p.u, v = p.v;
-      out.positions.emplace_back(p.x, p.y, p.z);
-      out.normals.emplace_back(glm::normalize((1 - u - v) * c[0] + u * c[1] + v * c[2]));
-    }
+  out.positions = detail::huge_vector<glm::vec3>(n);
+  out.normals = detail::huge_vector<glm::vec3>(n);
+  detail::parallel_pieces(kPieces, 0, [&](std::size_t piece, int) {
+    const auto [from, to] = cells_of(piece);
+    std::size_t i = offset[piece];
+    for (std::size_t c = from; c < to; ++c)
+      for (std::size_t k = cell[c].begin; k < cell[c].begin + cell[c].kept; ++k) {
+        if (is_gone(k)) continue;
+        const Candidate& p = sorted[k];
+        const FaceUV& f = faces[p.id & ~kKept];
+        const auto& cn = corners[f.face];
+        out.positions[i] = {p.x, p.y, p.z};
+        out.normals[i] = glm::normalize((1 - f.u - f.v) * cn[0] + f.u * cn[1] + f.v * cn[2]);
+        ++i;
+      }
+  });
   out.spacing = static_cast<float>(std::sqrt(area / (std::sqrt(3.0) / 2 * out.positions.size())));
   out.closed = closed(m);
   return out;

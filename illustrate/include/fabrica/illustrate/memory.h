@@ -6,6 +6,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <type_traits>
 #include <vector>
 
 namespace fabrica::detail {
@@ -27,6 +29,16 @@ std::vector<T> huge_vector(std::size_t n) {
   advise_huge_pages(v.data(), n * sizeof(T));
   v.resize(n);
   return v;
+}
+
+// n elements of a trivial type, left untouched (no zeroing pass: each page is first touched
+// where it is first written, by whichever thread writes it), advised as huge_vector()'s.
+template <class T>
+std::unique_ptr<T[]> huge_array(std::size_t n) {
+  static_assert(std::is_trivially_default_constructible_v<T>);
+  std::unique_ptr<T[]> p(new T[n]);
+  advise_huge_pages(p.get(), n * sizeof(T));
+  return p;
 }
 
 }  // namespace fabrica::detail
