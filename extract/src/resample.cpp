@@ -96,9 +96,10 @@ void radix_sort(std::unique_ptr<Word[]>& a, std::unique_ptr<Word[]>& tmp, std::s
 }
 
 // A candidate's face and its barycentric coordinates: the point is a + u (b - a) + v (c - a).
+// The coordinates are kept to 16 bits (1.5e-5), enough to interpolate a normal.
 struct FaceUV {
   std::uint32_t face;
-  float u, v;
+  std::uint16_t u, v;
 };
 
 // A candidate in cell order: its position and where its face and coordinates are, with kKept
@@ -123,9 +124,9 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   double wanted = double(o.points);
   if (o.spacing > 0) wanted = std::ceil(area / (std::sqrt(3.0) / 2 * o.spacing * o.spacing));
   if (wanted == 0) wanted = std::max(20000.0, std::floor(area));
-  // Each point takes three candidates (position; face and barycentric coordinates; their keys,
-  // twice while sorted; the position again in cell order; a mark), its grid cells and its
-  // output: about 230 bytes. Refused before any of it is allocated.
+  // Each point takes three candidates (position, later the distance that rejected it; face and
+  // barycentric coordinates; their keys, twice while sorted; the position again in cell order),
+  // its grid cells and its output: about 210 bytes. Refused before any of it is allocated.
   std::ostringstream what;
   what << std::setprecision(3);
   if (o.spacing > 0) what << "a spacing of " << o.spacing << " mm over " << area << " mm^2 (";
@@ -226,9 +227,11 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   std::unique_ptr<Cell[]> cell;               // one more at the end, where the candidates end
   auto sorted = detail::huge_array<Candidate>(candidates);
   auto faces = detail::huge_array<FaceUV>(candidates);
+  // The candidates' positions as drawn, three floats each; later (its first third) each one's
+  // squared distance to what rejected it. One buffer, as fresh memory costs its zeroing here.
+  auto scratch = detail::huge_array<float>(3 * candidates);
   auto in_cells = [&]<class Word>(Word) {
     auto words = detail::huge_array<Word>(candidates);
-    auto position = detail::huge_array<glm::vec3>(candidates);
     detail::parallel_pieces(kBlocks, 0, [&](std::size_t block, int) {
       std::mt19937_64 rng(seed + block);
       const auto [from, to] = block_range(block);
@@ -243,8 +246,9 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
           float u = float(uv >> 40) * 0x1.0p-24f, v = float((uv >> 8) & 0xffffff) * 0x1.0p-24f;
           if (u + v > 1) u = 1 - u, v = 1 - v;
           const glm::vec3 p = tri.a + u * tri.ab + v * tri.ac;
-          position[k] = p;
-          faces[k] = {order[t], u, v};
+          std::copy_n(&p.x, 3, scratch.get() + 3 * k);
+          faces[k] = {order[t], std::uint16_t(u * 65535.0f + 0.5f),
+                      std::uint16_t(v * 65535.0f + 0.5f)};
           words[k] = Word(key_of(axis(p.x, 0), axis(p.y, 1), axis(p.z, 2))) << index_bits | Word(k);
         }
       }
@@ -279,8 +283,8 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
           cell[c++] = {static_cast<std::uint32_t>(k), 0};
         }
         const auto id = static_cast<std::uint32_t>(words[k] & index_mask);
-        const glm::vec3 p = position[id];
-        sorted[k] = {p.x, p.y, p.z, id};
+        const float* p = scratch.get() + 3 * std::size_t(id);
+        sorted[k] = {p[0], p[1], p[2], id};
       }
     });
   };
@@ -391,7 +395,10 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   std::vector<std::vector<Weighed>> kept_in(slabs);
   // A rejected candidate's squared distance to the kept point that rejected it: a later pass
   // whose r is larger rejects it again without looking.
-  auto conflict = detail::huge_array<float>(candidates);
+  float* const conflict = scratch.get();
+  // And each cell's largest of those among its candidates not kept: a later pass whose r is no
+  // larger passes the cell by.
+  auto reach = detail::huge_array<float>(cells);
   for (int pass = 0; total_kept < n && pass < 64; ++pass) {
     // Density goes as 1 / r^2, but the points of a later pass only fill the gaps between the
     // kept ones: on CGAL's meshes a pass adds about as large a share of points as r shrinks by
@@ -416,6 +423,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
         const std::int64_t z0 = std::int64_t(s) * thick, z1 = z0 + thick;
         for (std::size_t c = slab_begin[s]; c < slab_begin[s + 1]; ++c) {
           if (cell[c].begin + cell[c].kept == cell[c + 1].begin) continue;  // none left to try
+          if (pass > 0 && reach[c] < r2) continue;
           visit(w, c);
           // The first pass has kept nothing yet in the rows it comes to later: the next row
           // (dy = 1), the next layer (unless it is an even slab's, thinned first), and the
@@ -426,10 +434,14 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
             if (!(w.z + 1 == z1 && s % 2 == 1)) rows &= ~(1u << 4 | 1u << 7 | 1u << 8);
             if (w.z == z0 && s % 2 == 0 && s > 0) rows &= ~(1u << 3 | 1u << 5 | 1u << 6);
           }
+          float top = 0;
           for (std::size_t k = cell[c].begin + cell[c].kept; k < cell[c + 1].begin; ++k) {
-            if (pass > 0 && conflict[k] < r2) continue;
             float nearest = INFINITY;
-            if (blocked(w, sorted[k], rows, r2, conflict[k], nearest)) continue;
+            if ((pass > 0 && conflict[k] < r2) ||
+                blocked(w, sorted[k], rows, r2, conflict[k], nearest)) {
+              top = std::max(top, conflict[k]);
+              continue;
+            }
             const std::size_t to = cell[c].begin + cell[c].kept;
             std::swap(sorted[k], sorted[to]);
             std::swap(conflict[k], conflict[to]);
@@ -437,6 +449,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
             kept.push_back({nearest, static_cast<std::uint32_t>(to)});
             ++cell[c].kept;
           }
+          reach[c] = top;
         }
       });
     for (const auto& k : kept_in) total_kept += k.size();
@@ -449,7 +462,6 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   // the last pass are farther apart than the last r, so each close pair holds a point of the
   // last pass, and the later one of the pair saw the earlier when it was kept: each point of the
   // last pass weighs the squared distance to its nearest neighbour as it was kept.
-  auto gone = detail::huge_vector<std::uint8_t>(total_kept > n ? candidates : 0);
   if (total_kept > n) {
     const std::size_t excess = total_kept - n;  // no more than the last pass kept
     std::vector<Weighed> weighed;
@@ -459,9 +471,9 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
     };
     std::nth_element(weighed.begin(), weighed.begin() + std::ptrdiff_t(excess - 1), weighed.end(),
                      closer);
-    for (std::size_t i = 0; i < excess; ++i) gone[weighed[i].self] = 1;
+    for (std::size_t i = 0; i < excess; ++i) sorted[weighed[i].self].id &= ~kKept;  // gone
   }
-  auto is_gone = [&](std::size_t k) { return !gone.empty() && gone[k]; };
+  auto is_gone = [&](std::size_t k) { return !(sorted[k].id & kKept); };
 
   // A closed mesh wound inward still gives outward normals.
   double volume = 0;
@@ -496,8 +508,9 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
         const Candidate& p = sorted[k];
         const FaceUV& f = faces[p.id & ~kKept];
         const auto& cn = corners[f.face];
+        const float u = f.u * (1 / 65535.0f), v = f.v * (1 / 65535.0f);
         out.positions[i] = {p.x, p.y, p.z};
-        out.normals[i] = glm::normalize((1 - f.u - f.v) * cn[0] + f.u * cn[1] + f.v * cn[2]);
+        out.normals[i] = glm::normalize((1 - u - v) * cn[0] + u * cn[1] + v * cn[2]);
         ++i;
       }
   });
