@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <future>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
@@ -49,14 +50,17 @@ std::vector<std::array<glm::vec3, 3>> corner_normals(const Mesh& m, double orien
   }
   const double cos_sharp = std::cos(40 * kPi / 180);
   std::vector<std::array<glm::vec3, 3>> out(nt);
-  for (std::size_t t = 0; t < nt; ++t)
-    for (int k = 0; k < 3; ++k) {
-      glm::dvec3 sum(0);
-      const auto v = m.triangles[t][k];
-      for (std::uint32_t i = first[v]; i < first[v + 1]; ++i)
-        if (glm::dot(face[around[i]], face[t]) >= cos_sharp) sum += weighted[around[i]];
-      out[t][k] = glm::vec3(glm::length(sum) > 0 ? glm::normalize(sum) : face[t]);
-    }
+  constexpr std::size_t kPieces = 16;
+  detail::parallel_pieces(kPieces, 0, [&](std::size_t piece, int) {
+    for (std::size_t t = nt * piece / kPieces; t < nt * (piece + 1) / kPieces; ++t)
+      for (int k = 0; k < 3; ++k) {
+        glm::dvec3 sum(0);
+        const auto v = m.triangles[t][k];
+        for (std::uint32_t i = first[v]; i < first[v + 1]; ++i)
+          if (glm::dot(face[around[i]], face[t]) >= cos_sharp) sum += weighted[around[i]];
+        out[t][k] = glm::vec3(glm::length(sum) > 0 ? glm::normalize(sum) : face[t]);
+      }
+  });
   return out;
 }
 
@@ -118,6 +122,9 @@ struct Cell {
 }  // namespace
 
 PointSet resample(const Mesh& m, const ResampleOptions& o) {
+  // Whether the mesh is closed, found on a thread of its own while the sequential parts below
+  // leave a core idle.
+  std::future<bool> is_closed = std::async(std::launch::async, [&m] { return closed(m); });
   const double area = m.area();
   if (m.triangles.empty() || !(area > 0)) throw Error(FileLoc("resample"), "the mesh has no area");
   // Hexagonal packing: n points at distance h cover (sqrt(3) / 2) h^2 each.
@@ -515,7 +522,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
       }
   });
   out.spacing = static_cast<float>(std::sqrt(area / (std::sqrt(3.0) / 2 * out.positions.size())));
-  out.closed = closed(m);
+  out.closed = is_closed.get();
   return out;
 }
 
