@@ -3,8 +3,9 @@
 // from CGAL's k-d tree: measured on 100k points from CGAL's armadillo (bench/resample_bench.cpp),
 // the k-d tree's fuzzy-sphere queries took 9.3 s in all, the grid with the candidates stored cell
 // by cell 1.6 s (for weighted sample elimination, Yuksel 2015, which this replaced: 12.5 s for
-// 1M points from CGAL's refined elephant, dart throwing 1.3 to 1.7 s; BENCHMARKS.md). CGAL's
-// own sampler (PMP::sample_triangle_mesh) is the benchmark's reference, not a part of it.
+// 1M points from CGAL's refined elephant; dart throwing as built here 0.32 s on two cores,
+// CGAL's plain random sampling 0.22 s; BENCHMARKS.md). CGAL's own sampler
+// (PMP::sample_triangle_mesh) is the benchmark's reference, not a part of it.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -32,7 +33,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Per triangle corner: the mean of the area-weighted face normals round the corner's vertex
 // that lie within 40 degrees of the triangle's own; so a sharp edge keeps both sides' normals.
-std::vector<std::array<glm::vec3, 3>> corner_normals(const Mesh& m, double orientation) {
+std::vector<std::array<glm::vec3, 3>> corner_normals(const Mesh& m, double orientation,
+                                                     int threads) {
   const std::size_t nt = m.triangles.size(), nv = m.vertices.size();
   std::vector<glm::dvec3> face(nt), weighted(nt);
   // The triangles round each vertex, as one array (first[v] .. first[v + 1]).
@@ -51,7 +53,7 @@ std::vector<std::array<glm::vec3, 3>> corner_normals(const Mesh& m, double orien
   const double cos_sharp = std::cos(40 * kPi / 180);
   std::vector<std::array<glm::vec3, 3>> out(nt);
   constexpr std::size_t kPieces = 16;
-  detail::parallel_pieces(kPieces, 0, [&](std::size_t piece, int) {
+  detail::parallel_pieces(kPieces, threads, [&](std::size_t piece, int) {
     for (std::size_t t = nt * piece / kPieces; t < nt * (piece + 1) / kPieces; ++t)
       for (int k = 0; k < 3; ++k) {
         glm::dvec3 sum(0);
@@ -70,11 +72,11 @@ std::vector<std::array<glm::vec3, 3>> corner_normals(const Mesh& m, double orien
 // been swapped with `tmp`).
 template <class Word>
 void radix_sort(std::unique_ptr<Word[]>& a, std::unique_ptr<Word[]>& tmp, std::size_t count, int lo,
-                int hi) {
+                int hi, int threads) {
   if (hi <= lo) return;
   const int passes = (hi - lo + 10) / 11, width = (hi - lo + passes - 1) / passes;
   const std::size_t buckets = std::size_t{1} << width;
-  const int parts = detail::worker_count(0, count / 65536 + 1);
+  const int parts = detail::worker_count(threads, count / 65536 + 1);
   std::vector<std::uint32_t> counts(parts * buckets);
   for (int pass = 0; pass < passes; ++pass) {
     const int shift = lo + pass * width;
@@ -198,7 +200,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
       const glm::vec3 c = (m.vertices[tri[0]] + m.vertices[tri[1]] + m.vertices[tri[2]]) / 3.0f;
       words[t] = key_of(axis(c.x, 0), axis(c.y, 1), axis(c.z, 2)) << tb | t;
     }
-    radix_sort(words, tmp, nt, tb, tb + bx + by + bz);
+    radix_sort(words, tmp, nt, tb, tb + bx + by + bz, o.threads);
     for (std::size_t i = 0; i < nt; ++i)
       order[i] = static_cast<std::uint32_t>(words[i] & ((std::uint64_t{1} << tb) - 1));
   }
@@ -239,7 +241,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   auto scratch = detail::huge_array<float>(3 * candidates);
   auto in_cells = [&]<class Word>(Word) {
     auto words = detail::huge_array<Word>(candidates);
-    detail::parallel_pieces(kBlocks, 0, [&](std::size_t block, int) {
+    detail::parallel_pieces(kBlocks, o.threads, [&](std::size_t block, int) {
       std::mt19937_64 rng(seed + block);
       const auto [from, to] = block_range(block);
       std::size_t t =
@@ -262,13 +264,13 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
     });
     {
       auto tmp = detail::huge_array<Word>(candidates);
-      radix_sort(words, tmp, candidates, index_bits, index_bits + key_bits);
+      radix_sort(words, tmp, candidates, index_bits, index_bits + key_bits, o.threads);
     }
     // The cells where the keys change, counted and then written block by block, with the
     // candidates' positions gathered into cell order.
     auto key = [&](std::size_t k) { return std::uint64_t(words[k] >> index_bits); };
     std::vector<std::size_t> cells_before(kBlocks + 1, 0);
-    detail::parallel_pieces(kBlocks, 0, [&](std::size_t block, int) {
+    detail::parallel_pieces(kBlocks, o.threads, [&](std::size_t block, int) {
       const auto [from, to] = block_range(block);
       std::size_t count = 0;
       for (std::size_t k = from; k < to; ++k) count += k == 0 || key(k) != key(k - 1);
@@ -281,7 +283,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
     cell = detail::huge_array<Cell>(cells + 1);
     cell[cells] = {static_cast<std::uint32_t>(candidates), 0};
     const Word index_mask = (Word(1) << index_bits) - 1;
-    detail::parallel_pieces(kBlocks, 0, [&](std::size_t block, int) {
+    detail::parallel_pieces(kBlocks, o.threads, [&](std::size_t block, int) {
       const auto [from, to] = block_range(block);
       std::size_t c = cells_before[block];
       for (std::size_t k = from; k < to; ++k) {
@@ -422,7 +424,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
     const float r2 = float(r * r);
     for (auto& k : kept_in) k.clear();
     for (std::size_t parity = 0; parity < 2; ++parity)
-      detail::parallel_pieces((slabs + 1 - parity) / 2, 0, [&](std::size_t piece, int) {
+      detail::parallel_pieces((slabs + 1 - parity) / 2, o.threads, [&](std::size_t piece, int) {
         const std::size_t s = 2 * piece + parity;
         if (slab_begin[s] == slab_begin[s + 1]) return;
         Rows w = rows_from(slab_begin[s]);
@@ -487,14 +489,14 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   for (const auto& tri : m.triangles)
     volume += glm::dot(glm::dvec3(m.vertices[tri[0]]),
                        glm::cross(glm::dvec3(m.vertices[tri[1]]), glm::dvec3(m.vertices[tri[2]])));
-  const auto corners = corner_normals(m, volume < 0 ? -1.0 : 1.0);
+  const auto corners = corner_normals(m, volume < 0 ? -1.0 : 1.0, o.threads);
   // The kept that are not gone, in cell order, written by pieces of cells at their offsets.
   constexpr std::size_t kPieces = 64;
   std::vector<std::size_t> offset(kPieces + 1, 0);
   auto cells_of = [&](std::size_t piece) {
     return std::array<std::size_t, 2>{cells * piece / kPieces, cells * (piece + 1) / kPieces};
   };
-  detail::parallel_pieces(kPieces, 0, [&](std::size_t piece, int) {
+  detail::parallel_pieces(kPieces, o.threads, [&](std::size_t piece, int) {
     const auto [from, to] = cells_of(piece);
     std::size_t count = 0;
     for (std::size_t c = from; c < to; ++c)
@@ -506,7 +508,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   PointSet out;
   out.positions = detail::huge_vector<glm::vec3>(n);
   out.normals = detail::huge_vector<glm::vec3>(n);
-  detail::parallel_pieces(kPieces, 0, [&](std::size_t piece, int) {
+  detail::parallel_pieces(kPieces, o.threads, [&](std::size_t piece, int) {
     const auto [from, to] = cells_of(piece);
     std::size_t i = offset[piece];
     for (std::size_t c = from; c < to; ++c)

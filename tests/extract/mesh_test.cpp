@@ -189,6 +189,18 @@ TEST_P(CgalMeshes, ResampleUniformlyWithNoHoles) {
   EXPECT_LE(largest_gap(m, p, 2000), 2 * p.spacing) << GetParam();
 }
 
+// The work is spread over the cores in pieces fixed by the mesh and the seed (blocks of
+// triangles, slabs of cells thinned even ones first, a stable sort), so one thread and every
+// core give the same points, bit for bit.
+TEST_P(CgalMeshes, ResampleGivesTheSamePointsOnOneThreadAsOnAll) {
+  const Mesh m = read_mesh(fs::path(FABRICA_CGAL_MESHES) / GetParam());
+  ResampleOptions one{0, 30000, 11, 1}, all{0, 30000, 11, 0};
+  const PointSet a = resample(m, one), b = resample(m, all);
+  ASSERT_EQ(a.size(), 30000u);
+  EXPECT_EQ(a.positions, b.positions) << GetParam();
+  EXPECT_EQ(a.normals, b.normals) << GetParam();
+}
+
 INSTANTIATE_TEST_SUITE_P(Anatomy, CgalMeshes,
                          ::testing::Values("femur.off", "bones.off", "head.off"),
                          [](const auto& info) {

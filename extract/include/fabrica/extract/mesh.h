@@ -54,10 +54,11 @@ struct ResampleOptions {
   double spacing = 0;      // mm between neighbouring points; 0: from `points`
   std::size_t points = 0;  // how many; 0 with no spacing: one per mm^2, at least 20000
   std::uint64_t seed = 0;  // the same seed, the same points
+  int threads = 0;         // 0: one per core; the points do not depend on it
 };
 
 // A dense, uniform, blue-noise (Poisson-disk) point set on the mesh's surface, of exactly the
-// points asked for: three times that many drawn uniformly by area, then thinned by dart
+// points asked for: about three times that many drawn uniformly by area, then thinned by dart
 // throwing (a candidate is kept when no kept point lies within r of it; r shrinks in a further
 // pass where too few are kept, and the few too many go where they are closest to a neighbour),
 // the neighbours from a grid. The same seed gives the same points. Normals are interpolated from
