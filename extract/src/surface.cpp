@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 #include <unordered_map>
+#include <utility>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -44,6 +45,7 @@ int LabelSets::set_of(std::int32_t label) const {
 namespace {
 
 using detail::parallel;
+using detail::parallel_pieces;
 using detail::worker_count;
 
 // How the extractor asks about voxels: code(v) gives set + 1 (0 for none), set_of(v) the set (-1
@@ -74,6 +76,22 @@ class SetLookup {
     return off < table_.size() ? table_[off] : -1;
   }
   bool in(std::int32_t label, int s) const { return set_of(label) == s; }
+  // codes[i] = set_of(labels[i]) + 1 for i < n, with the table's place and size in locals (a
+  // byte store may alias anything, so set_of() reloaded them for every voxel).
+  void recode(const std::int32_t* labels, std::uint8_t* codes, std::int64_t n) const {
+    if (!sparse_.empty()) {
+      for (std::int64_t i = 0; i < n; ++i)
+        codes[i] = static_cast<std::uint8_t>(set_of(labels[i]) + 1);
+      return;
+    }
+    const int* const table = table_.data();
+    const std::uint64_t size = table_.size();
+    const std::int64_t lo = lo_;
+    for (std::int64_t i = 0; i < n; ++i) {
+      const std::uint64_t off = static_cast<std::uint64_t>(std::int64_t{labels[i]} - lo);
+      codes[i] = off < size ? static_cast<std::uint8_t>(table[off] + 1) : 0;
+    }
+  }
   using Code = std::int32_t;
   static constexpr bool kDirect = false;
   Code code(std::int32_t label) const { return set_of(label) + 1; }
@@ -194,10 +212,7 @@ class RecodedRing {
     const std::int64_t lo = std::max<std::int64_t>(0, k - reach_),
                        hi = std::min(nz_, k + reach_ + 1);
     for (std::int64_t z = std::max(lo, next_); z < hi; ++z) {
-      const std::int32_t* src = labels_ + z * plane_;
-      std::uint8_t* dst = ring_.data() + (z & (slots_ - 1)) * plane_;
-      for (std::int64_t n = 0; n < plane_; ++n)
-        dst[n] = static_cast<std::uint8_t>(lookup_->set_of(src[n]) + 1);
+      lookup_->recode(labels_ + z * plane_, ring_.data() + (z & (slots_ - 1)) * plane_, plane_);
     }
     next_ = std::max(next_, hi);
   }
@@ -327,20 +342,23 @@ class Extractor {
       const C* cs = c[b];
       // row[n]: voxel n equals both neighbours along i; ps[n]: its 3x3 in-plane block is equal.
       for (std::int64_t j = 0; j < ny_; ++j) {
-        const C* cr = cs + j * nx_;
-        std::uint8_t* rr = row.data() + j * nx_;
+        // Unaliased (the stores are bytes), so that the compiler vectorises the loops.
+        const C* __restrict cr = cs + j * nx_;
+        std::uint8_t* __restrict rr = row.data() + j * nx_;
         rr[0] = rr[nx_ - 1] = 0;
         for (std::int64_t i = 1; i + 1 < nx_; ++i)
           rr[i] = (cr[i - 1] == cr[i]) & (cr[i + 1] == cr[i]);
       }
       std::fill(ps.begin(), ps.begin() + nx_, 0);
       std::fill(ps.end() - nx_, ps.end(), 0);
+      const std::uint8_t* __restrict rw = row.data();
+      std::uint8_t* __restrict pw = ps.data();
       for (std::int64_t j = 1; j + 1 < ny_; ++j) {
         const std::int64_t o = j * nx_;
         for (std::int64_t i = 0; i < nx_; ++i) {
           const std::int64_t n = o + i;
-          ps[n] = row[n - nx_] & row[n] & row[n + nx_] & (cs[n - nx_] == cs[n]) &
-                  (cs[n + nx_] == cs[n]);
+          pw[n] =
+              rw[n - nx_] & rw[n] & rw[n + nx_] & (cs[n - nx_] == cs[n]) & (cs[n + nx_] == cs[n]);
         }
       }
     };
@@ -482,27 +500,30 @@ class Extractor {
     });
     if (opt_.progress) opt_.progress(1.0);
 
-    // Gather: exact sizes first, so each set's arrays are allocated once.
-    std::vector<std::size_t> count(sets_, 0);
-    for (const auto& ch : chunks)
-      for (const auto& x : ch.samples) ++count[x.set];
+    // Gather: each chunk's count per set first, so that each set's arrays are allocated once at
+    // their size and the chunks are copied into them at their offsets, on every core.
+    std::vector<std::vector<std::size_t>> at(chunks.size(), std::vector<std::size_t>(sets_, 0));
+    parallel_pieces(chunks.size(), opt_.threads, [&](std::size_t c, int) {
+      for (const auto& x : chunks[c].samples) ++at[c][x.set];
+    });
     std::vector<PointSet> result(sets_);
     const float spacing = static_cast<float>(std::max({g_.spacing.x, g_.spacing.y, g_.spacing.z}));
     for (int s = 0; s < sets_; ++s) {
-      result[s].positions.reserve(count[s]);
-      result[s].normals.reserve(count[s]);
-      detail::advise_huge_pages(result[s].positions.data(), count[s] * sizeof(glm::vec3));
-      detail::advise_huge_pages(result[s].normals.data(), count[s] * sizeof(glm::vec3));
+      std::size_t total = 0;
+      for (auto& a : at) total += std::exchange(a[s], total);  // counts become offsets
+      result[s].positions = detail::huge_vector<glm::vec3>(total);
+      result[s].normals = detail::huge_vector<glm::vec3>(total);
       result[s].spacing = spacing;
       result[s].closed = true;  // a shell: voxels on the volume's border count as surface
     }
-    for (auto& ch : chunks) {
-      for (const auto& x : ch.samples) {
-        result[x.set].positions.push_back(x.position);
-        result[x.set].normals.push_back(x.normal);
+    parallel_pieces(chunks.size(), opt_.threads, [&](std::size_t c, int) {
+      for (const auto& x : chunks[c].samples) {
+        const std::size_t i = at[c][x.set]++;
+        result[x.set].positions[i] = x.position;
+        result[x.set].normals[i] = x.normal;
       }
-      std::vector<Sample>().swap(ch.samples);
-    }
+      std::vector<Sample>().swap(chunks[c].samples);
+    });
     return result;
   }
 
