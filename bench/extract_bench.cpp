@@ -62,13 +62,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: bench_extract AAL.nii.gz [--repeat N] [--itk-all-repeat N]\n");
     return 2;
   }
-  int repeat = 7, itk_all_repeat = 1;
+  int repeat = 7, itk_all_repeat = 1;  // the ITK chain over all labels may be left out (0)
   bool only_big = false;
   for (int a = 2; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--repeat") && a + 1 < argc)
-      repeat = std::atoi(argv[++a]);
+      repeat = std::max(1, std::atoi(argv[++a]));
     else if (!std::strcmp(argv[a], "--itk-all-repeat") && a + 1 < argc)
-      itk_all_repeat = std::atoi(argv[++a]);
+      itk_all_repeat = std::max(0, std::atoi(argv[++a]));
     else if (!std::strcmp(argv[a], "--only-512"))
       only_big = true;
   }
@@ -108,15 +108,19 @@ int main(int argc, char** argv) {
     double fa1 = time_median(
         repeat, [&] { points = total(surface_points(aal.labels, aal.grid, all_sets, single)); });
     std::printf("| all 116 labels | fabrica extract (1 thread) | %.4f | %zu |\n", fa1, points);
-    double ia = time_median(itk_all_repeat, [&] {
-      points = 0;
-      for (const auto& s : structures)
-        points += bench::itk_chain(aal.labels, aal.grid, s.labels[0]);
-    });
-    std::printf("| all 116 labels | ITK chain (paper), one label at a time | %.3f | %zu |\n", ia,
-                points);
-    std::printf("\nratios: ITK chain / fabrica = %.0fx (one label), %.0fx (all labels)\n\n",
-                i1 / f1, ia / fa);
+    if (itk_all_repeat > 0) {  // --itk-all-repeat 0 leaves out the minute it takes
+      double ia = time_median(itk_all_repeat, [&] {
+        points = 0;
+        for (const auto& s : structures)
+          points += bench::itk_chain(aal.labels, aal.grid, s.labels[0]);
+      });
+      std::printf("| all 116 labels | ITK chain (paper), one label at a time | %.3f | %zu |\n", ia,
+                  points);
+      std::printf("\nratios: ITK chain / fabrica = %.0fx (one label), %.0fx (all labels)\n\n",
+                  i1 / f1, ia / fa);
+    } else {
+      std::printf("\nratio: ITK chain / fabrica = %.0fx (one label)\n\n", i1 / f1);
+    }
   }
 
   // A 512^3 label volume: AAL resampled (nearest neighbour) to 512^3 voxels of 0.424 mm.
