@@ -174,6 +174,35 @@ TEST(Resample, FewPointsOnOneTriangleAndAFlatSquare) {
   EXPECT_LE(nn_cv(p), 0.2);
 }
 
+// Two small squares a metre apart along each axis: the grid is about 2^17 cells a side, so a
+// cell's key (51 bits) and a candidate's index no longer share one 64-bit word and the
+// candidates are sorted as 128-bit words. Half the points on each square, all on them, still
+// blue noise.
+TEST(Resample, FarApartPartsSortOnWideKeys) {
+  Mesh m;
+  for (const float o : {0.0f, 1000.0f})
+    for (const glm::vec3 c :
+         {glm::vec3(0, 0, 0), glm::vec3(1, 0, 0), glm::vec3(1, 1, 0), glm::vec3(0, 1, 0)})
+      m.vertices.push_back(c + glm::vec3(o));
+  m.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}};
+  const PointSet p = resample(m, {0, 6000, 9});
+  ASSERT_EQ(p.size(), 6000u);
+  std::size_t near = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const glm::vec3 x = p.positions[k], base = glm::vec3(x.x > 500 ? 1000.0f : 0.0f);
+    const glm::vec3 q = x - base;
+    near += x.x < 500;
+    EXPECT_NEAR(q.z, 0, 1e-4) << k;
+    EXPECT_GE(q.x, -1e-4f);
+    EXPECT_LE(q.x, 1 + 1e-4f);
+    EXPECT_GE(q.y, -1e-4f);
+    EXPECT_LE(q.y, 1 + 1e-4f);
+    EXPECT_FLOAT_EQ(p.normals[k].z, 1);
+  }
+  EXPECT_NEAR(double(near), 3000.0, 60.0) << "half the points on each square";
+  EXPECT_LE(nn_cv(p), 0.2);
+}
+
 class CgalMeshes : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CgalMeshes, ResampleUniformlyWithNoHoles) {
