@@ -135,7 +135,9 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   if (wanted == 0) wanted = std::max(20000.0, std::floor(area));
   // Each point takes three candidates (position, later the distance that rejected it; face and
   // barycentric coordinates; their keys, twice while sorted; the position again in cell order),
-  // its grid cells and its output: about 210 bytes. Refused before any of it is allocated.
+  // its grid cells and its output: about 165 bytes at the most (a process resampling 1M points
+  // from CGAL's refined elephant peaks 148 MB above one doing 100k), checked at 240. Refused
+  // before any of it is allocated.
   std::ostringstream what;
   what << std::setprecision(3);
   if (o.spacing > 0) what << "a spacing of " << o.spacing << " mm over " << area << " mm^2 (";
