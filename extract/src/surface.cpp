@@ -371,22 +371,36 @@ class Extractor {
       fill(k + 1, above);
       const C *cb = c[below], *ch = c[here], *ca = c[above];
       const std::uint8_t *pb = p[below].data(), *ph = p[here].data(), *pa = p[above].data();
-      for (std::int64_t n = 0; n < plane_;) {
-        if constexpr (sizeof(C) == 1) {  // background comes in long runs: skip 16 at a time
-          if (n + 16 <= plane_) {
-            std::uint64_t a, b;
-            std::memcpy(&a, ch + n, 8);
-            std::memcpy(&b, ch + n + 8, 8);
-            if ((a | b) == 0) {
-              n += 16;
-              continue;
-            }
+      std::int64_t n = 0;
+#if defined(__SSE2__)
+      if constexpr (sizeof(C) == 1) {
+        // Sixteen voxels a step: those inside a set (non-zero) and not interior (their 3x3
+        // blocks in this slice and the two next to it uniform, and the voxels above and below
+        // the same) are the shell, taken in order from the mask. Background comes in long runs
+        // and costs one compare a step.
+        const __m128i zero = _mm_setzero_si128(), one = _mm_set1_epi8(1);
+        auto load = [](const void* q) { return _mm_loadu_si128(static_cast<const __m128i*>(q)); };
+        for (; n + 16 <= plane_; n += 16) {
+          const __m128i h = load(ch + n);
+          const unsigned inside = ~unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(h, zero))) & 0xffffu;
+          if (!inside) continue;
+          const __m128i flat =
+              _mm_and_si128(_mm_and_si128(load(pb + n), load(ph + n)), load(pa + n));
+          const __m128i same =
+              _mm_and_si128(_mm_cmpeq_epi8(load(cb + n), h), _mm_cmpeq_epi8(load(ca + n), h));
+          const unsigned interior =
+              unsigned(_mm_movemask_epi8(_mm_and_si128(same, _mm_cmpeq_epi8(flat, one))));
+          for (unsigned shell = inside & ~interior; shell != 0; shell &= shell - 1) {
+            const std::int64_t v = n + std::countr_zero(shell);
+            emit(int(ch[v]) - 1, v % nx_, v / nx_, k);
           }
         }
+      }
+#endif
+      for (; n < plane_; ++n) {
         const C code = ch[n];
         if (code && !(pb[n] & ph[n] & pa[n] & (cb[n] == code) & (ca[n] == code)))
           emit(int(code) - 1, n % nx_, n / nx_, k);
-        ++n;
       }
       int t = below;
       below = here;
@@ -652,14 +666,25 @@ std::vector<std::vector<std::int64_t>> shell_voxels(const std::vector<std::int32
   if (empty_grid(grid)) return std::vector<std::vector<std::int64_t>>(sets.sets());
   SetLookup lookup(sets);
   SurfaceOptions options;
+  std::vector<std::vector<std::int64_t>> out(sets.sets());
+  const std::int64_t nx = grid.size[0], ny = grid.size[1];
+  auto collect = [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) {
+    out[s].push_back(i + nx * (j + ny * k));
+  };
+  // The same scan as surface_points() runs: sets recoded to bytes (sixteen voxels a compare)
+  // where they fit, so that the tests against ITK check the path the extraction takes.
+  if (sets.sets() <= CodeLookup::kMaxSets) {
+    RecodedRing ring(labels.data(), grid, lookup, 1);
+    CodeLookup code_lookup;
+    Extractor<std::uint8_t, CodeLookup, RecodedRing> x(ring, grid, code_lookup, sets.sets(),
+                                                       options);
+    x.scan(ring, 0, grid.size[2], collect);
+    return out;
+  }
   WholeVolume<std::int32_t> volume{labels.data(), grid.size[0] * grid.size[1]};
   Extractor<std::int32_t, SetLookup, WholeVolume<std::int32_t>> x(volume, grid, lookup, sets.sets(),
                                                                   options);
-  std::vector<std::vector<std::int64_t>> out(sets.sets());
-  const std::int64_t nx = grid.size[0], ny = grid.size[1];
-  x.scan(volume, 0, grid.size[2], [&](int s, std::int64_t i, std::int64_t j, std::int64_t k) {
-    out[s].push_back(i + nx * (j + ny * k));
-  });
+  x.scan(volume, 0, grid.size[2], collect);
   return out;
 }
 
