@@ -190,23 +190,11 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   struct Triangle {
     glm::vec3 a, ab, ac;
   };
-  // The triangles are taken in the order of their centres' cells, so that the candidates come
-  // out nearly in cell order and sorting and gathering them reads memory nearly in order.
+  // The triangles go in the mesh's order. Taking them in the order of their centres' cells, so
+  // that the candidates came out nearly sorted, was 1-4% slower at 1M points, both on CGAL's
+  // refined elephant as read and with its triangles shuffled.
   const std::size_t nt = m.triangles.size();
-  std::vector<std::uint32_t> order(nt);
-  for (std::size_t t = 0; t < nt; ++t) order[t] = static_cast<std::uint32_t>(t);
-  if (const int tb = bits(nt); tb + bx + by + bz <= 64) {
-    auto words = detail::huge_array<std::uint64_t>(nt), tmp = detail::huge_array<std::uint64_t>(nt);
-    for (std::size_t t = 0; t < nt; ++t) {
-      const auto& tri = m.triangles[t];
-      const glm::vec3 c = (m.vertices[tri[0]] + m.vertices[tri[1]] + m.vertices[tri[2]]) / 3.0f;
-      words[t] = key_of(axis(c.x, 0), axis(c.y, 1), axis(c.z, 2)) << tb | t;
-    }
-    radix_sort(words, tmp, nt, tb, tb + bx + by + bz, o.threads);
-    for (std::size_t i = 0; i < nt; ++i)
-      order[i] = static_cast<std::uint32_t>(words[i] & ((std::uint64_t{1} << tb) - 1));
-  }
-  std::vector<Triangle> tris(nt);            // in that order
+  std::vector<Triangle> tris(nt);
   std::vector<std::uint32_t> first(nt + 1);  // triangle i's candidates: first[i] .. first[i + 1]
   const std::uint64_t seed = o.seed * 0x9e3779b97f4a7c15ull;
   {
@@ -214,7 +202,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
     const double offset = double(rng() >> 11) * 0x1.0p-53, per_area = 3 * double(n) / area;
     double sum = 0;
     for (std::size_t i = 0; i < nt; ++i) {
-      const auto& tri = m.triangles[order[i]];
+      const auto& tri = m.triangles[i];
       const glm::vec3 a = m.vertices[tri[0]], b = m.vertices[tri[1]], c = m.vertices[tri[2]];
       tris[i] = {a, b - a, c - a};
       first[i] = static_cast<std::uint32_t>(sum + offset);
@@ -258,7 +246,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
           if (u + v > 1) u = 1 - u, v = 1 - v;
           const glm::vec3 p = tri.a + u * tri.ab + v * tri.ac;
           std::copy_n(&p.x, 3, scratch.get() + 3 * k);
-          faces[k] = {order[t], std::uint16_t(u * 65535.0f + 0.5f),
+          faces[k] = {static_cast<std::uint32_t>(t), std::uint16_t(u * 65535.0f + 0.5f),
                       std::uint16_t(v * 65535.0f + 0.5f)};
           words[k] = Word(key_of(axis(p.x, 0), axis(p.y, 1), axis(p.z, 2))) << index_bits | Word(k);
         }
