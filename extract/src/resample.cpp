@@ -3,8 +3,8 @@
 // from CGAL's k-d tree: measured on 100k points from CGAL's armadillo (bench/resample_bench.cpp),
 // the k-d tree's fuzzy-sphere queries took 9.3 s in all, the grid with the candidates stored cell
 // by cell 1.6 s (for weighted sample elimination, Yuksel 2015, which this replaced: 12.5 s for
-// 1M points from CGAL's refined elephant; dart throwing as built here 0.32 s on two cores,
-// CGAL's plain random sampling 0.22 s; BENCHMARKS.md). CGAL's own sampler
+// 1M points from CGAL's refined elephant; dart throwing as built here 0.28 s on two cores,
+// CGAL's plain random sampling 0.20 s; BENCHMARKS.md). CGAL's own sampler
 // (PMP::sample_triangle_mesh) is the benchmark's reference, not a part of it.
 #include <algorithm>
 #include <array>
