@@ -8,6 +8,7 @@
 // (PMP::sample_triangle_mesh) is the benchmark's reference, not a part of it.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <future>
 #include <glm/common.hpp>
@@ -361,7 +362,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
                      float& nearest) {
     float near = std::numeric_limits<float>::max();
     for (; rows != 0; rows &= rows - 1) {
-      const auto [first, last] = row(w, std::size_t(__builtin_ctz(rows)));
+      const auto [first, last] = row(w, std::size_t(std::countr_zero(rows)));
       for (std::uint32_t j = first; j < last; ++j) {
         const Candidate& c = sorted[j];
         const float ex = c.x - p.x, ey = c.y - p.y, ez = c.z - p.z;

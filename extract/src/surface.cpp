@@ -4,7 +4,6 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
-#include <cstring>
 #include <exception>
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
