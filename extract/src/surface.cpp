@@ -340,24 +340,25 @@ class Extractor {
       }
       const C* cs = c[b];
       // row[n]: voxel n equals both neighbours along i; ps[n]: its 3x3 in-plane block is equal.
-      for (std::int64_t j = 0; j < ny_; ++j) {
-        // Unaliased (the stores are bytes), so that the compiler vectorises the loops.
-        const C* __restrict cr = cs + j * nx_;
-        std::uint8_t* __restrict rr = row.data() + j * nx_;
-        rr[0] = rr[nx_ - 1] = 0;
-        for (std::int64_t i = 1; i + 1 < nx_; ++i)
+      // Unaliased, and the sizes in locals (a byte store may alias anything, members included),
+      // so that the compiler vectorises the loops.
+      const std::int64_t nx = nx_, ny = ny_;
+      for (std::int64_t j = 0; j < ny; ++j) {
+        const C* __restrict cr = cs + j * nx;
+        std::uint8_t* __restrict rr = row.data() + j * nx;
+        rr[0] = rr[nx - 1] = 0;
+        for (std::int64_t i = 1; i + 1 < nx; ++i)
           rr[i] = (cr[i - 1] == cr[i]) & (cr[i + 1] == cr[i]);
       }
-      std::fill(ps.begin(), ps.begin() + nx_, 0);
-      std::fill(ps.end() - nx_, ps.end(), 0);
+      std::fill(ps.begin(), ps.begin() + nx, 0);
+      std::fill(ps.end() - nx, ps.end(), 0);
       const std::uint8_t* __restrict rw = row.data();
       std::uint8_t* __restrict pw = ps.data();
-      for (std::int64_t j = 1; j + 1 < ny_; ++j) {
-        const std::int64_t o = j * nx_;
-        for (std::int64_t i = 0; i < nx_; ++i) {
+      for (std::int64_t j = 1; j + 1 < ny; ++j) {
+        const std::int64_t o = j * nx;
+        for (std::int64_t i = 0; i < nx; ++i) {
           const std::int64_t n = o + i;
-          pw[n] =
-              rw[n - nx_] & rw[n] & rw[n + nx_] & (cs[n - nx_] == cs[n]) & (cs[n + nx_] == cs[n]);
+          pw[n] = rw[n - nx] & rw[n] & rw[n + nx] & (cs[n - nx] == cs[n]) & (cs[n + nx] == cs[n]);
         }
       }
     };
