@@ -522,14 +522,16 @@ class Extractor {
     });
     std::vector<PointSet> result(sets_);
     const float spacing = static_cast<float>(std::max({g_.spacing.x, g_.spacing.y, g_.spacing.z}));
-    for (int s = 0; s < sets_; ++s) {
+    // The sets' arrays are mostly too small for huge pages, so their pages cost a fault each
+    // (about 10 us here): they are taken on every core (185 ms on one for the 512^3 volume).
+    parallel_pieces(static_cast<std::size_t>(sets_), opt_.threads, [&](std::size_t s, int) {
       std::size_t total = 0;
       for (auto& a : at) total += std::exchange(a[s], total);  // counts become offsets
       result[s].positions = detail::huge_vector<glm::vec3>(total);
       result[s].normals = detail::huge_vector<glm::vec3>(total);
       result[s].spacing = spacing;
       result[s].closed = true;  // a shell: voxels on the volume's border count as surface
-    }
+    });
     parallel_pieces(chunks.size(), opt_.threads, [&](std::size_t c, int) {
       for (const auto& x : chunks[c].samples) {
         const std::size_t i = at[c][x.set]++;
