@@ -233,7 +233,7 @@ struct Kernel {
   // inside/outside pattern (bit t = tap t inside), so a row costs compares, not arithmetic.
   static constexpr int kMaxTableBits = 13;
   static constexpr double kTruncate = 2.0;
-  std::vector<double> wsum, dsum;
+  std::vector<glm::dvec2> sums;  // (smoothing, derivative) of each pattern, side by side
   // Taps on each side for a sigma in voxels (at least 0.6 voxels, as every kernel is).
   static int radius(double sigma) {
     return std::max(1, static_cast<int>(std::ceil(kTruncate * std::max(0.6, sigma))));
@@ -254,12 +254,10 @@ struct Kernel {
     for (int i = -r; i <= r; ++i) d[i + r] = i * w[i + r] / sd;
     const int taps = 2 * r + 1;
     if (taps <= kMaxTableBits) {
-      wsum.assign(std::size_t{1} << taps, 0.0);
-      dsum.assign(std::size_t{1} << taps, 0.0);
-      for (std::size_t bits = 1; bits < wsum.size(); ++bits) {
+      sums.assign(std::size_t{1} << taps, glm::dvec2(0.0));
+      for (std::size_t bits = 1; bits < sums.size(); ++bits) {
         const int t = std::countr_zero(bits);  // build from the pattern without its lowest tap
-        wsum[bits] = wsum[bits & (bits - 1)] + w[t];
-        dsum[bits] = dsum[bits & (bits - 1)] + d[t];
+        sums[bits] = sums[bits & (bits - 1)] + glm::dvec2(w[t], d[t]);
       }
     }
   }
@@ -560,38 +558,37 @@ class Extractor {
                        z1 = std::min<std::int64_t>(nz_ - 1, k + kz.r);
     const int taps = 2 * kx.r + 1;
     // The pattern tables need the whole window, and the vector loads may read a little past it.
-    const bool table = !kx.wsum.empty() && x0 == i - kx.r && i - kx.r + Lookup::span(taps) <= nx_;
-    double fsum = 0, gx = 0, gy = 0, gz = 0;
+    const bool table = !kx.sums.empty() && x0 == i - kx.r && i - kx.r + Lookup::span(taps) <= nx_;
+    // Over y: (smooth(smooth_x), smooth(deriv_x)) side by side, and deriv_y(smooth_x); over z:
+    // (the value, its x derivative) side by side, and the y and z derivatives.
+    glm::dvec2 fx(0.0);
+    double gy = 0, gz = 0;
     for (std::int64_t z = z0; z <= z1; ++z) {
-      double a0 = 0, a1 = 0,
-             a2 = 0;  // over y: smooth(smooth_x), deriv_y(smooth_x), smooth(deriv_x)
+      glm::dvec2 a(0.0);
+      double ay = 0;
+      const T* plane = src.slice(z);
       for (std::int64_t y = y0; y <= y1; ++y) {
-        const T* r = src.slice(z) + nx_ * y;
-        double sw = 0, sd = 0;
+        const T* r = plane + nx_ * y;
+        glm::dvec2 row(0.0);
         if (table) {
-          const unsigned bits = cls_.bits(r + (i - kx.r), taps, s);
-          sw = kx.wsum[bits];
-          sd = kx.dsum[bits];
+          row = kx.sums[cls_.bits(r + (i - kx.r), taps, s)];
         } else {
           const double* w = kx.w.data() + kx.r - i;
           const double* d = kx.d.data() + kx.r - i;
           for (std::int64_t x = x0; x <= x1; ++x) {  // branch-free: inside is unpredictable
             const double m = cls_.in(r[x], s);
-            sw += m * w[x];
-            sd += m * d[x];
+            row += m * glm::dvec2(w[x], d[x]);
           }
         }
-        const double wy = ky.w[y - j + ky.r], dy = ky.d[y - j + ky.r];
-        a0 += wy * sw;
-        a1 += dy * sw;
-        a2 += wy * sd;
+        a += ky.w[y - j + ky.r] * row;
+        ay += ky.d[y - j + ky.r] * row.x;
       }
-      const double wz = kz.w[z - k + kz.r], dz = kz.d[z - k + kz.r];
-      fsum += wz * a0;
-      gz += dz * a0;
-      gy += wz * a1;
-      gx += wz * a2;
+      const double wz = kz.w[z - k + kz.r];
+      fx += wz * a;
+      gy += wz * ay;
+      gz += kz.d[z - k + kz.r] * a.x;
     }
+    const double fsum = fx.x, gx = fx.y;
     f = fsum;
     g = glm::dvec3(gx, gy, gz);
   }
