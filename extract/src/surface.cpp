@@ -520,8 +520,9 @@ class Extractor {
     });
     std::vector<PointSet> result(sets_);
     const float spacing = static_cast<float>(std::max({g_.spacing.x, g_.spacing.y, g_.spacing.z}));
-    // The sets' arrays are mostly too small for huge pages, so their pages cost a fault each
-    // (about 10 us here): they are taken on every core (185 ms on one for the 512^3 volume).
+    // The sets' arrays are mostly too small for huge pages, and each of their pages costs a
+    // fault when first touched (BENCHMARKS.md): huge_vector() populates them in one call each,
+    // and the sets are taken on every core.
     parallel_pieces(static_cast<std::size_t>(sets_), opt_.threads, [&](std::size_t s, int) {
       std::size_t total = 0;
       for (auto& a : at) total += std::exchange(a[s], total);  // counts become offsets

@@ -171,6 +171,30 @@ TEST(Normals, TheResultDoesNotDependOnTheThreadCount) {
   }
 }
 
+TEST(Normals, ManySetsDoNotDependOnTheThreadCount) {
+  // 64 labels in 5-voxel blocks, all at once: the sets are gathered on however many threads.
+  Grid g = centred_grid({40, 40, 40}, glm::dvec3(0.8, 1.0, 1.3));
+  std::vector<std::int32_t> labels(g.voxels());
+  for (std::int64_t k = 0; k < 40; ++k)
+    for (std::int64_t j = 0; j < 40; ++j)
+      for (std::int64_t i = 0; i < 40; ++i)
+        labels[i + 40 * (j + 40 * k)] =
+            1 + static_cast<std::int32_t>((i / 5 + 3 * (j / 5) + 7 * (k / 5)) % 64);
+  LabelSets all;
+  for (int l = 1; l <= 64; ++l) all.add(l, l - 1);
+  SurfaceOptions one, three;
+  one.threads = 1;
+  three.threads = 3;
+  auto a = surface_points(labels, g, all, one), b = surface_points(labels, g, all, three);
+  ASSERT_EQ(a.size(), 64u);
+  ASSERT_EQ(b.size(), 64u);
+  for (std::size_t s = 0; s < a.size(); ++s) {
+    ASSERT_GT(a[s].size(), 0u) << s;
+    EXPECT_EQ(a[s].positions, b[s].positions) << s;
+    EXPECT_EQ(a[s].normals, b[s].normals) << s;
+  }
+}
+
 TEST(Normals, ProgressIsReportedAlongTheWayAndEndsAtOne) {
   Phantom p = sphere(12);
   std::vector<double> seen;

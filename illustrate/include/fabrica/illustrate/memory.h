@@ -3,6 +3,7 @@
 // than the work done on the page; transparent huge pages make it one fault per 2 MB.
 
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -21,16 +22,25 @@ inline void advise_huge_pages(void* p, std::size_t bytes) {
   if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
 }
 
-// Has the kernel back the whole pages of [p, p + bytes) with memory now, in one call, instead
-// of at one page fault each when they are first touched: 1.6x faster on this machine for
-// arrays too small for huge pages (84 MB of 375 KB arrays: 214 ms touched, 131 populated).
-// Kernels before 5.14 refuse it, and the pages are then faulted in as before.
+// Has the kernel back the whole pages inside [p, p + bytes) with memory now, in one call,
+// instead of at one page fault each when they are first touched (BENCHMARKS.md: the 512^3
+// extraction). Nothing else changes: the contents stay as they were. Where the kernel (before
+// Linux 5.14) or the system does not offer it, nothing is done and the pages are faulted in as
+// before.
 inline void populate(void* p, std::size_t bytes) {
+#if defined(__linux__)
 #if defined(MADV_POPULATE_WRITE)
-  constexpr std::uintptr_t page = 4096;
+  constexpr int advice = MADV_POPULATE_WRITE;
+#else
+  constexpr int advice = 23;  // Linux's value, for C libraries older than the kernel
+#endif
+  static const std::uintptr_t page = [] {
+    const long size = ::sysconf(_SC_PAGESIZE);
+    return static_cast<std::uintptr_t>(size > 0 ? size : 4096);
+  }();
   const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(p) + page - 1) & ~(page - 1);
   const std::uintptr_t b = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(page - 1);
-  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_POPULATE_WRITE);
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, advice);
 #else
   (void)p;
   (void)bytes;
