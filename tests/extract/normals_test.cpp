@@ -158,6 +158,20 @@ TEST(Normals, PointsFromCornerShellVoxelsReachTheSurface) {
   EXPECT_LE(worst, 0.6);
 }
 
+// Labels 1 to `count` in cubes of `block` voxels, numbered 1 + (i + 10 j + 100 k) mod count
+// for the cube at (i, j, k).
+std::vector<std::int32_t> block_labels(const Grid& g, std::int64_t block, int count) {
+  const std::int64_t nx = g.size[0], ny = g.size[1], nz = g.size[2];
+  std::vector<std::int32_t> labels(g.voxels());
+  for (std::int64_t k = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i)
+        labels[i + nx * (j + ny * k)] =
+            1 +
+            static_cast<std::int32_t>((i / block + 10 * (j / block) + 100 * (k / block)) % count);
+  return labels;
+}
+
 TEST(Normals, TheResultDoesNotDependOnTheThreadCount) {
   Phantom p = torus(16, 6);
   SurfaceOptions one, two;
@@ -174,12 +188,7 @@ TEST(Normals, TheResultDoesNotDependOnTheThreadCount) {
 TEST(Normals, ManySetsDoNotDependOnTheThreadCount) {
   // 64 labels in 5-voxel blocks, all at once: the sets are gathered on however many threads.
   Grid g = centred_grid({40, 40, 40}, glm::dvec3(0.8, 1.0, 1.3));
-  std::vector<std::int32_t> labels(g.voxels());
-  for (std::int64_t k = 0; k < 40; ++k)
-    for (std::int64_t j = 0; j < 40; ++j)
-      for (std::int64_t i = 0; i < 40; ++i)
-        labels[i + 40 * (j + 40 * k)] =
-            1 + static_cast<std::int32_t>((i / 5 + 3 * (j / 5) + 7 * (k / 5)) % 64);
+  std::vector<std::int32_t> labels = block_labels(g, 5, 64);
   LabelSets all;
   for (int l = 1; l <= 64; ++l) all.add(l, l - 1);
   SurfaceOptions one, three;
@@ -213,12 +222,7 @@ TEST(Normals, ProgressIsReportedAlongTheWayAndEndsAtOne) {
 TEST(Normals, MoreThan255LabelsGiveTheSamePointsAsOneLabelAtATime) {
   // 300 labels in 4-voxel blocks: all sets at once take the int32 path, one set the byte path.
   Grid g = centred_grid({40, 40, 40}, glm::dvec3(1.0, 1.2, 0.9));
-  std::vector<std::int32_t> labels(g.voxels());
-  for (std::int64_t k = 0; k < 40; ++k)
-    for (std::int64_t j = 0; j < 40; ++j)
-      for (std::int64_t i = 0; i < 40; ++i)
-        labels[i + 40 * (j + 40 * k)] =
-            1 + static_cast<std::int32_t>((i / 4 + 10 * (j / 4) + 100 * (k / 4)) % 300);
+  std::vector<std::int32_t> labels = block_labels(g, 4, 300);
   LabelSets all;
   for (int l = 1; l <= 300; ++l) all.add(l, l - 1);
   auto together = surface_points(labels, g, all);
