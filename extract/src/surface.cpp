@@ -558,7 +558,7 @@ class Extractor {
     const std::int64_t z0 = std::max<std::int64_t>(0, k - kz.r),
                        z1 = std::min<std::int64_t>(nz_ - 1, k + kz.r);
     const int taps = 2 * kx.r + 1;
-    // The pattern tables need the whole window, and the vector loads may read a little past it.
+    // The pattern table needs the whole window, and the vector loads may read a little past it.
     const bool table = !kx.sums.empty() && x0 == i - kx.r && i - kx.r + Lookup::span(taps) <= nx_;
     // Over y: (smooth(smooth_x), smooth(deriv_x)) side by side, and deriv_y(smooth_x); over z:
     // (the value, its x derivative) side by side, and the y and z derivatives.
@@ -589,9 +589,8 @@ class Extractor {
       gy += wz * ay;
       gz += kz.d[z - k + kz.r] * a.x;
     }
-    const double fsum = fx.x, gx = fx.y;
-    f = fsum;
-    g = glm::dvec3(gx, gy, gz);
+    f = fx.x;
+    g = glm::dvec3(fx.y, gy, gz);
   }
 
   Source source_;

@@ -13,13 +13,17 @@
 
 namespace fabrica::detail {
 
+// madvise(advice) over the whole pages of `page` bytes (a power of two) inside [p, p + bytes).
+inline void advise_whole_pages(void* p, std::size_t bytes, std::uintptr_t page, int advice) {
+  const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(p) + page - 1) & ~(page - 1);
+  const std::uintptr_t b = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(page - 1);
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, advice);
+}
+
 // Asks the kernel to back [p, p + bytes) with transparent huge pages (where it is set to
 // "madvise"), before the memory is first touched. Only whole 2 MB pages inside the range.
 inline void advise_huge_pages(void* p, std::size_t bytes) {
-  constexpr std::uintptr_t huge = std::uintptr_t{2} << 20;
-  const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(p) + huge - 1) & ~(huge - 1);
-  const std::uintptr_t b = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(huge - 1);
-  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
+  advise_whole_pages(p, bytes, std::uintptr_t{2} << 20, MADV_HUGEPAGE);
 }
 
 // Has the kernel back the whole pages inside [p, p + bytes) with memory now, in one call,
@@ -38,9 +42,7 @@ inline void populate(void* p, std::size_t bytes) {
     const long size = ::sysconf(_SC_PAGESIZE);
     return static_cast<std::uintptr_t>(size > 0 ? size : 4096);
   }();
-  const std::uintptr_t a = (reinterpret_cast<std::uintptr_t>(p) + page - 1) & ~(page - 1);
-  const std::uintptr_t b = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(page - 1);
-  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, advice);
+  advise_whole_pages(p, bytes, page, advice);
 #else
   (void)p;
   (void)bytes;
