@@ -341,21 +341,92 @@ std::vector<float> nearest_depth(const std::vector<const Disk*>& disks, const Ca
       Projector(camera, viewport));
 }
 
+namespace {
+
+// A disk's ellipse on screen as glrender's silhouette shader finds it: the centre, the images
+// ja, jb of the disk's two radii, and from them the semi-axes and the major axis's direction.
+struct PenEllipse {
+  glm::dvec2 centre, e1{1, 0}, e2{0, 1};
+  double major = 0, minor = 0;
+  PenEllipse(glm::dvec2 c, glm::dvec2 ja, glm::dvec2 jb) : centre(c) {
+    const double sxx = ja.x * ja.x + jb.x * jb.x, sxy = ja.x * ja.y + jb.x * jb.y,
+                 syy = ja.y * ja.y + jb.y * jb.y;
+    const double mid = 0.5 * (sxx + syy),
+                 disc = std::sqrt(std::max(mid * mid - (sxx * syy - sxy * sxy), 0.0));
+    const double l1 = mid + disc, l2 = std::max(mid - disc, 0.0);
+    if (std::abs(sxy) > 1e-9 * l1)
+      e1 = glm::normalize(glm::dvec2(l1 - syy, sxy));
+    else
+      e1 = sxx >= syy ? glm::dvec2(1, 0) : glm::dvec2(0, 1);
+    e2 = glm::dvec2(-e1.y, e1.x);
+    major = std::sqrt(l1);
+    minor = std::sqrt(l2);
+  }
+  // The distance from a point (along e1, e2 from the centre) to the ellipse, zero inside, and
+  // the ellipse's point nearest it in the first quadrant (`foot`): the shader's few steps of the
+  // curvature-based iteration, and a segment where the ellipse is too thin to iterate on.
+  double distance(glm::dvec2 local, glm::dvec2& foot) const {
+    const glm::dvec2 p = glm::abs(local);
+    const double a = major, b = minor;
+    foot = p;
+    if (b < 0.05) {
+      foot = glm::dvec2(std::min(p.x, a), 0.0);
+      return glm::length(glm::dvec2(std::max(p.x - a, 0.0), p.y));
+    }
+    if ((p.x * p.x) / (a * a) + (p.y * p.y) / (b * b) <= 1.0) return 0.0;
+    double tx = 0.70710678118654752, ty = 0.70710678118654752;
+    for (int k = 0; k < 4; ++k) {
+      const glm::dvec2 ev((a * a - b * b) * tx * tx * tx / a, (b * b - a * a) * ty * ty * ty / b);
+      const glm::dvec2 r = glm::dvec2(a * tx, b * ty) - ev, q = p - ev;
+      glm::dvec2 t =
+          glm::clamp((q * (glm::length(r) / glm::length(q)) + ev) / glm::dvec2(a, b), 0.0, 1.0);
+      t /= glm::length(t);
+      tx = t.x;
+      ty = t.y;
+    }
+    foot = glm::dvec2(a * tx, b * ty);
+    return glm::distance(p, foot);
+  }
+};
+
+}  // namespace
+
 std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, const Camera& camera,
                                        const Viewport& viewport, const std::vector<float>& front,
-                                       double pen_px) {
+                                       double pen_px, std::vector<std::uint8_t>* shows) {
   const Projector pj(camera, viewport);
   const int w = viewport.width, h = viewport.height;
   std::vector<std::uint8_t> shown(static_cast<std::size_t>(w) * h, 0);
   if (front.size() != shown.size())
     throw std::invalid_argument("shown_pixels: the front depth is not the viewport's size");
   // glrender's LEQUAL, with room for the float depth of two triangles in one plane.
+  if (shows) shows->assign(disks.size(), 0);
+  std::uint8_t* disk_shows = nullptr;  // the current disk's entry in `shows`
   auto mark = [&](std::size_t cell, double depth) {
     const double f = front[cell];
-    shown[cell] =
-        std::max<std::uint8_t>(shown[cell], depth <= f + 1e-5 * std::abs(f) + 1e-4 ? 2 : 1);
+    const bool in_front = depth <= f + 1e-5 * std::abs(f) + 1e-4;
+    shown[cell] = std::max<std::uint8_t>(shown[cell], in_front ? 2 : 1);
+    if (disk_shows) *disk_shows = std::max<std::uint8_t>(*disk_shows, in_front ? 2 : 1);
   };
-  for (const Disk* d : disks) {
+  // The ray through pixel position (x, y): origin + x origin_x + y origin_y, along
+  // dir + x dir_x + y dir_y.
+  struct {
+    glm::dvec3 origin{0}, origin_x{0}, origin_y{0}, dir{0}, dir_x{0}, dir_y{0};
+  } ray;
+  if (pj.perspective()) {
+    ray.origin = pj.eye;
+    ray.dir = pj.unproject(0, 0, 1) - pj.eye;
+    ray.dir_x = pj.unproject(1, 0, 1) - pj.eye - ray.dir;
+    ray.dir_y = pj.unproject(0, 1, 1) - pj.eye - ray.dir;
+  } else {
+    ray.origin = pj.unproject(0, 0, 0);
+    ray.origin_x = pj.unproject(1, 0, 0) - ray.origin;
+    ray.origin_y = pj.unproject(0, 1, 0) - ray.origin;
+    ray.dir = pj.f;
+  }
+  for (std::size_t k = 0; k < disks.size(); ++k) {
+    const Disk* d = disks[k];
+    if (shows) disk_shows = &(*shows)[k];
     const glm::dvec3 c(d->centre), n(d->normal);
     double px = 0, py = 0, depth = 0;
     if (!pj.project(c, px, py, depth)) continue;
@@ -366,50 +437,110 @@ std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, co
       scan_disk(grown, pj, [&](std::size_t cell, float z) { mark(cell, z); });
       continue;
     }
-    // A pen: points of the disk on rings about a pixel apart on screen, each marking the pixels
-    // near it at its own depth, the rim's those within half the pen (and the grown rim) of it.
-    // Inside the ellipse this is the plane's depth, in the pen's widening the rim's, where the
-    // ellipse is thinner than the pen the nearest of the points under it: the silhouette
-    // shader's depths.
+    // A pen: glrender's silhouette shader (glrender/src/offscreen.cpp) at each pixel centre.
+    // The disk's ellipse on screen, its principal axes, and the pixels within half the pen (and
+    // the growth) of it, each at the shader's depth: the disk's plane where the pixel's ray
+    // meets the disk, the rim point the pen is on in the widening, the disk's point nearest the
+    // eye where the ellipse is thinner than the pen.
+    const double radius = d->radius;
+    if (!std::isfinite(radius / mm)) continue;  // at a perspective eye
     const glm::dvec3 a = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, glm::dvec3(1, 0, 0))
                                                             : glm::cross(n, glm::dvec3(0, 1, 0)));
     const glm::dvec3 b = glm::cross(n, a);
-    const double radius_px = d->radius / mm;
-    if (!std::isfinite(radius_px)) continue;  // at a perspective eye
-    // Clamped before the casts (a disk just in front of a perspective eye is huge on screen).
-    const int rings = int(std::clamp(std::ceil(radius_px), 1.0, 64.0));
-    const double gap = std::max(1.0, radius_px / rings);  // between rings, in pixels
-    for (int k = 0; k <= rings; ++k) {
-      const double rho = double(d->radius) * k / rings;
-      // The rim's points, half a pixel apart, reach over the pen; those inside only over the
-      // gaps between them.
-      const bool rim = k == rings;
-      const double reach = rim ? 0.5 * pen_px + kShownGrowPx : 0.75 * gap, reach2 = reach * reach;
-      const int around = int(std::clamp(
-          std::ceil(2 * 3.14159265358979323846 * rho / mm / (rim ? 0.5 : gap)), 1.0, 65536.0));
-      const double step = 2 * 3.14159265358979323846 / around;
-      const double cs = std::cos(step), sn = std::sin(step);
-      double u = rho, v = 0;  // the point's offset along a and b, turned a step at a time
-      for (int m = 0; m < around; ++m) {
-        double x = 0, y = 0, z = 0;
-        const glm::dvec3 at = c + u * a + v * b;
-        const double u_next = u * cs - v * sn;
-        v = u * sn + v * cs, u = u_next;
-        if (!pj.project(at, x, y, z)) continue;
-        if (!(x + reach >= 0 && y + reach >= 0 && x - reach <= w && y - reach <= h)) continue;
-        const int i0 = std::max(0, int(std::ceil(x - reach - 0.5))),
-                  i1 = std::min(w - 1, int(std::floor(x + reach - 0.5)));
-        const int j0 = std::max(0, int(std::ceil(y - reach - 0.5))),
-                  j1 = std::min(h - 1, int(std::floor(y + reach - 0.5)));
-        for (int j = j0; j <= j1; ++j)
-          for (int i = i0; i <= i1; ++i) {
-            const double dx = i + 0.5 - x, dy = j + 0.5 - y;
-            if (dx * dx + dy * dy <= reach2) mark(static_cast<std::size_t>(j) * w + i, z);
-          }
-      }
+    glm::dvec2 at[4];
+    bool in_front = true;
+    for (int k = 0; k < 4 && in_front; ++k) {
+      double z = 0;
+      const glm::dvec3 q = c + (k < 2 ? a : b) * (k % 2 ? -radius : radius);
+      in_front = pj.project(q, at[k].x, at[k].y, z);
     }
+    if (!in_front) continue;
+    const PenEllipse e(glm::dvec2(px, py), 0.5 * (at[0] - at[1]), 0.5 * (at[2] - at[3]));
+    const double half = 0.5 * pen_px, reach = half + kShownGrowPx;
+    const double ex = std::abs(e.e1.x) * (e.major + reach) + std::abs(e.e1.y) * (e.minor + reach),
+                 ey = std::abs(e.e1.y) * (e.major + reach) + std::abs(e.e1.x) * (e.minor + reach);
+    if (!(px + ex >= 0 && py + ey >= 0 && px - ex <= w && py - ey <= h)) continue;
+    const int i0 = std::max(0, int(std::floor(px - ex))), i1 = std::min(w - 1, int(px + ex));
+    const int j0 = std::max(0, int(std::floor(py - ey))), j1 = std::min(h - 1, int(py + ey));
+    // The point where the ray through pixel position (x, y) meets the disk's plane.
+    auto on_plane = [&](double x, double y, glm::dvec3& q) {
+      const glm::dvec3 o = ray.origin + x * ray.origin_x + y * ray.origin_y,
+                       dir = ray.dir + x * ray.dir_x + y * ray.dir_y;
+      const double den = glm::dot(n, dir);
+      if (std::abs(den) <= 1e-6 * glm::length(dir)) return false;
+      q = o + dir * (glm::dot(n, c - o) / den);
+      return true;
+    };
+    // The disk's point nearest the eye (for an ellipse thinner than the pen).
+    const glm::dvec3 toward = pj.perspective() ? glm::normalize(pj.eye - c) : -pj.f;
+    const glm::dvec3 slope = toward - n * glm::dot(n, toward);
+    const double slope_len = glm::length(slope);
+    const glm::dvec3 nearest_to_eye = slope_len > 1e-6 ? c + slope * (radius / slope_len) : c;
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const double x = i + 0.5, y = j + 0.5;
+        const glm::dvec2 local(glm::dot(glm::dvec2(x, y) - e.centre, e.e1),
+                               glm::dot(glm::dvec2(x, y) - e.centre, e.e2));
+        glm::dvec2 foot;
+        if (e.distance(local, foot) > reach) continue;
+        glm::dvec3 q;
+        if (!on_plane(x, y, q) || glm::distance(q, c) > radius) {
+          const glm::dvec2 rim = e.centre + std::copysign(foot.x, local.x) * e.e1 +
+                                 std::copysign(foot.y, local.y) * e.e2;
+          if (e.minor < half || !on_plane(rim.x, rim.y, q)) {
+            q = nearest_to_eye;
+          } else if (const double l = glm::distance(q, c); l > radius) {
+            q = c + (q - c) * (radius / l);
+          }
+        }
+        mark(static_cast<std::size_t>(j) * w + i, glm::dot(q - pj.eye, pj.f));
+      }
   }
   return shown;
+}
+
+std::vector<std::vector<glm::dvec2>> mask_outlines(const std::vector<std::uint8_t>& mask,
+                                                   std::uint8_t value, const Viewport& raster,
+                                                   double sx, double sy) {
+  const int w = raster.width, h = raster.height;
+  if (mask.size() != static_cast<std::size_t>(w) * h)
+    throw std::invalid_argument("mask_outlines: the mask is not the raster's size");
+  auto in = [&](int i, int j) {
+    return i >= 0 && j >= 0 && i < w && j < h &&
+           mask[static_cast<std::size_t>(j) * w + static_cast<std::size_t>(i)] == value;
+  };
+  // The top edges walked along, so that each loop is traced once (every loop has one).
+  std::vector<bool> walked(mask.size(), false);
+  std::vector<std::vector<glm::dvec2>> out;
+  std::vector<glm::ivec2> mids;  // twice the edge midpoints, in pixels
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) {
+      if (!in(i, j) || in(i, j - 1) || walked[static_cast<std::size_t>(j) * w + i]) continue;
+      // From the top-left corner of pixel (i, j) eastward, the pixels inside on the right.
+      glm::ivec2 v(i, j), d(1, 0);
+      const glm::ivec2 v0 = v;
+      mids.clear();
+      do {
+        if (d == glm::ivec2(1, 0)) walked[static_cast<std::size_t>(v.y) * w + v.x] = true;
+        mids.push_back(2 * v + d);
+        v += d;
+        // The two pixels ahead, right and left of the way on (pixel (x, y) spans x .. x + 1).
+        const glm::ivec2 r(-d.y, d.x);
+        const glm::ivec2 ahead_r = (2 * v + d + r - 1) / 2, ahead_l = (2 * v + d - r - 1) / 2;
+        if (!in(ahead_r.x, ahead_r.y))
+          d = r;  // round the inside
+        else if (in(ahead_l.x, ahead_l.y))
+          d = -r;
+      } while (v != v0 || d != glm::ivec2(1, 0));
+      std::vector<glm::dvec2> loop;
+      const std::size_t n = mids.size();
+      for (std::size_t k = 0; k < n; ++k) {
+        const glm::ivec2 a = mids[(k + n - 1) % n], b = mids[k], c = mids[(k + 1) % n];
+        if (b - a != c - b) loop.emplace_back(0.5 * b.x * sx, 0.5 * b.y * sy);
+      }
+      out.push_back(std::move(loop));
+    }
+  return out;
 }
 
 bool project(const Camera& camera, const Viewport& viewport, const glm::dvec3& point, double& x,

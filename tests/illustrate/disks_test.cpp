@@ -532,6 +532,95 @@ TEST(Disks, ShownPixelsOfAPenAreItsWidthAndStopAtTheOccluder) {
     }
 }
 
+// shown_pixels()'s `shows`, for pens and plain disks: one half behind the occluder shows (2), one
+// wholly behind it is hidden wherever it covers (1), one off the picture covers nothing (0); one
+// whose centre is behind the occluder but whose lower end reaches past its rim shows, as it does
+// in glrender.
+TEST(Disks, ShownPixelsTellWhichDisksShowAnywhere) {
+  const Camera c = looking_along_y(Projection::orthographic);  // 80 mm high, +-40 mm
+  const Viewport vp{200, 200};
+  // Facing the eye at depth 300, covering x in [-30, 30], z in [0, 60] (as above).
+  const Disk occluder{{0, -100, 30}, {0, -1, 0}, 30, {1, 1, 1, 1}, Pass::occluder, 0};
+  const std::vector<float> front = nearest_depth({&occluder}, c, vp);
+  auto pen_at = [](float x, float z, float radius) {  // tilted 45 degrees from the eye
+    return Disk{{x, 0, z}, {0.7071068f, -0.7071068f, 0}, radius, {0, 0, 0, 1}, Pass::silhouette, 0};
+  };
+  const Disk half = pen_at(0.3f, 0, 20), behind = pen_at(-10, 30, 15), away = pen_at(500, 0, 5),
+             reaching = pen_at(10, 20, 22);  // z from -2 to 42, its centre hidden
+  for (const double pen_px : {0.0, 3.0}) {
+    std::vector<std::uint8_t> shows;
+    shown_pixels({&half, &behind, &away, &reaching}, c, vp, front, pen_px, &shows);
+    EXPECT_EQ(shows, (std::vector<std::uint8_t>{2, 1, 0, 2})) << pen_px;
+  }
+}
+
+// The winding number of `loops` about p.
+int winding(const std::vector<std::vector<glm::dvec2>>& loops, glm::dvec2 p) {
+  int w = 0;
+  for (const auto& loop : loops)
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      const glm::dvec2 a = loop[k], b = loop[(k + 1) % loop.size()];
+      const double cross = (b.x - a.x) * (p.y - a.y) - (p.x - a.x) * (b.y - a.y);
+      if (a.y <= p.y && b.y > p.y && cross > 0) ++w;
+      if (a.y > p.y && b.y <= p.y && cross < 0) --w;
+    }
+  return w;
+}
+
+double signed_area(const std::vector<glm::dvec2>& loop) {
+  double a = 0;
+  for (std::size_t k = 0; k < loop.size(); ++k) {
+    const glm::dvec2 p = loop[k], q = loop[(k + 1) % loop.size()];
+    a += p.x * q.y - q.x * p.y;
+  }
+  return 0.5 * a;
+}
+
+// mask_outlines(): the loops hold exactly the centres of the pixels of the value, by the
+// even-odd and the non-zero rule alike, on random masks of three values; and the shapes of a
+// pixel alone (a diamond of half its area), a ring (an outline and a hole, run opposite ways)
+// and two pixels that meet at a corner (apart), with the scale applied.
+TEST(Disks, MaskOutlinesHoldExactlyThePixelsOfTheirValue) {
+  Draws uniform{4242};
+  for (const double density : {0.1, 0.5, 0.9}) {
+    const Viewport vp{37, 23};
+    std::vector<std::uint8_t> mask(std::size_t(vp.width) * vp.height);
+    for (auto& m : mask) m = uniform() < density ? 1 : uniform() < 0.5 ? 0 : 2;
+    const auto loops = mask_outlines(mask, 1, vp, 2.0, 3.0);
+    std::size_t wrong = 0;
+    for (int j = 0; j < vp.height; ++j)
+      for (int i = 0; i < vp.width; ++i) {
+        const int w = winding(loops, {(i + 0.5) * 2.0, (j + 0.5) * 3.0});
+        const bool inside = mask[std::size_t(j) * vp.width + i] == 1;
+        wrong += (w != 0) != inside || (std::abs(w) % 2 == 1) != inside;
+      }
+    EXPECT_EQ(wrong, 0u) << density;
+    EXPECT_GT(loops.size(), 3u);
+  }
+  const Viewport vp{5, 5};
+  std::vector<std::uint8_t> one(25, 0);
+  one[2 * 5 + 2] = 1;
+  const auto diamond = mask_outlines(one, 1, vp);
+  ASSERT_EQ(diamond.size(), 1u);
+  EXPECT_EQ(diamond[0].size(), 4u);
+  EXPECT_DOUBLE_EQ(std::abs(signed_area(diamond[0])), 0.5);
+  std::vector<std::uint8_t> ring(25, 0);
+  for (int j = 1; j <= 3; ++j)
+    for (int i = 1; i <= 3; ++i) ring[j * 5 + i] = !(i == 2 && j == 2);
+  const auto rings = mask_outlines(ring, 1, vp, 10, 10);
+  ASSERT_EQ(rings.size(), 2u);
+  const double outer = signed_area(rings[0]), hole = signed_area(rings[1]);
+  EXPECT_LT(outer * hole, 0);  // opposite ways round
+  // Marching squares: the outer loop cuts the ring's four corners by half a pixel's area each,
+  // the hole is a diamond of half a pixel.
+  EXPECT_NEAR(std::abs(outer), (9 - 4 * 0.125) * 100, 1e-9);
+  EXPECT_NEAR(std::abs(hole), 0.5 * 100, 1e-9);
+  std::vector<std::uint8_t> corner(25, 0);
+  corner[1 * 5 + 1] = corner[2 * 5 + 2] = 1;
+  EXPECT_EQ(mask_outlines(corner, 1, vp).size(), 2u);
+  EXPECT_THROW(mask_outlines(corner, 1, Viewport{4, 5}), std::invalid_argument);
+}
+
 // DiskParams::cull_back_faces: a closed set loses exactly its points with n . v above
 // kHiddenFacing (or T_sil where larger), seen from outside; an open set, the option off, or a
 // perspective eye inside the set's bounds lose none.

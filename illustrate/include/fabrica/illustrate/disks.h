@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 #include <optional>
@@ -224,10 +225,24 @@ std::vector<float> nearest_depth(const std::vector<const Disk*>& disks, const Ca
 // pen_px wide, each pixel taking the depth the silhouette shader gives it: the disk's plane
 // inside the ellipse, the rim's in the pen's widening. For vector output, which draws whole
 // disks: where a renderer with a depth buffer would hide them.
+// With `shows`, also each disk's own: 2 where it shows at some pixel, 1 where it covers some
+// and shows at none, 0 where it covers none.
 inline constexpr double kShownGrowPx = 0.5;
 std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, const Camera& camera,
                                        const Viewport& viewport, const std::vector<float>& front,
-                                       double pen_px = 0);
+                                       double pen_px = 0,
+                                       std::vector<std::uint8_t>* shows = nullptr);
+
+// The outlines of the pixels of `raster` where `mask` is `value`, in units of sx by sy a pixel
+// (pixel (i, j) spans i sx .. (i + 1) sx): closed loops through the midpoints of the pixel edges
+// between those pixels and the others, as marching squares between pixel centres finds them
+// (straight along a row or column, cut at 45 degrees at a corner; pixels that meet only at a
+// corner are apart), a point only where the way turns. Each loop has the pixels it bounds on
+// its right (x right, y down), so outer outlines and holes run opposite ways: filled with the
+// even-odd or the non-zero rule, the loops hold exactly the centres of those pixels.
+std::vector<std::vector<glm::dvec2>> mask_outlines(const std::vector<std::uint8_t>& mask,
+                                                   std::uint8_t value, const Viewport& raster,
+                                                   double sx = 1, double sy = 1);
 
 // A world point in pixels of `viewport` (x right, y down, pixel centres at .5) and its depth along
 // the view direction, as glrender projects it; false behind a perspective eye.
