@@ -361,7 +361,12 @@ struct PenEllipse {
     e2 = glm::dvec2(-e1.y, e1.x);
     major = std::sqrt(l1);
     minor = std::sqrt(l2);
+    if (minor >= 0.05) {
+      inv = glm::dvec2(1 / major, 1 / minor);
+      evolute = glm::dvec2((l1 - l2) / major, (l2 - l1) / minor);
+    }
   }
+  glm::dvec2 inv{0}, evolute{0};  // 1 / the semi-axes; (a^2 - b^2) / a and (b^2 - a^2) / b
   // The distance from a point (along e1, e2 from the centre) to the ellipse, zero inside, and
   // the ellipse's point nearest it in the first quadrant (`foot`): the shader's few steps of the
   // curvature-based iteration, and a segment where the ellipse is too thin to iterate on.
@@ -373,13 +378,13 @@ struct PenEllipse {
       foot = glm::dvec2(std::min(p.x, a), 0.0);
       return glm::length(glm::dvec2(std::max(p.x - a, 0.0), p.y));
     }
-    if ((p.x * p.x) / (a * a) + (p.y * p.y) / (b * b) <= 1.0) return 0.0;
+    const glm::dvec2 u = p * inv;
+    if (u.x * u.x + u.y * u.y <= 1.0) return 0.0;
     double tx = 0.70710678118654752, ty = 0.70710678118654752;
     for (int k = 0; k < 4; ++k) {
-      const glm::dvec2 ev((a * a - b * b) * tx * tx * tx / a, (b * b - a * a) * ty * ty * ty / b);
+      const glm::dvec2 ev(evolute.x * tx * tx * tx, evolute.y * ty * ty * ty);
       const glm::dvec2 r = glm::dvec2(a * tx, b * ty) - ev, q = p - ev;
-      glm::dvec2 t =
-          glm::clamp((q * (glm::length(r) / glm::length(q)) + ev) / glm::dvec2(a, b), 0.0, 1.0);
+      glm::dvec2 t = glm::clamp((q * (glm::length(r) / glm::length(q)) + ev) * inv, 0.0, 1.0);
       t /= glm::length(t);
       tx = t.x;
       ty = t.y;
@@ -476,18 +481,27 @@ std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, co
     const glm::dvec3 slope = toward - n * glm::dot(n, toward);
     const double slope_len = glm::length(slope);
     const glm::dvec3 nearest_to_eye = slope_len > 1e-6 ? c + slope * (radius / slope_len) : c;
+    const bool thin = e.minor < half;
+    const double grown_a = 1 / ((e.major + reach) * (e.major + reach)),
+                 grown_b = 1 / ((e.minor + reach) * (e.minor + reach));
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i) {
         const double x = i + 0.5, y = j + 0.5;
         const glm::dvec2 local(glm::dot(glm::dvec2(x, y) - e.centre, e.e1),
                                glm::dot(glm::dvec2(x, y) - e.centre, e.e2));
-        glm::dvec2 foot;
-        if (e.distance(local, foot) > reach) continue;
+        // Beyond the pen's rectangle along the ellipse's axes (the screen's box round it is
+        // mostly that for a tilted line).
+        if (std::abs(local.x) > e.major + reach || std::abs(local.y) > e.minor + reach) continue;
+        // Within the ellipse of semi-axes grown by `reach`, which the pen holds: covered, and
+        // where the ellipse is thinner than the pen the rim point is not needed.
+        glm::dvec2 foot{0};
+        const bool held = local.x * local.x * grown_a + local.y * local.y * grown_b <= 1;
+        if (!(held && thin) && e.distance(local, foot) > reach) continue;
         glm::dvec3 q;
         if (!on_plane(x, y, q) || glm::distance(q, c) > radius) {
           const glm::dvec2 rim = e.centre + std::copysign(foot.x, local.x) * e.e1 +
                                  std::copysign(foot.y, local.y) * e.e2;
-          if (e.minor < half || !on_plane(rim.x, rim.y, q)) {
+          if (thin || !on_plane(rim.x, rim.y, q)) {
             q = nearest_to_eye;
           } else if (const double l = glm::distance(q, c); l > radius) {
             q = c + (q - c) * (radius / l);
