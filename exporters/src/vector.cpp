@@ -89,10 +89,11 @@ struct Group {
   std::vector<Face> faces;
   std::vector<std::array<glm::dvec2, 2>> segments;
   glm::vec4 segment_colour{0, 0, 0, 1};
-  // Where a silhouette or halftone group's disks are hidden (shown_pixels()): rectangles
-  // (x, y, width, height in the view's pixels) that the group is clipped out of.
-  std::vector<std::array<double, 4>> clip;
+  // Where a silhouette or halftone group's disks are hidden (shown_pixels()): the outlines of
+  // those pixels (mask_outlines(), in the view's pixels), which the group is clipped out of.
+  std::vector<std::vector<glm::dvec2>> clip;
   int clip_layer = -1;  // the layer whose disks these are, where they are clipped
+  int phase = 0;        // the groups are laid on the page by phase, then as made (see write())
   std::size_t items() const { return ellipses.size() + faces.size() + segments.size(); }
 };
 
@@ -266,46 +267,10 @@ void line_path(cairo_t* cr, const std::vector<glm::dvec2>& p) {
   }
 }
 
-// The largest side of the raster a group's clip is found on: the view's own pixels up to A3 at
-// 300 dpi on the long side.
+// The raster a group's clip is found on: kClipScale of its pixels a view pixel a side (4 x 4,
+// as many as glrender's print render has samples), at most kClipRaster on the long side.
+constexpr int kClipScale = 4;
 constexpr int kClipRaster = 5000;
-
-// The pixels where `mask` is `value` as rectangles in the view's pixels (sx by sy of them a
-// raster pixel): the runs of each row, a run that repeats the row above's exactly joining its
-// rectangle.
-std::vector<std::array<double, 4>> rectangles(const std::vector<std::uint8_t>& mask,
-                                              std::uint8_t value, const Viewport& raster, double sx,
-                                              double sy) {
-  struct Run {
-    int i0, i1, j0;
-  };
-  std::vector<std::array<double, 4>> out;
-  std::vector<Run> open, next;
-  auto close = [&](const Run& r, int j1) {
-    out.push_back({r.i0 * sx, r.j0 * sy, (r.i1 - r.i0) * sx, (j1 - r.j0) * sy});
-  };
-  for (int j = 0; j <= raster.height; ++j) {
-    next.clear();
-    std::size_t k = 0;  // open runs are in order of i0, as each row's are found
-    for (int i = 0; j < raster.height && i < raster.width;) {
-      const std::uint8_t* row = mask.data() + static_cast<std::size_t>(j) * raster.width;
-      if (row[i] != value) {
-        ++i;
-        continue;
-      }
-      const int i0 = i;
-      while (i < raster.width && row[i] == value) ++i;
-      while (k < open.size() && open[k].i0 < i0) close(open[k++], j);
-      if (k < open.size() && open[k].i0 == i0 && open[k].i1 == i)
-        next.push_back(open[k++]);
-      else
-        next.push_back({i0, i, j});
-    }
-    while (k < open.size()) close(open[k++], j);
-    std::swap(open, next);
-  }
-  return out;
-}
 
 cairo_status_t append(void* closure, const unsigned char* data, unsigned int length) {
   static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
@@ -508,6 +473,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
       g.id = exporters::layer_stem(n, name) + "-" + exporters::kPassName[p];
       g.pen = p == 1;
       g.pen_px = l.silhouette_width;
+      g.phase = translucent[n] ? 3 : !l.polygons.empty() ? 0 : p;
       if (p == 0 && translucent[n] && !l.occluders.empty()) {
         g.alpha = l.occluders.front().colour.a;
         g.opaque_fill = true;
@@ -543,8 +509,11 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
           ++summary.culled;
           continue;
         }
+        // A group clipped where it is hidden leaves out the disks hidden at every pixel they
+        // cover (found with the clip); the others, those hidden by the nearest surface there.
+        const bool clip_later = p > 0 && !(p == 1 && o.merge_silhouettes);
         Ellipse e;
-        if (hidden(d, 2.0 * std::max(r_occ, double(d.radius))) ||
+        if ((!clip_later && hidden(d, 2.0 * std::max(r_occ, double(d.radius)))) ||
             !project_ellipse(d, camera, view, e)) {
           ++summary.culled;
           continue;
@@ -563,12 +532,10 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   // shows: in front of the opaque objects' occluders and faces (and a translucent object's own
   // occluders or faces), as glrender tests them; drawn whole, the occluders nearer than a
   // disk's centre would not cut it. A polygon object's halftone disks too.
-  Viewport clip_raster = view;
-  if (const int side = std::max(view.width, view.height); side > kClipRaster) {
-    const double f = double(kClipRaster) / side;
-    clip_raster = {std::max(1, int(std::lround(view.width * f))),
-                   std::max(1, int(std::lround(view.height * f)))};
-  }
+  const double clip_scale =
+      std::min(double(kClipScale), double(kClipRaster) / std::max(view.width, view.height));
+  const Viewport clip_raster = {std::max(1, int(std::lround(view.width * clip_scale))),
+                                std::max(1, int(std::lround(view.height * clip_scale)))};
   const double to_view = double(view.width) / clip_raster.width,
                to_view_y = double(view.height) / clip_raster.height;
   // Merged silhouette lines stay unclipped: they are for editing, and the clip would weigh
@@ -615,24 +582,40 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
       }
   }
   std::vector<std::uint8_t> all_hidden(groups.size(), 0);
+  std::vector<std::size_t> left_out(groups.size(), 0);  // disks hidden wherever they cover
   detail::parallel_pieces(clipped.size(), 0, [&](std::size_t q, int) {
     Group& g = groups[clipped[q]];
     const auto n = static_cast<std::size_t>(g.clip_layer);
     std::vector<const Disk*> disks;
     for (const Ellipse& e : g.ellipses) disks.push_back(e.disk);
-    const std::vector<std::uint8_t> shown =
-        shown_pixels(disks, camera, clip_raster, translucent[n] ? own_front.at(n) : front,
-                     g.pen ? g.pen_px / to_view : 0.0);
+    // The disks hidden at every pixel they cover are left out, and the pixels found again
+    // without them: those they alone cover need no clip.
+    const std::vector<float>& in_front = translucent[n] ? own_front.at(n) : front;
+    const double pen = g.pen ? g.pen_px / to_view : 0.0;
+    std::vector<std::uint8_t> shows;
+    std::vector<std::uint8_t> shown =
+        shown_pixels(disks, camera, clip_raster, in_front, pen, &shows);
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < g.ellipses.size(); ++k)
+      if (shows[k] != 1) g.ellipses[kept] = g.ellipses[k], disks[kept++] = disks[k];
+    left_out[clipped[q]] = g.ellipses.size() - kept;
+    if (kept < g.ellipses.size() && kept > 0) {
+      disks.resize(kept);
+      shown = shown_pixels(disks, camera, clip_raster, in_front, pen);
+    }
+    g.ellipses.resize(kept);
     // Covered somewhere and shown nowhere: all of it hidden. (Covered nowhere: a disk whose
     // bounding square reaches behind a perspective eye, drawn as it is.)
     const bool covered = std::find(shown.begin(), shown.end(), 1) != shown.end();
     if (covered && std::find(shown.begin(), shown.end(), 2) == shown.end())
       all_hidden[clipped[q]] = 1;
     else
-      g.clip = rectangles(shown, 1, clip_raster, to_view, to_view_y);
+      g.clip = mask_outlines(shown, 1, clip_raster, to_view, to_view_y);
   });
   std::vector<Group> kept;
   for (std::size_t k = 0; k < groups.size(); ++k) {
+    summary.culled += left_out[k];
+    summary.ellipses -= left_out[k];
     if (all_hidden[k]) {
       summary.culled += groups[k].ellipses.size();
       summary.ellipses -= groups[k].ellipses.size();
@@ -641,6 +624,13 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     kept.push_back(std::move(groups[k]));
   }
   groups = std::move(kept);
+  // Laid on the page pass by pass, as glrender's one depth buffer orders them: every opaque
+  // object's occluders (a polygon object's faces, lines and halftone) first, the farthest
+  // object first; then the point objects' silhouettes, then their halftone, each clipped where
+  // it is hidden; the translucent objects last, each whole. Object by object, an object laid
+  // later would paint its occluders over the lines of one in front of it where they overlap.
+  std::stable_sort(groups.begin(), groups.end(),
+                   [](const Group& a, const Group& b) { return a.phase < b.phase; });
   summary.groups = groups.size();
 
   // Points: the page is the view at `dpi`; drawing is in the view's pixels.
@@ -725,7 +715,14 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     cairo_save(cr);
     if (!g.clip.empty()) {
       cairo_rectangle(cr, 0, 0, o.width, o.height);
-      for (const auto& r : g.clip) cairo_rectangle(cr, r[0], r[1], r[2], r[3]);
+      // Each outline the other way round from the page's rectangle (the hidden pixels were on
+      // its right), so that the non-zero rule gives what the even-odd one does: cairo's SVG
+      // puts the rule on the clipped group, where SVG readers do not take it for the clip.
+      for (const auto& loop : g.clip) {
+        cairo_move_to(cr, loop.back().x, loop.back().y);
+        for (std::size_t k = loop.size() - 1; k-- > 0;) cairo_line_to(cr, loop[k].x, loop[k].y);
+        cairo_close_path(cr);
+      }
       cairo_set_fill_rule(cr, CAIRO_FILL_RULE_EVEN_ODD);
       cairo_clip(cr);
     }

@@ -66,6 +66,25 @@ Masks masks(const Rgba& im, const std::vector<glm::vec3>& palette_in, Mixing mix
   return m;
 }
 
+Rgba averaged(const Rgba& im, int k) {
+  if (k < 1 || im.width % k || im.height % k)
+    throw std::invalid_argument("averaged: the image is not a multiple of the block");
+  Rgba out;
+  out.width = im.width / k;
+  out.height = im.height / k;
+  out.px.assign(std::size_t(out.width) * out.height * 4, 0);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x)
+      for (int c = 0; c < 4; ++c) {
+        int sum = 0;
+        for (int dy = 0; dy < k; ++dy)
+          for (int dx = 0; dx < k; ++dx) sum += im.at(x * k + dx, y * k + dy)[c];
+        out.px[4 * (std::size_t(y) * out.width + x) + c] =
+            static_cast<std::uint8_t>((sum + k * k / 2) / (k * k));
+      }
+  return out;
+}
+
 double iou(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
   std::size_t both = 0, either = 0;
   for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {

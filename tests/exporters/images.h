@@ -36,6 +36,10 @@ enum class Mixing { encoded, linear };
 Masks masks(const Rgba& image, const std::vector<glm::vec3>& palette,
             Mixing mixing = Mixing::encoded);
 
+// Each k x k block of `image` averaged into one pixel (in the encoded values, as glrender
+// averages its samples and supersampled pixels). The size must be a multiple of k.
+Rgba averaged(const Rgba& image, int k);
+
 double iou(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b);
 // `a` mirrored left to right, for the handedness test.
 std::vector<std::uint8_t> mirrored(const std::vector<std::uint8_t>& a, int width, int height);

@@ -43,19 +43,25 @@ void keep(const fs::path& file, const std::string& as) {
     fs::copy_file(file, fs::path(dir) / as, fs::copy_options::overwrite_existing);
 }
 
-// The file rasterised at w x h pixels by an independent reader.
+// The file rasterised at w x h pixels by an independent reader: drawn at kReadScale times the
+// size and averaged down, kReadScale^2 samples a pixel as glrender's print render has. Drawn
+// at w x h, a reader conflates coverages within a pixel (a clip that keeps half of a pixel
+// that a disk half covers leaves it a quarter inked, where the disk's half there may be all of
+// what is kept), and poppler's anti-aliasing moves edges about a quarter pixel up and left
+// (the ink's centroid on the sphere: -0.23 px in x and y; rsvg-convert's is within 0.03).
+constexpr int kReadScale = 4;
 test::Rgba rasterise(const fs::path& file, int w, int h, double dpi) {
   const fs::path png = file.string() + ".png";
   test::ProcessResult r;
   if (file.extension() == ".svg") {
-    r = test::run({tool("rsvg-convert"), "--width", std::to_string(w), "--height",
-                   std::to_string(h), "--output", png.string(), file.string()});
+    r = test::run({tool("rsvg-convert"), "--width", std::to_string(kReadScale * w), "--height",
+                   std::to_string(kReadScale * h), "--output", png.string(), file.string()});
   } else {
-    r = test::run({tool("pdftoppm"), "-png", "-singlefile", "-r", std::to_string(dpi),
+    r = test::run({tool("pdftoppm"), "-png", "-singlefile", "-r", std::to_string(kReadScale * dpi),
                    file.string(), file.string()});  // writes FILE.png
   }
   EXPECT_EQ(r.code, 0) << r.out << r.err;
-  return test::read_png(png);
+  return test::averaged(test::read_png(png), kReadScale);
 }
 
 // A field of pdfinfo's report ("Pages:           1"), trimmed.
@@ -98,23 +104,22 @@ Result draw_all(const std::vector<ViewDisks>& layers, const Camera& camera, int 
   keep(dir / "gl.png", name + "_gl.png");
   keep(dir / "v.svg.png", name + "_svg.png");
   keep(dir / "v.pdf.png", name + "_pdf.png");
+  keep(dir / "v.svg", name + ".svg");
+  keep(dir / "v.pdf", name + ".pdf");
   fs::remove_all(dir);
   return r;
 }
 
 const glm::vec3 kWhite(1);
 
-// Issue 8 asks for an ink IoU of 0.95 against glrender. The silhouette and halftone groups are
-// clipped out of the pixels where glrender's depth test hides them (shown_pixels()), so the front
-// occluders cut the inner half of each silhouette line and the edges of halftone dots under
-// tilted neighbours, as there; what is left differs within pixels, where the clip decides whole
-// pixels. Against glrender's print render (2 x 2 supersampled, 16 samples a pixel), measured:
-// sphere 0.961 SVG, 0.931 PDF; ellipsoid 0.917, 0.874; brain scene 0.883, 0.847; drawn whole
-// they are 0.893, 0.883; 0.908, 0.866; 0.723, 0.719. The sphere's SVG bound is the goal; the
-// others hold the figures reached, each above the figure drawn whole, so that losing the clip
-// fails (docs/export-vector.md says more). SVG then PDF.
-constexpr double kInkIouSphere[2] = {0.95, 0.92}, kInkIouEllipsoid[2] = {0.912, 0.870},
-                 kInkIouBrain[2] = {0.87, 0.835};
+// Issue 8 asks for an ink IoU of at least 0.95 against glrender's print render (2 x 2
+// supersampled, 16 samples a pixel). The silhouette and halftone groups are clipped out of where
+// glrender's depth test hides them (shown_pixels(), on a raster of 4 x 4 of its pixels a view
+// pixel), so the front occluders cut the inner half of each silhouette line and the edges of
+// halftone dots under tilted neighbours, as there. Measured (SVG, PDF): sphere 0.982, 0.975;
+// ellipsoid 0.962, 0.955; brain scene 0.961, 0.953; drawn whole they were 0.893, 0.883; 0.908,
+// 0.866; 0.723, 0.719 (docs/export-vector.md).
+constexpr double kInkIou = 0.95;
 
 TEST(VectorExport, SphereMatchesGlrender) {
   const test::PhantomView v = test::sphere_view(800, 600);
@@ -127,7 +132,7 @@ TEST(VectorExport, SphereMatchesGlrender) {
     const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
     RecordProperty(im == &p.svg ? "svg_ink_iou" : "pdf_ink_iou", std::to_string(ink));
     RecordProperty(im == &p.svg ? "svg_object_iou" : "pdf_object_iou", std::to_string(object));
-    EXPECT_GE(ink, kInkIouSphere[im == &p.svg ? 0 : 1]);
+    EXPECT_GE(ink, kInkIou);
     EXPECT_GE(object, 0.98);
     test::expect_flat_colours_agree(p.gl, *im);  // the scene's colours, exactly
   }
@@ -148,7 +153,7 @@ TEST(VectorExport, APolygonObjectMatchesGlrender) {
     const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
     RecordProperty(im == &p.svg ? "svg_ink_iou" : "pdf_ink_iou", std::to_string(ink));
     RecordProperty(im == &p.svg ? "svg_object_iou" : "pdf_object_iou", std::to_string(object));
-    EXPECT_GE(ink, 0.95);
+    EXPECT_GE(ink, kInkIou);
     EXPECT_GE(object, 0.98);
     test::expect_flat_colours_agree(p.gl, *im);
   }
@@ -165,7 +170,7 @@ TEST(VectorExport, HalftonedEllipsoidMatchesGlrenderInPerspective) {
     const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
     RecordProperty(im == &p.svg ? "svg_ink_iou" : "pdf_ink_iou", std::to_string(ink));
     RecordProperty(im == &p.svg ? "svg_object_iou" : "pdf_object_iou", std::to_string(object));
-    EXPECT_GE(ink, kInkIouEllipsoid[im == &p.svg ? 0 : 1]);
+    EXPECT_GE(ink, kInkIou);
     EXPECT_GE(object, 0.98);
   }
 }
@@ -236,7 +241,7 @@ TEST(VectorExport, BrainSceneThroughTheCommandLine) {
     const double ink = test::iou(a.ink, b.ink), object = test::iou(a.object, b.object);
     RecordProperty(std::string(f) + "_ink_iou", std::to_string(ink));
     RecordProperty(std::string(f) + "_object_iou", std::to_string(object));
-    EXPECT_GE(ink, kInkIouBrain[std::string(f) == "brain.svg" ? 0 : 1]);
+    EXPECT_GE(ink, kInkIou);
     EXPECT_GE(object, 0.98);
   }
   keep(dir / "gl.png", "brain_vector_gl.png");
@@ -307,10 +312,10 @@ TEST(VectorExport, MergedSilhouettesAreLinesAndFarLighter) {
   EXPECT_GE(test::iou(a.object, m.object), 0.98);
   // The lines are drawn whole, not clipped to what the disks show (a clip would weigh four
   // times the lines): their ink is that of the disks drawn whole less the corners the smoothed
-  // line cuts from the voxel terraces' jagged contours (measured 0.802 against the print render,
-  // with the halftone clipped; 0.689 unclipped; the clipped disks 0.883). The bound holds the
-  // figure reached.
-  EXPECT_GE(ink_merged, 0.78);
+  // line cuts from the voxel terraces' jagged contours (measured 0.837 against the print render,
+  // with the halftone clipped; 0.689 with nothing clipped; the clipped disks 0.961). The bound
+  // holds the figure reached.
+  EXPECT_GE(ink_merged, 0.82);
   EXPECT_GT(ink_plain, ink_merged);
   fs::remove_all(dir);
 }
