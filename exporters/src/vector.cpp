@@ -92,8 +92,9 @@ struct Group {
   // Where a silhouette or halftone group's disks are hidden (shown_pixels()): the outlines of
   // those pixels (mask_outlines(), in the view's pixels), which the group is clipped out of.
   std::vector<std::vector<glm::dvec2>> clip;
-  int clip_layer = -1;  // the layer whose disks these are, where they are clipped
-  int phase = 0;        // the groups are laid on the page by phase, then as made (see write())
+  int clip_layer = -1;       // the layer whose disks these are, where they are clipped
+  double hidden_within = 0;  // hidden(): an occluder's radius, the layer's
+  int phase = 0;             // the groups are laid on the page by phase, then as made (see write())
   std::size_t items() const { return ellipses.size() + faces.size() + segments.size(); }
 };
 
@@ -473,7 +474,8 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
       g.id = exporters::layer_stem(n, name) + "-" + exporters::kPassName[p];
       g.pen = p == 1;
       g.pen_px = l.silhouette_width;
-      g.phase = translucent[n] ? 3 : !l.polygons.empty() ? 0 : p;
+      g.hidden_within = r_occ;
+      g.phase = translucent[n] ? 3 : !l.polygons.empty() ? 0 : p == 0 ? 0 : p == 2 ? 1 : 2;
       if (p == 0 && translucent[n] && !l.occluders.empty()) {
         g.alpha = l.occluders.front().colour.a;
         g.opaque_fill = true;
@@ -595,9 +597,14 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     std::vector<std::uint8_t> shows;
     std::vector<std::uint8_t> shown =
         shown_pixels(disks, camera, clip_raster, in_front, pen, &shows);
+    // A disk that covers no pixel centre there (a dot smaller than a pixel, one seen edge on)
+    // is hidden where its centre is, as the occluders are.
     std::size_t kept = 0;
     for (std::size_t k = 0; k < g.ellipses.size(); ++k)
-      if (shows[k] != 1) g.ellipses[kept] = g.ellipses[k], disks[kept++] = disks[k];
+      if (shows[k] == 2 ||
+          (shows[k] == 0 &&
+           !hidden(*disks[k], 2.0 * std::max(g.hidden_within, double(disks[k]->radius)))))
+        g.ellipses[kept] = g.ellipses[k], disks[kept++] = disks[k];
     left_out[clipped[q]] = g.ellipses.size() - kept;
     if (kept < g.ellipses.size() && kept > 0) {
       disks.resize(kept);
@@ -626,9 +633,12 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   groups = std::move(kept);
   // Laid on the page pass by pass, as glrender's one depth buffer orders them: every opaque
   // object's occluders (a polygon object's faces, lines and halftone) first, the farthest
-  // object first; then the point objects' silhouettes, then their halftone, each clipped where
+  // object first; then the point objects' halftone, then their silhouettes, each clipped where
   // it is hidden; the translucent objects last, each whole. Object by object, an object laid
   // later would paint its occluders over the lines of one in front of it where they overlap.
+  // The pens last: in glrender they write the rim's depth, which hides a farther object's
+  // halftone dots under a nearer one's outline (a dot in front of a pen is on a surface whose
+  // occluders clip the pen there).
   std::stable_sort(groups.begin(), groups.end(),
                    [](const Group& a, const Group& b) { return a.phase < b.phase; });
   summary.groups = groups.size();

@@ -454,10 +454,10 @@ std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, co
     const glm::dvec3 b = glm::cross(n, a);
     glm::dvec2 at[4];
     bool in_front = true;
-    for (int k = 0; k < 4 && in_front; ++k) {
+    for (int m = 0; m < 4 && in_front; ++m) {
       double z = 0;
-      const glm::dvec3 q = c + (k < 2 ? a : b) * (k % 2 ? -radius : radius);
-      in_front = pj.project(q, at[k].x, at[k].y, z);
+      const glm::dvec3 q = c + (m < 2 ? a : b) * (m % 2 ? -radius : radius);
+      in_front = pj.project(q, at[m].x, at[m].y, z);
     }
     if (!in_front) continue;
     const PenEllipse e(glm::dvec2(px, py), 0.5 * (at[0] - at[1]), 0.5 * (at[2] - at[3]));
@@ -465,8 +465,9 @@ std::vector<std::uint8_t> shown_pixels(const std::vector<const Disk*>& disks, co
     const double ex = std::abs(e.e1.x) * (e.major + reach) + std::abs(e.e1.y) * (e.minor + reach),
                  ey = std::abs(e.e1.y) * (e.major + reach) + std::abs(e.e1.x) * (e.minor + reach);
     if (!(px + ex >= 0 && py + ey >= 0 && px - ex <= w && py - ey <= h)) continue;
-    const int i0 = std::max(0, int(std::floor(px - ex))), i1 = std::min(w - 1, int(px + ex));
-    const int j0 = std::max(0, int(std::floor(py - ey))), j1 = std::min(h - 1, int(py + ey));
+    // Clamped before the casts (a disk just in front of a perspective eye is huge on screen).
+    const int i0 = int(std::max(0.0, std::floor(px - ex))), i1 = int(std::min(w - 1.0, px + ex));
+    const int j0 = int(std::max(0.0, std::floor(py - ey))), j1 = int(std::min(h - 1.0, py + ey));
     // The point where the ray through pixel position (x, y) meets the disk's plane.
     auto on_plane = [&](double x, double y, glm::dvec3& q) {
       const glm::dvec3 o = ray.origin + x * ray.origin_x + y * ray.origin_y,

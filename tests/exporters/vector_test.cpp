@@ -116,9 +116,9 @@ const glm::vec3 kWhite(1);
 // supersampled, 16 samples a pixel). The silhouette and halftone groups are clipped out of where
 // glrender's depth test hides them (shown_pixels(), on a raster of 4 x 4 of its pixels a view
 // pixel), so the front occluders cut the inner half of each silhouette line and the edges of
-// halftone dots under tilted neighbours, as there. Measured (SVG, PDF): sphere 0.982, 0.975;
-// ellipsoid 0.962, 0.955; brain scene 0.961, 0.953; drawn whole they were 0.893, 0.883; 0.908,
-// 0.866; 0.723, 0.719 (docs/export-vector.md).
+// halftone dots under tilted neighbours, as there. The figures reached are in
+// docs/export-vector.md (the brain scene's PDF 0.004 above the bound); the clip's groups are
+// checked for in BrainSceneThroughTheCommandLine.
 constexpr double kInkIou = 0.95;
 
 TEST(VectorExport, SphereMatchesGlrender) {

@@ -587,12 +587,16 @@ TEST(Disks, MaskOutlinesHoldExactlyThePixelsOfTheirValue) {
     std::vector<std::uint8_t> mask(std::size_t(vp.width) * vp.height);
     for (auto& m : mask) m = uniform() < density ? 1 : uniform() < 0.5 ? 0 : 2;
     const auto loops = mask_outlines(mask, 1, vp, 2.0, 3.0);
+    // Inside, the winding is that of one loop run the way of cairo_rectangle() (clockwise on
+    // the screen, y down), which vector.cpp turns the loops against.
+    const int rectangle = winding({{{0, 0}, {1e3, 0}, {1e3, 1e3}, {0, 1e3}}}, {1, 1});
+    ASSERT_NE(rectangle, 0);
     std::size_t wrong = 0;
     for (int j = 0; j < vp.height; ++j)
       for (int i = 0; i < vp.width; ++i) {
         const int w = winding(loops, {(i + 0.5) * 2.0, (j + 0.5) * 3.0});
         const bool inside = mask[std::size_t(j) * vp.width + i] == 1;
-        wrong += (w != 0) != inside || (std::abs(w) % 2 == 1) != inside;
+        wrong += w != (inside ? rectangle : 0);
       }
     EXPECT_EQ(wrong, 0u) << density;
     EXPECT_GT(loops.size(), 3u);
@@ -603,18 +607,17 @@ TEST(Disks, MaskOutlinesHoldExactlyThePixelsOfTheirValue) {
   const auto diamond = mask_outlines(one, 1, vp);
   ASSERT_EQ(diamond.size(), 1u);
   EXPECT_EQ(diamond[0].size(), 4u);
-  EXPECT_DOUBLE_EQ(std::abs(signed_area(diamond[0])), 0.5);
+  EXPECT_DOUBLE_EQ(signed_area(diamond[0]), 0.5);  // the pixel on the right, y down
   std::vector<std::uint8_t> ring(25, 0);
   for (int j = 1; j <= 3; ++j)
     for (int i = 1; i <= 3; ++i) ring[j * 5 + i] = !(i == 2 && j == 2);
   const auto rings = mask_outlines(ring, 1, vp, 10, 10);
   ASSERT_EQ(rings.size(), 2u);
   const double outer = signed_area(rings[0]), hole = signed_area(rings[1]);
-  EXPECT_LT(outer * hole, 0);  // opposite ways round
-  // Marching squares: the outer loop cuts the ring's four corners by half a pixel's area each,
-  // the hole is a diamond of half a pixel.
-  EXPECT_NEAR(std::abs(outer), (9 - 4 * 0.125) * 100, 1e-9);
-  EXPECT_NEAR(std::abs(hole), 0.5 * 100, 1e-9);
+  // Marching squares: the outer loop cuts the ring's four corners by an eighth of a pixel
+  // each, the hole is a diamond of half a pixel, run the other way.
+  EXPECT_NEAR(outer, (9 - 4 * 0.125) * 100, 1e-9);
+  EXPECT_NEAR(hole, -0.5 * 100, 1e-9);
   std::vector<std::uint8_t> corner(25, 0);
   corner[1 * 5 + 1] = corner[2 * 5 + 2] = 1;
   EXPECT_EQ(mask_outlines(corner, 1, vp).size(), 2u);

@@ -40,13 +40,17 @@ struct VectorSummary {
 
 // Writes `path` (AtomicFile). Each disk becomes the ellipse it projects to (the affine image of
 // its circle at its centre), filled with its colour; a silhouette disk is also stroked with the
-// silhouette pen (ViewDisks::silhouette_width pixels), as glrender widens it. A disk is left out
-// when it is hidden: where it covers a pixel of the view no opaque occluder or halftone disk is
-// nearer there, else its centre lies more than two radii behind the nearest one there. The
-// rest are drawn back to front within each group; the silhouette disk and halftone groups are
-// clipped out of the pixels where glrender's depth test would hide them
-// (shown_pixels(); not with merge_silhouettes, for the lines). The groups go in the layers' order,
-// each object's occluders, then silhouettes, then halftone. A translucent object's occluders are
+// silhouette pen (ViewDisks::silhouette_width pixels), as glrender widens it. Hidden disks are
+// left out: an occluder (and, with merge_silhouettes, a silhouette disk) when where it covers a
+// pixel of the view no opaque occluder or halftone disk is nearer there, else its centre lies
+// more than two radii behind the nearest one there; a silhouette or halftone disk when it is
+// hidden at every pixel it covers on the clip's raster (shown_pixels()), or, covering none,
+// when its centre is hidden so. The rest are drawn back to front within each group; the
+// silhouette and halftone groups are clipped out of where glrender's depth test would hide them
+// (not the merged lines). The groups are laid pass by pass, as glrender's one depth buffer
+// orders them: the opaque objects' occluders (a polygon object's faces, silhouette and halftone
+// with them), the farthest object first; then the point objects' halftone, then their
+// silhouettes; the translucent objects last, each whole. A translucent object's occluders are
 // drawn opaque in their group and the group laid over with the object's opacity, so it shows
 // its nearest surface once, as glrender does. SVG groups carry the name "object / pass" as an
 // Inkscape layer label and an id made from it; PDF groups are unnamed (cairo 1.16 writes no
