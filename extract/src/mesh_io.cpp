@@ -264,34 +264,34 @@ void check_ply_header(const fs::path& p) {
 }
 
 // OpenMesh's OBJ reader asserts (aborting the process) on a face whose corners do not parse, and
-// reads an index past the vertices read so far as garbage: each face line is checked first. A
-// corner is v, v/t, v//n or v/t/n, v a vertex index, 1-based, or negative counting back; a '#'
-// starts a comment and a '\' at the end of a line continues it.
+// reads an index past the vertices read so far as garbage: each face line is checked first, read
+// as OpenMesh 9.0 reads it. A line is one line of the file (a '\' at its end continues nothing:
+// the next line is a line of its own); trimmed of spaces, tabs and line ends, it is skipped when
+// empty or when it starts with '#' or other white space. On a face line every word with a '/' is
+// a corner, v/t, v//n or v/t/n, and so is every word that starts as a number (OpenMesh reads its
+// leading digits); other words (a trailing "# comment") OpenMesh passes over. v is a vertex
+// index, 1-based, or negative counting back.
 void check_obj(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   long long vertices = 0;
-  std::string line, more;
+  std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
-    const int first_line = n;
-    while (!line.empty() && (line.back() == '\\' || line.back() == '\r')) {
-      if (line.back() == '\r') {
-        line.pop_back();
-        continue;
-      }
-      line.pop_back();
-      if (!std::getline(in, more)) break;
-      line += ' ' + more;
-      ++n;
-    }
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
-    std::istringstream ls(line);
+    const auto first = line.find_first_not_of(" \t\r\n");
+    if (first == std::string::npos || line[first] == '#' ||
+        std::isspace(static_cast<unsigned char>(line[first])))
+      continue;
+    std::istringstream ls(line.substr(first));
     std::string word;
     if (!(ls >> word)) continue;
     if (word == "v") {
       ++vertices;
     } else if (word == "f") {
       int corners = 0;
-      for (std::string c; ls >> c; ++corners) {
+      for (std::string c; ls >> c;) {
+        const unsigned char lead = static_cast<unsigned char>(c[0]);
+        if (c.find('/') == std::string::npos && !std::isdigit(lead) && lead != '-' && lead != '+')
+          continue;  // not a corner to OpenMesh either
+        ++corners;
         // v, then at most two "/" each followed by an optional (signed) index.
         const char* s = c.c_str();
         auto index = [&](bool required) {
@@ -305,16 +305,15 @@ void check_obj(const fs::path& p) {
         const std::string v(c.c_str(), s);
         for (int slash = 0; ok && *s == '/' && slash < 2; ++slash) ++s, ok = index(false);
         if (!ok || *s)
-          throw Error(FileLoc(p, first_line), "face corner '" + one_line(c.substr(0, 40)) +
-                                                  "' is not v, v/t, v//n or v/t/n");
+          throw Error(FileLoc(p, n), "face corner '" + one_line(c.substr(0, 40)) +
+                                         "' is not v, v/t, v//n or v/t/n");
         errno = 0;
         const long long i = std::strtoll(v.c_str(), nullptr, 10);
         if (errno == ERANGE || i == 0 || i > vertices || i < -vertices)
-          throw Error(FileLoc(p, first_line), "face corner " + v.substr(0, 40) +
-                                                  " names no vertex (" + std::to_string(vertices) +
-                                                  " so far)");
+          throw Error(FileLoc(p, n), "face corner " + v.substr(0, 40) + " names no vertex (" +
+                                         std::to_string(vertices) + " so far)");
       }
-      if (corners < 3) throw Error(FileLoc(p, first_line), "a face needs at least three corners");
+      if (corners < 3) throw Error(FileLoc(p, n), "a face needs at least three corners");
     }
   }
 }

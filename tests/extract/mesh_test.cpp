@@ -278,6 +278,21 @@ TEST(ReadMesh, RefusesBadMeshesInOneLine) {
   expect_refused("fin.off",
                  "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n",
                  "not a manifold");
+  // OpenMesh reads each line of an OBJ on its own: a '\' at a line's end does not make the next
+  // line part of it, so the face line after it is checked (its corner "/1" made OpenMesh assert).
+  expect_refused("continued.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0 \\\nf /1 2 3\n",
+                 ":4: face corner '/1' is not v, v/t, v//n or v/t/n");
+  // A number after a '#' on a face line is a corner to OpenMesh.
+  expect_refused("comment.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 # 9\n",
+                 ":4: face corner 9 names no vertex (3 so far)");
+}
+
+// What OpenMesh passes over on a face line, Fabrica does too: words that are not numbers.
+TEST(ReadMesh, ObjFaceLinesMayEndInWords) {
+  const fs::path f = temp("words.obj");
+  std::ofstream(f) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 # the only face\n";
+  EXPECT_EQ(read_mesh(f).triangles.size(), 1u);
+  fs::remove(f);
 }
 
 // Geomview's OFF as it is written in the wild: comments anywhere, face colours after the corners
