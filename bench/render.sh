@@ -16,11 +16,13 @@ echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -
 args=()
 for n in "${sizes[@]}"; do args+=(--points "$n"); done
 build/bench/bench_render "$dir" --frames "$frames" --tilt 0 "${args[@]}" | tee "$dir/fabrica.txt"
-echo "| points | Fabrica frame ms | culled frame ms | VTK frame ms | VTK / Fabrica | VTK / culled | Fabrica peak MB | VTK peak MB |"
-echo "|---|---|---|---|---|---|---|---|"
+echo "| points | classes ms | Fabrica frame ms | unmade frame ms | culled frame ms | VTK frame ms | VTK / Fabrica | VTK / unmade | VTK / culled | Fabrica peak MB | VTK peak MB |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
 for n in "${sizes[@]}"; do
   line=$(grep "^points $n " "$dir/fabrica.txt")
   fab_ms=$(sed -E 's/.*\| frame ([0-9.]+) ms \(.*/\1/' <<<"$line")
+  cls_ms=$(sed -E 's/.*\| classes ([0-9.]+) ms.*/\1/' <<<"$line")
+  unm_ms=$(sed -E 's/.*, unmade ([0-9.]+) ms.*/\1/' <<<"$line")
   cul_ms=$(sed -E 's/.*culled: disks [0-9]+, frame ([0-9.]+) ms.*/\1/' <<<"$line")
   fab_mb=$(sed -E 's/.*peak RSS ([0-9.]+) MB.*/\1/' <<<"$line")
   radius=$(sed -E 's/.*splat radius ([0-9.]+) mm.*/\1/' <<<"$line")
@@ -30,6 +32,7 @@ for n in "${sizes[@]}"; do
   vtk_ms=$(/usr/bin/python3 -c 'import json,sys; print(json.loads(sys.argv[1])["median_ms"])' "$vtk")
   vtk_mb=$(/usr/bin/python3 -c 'import json,sys; print(json.loads(sys.argv[1])["peak_rss_mb"])' "$vtk")
   ratio=$(awk -v v="$vtk_ms" -v f="$fab_ms" 'BEGIN { printf "%.2f", v / f }')
+  uratio=$(awk -v v="$vtk_ms" -v f="$unm_ms" 'BEGIN { printf "%.2f", v / f }')
   cratio=$(awk -v v="$vtk_ms" -v f="$cul_ms" 'BEGIN { printf "%.2f", v / f }')
-  echo "| $n | $fab_ms | $cul_ms | $vtk_ms | $ratio | $cratio | $fab_mb | $vtk_mb |"
+  echo "| $n | $cls_ms | $fab_ms | $unm_ms | $cul_ms | $vtk_ms | $ratio | $uratio | $cratio | $fab_mb | $vtk_mb |"
 done

@@ -1,7 +1,8 @@
 // Per-view classification and frame time of Fabrica's offscreen renderer, on points spread
 // evenly over a torus (major radius 100 mm, minor 40 mm, axis y) with their exact normals, at
 // 1920 x 1080, orthographic, looking along +y tilted up by --tilt degrees (0: face on), drawn with
-// the paper's disk sets and with hidden back faces culled (DiskParams::cull_back_faces). Writes
+// the paper's disk sets (made, and left unmade for glrender to make: DiskParams::make_disks)
+// and with hidden back faces culled (DiskParams::cull_back_faces). Writes
 // each point set as PLY so that bench/vtk_splats.py can draw the very same points with
 // vtkPointGaussianMapper.
 //
@@ -103,10 +104,26 @@ int main(int argc, char** argv) {
     p.object_colour = {0.5f, 0.5f, 0.5f, 1};
     // Classification alone (the sets glrender draws) and with the silhouette visibility
     // raster (which the exporters need), medians of `frames`.
-    std::vector<double> cls, sets;
+    std::vector<double> cls, sets, classes_ms, expand_ms;
     ViewDisks disks;
+    // The sets alone, per point (classify_points(), its storage reused as a window's is), and
+    // the disks made from them (disks_of()).
+    PointClasses classes;
+    auto t0 = Clock::now();
+    classify_points(pts, c, p, classes);
+    const double first_classes_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     for (int f = 0; f < std::max(3, frames); ++f) {
-      auto t0 = Clock::now();
+      t0 = Clock::now();
+      classify_points(pts, c, p, classes);
+      classes_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      t0 = Clock::now();
+      disks = disks_of(classes, pts, c, p);
+      expand_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      disks = {};
+    }
+    for (int f = 0; f < std::max(3, frames); ++f) {
+      t0 = Clock::now();
       disks = classify(pts, c, {w, h}, p);
       cls.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       DiskParams only = p;
@@ -136,8 +153,26 @@ int main(int argc, char** argv) {
       return true;
     };
     const std::vector<ViewDisks> layers = {std::move(disks)};
-    double frame_ms = 0, culled_ms = 0;
+    double frame_ms = 0, culled_ms = 0, unmade_ms = 0;
     if (!frames_of(layers, frame_ms)) return 1;
+    // The same sets left unmade (DiskParams::make_disks = false, as the window classifies):
+    // glrender makes each disk from its point in the vertex shader.
+    DiskParams unmade = p;
+    unmade.make_disks = false;
+    const std::vector<ViewDisks> points_only = {classify(pts, c, {w, h}, unmade)};
+    if (!frames_of(points_only, unmade_ms)) return 1;
+    {
+      const gl::Image a = renderer.render(layers, c, {1, 1, 1, 1});
+      const gl::Image b = renderer.render(points_only, c, {1, 1, 1, 1});
+      std::size_t differ = 0, ink_a = 0, ink_b = 0, both = 0;
+      for (std::size_t k = 0; k < a.rgba.size(); k += 4) {
+        differ += a.rgba[k] != b.rgba[k];
+        ink_a += a.rgba[k] < 128, ink_b += b.rgba[k] < 128;
+        both += a.rgba[k] < 128 && b.rgba[k] < 128;
+      }
+      std::printf("made vs unmade: %zu of %zu pixels differ; ink %zu / %zu, IoU %.4f\n", differ,
+                  a.rgba.size() / 4, ink_a, ink_b, double(both) / double(ink_a + ink_b - both));
+    }
     const std::size_t disk_count =
         layers[0].occluders.size() + layers[0].silhouettes.size() + layers[0].halftone.size();
     pts.closed = true;
@@ -151,10 +186,12 @@ int main(int argc, char** argv) {
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     std::printf(
-        "points %zu | disks %zu | classify %.1f ms (sets %.1f ms) | frame %.1f ms (%.1f fps) | "
+        "points %zu | disks %zu | classes %.2f ms (first call %.2f), disks from them %.1f ms | "
+        "classify %.1f ms (sets %.1f ms) | frame %.1f ms (%.1f fps), unmade %.1f ms | "
         "culled: disks %zu, frame %.1f ms | peak RSS %.0f MB | splat radius %.3f mm | %s\n",
-        n, disk_count, median(cls), median(sets), frame_ms, 1000.0 / frame_ms, culled_count,
-        culled_ms, ru.ru_maxrss / 1024.0, pts.spacing, ply.c_str());
+        n, disk_count, median(classes_ms), first_classes_ms, median(expand_ms), median(cls),
+        median(sets), frame_ms, 1000.0 / frame_ms, unmade_ms, culled_count, culled_ms,
+        ru.ru_maxrss / 1024.0, pts.spacing, ply.c_str());
   }
   return 0;
 }

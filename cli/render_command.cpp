@@ -92,7 +92,8 @@ int render_command(int argc, char** argv) {
 
   const PreparedView v = prepare_view(
       args.positional()[0], args, gl::kMaxImageSide, quiet,
-      [&](int w, int h) { return gl::image_memory(w, h, exr, gl::kTileSize, supersample); });
+      [&](int w, int h) { return gl::image_memory(w, h, exr, gl::kTileSize, supersample); },
+      /*make_disks=*/false);
   const Scene& scene = v.scene;
   if (!(dpi > 0)) dpi = scene.output.dpi;
   ProgressBar drawing("rendering", !quiet);

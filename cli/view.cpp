@@ -30,7 +30,7 @@ void declare_view_options(Args& args) {
 }
 
 PreparedView prepare_view(const std::string& scene_path, const Args& args, int max_side, bool quiet,
-                          const std::function<double(int, int)>& memory) {
+                          const std::function<double(int, int)>& memory, bool make_disks) {
   const FileLoc cmd("command line");
   PreparedView v;
   v.scene = load_scene(scene_path);
@@ -86,10 +86,12 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
   v.nested = nesting(v.points);
   apply_interest(scene, v.nested);  // opacities from the degrees of interest, level by level
   v.order = drawing_order(scene, v.nested);
-  for (std::size_t n : v.order)
-    v.layers.push_back(classify_object(v.points[n], v.meshes[n], camera, viewport,
-                                       disk_params(scene.objects[n], v.light),
-                                       static_cast<int>(n)));
+  for (std::size_t n : v.order) {
+    DiskParams p = disk_params(scene.objects[n], v.light);
+    p.make_disks = make_disks;
+    v.layers.push_back(
+        classify_object(v.points[n], v.meshes[n], camera, viewport, p, static_cast<int>(n)));
+  }
   return v;
 }
 
@@ -115,12 +117,14 @@ void print_layers(const PreparedView& v) {
           g.silhouette_edges, g.visible_edges.size(), v.layers[n].halftone.size(), inside.c_str());
       continue;
     }
-    if (v.layers[n].culled) inside = "  " + std::to_string(v.layers[n].culled) + " culled" + inside;
-    std::printf(
-        "  %-24s %8zu points  %8zu occluders  %7zu silhouettes (%zu visible)  %8zu halftone%s\n",
-        v.scene.objects[k].name.c_str(), v.points[k].size(), v.layers[n].occluders.size(),
-        v.layers[n].silhouettes.size(), v.layers[n].visible_silhouettes(),
-        v.layers[n].halftone.size(), inside.c_str());
+    const ViewDisks& l = v.layers[n];
+    if (l.culled) inside = "  " + std::to_string(l.culled) + " culled" + inside;
+    // Unmade disks have no visibility flags: glrender's depth test finds what shows.
+    const std::string visible =
+        l.unmade.empty() ? " (" + std::to_string(l.visible_silhouettes()) + " visible)" : "";
+    std::printf("  %-24s %8zu points  %8zu occluders  %7zu silhouettes%s  %8zu halftone%s\n",
+                v.scene.objects[k].name.c_str(), v.points[k].size(), l.occluder_count(),
+                l.silhouette_count(), visible.c_str(), l.halftone_count(), inside.c_str());
   }
 }
 

@@ -38,9 +38,11 @@ void declare_view_options(Args& args);
 // Loads `scene_path`, applies --width/--height (limited to `max_side`) and --view, extracts
 // every object (a progress bar unless `quiet`) and classifies its disks. `memory`, if given,
 // says how many bytes the command's image of a width x height takes; one larger than
-// memory_budget() is refused before anything is extracted. Throws Error.
+// memory_budget() is refused before anything is extracted. Without `make_disks`, the point
+// objects' disks are left unmade (DiskParams::make_disks), for glrender alone. Throws Error.
 PreparedView prepare_view(const std::string& scene_path, const Args& args, int max_side, bool quiet,
-                          const std::function<double(int, int)>& memory = {});
+                          const std::function<double(int, int)>& memory = {},
+                          bool make_disks = true);
 
 // The per-object table the commands print, in drawing order: points, occluders, silhouettes,
 // halftone disks (a polygon object: vertices, triangles, silhouette edges, halftone disks), and

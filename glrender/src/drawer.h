@@ -60,7 +60,20 @@ class Drawer {
     GLuint name = 0;
     std::size_t capacity = 0;  // bytes
   };
-  std::vector<DiskBuffer> disk_buffers;  // one per disk draw of a frame, in drawing order
+  std::vector<DiskBuffer> disk_buffers;  // one per upload of a frame, in drawing order
+  std::size_t uploads = 0;               // this frame's, so far
+  // The next of this frame's buffers, holding `bytes` of `data`.
+  GLuint pooled(const void* data, std::size_t bytes);
+  // Unmade disks (ViewDisks::unmade): one instance a member of a draw's set, its index in the
+  // point set from binding 1 (the members of each set in `members`, uploaded to
+  // `member_buffers`); the points' positions, normals, halftone radii and tones in storage
+  // buffers 0 to 3; the points' shading scale (PointDisks::scale) as a 1D texture on unit 1.
+  GLuint point_vao = 0, point_scale_texture = 0, member_buffers[3] = {};
+  std::vector<std::uint32_t> members[3];
+  void upload(const PointDisks& u);
+  // Per disk program (plain, silhouette): unmade, shift, shade, toned, light, scale, diffuse,
+  // ambient, alpha.
+  GLint unmade_uniform[2][9] = {};
   // Polygon style: the programs, the mesh's buffers (position, diffuse, tone, triangles,
   // triangles with adjacency) and the shading scale as a 1D texture.
   GLuint faces = 0, edges = 0, mesh_vao = 0, mesh_buffers[5] = {}, scale_texture = 0;

@@ -28,6 +28,67 @@ layout(location = 2) in float radius;
 layout(location = 3) in vec4 colour;
 layout(location = 4) in int object;
 layout(location = 5) in uint pass;
+// Unmade disks (ViewDisks::unmade): one instance a point of the draw's set, `point` its index
+// in the point set, whose position, normal, halftone radius and tone the shader reads from
+// storage buffers (`unmade` 1, or 2 for the halftone radius; 0: a made disk, from its
+// attributes). The disk sits `shift` mm along the normal; with `shade`, its colour is the
+// occluder's under Shading `shade` - 1 at L = n . light (PointDisks), its linear value times
+// the tone (with `toned`).
+layout(location = 6) in uint point;
+layout(std430, binding = 0) readonly buffer Positions { float point_position[]; };
+layout(std430, binding = 1) readonly buffer Normals { float point_normal[]; };
+layout(std430, binding = 2) readonly buffer Radii { float point_radius[]; };
+layout(std430, binding = 3) readonly buffer Tones { double point_tone[]; };
+uniform int unmade;
+uniform float shift;
+uniform int shade;
+uniform int toned;
+uniform vec3 light;
+uniform sampler1D scale;
+uniform vec3 diffuse;
+uniform float ambient;
+uniform float alpha;
+)";
+
+// The disk programs' accessors of a disk's centre, normal, radius and colour, made or not (after
+// kSrgb).
+constexpr const char* kUnmade = R"(vec3 disk_normal() {
+  if (unmade == 0) return normal;
+  uint i = 3u * point;
+  return vec3(point_normal[i], point_normal[i + 1u], point_normal[i + 2u]);
+}
+vec3 disk_centre() {
+  if (unmade == 0) return centre;
+  uint i = 3u * point;
+  return vec3(point_position[i], point_position[i + 1u], point_position[i + 2u]) +
+         shift * disk_normal();
+}
+float disk_radius() { return unmade == 2 ? point_radius[point] : radius; }
+vec4 disk_colour() {
+  if (shade == 0) return colour;
+  float l = dot(disk_normal(), light);
+  vec4 c;
+  if (shade == 2) {  // 1 + Shading::standard
+    c = vec4(to_srgb(diffuse * (ambient + (1.0 - ambient) * clamp(l, 0.0, 1.0))), alpha);
+  } else {  // an entry of the scale: flat's one (1), cool-to-warm's (3) or discrete's (4)
+    int n = textureSize(scale, 0);
+    float t = shade == 4 ? clamp(l, 0.0, 1.0) : clamp(0.5 * (1.0 + l), 0.0, 1.0);
+    c = texelFetch(scale, shade == 1 ? 0 : min(n - 1, int(floor(t * float(n)))), 0);
+  }
+  float tone = toned != 0 ? float(point_tone[point]) : 1.0;
+  if (tone != 1.0) c.rgb = to_srgb(to_linear(c.rgb) * tone);
+  return c;
+}
+)";
+
+// The sRGB transfer functions, as illustrate's.
+constexpr const char* kSrgb = R"(vec3 to_linear(vec3 c) {
+  return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), greaterThan(c, vec3(0.04045)));
+}
+vec3 to_srgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
+}
 )";
 
 constexpr const char* kFragmentHead = R"(#version 450 core
@@ -58,14 +119,14 @@ void main() {
   // pixels llvmpipe's cost goes by the triangle (occluder pass at 1M disks 1025 -> 575 ms).
   const vec2 kCorners[3] = vec2[3](vec2(0.0, 2.0), vec2(-1.7320508, -1.0), vec2(1.7320508, -1.0));
   vec2 c = kCorners[gl_VertexID];
-  vec3 n = normalize(normal);
+  vec3 n = normalize(disk_normal());
   vec3 a = normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
   vec3 b = cross(n, a);
   local = c;
-  tint = colour;
+  tint = disk_colour();
   id = uint(object + 1);
   pass_index = pass;
-  vec3 corner = centre + radius * (c.x * a + c.y * b);
+  vec3 corner = disk_centre() + disk_radius() * (c.x * a + c.y * b);
   eye_depth = -(view * vec4(corner, 1.0)).z;
   gl_Position = view_proj * vec4(corner, 1.0);  // invariant: the same depth in both passes
 }
@@ -116,16 +177,17 @@ vec2 to_pixels(vec3 e) {
 }
 void main() {
   vec2 corner = vec2((gl_VertexID & 1) == 0 ? -1.0 : 1.0, (gl_VertexID & 2) == 0 ? -1.0 : 1.0);
-  vec3 n = normalize(normal);
+  vec3 n = normalize(disk_normal());
+  float disk_r = disk_radius();
   vec3 a = normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
   vec3 b = cross(n, a);
-  c_eye = (view * vec4(centre, 1.0)).xyz;
+  c_eye = (view * vec4(disk_centre(), 1.0)).xyz;
   n_eye = normalize(mat3(view) * n);
-  rad = radius;
-  tint = colour;
+  rad = disk_r;
+  tint = disk_colour();
   id = uint(object + 1);
   pass_index = pass;
-  vec3 ae = mat3(view) * a * radius, be = mat3(view) * b * radius;
+  vec3 ae = mat3(view) * a * disk_r, be = mat3(view) * b * disk_r;
   vec2 pc = to_pixels(c_eye);
   vec2 ja = 0.5 * (to_pixels(c_eye + ae) - to_pixels(c_eye - ae));
   vec2 jb = 0.5 * (to_pixels(c_eye + be) - to_pixels(c_eye - be));
@@ -287,13 +349,6 @@ in float t;
 in float eye_depth;
 uniform sampler1D scale;
 uniform int object;
-vec3 to_linear(vec3 c) {
-  return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), greaterThan(c, vec3(0.04045)));
-}
-vec3 to_srgb(vec3 c) {
-  c = clamp(c, 0.0, 1.0);
-  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
-}
 void main() {
   int n = textureSize(scale, 0);
   vec4 c = texelFetch(scale, clamp(int(round((l + 1.0) * 0.5 * float(n - 1))), 0, n - 1), 0);
@@ -373,6 +428,7 @@ void main() { write(colour, 1u, eye_depth, uint(object + 1)); }
 // A layer drawn blended: an occluder disk, or the polygons' colour, with alpha below one.
 bool translucent(const ViewDisks& l) {
   if (!l.polygons.empty()) return !l.polygons.scale.empty() && l.polygons.scale[0].a < 1.0f;
+  if (!l.unmade.empty()) return l.unmade.alpha < 1.0f;
   for (const Disk& d : l.occluders)
     if (d.colour.a < 1.0f) return true;
   return false;
@@ -384,10 +440,15 @@ std::string egl_error(const char* what) {
   return s.str();
 }
 
-GLuint compile(GLenum type, const char* head, const char* body) {
+// A shader of `head` (its #version line and declarations), the sRGB functions, `extra` and
+// `body`.
+GLuint compile(GLenum type, const char* head, const char* body, const char* extra = "") {
   GLuint s = glCreateShader(type);
-  const char* sources[] = {head, body};
-  glShaderSource(s, 2, sources, nullptr);
+  // The #version line first: a head that is empty leaves it to the body. Then the sRGB
+  // functions, and `extra`, which may call them.
+  const bool versioned = std::strncmp(head, "#version", 8) == 0;
+  const char* sources[] = {head, versioned ? kSrgb : "", extra, body};
+  glShaderSource(s, 4, sources, nullptr);
   glCompileShader(s);
   GLint ok = 0;
   glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
@@ -403,8 +464,9 @@ GLuint compile(GLenum type, const char* head, const char* body) {
 // own), an optional geometry shader and a fragment shader after kFragmentHead.
 GLuint link(const char* vertex_head, const char* vertex, const char* fragment,
             const char* geometry = nullptr) {
-  std::vector<GLuint> shaders = {compile(GL_VERTEX_SHADER, vertex_head, vertex),
-                                 compile(GL_FRAGMENT_SHADER, kFragmentHead, fragment)};
+  std::vector<GLuint> shaders = {
+      compile(GL_VERTEX_SHADER, vertex_head, vertex, vertex_head == kVertexHead ? kUnmade : ""),
+      compile(GL_FRAGMENT_SHADER, kFragmentHead, fragment)};
   if (geometry) shaders.push_back(compile(GL_GEOMETRY_SHADER, "", geometry));
   const GLuint program = glCreateProgram();
   for (GLuint sh : shaders) glAttachShader(program, sh);
@@ -520,6 +582,28 @@ Drawer::Drawer(int width, int height, bool layers)
   }
   glVertexBindingDivisor(0, 1);
 
+  // Unmade disks: one instance a point of the draw's set, its index from binding 1; the other
+  // attributes take constant values, the point's own are read from storage buffers (upload()).
+  glGenVertexArrays(1, &point_vao);
+  glBindVertexArray(point_vao);
+  glVertexAttribIFormat(6, 1, GL_UNSIGNED_INT, 0);
+  glVertexAttribBinding(6, 1);
+  glVertexBindingDivisor(1, 1);
+  glEnableVertexAttribArray(6);
+  for (int k = 0; k < 2; ++k) {
+    const GLuint prog = k == 0 ? program : silhouette;
+    int n = 0;
+    for (const char* name :
+         {"unmade", "shift", "shade", "toned", "light", "scale", "diffuse", "ambient", "alpha"})
+      unmade_uniform[k][n++] = glGetUniformLocation(prog, name);
+  }
+  glGenTextures(1, &point_scale_texture);
+  glBindTexture(GL_TEXTURE_1D, point_scale_texture);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, kScaleEntries, 0, GL_RGBA, GL_FLOAT, nullptr);
+
   // Polygon style: per vertex position, diffuse term and tone, each in its own buffer.
   glGenVertexArrays(1, &mesh_vao);
   glBindVertexArray(mesh_vao);
@@ -538,6 +622,67 @@ Drawer::Drawer(int width, int height, bool layers)
   glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, kScaleEntries, 0, GL_RGBA, GL_FLOAT, nullptr);
+}
+
+GLuint Drawer::pooled(const void* data, std::size_t bytes) {
+  // Each upload of the frame its own buffer, kept from frame to frame and refilled in place
+  // when the data fit: fresh pages for every frame's disks cost more than copying them.
+  if (uploads == disk_buffers.size()) {
+    disk_buffers.push_back({});
+    glGenBuffers(1, &disk_buffers.back().name);
+  }
+  DiskBuffer& b = disk_buffers[uploads++];
+  glBindBuffer(GL_ARRAY_BUFFER, b.name);
+  if (bytes > b.capacity || bytes < b.capacity / 4) {
+    b.capacity = bytes + bytes / 8;
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(b.capacity), nullptr, GL_DYNAMIC_DRAW);
+  }
+  glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes), data);
+  return b.name;
+}
+
+void Drawer::upload(const PointDisks& u) {
+  const PointSet& pts = *u.points;
+  const std::size_t n = pts.size();
+  const std::vector<std::uint8_t>& set = u.classes.set;
+  // The members of each draw's set, by index: occluders (with or without halftone), silhouettes,
+  // halftone.
+  for (auto& m : members) m.clear();
+  members[0].reserve(u.classes.occluders);
+  members[1].reserve(u.classes.silhouettes);
+  members[2].reserve(u.classes.halftones);
+  for (std::uint32_t q = 0; q < n; ++q) switch (set[q]) {
+      case PointClasses::occluder_halftone:
+        members[2].push_back(q);
+        [[fallthrough]];
+      case PointClasses::occluder:
+        members[0].push_back(q);
+        break;
+      case PointClasses::silhouette:
+        members[1].push_back(q);
+        break;
+      default:
+        break;
+    }
+  for (int k = 0; k < 3; ++k)
+    member_buffers[k] = pooled(members[k].data(), members[k].size() * sizeof(std::uint32_t));
+  const GLuint positions = pooled(pts.positions.data(), n * sizeof(glm::vec3));
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, positions);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, pooled(pts.normals.data(), n * sizeof(glm::vec3)));
+  // Radii and tones where there are any; otherwise a buffer that is never read.
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2,
+                   u.classes.halftone.empty()
+                       ? positions
+                       : pooled(u.classes.halftone.data(), n * sizeof(float)));
+  glBindBufferBase(
+      GL_SHADER_STORAGE_BUFFER, 3,
+      u.classes.tone.empty() ? positions : pooled(u.classes.tone.data(), n * sizeof(double)));
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_1D, point_scale_texture);
+  const glm::vec4 none(1.0f);
+  glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, std::max<GLsizei>(1, GLsizei(u.scale.size())), 0,
+               GL_RGBA, GL_FLOAT, u.scale.empty() ? &none : u.scale.data());
+  glActiveTexture(GL_TEXTURE0);
 }
 
 void Drawer::upload(const Polygons& g) {
@@ -603,6 +748,8 @@ Drawer::~Drawer() {
   glDeleteProgram(silhouette);
   for (const DiskBuffer& b : disk_buffers) glDeleteBuffers(1, &b.name);
   glDeleteVertexArrays(1, &vao);
+  glDeleteVertexArrays(1, &point_vao);
+  glDeleteTextures(1, &point_scale_texture);
   glDeleteProgram(faces);
   glDeleteProgram(edges);
   glDeleteBuffers(5, mesh_buffers);
@@ -682,6 +829,21 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
         lo = std::min(lo, z - d.radius);
         hi = std::max(hi, z + d.radius);
       }
+  for (const auto& l : layers) {
+    const PointDisks& u = l.unmade;
+    if (u.empty()) continue;
+    const std::vector<std::uint8_t>& set = u.classes.set;
+    const double reach = std::abs(u.shift) + std::max(u.occluder_radius, u.silhouette_radius);
+    for (std::size_t q = 0; q < set.size(); ++q) {
+      if (set[q] == PointClasses::hidden) continue;
+      const double r = set[q] == PointClasses::occluder_halftone
+                           ? std::max(reach, double(std::abs(u.shift) + u.classes.halftone[q]))
+                           : reach;
+      const double z = glm::dot(glm::dvec3(u.points->positions[q]) - camera.eye, f);
+      lo = std::min(lo, z - r);
+      hi = std::max(hi, z + r);
+    }
+  }
   for (const auto& l : layers)
     for (const glm::vec3& p : l.polygons.positions) {
       const double z = glm::dot(glm::dvec3(p) - camera.eye, f);
@@ -748,12 +910,18 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
   glUniformMatrix4fv(view_loc, 1, GL_FALSE, glm::value_ptr(view));
   glBindVertexArray(vao);
   const ViewDisks* current = nullptr;
-  std::size_t draws = 0;
-  auto draw = [&](const std::vector<Disk>& disks, GLenum depth_func) {
-    if (disks.empty()) return;
-    glBindVertexArray(vao);
+  uploads = 0;
+  auto draw = [&](Pass which, GLenum depth_func) {
+    const PointDisks& u = current->unmade;
+    const bool outline = which == Pass::silhouette;
+    const std::vector<Disk>& disks = outline                   ? current->silhouettes
+                                     : which == Pass::halftone ? current->halftone
+                                                               : current->occluders;
+    const std::size_t count = outline                   ? current->silhouette_count()
+                              : which == Pass::halftone ? current->halftone_count()
+                                                        : current->occluder_count();
+    if (count == 0) return;
     glDepthFunc(depth_func);
-    const bool outline = &disks == &current->silhouettes;
     glUseProgram(outline ? silhouette : program);
     // Occluder and halftone disks shade each sample (their round edge is cut in the shader);
     // silhouettes once a pixel, which finds the samples its pen covers.
@@ -761,27 +929,41 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
       glDisable(GL_SAMPLE_SHADING);
     else
       glEnable(GL_SAMPLE_SHADING);
-    // Each draw of the frame its own buffer, kept from frame to frame and refilled in place
-    // when the disks fit: fresh pages for every frame's disks cost more than copying them.
-    if (draws == disk_buffers.size()) {
-      disk_buffers.push_back({});
-      glGenBuffers(1, &disk_buffers.back().name);
+    const GLint* uu = unmade_uniform[outline ? 1 : 0];
+    if (u.empty()) {
+      glUniform1i(uu[0], 0);
+      glUniform1f(uu[1], 0.0f);
+      glUniform1i(uu[2], 0);
+      glBindVertexArray(vao);
+      glBindVertexBuffer(0, pooled(disks.data(), disks.size() * sizeof(Disk)), 0, sizeof(Disk));
+    } else {
+      // One instance a member of the set; what a made disk holds of its own is the same for
+      // all of a set's but the point's own, which the shader reads.
+      const int set = which == Pass::occluder ? 0 : outline ? 1 : 2;
+      glBindVertexArray(point_vao);
+      glBindVertexBuffer(1, member_buffers[set], 0, sizeof(std::uint32_t));
+      glUniform1i(uu[0], which == Pass::halftone ? 2 : 1);
+      glUniform1f(uu[1], which == Pass::occluder ? 0.0f : u.shift);
+      glUniform1i(uu[2], which == Pass::occluder ? 1 + static_cast<int>(u.shading) : 0);
+      glUniform1i(uu[3], !u.classes.tone.empty());
+      glUniform3fv(uu[4], 1, &u.light.x);
+      glUniform1i(uu[5], 1);
+      glUniform3fv(uu[6], 1, &u.diffuse.x);
+      glUniform1f(uu[7], u.ambient);
+      glUniform1f(uu[8], u.alpha);
+      glVertexAttrib1f(2, outline ? u.silhouette_radius : u.occluder_radius);
+      const glm::vec4& c = outline ? u.silhouette_colour : u.halftone_colour;
+      glVertexAttrib4f(3, c.r, c.g, c.b, c.a);
+      glVertexAttribI1i(4, u.object);
+      glVertexAttribI1ui(5, static_cast<GLuint>(which));
     }
-    DiskBuffer& b = disk_buffers[draws++];
-    const std::size_t bytes = disks.size() * sizeof(Disk);
-    glBindBuffer(GL_ARRAY_BUFFER, b.name);
-    if (bytes > b.capacity || bytes < b.capacity / 4) {
-      b.capacity = bytes + bytes / 8;
-      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(b.capacity), nullptr, GL_DYNAMIC_DRAW);
-    }
-    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes), disks.data());
-    glBindVertexBuffer(0, b.name, 0, sizeof(Disk));
+    const GLsizei instances = static_cast<GLsizei>(count);
     // Occluder and halftone disks: one triangle; silhouettes: a quad along the ellipse's axes
     // (their pen reaches the corners of its bounding rectangle where the ellipse is thin).
     if (outline)
-      glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(disks.size()));
+      glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, instances);
     else
-      glDrawArraysInstanced(GL_TRIANGLES, 0, 3, static_cast<GLsizei>(disks.size()));
+      glDrawArraysInstanced(GL_TRIANGLES, 0, 3, instances);
   };
   const auto& su = silhouette_uniform;
   glUseProgram(silhouette);
@@ -821,16 +1003,17 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
       draw_faces(g, g.object);
       glDepthFunc(GL_LEQUAL);
       draw_edges(g, g.object, l.silhouette_width * float(region.pen_scale));
-      draw(l.halftone, GL_LEQUAL);
+      draw(Pass::halftone, GL_LEQUAL);
       if (blend) glDisablei(GL_BLEND, 0);
       continue;
     }
     glUseProgram(silhouette);
     glUniform1f(su[3], l.silhouette_width * float(region.pen_scale));
+    if (!l.unmade.empty()) upload(l.unmade);
     if (!translucent(l)) {
-      draw(l.occluders, GL_LESS);
-      draw(l.silhouettes, GL_LEQUAL);
-      draw(l.halftone, GL_LEQUAL);
+      draw(Pass::occluder, GL_LESS);
+      draw(Pass::silhouette, GL_LEQUAL);
+      draw(Pass::halftone, GL_LEQUAL);
       continue;
     }
     // A translucent object shows its nearest surface once per sample: the occluders' depth
@@ -839,7 +1022,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     // shows through it. Blending is on the colour only; the layers keep the nearest sample's.
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-    draw(l.occluders, GL_LESS);
+    draw(Pass::occluder, GL_LESS);
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     glEnablei(GL_BLEND, 0);
@@ -851,10 +1034,10 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     glEnable(GL_STENCIL_TEST);
     glStencilFunc(GL_EQUAL, 0, 0xff);
     glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
-    draw(l.occluders, GL_LEQUAL);
+    draw(Pass::occluder, GL_LEQUAL);
     glDisable(GL_STENCIL_TEST);
-    draw(l.silhouettes, GL_LEQUAL);
-    draw(l.halftone, GL_LEQUAL);
+    draw(Pass::silhouette, GL_LEQUAL);
+    draw(Pass::halftone, GL_LEQUAL);
     glDisablei(GL_BLEND, 0);
   }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);

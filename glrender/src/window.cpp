@@ -169,6 +169,7 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
         // What only the exporters need: glrender draws its own edges and depth-tests lines.
         p.object_space_edges = false;
         p.silhouette_visibility = false;
+        p.make_disks = false;  // glrender makes them from the points
         out.push_back(classify_object(points[n], meshes[n], c, {w, h}, p, static_cast<int>(n)));
       }
     return out;
@@ -338,7 +339,7 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
     ImGui::TextWrapped("%s", status.c_str());
     std::size_t disks = 0, triangles = 0;
     for (const auto& l : layers) {
-      disks += l.occluders.size() + l.silhouettes.size() + l.halftone.size();
+      disks += l.occluder_count() + l.silhouette_count() + l.halftone_count();
       triangles += l.polygons.triangles.size();
     }
     if (triangles > 0)

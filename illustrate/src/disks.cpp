@@ -1,6 +1,7 @@
 #include "fabrica/illustrate/disks.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <glm/gtc/noise.hpp>
@@ -23,6 +24,16 @@ std::ostream& operator<<(std::ostream& os, const Disk& d) {
 std::size_t ViewDisks::visible_silhouettes() const {
   return static_cast<std::size_t>(
       std::count(silhouette_visible.begin(), silhouette_visible.end(), 1));
+}
+
+std::size_t ViewDisks::occluder_count() const {
+  return unmade.empty() ? occluders.size() : unmade.classes.occluders;
+}
+std::size_t ViewDisks::silhouette_count() const {
+  return unmade.empty() ? silhouettes.size() : unmade.classes.silhouettes;
+}
+std::size_t ViewDisks::halftone_count() const {
+  return unmade.empty() ? halftone.size() : unmade.classes.halftones;
 }
 
 namespace {
@@ -67,6 +78,16 @@ class Shader {
     if (tabulate && (p.shading == Shading::discrete || p.shading == Shading::cool_warm) &&
         n_ <= 4096)
       for (int k = 0; k < n_; ++k) table_.push_back(entry(k));
+  }
+  // The entries of the discrete or cool-to-warm scale (the object colour alone when flat or
+  // standard), at most `most` (when there are more, the middle one of each run of them).
+  std::vector<glm::vec4> entries(int most) const {
+    if (p_.shading == Shading::flat || p_.shading == Shading::standard) return {p_.object_colour};
+    const int n = std::min(n_, most);
+    std::vector<glm::vec4> out;
+    for (int k = 0; k < n; ++k)
+      out.push_back(n == n_ ? at(k) : entry(static_cast<int>(std::floor((k + 0.5) * n_ / n))));
+    return out;
   }
   glm::vec4 operator()(double diffuse) const {
     const double lit = std::clamp(diffuse, 0.0, 1.0);
@@ -578,90 +599,175 @@ Viewport visibility_viewport(const Viewport& viewport) {
   return raster;
 }
 
-ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
+namespace {
+
+// The points are classified, and their disks made, in pieces of this many, one worker a piece.
+constexpr std::size_t kPiece = 32768;
+
+// Whether culling applies (DiskParams::cull_back_faces): the rays must start outside the
+// surfaces: a perspective eye outside their bounds; an orthographic one's plane (where the rays
+// start, and glrender's near plane) in front of all of them, or a cut-open object would show its
+// inside, which is its back faces.
+bool culls(const PointSet& points, const Camera& camera, const DiskParams& p) {
+  if (!p.cull_back_faces || !points.closed) return false;
+  const Bounds b = points.bounds();
+  const glm::dvec3 e(camera.eye);
+  if (camera.projection == Projection::orthographic) {
+    const glm::dvec3 forward = camera.forward();
+    for (int k = 0; k < 8; ++k) {
+      const glm::dvec3 corner(k & 1 ? b.hi.x : b.lo.x, k & 2 ? b.hi.y : b.lo.y,
+                              k & 4 ? b.hi.z : b.lo.z);
+      if (!(glm::dot(corner - e, forward) > 0)) return false;
+    }
+    return true;
+  }
+  return glm::any(glm::lessThan(e, glm::dvec3(b.lo))) ||
+         glm::any(glm::greaterThan(e, glm::dvec3(b.hi)));
+}
+
+// One piece's loop of classify_points(), for a view direction `view(x, v)` (which sets v).
+template <bool kOrtho, bool kNoisy>
+std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t begin,
+                                          std::size_t end, const Camera& camera,
+                                          const DiskParams& p, const glm::dvec3& light, bool cull,
+                                          PointClasses& out) {
+  const glm::dvec3 forward = camera.forward(), eye = camera.eye;
+  const double threshold = p.silhouettes ? p.silhouette_threshold : -1;
+  const double hidden = cull ? std::max(kHiddenFacing, p.silhouette_threshold)
+                             : std::numeric_limits<double>::infinity();
+  const double h = points.spacing > 0 ? points.spacing : 1.0;
+  // halftone_scale() with its constants hoisted: the same operations, so the same values.
+  const double area = p.halftone_area, intensity = p.halftone_intensity,
+               exponent = p.halftone_exponent, norm = 1.0 + p.halftone_area;
+  const bool plain = exponent == 1;
+  std::uint8_t* set = out.set.data();
+  float* radius = p.halftone ? out.halftone.data() : nullptr;
+  double* tone = kNoisy ? out.tone.data() : nullptr;
+  std::array<std::size_t, 4> c = {0, 0, 0, 0};
+  for (std::size_t q = begin; q < end; ++q) {
+    const glm::vec3 xf = points.positions[q], nf = points.normals[q];
+    const double nx = nf.x, ny = nf.y, nz = nf.z;
+    double nv;
+    if constexpr (kOrtho) {
+      nv = nx * forward.x + ny * forward.y + nz * forward.z;
+    } else {  // Camera::view_direction()
+      const glm::dvec3 d = glm::dvec3(xf) - eye;
+      const double l = glm::length(d);
+      const glm::dvec3 v = l > 0 ? d / l : forward;
+      nv = nx * v.x + ny * v.y + nz * v.z;
+    }
+    std::uint8_t s;
+    if (std::abs(nv) <= threshold) {
+      s = PointClasses::silhouette;
+    } else if (nv > hidden) {
+      s = PointClasses::hidden;
+    } else {
+      s = PointClasses::occluder;
+      double f = 1;
+      if constexpr (kNoisy) {
+        f = 1 + p.noise_amount * (2 * turbulence(glm::dvec3(xf), p) - 1);
+        tone[q] = f;
+      }
+      if (radius) {
+        const double x = area - (nx * light.x + ny * light.y + nz * light.z);
+        double scale = 0;
+        if (x > 0) {
+          const double y = x / norm;
+          scale = intensity * (plain ? y : std::pow(y, exponent));
+        }
+        if constexpr (kNoisy) scale *= std::max(f, 0.0);
+        radius[q] = static_cast<float>(scale * h);
+        if (scale > 0) s = PointClasses::occluder_halftone;
+      }
+    }
+    set[q] = s;
+    ++c[s];
+  }
+  return c;
+}
+
+}  // namespace
+
+void classify_points(const PointSet& points, const Camera& camera, const DiskParams& p,
+                     PointClasses& out) {
+  const std::size_t n = points.size(), pieces = (n + kPiece - 1) / kPiece;
+  const glm::dvec3 light = p.light ? glm::normalize(*p.light) : default_light(camera);
+  const bool noisy = p.noise_amount > 0, cull = culls(points, camera, p);
+  const bool ortho = camera.projection == Projection::orthographic;
+  // Storage kept from an earlier call is written once; new storage is also zeroed first, in huge
+  // pages (a first call at 1M points: 16 ms in 4 kB pages, most of it page faults).
+  auto fit = [n](auto& v, bool wanted) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    if (!wanted)
+      v.clear();
+    else if (v.capacity() < n)
+      v = detail::huge_vector<T>(n);
+    else
+      v.resize(n);
+  };
+  fit(out.set, true);
+  fit(out.halftone, p.halftone);
+  fit(out.tone, noisy);
+  std::vector<std::array<std::size_t, 4>> count(pieces);
+  auto piece = [&](std::size_t k, int) {
+    const std::size_t begin = k * kPiece, end = std::min(n, begin + kPiece);
+    auto run = [&](auto fn) { count[k] = fn(points, begin, end, camera, p, light, cull, out); };
+    if (ortho)
+      noisy ? run(classify_piece<true, true>) : run(classify_piece<true, false>);
+    else
+      noisy ? run(classify_piece<false, true>) : run(classify_piece<false, false>);
+  };
+  // One thread for few points: starting another costs more than the work.
+  detail::parallel_pieces(pieces, pieces > 2 ? 0 : 1, piece);
+  std::array<std::size_t, 4> total = {0, 0, 0, 0};
+  for (const auto& c : count)
+    for (int s = 0; s < 4; ++s) total[s] += c[s];
+  out.silhouettes = total[PointClasses::silhouette];
+  out.halftones = total[PointClasses::occluder_halftone];
+  out.occluders = total[PointClasses::occluder] + out.halftones;
+  out.culled = total[PointClasses::hidden];
+}
+
+ViewDisks disks_of(const PointClasses& cls, const PointSet& points, const Camera& camera,
                    const DiskParams& p, int object) {
   ViewDisks out;
   out.silhouette_width = static_cast<float>(p.silhouette_width);
+  out.culled = cls.culled;
+  const std::size_t n = points.size(), pieces = (n + kPiece - 1) / kPiece;
+  if (cls.set.size() != n)
+    throw std::invalid_argument("disks_of: the classes are of another point set");
   const glm::dvec3 light = p.light ? glm::normalize(*p.light) : default_light(camera);
   const double h = points.spacing > 0 ? points.spacing : 1.0;
   const float occluder_radius = static_cast<float>(p.scale_all * h);
   const float silhouette_radius = static_cast<float>(p.scale_silhouette * p.scale_all * h);
   const Shader shade(p, true);
-  const bool noisy = p.noise_amount > 0;
-  const bool ortho = camera.projection == Projection::orthographic;
-  const glm::dvec3 forward = camera.forward();
-  // Pieces of the points, each classified by one worker, twice: first the sets each point
-  // falls in, counted per piece; then, each piece writing from its own offsets, the disks,
-  // in the order of the points (as one thread would).
-  enum : std::uint8_t { kSilhouette, kOccluder, kOccluderHalftone, kHidden };
-  constexpr std::size_t kPiece = 32768;
-  const std::size_t n = points.size(), pieces = (n + kPiece - 1) / kPiece;
-  std::vector<std::uint8_t> set(n);
-  std::vector<double> noise(noisy ? n : 0);
-  std::vector<double> scale(p.halftone ? n : 0);  // each point's halftone scale, from pass one
-  std::vector<std::array<std::size_t, 3>> count(pieces + 1, {0, 0, 0});
-  auto view = [&](const glm::dvec3& x) { return ortho ? forward : camera.view_direction(x); };
-  // The rays must start outside the surfaces: a perspective eye outside their bounds; an
-  // orthographic one's plane (where the rays start, and glrender's near plane) in front of
-  // all of them, or a cut-open object would show its inside, which is its back faces.
-  bool cull = p.cull_back_faces && points.closed;
-  if (cull) {
-    const Bounds b = points.bounds();
-    const glm::dvec3 e(camera.eye);
-    if (ortho) {
-      for (int k = 0; k < 8 && cull; ++k) {
-        const glm::dvec3 corner(k & 1 ? b.hi.x : b.lo.x, k & 2 ? b.hi.y : b.lo.y,
-                                k & 4 ? b.hi.z : b.lo.z);
-        cull = glm::dot(corner - e, forward) > 0;
-      }
-    } else {
-      cull = glm::any(glm::lessThan(e, glm::dvec3(b.lo))) ||
-             glm::any(glm::greaterThan(e, glm::dvec3(b.hi)));
-    }
-  }
-  const double hidden = std::max(kHiddenFacing, p.silhouette_threshold);
-  auto halftone_of = [&](double diffuse, double noise_factor) {
-    return p.halftone ? halftone_scale(diffuse, p) * std::max(noise_factor, 0.0) : 0.0;
-  };
-  detail::parallel_pieces(pieces, 0, [&](std::size_t k, int) {
+  const bool noisy = !cls.tone.empty();
+  // Each piece's first disk of each set: the disks of the pieces before it.
+  std::vector<std::array<std::size_t, 3>> first(pieces + 1, {0, 0, 0});
+  detail::parallel_pieces(pieces, pieces > 2 ? 0 : 1, [&](std::size_t k, int) {
     std::array<std::size_t, 3> c = {0, 0, 0};
     for (std::size_t q = k * kPiece; q < std::min(n, (k + 1) * kPiece); ++q) {
-      const glm::dvec3 x(points.positions[q]), nrm(points.normals[q]);
-      std::uint8_t s = kOccluder;
-      const double nv = glm::dot(nrm, view(x));
-      if (p.silhouettes && std::abs(nv) <= p.silhouette_threshold) {
-        s = kSilhouette;
-      } else if (cull && nv > hidden) {
-        s = kHidden;
-      } else {
-        const double f = noisy ? 1 + p.noise_amount * (2 * turbulence(x, p) - 1) : 1;
-        if (noisy) noise[q] = f;
-        if (p.halftone) {
-          scale[q] = halftone_of(glm::dot(nrm, light), f);
-          if (scale[q] > 0) s = kOccluderHalftone;
-        }
-      }
-      set[q] = s;
-      if (s == kHidden) continue;
-      ++c[s == kSilhouette ? 0 : 1];
-      c[2] += s == kOccluderHalftone;
+      const std::uint8_t s = cls.set[q];
+      c[0] += s == PointClasses::silhouette;
+      c[1] += s == PointClasses::occluder || s == PointClasses::occluder_halftone;
+      c[2] += s == PointClasses::occluder_halftone;
     }
-    count[k + 1] = c;
+    first[k + 1] = c;
   });
-  for (std::size_t k = 1; k <= pieces; ++k)  // count[k]: the disks of the pieces before k
-    for (int s = 0; s < 3; ++s) count[k][s] += count[k - 1][s];
-  out.culled = n - count[pieces][0] - count[pieces][1];
-  out.silhouettes = detail::huge_vector<Disk>(count[pieces][0]);
-  out.occluders = detail::huge_vector<Disk>(count[pieces][1]);
-  out.halftone = detail::huge_vector<Disk>(count[pieces][2]);
-  detail::parallel_pieces(pieces, 0, [&](std::size_t k, int) {
-    Disk* sil = out.silhouettes.data() + count[k][0];
-    Disk* occ = out.occluders.data() + count[k][1];
-    Disk* ht = out.halftone.data() + count[k][2];
+  for (std::size_t k = 1; k <= pieces; ++k)
+    for (int s = 0; s < 3; ++s) first[k][s] += first[k - 1][s];
+  out.silhouettes = detail::huge_vector<Disk>(first[pieces][0]);
+  out.occluders = detail::huge_vector<Disk>(first[pieces][1]);
+  out.halftone = detail::huge_vector<Disk>(first[pieces][2]);
+  detail::parallel_pieces(pieces, pieces > 2 ? 0 : 1, [&](std::size_t k, int) {
+    Disk* sil = out.silhouettes.data() + first[k][0];
+    Disk* occ = out.occluders.data() + first[k][1];
+    Disk* ht = out.halftone.data() + first[k][2];
     for (std::size_t q = k * kPiece; q < std::min(n, (k + 1) * kPiece); ++q) {
-      if (set[q] == kHidden) continue;
+      const std::uint8_t s = cls.set[q];
+      if (s == PointClasses::hidden) continue;
       const glm::dvec3 x(points.positions[q]), nrm(points.normals[q]);
-      if (set[q] == kSilhouette) {
+      if (s == PointClasses::silhouette) {
         *sil++ = {glm::vec3(x + nrm * (p.silhouette_shift * h)),
                   glm::vec3(nrm),
                   silhouette_radius,
@@ -670,21 +776,52 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
                   object};
         continue;
       }
-      const double diffuse = glm::dot(nrm, light);
-      const double f = noisy ? noise[q] : 1;
-      glm::vec4 colour = shade(diffuse);
+      const double f = noisy ? cls.tone[q] : 1;
+      glm::vec4 colour = shade(glm::dot(nrm, light));
       if (f != 1) colour = modulated(colour, f);
       *occ++ = {glm::vec3(x), glm::vec3(nrm), occluder_radius, colour, Pass::occluder, object};
-      if (set[q] == kOccluderHalftone)
+      if (s == PointClasses::occluder_halftone)
         // Off the occluder's plane, as the silhouettes are: coplanar disks would z-fight.
         *ht++ = {glm::vec3(x + nrm * (p.silhouette_shift * h)),
                  glm::vec3(nrm),
-                 static_cast<float>(scale[q] * h),
+                 cls.halftone[q],
                  p.halftone_colour,
                  Pass::halftone,
                  object};
     }
   });
+  return out;
+}
+
+ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
+                   const DiskParams& p, int object) {
+  const double h = points.spacing > 0 ? points.spacing : 1.0;
+  if (!p.make_disks) {
+    ViewDisks out;
+    out.silhouette_width = static_cast<float>(p.silhouette_width);
+    PointDisks& u = out.unmade;
+    classify_points(points, camera, p, u.classes);
+    out.culled = u.classes.culled;
+    u.points = &points;
+    u.object = object;
+    u.occluder_radius = static_cast<float>(p.scale_all * h);
+    u.silhouette_radius = static_cast<float>(p.scale_silhouette * p.scale_all * h);
+    u.shift = static_cast<float>(p.silhouette_shift * h);
+    u.silhouette_colour = p.silhouette_colour;
+    u.halftone_colour = p.halftone_colour;
+    u.light = glm::vec3(p.light ? glm::normalize(*p.light) : default_light(camera));
+    u.shading = p.shading;
+    u.diffuse = glm::vec3(linear(p.object_colour));
+    u.ambient = static_cast<float>(p.ambient);
+    u.alpha = p.object_colour.a;
+    u.scale = Shader(p, true).entries(kUnmadeLevels);
+    return out;
+  }
+  PointClasses classes;
+  classify_points(points, camera, p, classes);
+  ViewDisks out = disks_of(classes, points, camera, p, object);
+  classes = {};
+  const float occluder_radius = static_cast<float>(p.scale_all * h);
   if (!p.silhouette_visibility) return out;
   // A silhouette disk is visible when its centre is not behind the nearest occluder there.
   // Rasterised at most kVisibilityRaster pixels a side: the flags are per disk, and a finer

@@ -448,3 +448,91 @@ TEST(Supersample, OutOfRangeIsRefused) {
 
 }  // namespace
 }  // namespace fabrica::gl
+
+namespace fabrica::gl {
+namespace {
+
+// Disks left unmade (DiskParams::make_disks = false, as the window and `fabrica render` ask
+// for), which glrender makes from each point in its vertex shader, draw what the made disks
+// draw: colour, pass coverage, depth and object, for each style, both projections, a
+// translucent object over an opaque one, and two objects in one frame (each its own uploads).
+TEST(Unmade, DisksDrawAsTheMadeOnes) {
+  OffscreenRenderer renderer(kSize, kSize, /*layers=*/true);
+  const PointSet inner = test::fibonacci_sphere({0, 0, 0}, 12, 30000);
+  const PointSet outer = test::fibonacci_sphere({2, 0, 1}, 20, 50000);
+  struct Case {
+    const char* name;
+    Shading shading;
+    double noise;
+    double alpha;
+    bool perspective;
+  };
+  const Case cases[] = {{"flat", Shading::flat, 0, 1, false},
+                        {"standard with noise", Shading::standard, 0.4, 1, false},
+                        {"discrete, perspective", Shading::discrete, 0, 1, true},
+                        {"cool-warm, translucent outer", Shading::cool_warm, 0, 0.5, true}};
+  for (const Case& k : cases) {
+    Camera c = ortho_along_y();
+    if (k.perspective) {
+      c.projection = Projection::perspective;
+      c.fov_deg = 12;
+    }
+    DiskParams p;
+    p.shading = k.shading;
+    p.levels = 3;
+    p.noise_amount = k.noise;
+    p.object_colour = {0.8f, 0.5f, 0.4f, 1};
+    p.halftone_area = 0.6;
+    DiskParams q = p;
+    q.object_colour.a = static_cast<float>(k.alpha);
+    auto layers = [&](bool made) {
+      DiskParams a = p, b = q;
+      a.make_disks = b.make_disks = made;
+      return std::vector<ViewDisks>{classify(inner, c, {kSize, kSize}, a, 0),
+                                    classify(outer, c, {kSize, kSize}, b, 1)};
+    };
+    const std::vector<ViewDisks> made = layers(true), unmade = layers(false);
+    ASSERT_FALSE(unmade[1].unmade.empty()) << k.name;
+    ASSERT_TRUE(unmade[1].occluders.empty() && unmade[1].halftone.empty()) << k.name;
+    EXPECT_EQ(unmade[1].occluder_count(), made[1].occluders.size()) << k.name;
+    EXPECT_EQ(unmade[1].silhouette_count(), made[1].silhouettes.size()) << k.name;
+    EXPECT_EQ(unmade[1].halftone_count(), made[1].halftone.size()) << k.name;
+    ASSERT_GT(made[1].halftone.size(), 1000u) << k.name;
+    const Image a = renderer.render(made, c, {1, 1, 1, 1});
+    const Image b = renderer.render(unmade, c, {1, 1, 1, 1});
+    ASSERT_EQ(a.rgba.size(), b.rgba.size());
+    const std::size_t pixels = a.rgba.size() / 4;
+    // The disks' centres are moved along their normals in float on the GPU, in double on the
+    // CPU, which moves a rare edge sample; the occluders' colour is the shading scale's nearest
+    // entry (1024 over L in [-1, 1]), within a level or two of the exact colour.
+    std::size_t colour_off = 0, coverage_off = 0, depth_off = 0, object_off = 0, ink = 0;
+    int largest = 0;
+    for (std::size_t i = 0; i < pixels; ++i) {
+      int d = 0;
+      for (int ch = 0; ch < 4; ++ch)
+        d = std::max(d, std::abs(a.rgba[4 * i + ch] - b.rgba[4 * i + ch]));
+      largest = std::max(largest, d);
+      colour_off += d > 2;
+      int e = 0;
+      for (int ch = 0; ch < 4; ++ch)
+        e = std::max(e, std::abs(a.coverage[4 * i + ch] - b.coverage[4 * i + ch]));
+      coverage_off += e > 2;
+      depth_off += !(std::abs(a.depth[i] - b.depth[i]) <= 1e-3f ||
+                     (std::isinf(a.depth[i]) && a.depth[i] == b.depth[i]));
+      object_off += a.object[i] != b.object[i];
+      ink += a.coverage[4 * i + 1] > 128;  // the silhouette pass's
+    }
+    std::printf(
+        "%s: of %zu pixels, %zu with colour off by more than 2 (largest %d), coverage "
+        "%zu, depth %zu, object %zu; %zu inked\n",
+        k.name, pixels, colour_off, largest, coverage_off, depth_off, object_off, ink);
+    EXPECT_GT(ink, 2000u) << k.name;
+    EXPECT_LE(colour_off, pixels / 2000) << k.name;
+    EXPECT_LE(coverage_off, pixels / 2000) << k.name;
+    EXPECT_LE(depth_off, pixels / 2000) << k.name;
+    EXPECT_LE(object_off, pixels / 2000) << k.name;
+  }
+}
+
+}  // namespace
+}  // namespace fabrica::gl

@@ -50,6 +50,10 @@ struct DiskParams {
   // Points: also mark which silhouette disks are visible (ViewDisks::silhouette_visible), which
   // the exporters need for translucent objects; glrender's depth test does it per pixel.
   bool silhouette_visibility = true;
+  // Points: make the disks (ViewDisks' vectors). False: leave them as the points' sets
+  // (ViewDisks::unmade), which only glrender draws, for a tenth of the memory and time; the
+  // exporters need the disks. No silhouette visibility then.
+  bool make_disks = true;
   // Points of a closed set (PointSet::closed) that face away from the eye by more than
   // max(kHiddenFacing, T_sil) (n . v above it) lie behind the surface in front of them: with
   // this on, they are left out (no occluder or halftone disk), unless the rays start inside
@@ -148,6 +152,51 @@ struct Polygons {
   glm::vec4 face_colour(std::size_t t) const;
 };
 
+// One view's sets of one point object, per point, as classify_points() finds them: the sets
+// without the disks (about 5 bytes a point, where the disks take 52 bytes each). disks_of() makes
+// the disks from them; classify() does both.
+struct PointClasses {
+  enum Set : std::uint8_t { silhouette, occluder, occluder_halftone, hidden };
+  // Per point: the set it falls in (hidden: a culled back face, DiskParams::cull_back_faces).
+  std::vector<std::uint8_t> set;
+  // Per point, with DiskParams::halftone (else empty): the radius in mm of its halftone disk,
+  // where `set` is occluder_halftone (elsewhere unspecified).
+  std::vector<float> halftone;
+  // Per point, with Perlin noise (DiskParams::noise_amount > 0; else empty): the factor
+  // 1 + noise_amount (2 t - 1) on its occluder's colour, where `set` is occluder or
+  // occluder_halftone (elsewhere unspecified).
+  std::vector<double> tone;
+  std::size_t silhouettes = 0, occluders = 0, halftones = 0, culled = 0;  // the sets' sizes
+};
+
+// The most entries of an unmade shading scale (PointDisks::scale): finer levels than these are
+// picked among these.
+inline constexpr int kUnmadeLevels = 4096;
+
+// A point object's disks left unmade, as its points' sets (DiskParams::make_disks false): for
+// glrender alone, which makes each disk in its vertex shader from its point, its set and these,
+// as disks_of() does.
+struct PointDisks {
+  const PointSet* points = nullptr;  // not owned: the set classified, which must outlive this
+  PointClasses classes;
+  float occluder_radius = 0, silhouette_radius = 0;  // mm
+  float shift = 0;  // mm along the normal: where the silhouette and halftone disks sit
+  glm::vec4 silhouette_colour{0, 0, 0, 1}, halftone_colour{0, 0, 0, 1};
+  glm::vec3 light{0, 0, 1};  // unit, toward the light
+  // An occluder's colour, as shaded_colour() gives it at L = n . l (in float): under `shading`;
+  // standard: `diffuse` (the object's linear colour) x (ambient + (1 - ambient) max(0, L)),
+  // sRGB-encoded; otherwise entry k of `scale`'s N (flat: the object colour alone), with
+  // k = min(N - 1, floor(t N)), t = max(0, L) (discrete) or (1 + L) / 2 (cool-to-warm), as the
+  // `levels` entries of the scale are picked (N = levels, at most kUnmadeLevels). Then its
+  // linear value times the point's tone. Alpha is the object colour's.
+  Shading shading = Shading::flat;
+  glm::vec3 diffuse{1};
+  float ambient = 0.2f, alpha = 1;
+  std::vector<glm::vec4> scale;
+  int object = 0;  // as Disk::object
+  bool empty() const { return points == nullptr; }
+};
+
 struct ViewDisks {
   std::vector<Disk> occluders, silhouettes, halftone;
   // A polygon-style object's faces and silhouette edges (empty for a point-style one, whose
@@ -160,7 +209,14 @@ struct ViewDisks {
   float silhouette_width = 2.0f;
   // Points left out as hidden back faces (DiskParams::cull_back_faces).
   std::size_t culled = 0;
+  // With DiskParams::make_disks false, a point object's disks as its points' sets (the three
+  // disk vectors are then empty).
+  PointDisks unmade;
   std::size_t visible_silhouettes() const;
+  // The disks of each set, made or not.
+  std::size_t occluder_count() const;
+  std::size_t silhouette_count() const;
+  std::size_t halftone_count() const;
 };
 
 // The halftone scale of the 2006 paper, I_shd * ((A_shd - L) / (1 + A_shd))^n where
@@ -257,6 +313,18 @@ glm::dvec3 unproject(const Camera& camera, const Viewport& viewport, double x, d
 inline constexpr int kVisibilityRaster = 2048;
 // `viewport` scaled down to at most kVisibilityRaster a side (the same aspect).
 Viewport visibility_viewport(const Viewport& viewport);
+
+// The sets of `points` for one view (classify()'s first half): silhouette where |n . v| <= T_sil,
+// v the unit vector from the eye (or the view direction); hidden where a closed set's back face
+// is culled; otherwise occluder, with a halftone disk where its halftone scale is positive. On
+// every core. `out`'s storage is reused: a window classifying at every move allocates once.
+void classify_points(const PointSet& points, const Camera& camera, const DiskParams& params,
+                     PointClasses& out);
+
+// The disks of `classes` (classify_points() of `points` under `params`), in the order of the
+// points, on every core (classify() without the silhouette visibility).
+ViewDisks disks_of(const PointClasses& classes, const PointSet& points, const Camera& camera,
+                   const DiskParams& params, int object = 0);
 
 // Splits `points` for one view: silhouette disks where |n . v| <= T_sil (v the unit vector from
 // the eye, or the view direction), occluder disks at the other points, halftone disks at the
