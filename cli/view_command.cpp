@@ -52,7 +52,8 @@ int view_command(int argc, char** argv) {
   if (o.frames < 1) throw Error(cmd, "--frames must be at least 1");
   const bool quiet = args.has("--quiet");
   gl::check_display();  // before the extraction, which takes a while
-  PreparedView v = prepare_view(args.positional()[0], args, 16384, quiet);
+  // The window classifies each view itself: nothing here but the table needs the disks.
+  PreparedView v = prepare_view(args.positional()[0], args, 16384, quiet, {}, /*make_disks=*/false);
   gl::run_window(v.scene, v.points, v.meshes, v.camera, o);
   if (!quiet && !o.screenshot.empty()) std::printf("wrote %s\n", o.screenshot.c_str());
   return 0;

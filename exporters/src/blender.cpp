@@ -86,6 +86,7 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
                            const BundleOptions& o, const fs::path& dir) {
   if (o.width < 1 || o.height < 1)
     throw Error(FileLoc(dir), "image size must be at least 1 x 1 pixels");
+  exporters::require_made_disks(layers, FileLoc(dir));
   AtomicFolder folder(dir);
   BundleSummary summary;
   summary.files.push_back("manifest.json");

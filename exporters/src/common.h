@@ -9,11 +9,22 @@
 
 #include "fabrica/illustrate/camera.h"
 #include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/polygons.h"
 
 namespace fabrica::exporters {
 
 inline constexpr const char* kPassName[] = {"occluder", "silhouette", "halftone"};
+
+// Refuses layers whose disks were left unmade (DiskParams::make_disks false), which only
+// glrender draws: an exporter given one would write nothing of it.
+inline void require_made_disks(const std::vector<ViewDisks>& layers, const FileLoc& where) {
+  for (const ViewDisks& l : layers)
+    if (!l.unmade.empty())
+      throw Error(where,
+                  "a layer's disks were left unmade (DiskParams::make_disks false), which only "
+                  "glrender draws; classify it with make_disks to export it");
+}
 
 // A layer glrender blends: an occluder or halftone disk, or a polygon object's faces, with
 // alpha below one.

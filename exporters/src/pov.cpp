@@ -395,6 +395,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
                           const SceneOptions& o, const fs::path& dir) {
   if (o.width < 1 || o.height < 1)
     throw Error(FileLoc(dir), "image size must be at least 1 x 1 pixels");
+  exporters::require_made_disks(layers, FileLoc(dir));
   AtomicFolder folder(dir);
   ExportSummary summary;
   summary.files = {"scene.pov", "scene.ini"};

@@ -394,6 +394,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   if (o.width < 1 || o.height < 1)
     throw Error(FileLoc(path), "page size must be at least 1 x 1 pixels");
   if (!(o.dpi > 0)) throw Error(FileLoc(path), "dpi must be positive");
+  exporters::require_made_disks(layers, FileLoc(path));
   AtomicFile out(path);
   const Viewport view{o.width, o.height};
   // Hidden is decided per disk on classify()'s raster (kVisibilityRaster a side at most): a finer

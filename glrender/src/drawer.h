@@ -1,7 +1,8 @@
 #pragma once
 // The disk drawing shared by the offscreen renderer and the window (internal to glrender): the
-// programs, the per-disk buffer and the 4x multisampled framebuffers, in whatever OpenGL 4.5
-// core context is current when it is made, used and destroyed.
+// programs, the buffers of each frame's uploads (made disks, or an unmade layer's points and
+// sets) and the 4x multisampled framebuffers, in whatever OpenGL 4.5 core context is current
+// when it is made, used and destroyed.
 
 #include <epoxy/gl.h>
 
@@ -68,12 +69,18 @@ class Drawer {
   // point set from binding 1 (the members of each set in `members`, uploaded to
   // `member_buffers`); the points' positions, normals, halftone radii and tones in storage
   // buffers 0 to 3; the points' shading scale (PointDisks::scale) as a 1D texture on unit 1.
-  GLuint point_vao = 0, point_scale_texture = 0, member_buffers[3] = {};
+  GLuint point_vao = 0, point_scale_texture = 0, member_buffers[3] = {}, point_storage[4] = {};
   std::vector<std::uint32_t> members[3];
+  std::vector<float> tones;
+  std::size_t point_count = 0;   // of the layer uploaded
+  std::size_t piece_points = 0;  // the most points a storage buffer's range holds
   void upload(const PointDisks& u);
+  // Draws the members of set k (0 occluders, 1 silhouettes, 2 halftone) as instances of
+  // `vertices` vertices, in pieces of piece_points points (`first_uniform`: first_point's).
+  void draw_members(int set, GLenum mode, GLsizei vertices, GLint first_uniform);
   // Per disk program (plain, silhouette): unmade, shift, shade, toned, light, scale, diffuse,
-  // ambient, alpha.
-  GLint unmade_uniform[2][9] = {};
+  // ambient, alpha, first_point.
+  GLint unmade_uniform[2][10] = {};
   // Polygon style: the programs, the mesh's buffers (position, diffuse, tone, triangles,
   // triangles with adjacency) and the shading scale as a 1D texture.
   GLuint faces = 0, edges = 0, mesh_vao = 0, mesh_buffers[5] = {}, scale_texture = 0;

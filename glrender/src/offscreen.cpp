@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -30,15 +31,16 @@ layout(location = 4) in int object;
 layout(location = 5) in uint pass;
 // Unmade disks (ViewDisks::unmade): one instance a point of the draw's set, `point` its index
 // in the point set, whose position, normal, halftone radius and tone the shader reads from
-// storage buffers (`unmade` 1, or 2 for the halftone radius; 0: a made disk, from its
-// attributes). The disk sits `shift` mm along the normal; with `shade`, its colour is the
+// storage buffers holding the points from `first_point` on (`unmade` 1, or 2 for the halftone
+// radius; 0: a made disk, from its attributes). The disk sits `shift` mm along the normal; with `shade`, its colour is the
 // occluder's under Shading `shade` - 1 at L = n . light (PointDisks), its linear value times
 // the tone (with `toned`).
 layout(location = 6) in uint point;
 layout(std430, binding = 0) readonly buffer Positions { float point_position[]; };
 layout(std430, binding = 1) readonly buffer Normals { float point_normal[]; };
 layout(std430, binding = 2) readonly buffer Radii { float point_radius[]; };
-layout(std430, binding = 3) readonly buffer Tones { double point_tone[]; };
+layout(std430, binding = 3) readonly buffer Tones { float point_tone[]; };
+uniform uint first_point;
 uniform int unmade;
 uniform float shift;
 uniform int shade;
@@ -52,18 +54,19 @@ uniform float alpha;
 
 // The disk programs' accessors of a disk's centre, normal, radius and colour, made or not (after
 // kSrgb).
-constexpr const char* kUnmade = R"(vec3 disk_normal() {
+constexpr const char* kUnmade = R"(uint own() { return point - first_point; }
+vec3 disk_normal() {
   if (unmade == 0) return normal;
-  uint i = 3u * point;
+  uint i = 3u * own();
   return vec3(point_normal[i], point_normal[i + 1u], point_normal[i + 2u]);
 }
 vec3 disk_centre() {
   if (unmade == 0) return centre;
-  uint i = 3u * point;
+  uint i = 3u * own();
   return vec3(point_position[i], point_position[i + 1u], point_position[i + 2u]) +
          shift * disk_normal();
 }
-float disk_radius() { return unmade == 2 ? point_radius[point] : radius; }
+float disk_radius() { return unmade == 2 ? point_radius[own()] : radius; }
 vec4 disk_colour() {
   if (shade == 0) return colour;
   float l = dot(disk_normal(), light);
@@ -75,7 +78,7 @@ vec4 disk_colour() {
     float t = shade == 4 ? clamp(l, 0.0, 1.0) : clamp(0.5 * (1.0 + l), 0.0, 1.0);
     c = texelFetch(scale, shade == 1 ? 0 : min(n - 1, int(floor(t * float(n)))), 0);
   }
-  float tone = toned != 0 ? float(point_tone[point]) : 1.0;
+  float tone = toned != 0 ? point_tone[own()] : 1.0;
   if (tone != 1.0) c.rgb = to_srgb(to_linear(c.rgb) * tone);
   return c;
 }
@@ -534,6 +537,25 @@ Drawer::Drawer(int width, int height, bool layers)
     : width_(width), height_(height), attachments(layers ? kAttachments : 1) {
   make_framebuffers();
   glGetIntegerv(GL_MAX_VIEWPORT_DIMS, max_viewport);
+  {
+    // The disk programs read unmade disks' points from four storage buffers, each bound a
+    // range of at most the largest block (llvmpipe: 128 MiB, 11M points of 12 bytes), starting
+    // on the alignment asked for: larger point sets are drawn in pieces of that many points.
+    GLint blocks = 0, largest = 0, alignment = 0;
+    glGetIntegerv(GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS, &blocks);
+    glGetIntegerv(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &largest);
+    glGetIntegerv(GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT, &alignment);
+    if (blocks < 4)
+      throw Error(FileLoc("glrender"), "this OpenGL (" + renderer_name() +
+                                           ") gives vertex shaders " + std::to_string(blocks) +
+                                           " storage buffers; Fabrica's disks need 4");
+    std::size_t bytes = static_cast<std::size_t>(std::max(largest, 1 << 20));
+    // For the tests: a smaller block, so that a small point set is drawn in pieces.
+    if (const char* e = std::getenv("FABRICA_GL_STORAGE_BYTES"))
+      bytes = std::min<std::size_t>(bytes, std::max(std::strtoull(e, nullptr, 10), 4096ull));
+    const std::size_t align = static_cast<std::size_t>(std::max(alignment, 1));
+    piece_points = std::max(align, bytes / sizeof(glm::vec3) / align * align);
+  }
   program = link(kVertexHead, kVertex, kFragment);
   view_proj_loc = glGetUniformLocation(program, "view_proj");
   view_loc = glGetUniformLocation(program, "view");
@@ -567,7 +589,7 @@ Drawer::Drawer(int width, int height, bool layers)
   }
 
   // One instance per disk: centre, normal, radius, colour, object, pass, from whichever buffer
-  // is bound to binding 0 (one per draw of a frame, see draw()).
+  // is bound to binding 0 (one of the frame's uploads, see pooled()).
   glGenVertexArrays(1, &vao);
   glBindVertexArray(vao);
   glVertexAttribFormat(0, 3, GL_FLOAT, GL_FALSE, offsetof(Disk, centre));
@@ -593,8 +615,8 @@ Drawer::Drawer(int width, int height, bool layers)
   for (int k = 0; k < 2; ++k) {
     const GLuint prog = k == 0 ? program : silhouette;
     int n = 0;
-    for (const char* name :
-         {"unmade", "shift", "shade", "toned", "light", "scale", "diffuse", "ambient", "alpha"})
+    for (const char* name : {"unmade", "shift", "shade", "toned", "light", "scale", "diffuse",
+                             "ambient", "alpha", "first_point"})
       unmade_uniform[k][n++] = glGetUniformLocation(prog, name);
   }
   glGenTextures(1, &point_scale_texture);
@@ -644,14 +666,21 @@ GLuint Drawer::pooled(const void* data, std::size_t bytes) {
 void Drawer::upload(const PointDisks& u) {
   const PointSet& pts = *u.points;
   const std::size_t n = pts.size();
-  const std::vector<std::uint8_t>& set = u.classes.set;
+  const PointClasses& c = u.classes;
+  if (c.set.size() != n || (!c.halftone.empty() && c.halftone.size() != n) ||
+      (!c.tone.empty() && c.tone.size() != n))
+    throw Error(FileLoc("glrender"), "a layer's sets are not of its " + std::to_string(n) +
+                                         " points (were the points changed after classifying?)");
+  if (n > std::numeric_limits<std::uint32_t>::max())
+    throw Error(FileLoc("glrender"), "an object of " + std::to_string(n) +
+                                         " points is more than one draw can index (2^32 - 1)");
   // The members of each draw's set, by index: occluders (with or without halftone), silhouettes,
   // halftone.
   for (auto& m : members) m.clear();
-  members[0].reserve(u.classes.occluders);
-  members[1].reserve(u.classes.silhouettes);
-  members[2].reserve(u.classes.halftones);
-  for (std::uint32_t q = 0; q < n; ++q) switch (set[q]) {
+  members[0].reserve(c.occluders);
+  members[1].reserve(c.silhouettes);
+  members[2].reserve(c.halftones);
+  for (std::uint32_t q = 0; q < n; ++q) switch (c.set[q]) {
       case PointClasses::occluder_halftone:
         members[2].push_back(q);
         [[fallthrough]];
@@ -666,23 +695,46 @@ void Drawer::upload(const PointDisks& u) {
     }
   for (int k = 0; k < 3; ++k)
     member_buffers[k] = pooled(members[k].data(), members[k].size() * sizeof(std::uint32_t));
-  const GLuint positions = pooled(pts.positions.data(), n * sizeof(glm::vec3));
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, positions);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, pooled(pts.normals.data(), n * sizeof(glm::vec3)));
-  // Radii and tones where there are any; otherwise a buffer that is never read.
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2,
-                   u.classes.halftone.empty()
-                       ? positions
-                       : pooled(u.classes.halftone.data(), n * sizeof(float)));
-  glBindBufferBase(
-      GL_SHADER_STORAGE_BUFFER, 3,
-      u.classes.tone.empty() ? positions : pooled(u.classes.tone.data(), n * sizeof(double)));
+  // Positions, normals, halftone radii and tones (as float); where there are no radii or tones,
+  // the positions stand in, never read.
+  point_count = n;
+  point_storage[0] = pooled(pts.positions.data(), n * sizeof(glm::vec3));
+  point_storage[1] = pooled(pts.normals.data(), n * sizeof(glm::vec3));
+  point_storage[2] =
+      c.halftone.empty() ? point_storage[0] : pooled(c.halftone.data(), n * sizeof(float));
+  tones.assign(c.tone.begin(), c.tone.end());
+  point_storage[3] = tones.empty() ? point_storage[0] : pooled(tones.data(), n * sizeof(float));
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_1D, point_scale_texture);
   const glm::vec4 none(1.0f);
   glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, std::max<GLsizei>(1, GLsizei(u.scale.size())), 0,
                GL_RGBA, GL_FLOAT, u.scale.empty() ? &none : u.scale.data());
   glActiveTexture(GL_TEXTURE0);
+}
+
+void Drawer::draw_members(int set, GLenum mode, GLsizei vertices, GLint first_uniform) {
+  const std::vector<std::uint32_t>& m = members[set];
+  glBindVertexBuffer(1, member_buffers[set], 0, sizeof(std::uint32_t));
+  // Piece by piece of the points, each a range of every storage buffer; the members are in
+  // order, so a piece's are a run of them, drawn from its first by the base instance.
+  for (std::size_t first = 0; first < point_count; first += piece_points) {
+    const std::size_t count = std::min(piece_points, point_count - first);
+    const auto lo = std::lower_bound(m.begin(), m.end(), first);
+    const auto hi = std::lower_bound(lo, m.end(), first + count);
+    if (lo == hi) continue;
+    const std::size_t stride[4] = {sizeof(glm::vec3), sizeof(glm::vec3), sizeof(float),
+                                   sizeof(float)};
+    for (GLuint b = 0; b < 4; ++b) {
+      // A stand-in buffer (the positions) is bound at the positions' range.
+      const std::size_t bytes = point_storage[b] == point_storage[0] ? stride[0] : stride[b];
+      glBindBufferRange(GL_SHADER_STORAGE_BUFFER, b, point_storage[b],
+                        static_cast<GLintptr>(first * bytes),
+                        static_cast<GLsizeiptr>(count * bytes));
+    }
+    glUniform1ui(first_uniform, static_cast<GLuint>(first));
+    glDrawArraysInstancedBaseInstance(mode, 0, vertices, static_cast<GLsizei>(hi - lo),
+                                      static_cast<GLuint>(lo - m.begin()));
+  }
 }
 
 void Drawer::upload(const Polygons& g) {
@@ -939,9 +991,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     } else {
       // One instance a member of the set; what a made disk holds of its own is the same for
       // all of a set's but the point's own, which the shader reads.
-      const int set = which == Pass::occluder ? 0 : outline ? 1 : 2;
       glBindVertexArray(point_vao);
-      glBindVertexBuffer(1, member_buffers[set], 0, sizeof(std::uint32_t));
       glUniform1i(uu[0], which == Pass::halftone ? 2 : 1);
       glUniform1f(uu[1], which == Pass::occluder ? 0.0f : u.shift);
       glUniform1i(uu[2], which == Pass::occluder ? 1 + static_cast<int>(u.shading) : 0);
@@ -956,6 +1006,12 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
       glVertexAttrib4f(3, c.r, c.g, c.b, c.a);
       glVertexAttribI1i(4, u.object);
       glVertexAttribI1ui(5, static_cast<GLuint>(which));
+      const int set = which == Pass::occluder ? 0 : outline ? 1 : 2;
+      if (outline)
+        draw_members(set, GL_TRIANGLE_STRIP, 4, uu[9]);
+      else
+        draw_members(set, GL_TRIANGLES, 3, uu[9]);
+      return;
     }
     const GLsizei instances = static_cast<GLsizei>(count);
     // Occluder and halftone disks: one triangle; silhouettes: a quad along the ellipse's axes

@@ -625,7 +625,8 @@ bool culls(const PointSet& points, const Camera& camera, const DiskParams& p) {
          glm::any(glm::greaterThan(e, glm::dvec3(b.hi)));
 }
 
-// One piece's loop of classify_points(), for a view direction `view(x, v)` (which sets v).
+// One piece's loop of classify_points(): orthographic (one view direction) or perspective, with
+// Perlin noise or without. The dot products are glm::dot, as the plain loops' are.
 template <bool kOrtho, bool kNoisy>
 std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t begin,
                                           std::size_t end, const Camera& camera,
@@ -645,16 +646,15 @@ std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t be
   double* tone = kNoisy ? out.tone.data() : nullptr;
   std::array<std::size_t, 4> c = {0, 0, 0, 0};
   for (std::size_t q = begin; q < end; ++q) {
-    const glm::vec3 xf = points.positions[q], nf = points.normals[q];
-    const double nx = nf.x, ny = nf.y, nz = nf.z;
+    const glm::vec3 xf = points.positions[q];
+    const glm::dvec3 nrm(points.normals[q]);
     double nv;
     if constexpr (kOrtho) {
-      nv = nx * forward.x + ny * forward.y + nz * forward.z;
+      nv = glm::dot(nrm, forward);
     } else {  // Camera::view_direction()
       const glm::dvec3 d = glm::dvec3(xf) - eye;
       const double l = glm::length(d);
-      const glm::dvec3 v = l > 0 ? d / l : forward;
-      nv = nx * v.x + ny * v.y + nz * v.z;
+      nv = glm::dot(nrm, l > 0 ? d / l : forward);
     }
     std::uint8_t s;
     if (std::abs(nv) <= threshold) {
@@ -669,7 +669,7 @@ std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t be
         tone[q] = f;
       }
       if (radius) {
-        const double x = area - (nx * light.x + ny * light.y + nz * light.z);
+        const double x = area - glm::dot(nrm, light);
         double scale = 0;
         if (x > 0) {
           const double y = x / norm;

@@ -10,7 +10,10 @@
 #include <sstream>
 
 #include "../cli/nifti_writer.h"
+#include "../illustrate/sphere_points.h"
 #include "compare.h"
+#include "fabrica/exporters/blender.h"
+#include "fabrica/exporters/pov.h"
 #include "fabrica/exporters/process.h"
 #include "fabrica/exporters/vector.h"
 #include "fabrica/glrender/offscreen.h"
@@ -317,6 +320,40 @@ TEST(VectorExport, MergedSilhouettesAreLinesAndFarLighter) {
   // holds the figure reached.
   EXPECT_GE(ink_merged, 0.82);
   EXPECT_GT(ink_plain, ink_merged);
+  fs::remove_all(dir);
+}
+
+// Layers whose disks were left unmade (DiskParams::make_disks false: glrender's alone) are refused
+// by every exporter with one line, before anything is written.
+TEST(VectorExport, EveryExporterRefusesUnmadeDisks) {
+  const fs::path dir = temp("unmade");
+  const PointSet s = test::fibonacci_sphere({0, 0, 0}, 10, 2000);
+  DiskParams p;
+  p.make_disks = false;
+  const Camera c = orthographic_along_y(40);
+  const std::vector<ViewDisks> layers = {classify(s, c, {64, 48}, p)};
+  ASSERT_FALSE(layers[0].unmade.empty());
+  vector::PageOptions po;
+  po.width = 64;
+  po.height = 48;
+  pov::SceneOptions so;
+  blender::BundleOptions bo;
+  auto refused = [&](auto&& write, const fs::path& out) {
+    try {
+      write();
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("left unmade"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(out.filename().string()), std::string::npos) << e.what();
+      EXPECT_FALSE(fs::exists(out)) << out;
+      return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(refused([&] { vector::write(layers, c, po, dir / "u.svg", vector::Format::svg); },
+                      dir / "u.svg"));
+  EXPECT_TRUE(refused([&] { pov::write_scene(layers, c, so, dir / "pov"); }, dir / "pov"));
+  EXPECT_TRUE(
+      refused([&] { blender::write_bundle(layers, c, bo, dir / "bundle"); }, dir / "bundle"));
   fs::remove_all(dir);
 }
 

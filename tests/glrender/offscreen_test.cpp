@@ -9,9 +9,11 @@
 #include <memory>
 #include <random>
 
+#include "../illustrate/meshes.h"
 #include "../illustrate/sphere_points.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/polygons.h"
 
 namespace fabrica::gl {
 namespace {
@@ -454,35 +456,82 @@ namespace {
 
 // Disks left unmade (DiskParams::make_disks = false, as the window and `fabrica render` ask
 // for), which glrender makes from each point in its vertex shader, draw what the made disks
-// draw: colour, pass coverage, depth and object, for each style, both projections, a
-// translucent object over an opaque one, and two objects in one frame (each its own uploads).
+// draw: colour, pass coverage, depth and object. `a` and `b` are the two renders.
+void expect_same_picture(const Image& a, const Image& b, const std::string& what) {
+  ASSERT_EQ(a.rgba.size(), b.rgba.size());
+  ASSERT_TRUE(a.has_layers() && b.has_layers());
+  const std::size_t pixels = a.rgba.size() / 4;
+  // The disks' centres are moved along their normals in float on the GPU, in double on the
+  // CPU, which moves a rare edge sample; standard shading's colour is worked out in float.
+  std::size_t colour_off = 0, coverage_off = 0, depth_off = 0, object_off = 0, ink = 0;
+  int largest = 0;
+  for (std::size_t i = 0; i < pixels; ++i) {
+    int d = 0, e = 0;
+    for (int ch = 0; ch < 4; ++ch) {
+      d = std::max(d, std::abs(a.rgba[4 * i + ch] - b.rgba[4 * i + ch]));
+      e = std::max(e, std::abs(a.coverage[4 * i + ch] - b.coverage[4 * i + ch]));
+    }
+    largest = std::max(largest, d);
+    colour_off += d > 2;
+    coverage_off += e > 2;
+    depth_off += !(std::abs(a.depth[i] - b.depth[i]) <= 1e-3f ||
+                   (std::isinf(a.depth[i]) && a.depth[i] == b.depth[i]));
+    object_off += a.object[i] != b.object[i];
+    ink += a.coverage[4 * i + 1] > 128;  // the silhouette pass's
+  }
+  std::printf(
+      "%s: of %zu pixels, %zu with colour off by more than 2 (largest %d), coverage "
+      "%zu, depth %zu, object %zu; %zu inked\n",
+      what.c_str(), pixels, colour_off, largest, coverage_off, depth_off, object_off, ink);
+  EXPECT_GT(ink, 2000u) << what;
+  EXPECT_LE(colour_off, pixels / 2000) << what;
+  EXPECT_LE(coverage_off, pixels / 2000) << what;
+  EXPECT_LE(depth_off, pixels / 2000) << what;
+  EXPECT_LE(object_off, pixels / 2000) << what;
+}
+
+// For each style, both projections, a translucent object over an opaque one, culled back
+// faces, and two objects in one frame (each its own uploads), the inner one showing beside
+// the outer; then a frame mixing a polygon object, made disks and unmade ones; then points
+// drawn in pieces (a storage buffer's range smaller than the points).
 TEST(Unmade, DisksDrawAsTheMadeOnes) {
   OffscreenRenderer renderer(kSize, kSize, /*layers=*/true);
-  const PointSet inner = test::fibonacci_sphere({0, 0, 0}, 12, 30000);
-  const PointSet outer = test::fibonacci_sphere({2, 0, 1}, 20, 50000);
+  PointSet inner = test::fibonacci_sphere({-12, 0, 9}, 10, 30000);
+  PointSet outer = test::fibonacci_sphere({4, 0, -2}, 18, 50000);
+  inner.closed = outer.closed = true;
   struct Case {
     const char* name;
     Shading shading;
     double noise;
     double alpha;
-    bool perspective;
+    bool perspective, cull;
   };
-  const Case cases[] = {{"flat", Shading::flat, 0, 1, false},
-                        {"standard with noise", Shading::standard, 0.4, 1, false},
-                        {"discrete, perspective", Shading::discrete, 0, 1, true},
-                        {"cool-warm, translucent outer", Shading::cool_warm, 0, 0.5, true}};
-  for (const Case& k : cases) {
+  const Case cases[] = {{"flat", Shading::flat, 0, 1, false, false},
+                        {"standard with noise", Shading::standard, 0.4, 1, false, false},
+                        {"discrete, perspective", Shading::discrete, 0, 1, true, false},
+                        {"cool-warm, translucent outer", Shading::cool_warm, 0, 0.5, true, false},
+                        {"standard, culled, translucent", Shading::standard, 0, 0.6, false, true}};
+  auto camera = [](bool perspective) {
     Camera c = ortho_along_y();
-    if (k.perspective) {
+    if (perspective) {
       c.projection = Projection::perspective;
       c.fov_deg = 12;
     }
+    return c;
+  };
+  auto params = [](const Case& k) {
     DiskParams p;
     p.shading = k.shading;
     p.levels = 3;
     p.noise_amount = k.noise;
     p.object_colour = {0.8f, 0.5f, 0.4f, 1};
     p.halftone_area = 0.6;
+    p.cull_back_faces = k.cull;
+    return p;
+  };
+  for (const Case& k : cases) {
+    const Camera c = camera(k.perspective);
+    const DiskParams p = params(k);
     DiskParams q = p;
     q.object_colour.a = static_cast<float>(k.alpha);
     auto layers = [&](bool made) {
@@ -492,46 +541,50 @@ TEST(Unmade, DisksDrawAsTheMadeOnes) {
                                     classify(outer, c, {kSize, kSize}, b, 1)};
     };
     const std::vector<ViewDisks> made = layers(true), unmade = layers(false);
-    ASSERT_FALSE(unmade[1].unmade.empty()) << k.name;
-    ASSERT_TRUE(unmade[1].occluders.empty() && unmade[1].halftone.empty()) << k.name;
-    EXPECT_EQ(unmade[1].occluder_count(), made[1].occluders.size()) << k.name;
-    EXPECT_EQ(unmade[1].silhouette_count(), made[1].silhouettes.size()) << k.name;
-    EXPECT_EQ(unmade[1].halftone_count(), made[1].halftone.size()) << k.name;
-    ASSERT_GT(made[1].halftone.size(), 1000u) << k.name;
+    for (int n = 0; n < 2; ++n) {
+      ASSERT_FALSE(unmade[n].unmade.empty()) << k.name;
+      ASSERT_TRUE(unmade[n].occluders.empty() && unmade[n].halftone.empty()) << k.name;
+      EXPECT_EQ(unmade[n].occluder_count(), made[n].occluders.size()) << k.name;
+      EXPECT_EQ(unmade[n].silhouette_count(), made[n].silhouettes.size()) << k.name;
+      EXPECT_EQ(unmade[n].halftone_count(), made[n].halftone.size()) << k.name;
+      EXPECT_EQ(unmade[n].culled, made[n].culled) << k.name;
+      ASSERT_GT(made[n].halftone.size(), 1000u) << k.name;
+      EXPECT_EQ(made[n].culled > 5000, k.cull) << k.name;
+    }
     const Image a = renderer.render(made, c, {1, 1, 1, 1});
     const Image b = renderer.render(unmade, c, {1, 1, 1, 1});
-    ASSERT_EQ(a.rgba.size(), b.rgba.size());
-    const std::size_t pixels = a.rgba.size() / 4;
-    // The disks' centres are moved along their normals in float on the GPU, in double on the
-    // CPU, which moves a rare edge sample; the occluders' colour is the shading scale's nearest
-    // entry (1024 over L in [-1, 1]), within a level or two of the exact colour.
-    std::size_t colour_off = 0, coverage_off = 0, depth_off = 0, object_off = 0, ink = 0;
-    int largest = 0;
-    for (std::size_t i = 0; i < pixels; ++i) {
-      int d = 0;
-      for (int ch = 0; ch < 4; ++ch)
-        d = std::max(d, std::abs(a.rgba[4 * i + ch] - b.rgba[4 * i + ch]));
-      largest = std::max(largest, d);
-      colour_off += d > 2;
-      int e = 0;
-      for (int ch = 0; ch < 4; ++ch)
-        e = std::max(e, std::abs(a.coverage[4 * i + ch] - b.coverage[4 * i + ch]));
-      coverage_off += e > 2;
-      depth_off += !(std::abs(a.depth[i] - b.depth[i]) <= 1e-3f ||
-                     (std::isinf(a.depth[i]) && a.depth[i] == b.depth[i]));
-      object_off += a.object[i] != b.object[i];
-      ink += a.coverage[4 * i + 1] > 128;  // the silhouette pass's
-    }
-    std::printf(
-        "%s: of %zu pixels, %zu with colour off by more than 2 (largest %d), coverage "
-        "%zu, depth %zu, object %zu; %zu inked\n",
-        k.name, pixels, colour_off, largest, coverage_off, depth_off, object_off, ink);
-    EXPECT_GT(ink, 2000u) << k.name;
-    EXPECT_LE(colour_off, pixels / 2000) << k.name;
-    EXPECT_LE(coverage_off, pixels / 2000) << k.name;
-    EXPECT_LE(depth_off, pixels / 2000) << k.name;
-    EXPECT_LE(object_off, pixels / 2000) << k.name;
+    expect_same_picture(a, b, k.name);
+    // Both objects show: the inner one sticks out of the outer.
+    std::size_t shown[3] = {0, 0, 0};
+    for (std::uint32_t id : b.object) ++shown[std::min<std::uint32_t>(id, 2)];
+    EXPECT_GT(shown[1], 2000u) << k.name;
+    EXPECT_GT(shown[2], 20000u) << k.name;
   }
+
+  // A polygon object, made disks and unmade ones in one frame, against the same made.
+  const Camera c = camera(false);
+  const Mesh ball = test::icosphere(3, 8, {14, -20, 14});
+  DiskParams p = params(cases[1]), unmade_p = p;
+  unmade_p.make_disks = false;
+  const std::vector<ViewDisks> made = {classify(ball, c, {kSize, kSize}, p, 2),
+                                       classify(inner, c, {kSize, kSize}, p, 0),
+                                       classify(outer, c, {kSize, kSize}, p, 1)};
+  const std::vector<ViewDisks> mixed = {classify(ball, c, {kSize, kSize}, p, 2),
+                                        classify(inner, c, {kSize, kSize}, p, 0),
+                                        classify(outer, c, {kSize, kSize}, unmade_p, 1)};
+  const Image all_made = renderer.render(made, c, {1, 1, 1, 1});
+  expect_same_picture(all_made, renderer.render(mixed, c, {1, 1, 1, 1}), "mixed frame");
+  EXPECT_GT(std::count(all_made.object.begin(), all_made.object.end(), 3u), 2000)
+      << "the polygon object shows";
+
+  // Storage buffers bound 64 kB at a time: the points are drawn in pieces of about 5000.
+  ::setenv("FABRICA_GL_STORAGE_BYTES", "65536", 1);
+  OffscreenRenderer pieces(kSize, kSize, /*layers=*/true);
+  ::unsetenv("FABRICA_GL_STORAGE_BYTES");
+  const std::vector<ViewDisks> unmade = {classify(inner, c, {kSize, kSize}, unmade_p, 0),
+                                         classify(outer, c, {kSize, kSize}, unmade_p, 1)};
+  expect_same_picture(renderer.render({made[1], made[2]}, c, {1, 1, 1, 1}),
+                      pieces.render(unmade, c, {1, 1, 1, 1}), "in pieces");
 }
 
 }  // namespace

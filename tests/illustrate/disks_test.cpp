@@ -334,78 +334,81 @@ TEST(Disks, PointClassesAreThePlainLoopsSetsInReusedStorage) {
   const PointSet big = test::fibonacci_sphere({0, 0, 0}, 30, 200000);
   PointSet s = test::fibonacci_sphere({3, 1, -2}, 20, 150000);
   s.closed = true;
-  const Camera c = looking_along_y(Projection::perspective);
   PointClasses classes;
   DiskParams other;
   other.noise_amount = 0.3;
   classify_points(big, looking_along_y(Projection::orthographic), other, classes);
   ASSERT_EQ(classes.set.size(), big.size());
-  for (bool cull : {false, true})
-    for (double noise : {0.0, 0.4}) {
-      DiskParams p;
-      p.noise_amount = noise;
-      p.halftone_exponent = noise > 0 ? 1.7 : 1.0;
-      p.cull_back_faces = cull;
-      classify_points(s, c, p, classes);
-      const std::string what = "cull " + std::to_string(cull) + ", noise " + std::to_string(noise);
-      ASSERT_EQ(classes.set.size(), s.size()) << what;
-      ASSERT_EQ(classes.halftone.size(), s.size()) << what;
-      ASSERT_EQ(classes.tone.size(), noise > 0 ? s.size() : 0u) << what;
-      const glm::dvec3 light = default_light(c);
-      std::size_t wrong = 0, counts[4] = {0, 0, 0, 0};
-      for (std::size_t k = 0; k < s.size(); ++k) {
-        const glm::dvec3 x(s.positions[k]), n(s.normals[k]);
-        const double nv = glm::dot(n, c.view_direction(x));
-        std::uint8_t set = PointClasses::occluder;
-        double f = 1, scale = 0;
-        if (std::abs(nv) <= p.silhouette_threshold) {
-          set = PointClasses::silhouette;
-        } else if (cull && nv > std::max(kHiddenFacing, p.silhouette_threshold)) {
-          set = PointClasses::hidden;
-        } else {
-          f = noise > 0 ? 1 + noise * (2 * turbulence(x, p) - 1) : 1;
-          scale = halftone_scale(glm::dot(n, light), p) * std::max(f, 0.0);
-          if (scale > 0) set = PointClasses::occluder_halftone;
+  for (Projection projection : {Projection::perspective, Projection::orthographic})
+    for (bool cull : {false, true})
+      for (double noise : {0.0, 0.4}) {
+        const Camera c = looking_along_y(projection);
+        DiskParams p;
+        p.noise_amount = noise;
+        p.halftone_exponent = noise > 0 ? 1.7 : 1.0;
+        p.cull_back_faces = cull;
+        classify_points(s, c, p, classes);
+        const std::string what = "projection " + std::to_string(int(projection)) + ", cull " +
+                                 std::to_string(cull) + ", noise " + std::to_string(noise);
+        ASSERT_EQ(classes.set.size(), s.size()) << what;
+        ASSERT_EQ(classes.halftone.size(), s.size()) << what;
+        ASSERT_EQ(classes.tone.size(), noise > 0 ? s.size() : 0u) << what;
+        const glm::dvec3 light = default_light(c);
+        std::size_t wrong = 0, counts[4] = {0, 0, 0, 0};
+        for (std::size_t k = 0; k < s.size(); ++k) {
+          const glm::dvec3 x(s.positions[k]), n(s.normals[k]);
+          const double nv = glm::dot(n, c.view_direction(x));
+          std::uint8_t set = PointClasses::occluder;
+          double f = 1, scale = 0;
+          if (std::abs(nv) <= p.silhouette_threshold) {
+            set = PointClasses::silhouette;
+          } else if (cull && nv > std::max(kHiddenFacing, p.silhouette_threshold)) {
+            set = PointClasses::hidden;
+          } else {
+            f = noise > 0 ? 1 + noise * (2 * turbulence(x, p) - 1) : 1;
+            scale = halftone_scale(glm::dot(n, light), p) * std::max(f, 0.0);
+            if (scale > 0) set = PointClasses::occluder_halftone;
+          }
+          ++counts[set];
+          wrong += classes.set[k] != set;
+          if (set == PointClasses::occluder_halftone)
+            wrong += classes.halftone[k] != float(scale * s.spacing);
+          if (noise > 0 &&
+              (set == PointClasses::occluder || set == PointClasses::occluder_halftone))
+            wrong += classes.tone[k] != f;
         }
-        ++counts[set];
-        wrong += classes.set[k] != set;
-        if (set == PointClasses::occluder_halftone)
-          wrong += classes.halftone[k] != float(scale * s.spacing);
-        if (noise > 0 && (set == PointClasses::occluder || set == PointClasses::occluder_halftone))
-          wrong += classes.tone[k] != f;
-      }
-      EXPECT_EQ(wrong, 0u) << what;
-      EXPECT_EQ(classes.silhouettes, counts[PointClasses::silhouette]) << what;
-      EXPECT_EQ(classes.occluders,
-                counts[PointClasses::occluder] + counts[PointClasses::occluder_halftone])
-          << what;
-      EXPECT_EQ(classes.halftones, counts[PointClasses::occluder_halftone]) << what;
-      EXPECT_EQ(classes.culled, counts[PointClasses::hidden]) << what;
-      EXPECT_EQ(cull, counts[PointClasses::hidden] > 10000) << what;
-      ASSERT_GT(counts[PointClasses::silhouette], 10000u) << what;
-      ASSERT_GT(counts[PointClasses::occluder_halftone], 10000u) << what;
+        EXPECT_EQ(wrong, 0u) << what;
+        EXPECT_EQ(classes.silhouettes, counts[PointClasses::silhouette]) << what;
+        EXPECT_EQ(classes.occluders,
+                  counts[PointClasses::occluder] + counts[PointClasses::occluder_halftone])
+            << what;
+        EXPECT_EQ(classes.halftones, counts[PointClasses::occluder_halftone]) << what;
+        EXPECT_EQ(classes.culled, counts[PointClasses::hidden]) << what;
+        EXPECT_EQ(cull, counts[PointClasses::hidden] > 10000) << what;
+        ASSERT_GT(counts[PointClasses::silhouette], 10000u) << what;
+        ASSERT_GT(counts[PointClasses::occluder_halftone], 10000u) << what;
 
-      // The same sets left unmade in a ViewDisks, with the occluders' shading scale.
-      DiskParams u = p;
-      u.make_disks = false;
-      u.shading = Shading::cool_warm;
-      const ViewDisks v = classify(s, c, {400, 400}, u, 2);
-      ASSERT_EQ(v.unmade.points, &s);
-      EXPECT_TRUE(v.occluders.empty() && v.silhouettes.empty() && v.halftone.empty());
-      EXPECT_TRUE(v.unmade.classes.set == classes.set) << what;
-      EXPECT_EQ(v.silhouette_count(), classes.silhouettes);
-      EXPECT_EQ(v.occluder_count(), classes.occluders);
-      EXPECT_EQ(v.halftone_count(), classes.halftones);
-      EXPECT_EQ(v.culled, classes.culled);
-      EXPECT_EQ(v.unmade.object, 2);
-      EXPECT_FLOAT_EQ(v.unmade.shift, float(p.silhouette_shift * s.spacing));
-      // Cool-to-warm's 32 levels: entry k is the colour at the middle of its run of L.
-      EXPECT_EQ(v.unmade.shading, Shading::cool_warm);
-      EXPECT_EQ(v.unmade.alpha, u.object_colour.a);
-      ASSERT_EQ(v.unmade.scale.size(), std::size_t(u.levels));
-      for (int k = 0; k < u.levels; ++k)
-        EXPECT_EQ(v.unmade.scale[k], shaded_colour(2 * (k + 0.5) / u.levels - 1, u)) << k;
-    }
+        // The same sets left unmade in a ViewDisks, with the occluders' shading scale.
+        DiskParams u = p;
+        u.make_disks = false;
+        u.shading = Shading::cool_warm;
+        const ViewDisks v = classify(s, c, {400, 400}, u, 2);
+        ASSERT_EQ(v.unmade.points, &s);
+        EXPECT_TRUE(v.occluders.empty() && v.silhouettes.empty() && v.halftone.empty());
+        EXPECT_TRUE(v.unmade.classes.set == classes.set) << what;
+        EXPECT_EQ(v.silhouette_count(), classes.silhouettes);
+        EXPECT_EQ(v.occluder_count(), classes.occluders);
+        EXPECT_EQ(v.halftone_count(), classes.halftones);
+        EXPECT_EQ(v.culled, classes.culled);
+        EXPECT_EQ(v.unmade.object, 2);
+        EXPECT_FLOAT_EQ(v.unmade.shift, float(p.silhouette_shift * s.spacing));
+        // Cool-to-warm's 32 levels: entry k is the colour at the middle of its run of L.
+        EXPECT_EQ(v.unmade.shading, Shading::cool_warm);
+        EXPECT_EQ(v.unmade.alpha, u.object_colour.a);
+        ASSERT_EQ(v.unmade.scale.size(), std::size_t(u.levels));
+        for (int k = 0; k < u.levels; ++k)
+          EXPECT_EQ(v.unmade.scale[k], shaded_colour(2 * (k + 0.5) / u.levels - 1, u)) << k;
+      }
 }
 
 // rasterise() against the ray through each pixel's centre intersected with every disk, the

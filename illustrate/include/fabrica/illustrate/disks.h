@@ -154,7 +154,7 @@ struct Polygons {
 
 // One view's sets of one point object, per point, as classify_points() finds them: the sets
 // without the disks (about 5 bytes a point, where the disks take 52 bytes each). disks_of() makes
-// the disks from them; classify() does both.
+// the disks from them; classify() does both. 5 bytes a point with halftone (13 with noise).
 struct PointClasses {
   enum Set : std::uint8_t { silhouette, occluder, occluder_halftone, hidden };
   // Per point: the set it falls in (hidden: a culled back face, DiskParams::cull_back_faces).
@@ -317,7 +317,8 @@ Viewport visibility_viewport(const Viewport& viewport);
 // The sets of `points` for one view (classify()'s first half): silhouette where |n . v| <= T_sil,
 // v the unit vector from the eye (or the view direction); hidden where a closed set's back face
 // is culled; otherwise occluder, with a halftone disk where its halftone scale is positive. On
-// every core. `out`'s storage is reused: a window classifying at every move allocates once.
+// every core. `out`'s storage is reused: a caller classifying view after view into the same
+// `out` allocates once.
 void classify_points(const PointSet& points, const Camera& camera, const DiskParams& params,
                      PointClasses& out);
 
@@ -331,6 +332,9 @@ ViewDisks disks_of(const PointClasses& classes, const PointSet& points, const Ca
 // occluder points with a positive halftone scale; then, with `params.silhouette_visibility`,
 // marks which silhouette disks are visible by rasterising the occluders' exact per-pixel depth
 // over `viewport`. On every core; the disks come in the order of the points.
+// With `params.make_disks` false, only the sets (classify_points()) and what glrender needs to
+// make the disks are kept, in ViewDisks::unmade, which points at `points`: they must outlive
+// the result. No visibility flags then, and `viewport` is not used.
 ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
                    const DiskParams& params = {}, int object = 0);
 
