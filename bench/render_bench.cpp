@@ -6,8 +6,10 @@
 // each point set as PLY so that bench/vtk_splats.py can draw the very same points with
 // vtkPointGaussianMapper.
 //
-// usage: bench_render OUT_DIR [--frames F] [--tilt DEG] [--points N]...
+// usage: bench_render OUT_DIR [--frames F] [--tilt DEG] [--unmade-only] [--points N]...
 //        (default 10 frames, 30 degrees, 100000 1000000 4000000 points)
+// --unmade-only: only the classification into sets and the frames of the unmade disks, which
+// is what `fabrica render` and the window draw (for their peak memory).
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -64,16 +66,21 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_render OUT_DIR [--frames F] [--points N]...\n");
+    std::fprintf(stderr,
+                 "usage: bench_render OUT_DIR [--frames F] [--tilt DEG] [--unmade-only] "
+                 "[--points N]...\n");
     return 2;
   }
   const std::filesystem::path out = argv[1];
   int frames = 10;
   double tilt_deg = 30;
   std::vector<std::size_t> sizes;
+  bool unmade_only = false;
   for (int a = 2; a < argc; ++a) {
     const std::string arg = argv[a];
-    if (arg == "--frames" && a + 1 < argc)
+    if (arg == "--unmade-only")
+      unmade_only = true;
+    else if (arg == "--frames" && a + 1 < argc)
       frames = std::atoi(argv[++a]);
     else if (arg == "--tilt" && a + 1 < argc)
       tilt_deg = std::atof(argv[++a]);
@@ -117,12 +124,13 @@ int main(int argc, char** argv) {
       t0 = Clock::now();
       classify_points(pts, c, p, classes);
       classes_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      if (unmade_only) continue;
       t0 = Clock::now();
       disks = disks_of(classes, pts, c, p);
       expand_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       disks = {};
     }
-    for (int f = 0; f < std::max(3, frames); ++f) {
+    for (int f = 0; f < (unmade_only ? 0 : std::max(3, frames)); ++f) {
       t0 = Clock::now();
       disks = classify(pts, c, {w, h}, p);
       cls.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -152,14 +160,24 @@ int main(int argc, char** argv) {
       ms = median(frame);
       return true;
     };
-    const std::vector<ViewDisks> layers = {std::move(disks)};
-    double frame_ms = 0, culled_ms = 0, unmade_ms = 0;
-    if (!frames_of(layers, frame_ms)) return 1;
-    // The same sets left unmade (DiskParams::make_disks = false, as the window classifies):
+    // The sets left unmade (DiskParams::make_disks = false, as the window classifies):
     // glrender makes each disk from its point in the vertex shader.
+    classes = {};
     DiskParams unmade = p;
     unmade.make_disks = false;
     const std::vector<ViewDisks> points_only = {classify(pts, c, {w, h}, unmade)};
+    double frame_ms = 0, culled_ms = 0, unmade_ms = 0;
+    if (unmade_only) {
+      if (!frames_of(points_only, unmade_ms)) return 1;
+      rusage ru{};
+      getrusage(RUSAGE_SELF, &ru);
+      std::printf("points %zu | classes %.2f ms (first call %.2f) | unmade frame %.1f ms | peak "
+                  "RSS %.0f MB\n",
+                  n, median(classes_ms), first_classes_ms, unmade_ms, ru.ru_maxrss / 1024.0);
+      continue;
+    }
+    const std::vector<ViewDisks> layers = {std::move(disks)};
+    if (!frames_of(layers, frame_ms)) return 1;
     if (!frames_of(points_only, unmade_ms)) return 1;
     {
       const gl::Image a = renderer.render(layers, c, {1, 1, 1, 1});

@@ -485,6 +485,18 @@ GLuint link(const char* vertex_head, const char* vertex, const char* fragment,
   return program;
 }
 
+// A shading scale's texture: kScaleEntries RGBA floats, read at the nearest entry.
+GLuint scale_texture_1d() {
+  GLuint t = 0;
+  glGenTextures(1, &t);
+  glBindTexture(GL_TEXTURE_1D, t);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, kScaleEntries, 0, GL_RGBA, GL_FLOAT, nullptr);
+  return t;
+}
+
 }  // namespace
 
 struct OffscreenRenderer::State {
@@ -619,12 +631,7 @@ Drawer::Drawer(int width, int height, bool layers)
                              "ambient", "alpha", "first_point"})
       unmade_uniform[k][n++] = glGetUniformLocation(prog, name);
   }
-  glGenTextures(1, &point_scale_texture);
-  glBindTexture(GL_TEXTURE_1D, point_scale_texture);
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, kScaleEntries, 0, GL_RGBA, GL_FLOAT, nullptr);
+  point_scale_texture = scale_texture_1d();
 
   // Polygon style: per vertex position, diffuse term and tone, each in its own buffer.
   glGenVertexArrays(1, &mesh_vao);
@@ -638,12 +645,7 @@ Drawer::Drawer(int width, int height, bool layers)
   }
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_buffers[3]);
   glBindVertexArray(vao);
-  glGenTextures(1, &scale_texture);
-  glBindTexture(GL_TEXTURE_1D, scale_texture);
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, kScaleEntries, 0, GL_RGBA, GL_FLOAT, nullptr);
+  scale_texture = scale_texture_1d();
 }
 
 GLuint Drawer::pooled(const void* data, std::size_t bytes) {
