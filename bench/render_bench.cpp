@@ -171,9 +171,10 @@ int main(int argc, char** argv) {
       if (!frames_of(points_only, unmade_ms)) return 1;
       rusage ru{};
       getrusage(RUSAGE_SELF, &ru);
-      std::printf("points %zu | classes %.2f ms (first call %.2f) | unmade frame %.1f ms | peak "
-                  "RSS %.0f MB\n",
-                  n, median(classes_ms), first_classes_ms, unmade_ms, ru.ru_maxrss / 1024.0);
+      std::printf(
+          "points %zu | classes %.2f ms (first call %.2f) | unmade frame %.1f ms | peak "
+          "RSS %.0f MB\n",
+          n, median(classes_ms), first_classes_ms, unmade_ms, ru.ru_maxrss / 1024.0);
       continue;
     }
     const std::vector<ViewDisks> layers = {std::move(disks)};
