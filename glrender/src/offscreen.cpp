@@ -32,9 +32,9 @@ layout(location = 5) in uint pass;
 // Unmade disks (ViewDisks::unmade): one instance a point of the draw's set, `point` its index
 // in the point set, whose position, normal, halftone radius and tone the shader reads from
 // storage buffers holding the points from `first_point` on (`unmade` 1, or 2 for the halftone
-// radius; 0: a made disk, from its attributes). The disk sits `shift` mm along the normal; with `shade`, its colour is the
-// occluder's under Shading `shade` - 1 at L = n . light (PointDisks), its linear value times
-// the tone (with `toned`).
+// radius; 0: a made disk, from its attributes). The disk sits `shift` mm along the normal;
+// with `shade`, its colour is the occluder's under Shading `shade` - 1 at L = n . light
+// (PointDisks), its linear value times the tone (with `toned`).
 layout(location = 6) in uint point;
 layout(std430, binding = 0) readonly buffer Positions { float point_position[]; };
 layout(std430, binding = 1) readonly buffer Normals { float point_normal[]; };
@@ -719,13 +719,13 @@ void Drawer::draw_members(int set, GLenum mode, GLsizei vertices, GLint first_un
   glBindVertexBuffer(1, member_buffers[set], 0, sizeof(std::uint32_t));
   // Piece by piece of the points, each a range of every storage buffer; the members are in
   // order, so a piece's are a run of them, drawn from its first by the base instance.
+  const std::size_t stride[4] = {sizeof(glm::vec3), sizeof(glm::vec3), sizeof(float),
+                                 sizeof(float)};
   for (std::size_t first = 0; first < point_count; first += piece_points) {
     const std::size_t count = std::min(piece_points, point_count - first);
     const auto lo = std::lower_bound(m.begin(), m.end(), first);
     const auto hi = std::lower_bound(lo, m.end(), first + count);
     if (lo == hi) continue;
-    const std::size_t stride[4] = {sizeof(glm::vec3), sizeof(glm::vec3), sizeof(float),
-                                   sizeof(float)};
     for (GLuint b = 0; b < 4; ++b) {
       // A stand-in buffer (the positions) is bound at the positions' range.
       const std::size_t bytes = point_storage[b] == point_storage[0] ? stride[0] : stride[b];
@@ -984,6 +984,10 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     else
       glEnable(GL_SAMPLE_SHADING);
     const GLint* uu = unmade_uniform[outline ? 1 : 0];
+    // Occluder and halftone disks: one triangle; silhouettes: a quad along the ellipse's axes
+    // (their pen reaches the corners of its bounding rectangle where the ellipse is thin).
+    const GLenum mode = outline ? GL_TRIANGLE_STRIP : GL_TRIANGLES;
+    const GLsizei vertices = outline ? 4 : 3;
     if (u.empty()) {
       glUniform1i(uu[0], 0);
       glUniform1f(uu[1], 0.0f);
@@ -1008,20 +1012,10 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
       glVertexAttrib4f(3, c.r, c.g, c.b, c.a);
       glVertexAttribI1i(4, u.object);
       glVertexAttribI1ui(5, static_cast<GLuint>(which));
-      const int set = which == Pass::occluder ? 0 : outline ? 1 : 2;
-      if (outline)
-        draw_members(set, GL_TRIANGLE_STRIP, 4, uu[9]);
-      else
-        draw_members(set, GL_TRIANGLES, 3, uu[9]);
+      draw_members(which == Pass::occluder ? 0 : outline ? 1 : 2, mode, vertices, uu[9]);
       return;
     }
-    const GLsizei instances = static_cast<GLsizei>(count);
-    // Occluder and halftone disks: one triangle; silhouettes: a quad along the ellipse's axes
-    // (their pen reaches the corners of its bounding rectangle where the ellipse is thin).
-    if (outline)
-      glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, instances);
-    else
-      glDrawArraysInstanced(GL_TRIANGLES, 0, 3, instances);
+    glDrawArraysInstanced(mode, 0, vertices, static_cast<GLsizei>(count));
   };
   const auto& su = silhouette_uniform;
   glUseProgram(silhouette);

@@ -146,6 +146,10 @@ double turbulence(const glm::dvec3& x, const DiskParams& p) {
   return std::clamp(0.5 + (sum / total - 0.236) / 0.5, 0.0, 1.0);
 }
 
+glm::dvec3 light_direction(const DiskParams& p, const Camera& camera) {
+  return p.light ? glm::normalize(*p.light) : default_light(camera);
+}
+
 double halftone_scale(double diffuse, const DiskParams& p) {
   const double x = p.halftone_area - diffuse;
   // Normalised so that the darkest point (L = -1) gets I_shd: the disks never outgrow the
@@ -637,10 +641,6 @@ std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t be
   const double hidden = cull ? std::max(kHiddenFacing, p.silhouette_threshold)
                              : std::numeric_limits<double>::infinity();
   const double h = points.spacing > 0 ? points.spacing : 1.0;
-  // halftone_scale() with its constants hoisted: the same operations, so the same values.
-  const double area = p.halftone_area, intensity = p.halftone_intensity,
-               exponent = p.halftone_exponent, norm = 1.0 + p.halftone_area;
-  const bool plain = exponent == 1;
   std::uint8_t* set = out.set.data();
   float* radius = p.halftone ? out.halftone.data() : nullptr;
   double* tone = kNoisy ? out.tone.data() : nullptr;
@@ -669,12 +669,7 @@ std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t be
         tone[q] = f;
       }
       if (radius) {
-        const double x = area - glm::dot(nrm, light);
-        double scale = 0;
-        if (x > 0) {
-          const double y = x / norm;
-          scale = intensity * (plain ? y : std::pow(y, exponent));
-        }
+        double scale = halftone_scale(glm::dot(nrm, light), p);
         if constexpr (kNoisy) scale *= std::max(f, 0.0);
         radius[q] = static_cast<float>(scale * h);
         if (scale > 0) s = PointClasses::occluder_halftone;
@@ -691,7 +686,7 @@ std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t be
 void classify_points(const PointSet& points, const Camera& camera, const DiskParams& p,
                      PointClasses& out) {
   const std::size_t n = points.size(), pieces = (n + kPiece - 1) / kPiece;
-  const glm::dvec3 light = p.light ? glm::normalize(*p.light) : default_light(camera);
+  const glm::dvec3 light = light_direction(p, camera);
   const bool noisy = p.noise_amount > 0, cull = culls(points, camera, p);
   const bool ortho = camera.projection == Projection::orthographic;
   // Storage kept from an earlier call is written once; new storage is also zeroed first, in huge
@@ -736,7 +731,7 @@ ViewDisks disks_of(const PointClasses& cls, const PointSet& points, const Camera
   const std::size_t n = points.size(), pieces = (n + kPiece - 1) / kPiece;
   if (cls.set.size() != n)
     throw std::invalid_argument("disks_of: the classes are of another point set");
-  const glm::dvec3 light = p.light ? glm::normalize(*p.light) : default_light(camera);
+  const glm::dvec3 light = light_direction(p, camera);
   const double h = points.spacing > 0 ? points.spacing : 1.0;
   const float occluder_radius = static_cast<float>(p.scale_all * h);
   const float silhouette_radius = static_cast<float>(p.scale_silhouette * p.scale_all * h);
@@ -809,7 +804,7 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
     u.shift = static_cast<float>(p.silhouette_shift * h);
     u.silhouette_colour = p.silhouette_colour;
     u.halftone_colour = p.halftone_colour;
-    u.light = glm::vec3(p.light ? glm::normalize(*p.light) : default_light(camera));
+    u.light = glm::vec3(light_direction(p, camera));
     u.shading = p.shading;
     u.diffuse = glm::vec3(linear(p.object_colour));
     u.ambient = static_cast<float>(p.ambient);

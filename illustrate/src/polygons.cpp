@@ -358,7 +358,7 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
   ViewDisks out;
   out.silhouette_width = static_cast<float>(p.silhouette_width);
   Polygons& g = out.polygons;
-  const glm::dvec3 light = p.light ? glm::normalize(*p.light) : default_light(camera);
+  const glm::dvec3 light = light_direction(p, camera);
   g.positions = mesh.vertices;
   g.normals = vertex_normals(mesh);
   g.triangles = mesh.triangles;

@@ -153,8 +153,8 @@ struct Polygons {
 };
 
 // One view's sets of one point object, per point, as classify_points() finds them: the sets
-// without the disks (about 5 bytes a point, where the disks take 52 bytes each). disks_of() makes
-// the disks from them; classify() does both. 5 bytes a point with halftone (13 with noise).
+// without the disks, 5 bytes a point with halftone (13 with noise), where the disks take 52 bytes
+// each. disks_of() makes the disks from them; classify() does both.
 struct PointClasses {
   enum Set : std::uint8_t { silhouette, occluder, occluder_halftone, hidden };
   // Per point: the set it falls in (hidden: a culled back face, DiskParams::cull_back_faces).
@@ -218,6 +218,9 @@ struct ViewDisks {
   std::size_t silhouette_count() const;
   std::size_t halftone_count() const;
 };
+
+// The unit vector toward the light of `params`: params.light, else default_light(camera).
+glm::dvec3 light_direction(const DiskParams& params, const Camera& camera);
 
 // The halftone scale of the 2006 paper, I_shd * ((A_shd - L) / (1 + A_shd))^n where
 // A_shd - L > 0, else 0, with L = n . l the unclamped diffuse term in [-1, 1]: normalised so the
