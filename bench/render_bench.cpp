@@ -6,10 +6,13 @@
 // each point set as PLY so that bench/vtk_splats.py can draw the very same points with
 // vtkPointGaussianMapper.
 //
-// usage: bench_render OUT_DIR [--frames F] [--tilt DEG] [--unmade-only] [--points N]...
+// usage: bench_render OUT_DIR [--frames F] [--tilt DEG] [--unmade-only] [--passes]
+//                    [--points N]...
 //        (default 10 frames, 30 degrees, 100000 1000000 4000000 points)
 // --unmade-only: only the classification into sets and the frames of the unmade disks, which
 // is what `fabrica render` and the window draw (for their peak memory).
+// --passes: also where a frame's time goes: the frames of no disks, of the occluders alone, of
+// the occluders and silhouettes, and of all three sets (made disks), each pass's the difference.
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -65,21 +68,23 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
+  if (argc < 2 || argv[1][0] == '-') {
     std::fprintf(stderr,
                  "usage: bench_render OUT_DIR [--frames F] [--tilt DEG] [--unmade-only] "
-                 "[--points N]...\n");
+                 "[--passes] [--points N]...\n");
     return 2;
   }
   const std::filesystem::path out = argv[1];
   int frames = 10;
   double tilt_deg = 30;
   std::vector<std::size_t> sizes;
-  bool unmade_only = false;
+  bool unmade_only = false, passes = false;
   for (int a = 2; a < argc; ++a) {
     const std::string arg = argv[a];
     if (arg == "--unmade-only")
       unmade_only = true;
+    else if (arg == "--passes")
+      passes = true;
     else if (arg == "--frames" && a + 1 < argc)
       frames = std::atoi(argv[++a]);
     else if (arg == "--tilt" && a + 1 < argc)
@@ -143,7 +148,7 @@ int main(int argc, char** argv) {
     }
     // Frames of the paper's disk sets, then of the same view with the hidden back faces culled
     // (DiskParams::cull_back_faces: the torus is closed), medians of `frames`.
-    auto frames_of = [&](const std::vector<ViewDisks>& layers, double& ms) {
+    auto frames_of = [&](const std::vector<ViewDisks>& layers, double& ms, bool inked = true) {
       renderer.render(layers, c, {1, 1, 1, 1});  // warm-up: shaders, buffers
       std::vector<double> frame;
       for (int f = 0; f < frames; ++f) {
@@ -152,7 +157,7 @@ int main(int argc, char** argv) {
         frame.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         std::size_t ink = 0;
         for (std::size_t k = 0; k < im.rgba.size(); k += 4) ink += im.rgba[k] != 255;
-        if (ink < im.rgba.size() / 400) {
+        if (inked && ink < im.rgba.size() / 400) {
           std::fprintf(stderr, "bench_render: the image is nearly empty\n");
           return false;
         }
@@ -194,6 +199,21 @@ int main(int argc, char** argv) {
     }
     const std::size_t disk_count =
         layers[0].occluders.size() + layers[0].silhouettes.size() + layers[0].halftone.size();
+    if (passes) {
+      // Cumulative, so that each pass draws over the depth it draws over in a whole frame.
+      std::vector<ViewDisks> part(1);
+      double none = 0, occluders = 0, silhouettes = 0;
+      if (!frames_of(part, none, false)) return 1;
+      part[0].occluders = layers[0].occluders;
+      if (!frames_of(part, occluders)) return 1;
+      part[0].silhouettes = layers[0].silhouettes;
+      if (!frames_of(part, silhouettes)) return 1;
+      std::printf(
+          "passes %zu | no disks %.1f ms | occluders +%.1f ms (%zu) | silhouettes +%.1f ms (%zu) "
+          "| halftone +%.1f ms (%zu)\n",
+          n, none, occluders - none, layers[0].occluders.size(), silhouettes - occluders,
+          layers[0].silhouettes.size(), frame_ms - silhouettes, layers[0].halftone.size());
+    }
     pts.closed = true;
     DiskParams cull = p;
     cull.cull_back_faces = true;
