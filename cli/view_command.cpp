@@ -54,8 +54,10 @@ int view_command(int argc, char** argv) {
   gl::check_display();  // before the extraction, which takes a while
   // The window classifies each view itself: nothing here but the table needs the disks.
   PreparedView v = prepare_view(args.positional()[0], args, 16384, quiet, {}, /*make_disks=*/false);
-  gl::run_window(v.scene, v.points, v.meshes, v.camera, o);
-  if (!quiet && !o.screenshot.empty()) std::printf("wrote %s\n", o.screenshot.c_str());
+  const gl::WindowStats stats = gl::run_window(v.scene, v.points, v.meshes, v.camera, o);
+  if (!quiet && !o.screenshot.empty())
+    std::printf("wrote %s after %d frames (the disks drawn in %d of them)\n", o.screenshot.c_str(),
+                stats.frames, stats.disk_draws);
   return 0;
 }
 

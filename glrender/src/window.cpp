@@ -78,7 +78,11 @@ void zoom(Camera& c, double steps) {
     c.eye = c.target + (c.eye - c.target) * f;
 }
 
-// The panel's width, and a camera framing `bounds` in the part of the window right of it.
+// An idle window wakes at least this often (a wait for input otherwise); after a change it runs
+// kBusyFrames frames without waiting, so that the panel's widgets settle.
+constexpr double kIdleWaitSeconds = 0.5;
+constexpr int kBusyFrames = 3;
+
 // The panel's width (ImGui units), and the part of a w-pixel-wide window right of it.
 constexpr float kPanelWidth = 330, kPanelMargin = 8;
 int free_width(int w, float framebuffer_scale) {
@@ -102,8 +106,9 @@ bool slider(const char* label, double* v, double lo, double hi, const char* form
 
 void check_display() { GlfwSession glfw; }
 
-void run_window(Scene& scene, const std::vector<PointSet>& points, const std::vector<Mesh>& meshes,
-                const Camera& first, const WindowOptions& options) {
+WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
+                       const std::vector<Mesh>& meshes, const Camera& first,
+                       const WindowOptions& options) {
   if (points.size() != scene.objects.size() || meshes.size() != points.size())
     throw Error(FileLoc(scene.file), "one point set and one mesh per object are needed");
   GlfwSession glfw;
@@ -157,7 +162,6 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
   int snap_size[2] = {scene.output.width, scene.output.height};
   std::string snap_path = "snapshot.png", status;
   double classify_ms = 0, draw_ms = 0;
-  int frames_drawn = 0;
 
   const Nesting nested = nesting(points);  // the geometry does not change; opacities may
   auto classify_all = [&](int w, int h, const Camera& c) {
@@ -175,8 +179,16 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
     return out;
   };
 
+  WindowStats stats;
+  // Frames still to run without waiting for input: after a change, so that the panel's widgets
+  // settle; always, for a screenshot after a number of frames.
+  int busy = 0;
   while (!glfwWindowShouldClose(window.get())) {
-    glfwPollEvents();
+    if (busy > 0 || !options.screenshot.empty())
+      glfwPollEvents();
+    else
+      glfwWaitEventsTimeout(kIdleWaitSeconds);  // idle: nothing to draw until something happens
+    busy = std::max(0, busy - 1);
     int w = 0, h = 0;
     glfwGetFramebufferSize(window.get(), &w, &h);
     if (w <= 0 || h <= 0) {  // minimised: wait for the window to come back
@@ -350,14 +362,21 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
     ImGui::TextUnformatted("drag: orbit   right drag: pan   wheel: zoom");
     ImGui::End();
 
+    // The disks are classified and drawn only when something changed; otherwise the picture
+    // the drawer kept is shown again under the panel.
+    if (dirty || io.WantTextInput || ImGui::IsAnyItemActive() || ImGui::IsAnyMouseDown())
+      busy = kBusyFrames;
     if (dirty) {
       const auto t0 = Clock::now();
       layers = classify_all(w, h, beside_panel(camera, w, h, scale));
-      classify_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      const auto t1 = Clock::now();
+      classify_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+      drawer->draw(layers, beside_panel(camera, w, h, scale), scene.output.background);
+      glFinish();
+      draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+      ++stats.disk_draws;
       dirty = false;
     }
-    const auto t1 = Clock::now();
-    drawer->draw(layers, beside_panel(camera, w, h, scale), scene.output.background);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, drawer->framebuffer());
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
@@ -366,10 +385,9 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
     glViewport(0, 0, w, h);
     ImGui::Render();
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    glFinish();
-    draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+    ++stats.frames;
 
-    if (!options.screenshot.empty() && ++frames_drawn >= options.frames) {
+    if (!options.screenshot.empty() && stats.frames >= options.frames) {
       Image im;
       im.width = w;
       im.height = h;
@@ -388,6 +406,7 @@ void run_window(Scene& scene, const std::vector<PointSet>& points, const std::ve
     glfwSwapBuffers(window.get());
   }
   drawer.reset();  // its GL objects, while the context is current
+  return stats;
 }
 
 }  // namespace fabrica::gl

@@ -1,5 +1,5 @@
 // `fabrica view` in a real window under Xvfb: the window opens, draws the scene and its panel,
-// and a screenshot of it shows the objects.
+// draws the disks again only when something changes, and a screenshot of it shows the objects.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -16,9 +16,13 @@ TEST(ViewCli, AWindowUnderXvfbShowsTheSceneAndItsPanel) {
   const std::string scene = std::string(FABRICA_SCENES) + "/brain.toml";
   ProcessResult r =
       run({"/usr/bin/xvfb-run", "-a", "-s", "-screen 0 1400x1000x24", FABRICA_BIN, "view", scene,
-           "--width", "1000", "--height", "700", "--screenshot", shot.string(), "--frames", "2"},
+           "--width", "1000", "--height", "700", "--screenshot", shot.string(), "--frames", "6"},
           kGlChildEnv);
   ASSERT_EQ(r.code, 0) << r.err;
+  // Nothing changed after the first frame: the other five show the picture it kept, and the
+  // last of them, screenshot below, still shows the objects.
+  EXPECT_NE(r.out.find("after 6 frames (the disks drawn in 1 of them)"), std::string::npos)
+      << r.out;
   const Rgba im = read_png(shot);
   ASSERT_EQ(im.width, 1000);
   ASSERT_EQ(im.height, 700);

@@ -31,7 +31,16 @@ struct WindowOptions {
 // Throws the Error run_window() would when there is no display, before any slow work.
 void check_display();
 
-void run_window(Scene& scene, const std::vector<PointSet>& points, const std::vector<Mesh>& meshes,
-                const Camera& camera, const WindowOptions& options = {});
+// What a window did, for the screenshot line and tests: the frames it showed, and how many of
+// them classified and drew the disks (the others, where nothing changed, show the picture
+// kept from the last; an idle window waits for input instead of drawing).
+struct WindowStats {
+  int frames = 0;
+  int disk_draws = 0;
+};
+
+WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
+                       const std::vector<Mesh>& meshes, const Camera& camera,
+                       const WindowOptions& options = {});
 
 }  // namespace fabrica::gl
