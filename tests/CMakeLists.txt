@@ -11,6 +11,7 @@ add_executable(fabrica_illustrate_tests
   illustrate/limits_test.cpp
   illustrate/polygons_test.cpp
   illustrate/ply_test.cpp
+  illustrate/point_set_test.cpp
   illustrate/scene_test.cpp
   illustrate/strings_test.cpp
 )

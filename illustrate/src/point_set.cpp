@@ -1,7 +1,12 @@
 #include "fabrica/illustrate/point_set.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <sstream>
+#include <unordered_map>
 
 namespace fabrica {
 
@@ -38,6 +43,66 @@ void PointSet::append(const PointSet& other) {
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());
   normals.insert(normals.end(), other.normals.begin(), other.normals.end());
   spacing = std::max(spacing, other.spacing);
+}
+
+PointSet thinned(const PointSet& p, std::size_t at_most) {
+  at_most = std::max<std::size_t>(at_most, 1);
+  if (p.size() <= at_most) return p.clone();
+  const Bounds b = p.bounds();
+  const glm::dvec3 lo(b.lo), extent(b.size());
+  // Cells a side stay below 2^21, so that a cell's three indices pack into one key.
+  const double widest = std::max({extent.x, extent.y, extent.z, 1e-9});
+  double cell =
+      std::max<double>(p.spacing, widest * 1e-6) * std::sqrt(double(p.size()) / double(at_most));
+  struct Kept {
+    std::uint32_t index;
+    double d2;  // from the cell's centre
+  };
+  std::unordered_map<std::uint64_t, Kept> kept;
+  std::vector<std::uint64_t> key(p.size());
+  for (;;) {
+    cell = std::max(cell, widest / double((1 << 21) - 2));
+    kept.clear();
+    kept.reserve(2 * at_most);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      glm::dvec3 g = glm::floor((glm::dvec3(p.positions[i]) - lo) / cell);
+      g = glm::clamp(g, glm::dvec3(0), glm::dvec3((1 << 21) - 1));
+      const glm::dvec3 centre = lo + (g + 0.5) * cell;
+      const glm::dvec3 d = glm::dvec3(p.positions[i]) - centre;
+      const double d2 = glm::dot(d, d);
+      key[i] = std::uint64_t(g.x) | std::uint64_t(g.y) << 21 | std::uint64_t(g.z) << 42;
+      const auto [it, fresh] = kept.try_emplace(key[i], Kept{std::uint32_t(i), d2});
+      if (!fresh && d2 < it->second.d2) it->second = {std::uint32_t(i), d2};
+    }
+    if (kept.size() <= at_most) break;
+    // Coarser by the excess: the count goes as the surface's area over the cell's.
+    cell *= std::sqrt(double(kept.size()) / double(at_most)) * 1.02;
+  }
+  std::vector<std::uint32_t> order;
+  order.reserve(kept.size());
+  for (const auto& [k, v] : kept) order.push_back(v.index);
+  std::sort(order.begin(), order.end());
+  PointSet out;
+  out.positions.reserve(order.size());
+  out.normals.reserve(order.size());
+  for (const std::uint32_t i : order) {
+    out.positions.push_back(p.positions[i]);
+    out.normals.push_back(p.normals[i]);
+  }
+  double reach2 = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const glm::dvec3 d =
+        glm::dvec3(p.positions[i]) - glm::dvec3(p.positions[kept.at(key[i]).index]);
+    reach2 = std::max(reach2, glm::dot(d, d));
+  }
+  out.spacing = static_cast<float>(std::max({double(p.spacing), cell, std::sqrt(reach2)}));
+  out.closed = p.closed;
+  out.provenance = p.provenance;
+  std::ostringstream line;
+  line << "thinned from " << p.size() << " to " << out.size() << " points, one a " << cell
+       << " mm cell";
+  out.provenance.push_back(line.str());
+  return out;
 }
 
 std::ostream& operator<<(std::ostream& os, const PointSet& p) {

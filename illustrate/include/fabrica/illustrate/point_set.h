@@ -48,4 +48,12 @@ class PointSet {
 };
 std::ostream& operator<<(std::ostream& os, const PointSet& p);
 
+// A coarser sample of the same surfaces, for a preview drawn in less time: at most `at_most`
+// points (at least 1), one a cell of a cubic grid, the one nearest the cell's centre, with its
+// own normal, in their order. The grid's cell is as fine as that allows. The spacing is the
+// farthest any of `p`'s points lies from the one kept for its cell (at least the cell and p's own
+// spacing), so disks sized by it leave no point of `p` uncovered. A clone where `p` has no more
+// than `at_most` points.
+PointSet thinned(const PointSet& p, std::size_t at_most);
+
 }  // namespace fabrica
