@@ -20,8 +20,11 @@ size to a PNG, 'Save scene' writes the tuned parameters and camera back to SCENE
 options:
   --width W, --height H   window size in pixels (default 1280 x 800)
   --view NAME             anterior, posterior, left, right, superior or inferior
+  --preview-ms MS         while the view moves, draw a slower scene from fewer points, to
+                          keep a frame near MS milliseconds (default 100; 0: never)
   --screenshot OUT.png    write the window's picture after --frames frames and close
-  --frames N              frames before the screenshot (default 3)
+  --frames N              frames before the screenshot, from the last that drew the disks
+                          (default 3)
   --quiet, -q             print nothing but errors
 )";
 
@@ -33,6 +36,7 @@ int view_command(int argc, char** argv) {
   declare_view_options(args);
   args.value("--screenshot");
   args.value("--frames");
+  args.value("--preview-ms");
   args.flag("--quiet", "-q");
   args.parse(argc, argv, 2);
   if (args.has("--help")) {
@@ -50,14 +54,22 @@ int view_command(int argc, char** argv) {
   if (auto s = args.get("--screenshot")) o.screenshot = *s;
   o.frames = static_cast<int>(args.integer("--frames", o.frames));
   if (o.frames < 1) throw Error(cmd, "--frames must be at least 1");
+  o.preview_ms = args.number("--preview-ms", o.preview_ms);
+  if (!(o.preview_ms >= 0)) throw Error(cmd, "--preview-ms must be 0 or more");
   const bool quiet = args.has("--quiet");
   gl::check_display();  // before the extraction, which takes a while
   // The window classifies each view itself: nothing here but the table needs the disks.
   PreparedView v = prepare_view(args.positional()[0], args, 16384, quiet, {}, /*make_disks=*/false);
   const gl::WindowStats stats = gl::run_window(v.scene, v.points, v.meshes, v.camera, o);
-  if (!quiet && !o.screenshot.empty())
-    std::printf("wrote %s after %d frames (the disks drawn in %d of them)\n", o.screenshot.c_str(),
-                stats.frames, stats.disk_draws);
+  if (!quiet && !o.screenshot.empty()) {
+    const int full = stats.disk_draws - stats.preview_draws;
+    std::printf(
+        "wrote %s after %d frames (the disks drawn in %d of them, %d from fewer points; %.0f ms a "
+        "full draw, %.0f ms a preview)\n",
+        o.screenshot.c_str(), stats.frames, stats.disk_draws, stats.preview_draws,
+        full > 0 ? stats.full_ms / full : 0.0,
+        stats.preview_draws > 0 ? stats.preview_ms / stats.preview_draws : 0.0);
+  }
   return 0;
 }
 

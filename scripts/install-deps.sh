@@ -21,6 +21,8 @@ packages=(
   # benchmark peers (bench/): VTK's discrete flying edges, as 3D Slicer uses it, and its
   # vtkPointGaussianMapper splats, which need an X server (Xvfb, also for the window test)
   python3-vtk9 xvfb xauth
+  # the window test's mouse: xdotool drags in the window under Xvfb
+  xdotool
 )
 
 missing=()

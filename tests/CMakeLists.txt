@@ -66,10 +66,14 @@ add_executable(fabrica_cli_tests
   exporters/images.cpp
 )
 target_link_libraries(fabrica_cli_tests PRIVATE fabrica::illustrate PNG::PNG GTest::gtest_main)
+# The drag test's mouse: drives `fabrica view` with xdotool under xvfb-run.
+add_executable(fabrica_window_driver cli/window_driver.cpp)
+fabrica_module(fabrica_window_driver)
 target_compile_definitions(fabrica_cli_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>" FABRICA_AAL="${FABRICA_AAL}"
   FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}" FABRICA_CGAL_IMAGES="${FABRICA_CGAL_IMAGES}"
-  FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes")
-add_dependencies(fabrica_cli_tests fabrica)
+  FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes"
+  FABRICA_WINDOW_DRIVER="$<TARGET_FILE:fabrica_window_driver>")
+add_dependencies(fabrica_cli_tests fabrica fabrica_window_driver)
 fabrica_module(fabrica_cli_tests)
 gtest_discover_tests(fabrica_cli_tests DISCOVERY_TIMEOUT 60)
 

@@ -82,6 +82,8 @@ void zoom(Camera& c, double steps) {
 // kBusyFrames frames without waiting, so that the panel's widgets settle.
 constexpr double kIdleWaitSeconds = 0.5;
 constexpr int kBusyFrames = 3;
+// The fewest points a preview thins an object to.
+constexpr std::size_t kPreviewLeast = 2000;
 
 // The panel's width (ImGui units), and the part of a w-pixel-wide window right of it.
 constexpr float kPanelWidth = 330, kPanelMargin = 8;
@@ -164,7 +166,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
   double classify_ms = 0, draw_ms = 0;
 
   const Nesting nested = nesting(points);  // the geometry does not change; opacities may
-  auto classify_all = [&](int w, int h, const Camera& c) {
+  auto classify_all = [&](int w, int h, const Camera& c, const std::vector<PointSet>& from) {
     std::vector<ViewDisks> out;
     const auto light = world_light(scene.light, c);
     for (std::size_t n : drawing_order(scene, nested))
@@ -174,12 +176,26 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
         p.object_space_edges = false;
         p.silhouette_visibility = false;
         p.make_disks = false;  // glrender makes them from the points
-        out.push_back(classify_object(points[n], meshes[n], c, {w, h}, p, static_cast<int>(n)));
+        out.push_back(classify_object(from[n], meshes[n], c, {w, h}, p, static_cast<int>(n)));
       }
     return out;
   };
 
+  // Previews while the view moves (WindowOptions::preview_ms): the point objects thinned to
+  // `preview_share` of their points, made again when the share wanted moves 2x from it.
+  std::vector<PointSet> previews(points.size());
+  double preview_share = 0, full_ms = 0, preview_ms = 0;  // the last full and preview draws
+  bool showing_preview = false;
+  auto make_previews = [&](double share) {
+    for (std::size_t n = 0; n < points.size(); ++n)
+      if (meshes[n].triangles.empty())  // a polygon object draws its mesh
+        previews[n] = thinned(
+            points[n], std::max<std::size_t>(kPreviewLeast, std::size_t(share * points[n].size())));
+    preview_share = share;
+  };
+
   WindowStats stats;
+  int last_draw = 0;  // the frame that last drew the disks
   // Frames still to run without waiting for input: after a change, so that the panel's widgets
   // settle; always, for a screenshot after a number of frames.
   int busy = 0;
@@ -208,12 +224,14 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
     const float scale = io.DisplayFramebufferScale.x > 0 ? io.DisplayFramebufferScale.x : 1.0f;
     if (!io.WantCaptureMouse) {
       const double sx = double(w) / std::max(1.0f, io.DisplaySize.x);  // framebuffer pixels
-      if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
+      const bool still = io.MouseDelta.x == 0 && io.MouseDelta.y == 0;
+      if (ImGui::IsMouseDragging(ImGuiMouseButton_Left) && !still) {
         orbit(camera, io.MouseDelta.x, io.MouseDelta.y);
         dirty = true;
       }
-      if (ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
-          ImGui::IsMouseDragging(ImGuiMouseButton_Middle)) {
+      if ((ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
+           ImGui::IsMouseDragging(ImGuiMouseButton_Middle)) &&
+          !still) {
         pan(camera, io.MouseDelta.x * sx, io.MouseDelta.y * sx, h);
         dirty = true;
       }
@@ -321,7 +339,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
                   sh = std::clamp(snap_size[1], 1, kMaxImageSide);
         // The view as the window frames it, at the snapshot's aspect.
         Camera c = camera;
-        const auto snap_layers = classify_all(sw, sh, c);
+        const auto snap_layers = classify_all(sw, sh, c, points);
         std::unique_ptr<Drawer> tiles;
         Image im = render_tiled(
             [&](const Region& region, int tw, int th) {
@@ -359,6 +377,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
                   classify_ms, draw_ms);
     else
       ImGui::Text("%zu disks  classify %.0f ms  draw %.0f ms", disks, classify_ms, draw_ms);
+    if (showing_preview) ImGui::Text("moving: %.1f%% of the points", 100.0 * preview_share);
     ImGui::TextUnformatted("drag: orbit   right drag: pan   wheel: zoom");
     ImGui::End();
 
@@ -366,15 +385,42 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
     // the drawer kept is shown again under the panel.
     if (dirty || io.WantTextInput || ImGui::IsAnyItemActive() || ImGui::IsAnyMouseDown())
       busy = kBusyFrames;
+    const bool moving = ImGui::IsAnyItemActive() ||
+                        (!io.WantCaptureMouse &&
+                         (ImGui::IsMouseDragging(ImGuiMouseButton_Left) ||
+                          ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
+                          ImGui::IsMouseDragging(ImGuiMouseButton_Middle) || io.MouseWheel != 0));
+    if (showing_preview && !moving) dirty = true;  // the motion is over: the full picture
     if (dirty) {
+      const bool preview = moving && options.preview_ms > 0 && full_ms > options.preview_ms;
+      if (preview) {
+        // The share of the points a frame of preview_ms has time for (a frame's cost goes by
+        // its disks): from the full frame's time at first, then from the last preview's, once
+        // one of this share has been drawn, thinned again where it is 1.5x off.
+        auto fit = [](double s) { return std::clamp(s, 1e-3, 1.0); };
+        if (preview_share == 0) {
+          make_previews(fit(options.preview_ms / full_ms));
+        } else if (preview_ms > 0) {
+          const double share = fit(preview_share * options.preview_ms / preview_ms);
+          if (share < preview_share / 1.5 || share > 1.5 * preview_share) {
+            make_previews(share);
+            preview_ms = 0;
+          }
+        }
+      }
       const auto t0 = Clock::now();
-      layers = classify_all(w, h, beside_panel(camera, w, h, scale));
+      layers = classify_all(w, h, beside_panel(camera, w, h, scale), preview ? previews : points);
       const auto t1 = Clock::now();
       classify_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
       drawer->draw(layers, beside_panel(camera, w, h, scale), scene.output.background);
       glFinish();
       draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+      (preview ? preview_ms : full_ms) = classify_ms + draw_ms;
+      (preview ? stats.preview_ms : stats.full_ms) += classify_ms + draw_ms;
       ++stats.disk_draws;
+      stats.preview_draws += preview;
+      showing_preview = preview;
+      last_draw = stats.frames + 1;
       dirty = false;
     }
     glBindFramebuffer(GL_READ_FRAMEBUFFER, drawer->framebuffer());
@@ -387,7 +433,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     ++stats.frames;
 
-    if (!options.screenshot.empty() && stats.frames >= options.frames) {
+    if (!options.screenshot.empty() && stats.frames - last_draw + 1 >= options.frames) {
       Image im;
       im.width = w;
       im.height = h;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
+
 #include "../exporters/images.h"
 #include "nifti_writer.h"
 
@@ -10,18 +12,32 @@ namespace fabrica::test {
 namespace {
 namespace fs = std::filesystem;
 
+// xvfb-run with a screen, and with its server number searched from one of this process's own:
+// `-a` alone starts at 99, and two tests starting at once can both take it.
+std::vector<std::string> xvfb_run(std::vector<std::string> command) {
+  static int calls = 0;
+  std::vector<std::string> a = {"/usr/bin/xvfb-run",
+                                "-a",
+                                "-n",
+                                std::to_string(100 + (::getpid() % 2000) * 4 + calls++ % 4),
+                                "-s",
+                                "-screen 0 1400x1000x24"};
+  a.insert(a.end(), command.begin(), command.end());
+  return a;
+}
+
 TEST(ViewCli, AWindowUnderXvfbShowsTheSceneAndItsPanel) {
   const fs::path shot =
       fs::temp_directory_path() / ("fabrica_view_" + std::to_string(::getpid()) + ".png");
   const std::string scene = std::string(FABRICA_SCENES) + "/brain.toml";
-  ProcessResult r =
-      run({"/usr/bin/xvfb-run", "-a", "-s", "-screen 0 1400x1000x24", FABRICA_BIN, "view", scene,
-           "--width", "1000", "--height", "700", "--screenshot", shot.string(), "--frames", "6"},
-          kGlChildEnv);
+  ProcessResult r = run(xvfb_run({FABRICA_BIN, "view", scene, "--width", "1000", "--height", "700",
+                                  "--screenshot", shot.string(), "--frames", "6"}),
+                        kGlChildEnv);
   ASSERT_EQ(r.code, 0) << r.err;
   // Nothing changed after the first frame: the other five show the picture it kept, and the
   // last of them, screenshot below, still shows the objects.
-  EXPECT_NE(r.out.find("after 6 frames (the disks drawn in 1 of them)"), std::string::npos)
+  EXPECT_NE(r.out.find("after 6 frames (the disks drawn in 1 of them, 0 from fewer points;"),
+            std::string::npos)
       << r.out;
   const Rgba im = read_png(shot);
   ASSERT_EQ(im.width, 1000);
@@ -44,6 +60,54 @@ TEST(ViewCli, AWindowUnderXvfbShowsTheSceneAndItsPanel) {
   // background between its widgets.
   EXPECT_GT(panel, 300u * 700 / 4) << "no panel";
   fs::remove(shot);
+}
+
+// A drag with a real mouse (xdotool, through tests/cli/window_driver.cpp) orbits the view: while
+// it moves the window draws from fewer points (--preview-ms 1: every full frame is slower than
+// that), and once the button is up it draws them all again, before the screenshot.
+TEST(ViewCli, ADragOrbitsFromFewerPointsThenDrawsThemAll) {
+  const std::string tag = std::to_string(::getpid());
+  const fs::path still = fs::temp_directory_path() / ("fabrica_still_" + tag + ".png");
+  const fs::path moved = fs::temp_directory_path() / ("fabrica_moved_" + tag + ".png");
+  const std::string scene = std::string(FABRICA_SCENES) + "/brain.toml";
+  ProcessResult r0 = run(xvfb_run({FABRICA_BIN, "view", scene, "--width", "1000", "--height", "700",
+                                   "--screenshot", still.string(), "--frames", "2"}),
+                         kGlChildEnv);
+  ASSERT_EQ(r0.code, 0) << r0.err;
+  ProcessResult r =
+      run(xvfb_run({FABRICA_WINDOW_DRIVER, FABRICA_BIN, scene, moved.string(), "--width", "1000",
+                    "--height", "700", "--frames", "1000", "--preview-ms", "1"}),
+          kGlChildEnv);
+  ASSERT_EQ(r.code, 0) << r.err;
+  int frames = 0, draws = 0, previews = 0;
+  const auto at = r.out.find(" after ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  ASSERT_EQ(std::sscanf(r.out.c_str() + at,
+                        " after %d frames (the disks drawn in %d of them, %d from fewer points;",
+                        &frames, &draws, &previews),
+            3)
+      << r.out;
+  EXPECT_GE(previews, 1) << r.out;
+  // The first frame and the one after the release drew every point.
+  EXPECT_GE(draws, previews + 2) << r.out;
+  const Rgba a = read_png(still), b = read_png(moved);
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  std::size_t differ = 0, red = 0, green = 0;
+  for (int y = 0; y < b.height; ++y)
+    for (int x = 340; x < b.width; ++x) {
+      const std::uint8_t *p = a.at(x, y), *q = b.at(x, y);
+      differ += p[0] != q[0] || p[1] != q[1] || p[2] != q[2];
+      auto near = [&](int r0, int g0, int b0) {
+        return std::abs(q[0] - r0) < 8 && std::abs(q[1] - g0) < 8 && std::abs(q[2] - b0) < 8;
+      };
+      red += near(200, 50, 30), green += near(159, 200, 160);
+    }
+  EXPECT_GT(differ, 20000u) << "the drag did not turn the view";
+  EXPECT_GT(red, 5000u);
+  EXPECT_GT(green, 5000u);
+  fs::remove(still);
+  fs::remove(moved);
 }
 
 // Before any slow work: the scene is not even read.

@@ -16,10 +16,16 @@ namespace fabrica::gl {
 
 struct WindowOptions {
   int width = 1280, height = 800;  // the window, in pixels
-  // With a path: after `frames` frames, the window's picture (panel included) is written to it
-  // as a PNG and the window closes. For tests and documentation.
+  // With a path:
+  // after `frames` frames, counting from the last that drew the disks (so that, after input, the
+  // picture has settled), the window's picture (panel included) is written to it as a PNG and
+  // the window closes. For tests and documentation.
   std::filesystem::path screenshot;
   int frames = 3;
+  // While the view moves (a drag, the wheel, a widget held), a scene whose last full frame took
+  // longer than this many milliseconds is drawn from fewer points (thinned(), at the share of
+  // them that fits the time); the full picture as soon as the motion stops. 0: never thinned.
+  double preview_ms = 100;
 };
 
 // Shows `scene` (its objects' points in `points`, one per object, and a polygon-style object's
@@ -37,6 +43,9 @@ void check_display();
 struct WindowStats {
   int frames = 0;
   int disk_draws = 0;
+  int preview_draws = 0;  // of the disk draws, those from thinned points
+  // Their classification and drawing, in milliseconds, summed: full draws and previews.
+  double full_ms = 0, preview_ms = 0;
 };
 
 WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
