@@ -96,6 +96,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (passes && unmade_only) {
+    std::fprintf(stderr, "bench_render: --passes draws the made disks, not with --unmade-only\n");
+    return 2;
+  }
   if (sizes.empty()) sizes = {100000, 1000000, 4000000};
   std::filesystem::create_directories(out);
   const int w = 1920, h = 1080;
@@ -200,13 +204,17 @@ int main(int argc, char** argv) {
     const std::size_t disk_count =
         layers[0].occluders.size() + layers[0].silhouettes.size() + layers[0].halftone.size();
     if (passes) {
-      // Cumulative, so that each pass draws over the depth it draws over in a whole frame.
-      std::vector<ViewDisks> part(1);
+      // Cumulative, so that each pass draws over the depth it draws over in a whole frame; the
+      // layer otherwise the whole frame's (its pen width, its silhouettes' visibility flags).
+      std::vector<ViewDisks> part = {layers[0]};
+      part[0].occluders.clear(), part[0].silhouettes.clear(), part[0].halftone.clear();
+      part[0].silhouette_visible.clear();
       double none = 0, occluders = 0, silhouettes = 0;
       if (!frames_of(part, none, false)) return 1;
       part[0].occluders = layers[0].occluders;
       if (!frames_of(part, occluders)) return 1;
       part[0].silhouettes = layers[0].silhouettes;
+      part[0].silhouette_visible = layers[0].silhouette_visible;
       if (!frames_of(part, silhouettes)) return 1;
       std::printf(
           "passes %zu | no disks %.1f ms | occluders +%.1f ms (%zu) | silhouettes +%.1f ms (%zu) "

@@ -24,7 +24,7 @@ options:
                           keep a frame near MS milliseconds (default 100; 0: never)
   --screenshot OUT.png    write the window's picture after --frames frames and close
   --frames N              frames before the screenshot, from the last that drew the disks
-                          (default 3)
+                          or moved the view (default 3)
   --quiet, -q             print nothing but errors
 )";
 
@@ -64,11 +64,13 @@ int view_command(int argc, char** argv) {
   if (!quiet && !o.screenshot.empty()) {
     const int full = stats.disk_draws - stats.preview_draws;
     std::printf(
-        "wrote %s after %d frames (the disks drawn in %d of them, %d from fewer points; %.0f ms a "
-        "full draw, %.0f ms a preview)\n",
+        "wrote %s after %d frames (the disks drawn in %d of them, %d from fewer points, as few as "
+        "%zu of %zu; %.0f ms a full draw, %.0f ms a preview; the last %s)\n",
         o.screenshot.c_str(), stats.frames, stats.disk_draws, stats.preview_draws,
+        stats.preview_draws > 0 ? stats.fewest_points : stats.points, stats.points,
         full > 0 ? stats.full_ms / full : 0.0,
-        stats.preview_draws > 0 ? stats.preview_ms / stats.preview_draws : 0.0);
+        stats.preview_draws > 0 ? stats.preview_ms / stats.preview_draws : 0.0,
+        stats.last_preview ? "a preview" : "of every point");
   }
   return 0;
 }

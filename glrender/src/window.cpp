@@ -84,6 +84,10 @@ constexpr double kIdleWaitSeconds = 0.5;
 constexpr int kBusyFrames = 3;
 // The fewest points a preview thins an object to.
 constexpr std::size_t kPreviewLeast = 2000;
+// How long the view counts as moving after its last motion (a wheel's steps come a frame each).
+constexpr std::chrono::milliseconds kMotionGrace(300);
+// A first full draw quicker than this is drawn again at once, to time it without compiling.
+constexpr std::chrono::duration<double, std::milli> kWarmRedraw(1000);
 
 // The panel's width (ImGui units), and the part of a w-pixel-wide window right of it.
 constexpr float kPanelWidth = 330, kPanelMargin = 8;
@@ -118,6 +122,9 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  // Hidden until the first frame's disks are drawn (compiling the shaders, classifying every
+  // object): then it shows with its picture.
+  glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
   const std::string title = "Fabrica - " + scene.file.filename().string();
   std::unique_ptr<GLFWwindow, void (*)(GLFWwindow*)> window(
       glfwCreateWindow(options.width, options.height, title.c_str(), nullptr, nullptr),
@@ -182,28 +189,41 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
   };
 
   // Previews while the view moves (WindowOptions::preview_ms): the point objects thinned to
-  // `preview_share` of their points, made again when the share wanted moves 2x from it.
+  // `preview_share` of their points (`preview_points` in all), made again when the share wanted
+  // is 1.5x off.
   std::vector<PointSet> previews(points.size());
   double preview_share = 0, full_ms = 0, preview_ms = 0;  // the last full and preview draws
+  std::size_t preview_points = 0, all_points = 0;
+  for (std::size_t n = 0; n < points.size(); ++n)
+    if (meshes[n].triangles.empty()) all_points += points[n].size();
   bool showing_preview = false;
+  // Whether full_ms tells what a full draw costs: the first also compiles the shaders, so one
+  // quicker than kWarmRedraw is drawn again at once to be timed; a slower one is slow anyway.
+  bool warm = false;
   auto make_previews = [&](double share) {
+    preview_points = 0;
     for (std::size_t n = 0; n < points.size(); ++n)
-      if (meshes[n].triangles.empty())  // a polygon object draws its mesh
+      if (meshes[n].triangles.empty()) {  // a polygon object draws its mesh
         previews[n] = thinned(
             points[n], std::max<std::size_t>(kPreviewLeast, std::size_t(share * points[n].size())));
+        preview_points += previews[n].size();
+      }
     preview_share = share;
   };
+  Clock::time_point last_motion{};  // of the last frame that moved the view
 
   WindowStats stats;
-  int last_draw = 0;  // the frame that last drew the disks
-  // Frames still to run without waiting for input: after a change, so that the panel's widgets
-  // settle; always, for a screenshot after a number of frames.
+  int last_change = 0;  // the last frame that drew the disks or moved the view
+  // Frames still to run without waiting for input after a draw, so that the panel's widgets
+  // settle; a screenshot's frames never wait.
   int busy = 0;
+  double wait = 0;     // how long this frame may wait for input (0: not at all)
+  bool shown = false;  // the window shows once the first frame's disks are drawn
   while (!glfwWindowShouldClose(window.get())) {
-    if (busy > 0 || !options.screenshot.empty())
-      glfwPollEvents();
+    if (wait > 0 && busy == 0 && options.screenshot.empty())
+      glfwWaitEventsTimeout(wait);  // nothing to draw until something happens
     else
-      glfwWaitEventsTimeout(kIdleWaitSeconds);  // idle: nothing to draw until something happens
+      glfwPollEvents();
     busy = std::max(0, busy - 1);
     int w = 0, h = 0;
     glfwGetFramebufferSize(window.get(), &w, &h);
@@ -377,35 +397,38 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
                   classify_ms, draw_ms);
     else
       ImGui::Text("%zu disks  classify %.0f ms  draw %.0f ms", disks, classify_ms, draw_ms);
-    if (showing_preview) ImGui::Text("moving: %.1f%% of the points", 100.0 * preview_share);
+    if (showing_preview) ImGui::Text("moving: %zu of %zu points", preview_points, all_points);
     ImGui::TextUnformatted("drag: orbit   right drag: pan   wheel: zoom");
     ImGui::End();
 
     // The disks are classified and drawn only when something changed; otherwise the picture
-    // the drawer kept is shown again under the panel.
-    if (dirty || io.WantTextInput || ImGui::IsAnyItemActive() || ImGui::IsAnyMouseDown())
-      busy = kBusyFrames;
-    const bool moving = ImGui::IsAnyItemActive() ||
+    // the drawer kept is shown again under the panel. The view moves while it is dragged, a
+    // widget is held down, or the wheel turns; a wheel turns a step a frame, so the motion lasts
+    // kMotionGrace past the last step (a turn of steps is one motion, previewed throughout).
+    const auto now = Clock::now();
+    const bool motion = (ImGui::IsAnyItemActive() && ImGui::IsAnyMouseDown()) ||
                         (!io.WantCaptureMouse &&
                          (ImGui::IsMouseDragging(ImGuiMouseButton_Left) ||
                           ImGui::IsMouseDragging(ImGuiMouseButton_Right) ||
                           ImGui::IsMouseDragging(ImGuiMouseButton_Middle) || io.MouseWheel != 0));
+    if (motion) last_motion = now, last_change = stats.frames + 1;
+    const bool moving = motion || now - last_motion < kMotionGrace;
     if (showing_preview && !moving) dirty = true;  // the motion is over: the full picture
     if (dirty) {
-      const bool preview = moving && options.preview_ms > 0 && full_ms > options.preview_ms;
+      const bool preview = moving && warm && options.preview_ms > 0 && full_ms > options.preview_ms;
       if (preview) {
-        // The share of the points a frame of preview_ms has time for (a frame's cost goes by
-        // its disks): from the full frame's time at first, then from the last preview's, once
-        // one of this share has been drawn, thinned again where it is 1.5x off.
-        auto fit = [](double s) { return std::clamp(s, 1e-3, 1.0); };
+        // The share of the points a frame of preview_ms has time for. A frame costs a fixed
+        // part (the framebuffers, the panel, polygon objects) and a part that goes by the
+        // points: fitted to the last full and preview draws once a preview of this share has
+        // been timed (before, the full draw's alone), thinned again where it is 1.5x off.
+        auto fit = [](double share) { return std::clamp(share, 1e-3, 1.0); };
         if (preview_share == 0) {
           make_previews(fit(options.preview_ms / full_ms));
-        } else if (preview_ms > 0) {
-          const double share = fit(preview_share * options.preview_ms / preview_ms);
-          if (share < preview_share / 1.5 || share > 1.5 * preview_share) {
-            make_previews(share);
-            preview_ms = 0;
-          }
+        } else if (preview_ms > 0 && preview_share < 1) {
+          const double per_share = std::max(1e-6, (full_ms - preview_ms) / (1 - preview_share));
+          const double fixed = std::max(0.0, preview_ms - per_share * preview_share);
+          const double share = fit((options.preview_ms - fixed) / per_share);
+          if (share < preview_share / 1.5 || share > 1.5 * preview_share) make_previews(share);
         }
       }
       const auto t0 = Clock::now();
@@ -417,12 +440,27 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
       draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
       (preview ? preview_ms : full_ms) = classify_ms + draw_ms;
       (preview ? stats.preview_ms : stats.full_ms) += classify_ms + draw_ms;
+      if (!preview && !warm) {
+        warm = stats.disk_draws > 0 || full_ms >= kWarmRedraw.count();
+        dirty = !warm;  // the next frame draws them again, warm
+      } else {
+        dirty = false;
+      }
       ++stats.disk_draws;
       stats.preview_draws += preview;
+      if (preview) stats.fewest_points = std::min(stats.fewest_points, preview_points);
+      stats.points = all_points;
+      stats.last_preview = preview;
       showing_preview = preview;
-      last_draw = stats.frames + 1;
-      dirty = false;
+      last_change = stats.frames + 1;
+      busy = kBusyFrames;
+      if (!shown) glfwShowWindow(window.get()), shown = true;
     }
+    // Until the next event, or the end of a motion's grace, which brings the full picture.
+    wait = moving && !motion
+               ? std::max(0.001,
+                          std::chrono::duration<double>(kMotionGrace - (now - last_motion)).count())
+               : kIdleWaitSeconds;
     glBindFramebuffer(GL_READ_FRAMEBUFFER, drawer->framebuffer());
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
@@ -433,7 +471,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     ++stats.frames;
 
-    if (!options.screenshot.empty() && stats.frames - last_draw + 1 >= options.frames) {
+    if (!options.screenshot.empty() && stats.frames - last_change + 1 >= options.frames) {
       Image im;
       im.width = w;
       im.height = h;

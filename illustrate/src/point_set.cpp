@@ -48,54 +48,66 @@ void PointSet::append(const PointSet& other) {
 PointSet thinned(const PointSet& p, std::size_t at_most) {
   at_most = std::max<std::size_t>(at_most, 1);
   if (p.size() <= at_most) return p.clone();
-  const Bounds b = p.bounds();
+  const bool normals = p.normals.size() == p.size();
+  auto finite = [](const glm::vec3& x) {
+    return std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z);
+  };
+  Bounds b;  // of the points that can be drawn at all
+  for (const glm::vec3& x : p.positions)
+    if (finite(x)) b.add(x);
   const glm::dvec3 lo(b.lo), extent(b.size());
   // Cells a side stay below 2^21, so that a cell's three indices pack into one key.
   const double widest = std::max({extent.x, extent.y, extent.z, 1e-9});
-  double cell =
-      std::max<double>(p.spacing, widest * 1e-6) * std::sqrt(double(p.size()) / double(at_most));
+  const double own = std::isfinite(p.spacing) && p.spacing > 0 ? double(p.spacing) : 0.0;
+  double cell = std::max(own, widest * 1e-6) * std::sqrt(double(p.size()) / double(at_most));
   struct Kept {
-    std::uint32_t index;
+    std::size_t index;
     double d2;  // from the cell's centre
   };
+  constexpr std::uint64_t kNoCell = ~std::uint64_t(0);
   std::unordered_map<std::uint64_t, Kept> kept;
-  std::vector<std::uint64_t> key(p.size());
+  std::vector<std::uint64_t> key(p.size(), kNoCell);
   for (;;) {
     cell = std::max(cell, widest / double((1 << 21) - 2));
     kept.clear();
     kept.reserve(2 * at_most);
     for (std::size_t i = 0; i < p.size(); ++i) {
+      if (!finite(p.positions[i])) continue;
       glm::dvec3 g = glm::floor((glm::dvec3(p.positions[i]) - lo) / cell);
       g = glm::clamp(g, glm::dvec3(0), glm::dvec3((1 << 21) - 1));
       const glm::dvec3 centre = lo + (g + 0.5) * cell;
       const glm::dvec3 d = glm::dvec3(p.positions[i]) - centre;
       const double d2 = glm::dot(d, d);
       key[i] = std::uint64_t(g.x) | std::uint64_t(g.y) << 21 | std::uint64_t(g.z) << 42;
-      const auto [it, fresh] = kept.try_emplace(key[i], Kept{std::uint32_t(i), d2});
-      if (!fresh && d2 < it->second.d2) it->second = {std::uint32_t(i), d2};
+      const auto [it, fresh] = kept.try_emplace(key[i], Kept{i, d2});
+      if (!fresh && d2 < it->second.d2) it->second = {i, d2};
     }
     if (kept.size() <= at_most) break;
-    // Coarser by the excess: the count goes as the surface's area over the cell's.
-    cell *= std::sqrt(double(kept.size()) / double(at_most)) * 1.02;
+    // Coarser by the excess: the count goes as the surface's area over the cell's. Where nearly
+    // every point had a cell of its own, the spacing said little: twice as coarse.
+    cell *= kept.size() > 0.9 * double(p.size())
+                ? 2.0
+                : std::sqrt(double(kept.size()) / double(at_most)) * 1.02;
   }
-  std::vector<std::uint32_t> order;
+  std::vector<std::size_t> order;
   order.reserve(kept.size());
   for (const auto& [k, v] : kept) order.push_back(v.index);
   std::sort(order.begin(), order.end());
   PointSet out;
   out.positions.reserve(order.size());
-  out.normals.reserve(order.size());
-  for (const std::uint32_t i : order) {
+  out.normals.reserve(normals ? order.size() : 0);
+  for (const std::size_t i : order) {
     out.positions.push_back(p.positions[i]);
-    out.normals.push_back(p.normals[i]);
+    if (normals) out.normals.push_back(p.normals[i]);
   }
   double reach2 = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
+    if (key[i] == kNoCell) continue;
     const glm::dvec3 d =
         glm::dvec3(p.positions[i]) - glm::dvec3(p.positions[kept.at(key[i]).index]);
     reach2 = std::max(reach2, glm::dot(d, d));
   }
-  out.spacing = static_cast<float>(std::max({double(p.spacing), cell, std::sqrt(reach2)}));
+  out.spacing = static_cast<float>(std::max({own, cell, std::sqrt(reach2)}));
   out.closed = p.closed;
   out.provenance = p.provenance;
   std::ostringstream line;

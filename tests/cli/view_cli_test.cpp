@@ -34,11 +34,21 @@ TEST(ViewCli, AWindowUnderXvfbShowsTheSceneAndItsPanel) {
                                   "--screenshot", shot.string(), "--frames", "6"}),
                         kGlChildEnv);
   ASSERT_EQ(r.code, 0) << r.err;
-  // Nothing changed after the first frame: the other five show the picture it kept, and the
-  // last of them, screenshot below, still shows the objects.
-  EXPECT_NE(r.out.find("after 6 frames (the disks drawn in 1 of them, 0 from fewer points;"),
-            std::string::npos)
+  // Nothing changed after the first frame, which drew the disks (and, being quick, the second,
+  // to time them without compiling the shaders): the frames after show the picture kept, and
+  // the last of them, screenshot below, still shows the objects.
+  int frames = 0, draws = 0, previews = -1;
+  const auto at = r.out.find(" after ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  ASSERT_EQ(std::sscanf(r.out.c_str() + at,
+                        " after %d frames (the disks drawn in %d of them, %d from fewer points",
+                        &frames, &draws, &previews),
+            3)
       << r.out;
+  EXPECT_GE(draws, 1) << r.out;
+  EXPECT_LE(draws, 2) << r.out;
+  EXPECT_EQ(frames, draws + 5) << r.out;  // the screenshot 6 frames after the last draw
+  EXPECT_EQ(previews, 0) << r.out;
   const Rgba im = read_png(shot);
   ASSERT_EQ(im.width, 1000);
   ASSERT_EQ(im.height, 700);
@@ -80,16 +90,23 @@ TEST(ViewCli, ADragOrbitsFromFewerPointsThenDrawsThemAll) {
           kGlChildEnv);
   ASSERT_EQ(r.code, 0) << r.err;
   int frames = 0, draws = 0, previews = 0;
+  std::size_t fewest = 0, all = 0;
   const auto at = r.out.find(" after ");
   ASSERT_NE(at, std::string::npos) << r.out;
   ASSERT_EQ(std::sscanf(r.out.c_str() + at,
-                        " after %d frames (the disks drawn in %d of them, %d from fewer points;",
-                        &frames, &draws, &previews),
-            3)
+                        " after %d frames (the disks drawn in %d of them, %d from fewer points, "
+                        "as few as %zu of %zu;",
+                        &frames, &draws, &previews, &fewest, &all),
+            5)
       << r.out;
   EXPECT_GE(previews, 1) << r.out;
-  // The first frame and the one after the release drew every point.
+  // Thinned: four objects of 5666 to 8449 points, each to at most and near 2000 (thinned()
+  // keeps one point a grid cell, as many cells as fit in that).
+  EXPECT_LT(fewest, all / 2) << r.out;
+  EXPECT_GE(fewest, 4u * 1000) << r.out;
+  // The first frame drew every point, and the last, after the release.
   EXPECT_GE(draws, previews + 2) << r.out;
+  EXPECT_NE(r.out.find("the last of every point)"), std::string::npos) << r.out;
   const Rgba a = read_png(still), b = read_png(moved);
   ASSERT_EQ(a.width, b.width);
   ASSERT_EQ(a.height, b.height);

@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <thread>
 #include <vector>
@@ -45,6 +46,10 @@ std::string xdotool(std::vector<std::string> args) {
   if (::pipe(fds) != 0) return {};
   const pid_t pid = spawn(args, fds[1]);
   ::close(fds[1]);
+  if (pid < 0) {
+    std::fprintf(stderr, "window_driver: cannot run xdotool (Debian's xdotool package)\n");
+    std::exit(3);
+  }
   std::string out;
   char buf[256];
   for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) out.append(buf, std::size_t(n));
@@ -86,9 +91,10 @@ int main(int argc, char** argv) {
   }
   // A drag right of the panel: press, 40 moves of (4, 1) pixels 30 ms apart, release. Dear
   // ImGui 1.86 sees the buttons as they are when a frame starts, so a press, the moves and the
-  // release all within one frame would be no drag: the first frame (compiling the shaders,
-  // drawing every disk) is let pass first, and the drag takes longer than a slow frame.
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // release all within one frame would be no drag: the window shows only once its first frame's
+  // disks are drawn (the slow one, compiling the shaders), and the drag takes longer than a
+  // slow frame.
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   xdotool({"mousemove", "--window", id, "650", "350"});
   xdotool({"mousedown", "1"});
   for (int k = 0; k < 40; ++k) {
@@ -96,5 +102,17 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(30));
   }
   xdotool({"mouseup", "1"});
-  return wait_for(window);
+  // Its screenshot, within two minutes.
+  const auto released = std::chrono::steady_clock::now();
+  for (;;) {
+    int status = 0;
+    if (::waitpid(window, &status, WNOHANG) == window)
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (std::chrono::steady_clock::now() - released > std::chrono::minutes(2)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::fprintf(stderr, "window_driver: the window took its screenshot not within 2 minutes\n");
+  ::kill(window, SIGTERM);
+  wait_for(window);
+  return 3;
 }

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <limits>
 
 #include "fabrica/illustrate/point_set.h"
 #include "sphere_points.h"
@@ -57,6 +58,22 @@ TEST(Thinned, EveryOriginalPointLiesWithinTheSpacingOfAKeptOne) {
     EXPECT_GT(q.spacing, p.spacing) << at_most;
     EXPECT_LT(q.spacing, 2.0 * share) << at_most;
   }
+}
+
+TEST(Thinned, LeavesOutWhatCannotBeDrawnAndNeedsNoSpacing) {
+  PointSet p = fibonacci_sphere({0, 0, 0}, 40, 20000);
+  p.spacing = 0;  // unknown: PLY files may say nothing
+  p.normals.clear();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  p.positions[5] = {nan, 0, 0};
+  p.positions[7] = {0, std::numeric_limits<float>::infinity(), 0};
+  const PointSet q = thinned(p, 19000);  // nearly all: the cell must grow from next to nothing
+  EXPECT_LE(q.size(), 19000u);
+  EXPECT_GE(q.size(), 2000u);
+  EXPECT_TRUE(q.normals.empty());
+  EXPECT_GT(q.spacing, 0.0f);
+  for (const glm::vec3& x : q.positions)
+    ASSERT_TRUE(std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z));
 }
 
 TEST(Thinned, ASetWithNoMorePointsComesBackWhole) {

@@ -3,6 +3,7 @@
 // views, and every parameter of the papers live in a Dear ImGui panel. Each change re-classifies
 // the disks for the new view and redraws.
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -16,15 +17,15 @@ namespace fabrica::gl {
 
 struct WindowOptions {
   int width = 1280, height = 800;  // the window, in pixels
-  // With a path:
-  // after `frames` frames, counting from the last that drew the disks (so that, after input, the
-  // picture has settled), the window's picture (panel included) is written to it as a PNG and
-  // the window closes. For tests and documentation.
+  // With a path: `frames` frames after the last that drew the disks or moved the view (so that,
+  // after input, the picture has settled), the window's picture (panel included) is written to
+  // it as a PNG and the window closes. For tests and documentation.
   std::filesystem::path screenshot;
   int frames = 3;
-  // While the view moves (a drag, the wheel, a widget held), a scene whose last full frame took
-  // longer than this many milliseconds is drawn from fewer points (thinned(), at the share of
-  // them that fits the time); the full picture as soon as the motion stops. 0: never thinned.
+  // While the view moves (a drag, a widget held down, the wheel and 0.3 s after it), a scene
+  // whose last full frame took longer than this many milliseconds is drawn from fewer points
+  // (thinned(), at the share of them that fits the time); the full picture once the button is
+  // released or the wheel still. 0: never thinned.
   double preview_ms = 100;
 };
 
@@ -46,6 +47,9 @@ struct WindowStats {
   int preview_draws = 0;  // of the disk draws, those from thinned points
   // Their classification and drawing, in milliseconds, summed: full draws and previews.
   double full_ms = 0, preview_ms = 0;
+  // The point objects' points, and the fewest of them a preview drew.
+  std::size_t points = 0, fewest_points = SIZE_MAX;
+  bool last_preview = false;  // the last disk draw was a preview
 };
 
 WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,

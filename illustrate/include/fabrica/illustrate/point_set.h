@@ -52,8 +52,10 @@ std::ostream& operator<<(std::ostream& os, const PointSet& p);
 // points (at least 1), one a cell of a cubic grid, the one nearest the cell's centre, with its
 // own normal, in their order. The grid's cell is as fine as that allows. The spacing is the
 // farthest any of `p`'s points lies from the one kept for its cell (at least the cell and p's own
-// spacing), so disks sized by it leave no point of `p` uncovered. A clone where `p` has no more
-// than `at_most` points.
+// spacing), so disks sized by it leave no point of `p` uncovered: larger than the kept points'
+// own share of the surface needs (1.5x at a third of the points, on a torus). Points with a
+// non-finite coordinate are left out; normals are kept where `p` has them. A clone where `p`
+// has no more than `at_most` points.
 PointSet thinned(const PointSet& p, std::size_t at_most);
 
 }  // namespace fabrica
