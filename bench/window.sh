@@ -29,7 +29,7 @@ TOML
 for ((r = 0; r < runs; ++r)); do
   for ms in 100 0; do
     echo -n "preview-ms $ms: "
-    xvfb-run -a -s "-screen 0 1920x1080x24" build/tests/fabrica_window_driver build/fabrica \
+    xvfb-run -a -s "-screen 0 1920x1080x24 -noreset" build/tests/fabrica_window_driver build/fabrica \
       "$dir/torus.toml" "$dir/shot.png" --width 1600 --height 900 --frames 100 --preview-ms "$ms"
   done
 done

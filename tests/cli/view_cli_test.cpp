@@ -13,7 +13,9 @@ namespace {
 namespace fs = std::filesystem;
 
 // xvfb-run with a screen, and with its server number searched from one of this process's own:
-// `-a` alone starts at 99, and two tests starting at once can both take it.
+// `-a` alone starts at 99, and two tests starting at once can both take it. -noreset: by
+// default Xvfb resets whenever its last client leaves, and a window opening just then fails to
+// connect (the drag test's xdotool calls come and go while the window starts).
 std::vector<std::string> xvfb_run(std::vector<std::string> command) {
   static int calls = 0;
   std::vector<std::string> a = {"/usr/bin/xvfb-run",
@@ -21,7 +23,7 @@ std::vector<std::string> xvfb_run(std::vector<std::string> command) {
                                 "-n",
                                 std::to_string(100 + (::getpid() % 2000) * 4 + calls++ % 4),
                                 "-s",
-                                "-screen 0 1400x1000x24"};
+                                "-screen 0 1400x1000x24 -noreset"};
   a.insert(a.end(), command.begin(), command.end());
   return a;
 }

@@ -1,7 +1,9 @@
 // Drives `fabrica view` with a real mouse, for ViewCli's drag test, under xvfb-run (which gives
 // this program and its children the display): starts the window with a screenshot after it
 // settles, waits for it to show, drags in the picture with xdotool (left button: orbit), and
-// exits with the window's status, its output passed through.
+// exits with the window's status, its output passed through. Run Xvfb with -noreset: each
+// xdotool call is a client that comes and goes, and a server that resets as its last client
+// leaves refuses the window that connects just then.
 //
 // usage: window_driver FABRICA SCENE SHOT.png [fabrica view options...]
 #include <signal.h>
