@@ -29,9 +29,7 @@ target_link_libraries(bench_polygons PRIVATE fabrica::glrender fabrica::extract)
 fabrica_module(bench_polygons)
 
 # Issue 3's experiment: the occluders' depth by llvmpipe's rasteriser or by a compute shader.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
-pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+# (epoxy and EGL as glrender/CMakeLists.txt finds them)
 add_executable(bench_compute_splat compute_splat.cpp)
 target_link_libraries(bench_compute_splat PRIVATE PkgConfig::EPOXY PkgConfig::EGL)
 fabrica_module(bench_compute_splat)

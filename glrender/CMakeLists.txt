@@ -1,8 +1,9 @@
 # glrender/: OpenGL drawing of illustrate/'s per-view data, offscreen and in a window. Links GL
 # (through libepoxy), EGL, GLFW, Dear ImGui, libpng and OpenEXR; nothing but illustrate from Fabrica.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
-pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+# GLOBAL: bench/compute_splat.cpp links them too.
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET GLOBAL epoxy)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET GLOBAL egl)
 # The window: GLFW (Debian's libglfw3-dev) and Dear ImGui with its GLFW and OpenGL 3 backends
 # (libimgui-dev, a static library), in src/window.cpp only.
 pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)

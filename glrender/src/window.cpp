@@ -193,10 +193,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
   // is 1.5x off.
   std::vector<PointSet> previews(points.size());
   double preview_share = 0, full_ms = 0, preview_ms = 0;  // the last full and preview draws
-  std::size_t preview_points = 0, all_points = 0;
-  for (std::size_t n = 0; n < points.size(); ++n)
-    if (meshes[n].triangles.empty()) all_points += points[n].size();
-  bool showing_preview = false;
+  std::size_t preview_points = 0;
   // Whether full_ms tells what a full draw costs: the first also compiles the shaders, so one
   // quicker than kWarmRedraw is drawn again at once to be timed; a slower one is slow anyway.
   bool warm = false;
@@ -212,7 +209,9 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
   };
   Clock::time_point last_motion{};  // of the last frame that moved the view
 
-  WindowStats stats;
+  WindowStats stats;  // stats.last_preview: a preview is on screen
+  for (std::size_t n = 0; n < points.size(); ++n)
+    if (meshes[n].triangles.empty()) stats.points += points[n].size();
   int last_change = 0;  // the last frame that drew the disks or moved the view
   // Frames still to run without waiting for input after a draw, so that the panel's widgets
   // settle; a screenshot's frames never wait.
@@ -397,7 +396,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
                   classify_ms, draw_ms);
     else
       ImGui::Text("%zu disks  classify %.0f ms  draw %.0f ms", disks, classify_ms, draw_ms);
-    if (showing_preview) ImGui::Text("moving: %zu of %zu points", preview_points, all_points);
+    if (stats.last_preview) ImGui::Text("moving: %zu of %zu points", preview_points, stats.points);
     ImGui::TextUnformatted("drag: orbit   right drag: pan   wheel: zoom");
     ImGui::End();
 
@@ -413,7 +412,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
                           ImGui::IsMouseDragging(ImGuiMouseButton_Middle) || io.MouseWheel != 0));
     if (motion) last_motion = now, last_change = stats.frames + 1;
     const bool moving = motion || now - last_motion < kMotionGrace;
-    if (showing_preview && !moving) dirty = true;  // the motion is over: the full picture
+    if (stats.last_preview && !moving) dirty = true;  // the motion is over: the full picture
     if (dirty) {
       const bool preview = moving && warm && options.preview_ms > 0 && full_ms > options.preview_ms;
       if (preview) {
@@ -449,9 +448,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
       ++stats.disk_draws;
       stats.preview_draws += preview;
       if (preview) stats.fewest_points = std::min(stats.fewest_points, preview_points);
-      stats.points = all_points;
       stats.last_preview = preview;
-      showing_preview = preview;
       last_change = stats.frames + 1;
       busy = kBusyFrames;
       if (!shown) glfwShowWindow(window.get()), shown = true;
