@@ -876,25 +876,95 @@ std::vector<std::size_t> composition_order(const std::vector<double>& opacity,
   return opaque;
 }
 
-bool encloses(const PointSet& outer, const PointSet& inner) {
+namespace {
+
+// The outer's points in cubic cells, for the nearest-point search of encloses(): every point, so
+// that the nearest is never taken from the far wall of a thin cavity (a brain mask's sulci and
+// ventricles, a few mm across, beside the deep structures).
+class NearestPoint {
+ public:
+  explicit NearestPoint(const PointSet& p) : points_(p) {
+    if (p.empty()) return;
+    bounds_ = p.bounds();
+    const glm::dvec3 e = glm::dvec3(bounds_.size()) + 1e-6;
+    // About four points a cell on a surface, and at most 2^22 cells.
+    cell_ = std::max(
+        {p.spacing > 0 ? 2.0 * p.spacing : 0.0, std::cbrt(e.x * e.y * e.z / (1 << 22)), 1e-6});
+    for (int a = 0; a < 3; ++a) n_[a] = static_cast<std::int64_t>(e[a] / cell_) + 1;
+    start_.assign(static_cast<std::size_t>(n_[0] * n_[1] * n_[2]) + 1, 0);
+    std::vector<std::uint32_t> cell(p.size());
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      cell[k] = static_cast<std::uint32_t>(index(cell_of(p.positions[k])));
+      ++start_[cell[k] + 1];
+    }
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    order_.resize(p.size());
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t k = 0; k < p.size(); ++k)
+      order_[fill[cell[k]]++] = static_cast<std::uint32_t>(k);
+  }
+  // The index of the point nearest q.
+  std::size_t nearest(const glm::vec3& q) const {
+    const std::array<std::int64_t, 3> c = cell_of(q);
+    float best = std::numeric_limits<float>::infinity();
+    std::size_t near = 0;
+    auto visit = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      if (x < 0 || y < 0 || z < 0 || x >= n_[0] || y >= n_[1] || z >= n_[2]) return;
+      const std::size_t i = index({x, y, z});
+      for (std::uint32_t k = start_[i]; k < start_[i + 1]; ++k) {
+        const glm::vec3 d = q - points_.positions[order_[k]];
+        const float d2 = glm::dot(d, d);
+        if (d2 < best) best = d2, near = order_[k];
+      }
+    };
+    const std::int64_t widest = std::max({n_[0], n_[1], n_[2]});
+    for (std::int64_t r = 0; r <= widest; ++r) {
+      // The shell of cells at Chebyshev distance r; none in it is nearer than (r - 1) cells.
+      if (std::isfinite(best) && double(r - 1) * cell_ > std::sqrt(double(best))) break;
+      for (std::int64_t dz = -r; dz <= r; ++dz)
+        for (std::int64_t dy = -r; dy <= r; ++dy) {
+          if (std::abs(dz) == r || std::abs(dy) == r) {
+            for (std::int64_t dx = -r; dx <= r; ++dx) visit(c[0] + dx, c[1] + dy, c[2] + dz);
+          } else {
+            visit(c[0] - r, c[1] + dy, c[2] + dz);
+            if (r > 0) visit(c[0] + r, c[1] + dy, c[2] + dz);
+          }
+        }
+    }
+    return near;
+  }
+
+ private:
+  std::array<std::int64_t, 3> cell_of(const glm::vec3& q) const {
+    std::array<std::int64_t, 3> c;
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::clamp<std::int64_t>(
+          static_cast<std::int64_t>(std::floor((q[a] - bounds_.lo[a]) / cell_)), 0, n_[a] - 1);
+    return c;
+  }
+  std::size_t index(const std::array<std::int64_t, 3>& c) const {
+    return static_cast<std::size_t>(c[0] + n_[0] * (c[1] + n_[1] * c[2]));
+  }
+  const PointSet& points_;
+  Bounds bounds_;
+  double cell_ = 1;
+  std::array<std::int64_t, 3> n_{1, 1, 1};
+  std::vector<std::uint32_t> start_, order_;
+};
+
+bool encloses_with(const PointSet& outer, const NearestPoint& search, const PointSet& inner) {
   if (outer.empty() || inner.empty() || &outer == &inner) return false;
+  if (outer.normals.size() != outer.size()) return false;
   const Bounds o = outer.bounds(), i = inner.bounds();
   const float grow = outer.spacing;
   if (!glm::all(glm::greaterThanEqual(i.lo, o.lo - grow)) ||
       !glm::all(glm::lessThanEqual(i.hi, o.hi + grow)))
     return false;
-  const std::size_t outer_step = std::max<std::size_t>(1, outer.size() / 20000);
   const std::size_t inner_step = std::max<std::size_t>(1, inner.size() / 256);
   std::size_t tried = 0, behind = 0;
   for (std::size_t k = 0; k < inner.size(); k += inner_step) {
     const glm::vec3 p = inner.positions[k];
-    float best = std::numeric_limits<float>::infinity();
-    std::size_t near = 0;
-    for (std::size_t j = 0; j < outer.size(); j += outer_step) {
-      const glm::vec3 d = p - outer.positions[j];
-      const float d2 = glm::dot(d, d);
-      if (d2 < best) best = d2, near = j;
-    }
+    const std::size_t near = search.nearest(p);
     ++tried;
     behind += glm::dot(p - outer.positions[near], outer.normals[near]) < 0;
   }
@@ -904,11 +974,23 @@ bool encloses(const PointSet& outer, const PointSet& inner) {
   return tried > 0 && behind >= 0.75 * double(tried);
 }
 
+}  // namespace
+
+bool encloses(const PointSet& outer, const PointSet& inner) {
+  if (outer.empty() || inner.empty() || &outer == &inner) return false;
+  return encloses_with(outer, NearestPoint(outer), inner);
+}
+
 Nesting nesting(const std::vector<PointSet>& points) {
   const std::size_t n = points.size();
   Nesting nested(n, std::vector<bool>(n, false));
+  std::vector<std::unique_ptr<NearestPoint>> search(n);
   for (std::size_t a = 0; a < n; ++a)
-    for (std::size_t b = 0; b < n; ++b) nested[a][b] = a != b && encloses(points[b], points[a]);
+    for (std::size_t b = 0; b < n; ++b) {
+      if (a == b) continue;
+      if (!search[b]) search[b] = std::make_unique<NearestPoint>(points[b]);
+      nested[a][b] = encloses_with(points[b], *search[b], points[a]);
+    }
   return nested;
 }
 

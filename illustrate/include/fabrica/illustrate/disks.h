@@ -252,7 +252,7 @@ using Nesting = std::vector<std::vector<bool>>;
 // Whether `outer`'s surface encloses `inner`, from the geometry (the 2006 paper left this to
 // the user): inner's bounds lie within outer's, and at least 75% of inner's points (up to 256,
 // evenly strided) lie behind outer's nearest point, against its outward normal (outer's points
-// thinned to at most 20000 for the search).
+// thinned evenly over its surface to at most 20000 for the search, thinned()).
 bool encloses(const PointSet& outer, const PointSet& inner);
 Nesting nesting(const std::vector<PointSet>& points);
 
