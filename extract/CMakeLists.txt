@@ -22,6 +22,7 @@ add_library(fabrica_extract
   src/resample.cpp
   src/scene_objects.cpp
   src/selection.cpp
+  src/smooth_surface.cpp
   src/subsample.cpp
   src/surface.cpp
   src/volume_io.cpp

@@ -35,6 +35,9 @@ add_executable(fabrica_extract_tests
   extract/mesh_test.cpp
   extract/point_cloud_test.cpp
   extract/inr_test.cpp
+  extract/smooth_surface_test.cpp
+  extract/surface_errors.cpp
+  cli/nifti_writer.cpp
 )
 target_include_directories(fabrica_extract_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 find_package(ZLIB REQUIRED)  # inr_test.cpp writes and reads gzipped INRIMAGE files itself
@@ -54,7 +57,8 @@ if(EXISTS "${FABRICA_CGAL_DATA}" AND NOT EXISTS "${FABRICA_CGAL_POINTS}/kitten.x
 endif()
 target_compile_definitions(fabrica_extract_tests PRIVATE FABRICA_AAL="${FABRICA_AAL}"
   FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}" FABRICA_CGAL_IMAGES="${FABRICA_CGAL_IMAGES}"
-  FABRICA_CGAL_POINTS="${FABRICA_CGAL_POINTS}")
+  FABRICA_CGAL_POINTS="${FABRICA_CGAL_POINTS}"
+  FABRICA_SLICER_SURFACE="${CMAKE_CURRENT_SOURCE_DIR}/extract/slicer_surface.py")
 fabrica_module(fabrica_extract_tests)
 gtest_discover_tests(fabrica_extract_tests DISCOVERY_TIMEOUT 60)
 

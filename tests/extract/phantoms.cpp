@@ -1,5 +1,9 @@
 #include "phantoms.h"
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
 #include <cmath>
 #include <glm/geometric.hpp>
 
@@ -41,7 +45,79 @@ std::array<std::int64_t, 3> fit(glm::dvec3 half_extent_mm, glm::dvec3 spacing, i
   return s;
 }
 
+std::string spacing_name(const glm::dvec3& s) {
+  std::ostringstream o;
+  o << s.x << "x" << s.y << "x" << s.z;
+  return o.str();
+}
+
+// A grid covering [-half, half] mm about the origin with four voxels to spare.
+Grid cover(glm::dvec3 half, glm::dvec3 spacing) {
+  return centred_grid(fit(half, spacing), spacing);
+}
+
 }  // namespace
+
+std::vector<glm::dvec3> clinical_spacings() {
+  return {glm::dvec3(1, 1, 1), glm::dvec3(0.7, 0.7, 2.5), glm::dvec3(0.7, 0.7, 5)};
+}
+
+SmoothPhantom smooth_sphere(glm::dvec3 spacing) {
+  const glm::dvec3 c(0.31, -0.17, 0.23);
+  const double r = 40;
+  SmoothPhantom p;
+  p.phantom = voxelise(
+      "sphere " + spacing_name(spacing), cover(glm::dvec3(r + 1), spacing),
+      [c, r](const glm::dvec3& x) { return glm::length(x - c) - r; },
+      [c](const glm::dvec3& x) { return glm::normalize(x - c); });
+  p.volume_mm3 = 4.0 / 3.0 * M_PI * r * r * r;
+  return p;
+}
+
+SmoothPhantom smooth_torus(glm::dvec3 spacing) {
+  // Axis tilted 25 degrees from z toward x, centre off the lattice.
+  const double R = 28, r = 11, t = 25 * M_PI / 180;
+  const glm::dvec3 c(0.23, 0.41, -0.37), axis(std::sin(t), 0, std::cos(t)),
+      e1(std::cos(t), 0, -std::sin(t)), e2(0, 1, 0);
+  auto local = [=](const glm::dvec3& x) {
+    const glm::dvec3 d = x - c;
+    return glm::dvec3(glm::dot(d, e1), glm::dot(d, e2), glm::dot(d, axis));
+  };
+  SmoothPhantom p;
+  p.phantom = voxelise(
+      "torus " + spacing_name(spacing), cover(glm::dvec3(R + r + 1), spacing),
+      [=](const glm::dvec3& x) {
+        const glm::dvec3 l = local(x);
+        return std::hypot(std::hypot(l.x, l.y) - R, l.z) - r;
+      },
+      [=](const glm::dvec3& x) {
+        const glm::dvec3 l = local(x);
+        const double q = std::hypot(l.x, l.y);
+        const glm::dvec3 ring =
+            q > 0 ? glm::dvec3(l.x / q * R, l.y / q * R, 0) : glm::dvec3(R, 0, 0);
+        const glm::dvec3 n = glm::normalize(l - ring);
+        return n.x * e1 + n.y * e2 + n.z * axis;
+      });
+  p.volume_mm3 = 2 * M_PI * M_PI * R * r * r;
+  return p;
+}
+
+SmoothPhantom tilted_cylinder(glm::dvec3 spacing) {
+  // A capsule: radius 12 mm round a segment of 50 mm, tilted 35 degrees from z.
+  const double r = 12, h = 25, t = 35 * M_PI / 180, s = 20 * M_PI / 180;
+  const glm::dvec3 c(-0.29, 0.13, 0.44),
+      axis(std::sin(t) * std::cos(s), std::sin(t) * std::sin(s), std::cos(t));
+  auto nearest = [=](const glm::dvec3& x) {
+    return c + std::clamp(glm::dot(x - c, axis), -h, h) * axis;
+  };
+  SmoothPhantom p;
+  p.phantom = voxelise(
+      "cylinder " + spacing_name(spacing), cover(glm::dvec3(h + r + 1), spacing),
+      [=](const glm::dvec3& x) { return glm::length(x - nearest(x)) - r; },
+      [=](const glm::dvec3& x) { return glm::normalize(x - nearest(x)); });
+  p.volume_mm3 = M_PI * r * r * 2 * h + 4.0 / 3.0 * M_PI * r * r * r;
+  return p;
+}
 
 Phantom sphere(double r, glm::dvec3 spacing) {
   const double rmm = r * spacing.x;

@@ -27,6 +27,20 @@ Phantom nested_shells(double inner_voxels, double outer_voxels);
 // One voxel thick in k, `extent` voxels wide in i and j.
 Phantom plate(int extent);
 
+// The smooth-surface phantoms of docs/extract.md: a sphere of radius 40 mm, a torus (radii 28 and
+// 11 mm) and a tilted round-ended cylinder (radius 12 mm, 50 mm between its ends' centres), their
+// centres off the voxel lattice, each at 1 x 1 x 1, 0.7 x 0.7 x 2.5 and 0.7 x 0.7 x 5 mm.
+// `volume_mm3` is the analytic volume.
+struct SmoothPhantom {
+  Phantom phantom;
+  double volume_mm3 = 0;
+};
+SmoothPhantom smooth_sphere(glm::dvec3 spacing);
+SmoothPhantom smooth_torus(glm::dvec3 spacing);
+SmoothPhantom tilted_cylinder(glm::dvec3 spacing);
+// The three spacings, in the order above.
+std::vector<glm::dvec3> clinical_spacings();
+
 // Every phantom above, with the spacings the tests use.
 std::vector<Phantom> all_phantoms();
 

@@ -1,0 +1,45 @@
+#pragma once
+// One smooth closed surface of a selection in a volume: what points, polygons and
+// `fabrica extract` all take (docs/extract.md, "The smooth surface"). Surface nets on the voxel
+// grid, with each sign change between two slices of a thick-slice volume placed by shape-based
+// interpolation of the slices' in-plane signed distances, then smoothed by a non-shrinking
+// low-pass filter (Taubin's windowed sinc) while each vertex stays inside its own cell of voxel
+// centres, so that every voxel centre of the selection stays inside the surface and every other one
+// outside.
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "fabrica/extract/surface.h"
+#include "fabrica/extract/volume.h"
+#include "fabrica/illustrate/mesh.h"
+
+namespace fabrica {
+
+struct SmoothSurfaceOptions {
+  // Terms of the windowed-sinc smoothing filter; 0 is none, the raw surface net.
+  int iterations = 40;
+  // Its pass band, in the eigenvalues of the mesh's Laplacian, (0, 2]: lower is smoother.
+  double pass_band = 0.1;
+  // Worker threads, over the sets; 0 means one per core.
+  int threads = 0;
+  // Called from one thread with the fraction of sets done, in [0, 1].
+  std::function<void(double)> progress;
+};
+
+// One triangle mesh per set of `sets` in RAS mm, closed, wound outward (counter-clockwise seen
+// from outside); empty for a set with no voxel. Voxels on the volume's border are closed off as
+// if the volume were padded with background.
+std::vector<Mesh> smooth_surfaces(const std::vector<std::int32_t>& labels, const Grid& grid,
+                                  const LabelSets& sets, const SmoothSurfaceOptions& options = {});
+// The same for a binary mask (non-zero = inside). Throws Error for an empty mask.
+Mesh smooth_surface(const std::vector<std::uint8_t>& mask, const Grid& grid,
+                    const SmoothSurfaceOptions& options = {});
+
+// Points on a smooth surface of a volume on `grid`, as every stage takes them: blue noise
+// (resample()) one smallest voxel spacing apart (or `spacing` mm where it is > 0), normals
+// interpolated from the surface's, closed when the mesh is. Throws Error for a mesh of no area.
+PointSet surface_samples(const Mesh& mesh, const Grid& grid, double spacing = 0);
+
+}  // namespace fabrica

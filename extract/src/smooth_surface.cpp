@@ -1,0 +1,508 @@
+// The smooth surface of a selection (docs/extract.md, "The smooth surface"): surface nets with
+// one vertex per piece of surface in each cell of eight voxel centres, sign changes between
+// thick slices placed by shape-based interpolation, then Taubin's non-shrinking smoothing with
+// every vertex held inside its own cell.
+#include "fabrica/extract/smooth_surface.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+#include <limits>
+#include <numeric>
+
+#include "fabrica/extract/mesh.h"
+#include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/parallel.h"
+
+namespace fabrica {
+namespace {
+
+// A cell's corners are numbered c = dx + 2 dy + 4 dz; its twelve edges join corners that differ
+// in one bit.
+constexpr std::array<std::array<int, 2>, 12> kEdges{{{0, 1},
+                                                     {2, 3},
+                                                     {4, 5},
+                                                     {6, 7},
+                                                     {0, 2},
+                                                     {1, 3},
+                                                     {4, 6},
+                                                     {5, 7},
+                                                     {0, 4},
+                                                     {1, 5},
+                                                     {2, 6},
+                                                     {3, 7}}};
+// The six faces' corners, in order round each face.
+constexpr std::array<std::array<int, 4>, 6> kFaces{
+    {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}}};
+
+int edge_between(int a, int b) {
+  for (int e = 0; e < 12; ++e)
+    if ((kEdges[e][0] == a && kEdges[e][1] == b) || (kEdges[e][0] == b && kEdges[e][1] == a))
+      return e;
+  return -1;
+}
+
+// For each of the 256 inside/outside patterns of a cell's corners, which piece of surface each
+// edge with a sign change belongs to (-1 for the others), and how many pieces there are. Two
+// sign changes on one face are one piece; on a face whose inside corners sit diagonally, each
+// inside corner's two edges make a piece (the inside is 6-connected, the outside 18-connected).
+// Both cells of a face decide alike, so every mesh edge has two triangles and the surface is
+// closed and manifold at its edges.
+struct PieceTable {
+  std::array<std::array<std::int8_t, 12>, 256> piece{};
+  std::array<std::uint8_t, 256> pieces{};
+  PieceTable() {
+    for (int p = 0; p < 256; ++p) {
+      std::array<int, 12> parent;
+      std::iota(parent.begin(), parent.end(), 0);
+      auto find = [&](int e) {
+        while (parent[e] != e) e = parent[e] = parent[parent[e]];
+        return e;
+      };
+      auto unite = [&](int a, int b) { parent[find(a)] = find(b); };
+      auto in = [&](int c) { return (p >> c) & 1; };
+      for (const auto& f : kFaces) {
+        std::array<int, 4> e;
+        std::array<bool, 4> change;
+        int changes = 0;
+        for (int i = 0; i < 4; ++i) {
+          e[i] = edge_between(f[i], f[(i + 1) % 4]);
+          change[i] = in(f[i]) != in(f[(i + 1) % 4]);
+          changes += change[i];
+        }
+        if (changes == 2) {
+          int a = -1;
+          for (int i = 0; i < 4; ++i)
+            if (change[i]) {
+              if (a < 0)
+                a = e[i];
+              else
+                unite(a, e[i]);
+            }
+        } else if (changes == 4) {
+          for (int i = 0; i < 4; ++i)
+            if (in(f[i])) unite(e[(i + 3) % 4], e[i]);
+        }
+      }
+      std::array<int, 12> id;
+      id.fill(-1);
+      int n = 0;
+      for (int e = 0; e < 12; ++e) {
+        piece[p][e] = -1;
+        if (in(kEdges[e][0]) == in(kEdges[e][1])) continue;
+        const int r = find(e);
+        if (id[r] < 0) id[r] = n++;
+        piece[p][e] = static_cast<std::int8_t>(id[r]);
+      }
+      pieces[p] = static_cast<std::uint8_t>(n);
+    }
+  }
+};
+
+const PieceTable& piece_table() {
+  static const PieceTable table;
+  return table;
+}
+
+// Squared distances along one line of `n` samples `step` mm apart: out[i] = min_j (step (i - j))^2
+// + f[j] (Felzenszwalb and Huttenlocher's lower envelope of parabolas). f holds +inf for none.
+void distance_1d(const float* f, std::ptrdiff_t stride, int n, float step, float* out,
+                 std::vector<int>& v, std::vector<float>& z) {
+  // out is written with the same stride as f is read.
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  v.resize(n);
+  z.resize(n + 1);
+  const float s2 = step * step;
+  int k = -1;
+  for (int q = 0; q < n; ++q) {
+    const float fq = f[q * stride];
+    if (!(fq < inf)) continue;
+    float s = 0;
+    while (k >= 0) {
+      const int p = v[k];
+      s = ((fq + s2 * q * q) - (f[p * stride] + s2 * p * p)) / (2 * s2 * (q - p));
+      if (s > z[k]) break;
+      --k;
+    }
+    ++k;
+    v[k] = q;
+    z[k] = k == 0 ? -inf : s;
+    z[k + 1] = inf;
+  }
+  if (k < 0) {
+    for (int q = 0; q < n; ++q) out[q * stride] = inf;
+    return;
+  }
+  int j = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[j + 1] < q) ++j;
+    const float d = static_cast<float>(q - v[j]);
+    out[q * stride] = s2 * d * d + f[v[j] * stride];
+  }
+}
+
+// One set's cropped mask: `size` voxels with one voxel of background all round, voxel (0, 0, 0)
+// at `origin` of the volume's index space.
+struct Box {
+  std::array<int, 3> size{};
+  std::array<std::int64_t, 3> origin{};
+  std::vector<std::uint8_t> in;
+  std::int64_t at(int x, int y, int z) const {
+    return x + static_cast<std::int64_t>(size[0]) * (y + static_cast<std::int64_t>(size[1]) * z);
+  }
+};
+
+// Signed in-plane distances (mm, positive inside) of every slice across `axis`, the surface
+// half-way between an inside voxel and its outside neighbour. A slice with no inside voxel has
+// -inf; `deepest[s]` is the largest distance in slice s.
+struct SliceDistances {
+  std::vector<float> d;
+  std::vector<float> deepest;
+};
+
+SliceDistances slice_distances(const Box& b, int axis, const glm::dvec3& spacing) {
+  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  const int nu = b.size[u], nv = b.size[v], ns = b.size[axis];
+  std::array<std::int64_t, 3> stride{1, b.size[0],
+                                     static_cast<std::int64_t>(b.size[0]) * b.size[1]};
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  SliceDistances r;
+  r.d.assign(b.in.size(), 0.0f);
+  r.deepest.assign(ns, -inf);
+  const float su = static_cast<float>(spacing[u]), sv = static_cast<float>(spacing[v]);
+  const float half = 0.25f * (su + sv);
+  std::vector<float> f(static_cast<std::size_t>(nu) * nv), g(f.size()), to_in(f.size()),
+      to_out(f.size());
+  std::vector<int> env;
+  std::vector<float> z;
+  for (int s = 0; s < ns; ++s) {
+    auto at = [&](int i, int j) { return s * stride[axis] + i * stride[u] + j * stride[v]; };
+    bool any = false;
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) any |= b.in[at(i, j)] != 0;
+    if (!any) {
+      for (int j = 0; j < nv; ++j)
+        for (int i = 0; i < nu; ++i) r.d[at(i, j)] = -inf;
+      continue;
+    }
+    for (int pass = 0; pass < 2; ++pass) {  // 0: to the nearest inside voxel; 1: outside
+      std::vector<float>& out = pass == 0 ? to_in : to_out;
+      for (int j = 0; j < nv; ++j)
+        for (int i = 0; i < nu; ++i)
+          f[i + nu * j] = (b.in[at(i, j)] != 0) == (pass == 0) ? 0.0f : inf;
+      for (int j = 0; j < nv; ++j) distance_1d(&f[nu * j], 1, nu, su, &g[nu * j], env, z);
+      for (int i = 0; i < nu; ++i) distance_1d(&g[i], nu, nv, sv, &out[i], env, z);
+    }
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        const std::size_t k = i + static_cast<std::size_t>(nu) * j;
+        const float dist =
+            b.in[at(i, j)] ? std::sqrt(to_out[k]) - half : half - std::sqrt(to_in[k]);
+        r.d[at(i, j)] = dist;
+        r.deepest[s] = std::max(r.deepest[s], dist);
+      }
+  }
+  return r;
+}
+
+Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& options) {
+  const PieceTable& table = piece_table();
+  const int nx = b.size[0], ny = b.size[1], nz = b.size[2];
+  const std::int64_t cells = b.at(nx - 1, ny - 1, nz - 1);
+  auto cell_at = [&](int x, int y, int z) { return b.at(x, y, z); };
+  auto pattern = [&](int x, int y, int z) {
+    int p = 0;
+    for (int c = 0; c < 8; ++c)
+      p |= (b.in[b.at(x + (c & 1), y + ((c >> 1) & 1), z + ((c >> 2) & 1))] ? 1 : 0) << c;
+    return p;
+  };
+
+  // Thick axes: spacing over 1.5 times the finest of the others. Their sign changes are placed
+  // by shape-based interpolation of the two slices' signed distances.
+  const double finest = std::min({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+  std::array<SliceDistances, 3> slices;
+  std::array<bool, 3> thick{};
+  for (int a = 0; a < 3; ++a) {
+    thick[a] = grid.spacing[a] > 1.5 * finest;
+    if (thick[a]) slices[a] = slice_distances(b, a, grid.spacing);
+  }
+  // Where along the edge from voxel p to its neighbour q = p + e_axis (one inside, one outside)
+  // the surface crosses, in [0, 1] from p.
+  auto crossing = [&](std::int64_t p, std::int64_t q, int axis, int sp) -> double {
+    if (!thick[axis]) return 0.5;
+    const SliceDistances& sd = slices[axis];
+    float dp = sd.d[p], dq = sd.d[q];
+    // A slice with none of the selection beyond the last one that has: the surface closes over
+    // the last slice, reaching half-way to the next where the last is deepest.
+    if (!(dp > -1e30f)) dp = dq - 2 * sd.deepest[sp + 1];
+    if (!(dq > -1e30f)) dq = dp - 2 * sd.deepest[sp];
+    const double t = dp / static_cast<double>(dp - dq);
+    return std::clamp(std::isfinite(t) ? t : 0.5, 0.02, 0.98);
+  };
+
+  // Vertices: one per piece of surface in each cell, at the mean of its sign changes.
+  std::vector<std::int32_t> first(static_cast<std::size_t>(cells) + 1, -1);
+  std::vector<glm::dvec3> pos;
+  std::vector<std::array<int, 3>> home;  // the cell each vertex stays in
+  for (int z = 0; z + 1 < nz; ++z)
+    for (int y = 0; y + 1 < ny; ++y)
+      for (int x = 0; x + 1 < nx; ++x) {
+        const int p = pattern(x, y, z);
+        if (p == 0 || p == 255) continue;
+        const int n = table.pieces[p];
+        first[cell_at(x, y, z)] = static_cast<std::int32_t>(pos.size());
+        std::array<glm::dvec3, 4> sum{};
+        std::array<int, 4> count{};
+        for (int e = 0; e < 12; ++e) {
+          const int piece = table.piece[p][e];
+          if (piece < 0) continue;
+          const int c0 = kEdges[e][0], c1 = kEdges[e][1];
+          const int axis = (c0 ^ c1) == 1 ? 0 : (c0 ^ c1) == 2 ? 1 : 2;
+          const glm::dvec3 a(x + (c0 & 1), y + ((c0 >> 1) & 1), z + ((c0 >> 2) & 1));
+          const std::int64_t va = b.at(int(a.x), int(a.y), int(a.z));
+          const std::int64_t vb = va + (axis == 0 ? 1 : axis == 1 ? nx : std::int64_t{nx} * ny);
+          glm::dvec3 c = a;
+          c[axis] += crossing(va, vb, axis, static_cast<int>(a[axis]));
+          sum[piece] += c;
+          ++count[piece];
+        }
+        for (int k = 0; k < n; ++k) {
+          pos.push_back(sum[k] / double(count[k]));
+          home.push_back({x, y, z});
+        }
+      }
+
+  // Quads: one for each edge between an inside and an outside voxel, joining the four cells
+  // round it, turned so that its normal points from the inside voxel to the outside one.
+  std::vector<std::array<std::uint32_t, 4>> quads;
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        const bool here = b.in[b.at(x, y, z)] != 0;
+        for (int a = 0; a < 3; ++a) {
+          std::array<int, 3> q{x, y, z};
+          ++q[a];
+          if (q[a] >= b.size[a]) continue;
+          if ((b.in[b.at(q[0], q[1], q[2])] != 0) == here) continue;
+          const int u = (a + 1) % 3, v = (a + 2) % 3;
+          // Never at the padding, which is background: the four cells are inside the box.
+          if (q[u] < 1 || q[u] > b.size[u] - 2 || q[v] < 1 || q[v] > b.size[v] - 2) continue;
+          constexpr int du[4] = {1, 0, 0, 1}, dv[4] = {1, 1, 0, 0};
+          std::array<std::uint32_t, 4> quad;
+          for (int k = 0; k < 4; ++k) {
+            std::array<int, 3> c{x, y, z};
+            c[u] -= du[k];
+            c[v] -= dv[k];
+            // The edge in cell c runs from corner (du, dv along u, v; 0 along a) up along a.
+            const int c0 = (du[k] << u) | (dv[k] << v);
+            const int e = edge_between(c0, c0 | (1 << a));
+            const int p = pattern(c[0], c[1], c[2]);
+            quad[k] =
+                static_cast<std::uint32_t>(first[cell_at(c[0], c[1], c[2])] + table.piece[p][e]);
+          }
+          if (!here) std::swap(quad[1], quad[3]);
+          quads.push_back(quad);
+        }
+      }
+
+  // Neighbours along the quads' sides, with weights 1 / length^2 in mm (of the first placement),
+  // so that smoothing works alike on thin and thick slices.
+  const glm::dmat3 to_mm = grid.direction * glm::dmat3(glm::dvec3(grid.spacing.x, 0, 0),
+                                                       glm::dvec3(0, grid.spacing.y, 0),
+                                                       glm::dvec3(0, 0, grid.spacing.z));
+  const std::size_t nv = pos.size();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  pairs.reserve(quads.size() * 8);
+  for (const auto& q : quads)
+    for (int k = 0; k < 4; ++k) {
+      pairs.emplace_back(q[k], q[(k + 1) % 4]);
+      pairs.emplace_back(q[(k + 1) % 4], q[k]);
+    }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  std::vector<std::uint32_t> offset(nv + 1, 0), nbr(pairs.size());
+  std::vector<double> weight(pairs.size());
+  for (const auto& pr : pairs) ++offset[pr.first + 1];
+  for (std::size_t i = 0; i < nv; ++i) offset[i + 1] += offset[i];
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    nbr[k] = pairs[k].second;
+    const glm::dvec3 d = to_mm * (pos[pairs[k].second] - pos[pairs[k].first]);
+    weight[k] = 1.0 / std::max(glm::dot(d, d), 1e-12);
+  }
+  for (std::size_t i = 0; i < nv; ++i) {
+    double sum = 0;
+    for (auto k = offset[i]; k < offset[i + 1]; ++k) sum += weight[k];
+    for (auto k = offset[i]; k < offset[i + 1]; ++k) weight[k] /= sum > 0 ? sum : 1;
+  }
+
+  // Taubin's windowed-sinc low-pass filter (as VTK's vtkWindowedSincPolyDataFilter): the sum of
+  // w_i c_i T_i(I - D/2) x over i <= n, T_i the Chebyshev polynomials, D = I - the weighted mean
+  // of the neighbours (eigenvalues in [0, 2]), c_i the Fourier coefficients of the ideal low-pass
+  // with the pass band asked, w_i a Hamming window, normalised so that a plane stays. It does not
+  // shrink. Then every vertex is held inside its cell, a hundredth of a voxel in from its faces.
+  const int n = options.iterations;
+  if (n > 0) {
+    const double theta = std::acos(1 - 0.5 * options.pass_band);
+    std::vector<double> c(n + 1);
+    double sum = 0;
+    for (int i = 0; i <= n; ++i) {
+      const double ci = i == 0 ? theta / M_PI : 2 * std::sin(i * theta) / (i * M_PI);
+      c[i] = ci * (0.54 + 0.46 * std::cos(i * M_PI / (n + 1)));
+      sum += c[i];
+    }
+    for (auto& ci : c) ci /= sum;
+    std::vector<glm::dvec3> prev = pos, cur(nv), next(nv);
+    auto half_step = [&](const std::vector<glm::dvec3>& x, std::vector<glm::dvec3>& y) {
+      for (std::size_t i = 0; i < nv; ++i) {
+        glm::dvec3 lap(0);
+        for (auto k = offset[i]; k < offset[i + 1]; ++k) lap += weight[k] * (x[nbr[k]] - x[i]);
+        y[i] = x[i] + 0.5 * lap;
+      }
+    };
+    half_step(prev, cur);
+    for (std::size_t i = 0; i < nv; ++i) pos[i] = c[0] * prev[i] + c[1] * cur[i];
+    for (int k = 2; k <= n; ++k) {
+      half_step(cur, next);
+      for (std::size_t i = 0; i < nv; ++i) {
+        const glm::dvec3 x = 2.0 * next[i] - prev[i];
+        prev[i] = cur[i];
+        cur[i] = x;
+        pos[i] += c[k] * x;
+      }
+    }
+  }
+  constexpr double margin = 0.01;
+  for (std::size_t i = 0; i < nv; ++i)
+    for (int a = 0; a < 3; ++a)
+      pos[i][a] = std::clamp(pos[i][a], home[i][a] + margin, home[i][a] + 1 - margin);
+
+  Mesh m;
+  m.vertices.reserve(nv);
+  const glm::dvec3 o(b.origin[0], b.origin[1], b.origin[2]);
+  for (const auto& p : pos) m.vertices.emplace_back(grid.world(o + p));
+  m.triangles.reserve(quads.size() * 2);
+  const bool mirrored = glm::determinant(grid.direction) < 0;
+  for (const auto& q : quads) {
+    // Split along the shorter diagonal.
+    const auto& v = m.vertices;
+    const bool d02 = glm::distance(v[q[0]], v[q[2]]) <= glm::distance(v[q[1]], v[q[3]]);
+    std::array<std::uint32_t, 3> t1 =
+        d02 ? std::array{q[0], q[1], q[2]} : std::array{q[0], q[1], q[3]};
+    std::array<std::uint32_t, 3> t2 =
+        d02 ? std::array{q[0], q[2], q[3]} : std::array{q[1], q[2], q[3]};
+    if (mirrored) std::swap(t1[1], t1[2]), std::swap(t2[1], t2[2]);
+    m.triangles.push_back(t1);
+    m.triangles.push_back(t2);
+  }
+  return m;
+}
+
+// label -> set over the labels' range (a map where they spread too far).
+struct Lookup {
+  explicit Lookup(const LabelSets& sets) : sets_(sets) {
+    if (sets.empty()) return;
+    lo_ = sets.map().begin()->first;
+    const std::int64_t hi = sets.map().rbegin()->first;
+    if (hi - lo_ < (std::int64_t{1} << 24)) {
+      table_.assign(static_cast<std::size_t>(hi - lo_ + 1), -1);
+      for (const auto& [label, set] : sets.map())
+        table_[static_cast<std::size_t>(label - lo_)] = set;
+    }
+  }
+  int operator()(std::int32_t label) const {
+    if (table_.empty()) return sets_.set_of(label);
+    const std::uint64_t off = static_cast<std::uint64_t>(std::int64_t{label} - lo_);
+    return off < table_.size() ? table_[off] : -1;
+  }
+  const LabelSets& sets_;
+  std::int64_t lo_ = 0;
+  std::vector<int> table_;
+};
+
+template <class InSet>
+Box box_of(const Grid& grid, const std::array<std::int64_t, 3>& lo,
+           const std::array<std::int64_t, 3>& hi, InSet&& in_set) {
+  Box b;
+  for (int a = 0; a < 3; ++a) {
+    b.origin[a] = lo[a] - 1;
+    b.size[a] = static_cast<int>(hi[a] - lo[a] + 3);
+  }
+  b.in.assign(static_cast<std::size_t>(b.size[0]) * b.size[1] * b.size[2], 0);
+  const std::int64_t nx = grid.size[0], ny = grid.size[1];
+  for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
+    for (std::int64_t j = lo[1]; j <= hi[1]; ++j) {
+      const std::int64_t row = nx * (j + ny * k);
+      for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+        b.in[b.at(int(i - b.origin[0]), int(j - b.origin[1]), int(k - b.origin[2]))] =
+            in_set(row + i) ? 1 : 0;
+    }
+  return b;
+}
+
+}  // namespace
+
+std::vector<Mesh> smooth_surfaces(const std::vector<std::int32_t>& labels, const Grid& grid,
+                                  const LabelSets& sets, const SmoothSurfaceOptions& options) {
+  if (labels.size() != static_cast<std::size_t>(grid.voxels()))
+    throw Error(FileLoc("smooth surface"), "labels and grid differ in size");
+  const Lookup set_of(sets);
+  const int n = sets.sets();
+  std::vector<std::array<std::int64_t, 3>> lo(n, {grid.size[0], grid.size[1], grid.size[2]}),
+      hi(n, {-1, -1, -1});
+  const std::int64_t nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
+  for (std::int64_t k = 0, v = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i, ++v) {
+        const int s = set_of(labels[v]);
+        if (s < 0) continue;
+        auto& l = lo[s];
+        auto& h = hi[s];
+        l[0] = std::min(l[0], i), h[0] = std::max(h[0], i);
+        l[1] = std::min(l[1], j), h[1] = std::max(h[1], j);
+        l[2] = std::min(l[2], k), h[2] = std::max(h[2], k);
+      }
+  std::vector<Mesh> out(n);
+  std::atomic<int> done{0};
+  detail::parallel_pieces(n, options.threads, [&](std::size_t s, int w) {
+    if (hi[s][0] >= 0) {
+      const Box b =
+          box_of(grid, lo[s], hi[s], [&](std::int64_t v) { return set_of(labels[v]) == int(s); });
+      out[s] = surface_of(b, grid, options);
+    }
+    const int d = ++done;
+    if (w == 0 && options.progress) options.progress(double(d) / n);
+  });
+  return out;
+}
+
+PointSet surface_samples(const Mesh& mesh, const Grid& grid, double spacing) {
+  ResampleOptions o;
+  o.spacing = spacing > 0 ? spacing : std::min({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+  return resample(mesh, o);
+}
+
+Mesh smooth_surface(const std::vector<std::uint8_t>& mask, const Grid& grid,
+                    const SmoothSurfaceOptions& options) {
+  if (mask.size() != static_cast<std::size_t>(grid.voxels()))
+    throw Error(FileLoc("smooth surface"), "mask and grid differ in size");
+  std::array<std::int64_t, 3> lo{grid.size[0], grid.size[1], grid.size[2]}, hi{-1, -1, -1};
+  const std::int64_t nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
+  for (std::int64_t k = 0, v = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i, ++v)
+        if (mask[v]) {
+          lo[0] = std::min(lo[0], i), hi[0] = std::max(hi[0], i);
+          lo[1] = std::min(lo[1], j), hi[1] = std::max(hi[1], j);
+          lo[2] = std::min(lo[2], k), hi[2] = std::max(hi[2], k);
+        }
+  if (hi[0] < 0) throw Error(FileLoc("smooth surface"), "the selection is empty");
+  const Box b = box_of(grid, lo, hi, [&](std::int64_t v) { return mask[v] != 0; });
+  Mesh m = surface_of(b, grid, options);
+  if (options.progress) options.progress(1.0);
+  return m;
+}
+
+}  // namespace fabrica

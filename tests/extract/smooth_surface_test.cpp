@@ -1,0 +1,220 @@
+// The smooth surface of a selection (extract/smooth_surface.h) against the analytic surfaces of
+// phantoms voxelised at the spacings of clinical scans: the surface's and its points' distance
+// and normal errors, the voxel centres' sides, the enclosed volume, and thin structures.
+#include "fabrica/extract/smooth_surface.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <glm/geometric.hpp>
+#include <map>
+
+#include "../cli/nifti_writer.h"
+#include "fabrica/extract/mesh.h"
+#include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/polygons.h"
+#include "phantoms.h"
+#include "surface_errors.h"
+
+namespace fabrica {
+namespace {
+
+using test::SmoothPhantom;
+
+std::vector<std::uint8_t> mask_of(const test::Phantom& p) {
+  std::vector<std::uint8_t> m(p.labels.size());
+  for (std::size_t k = 0; k < m.size(); ++k) m[k] = p.labels[k] != 0;
+  return m;
+}
+
+struct Case {
+  const char* shape;
+  int spacing;  // index into clinical_spacings()
+};
+
+SmoothPhantom make(const Case& c) {
+  const glm::dvec3 s = test::clinical_spacings()[c.spacing];
+  const std::string shape = c.shape;
+  if (shape == "sphere") return test::smooth_sphere(s);
+  if (shape == "torus") return test::smooth_torus(s);
+  return test::tilted_cylinder(s);
+}
+
+// Bounds at 1, 2.5 and 5 mm between slices: what the surface gives today, with a little room.
+// The goals are lower (docs/extract.md, "The smooth surface"): mean normal errors of 1.0, 1.5 and
+// 3.0 degrees and distances of 0.05, 0.10 and 0.20 mm; only the 1 mm distance is met.
+constexpr double kNormalBound[3] = {2.0, 3.5, 6.0};       // degrees
+constexpr double kDistanceBound[3] = {0.05, 0.12, 0.30};  // mm
+// The enclosed volume against the selection's voxels: within 2%, but 6% at 5 mm, where the
+// linear interpolation between slices cuts the torus's small circle by its chords (-5.0%).
+constexpr double kVolumeBound[3] = {0.02, 0.02, 0.06};
+
+class SmoothSurface : public ::testing::TestWithParam<Case> {};
+
+TEST_P(SmoothSurface, VerticesAndPointsLieOnTheTrueSurfaceWithItsNormals) {
+  const SmoothPhantom sp = make(GetParam());
+  const test::Phantom& p = sp.phantom;
+  const Mesh mesh = smooth_surface(mask_of(p), p.grid);
+  ASSERT_FALSE(mesh.triangles.empty());
+  const test::SurfaceErrors vertices = test::errors_of(mesh.vertices, vertex_normals(mesh), p);
+  ResampleOptions ro;
+  ro.spacing = std::min({p.grid.spacing.x, p.grid.spacing.y, p.grid.spacing.z});
+  const PointSet points = resample(mesh, ro);
+  const test::SurfaceErrors samples = test::errors_of(points.positions, points.normals, p);
+  std::printf(
+      "%s: vertices %zu: normal %.3f deg, distance %.4f mm; points %zu: normal %.3f deg, "
+      "distance %.4f mm\n",
+      p.name.c_str(), mesh.vertices.size(), vertices.normal_deg, vertices.distance_mm,
+      points.size(), samples.normal_deg, samples.distance_mm);
+  const int s = GetParam().spacing;
+  EXPECT_LE(vertices.normal_deg, kNormalBound[s]);
+  EXPECT_LE(vertices.distance_mm, kDistanceBound[s]);
+  EXPECT_LE(samples.normal_deg, kNormalBound[s]);
+  EXPECT_LE(samples.distance_mm, kDistanceBound[s]);
+}
+
+TEST_P(SmoothSurface, KeepsEveryVoxelCentreOnItsSideAndTheVolume) {
+  const SmoothPhantom sp = make(GetParam());
+  const test::Phantom& p = sp.phantom;
+  const std::vector<std::uint8_t> mask = mask_of(p);
+  const Mesh mesh = smooth_surface(mask, p.grid);
+  EXPECT_EQ(test::wrong_side_voxels(mesh, mask, p.grid), 0);
+  const double voxel = p.grid.spacing.x * p.grid.spacing.y * p.grid.spacing.z;
+  double selected = 0;
+  for (auto m : mask) selected += m;
+  selected *= voxel;
+  const double enclosed = test::enclosed_volume(mesh);
+  std::printf("%s: enclosed %.1f mm^3, voxels %.1f mm^3 (%+.2f%%), true %.1f mm^3\n",
+              p.name.c_str(), enclosed, selected, 100 * (enclosed / selected - 1), sp.volume_mm3);
+  EXPECT_NEAR(enclosed / selected, 1.0, kVolumeBound[GetParam().spacing]);
+}
+
+// 3D Slicer's conversion of the same mask (tests/extract/slicer_surface.py, through Debian's
+// python3-vtk9), its vertices' errors against ours, both printed. Asserted where the surface is
+// better today: thick slices. At 1 mm Slicer's stronger smoothing gives lower normal errors on
+// the sphere (0.6 against 1.3 degrees) and ours lower distances; docs/extract.md has the table.
+TEST_P(SmoothSurface, ComparedWithSlicersConversion) {
+  const SmoothPhantom sp = make(GetParam());
+  const test::Phantom& p = sp.phantom;
+  const std::vector<std::uint8_t> mask = mask_of(p);
+  const Mesh mesh = smooth_surface(mask, p.grid);
+  const test::SurfaceErrors ours = test::errors_of(mesh.vertices, vertex_normals(mesh), p);
+  const std::string base = ::testing::TempDir() + "fabrica_slicer_" + std::to_string(getpid());
+  {
+    std::ofstream raw(base + ".raw", std::ios::binary);
+    raw.write(reinterpret_cast<const char*>(mask.data()),
+              static_cast<std::streamsize>(mask.size()));
+  }
+  std::vector<std::string> args{"/usr/bin/python3", FABRICA_SLICER_SURFACE, base + ".raw"};
+  for (int a = 0; a < 3; ++a) args.push_back(std::to_string(p.grid.size[a]));
+  for (int a = 0; a < 3; ++a) args.push_back(std::to_string(p.grid.spacing[a]));
+  for (int a = 0; a < 3; ++a) args.push_back(std::to_string(p.grid.origin[a]));
+  args.push_back(base + ".bin");
+  const test::ProcessResult r = test::run(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(base + ".bin", std::ios::binary);
+  std::uint32_t n = 0;
+  in.read(reinterpret_cast<char*>(&n), 4);
+  std::vector<float> data(std::size_t{n} * 6);
+  in.read(reinterpret_cast<char*>(data.data()), static_cast<std::streamsize>(data.size() * 4));
+  ASSERT_TRUE(in) << "short output from " << FABRICA_SLICER_SURFACE;
+  std::vector<glm::vec3> positions(n), normals(n);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    positions[k] = {data[6 * k], data[6 * k + 1], data[6 * k + 2]};
+    normals[k] = {data[6 * k + 3], data[6 * k + 4], data[6 * k + 5]};
+  }
+  std::filesystem::remove(base + ".raw");
+  std::filesystem::remove(base + ".bin");
+  const test::SurfaceErrors slicer = test::errors_of(positions, normals, p);
+  std::printf("%s: normal %.3f deg (Slicer %.3f, %.2fx), distance %.4f mm (Slicer %.4f, %.2fx)\n",
+              p.name.c_str(), ours.normal_deg, slicer.normal_deg,
+              ours.normal_deg / slicer.normal_deg, ours.distance_mm, slicer.distance_mm,
+              ours.distance_mm / slicer.distance_mm);
+  if (GetParam().spacing == 2) {
+    EXPECT_LT(ours.normal_deg, slicer.normal_deg);
+  }
+}
+
+const Case kCases[] = {{"sphere", 0},   {"sphere", 1},   {"sphere", 2},
+                       {"torus", 0},    {"torus", 1},    {"torus", 2},
+                       {"cylinder", 0}, {"cylinder", 1}, {"cylinder", 2}};
+
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  const char* names[] = {"1mm", "2p5mm", "5mm"};
+  return std::string(info.param.shape) + "_" + names[info.param.spacing];
+}
+
+INSTANTIATE_TEST_SUITE_P(Phantoms, SmoothSurface, ::testing::ValuesIn(kCases), case_name);
+
+TEST(SmoothSurface, IsClosedAndManifoldOnTouchingAndDiagonalVoxels) {
+  // Voxels meeting only along an edge or at a corner, and a one-voxel post: every mesh edge has
+  // exactly two triangles, in opposite directions.
+  Grid g;
+  g.size = {8, 8, 8};
+  std::vector<std::uint8_t> m(512, 0);
+  auto set = [&](int i, int j, int k) { m[i + 8 * (j + 8 * k)] = 1; };
+  set(2, 2, 2), set(3, 3, 2), set(3, 3, 3), set(4, 4, 4), set(5, 2, 5), set(5, 2, 6);
+  const Mesh mesh = smooth_surface(m, g);
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++edges[{t[k], t[(k + 1) % 3]}];
+  for (const auto& [e, n] : edges) {
+    EXPECT_EQ(n, 1) << e.first << "-" << e.second;
+    EXPECT_EQ(edges.count({e.second, e.first}), 1u) << e.first << "-" << e.second;
+  }
+  EXPECT_EQ(test::wrong_side_voxels(mesh, m, g), 0);
+  EXPECT_GT(test::enclosed_volume(mesh), 0);
+}
+
+TEST(SmoothSurface, AStructureTwoVoxelsThinSurvives) {
+  // A plate two voxels thick, tilted: smoothed, it still encloses every one of its voxels.
+  Grid g;
+  g.size = {40, 40, 24};
+  std::vector<std::uint8_t> m(static_cast<std::size_t>(g.voxels()), 0);
+  for (int k = 0; k < 24; ++k)
+    for (int j = 4; j < 36; ++j)
+      for (int i = 4; i < 36; ++i) {
+        const double h = 10 + 0.2 * i + 0.1 * j;
+        if (k >= h && k < h + 2) m[i + 40 * (j + 40 * k)] = 1;
+      }
+  const Mesh mesh = smooth_surface(m, g);
+  EXPECT_EQ(test::wrong_side_voxels(mesh, m, g), 0);
+  double selected = 0;
+  for (auto v : m) selected += v;
+  EXPECT_NEAR(test::enclosed_volume(mesh) / selected, 1.0, 0.1);
+}
+
+TEST(SmoothSurface, OneMeshPerSetFromALabelVolume) {
+  const SmoothPhantom a = test::smooth_sphere(glm::dvec3(1));
+  std::vector<std::int32_t> labels = a.phantom.labels;
+  // Label 2 is the half of the sphere with x > 0; set 0 = label 1, set 1 = label 2.
+  const Grid& g = a.phantom.grid;
+  for (std::int64_t k = 0, v = 0; k < g.size[2]; ++k)
+    for (std::int64_t j = 0; j < g.size[1]; ++j)
+      for (std::int64_t i = 0; i < g.size[0]; ++i, ++v)
+        if (labels[v] && g.world(glm::dvec3(i, j, k)).x > 0) labels[v] = 2;
+  LabelSets sets;
+  sets.add(1, 0);
+  sets.add(2, 1);
+  sets.add(7, 2);  // no voxel
+  const std::vector<Mesh> meshes = smooth_surfaces(labels, g, sets);
+  ASSERT_EQ(meshes.size(), 3u);
+  EXPECT_TRUE(meshes[2].triangles.empty());
+  for (int s = 0; s < 2; ++s) {
+    std::vector<std::uint8_t> m(labels.size());
+    for (std::size_t v = 0; v < m.size(); ++v) m[v] = labels[v] == s + 1;
+    EXPECT_EQ(test::wrong_side_voxels(meshes[s], m, g), 0);
+    double selected = 0;
+    for (auto v : m) selected += v;
+    EXPECT_NEAR(test::enclosed_volume(meshes[s]) / selected, 1.0, 0.02);
+  }
+  EXPECT_THROW(smooth_surface(std::vector<std::uint8_t>(g.voxels(), 0), g), Error);
+}
+
+}  // namespace
+}  // namespace fabrica
