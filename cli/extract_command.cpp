@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -10,6 +11,7 @@
 #include "fabrica/extract/mesh.h"
 #include "fabrica/extract/point_cloud.h"
 #include "fabrica/extract/selection.h"
+#include "fabrica/extract/smooth_surface.h"
 #include "fabrica/extract/subsample.h"
 #include "fabrica/extract/surface.h"
 #include "fabrica/extract/volume.h"
@@ -26,7 +28,9 @@ constexpr const char* kHelp = R"(usage: fabrica extract VOLUME -o OUT.ply [selec
        fabrica extract MESH -o OUT.ply [--spacing MM | --points N] [--seed S]
 
 Surface points and outward normals of segmented structures, in RAS millimetres, written
-as binary PLY (float x y z nx ny nz; spacing and provenance in the header).
+as binary PLY (float x y z nx ny nz; spacing and provenance in the header). By default the
+points are blue noise on the structure's smooth surface (surface nets smoothed with every
+voxel centre kept on its side, thick slices interpolated), one smallest voxel spacing apart.
 
 selection (one of):
   --label N|NAME       a label number, or a name from the label table beside the volume;
@@ -37,19 +41,24 @@ selection (one of):
 
 options:
   --labels-file FILE   label table to use instead of the one found beside the volume
+  --sampling METHOD    surface (default) or voxels: the 2005 paper's one-voxel shell, a
+                       point a surface voxel, for comparison
+  --spacing MM         surface: MM between points; voxels: at most one point per MM cube
+  --seed S             surface: picks the sample (default 0)
+voxels sampling only:
   --smooth MM          Gaussian sigma for normals (default: the largest voxel
                        spacing, at most twice the smallest)
   --normals METHOD     smoothed (default) or binary (the raw mask gradient, for comparison)
   --no-subvoxel        keep points at voxel centres (default: on the smoothed surface)
-  --spacing MM         subsample to at most one point per MM cube
   --subsample K        subsample to at most one point per K voxels
+both:
   --threads N          worker threads (default: one per core)
   --quiet, -q          print nothing but errors
   --verbose, -v        print timings
 
---mesh writes the selection's isosurface instead (ITK's marching cubes, closed, wound
-outward) as OUT.ply or OUT.obj; --smooth-mesh N smooths it (N steps of OpenMesh's Laplace
-smoother).
+--mesh writes the selection's smooth surface instead (the same one the points lie on and
+the polygon style draws: closed, wound outward) as OUT.ply or OUT.obj; --smooth-mesh N
+smooths it further (N steps of OpenMesh's Laplace smoother).
 A point CLOUD (PLY without faces, or XYZ) without normals gets them estimated (CGAL's jet
 fitting and minimum-spanning-tree orientation, outward).
 A MESH (OBJ, OFF, PLY with faces, STL, read through OpenMesh; coordinates taken as mm) is
@@ -90,7 +99,8 @@ int extract_isosurface(const fs::path& input, const fs::path& out, const Args& a
   }
   const long smoothing = args.integer("--smooth-mesh", 0);
   if (smoothing < 0 || smoothing > 1000) throw Error(cmd, "--smooth-mesh must be in 0 .. 1000");
-  const Mesh m = smooth_mesh(isosurface(mask, grid), static_cast<int>(smoothing));
+  const Mesh surface = smooth_surface(mask, grid);
+  const Mesh m = smoothing > 0 ? smooth_mesh(surface, static_cast<int>(smoothing)) : surface;
   write_mesh(m, out);
   if (!quiet)
     std::printf("%s: %s -> %s (%zu vertices, %zu triangles, %.0f mm^2, %.2f s)\n", input.c_str(),
@@ -187,6 +197,15 @@ std::string unique_name(const std::string& base, std::set<std::string>& used, st
   return name + ".ply";
 }
 
+// Blue noise on a structure's smooth surface; none for a structure with no surface.
+PointSet samples(const Mesh& mesh, const Grid& grid, double spacing, long seed) {
+  if (mesh.triangles.empty()) return {};
+  ResampleOptions o;
+  o.spacing = spacing > 0 ? spacing : std::min({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+  o.seed = static_cast<std::uint64_t>(seed);
+  return resample(mesh, o);
+}
+
 }  // namespace
 
 int extract_command(int argc, char** argv) {
@@ -207,6 +226,7 @@ int extract_command(int argc, char** argv) {
   args.flag("--mesh");
   args.value("--smooth-mesh");
   args.value("--seed");
+  args.value("--sampling");
   args.flag("--quiet", "-q");
   args.flag("--verbose", "-v");
   args.parse(argc, argv, 2);
@@ -233,6 +253,15 @@ int extract_command(int argc, char** argv) {
     throw Error(cmd, "--threshold cannot be combined with --label or --all-labels");
   if (args.has("--spacing") && args.has("--subsample"))
     throw Error(cmd, "give --spacing or --subsample, not both");
+  const std::string sampling = args.get("--sampling").value_or("surface");
+  if (sampling != "surface" && sampling != "voxels")
+    throw Error(cmd, "--sampling must be 'surface' or 'voxels', got '" + sampling + "'");
+  const bool voxels = sampling == "voxels";
+  for (const char* o : {"--smooth", "--normals", "--no-subvoxel", "--subsample"})
+    if (!voxels && args.has(o)) throw Error(cmd, std::string(o) + " is for --sampling voxels");
+  if (voxels && args.has("--seed")) throw Error(cmd, "--seed is for --sampling surface");
+  const long seed = args.integer("--seed", 0);
+  if (seed < 0) throw Error(cmd, "--seed must be >= 0");
 
   SurfaceOptions options;
   if (auto m = args.get("--normals")) {
@@ -284,7 +313,9 @@ int extract_command(int argc, char** argv) {
     std::int64_t voxels = 0;
     for (auto m : mask) voxels += m;
     auto t1 = std::chrono::steady_clock::now();
-    PointSet p = surface_points(mask, v.grid, options);
+    PointSet p = voxels ? surface_points(mask, v.grid, options)
+                        : samples(smooth_surface(mask, v.grid), v.grid, spacing, seed);
+    if (options.progress) options.progress(1.0);
     if (verbose) std::fprintf(stderr, "read %.3f s, surface %.3f s\n", read_s, seconds_since(t1));
     outputs.push_back({Structure{"threshold " + *threshold, {}, voxels}, std::move(p)});
   } else {
@@ -299,7 +330,16 @@ int extract_command(int argc, char** argv) {
     LabelSets sets;
     auto structures = resolve(sel, v, counts, sets);
     auto t1 = std::chrono::steady_clock::now();
-    auto points = surface_points(v.labels, v.grid, sets, options);
+    std::vector<PointSet> points;
+    if (voxels) {
+      points = surface_points(v.labels, v.grid, sets, options);
+    } else {
+      SmoothSurfaceOptions so;
+      so.threads = options.threads;
+      so.progress = options.progress;
+      const std::vector<Mesh> meshes = smooth_surfaces(v.labels, v.grid, sets, so);
+      for (const Mesh& m : meshes) points.push_back(samples(m, v.grid, spacing, seed));
+    }
     if (verbose)
       std::fprintf(stderr, "read %.3f s, surface %.3f s for %zu structures\n", read_s,
                    seconds_since(t1), structures.size());
@@ -309,7 +349,9 @@ int extract_command(int argc, char** argv) {
   bar.finish();
 
   std::ostringstream method;
-  if (options.normals == NormalMethod::binary_gradient) {
+  if (!voxels) {
+    method << "smooth surface (surface nets, windowed sinc, voxel centres kept), blue noise";
+  } else if (options.normals == NormalMethod::binary_gradient) {
     method << "binary mask gradient";
   } else {
     method << "smoothed mask gradient, sigma " << smoothing_sigma_mm(grid, options) << " mm"
@@ -317,7 +359,9 @@ int extract_command(int argc, char** argv) {
   }
   std::set<std::string> used;
   for (auto& o : outputs) {
-    if (spacing > 0)
+    if (!voxels)
+      ;  // the sample is already at the spacing asked
+    else if (spacing > 0)
       o.points = subsample(o.points, spacing);
     else if (subsample_k > 1)
       o.points = subsample(o.points, subsample_k * o.points.spacing);
@@ -326,7 +370,7 @@ int extract_command(int argc, char** argv) {
     o.points.provenance = {
         "source " + fs::absolute(input).lexically_normal().string(),
         "structure " + o.structure.name + (labels.empty() ? "" : " labels " + labels),
-        "frame RAS mm", "normals " + method.str(), "version 0.1.0"};
+        "frame RAS mm", (voxels ? "normals " : "sampling ") + method.str(), "version 0.1.0"};
     if (o.points.empty())
       throw Error(FileLoc(input), "structure " + o.structure.name + " has no surface points");
     const std::string bytes = ply_bytes(o.points);

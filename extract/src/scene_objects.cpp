@@ -5,6 +5,7 @@
 #include "fabrica/extract/mesh.h"
 #include "fabrica/extract/point_cloud.h"
 #include "fabrica/extract/selection.h"
+#include "fabrica/extract/smooth_surface.h"
 #include "fabrica/extract/surface.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/ply.h"
@@ -37,16 +38,48 @@ PointSet SceneVolumes::points(const ObjectSpec& o) {
     }
   }
   if (point_set_file(o.source)) return read_point_cloud(o.source);
+  if (o.sampling == "voxels") {
+    if (o.threshold) {
+      IntensityVolume v = read_intensity_volume(o.source);
+      return surface_points(threshold_mask(v, o.threshold->first, o.threshold->second), v.grid);
+    }
+    LabelVolume& v = volume(o);
+    Selection sel;
+    sel.labels = o.labels;
+    LabelSets sets;
+    resolve(sel, v, label_counts(v.labels), sets);
+    return std::move(surface_points(v.labels, v.grid, sets)[0]);
+  }
+  Grid grid;
+  const Mesh mesh = surface(o, grid);
+  try {
+    return surface_samples(mesh, grid);
+  } catch (const Error& e) {
+    throw Error(FileLoc(o.source), "object \"" + o.name + "\": " + e.reason());
+  }
+}
+
+Mesh SceneVolumes::surface(const ObjectSpec& o, Grid& grid) {
+  std::vector<std::uint8_t> mask;
   if (o.threshold) {
     IntensityVolume v = read_intensity_volume(o.source);
-    return surface_points(threshold_mask(v, o.threshold->first, o.threshold->second), v.grid);
+    mask = threshold_mask(v, o.threshold->first, o.threshold->second);
+    grid = v.grid;
+  } else {
+    LabelVolume& v = volume(o);
+    Selection sel;
+    sel.labels = o.labels;
+    LabelSets sets;
+    resolve(sel, v, label_counts(v.labels), sets);
+    mask.resize(v.labels.size());
+    for (std::size_t k = 0; k < mask.size(); ++k) mask[k] = sets.set_of(v.labels[k]) >= 0;
+    grid = v.grid;
   }
-  LabelVolume& v = volume(o);
-  Selection sel;
-  sel.labels = o.labels;
-  LabelSets sets;
-  resolve(sel, v, label_counts(v.labels), sets);
-  return std::move(surface_points(v.labels, v.grid, sets)[0]);
+  try {
+    return smooth_surface(mask, grid);
+  } catch (const Error& e) {
+    throw Error(FileLoc(o.source), "object \"" + o.name + "\": " + e.reason());
+  }
 }
 
 LabelVolume& SceneVolumes::volume(const ObjectSpec& o) {
@@ -77,27 +110,9 @@ Mesh SceneVolumes::mesh(const ObjectSpec& o) {
     throw Error(FileLoc(o.source), "object \"" + o.name +
                                        "\" is a point set, which has no faces to draw as polygons "
                                        "(style = \"points\" draws it)");
-  std::vector<std::uint8_t> mask;
   Grid grid;
-  if (o.threshold) {
-    IntensityVolume v = read_intensity_volume(o.source);
-    mask = threshold_mask(v, o.threshold->first, o.threshold->second);
-    grid = v.grid;
-  } else {
-    LabelVolume& v = volume(o);
-    Selection sel;
-    sel.labels = o.labels;
-    LabelSets sets;
-    resolve(sel, v, label_counts(v.labels), sets);
-    mask.resize(v.labels.size());
-    for (std::size_t k = 0; k < mask.size(); ++k) mask[k] = sets.set_of(v.labels[k]) >= 0;
-    grid = v.grid;
-  }
-  try {
-    return smooth_mesh(isosurface(mask, grid), o.smooth);
-  } catch (const Error& e) {
-    throw Error(FileLoc(o.source), "object \"" + o.name + "\": " + e.reason());
-  }
+  const Mesh m = surface(o, grid);
+  return o.smooth > 0 ? smooth_mesh(m, o.smooth) : m;
 }
 
 }  // namespace fabrica

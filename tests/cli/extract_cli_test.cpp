@@ -50,7 +50,9 @@ TEST(ExtractCli, ByNameAndByNumberWriteTheSameFile) {
   PointSet pa = read_ply(a), pb = read_ply(b);
   EXPECT_GT(pa.size(), 1000u);
   EXPECT_EQ(pa.positions, pb.positions);
-  EXPECT_FLOAT_EQ(pa.spacing, 1.0f);
+  // Blue noise one voxel (1 mm) apart: the spacing is the hexagonal packing distance of the
+  // points over the surface's area.
+  EXPECT_NEAR(pa.spacing, 1.0f, 0.01f);
   EXPECT_NE(pa.provenance.at(1).find("labels 37"), std::string::npos);
   fs::remove(a);
   fs::remove(b);
@@ -83,20 +85,26 @@ TEST(ExtractCli, SpacingSubsamples) {
                 .code,
             0);
   PointSet p = read_ply(a);
-  EXPECT_FLOAT_EQ(p.spacing, 3.0f);
+  EXPECT_NEAR(p.spacing, 3.0f, 0.03f);
   EXPECT_LT(p.size(), 1000u);
   fs::remove(a);
 }
 
 TEST(ExtractCli, SubsampleKeepsOnePointPerBlockOfVoxels) {
+  // --subsample belongs to the paper's voxel sampling, a point a surface voxel.
   fs::path a = temp("k.ply"), full = temp("full.ply");
-  ASSERT_EQ(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "--subsample", "2", "-q",
-                 "-o", a.string()})
+  ASSERT_EQ(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "--sampling", "voxels",
+                 "--subsample", "2", "-q", "-o", a.string()})
                 .code,
             0);
-  ASSERT_EQ(
-      run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "-q", "-o", full.string()}).code,
-      0);
+  ASSERT_EQ(run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37", "--sampling", "voxels", "-q",
+                 "-o", full.string()})
+                .code,
+            0);
+  const ProcessResult mixed = run({FABRICA_BIN, "extract", FABRICA_AAL, "--label", "37",
+                                   "--subsample", "2", "-q", "-o", a.string()});
+  EXPECT_NE(mixed.code, 0);
+  EXPECT_NE(mixed.err.find("--subsample is for --sampling voxels"), std::string::npos) << mixed.err;
   PointSet p = read_ply(a), f = read_ply(full);
   EXPECT_FLOAT_EQ(p.spacing, 2.0f);
   EXPECT_LT(p.size(), f.size() / 2);

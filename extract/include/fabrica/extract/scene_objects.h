@@ -1,7 +1,9 @@
 #pragma once
 // The geometry of a scene's objects (docs/scene-format.md). Points: a PLY point set as it is, a
-// mesh resampled (resample(), its defaults), or the surface points of a label selection or an
-// intensity threshold on a volume. Polygons: a mesh as it is, or the isosurface of the selection.
+// mesh resampled (resample(), its defaults), or a volume's selection (labels or an intensity
+// threshold) as blue noise on its smooth surface (surface_samples()), or, with `sampling =
+// "voxels"`, the 2005 paper's shell points. Polygons: a mesh as it is, or the selection's smooth
+// surface.
 
 #include <filesystem>
 #include <map>
@@ -26,7 +28,8 @@ class SceneVolumes {
   // object with neither labels nor a threshold, and every reading or selection error.
   PointSet points(const ObjectSpec& object);
   // The object's mesh, for polygon style: a mesh file as it is read (read_mesh(), repaired), or
-  // the isosurface of the volume's selection (isosurface()) smoothed by `object.smooth` steps.
+  // the smooth surface of the volume's selection (smooth_surface()), smoothed by
+  // `object.smooth` further steps of smooth_mesh() where it asks for them.
   // Throws Error naming the source for a point set, which has no faces, and as points() does.
   Mesh mesh(const ObjectSpec& object);
   // The object as it is drawn, its style resolved first (resolve_style()): polygons, the mesh
@@ -40,6 +43,8 @@ class SceneVolumes {
 
  private:
   LabelVolume& volume(const ObjectSpec& object);
+  // The smooth surface of the object's selection in its volume, and the volume's grid.
+  Mesh surface(const ObjectSpec& object, Grid& grid);
   std::map<std::filesystem::path, std::shared_ptr<LabelVolume>> volumes_;
 };
 

@@ -99,9 +99,13 @@ struct ObjectSpec {
   // (apply_interest()).
   std::optional<double> interest;
   double scale = 1.0;  // S_all > 0
-  // Steps of Laplace smoothing (smooth_mesh()) on a volume's isosurface drawn as polygons, so
-  // the voxels' terraces fade; 0 .. 1000.
-  int smooth = 10;
+  // Further steps of Laplace smoothing (smooth_mesh()) on a volume's smooth surface drawn as
+  // polygons; 0 .. 1000.
+  int smooth = 0;
+  // How a volume's selection becomes points: "surface", blue noise on its smooth surface
+  // (smooth_surface() in extract/), or "voxels", the 2005 paper's one-voxel shell with normals
+  // from the smoothed mask gradient (surface_points()).
+  std::string sampling = "surface";
   // Points: leave out those facing away from the eye on a closed surface (DiskParams::
   // cull_back_faces).
   bool cull = false;
