@@ -51,16 +51,12 @@ int main(int argc, char** argv) try {
   SceneVolumes volumes;
   std::vector<PointSet> points;
   std::vector<Mesh> meshes;
-  Bounds bounds;
   for (auto& o : scene.objects) {
     SceneVolumes::Geometry g = volumes.geometry(o);
     meshes.push_back(std::move(g.mesh));
     points.push_back(std::move(g.points));
-    const Bounds b = points.back().bounds();
-    bounds.add(b.lo);
-    bounds.add(b.hi);
   }
-  const Camera camera = frame(scene.camera.view.value_or(AnatomicalView::left), bounds,
+  const Camera camera = frame(scene.camera.view.value_or(AnatomicalView::left), points,
                               double(w) / h, scene.camera.projection, scene.camera.fov_deg);
   const Nesting nested = nesting(points);
   apply_interest(scene, nested);

@@ -78,7 +78,7 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
     camera.fov_deg = scene.camera.fov_deg;
     camera.height_mm = scene.camera.height_mm.value_or(glm::length(bounds.size()) * 1.05);
   } else {
-    camera = frame(scene.camera.view.value_or(AnatomicalView::left), bounds, viewport.aspect(),
+    camera = frame(scene.camera.view.value_or(AnatomicalView::left), v.points, viewport.aspect(),
                    scene.camera.projection, scene.camera.fov_deg);
     if (scene.camera.height_mm) camera.height_mm = *scene.camera.height_mm;
   }

@@ -149,18 +149,12 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
     }
   } imgui_session;
 
-  Bounds bounds;
-  for (const auto& p : points) {
-    const Bounds b = p.bounds();
-    bounds.add(b.lo);
-    bounds.add(b.hi);
-  }
   Camera camera = first;
   int fb_w = 0, fb_h = 0;
   glfwGetFramebufferSize(window.get(), &fb_w, &fb_h);
   // A named view (or the default) is framed beside the panel; an explicit eye is kept.
   if (!scene.camera.eye && fb_w > 0 && fb_h > 0)
-    camera = frame(scene.camera.view.value_or(AnatomicalView::left), bounds,
+    camera = frame(scene.camera.view.value_or(AnatomicalView::left), points,
                    double(free_width(fb_w, 1.0f)) / fb_h, first.projection, first.fov_deg);
   auto drawer = std::make_unique<Drawer>(std::max(fb_w, 1), std::max(fb_h, 1), false);
   std::vector<ViewDisks> layers(points.size());
@@ -271,7 +265,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
     for (int k = 0; k < 6; ++k) {
       if (k % 3) ImGui::SameLine();
       if (ImGui::Button(to_string(views[k]).c_str(), ImVec2(95, 0))) {
-        camera = frame(views[k], bounds, double(free_width(w, scale)) / h, camera.projection,
+        camera = frame(views[k], points, double(free_width(w, scale)) / h, camera.projection,
                        camera.fov_deg);
         dirty = true;
       }

@@ -4,6 +4,7 @@
 #include <glm/geometric.hpp>
 
 #include "fabrica/illustrate/camera.h"
+#include "sphere_points.h"
 
 namespace fabrica {
 namespace {
@@ -18,6 +19,52 @@ glm::dvec2 ndc(const Camera& c, double aspect, const glm::dvec3& p) {
     return {x / (depth * t * aspect), y / (depth * t)};
   }
   return {x / (0.5 * c.height_mm * aspect), y / (0.5 * c.height_mm)};
+}
+
+// The share of the image's width and height the points' projection covers, and how far off
+// centre it is (the projection's midpoint in normalised coordinates).
+struct Coverage {
+  glm::dvec2 share, centre;
+};
+Coverage coverage(const Camera& c, double aspect, const std::vector<PointSet>& objects) {
+  glm::dvec2 lo(INFINITY), hi(-INFINITY);
+  for (const auto& o : objects)
+    for (const auto& p : o.positions) {
+      const glm::dvec2 q = ndc(c, aspect, glm::dvec3(p));
+      lo = glm::min(lo, q), hi = glm::max(hi, q);
+    }
+  return {(hi - lo) / 2.0, (hi + lo) / 2.0};
+}
+
+TEST(Camera, NamedViewsFitTheProjectedPoints) {
+  // An elongated, off-centre pair of objects: an ellipsoid and a sphere beside it.
+  std::vector<PointSet> objects;
+  objects.push_back(test::fibonacci_sphere({20, -30, 10}, 25, 4000));
+  for (auto& p : objects[0].positions) p.x = 20 + 2.5f * (p.x - 20);
+  objects.push_back(test::fibonacci_sphere({-60, 10, 40}, 12, 2000));
+  objects.emplace_back();  // an empty object is passed over
+  for (const auto projection : {Projection::perspective, Projection::orthographic})
+    for (const double aspect : {4.0 / 3.0, 1.0, 0.7})
+      for (const auto view :
+           {AnatomicalView::anterior, AnatomicalView::posterior, AnatomicalView::left,
+            AnatomicalView::right, AnatomicalView::superior, AnatomicalView::inferior}) {
+        const Camera c = frame(view, objects, aspect, projection, 30.0);
+        const Coverage cov = coverage(c, aspect, objects);
+        SCOPED_TRACE(to_string(view) + " aspect " + std::to_string(aspect) +
+                     (projection == Projection::perspective ? " perspective" : " orthographic"));
+        // The limiting dimension filled to 85-92%, the other no more; centred on both axes.
+        EXPECT_GE(std::max(cov.share.x, cov.share.y), 0.85);
+        EXPECT_LE(std::max(cov.share.x, cov.share.y), 0.92);
+        EXPECT_NEAR(cov.centre.x, 0.0, 0.01);
+        EXPECT_NEAR(cov.centre.y, 0.0, 0.01);
+        // The view's side and up are frame()'s.
+        Bounds b;
+        for (const auto& o : objects)
+          for (const auto& p : o.positions) b.add(p);
+        const Camera by_box = frame(view, b, aspect, projection, 30.0);
+        EXPECT_NEAR(glm::dot(c.forward(), by_box.forward()), 1.0, 1e-9);
+        EXPECT_NEAR(glm::dot(c.image_up(), by_box.image_up()), 1.0, 1e-9);
+      }
 }
 
 TEST(Camera, NamedViewsStandOnTheNamedSideOfTheSubject) {

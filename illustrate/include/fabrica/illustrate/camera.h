@@ -6,6 +6,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "fabrica/illustrate/point_set.h"
 
@@ -40,6 +41,17 @@ std::string to_string(AnatomicalView view);
 Camera frame(AnatomicalView view, const Bounds& bounds, double aspect,
              Projection projection = Projection::perspective, double fov_deg = 30.0,
              double margin = 1.05);
+
+// The fraction of the image's limiting dimension a framed subject fills.
+inline constexpr double kFramedFill = 0.88;
+
+// A camera looking at `objects` from `view`, placed so that their points' projection fills
+// `fill` of the image's limiting dimension (width / height = aspect) and is centred on both axes:
+// fitted to the points as they project, not to a bounding sphere. The orientation is frame()'s.
+// Objects with no points are passed over; with none at all, this is frame() of an empty box.
+Camera frame(AnatomicalView view, const std::vector<PointSet>& objects, double aspect,
+             Projection projection = Projection::perspective, double fov_deg = 30.0,
+             double fill = kFramedFill);
 
 // The default light of the 2006 paper: upper left, behind the viewer. A unit vector toward
 // the light, in world coordinates.
