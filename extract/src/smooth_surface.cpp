@@ -344,6 +344,7 @@ Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& opti
   // with the pass band asked, w_i a Hamming window, normalised so that a plane stays. It does not
   // shrink. Then every vertex is held inside its cell, a hundredth of a voxel in from its faces.
   const int n = options.iterations;
+  constexpr double margin = 0.01;
   if (n > 0) {
     const double theta = std::acos(1 - 0.5 * options.pass_band);
     std::vector<double> c(n + 1);
@@ -374,10 +375,76 @@ Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& opti
       }
     }
   }
-  constexpr double margin = 0.01;
   for (std::size_t i = 0; i < nv; ++i)
     for (int a = 0; a < 3; ++a)
       pos[i][a] = std::clamp(pos[i][a], home[i][a] + margin, home[i][a] + 1 - margin);
+
+  // Normal filtering: the quads' area-weighted normals averaged over their neighbours `spread`
+  // times (fewer where slices are thick, whose quads reach far along the thick axis), then the
+  // vertices moved `moves` times toward the planes of their quads with those normals, held in
+  // their cells. Averaged normals of a sphere or a torus stay their own, so the wide terraces
+  // where a surface runs nearly parallel to a voxel plane flatten without small radii rounding.
+  const double coarsest = std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+  const int spread = static_cast<int>(std::lround(options.normal_steps * finest / coarsest));
+  const int moves = options.normal_moves;
+  if (spread > 0 && moves > 0) {
+    const std::size_t nq = quads.size();
+    std::vector<std::uint32_t> vstart(nv + 1, 0), vfaces(nq * 4);
+    for (const auto& q : quads)
+      for (auto v : q) ++vstart[v + 1];
+    for (std::size_t i = 0; i < nv; ++i) vstart[i + 1] += vstart[i];
+    {
+      std::vector<std::uint32_t> fill(vstart.begin(), vstart.end() - 1);
+      for (std::size_t f = 0; f < nq; ++f)
+        for (auto v : quads[f]) vfaces[fill[v]++] = static_cast<std::uint32_t>(f);
+    }
+    std::vector<glm::dvec3> fn(nq), vn(nv);
+    // World positions for the geometry; moves mapped back to index space.
+    const glm::dmat3 back = glm::inverse(to_mm);
+    std::vector<glm::dvec3> w(nv);
+    for (std::size_t i = 0; i < nv; ++i) w[i] = to_mm * pos[i];
+    for (std::size_t f = 0; f < nq; ++f) {
+      const auto& q = quads[f];
+      fn[f] = 0.5 * glm::cross(w[q[2]] - w[q[0]], w[q[3]] - w[q[1]]);  // area-weighted
+    }
+    for (int it = 0; it < spread; ++it) {
+      for (std::size_t i = 0; i < nv; ++i) {
+        glm::dvec3 sum(0);
+        for (auto k = vstart[i]; k < vstart[i + 1]; ++k) sum += fn[vfaces[k]];
+        vn[i] = sum;
+      }
+      for (std::size_t f = 0; f < nq; ++f) {
+        const auto& q = quads[f];
+        const glm::dvec3 sum = vn[q[0]] + vn[q[1]] + vn[q[2]] + vn[q[3]];
+        const double l = glm::length(sum);
+        fn[f] = l > 0 ? sum / l * glm::length(fn[f]) : fn[f];
+      }
+    }
+    for (auto& n : fn) {
+      const double l = glm::length(n);
+      if (l > 0) n /= l;
+    }
+    for (int it = 0; it < moves; ++it) {
+      std::vector<glm::dvec3> c(nq);
+      for (std::size_t f = 0; f < nq; ++f) {
+        const auto& q = quads[f];
+        c[f] = 0.25 * (w[q[0]] + w[q[1]] + w[q[2]] + w[q[3]]);
+      }
+      for (std::size_t i = 0; i < nv; ++i) {
+        glm::dvec3 d(0);
+        const auto deg = vstart[i + 1] - vstart[i];
+        for (auto k = vstart[i]; k < vstart[i + 1]; ++k) {
+          const auto f = vfaces[k];
+          d += fn[f] * glm::dot(fn[f], c[f] - w[i]);
+        }
+        if (deg) w[i] += d / double(deg);
+        glm::dvec3 u = back * w[i];
+        for (int a = 0; a < 3; ++a) u[a] = std::clamp(u[a], home[i][a] + margin, home[i][a] + 1 - margin);
+        w[i] = to_mm * u;
+      }
+    }
+    for (std::size_t i = 0; i < nv; ++i) pos[i] = back * w[i];
+  }
 
   Mesh m;
   m.vertices.reserve(nv);

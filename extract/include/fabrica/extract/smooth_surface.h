@@ -3,9 +3,9 @@
 // `fabrica extract` all take (docs/extract.md, "The smooth surface"). Surface nets on the voxel
 // grid, with each sign change between two slices of a thick-slice volume placed by shape-based
 // interpolation of the slices' in-plane signed distances, then smoothed by a non-shrinking
-// low-pass filter (Taubin's windowed sinc) while each vertex stays inside its own cell of voxel
-// centres, so that every voxel centre of the selection stays inside the surface and every other one
-// outside.
+// low-pass filter (Taubin's windowed sinc) and by normal filtering, while each vertex stays
+// inside its own cell of voxel centres, so that every voxel centre of the selection stays
+// inside the surface and every other one outside.
 
 #include <cstdint>
 #include <functional>
@@ -22,6 +22,11 @@ struct SmoothSurfaceOptions {
   int iterations = 40;
   // Its pass band, in the eigenvalues of the mesh's Laplacian, (0, 2]: lower is smoother.
   double pass_band = 0.1;
+  // Then normal filtering: steps of averaging the faces' normals over their neighbours (on
+  // isotropic voxels; scaled by the finest over the coarsest spacing), and steps of moving the
+  // vertices to fit them. 0 in either: none.
+  int normal_steps = 15;
+  int normal_moves = 20;
   // Worker threads, over the sets; 0 means one per core.
   int threads = 0;
   // Called from one thread with the fraction of sets done, in [0, 1].
