@@ -231,15 +231,32 @@ Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& opti
   }
   // Where along the edge from voxel p to its neighbour q = p + e_axis (one inside, one outside)
   // the surface crosses, in [0, 1] from p.
+  const std::array<std::int64_t, 3> stride{1, nx, std::int64_t{nx} * ny};
   auto crossing = [&](std::int64_t p, std::int64_t q, int axis, int sp) -> double {
     if (!thick[axis]) return 0.5;
     const SliceDistances& sd = slices[axis];
-    float dp = sd.d[p], dq = sd.d[q];
-    // A slice with none of the selection beyond the last one that has: the surface closes over
-    // the last slice, reaching half-way to the next where the last is deepest.
-    if (!(dp > -1e30f)) dp = dq - 2 * sd.deepest[sp + 1];
-    if (!(dq > -1e30f)) dq = dp - 2 * sd.deepest[sp];
-    const double t = dp / static_cast<double>(dp - dq);
+    const float dp = sd.d[p], dq = sd.d[q];
+    // Past the last slice that has the selection, the surface closes over it as a dome, height
+    // h (1 - (1 - u / r)^2) at depth u inside the last slice's contour, r the slice's deepest
+    // distance: level with the side where the contour is (u = 0), and as steep there as the side
+    // runs from the slice before, r / (2 dr) of the gap with dr how much deeper that one is (half
+    // the gap where it is not), at most the whole gap.
+    auto dome = [&](std::int64_t v, int last, int before) {
+      const double u = sd.d[v], r = sd.deepest[last];
+      const std::int64_t w = v + (before - last) * stride[axis];
+      double h = 0.5;
+      if (before >= 0 && before < b.size[axis] && sd.d[w] > u + 1e-6)
+        h = std::min(0.98, r / (2.0 * (sd.d[w] - u)));
+      const double x = std::clamp(1.0 - u / r, 0.0, 1.0);
+      return h * (1 - x * x);
+    };
+    double t;
+    if (!(dq > -1e30f))
+      t = dome(p, sp, sp - 1);
+    else if (!(dp > -1e30f))
+      t = 1 - dome(q, sp + 1, sp + 2);
+    else
+      t = dp / static_cast<double>(dp - dq);
     return std::clamp(std::isfinite(t) ? t : 0.5, 0.02, 0.98);
   };
 

@@ -47,12 +47,12 @@ SmoothPhantom make(const Case& c) {
 
 // Bounds at 1, 2.5 and 5 mm between slices: what the surface gives today, with a little room.
 // The goals are lower (docs/extract.md, "The smooth surface"): mean normal errors of 1.0, 1.5 and
-// 3.0 degrees and distances of 0.05, 0.10 and 0.20 mm; only the 1 mm distance is met.
-constexpr double kNormalBound[3] = {1.5, 3.6, 6.0};       // degrees
-constexpr double kDistanceBound[3] = {0.05, 0.12, 0.30};  // mm
-// The enclosed volume against the selection's voxels: within 2%, but 6% at 5 mm, where the
-// linear interpolation between slices cuts the torus's small circle by its chords (-5.0%).
-constexpr double kVolumeBound[3] = {0.02, 0.02, 0.06};
+// 3.0 degrees and distances of 0.05, 0.10 and 0.20 mm, met by the sphere at every spacing.
+constexpr double kNormalBound[3] = {1.5, 3.5, 7.0};       // degrees
+constexpr double kDistanceBound[3] = {0.05, 0.10, 0.40};  // mm
+// The enclosed volume against the selection's voxels: within 2%, but 3% at 5 mm, where the
+// linear interpolation between slices cuts the torus's small circle by its chords (-2.7%).
+constexpr double kVolumeBound[3] = {0.02, 0.02, 0.03};
 
 class SmoothSurface : public ::testing::TestWithParam<Case> {};
 
@@ -96,7 +96,7 @@ TEST_P(SmoothSurface, KeepsEveryVoxelCentreOnItsSideAndTheVolume) {
 
 // 3D Slicer's conversion of the same mask (tests/extract/slicer_surface.py, through Debian's
 // python3-vtk9), its vertices' errors against ours, both printed. Asserted where the surface is
-// better today: the distance everywhere, the normals at 5 mm. At 1 mm Slicer's stronger
+// better today: the distance everywhere, the normals at 2.5 and 5 mm. At 1 mm Slicer's stronger
 // smoothing gives lower normal errors on the sphere (0.64 against 0.78 degrees); docs/extract.md
 // has the table.
 TEST_P(SmoothSurface, ComparedWithSlicersConversion) {
@@ -137,7 +137,7 @@ TEST_P(SmoothSurface, ComparedWithSlicersConversion) {
               ours.normal_deg / slicer.normal_deg, ours.distance_mm, slicer.distance_mm,
               ours.distance_mm / slicer.distance_mm);
   EXPECT_LT(ours.distance_mm, slicer.distance_mm);
-  if (GetParam().spacing == 2) {
+  if (GetParam().spacing > 0) {
     EXPECT_LT(ours.normal_deg, slicer.normal_deg);
   }
 }
