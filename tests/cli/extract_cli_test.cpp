@@ -4,10 +4,12 @@
 #include <algorithm>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <glm/geometric.hpp>
 #include <sstream>
 
+#include "../exporters/images.h"
 #include "fabrica/illustrate/ply.h"
 #include "nifti_writer.h"
 
@@ -214,6 +216,39 @@ TEST(RenderCli, TheDefaultSceneRendersToAPng) {
   ASSERT_GT(bytes.size(), 1000u);
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
   fs::remove(png);
+}
+
+// Named views frame the subject on its projected points: scenes/brain.toml from each of the six
+// sides fills 85-92% of the picture's limiting dimension (the picture's extent of anything not
+// background, disks and lines included), centred.
+TEST(RenderCli, NamedViewsFillTheFrame) {
+  for (const char* view : {"anterior", "posterior", "left", "right", "superior", "inferior"}) {
+    SCOPED_TRACE(view);
+    const fs::path png = temp(std::string("frame_") + view + ".png");
+    const ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "--width",
+                                 "400", "--height", "300", "--view", view, "-o", png.string()},
+                                kGlChildEnv);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const test::Rgba im = test::read_png(png);
+    int lo_x = im.width, hi_x = -1, lo_y = im.height, hi_y = -1;
+    for (int y = 0; y < im.height; ++y)
+      for (int x = 0; x < im.width; ++x) {
+        const std::uint8_t* p = im.at(x, y);
+        if (p[0] > 250 && p[1] > 250 && p[2] > 250) continue;  // the white background
+        lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
+        lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+      }
+    ASSERT_GE(hi_x, 0);
+    const double share_x = double(hi_x - lo_x + 1) / im.width,
+                 share_y = double(hi_y - lo_y + 1) / im.height;
+    std::printf("%s: %.3f x %.3f of the picture\n", view, share_x, share_y);
+    EXPECT_GE(std::max(share_x, share_y), 0.85) << share_x << " x " << share_y;
+    EXPECT_LE(std::max(share_x, share_y), 0.92) << share_x << " x " << share_y;
+    // Centred: the margins on either side differ by at most 2% of the side.
+    EXPECT_LE(std::abs(lo_x - (im.width - 1 - hi_x)), 0.02 * im.width);
+    EXPECT_LE(std::abs(lo_y - (im.height - 1 - hi_y)), 0.02 * im.height);
+    fs::remove(png);
+  }
 }
 
 // The nesting found from the surfaces on real data: the deep AAL structures of

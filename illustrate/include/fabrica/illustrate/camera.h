@@ -42,8 +42,9 @@ Camera frame(AnatomicalView view, const Bounds& bounds, double aspect,
              Projection projection = Projection::perspective, double fov_deg = 30.0,
              double margin = 1.05);
 
-// The fraction of the image's limiting dimension a framed subject fills.
-inline constexpr double kFramedFill = 0.88;
+// The fraction of the image's limiting dimension a framed subject's points fill: its disks and
+// lines reach a little farther (scenes/brain.toml: 0.88 to 0.90 of the picture).
+inline constexpr double kFramedFill = 0.86;
 
 // A camera looking at `objects` from `view`, placed so that their points' projection fills
 // `fill` of the image's limiting dimension (width / height = aspect) and is centred on both axes:
