@@ -208,7 +208,16 @@ SliceDistances slice_distances(const Box& b, int axis, const glm::dvec3& spacing
   return r;
 }
 
-Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& options) {
+// Where each slice of a box lies along each axis, in the box's voxel indices: the identity, or,
+// where a volume repeats slices (resampled by nearest neighbour), the centre of each run of
+// equal slices, which then count as one.
+using SliceCoords = std::array<std::vector<double>, 3>;
+
+// The surface of box `b` whose slices lie at `coords` in the volume's box, `spacing` mm apart on
+// average.
+Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
+                const SliceCoords& coords, const glm::dvec3& origin,
+                const SmoothSurfaceOptions& options) {
   const PieceTable& table = piece_table();
   const int nx = b.size[0], ny = b.size[1], nz = b.size[2];
   const std::int64_t cells = b.at(nx - 1, ny - 1, nz - 1);
@@ -222,16 +231,35 @@ Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& opti
 
   // Thick axes: spacing over 1.5 times the finest of the others. Their sign changes are placed
   // by shape-based interpolation of the two slices' signed distances.
-  const double finest = std::min({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+  const double finest = std::min({spacing.x, spacing.y, spacing.z});
   std::array<SliceDistances, 3> slices;
   std::array<bool, 3> thick{};
   for (int a = 0; a < 3; ++a) {
-    thick[a] = grid.spacing[a] > 1.5 * finest;
-    if (thick[a]) slices[a] = slice_distances(b, a, grid.spacing);
+    thick[a] = spacing[a] > 1.5 * finest;
+    if (thick[a]) slices[a] = slice_distances(b, a, spacing);
   }
   // Where along the edge from voxel p to its neighbour q = p + e_axis (one inside, one outside)
   // the surface crosses, in [0, 1] from p.
   const std::array<std::int64_t, 3> stride{1, nx, std::int64_t{nx} * ny};
+  // The zero between slices sp and sp + 1 of the Catmull-Rom cubic through the signed distances
+  // of slices sp - 1 .. sp + 2 at this in-plane position (a slice beyond the box or without the
+  // selection extrapolated linearly), so that the surface's slope runs on across each slice's
+  // contour instead of turning there, as straight lines between slices would.
+  auto interpolated = [&](std::int64_t p, std::int64_t q, int axis, int sp) {
+    const SliceDistances& sd = slices[axis];
+    const double f1 = sd.d[p], f2 = sd.d[q];
+    double f0 = 2 * f1 - f2, f3 = 2 * f2 - f1;
+    if (sp >= 1 && sd.d[p - stride[axis]] > -1e30f) f0 = sd.d[p - stride[axis]];
+    if (sp + 2 < b.size[axis] && sd.d[q + stride[axis]] > -1e30f) f3 = sd.d[q + stride[axis]];
+    const double c1 = -f0 + f2, c2 = 2 * f0 - 5 * f1 + 4 * f2 - f3, c3 = -f0 + 3 * f1 - 3 * f2 + f3;
+    auto f = [&](double t) { return 2 * f1 + t * (c1 + t * (c2 + t * c3)); };
+    double lo = 0, hi = 1;  // f(lo) has f1's sign, f(hi) f2's, which differ
+    for (int it = 0; it < 32; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      ((f(mid) > 0) == (f1 > 0) ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
   auto crossing = [&](std::int64_t p, std::int64_t q, int axis, int sp) -> double {
     if (!thick[axis]) return 0.5;
     const SliceDistances& sd = slices[axis];
@@ -256,7 +284,7 @@ Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& opti
     else if (!(dp > -1e30f))
       t = 1 - dome(q, sp + 1, sp + 2);
     else
-      t = dp / static_cast<double>(dp - dq);
+      t = interpolated(p, q, axis, sp);
     return std::clamp(std::isfinite(t) ? t : 0.5, 0.02, 0.98);
   };
 
@@ -327,9 +355,9 @@ Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& opti
 
   // Neighbours along the quads' sides, with weights 1 / length^2 in mm (of the first placement),
   // so that smoothing works alike on thin and thick slices.
-  const glm::dmat3 to_mm = grid.direction * glm::dmat3(glm::dvec3(grid.spacing.x, 0, 0),
-                                                       glm::dvec3(0, grid.spacing.y, 0),
-                                                       glm::dvec3(0, 0, grid.spacing.z));
+  const glm::dmat3 to_mm =
+      grid.direction * glm::dmat3(glm::dvec3(spacing.x, 0, 0), glm::dvec3(0, spacing.y, 0),
+                                  glm::dvec3(0, 0, spacing.z));
   const std::size_t nv = pos.size();
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   pairs.reserve(quads.size() * 8);
@@ -401,7 +429,7 @@ Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& opti
   // vertices moved `moves` times toward the planes of their quads with those normals, held in
   // their cells. Averaged normals of a sphere or a torus stay their own, so the wide terraces
   // where a surface runs nearly parallel to a voxel plane flatten without small radii rounding.
-  const double coarsest = std::max({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+  const double coarsest = std::max({spacing.x, spacing.y, spacing.z});
   const int spread = static_cast<int>(std::lround(options.normal_steps * finest / coarsest));
   const int moves = options.normal_moves;
   if (spread > 0 && moves > 0) {
@@ -456,7 +484,8 @@ Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& opti
         }
         if (deg) w[i] += d / double(deg);
         glm::dvec3 u = back * w[i];
-        for (int a = 0; a < 3; ++a) u[a] = std::clamp(u[a], home[i][a] + margin, home[i][a] + 1 - margin);
+        for (int a = 0; a < 3; ++a)
+          u[a] = std::clamp(u[a], home[i][a] + margin, home[i][a] + 1 - margin);
         w[i] = to_mm * u;
       }
     }
@@ -465,8 +494,16 @@ Mesh surface_of(const Box& b, const Grid& grid, const SmoothSurfaceOptions& opti
 
   Mesh m;
   m.vertices.reserve(nv);
-  const glm::dvec3 o(b.origin[0], b.origin[1], b.origin[2]);
-  for (const auto& p : pos) m.vertices.emplace_back(grid.world(o + p));
+  for (const auto& p : pos) {
+    glm::dvec3 q;
+    for (int a = 0; a < 3; ++a) {  // along the slices' coordinates, linearly between them
+      const auto& c = coords[a];
+      const int i =
+          std::clamp(static_cast<int>(std::floor(p[a])), 0, static_cast<int>(c.size()) - 2);
+      q[a] = c[i] + (p[a] - i) * (c[i + 1] - c[i]);
+    }
+    m.vertices.emplace_back(grid.world(origin + q));
+  }
   m.triangles.reserve(quads.size() * 2);
   const bool mirrored = glm::determinant(grid.direction) < 0;
   for (const auto& q : quads) {
@@ -526,6 +563,114 @@ Box box_of(const Grid& grid, const std::array<std::int64_t, 3>& lo,
   return b;
 }
 
+// Which slices repeat the one before, along each axis of a volume whose slices come in runs of
+// equal ones (a volume resampled by nearest neighbour: CGAL's demo liver repeats every third of
+// its 1.33 mm slices). An axis counts as resampled where it has at least 32 neighbouring pairs
+// of non-empty slices, a quarter of them or more equal, and no run longer than three: a
+// structure that is truly constant over a stretch (a prism) repeats all along it.
+template <class Same, class Empty>
+std::array<std::vector<bool>, 3> repeated_slices(const Grid& grid, Same&& same, Empty&& empty) {
+  std::array<std::vector<bool>, 3> out;
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t n = grid.size[a];
+    std::vector<bool> rep(static_cast<std::size_t>(n), false);
+    std::int64_t pairs = 0, equal = 0, run = 1, longest = 1;
+    for (std::int64_t s = 1; s < n; ++s) {
+      if (empty(a, s) || empty(a, s - 1)) {
+        run = 1;
+        continue;
+      }
+      ++pairs;
+      if (same(a, s)) {
+        rep[static_cast<std::size_t>(s)] = true;
+        ++equal;
+        longest = std::max(longest, ++run);
+      } else {
+        run = 1;
+      }
+    }
+    if (pairs >= 32 && 4 * equal >= pairs && longest <= 3) out[a] = std::move(rep);
+  }
+  return out;
+}
+
+template <class At>
+std::array<std::vector<bool>, 3> repeats_of(const Grid& grid, At&& at) {
+  const std::int64_t nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
+  const std::array<std::int64_t, 3> n{nx, ny, nz};
+  auto slice = [&](int a, std::int64_t s, auto&& fn) {  // fn(value) over slice s across axis a
+    const int u = (a + 1) % 3, v = (a + 2) % 3;
+    std::array<std::int64_t, 3> c{};
+    c[a] = s;
+    for (c[v] = 0; c[v] < n[v]; ++c[v])
+      for (c[u] = 0; c[u] < n[u]; ++c[u])
+        if (!fn(c[0] + nx * (c[1] + ny * c[2]))) return false;
+    return true;
+  };
+  auto same = [&](int a, std::int64_t s) {
+    const std::int64_t step = a == 0 ? 1 : a == 1 ? nx : nx * ny;
+    return slice(a, s, [&](std::int64_t v) { return at(v) == at(v - step); });
+  };
+  auto empty = [&](int a, std::int64_t s) {
+    return slice(a, s, [&](std::int64_t v) { return at(v) == 0; });
+  };
+  return repeated_slices(grid, same, empty);
+}
+
+// Box b with each run of repeated slices taken once, and where its slices lie.
+struct Reduced {
+  Box box;
+  SliceCoords coords;
+  glm::dvec3 spacing;
+};
+Reduced reduce(const Box& b, const Grid& grid, const std::array<std::vector<bool>, 3>& repeats) {
+  Reduced r;
+  std::array<std::vector<int>, 3> first;  // each kept slice's first slice in b
+  for (int a = 0; a < 3; ++a) {
+    const auto& rep = repeats[a];
+    std::vector<double> sum;
+    std::vector<int> count;
+    for (int s = 0; s < b.size[a]; ++s) {
+      const std::int64_t g = b.origin[a] + s;
+      const bool again = s > 0 && g > 0 && g < static_cast<std::int64_t>(rep.size()) &&
+                         rep[static_cast<std::size_t>(g)] && !first[a].empty() && s - 1 > 0 &&
+                         s < b.size[a] - 1;
+      if (again) {
+        sum.back() += s;
+        ++count.back();
+      } else {
+        first[a].push_back(s);
+        sum.push_back(s);
+        count.push_back(1);
+      }
+    }
+    for (std::size_t i = 0; i < sum.size(); ++i) r.coords[a].push_back(sum[i] / count[i]);
+    r.box.size[a] = static_cast<int>(first[a].size());
+    r.box.origin[a] = b.origin[a];
+    const double span = r.coords[a].back() - r.coords[a].front();
+    r.spacing[a] = grid.spacing[a] * (r.box.size[a] > 1 ? span / (r.box.size[a] - 1) : 1.0);
+  }
+  r.box.in.resize(static_cast<std::size_t>(r.box.size[0]) * r.box.size[1] * r.box.size[2]);
+  for (int z = 0; z < r.box.size[2]; ++z)
+    for (int y = 0; y < r.box.size[1]; ++y)
+      for (int x = 0; x < r.box.size[0]; ++x)
+        r.box.in[r.box.at(x, y, z)] = b.in[b.at(first[0][x], first[1][y], first[2][z])];
+  return r;
+}
+
+Mesh surface_of(const Box& b, const Grid& grid, const std::array<std::vector<bool>, 3>& repeats,
+                const SmoothSurfaceOptions& options) {
+  const glm::dvec3 origin(b.origin[0], b.origin[1], b.origin[2]);
+  if (repeats[0].empty() && repeats[1].empty() && repeats[2].empty()) {
+    SliceCoords coords;
+    for (int a = 0; a < 3; ++a)
+      for (int s = 0; s < b.size[a]; ++s) coords[a].push_back(s);
+    return surface_of(b, grid, grid.spacing, coords, origin, options);
+  }
+  const Reduced r = reduce(b, grid, repeats);
+  return surface_of(r.box, grid, r.spacing, r.coords, origin, options);
+}
+
 }  // namespace
 
 std::vector<Mesh> smooth_surfaces(const std::vector<std::int32_t>& labels, const Grid& grid,
@@ -548,13 +693,16 @@ std::vector<Mesh> smooth_surfaces(const std::vector<std::int32_t>& labels, const
         l[1] = std::min(l[1], j), h[1] = std::max(h[1], j);
         l[2] = std::min(l[2], k), h[2] = std::max(h[2], k);
       }
+  const auto repeats = options.merge_repeated_slices
+                           ? repeats_of(grid, [&](std::int64_t v) { return labels[v]; })
+                           : std::array<std::vector<bool>, 3>{};
   std::vector<Mesh> out(n);
   std::atomic<int> done{0};
   detail::parallel_pieces(n, options.threads, [&](std::size_t s, int w) {
     if (hi[s][0] >= 0) {
       const Box b =
           box_of(grid, lo[s], hi[s], [&](std::int64_t v) { return set_of(labels[v]) == int(s); });
-      out[s] = surface_of(b, grid, options);
+      out[s] = surface_of(b, grid, repeats, options);
     }
     const int d = ++done;
     if (w == 0 && options.progress) options.progress(double(d) / n);
@@ -584,7 +732,10 @@ Mesh smooth_surface(const std::vector<std::uint8_t>& mask, const Grid& grid,
         }
   if (hi[0] < 0) throw Error(FileLoc("smooth surface"), "the selection is empty");
   const Box b = box_of(grid, lo, hi, [&](std::int64_t v) { return mask[v] != 0; });
-  Mesh m = surface_of(b, grid, options);
+  const auto repeats = options.merge_repeated_slices
+                           ? repeats_of(grid, [&](std::int64_t v) { return mask[v] != 0; })
+                           : std::array<std::vector<bool>, 3>{};
+  Mesh m = surface_of(b, grid, repeats, options);
   if (options.progress) options.progress(1.0);
   return m;
 }

@@ -181,7 +181,7 @@ TEST(SmoothSurface, AStructureTwoVoxelsThinSurvives) {
   for (int k = 0; k < 24; ++k)
     for (int j = 4; j < 36; ++j)
       for (int i = 4; i < 36; ++i) {
-        const double h = 10 + 0.2 * i + 0.1 * j;
+        const double h = 10 + 0.23 * i + 0.13 * j;  // repeating no slice
         if (k >= h && k < h + 2) m[i + 40 * (j + 40 * k)] = 1;
       }
   const Mesh mesh = smooth_surface(m, g);
@@ -189,6 +189,39 @@ TEST(SmoothSurface, AStructureTwoVoxelsThinSurvives) {
   double selected = 0;
   for (auto v : m) selected += v;
   EXPECT_NEAR(test::enclosed_volume(mesh) / selected, 1.0, 0.1);
+}
+
+// A volume resampled by nearest neighbour from 2 mm slices to 4/3 mm, as CGAL's demo liver is:
+// every third slice repeats the one before. Taken once each, the runs give the surface of the
+// 2 mm slices, not terraces at every repeat.
+TEST(SmoothSurface, RepeatedSlicesOfAResampledVolumeCountOnce) {
+  const test::SmoothPhantom coarse = test::smooth_sphere({0.7, 0.7, 2.0});
+  const Grid& c = coarse.phantom.grid;
+  Grid fine = c;
+  fine.size[2] = (c.size[2] - 1) * 3 / 2 + 1;
+  fine.spacing.z = c.spacing.z * 2 / 3;
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(fine.voxels()));
+  for (std::int64_t k = 0; k < fine.size[2]; ++k) {
+    const std::int64_t from = std::llround(double(k) * 2 / 3 - 1e-9);  // the nearest coarse slice
+    for (std::int64_t j = 0; j < c.size[1]; ++j)
+      for (std::int64_t i = 0; i < c.size[0]; ++i)
+        mask[i + c.size[0] * (j + c.size[1] * k)] =
+            coarse.phantom.labels[i + c.size[0] * (j + c.size[1] * from)] != 0;
+  }
+  test::Phantom p = coarse.phantom;  // the same analytic sphere
+  p.grid = fine;
+  SmoothSurfaceOptions merged, kept;
+  kept.merge_repeated_slices = false;
+  const Mesh a = smooth_surface(mask, fine, merged), b = smooth_surface(mask, fine, kept);
+  const test::SurfaceErrors ea = test::errors_of(a.vertices, vertex_normals(a), p),
+                            eb = test::errors_of(b.vertices, vertex_normals(b), p);
+  std::printf(
+      "resampled sphere: normal %.3f deg, distance %.4f mm with repeats merged; %.3f deg, "
+      "%.4f mm without\n",
+      ea.normal_deg, ea.distance_mm, eb.normal_deg, eb.distance_mm);
+  EXPECT_LT(ea.normal_deg, 0.75 * eb.normal_deg);
+  EXPECT_LT(ea.distance_mm, eb.distance_mm);
+  EXPECT_LE(ea.normal_deg, 2.0);
 }
 
 TEST(SmoothSurface, OneMeshPerSetFromALabelVolume) {

@@ -27,6 +27,10 @@ struct SmoothSurfaceOptions {
   // vertices to fit them. 0 in either: none.
   int normal_steps = 15;
   int normal_moves = 20;
+  // Take each run of equal slices once, at its centre, along an axis whose slices repeat (a
+  // volume resampled by nearest neighbour: a quarter or more of its neighbouring non-empty
+  // slices equal, in runs of at most three). Its voxel centres then need not keep their sides.
+  bool merge_repeated_slices = true;
   // Worker threads, over the sets; 0 means one per core.
   int threads = 0;
   // Called from one thread with the fraction of sets done, in [0, 1].
