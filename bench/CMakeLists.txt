@@ -33,3 +33,7 @@ fabrica_module(bench_polygons)
 add_executable(bench_compute_splat compute_splat.cpp)
 target_link_libraries(bench_compute_splat PRIVATE PkgConfig::EPOXY PkgConfig::EGL)
 fabrica_module(bench_compute_splat)
+
+add_executable(bench_smooth smooth_bench.cpp)
+target_link_libraries(bench_smooth PRIVATE fabrica::extract)
+fabrica_module(bench_smooth)

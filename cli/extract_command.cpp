@@ -17,6 +17,7 @@
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
+#include "fabrica/illustrate/parallel.h"
 #include "fabrica/illustrate/ply.h"
 #include "progress.h"
 
@@ -198,9 +199,10 @@ std::string unique_name(const std::string& base, std::set<std::string>& used, st
 }
 
 // Blue noise on a structure's smooth surface; none for a structure with no surface.
-PointSet samples(const Mesh& mesh, const Grid& grid, double spacing, long seed) {
+PointSet samples(const Mesh& mesh, const Grid& grid, double spacing, long seed, int threads = 0) {
   if (mesh.triangles.empty()) return {};
   ResampleOptions o;
+  o.threads = threads;
   o.spacing = spacing > 0 ? spacing : std::min({grid.spacing.x, grid.spacing.y, grid.spacing.z});
   o.seed = static_cast<std::uint64_t>(seed);
   return resample(mesh, o);
@@ -338,7 +340,11 @@ int extract_command(int argc, char** argv) {
       so.threads = options.threads;
       so.progress = options.progress;
       const std::vector<Mesh> meshes = smooth_surfaces(v.labels, v.grid, sets, so);
-      for (const Mesh& m : meshes) points.push_back(samples(m, v.grid, spacing, seed));
+      // The meshes spread over the cores, each sampled on one: the same points, sooner.
+      points.resize(meshes.size());
+      detail::parallel_pieces(meshes.size(), options.threads, [&](std::size_t k, int) {
+        points[k] = samples(meshes[k], v.grid, spacing, seed, meshes.size() > 1 ? 1 : 0);
+      });
     }
     if (verbose)
       std::fprintf(stderr, "read %.3f s, surface %.3f s for %zu structures\n", read_s,

@@ -290,12 +290,14 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
 
   // Vertices: one per piece of surface in each cell, at the mean of its sign changes.
   std::vector<std::int32_t> first(static_cast<std::size_t>(cells) + 1, -1);
+  std::vector<std::uint8_t> pat(static_cast<std::size_t>(cells) + 1, 0);
   std::vector<glm::dvec3> pos;
   std::vector<std::array<int, 3>> home;  // the cell each vertex stays in
   for (int z = 0; z + 1 < nz; ++z)
     for (int y = 0; y + 1 < ny; ++y)
       for (int x = 0; x + 1 < nx; ++x) {
         const int p = pattern(x, y, z);
+        pat[cell_at(x, y, z)] = static_cast<std::uint8_t>(p);
         if (p == 0 || p == 255) continue;
         const int n = table.pieces[p];
         first[cell_at(x, y, z)] = static_cast<std::int32_t>(pos.size());
@@ -344,7 +346,7 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
             // The edge in cell c runs from corner (du, dv along u, v; 0 along a) up along a.
             const int c0 = (du[k] << u) | (dv[k] << v);
             const int e = edge_between(c0, c0 | (1 << a));
-            const int p = pattern(c[0], c[1], c[2]);
+            const int p = pat[cell_at(c[0], c[1], c[2])];
             quad[k] =
                 static_cast<std::uint32_t>(first[cell_at(c[0], c[1], c[2])] + table.piece[p][e]);
           }
@@ -359,24 +361,37 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
       grid.direction * glm::dmat3(glm::dvec3(spacing.x, 0, 0), glm::dvec3(0, spacing.y, 0),
                                   glm::dvec3(0, 0, spacing.z));
   const std::size_t nv = pos.size();
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-  pairs.reserve(quads.size() * 8);
+  // Each vertex's neighbours: its quads' sides, each side in two quads, kept once (a vertex has
+  // a handful, sorted in place).
+  std::vector<std::uint32_t> offset(nv + 1, 0);
   for (const auto& q : quads)
-    for (int k = 0; k < 4; ++k) {
-      pairs.emplace_back(q[k], q[(k + 1) % 4]);
-      pairs.emplace_back(q[(k + 1) % 4], q[k]);
-    }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  std::vector<std::uint32_t> offset(nv + 1, 0), nbr(pairs.size());
-  std::vector<double> weight(pairs.size());
-  for (const auto& pr : pairs) ++offset[pr.first + 1];
+    for (auto v : q) offset[v + 1] += 2;
   for (std::size_t i = 0; i < nv; ++i) offset[i + 1] += offset[i];
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    nbr[k] = pairs[k].second;
-    const glm::dvec3 d = to_mm * (pos[pairs[k].second] - pos[pairs[k].first]);
-    weight[k] = 1.0 / std::max(glm::dot(d, d), 1e-12);
+  std::vector<std::uint32_t> nbr(offset[nv]);
+  {
+    std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
+    for (const auto& q : quads)
+      for (int k = 0; k < 4; ++k) {
+        nbr[fill[q[k]]++] = q[(k + 1) % 4];
+        nbr[fill[q[k]]++] = q[(k + 3) % 4];
+      }
+    std::uint32_t out = 0;
+    for (std::size_t i = 0; i < nv; ++i) {
+      const auto begin = nbr.begin() + offset[i], end = nbr.begin() + offset[i + 1];
+      std::sort(begin, end);
+      const auto last = std::unique(begin, end);
+      offset[i] = out;
+      for (auto it = begin; it != last; ++it) nbr[out++] = *it;
+    }
+    offset[nv] = out;
+    nbr.resize(out);
   }
+  std::vector<double> weight(nbr.size());
+  for (std::size_t i = 0; i < nv; ++i)
+    for (auto k = offset[i]; k < offset[i + 1]; ++k) {
+      const glm::dvec3 d = to_mm * (pos[nbr[k]] - pos[i]);
+      weight[k] = 1.0 / std::max(glm::dot(d, d), 1e-12);
+    }
   for (std::size_t i = 0; i < nv; ++i) {
     double sum = 0;
     for (auto k = offset[i]; k < offset[i + 1]; ++k) sum += weight[k];
@@ -596,25 +611,25 @@ std::array<std::vector<bool>, 3> repeated_slices(const Grid& grid, Same&& same, 
 
 template <class At>
 std::array<std::vector<bool>, 3> repeats_of(const Grid& grid, At&& at) {
+  // One pass: which slices differ from the one before, and which hold anything, on each axis.
   const std::int64_t nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
-  const std::array<std::int64_t, 3> n{nx, ny, nz};
-  auto slice = [&](int a, std::int64_t s, auto&& fn) {  // fn(value) over slice s across axis a
-    const int u = (a + 1) % 3, v = (a + 2) % 3;
-    std::array<std::int64_t, 3> c{};
-    c[a] = s;
-    for (c[v] = 0; c[v] < n[v]; ++c[v])
-      for (c[u] = 0; c[u] < n[u]; ++c[u])
-        if (!fn(c[0] + nx * (c[1] + ny * c[2]))) return false;
-    return true;
-  };
-  auto same = [&](int a, std::int64_t s) {
-    const std::int64_t step = a == 0 ? 1 : a == 1 ? nx : nx * ny;
-    return slice(a, s, [&](std::int64_t v) { return at(v) == at(v - step); });
-  };
-  auto empty = [&](int a, std::int64_t s) {
-    return slice(a, s, [&](std::int64_t v) { return at(v) == 0; });
-  };
-  return repeated_slices(grid, same, empty);
+  std::array<std::vector<char>, 3> differs, filled;
+  for (int a = 0; a < 3; ++a) {
+    differs[a].assign(static_cast<std::size_t>(grid.size[a]), 0);
+    filled[a].assign(static_cast<std::size_t>(grid.size[a]), 0);
+  }
+  for (std::int64_t k = 0, v = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i, ++v) {
+        const auto x = at(v);
+        if (x != 0) filled[0][i] = filled[1][j] = filled[2][k] = 1;
+        if (i > 0 && x != at(v - 1)) differs[0][i] = 1;
+        if (j > 0 && x != at(v - nx)) differs[1][j] = 1;
+        if (k > 0 && x != at(v - nx * ny)) differs[2][k] = 1;
+      }
+  return repeated_slices(
+      grid, [&](int a, std::int64_t s) { return !differs[a][static_cast<std::size_t>(s)]; },
+      [&](int a, std::int64_t s) { return !filled[a][static_cast<std::size_t>(s)]; });
 }
 
 // Box b with each run of repeated slices taken once, and where its slices lie.
