@@ -887,10 +887,18 @@ class NearestPoint {
     if (p.empty()) return;
     bounds_ = p.bounds();
     const glm::dvec3 e = glm::dvec3(bounds_.size()) + 1e-6;
-    // About four points a cell on a surface, and at most 2^22 cells.
-    cell_ = std::max(
-        {p.spacing > 0 ? 2.0 * p.spacing : 0.0, std::cbrt(e.x * e.y * e.z / (1 << 22)), 1e-6});
-    for (int a = 0; a < 3; ++a) n_[a] = static_cast<std::int64_t>(e[a] / cell_) + 1;
+    // About four points a cell on a surface, and at most 2^22 cells (coarser where the points
+    // are flat or have no spacing).
+    cell_ = std::max({p.spacing > 0 ? 2.0 * p.spacing : 0.0, std::cbrt(e.x * e.y * e.z / (1 << 22)),
+                      std::max({e.x, e.y, e.z}) / (1 << 20), 1e-6});
+    if (!std::isfinite(cell_) || !std::isfinite(e.x + e.y + e.z)) {
+      cell_ = std::numeric_limits<double>::infinity();  // one cell: every point searched
+    } else {
+      for (;; cell_ *= 2) {
+        for (int a = 0; a < 3; ++a) n_[a] = static_cast<std::int64_t>(e[a] / cell_) + 1;
+        if (double(n_[0]) * double(n_[1]) * double(n_[2]) <= double(1 << 22)) break;
+      }
+    }
     start_.assign(static_cast<std::size_t>(n_[0] * n_[1] * n_[2]) + 1, 0);
     std::vector<std::uint32_t> cell(p.size());
     for (std::size_t k = 0; k < p.size(); ++k) {
@@ -937,9 +945,10 @@ class NearestPoint {
  private:
   std::array<std::int64_t, 3> cell_of(const glm::vec3& q) const {
     std::array<std::int64_t, 3> c;
-    for (int a = 0; a < 3; ++a)
-      c[a] = std::clamp<std::int64_t>(
-          static_cast<std::int64_t>(std::floor((q[a] - bounds_.lo[a]) / cell_)), 0, n_[a] - 1);
+    for (int a = 0; a < 3; ++a) {  // clamped before the cast: a point far off, or not finite
+      const double f = std::floor((q[a] - bounds_.lo[a]) / cell_);
+      c[a] = f >= 0 ? static_cast<std::int64_t>(std::min(f, double(n_[a] - 1))) : 0;
+    }
     return c;
   }
   std::size_t index(const std::array<std::int64_t, 3>& c) const {
