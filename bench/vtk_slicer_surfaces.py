@@ -1,13 +1,15 @@
 #!/usr/bin/python3
 """3D Slicer's labelmap-to-closed-surface conversion (vtkBinaryLabelmapToClosedSurfaceConversionRule,
 smoothing factor 0.5) of every label of a label volume, as Slicer converts each segment: the
-label's extent padded by a voxel, discrete flying edges in voxel-index space, windowed sinc
-(40 iterations, pass band 0.01), the voxel geometry, point normals. Debian's python3-vtk9:
+label's extent padded by a voxel, then tests/extract/slicer_surface.py's slicer_conversion()
+(discrete flying edges in voxel-index space, windowed sinc with 40 iterations and pass band 0.01,
+the voxel geometry, point normals). Debian's python3-vtk9:
 
     /usr/bin/python3 bench/vtk_slicer_surfaces.py /usr/share/mricron/templates/aal.nii.gz [repeat]
 
 Prints "vtk MEDIAN_SECONDS POINTS LABELS", reading excluded, as bench/smooth.sh expects.
 """
+import os
 import statistics
 import sys
 import time
@@ -15,6 +17,10 @@ import time
 import numpy as np
 import vtk
 from vtk.util import numpy_support
+
+# The conversion itself, as the smooth-surface tests compare with it.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "extract"))
+from slicer_surface import slicer_conversion  # noqa: E402
 
 
 def surface(image, extent, label, spacing, origin):
@@ -26,32 +32,7 @@ def surface(image, extent, label, spacing, origin):
     pad.SetOutputWholeExtent(extent[0] - 1, extent[1] + 1, extent[2] - 1, extent[3] + 1,
                              extent[4] - 1, extent[5] + 1)
     pad.SetConstant(0)
-    fe = vtk.vtkDiscreteFlyingEdges3D()
-    fe.SetInputConnection(pad.GetOutputPort())
-    fe.SetValue(0, label)
-    fe.ComputeNormalsOff()
-    fe.ComputeGradientsOff()
-    fe.ComputeScalarsOff()
-    smoother = vtk.vtkWindowedSincPolyDataFilter()
-    smoother.SetInputConnection(fe.GetOutputPort())
-    smoother.SetNumberOfIterations(40)
-    smoother.SetPassBand(0.01)
-    smoother.BoundarySmoothingOff()
-    smoother.FeatureEdgeSmoothingOff()
-    smoother.NonManifoldSmoothingOn()
-    smoother.NormalizeCoordinatesOn()
-    transform = vtk.vtkTransform()
-    transform.Translate(*origin)
-    transform.Scale(*spacing)
-    to_world = vtk.vtkTransformPolyDataFilter()
-    to_world.SetInputConnection(smoother.GetOutputPort())
-    to_world.SetTransform(transform)
-    normals = vtk.vtkPolyDataNormals()
-    normals.SetInputConnection(to_world.GetOutputPort())
-    normals.ConsistencyOn()
-    normals.SplittingOff()
-    normals.Update()
-    return normals.GetOutput().GetNumberOfPoints()
+    return slicer_conversion(pad.GetOutputPort(), label, spacing, origin, orient=False).GetOutput().GetNumberOfPoints()
 
 
 def main():

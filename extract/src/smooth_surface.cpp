@@ -229,8 +229,8 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
     return p;
   };
 
-  // Thick axes: spacing over 1.5 times the finest of the others. Their sign changes are placed
-  // by shape-based interpolation of the two slices' signed distances.
+  // Thick axes: spacing over 1.5 times the finest. Their sign changes are placed by shape-based
+  // interpolation of the slices' signed distances.
   const double finest = std::min({spacing.x, spacing.y, spacing.z});
   std::array<SliceDistances, 3> slices;
   std::array<bool, 3> thick{};
@@ -238,8 +238,6 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
     thick[a] = spacing[a] > 1.5 * finest;
     if (thick[a]) slices[a] = slice_distances(b, a, spacing);
   }
-  // Where along the edge from voxel p to its neighbour q = p + e_axis (one inside, one outside)
-  // the surface crosses, in [0, 1] from p.
   const std::array<std::int64_t, 3> stride{1, nx, std::int64_t{nx} * ny};
   // The zero between slices sp and sp + 1 of the Catmull-Rom cubic through the signed distances
   // of slices sp - 1 .. sp + 2 at this in-plane position (a slice beyond the box or without the
@@ -260,6 +258,8 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
     }
     return 0.5 * (lo + hi);
   };
+  // Where along the edge from voxel p to its neighbour q = p + e_axis (one inside, one outside)
+  // the surface crosses, in [0, 1] from p; sp is p's slice across the axis.
   auto crossing = [&](std::int64_t p, std::int64_t q, int axis, int sp) -> double {
     if (!thick[axis]) return 0.5;
     const SliceDistances& sd = slices[axis];

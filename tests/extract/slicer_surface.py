@@ -18,23 +18,14 @@ from vtk.util import numpy_support
 import numpy as np
 
 
-def main():
-    raw, out = sys.argv[1], sys.argv[11]
-    n = [int(v) for v in sys.argv[2:5]]
-    spacing = [float(v) for v in sys.argv[5:8]]
-    origin = [float(v) for v in sys.argv[8:11]]
-    mask = np.fromfile(raw, dtype=np.uint8)
-    assert mask.size == n[0] * n[1] * n[2]
-    image = vtk.vtkImageData()
-    image.SetDimensions(*n)
-    image.GetPointData().SetScalars(numpy_support.numpy_to_vtk((mask != 0).astype(np.uint8), deep=1))
-    pad = vtk.vtkImageConstantPad()
-    pad.SetInputData(image)
-    pad.SetOutputWholeExtent(-1, n[0], -1, n[1], -1, n[2])
-    pad.SetConstant(0)
+def slicer_conversion(port, label, spacing, origin, orient=True):
+    """The conversion of one label of the image at `port` (voxel-index space, padded by a voxel):
+    discrete flying edges, windowed sinc with smoothing factor 0.5, the voxel geometry and point
+    normals, turned outward with `orient` (which Slicer does not do: the tests measure normals'
+    errors, the benchmark takes Slicer's time). Returns the vtkPolyDataNormals filter, updated."""
     fe = vtk.vtkDiscreteFlyingEdges3D()
-    fe.SetInputConnection(pad.GetOutputPort())
-    fe.SetValue(0, 1)
+    fe.SetInputConnection(port)
+    fe.SetValue(0, label)
     fe.ComputeNormalsOff()
     fe.ComputeGradientsOff()
     fe.ComputeScalarsOff()
@@ -57,8 +48,27 @@ def main():
     normals.SetInputConnection(to_world.GetOutputPort())
     normals.ConsistencyOn()
     normals.SplittingOff()
-    normals.AutoOrientNormalsOn()  # outward, so that the normal error can be taken as it is
+    if orient:
+        normals.AutoOrientNormalsOn()
     normals.Update()
+    return normals
+
+
+def main():
+    raw, out = sys.argv[1], sys.argv[11]
+    n = [int(v) for v in sys.argv[2:5]]
+    spacing = [float(v) for v in sys.argv[5:8]]
+    origin = [float(v) for v in sys.argv[8:11]]
+    mask = np.fromfile(raw, dtype=np.uint8)
+    assert mask.size == n[0] * n[1] * n[2]
+    image = vtk.vtkImageData()
+    image.SetDimensions(*n)
+    image.GetPointData().SetScalars(numpy_support.numpy_to_vtk((mask != 0).astype(np.uint8), deep=1))
+    pad = vtk.vtkImageConstantPad()
+    pad.SetInputData(image)
+    pad.SetOutputWholeExtent(-1, n[0], -1, n[1], -1, n[2])
+    pad.SetConstant(0)
+    normals = slicer_conversion(pad.GetOutputPort(), 1, spacing, origin)
     poly = normals.GetOutput()
     p = numpy_support.vtk_to_numpy(poly.GetPoints().GetData()).astype(np.float32)
     nn = numpy_support.vtk_to_numpy(poly.GetPointData().GetNormals()).astype(np.float32)

@@ -20,11 +20,12 @@
 #include "../extract/phantoms.h"
 #include "fabrica/extract/surface.h"
 #include "fabrica/glrender/offscreen.h"
+#include "phantom_images.h"
 
 namespace fabrica::gl {
 namespace {
 
-constexpr int kSize = 1024;
+constexpr int kSize = test::kPhantomImageSize;
 
 struct Metrics {
   double recall = 0, precision = 0, iou = 0;
@@ -116,11 +117,7 @@ DiskParams params(const LineSetup& s) {
 }
 
 Image render(const ViewDisks& disks, const Camera& c, const std::string& name) {
-  OffscreenRenderer r(kSize, kSize);
-  Image im = r.render({disks}, c, {1, 1, 1, 1});
-  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
-    write_png(im, std::filesystem::path(keep) / (name + "_1024.png"));
-  return im;
+  return test::render_phantom_image(disks, c, name);
 }
 
 Image render_phantom(const test::Phantom& p, double height_mm, const LineSetup& s = {}) {

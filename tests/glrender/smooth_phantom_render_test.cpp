@@ -13,11 +13,12 @@
 #include "fabrica/extract/smooth_surface.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/polygons.h"
+#include "phantom_images.h"
 
 namespace fabrica::gl {
 namespace {
 
-constexpr int kSize = 1024;
+constexpr int kSize = test::kPhantomImageSize;
 
 std::vector<std::uint8_t> mask_of(const test::Phantom& p) {
   std::vector<std::uint8_t> m(p.labels.size());
@@ -37,11 +38,7 @@ Camera looking_along_y(const glm::dvec3& c, double height_mm) {
 }
 
 Image render(const ViewDisks& disks, const Camera& c, const std::string& name) {
-  OffscreenRenderer r(kSize, kSize);
-  Image im = r.render({disks}, c, {1, 1, 1, 1});
-  if (const char* keep = std::getenv("FABRICA_TEST_IMAGES"))
-    write_png(im, std::filesystem::path(keep) / (name + "_1024.png"));
-  return im;
+  return test::render_phantom_image(disks, c, name);
 }
 
 // The sphere's centre and radius, as smooth_sphere() makes it.
