@@ -35,7 +35,7 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_smooth AAL.nii.gz [--repeat N] [--threads N]\n");
+    std::fprintf(stderr, "usage: bench_smooth AAL.nii.gz [--repeat N] [--threads N] [--parts]\n");
     return 2;
   }
   int repeat = 5, threads = 0;
