@@ -16,6 +16,7 @@
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/parallel.h"
+#include "set_table.h"
 
 namespace fabrica {
 namespace {
@@ -536,27 +537,27 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
   return m;
 }
 
-// label -> set over the labels' range (a map where they spread too far).
-struct Lookup {
-  explicit Lookup(const LabelSets& sets) : sets_(sets) {
-    if (sets.empty()) return;
-    lo_ = sets.map().begin()->first;
-    const std::int64_t hi = sets.map().rbegin()->first;
-    if (hi - lo_ < (std::int64_t{1} << 24)) {
-      table_.assign(static_cast<std::size_t>(hi - lo_ + 1), -1);
-      for (const auto& [label, set] : sets.map())
-        table_[static_cast<std::size_t>(label - lo_)] = set;
-    }
-  }
-  int operator()(std::int32_t label) const {
-    if (table_.empty()) return sets_.set_of(label);
-    const std::uint64_t off = static_cast<std::uint64_t>(std::int64_t{label} - lo_);
-    return off < table_.size() ? table_[off] : -1;
-  }
-  const LabelSets& sets_;
-  std::int64_t lo_ = 0;
-  std::vector<int> table_;
-};
+// The bounding boxes, in voxel indices, of the `n` sets that set_of(v) puts each voxel v in (-1
+// for none), in one pass; hi[s][0] < 0 for a set with no voxel.
+template <class SetOf>
+void bounds_of(const Grid& grid, int n, SetOf&& set_of,
+               std::vector<std::array<std::int64_t, 3>>& lo,
+               std::vector<std::array<std::int64_t, 3>>& hi) {
+  lo.assign(n, {grid.size[0], grid.size[1], grid.size[2]});
+  hi.assign(n, {-1, -1, -1});
+  const std::int64_t nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
+  for (std::int64_t k = 0, v = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i, ++v) {
+        const int s = set_of(v);
+        if (s < 0) continue;
+        auto& l = lo[s];
+        auto& h = hi[s];
+        l[0] = std::min(l[0], i), h[0] = std::max(h[0], i);
+        l[1] = std::min(l[1], j), h[1] = std::max(h[1], j);
+        l[2] = std::min(l[2], k), h[2] = std::max(h[2], k);
+      }
+}
 
 template <class InSet>
 Box box_of(const Grid& grid, const std::array<std::int64_t, 3>& lo,
@@ -692,22 +693,11 @@ std::vector<Mesh> smooth_surfaces(const std::vector<std::int32_t>& labels, const
                                   const LabelSets& sets, const SmoothSurfaceOptions& options) {
   if (labels.size() != static_cast<std::size_t>(grid.voxels()))
     throw Error(FileLoc("smooth surface"), "labels and grid differ in size");
-  const Lookup set_of(sets);
+  const detail::SetTable table(sets);
+  auto set_of = [&](std::int64_t v) { return table.set_of(labels[v]); };
   const int n = sets.sets();
-  std::vector<std::array<std::int64_t, 3>> lo(n, {grid.size[0], grid.size[1], grid.size[2]}),
-      hi(n, {-1, -1, -1});
-  const std::int64_t nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
-  for (std::int64_t k = 0, v = 0; k < nz; ++k)
-    for (std::int64_t j = 0; j < ny; ++j)
-      for (std::int64_t i = 0; i < nx; ++i, ++v) {
-        const int s = set_of(labels[v]);
-        if (s < 0) continue;
-        auto& l = lo[s];
-        auto& h = hi[s];
-        l[0] = std::min(l[0], i), h[0] = std::max(h[0], i);
-        l[1] = std::min(l[1], j), h[1] = std::max(h[1], j);
-        l[2] = std::min(l[2], k), h[2] = std::max(h[2], k);
-      }
+  std::vector<std::array<std::int64_t, 3>> lo, hi;
+  bounds_of(grid, n, set_of, lo, hi);
   const auto repeats = options.merge_repeated_slices
                            ? repeats_of(grid, [&](std::int64_t v) { return labels[v]; })
                            : std::array<std::vector<bool>, 3>{};
@@ -715,8 +705,7 @@ std::vector<Mesh> smooth_surfaces(const std::vector<std::int32_t>& labels, const
   std::atomic<int> done{0};
   detail::parallel_pieces(n, options.threads, [&](std::size_t s, int w) {
     if (hi[s][0] >= 0) {
-      const Box b =
-          box_of(grid, lo[s], hi[s], [&](std::int64_t v) { return set_of(labels[v]) == int(s); });
+      const Box b = box_of(grid, lo[s], hi[s], [&](std::int64_t v) { return set_of(v) == int(s); });
       out[s] = surface_of(b, grid, repeats, options);
     }
     const int d = ++done;
@@ -725,9 +714,12 @@ std::vector<Mesh> smooth_surfaces(const std::vector<std::int32_t>& labels, const
   return out;
 }
 
-PointSet surface_samples(const Mesh& mesh, const Grid& grid, double spacing) {
+PointSet surface_samples(const Mesh& mesh, const Grid& grid, double spacing, std::uint64_t seed,
+                         int threads) {
   ResampleOptions o;
   o.spacing = spacing > 0 ? spacing : std::min({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+  o.seed = seed;
+  o.threads = threads;
   return resample(mesh, o);
 }
 
@@ -735,18 +727,11 @@ Mesh smooth_surface(const std::vector<std::uint8_t>& mask, const Grid& grid,
                     const SmoothSurfaceOptions& options) {
   if (mask.size() != static_cast<std::size_t>(grid.voxels()))
     throw Error(FileLoc("smooth surface"), "mask and grid differ in size");
-  std::array<std::int64_t, 3> lo{grid.size[0], grid.size[1], grid.size[2]}, hi{-1, -1, -1};
-  const std::int64_t nx = grid.size[0], ny = grid.size[1], nz = grid.size[2];
-  for (std::int64_t k = 0, v = 0; k < nz; ++k)
-    for (std::int64_t j = 0; j < ny; ++j)
-      for (std::int64_t i = 0; i < nx; ++i, ++v)
-        if (mask[v]) {
-          lo[0] = std::min(lo[0], i), hi[0] = std::max(hi[0], i);
-          lo[1] = std::min(lo[1], j), hi[1] = std::max(hi[1], j);
-          lo[2] = std::min(lo[2], k), hi[2] = std::max(hi[2], k);
-        }
-  if (hi[0] < 0) throw Error(FileLoc("smooth surface"), "the selection is empty");
-  const Box b = box_of(grid, lo, hi, [&](std::int64_t v) { return mask[v] != 0; });
+  std::vector<std::array<std::int64_t, 3>> lo, hi;
+  bounds_of(
+      grid, 1, [&](std::int64_t v) { return mask[v] ? 0 : -1; }, lo, hi);
+  if (hi[0][0] < 0) throw Error(FileLoc("smooth surface"), "the selection is empty");
+  const Box b = box_of(grid, lo[0], hi[0], [&](std::int64_t v) { return mask[v] != 0; });
   const auto repeats = options.merge_repeated_slices
                            ? repeats_of(grid, [&](std::int64_t v) { return mask[v] != 0; })
                            : std::array<std::vector<bool>, 3>{};

@@ -19,6 +19,7 @@
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/memory.h"
 #include "fabrica/illustrate/parallel.h"
+#include "set_table.h"
 
 namespace fabrica {
 
@@ -52,28 +53,9 @@ using detail::worker_count;
 // consecutive voxels from p that belong to s (bit t for p[t]), reading at most span(taps) voxels.
 
 // label -> set, as a dense table over the selected labels' range.
-class SetLookup {
+class SetLookup : public detail::SetTable {
  public:
-  explicit SetLookup(const LabelSets& sets) {
-    if (sets.empty()) return;
-    lo_ = sets.map().begin()->first;
-    const std::int64_t hi = sets.map().rbegin()->first;
-    if (hi - lo_ < (std::int64_t{1} << 24)) {
-      table_.assign(static_cast<std::size_t>(hi - lo_ + 1), -1);
-      for (const auto& [label, set] : sets.map())
-        table_[static_cast<std::size_t>(label - lo_)] = set;
-    } else {  // labels spread too far for a table: a hash map, slower but exact
-      sparse_.insert(sets.map().begin(), sets.map().end());
-    }
-  }
-  int set_of(std::int32_t label) const {
-    if (!sparse_.empty()) {
-      auto it = sparse_.find(label);
-      return it == sparse_.end() ? -1 : it->second;
-    }
-    std::uint64_t off = static_cast<std::uint64_t>(static_cast<std::int64_t>(label) - lo_);
-    return off < table_.size() ? table_[off] : -1;
-  }
+  explicit SetLookup(const LabelSets& sets) : SetTable(sets) {}
   bool in(std::int32_t label, int s) const { return set_of(label) == s; }
   // codes[i] = set_of(labels[i]) + 1 for i < n, with the table's place and size in locals (a
   // byte store may alias anything, so set_of() reloaded them for every voxel).
@@ -100,11 +82,6 @@ class SetLookup {
     for (int t = 0; t < taps; ++t) b |= unsigned(in(p[t], s)) << t;
     return b;
   }
-
- private:
-  std::int64_t lo_ = 0;
-  std::vector<int> table_;
-  std::unordered_map<std::int32_t, int> sparse_;
 };
 
 // Every set is one label (--all-labels, a single --label): membership is one compare, four

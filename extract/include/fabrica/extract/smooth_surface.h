@@ -47,8 +47,10 @@ Mesh smooth_surface(const std::vector<std::uint8_t>& mask, const Grid& grid,
                     const SmoothSurfaceOptions& options = {});
 
 // Points on a smooth surface of a volume on `grid`, as every stage takes them: blue noise
-// (resample()) one smallest voxel spacing apart (or `spacing` mm where it is > 0), normals
-// interpolated from the surface's, closed when the mesh is. Throws Error for a mesh of no area.
-PointSet surface_samples(const Mesh& mesh, const Grid& grid, double spacing = 0);
+// (resample(), with `seed` and `threads`) one smallest voxel spacing apart (or `spacing` mm where
+// it is > 0), normals interpolated from the surface's, closed when the mesh is. Throws Error for
+// a mesh of no area.
+PointSet surface_samples(const Mesh& mesh, const Grid& grid, double spacing = 0,
+                         std::uint64_t seed = 0, int threads = 0);
 
 }  // namespace fabrica
