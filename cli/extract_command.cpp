@@ -76,14 +76,14 @@ int extract_isosurface(const fs::path& input, const fs::path& out, const Args& a
     throw Error(FileLoc(out), "a mesh is written as .ply or .obj");
   AtomicFile probe(out);  // an unwritable destination fails before the work
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::uint8_t> mask;
+  Mesh surface;
   Grid grid;
   std::string what;
   if (auto t = args.get("--threshold")) {
     auto [lo, hi] = parse_threshold(*t);
     IntensityVolume v = read_intensity_volume(input);
     grid = v.grid;
-    mask = threshold_mask(v, lo, hi);
+    surface = smooth_surface(threshold_mask(v, lo, hi), grid);
     what = "threshold " + *t;
   } else {
     if (!args.has("--label")) throw Error(cmd, "--mesh needs --label or --threshold");
@@ -95,12 +95,10 @@ int extract_isosurface(const fs::path& input, const fs::path& out, const Args& a
     LabelSets sets;
     auto structures = resolve(sel, v, label_counts(v.labels), sets);
     what = structures.at(0).name;
-    mask.resize(v.labels.size());
-    for (std::size_t k = 0; k < mask.size(); ++k) mask[k] = sets.set_of(v.labels[k]) >= 0;
+    surface = std::move(smooth_surfaces(v.labels, grid, sets)[0]);
   }
   const long smoothing = args.integer("--smooth-mesh", 0);
   if (smoothing < 0 || smoothing > 1000) throw Error(cmd, "--smooth-mesh must be in 0 .. 1000");
-  const Mesh surface = smooth_surface(mask, grid);
   const Mesh m = smoothing > 0 ? smooth_mesh(surface, static_cast<int>(smoothing)) : surface;
   write_mesh(m, out);
   if (!quiet)
@@ -201,11 +199,7 @@ std::string unique_name(const std::string& base, std::set<std::string>& used, st
 // Blue noise on a structure's smooth surface; none for a structure with no surface.
 PointSet samples(const Mesh& mesh, const Grid& grid, double spacing, long seed, int threads = 0) {
   if (mesh.triangles.empty()) return {};
-  ResampleOptions o;
-  o.threads = threads;
-  o.spacing = spacing > 0 ? spacing : std::min({grid.spacing.x, grid.spacing.y, grid.spacing.z});
-  o.seed = static_cast<std::uint64_t>(seed);
-  return resample(mesh, o);
+  return surface_samples(mesh, grid, spacing, static_cast<std::uint64_t>(seed), threads);
 }
 
 }  // namespace

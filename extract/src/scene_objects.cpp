@@ -60,26 +60,27 @@ PointSet SceneVolumes::points(const ObjectSpec& o) {
 }
 
 Mesh SceneVolumes::surface(const ObjectSpec& o, Grid& grid) {
-  std::vector<std::uint8_t> mask;
+  auto named = [&](auto&& make) {
+    try {
+      return make();
+    } catch (const Error& e) {
+      throw Error(FileLoc(o.source), "object \"" + o.name + "\": " + e.reason());
+    }
+  };
   if (o.threshold) {
     IntensityVolume v = read_intensity_volume(o.source);
-    mask = threshold_mask(v, o.threshold->first, o.threshold->second);
     grid = v.grid;
-  } else {
-    LabelVolume& v = volume(o);
-    Selection sel;
-    sel.labels = o.labels;
-    LabelSets sets;
-    resolve(sel, v, label_counts(v.labels), sets);
-    mask.resize(v.labels.size());
-    for (std::size_t k = 0; k < mask.size(); ++k) mask[k] = sets.set_of(v.labels[k]) >= 0;
-    grid = v.grid;
+    const std::vector<std::uint8_t> mask =
+        threshold_mask(v, o.threshold->first, o.threshold->second);
+    return named([&] { return smooth_surface(mask, grid); });
   }
-  try {
-    return smooth_surface(mask, grid);
-  } catch (const Error& e) {
-    throw Error(FileLoc(o.source), "object \"" + o.name + "\": " + e.reason());
-  }
+  LabelVolume& v = volume(o);
+  Selection sel;
+  sel.labels = o.labels;
+  LabelSets sets;
+  resolve(sel, v, label_counts(v.labels), sets);
+  grid = v.grid;
+  return named([&] { return std::move(smooth_surfaces(v.labels, grid, sets)[0]); });
 }
 
 LabelVolume& SceneVolumes::volume(const ObjectSpec& o) {
