@@ -160,11 +160,45 @@ struct Line {
   glm::vec4 colour{0, 0, 0, 1};
 };
 
+// How far, in pixels, a merged line may pass from the disk centres it leaves out.
+constexpr double kLineTolerancePx = 0.25;
+
+// Douglas and Peucker's simplification: the fewest of `p`'s points, its ends kept, such that
+// every point left out lies within `tolerance` of the polyline through the rest.
+std::vector<glm::dvec2> simplified(const std::vector<glm::dvec2>& p, double tolerance) {
+  if (p.size() < 3) return p;
+  std::vector<bool> keep(p.size(), false);
+  keep.front() = keep.back() = true;
+  std::vector<std::pair<std::size_t, std::size_t>> spans = {{0, p.size() - 1}};
+  while (!spans.empty()) {
+    const auto [a, b] = spans.back();
+    spans.pop_back();
+    const glm::dvec2 d = p[b] - p[a];
+    const double l = glm::length(d);
+    double worst = 0;
+    std::size_t at = a;
+    for (std::size_t k = a + 1; k < b; ++k) {
+      const glm::dvec2 q = p[k] - p[a];
+      const double off = l > 0 ? std::abs(d.x * q.y - d.y * q.x) / l : glm::length(q);
+      if (off > worst) worst = off, at = k;
+    }
+    if (worst <= tolerance) continue;
+    keep[at] = true;
+    spans.push_back({a, at});
+    spans.push_back({at, b});
+  }
+  std::vector<glm::dvec2> out;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (keep[k]) out.push_back(p[k]);
+  return out;
+}
+
 // Chains an object's silhouette disks into lines: from each disk not yet taken, the nearest
 // untaken disk within reach that lies ahead along the line (its centre within 60 degrees of the
 // current direction, which starts along the disk's major axis), until none is; then the same
-// backward. Points closer than a disk's semi-axis to the last one kept are dropped (the curve
-// through the rest is smoothed when drawn). Chains of one disk stay ellipses (`single`).
+// backward. Points closer than a disk's semi-axis to the last one kept are dropped, then those
+// within kLineTolerancePx of the line through the rest (simplified(); the curve through what is
+// left is smoothed when drawn). Chains of one disk stay ellipses (`single`).
 std::vector<Line> silhouette_lines(const std::vector<Ellipse>& es, float pen_px,
                                    std::vector<const Ellipse*>& single) {
   std::vector<Line> lines;
@@ -241,6 +275,7 @@ std::vector<Line> silhouette_lines(const std::vector<Ellipse>& es, float pen_px,
     }
     std::nth_element(minors.begin(), minors.begin() + minors.size() / 2, minors.end());
     line.width = pen_px + 2 * minors[minors.size() / 2];
+    line.points = simplified(line.points, kLineTolerancePx);
     // The end disks reach a semi-axis past their centres.
     auto extend = [&](glm::dvec2& end, const glm::dvec2& inner, std::size_t disk) {
       const glm::dvec2 d = end - inner;
