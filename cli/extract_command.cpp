@@ -31,7 +31,8 @@ constexpr const char* kHelp = R"(usage: fabrica extract VOLUME -o OUT.ply [selec
 Surface points and outward normals of segmented structures, in RAS millimetres, written
 as binary PLY (float x y z nx ny nz; spacing and provenance in the header). By default the
 points are blue noise on the structure's smooth surface (surface nets smoothed with every
-voxel centre kept on its side, thick slices interpolated), one smallest voxel spacing apart.
+voxel centre kept on its side, thick slices interpolated), half a smallest voxel spacing
+apart.
 
 selection (one of):
   --label N|NAME       a label number, or a name from the label table beside the volume;

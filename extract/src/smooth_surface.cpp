@@ -717,7 +717,9 @@ std::vector<Mesh> smooth_surfaces(const std::vector<std::int32_t>& labels, const
 PointSet surface_samples(const Mesh& mesh, const Grid& grid, double spacing, std::uint64_t seed,
                          int threads) {
   ResampleOptions o;
-  o.spacing = spacing > 0 ? spacing : std::min({grid.spacing.x, grid.spacing.y, grid.spacing.z});
+  o.spacing = spacing > 0
+                  ? spacing
+                  : kSampleSpacing * std::min({grid.spacing.x, grid.spacing.y, grid.spacing.z});
   o.seed = seed;
   o.threads = threads;
   return resample(mesh, o);

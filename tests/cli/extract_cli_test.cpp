@@ -52,9 +52,9 @@ TEST(ExtractCli, ByNameAndByNumberWriteTheSameFile) {
   PointSet pa = read_ply(a), pb = read_ply(b);
   EXPECT_GT(pa.size(), 1000u);
   EXPECT_EQ(pa.positions, pb.positions);
-  // Blue noise one voxel (1 mm) apart: the spacing is the hexagonal packing distance of the
-  // points over the surface's area.
-  EXPECT_NEAR(pa.spacing, 1.0f, 0.01f);
+  // Blue noise half a voxel (0.5 mm, kSampleSpacing) apart: the spacing is the hexagonal packing
+  // distance of the points over the surface's area.
+  EXPECT_NEAR(pa.spacing, 0.5f, 0.005f);
   EXPECT_NE(pa.provenance.at(1).find("labels 37"), std::string::npos);
   fs::remove(a);
   fs::remove(b);

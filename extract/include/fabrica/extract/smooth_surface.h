@@ -46,10 +46,15 @@ std::vector<Mesh> smooth_surfaces(const std::vector<std::int32_t>& labels, const
 Mesh smooth_surface(const std::vector<std::uint8_t>& mask, const Grid& grid,
                     const SmoothSurfaceOptions& options = {});
 
+// The default distance between surface samples, in smallest voxel spacings. Disks a voxel wide
+// reached past the contour at a structure's sharper bends by up to their radius, and their
+// halftone dots were coarse at print sizes (19 pixels a millimetre in scenes/brain.toml).
+inline constexpr double kSampleSpacing = 0.5;
+
 // Points on a smooth surface of a volume on `grid`, as every stage takes them: blue noise
-// (resample(), with `seed` and `threads`) one smallest voxel spacing apart (or `spacing` mm where
-// it is > 0), normals interpolated from the surface's, closed when the mesh is. Throws Error for
-// a mesh of no area.
+// (resample(), with `seed` and `threads`) kSampleSpacing smallest voxel spacings apart (or
+// `spacing` mm where it is > 0), normals interpolated from the surface's, closed when the mesh
+// is. Throws Error for a mesh of no area.
 PointSet surface_samples(const Mesh& mesh, const Grid& grid, double spacing = 0,
                          std::uint64_t seed = 0, int threads = 0);
 
