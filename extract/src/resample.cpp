@@ -516,6 +516,7 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   });
   out.spacing = static_cast<float>(std::sqrt(area / (std::sqrt(3.0) / 2 * out.positions.size())));
   out.closed = is_closed.get();
+  out.surface = sampled_surface(m);
   return out;
 }
 

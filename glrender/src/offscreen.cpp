@@ -988,7 +988,8 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     // (their pen reaches the corners of its bounding rectangle where the ellipse is thin).
     const GLenum mode = outline ? GL_TRIANGLE_STRIP : GL_TRIANGLES;
     const GLsizei vertices = outline ? 4 : 3;
-    if (u.empty()) {
+    // Contour silhouettes are made disks beside unmade occluders (DiskParams::contours).
+    if (u.empty() || (outline && !current->silhouettes.empty())) {
       glUniform1i(uu[0], 0);
       glUniform1f(uu[1], 0.0f);
       glUniform1i(uu[2], 0);

@@ -1,5 +1,7 @@
 #include "fabrica/illustrate/disks.h"
 
+#include "fabrica/illustrate/contours.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -30,7 +32,7 @@ std::size_t ViewDisks::occluder_count() const {
   return unmade.empty() ? occluders.size() : unmade.classes.occluders;
 }
 std::size_t ViewDisks::silhouette_count() const {
-  return unmade.empty() ? silhouettes.size() : unmade.classes.silhouettes;
+  return silhouettes.size() + (unmade.empty() ? 0 : unmade.classes.silhouettes);
 }
 std::size_t ViewDisks::halftone_count() const {
   return unmade.empty() ? halftone.size() : unmade.classes.halftones;
@@ -638,6 +640,7 @@ std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t be
                                           PointClasses& out) {
   const glm::dvec3 forward = camera.forward(), eye = camera.eye;
   const double threshold = p.silhouettes ? p.silhouette_threshold : -1;
+  const bool contour = p.silhouettes && p.contours && points.surface;
   const double hidden = cull ? std::max(kHiddenFacing, p.silhouette_threshold)
                              : std::numeric_limits<double>::infinity();
   const double h = points.spacing > 0 ? points.spacing : 1.0;
@@ -657,7 +660,7 @@ std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t be
       nv = glm::dot(nrm, l > 0 ? d / l : forward);
     }
     std::uint8_t s;
-    if (std::abs(nv) <= threshold) {
+    if (std::abs(nv) <= threshold && !contour) {
       s = PointClasses::silhouette;
     } else if (nv > hidden) {
       s = PointClasses::hidden;
@@ -668,7 +671,9 @@ std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t be
         f = 1 + p.noise_amount * (2 * turbulence(glm::dvec3(xf), p) - 1);
         tone[q] = f;
       }
-      if (radius) {
+      // Along the contour, the band that would have been silhouette points has no halftone: its
+      // dots, seen nearly edge-on, drew a black seam inside the line.
+      if (radius && !(contour && std::abs(nv) <= threshold)) {
         double scale = halftone_scale(glm::dot(nrm, light), p);
         if constexpr (kNoisy) scale *= std::max(f, 0.0);
         radius[q] = static_cast<float>(scale * h);
@@ -791,6 +796,13 @@ ViewDisks disks_of(const PointClasses& cls, const PointSet& points, const Camera
 ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
                    const DiskParams& p, int object) {
   const double h = points.spacing > 0 ? points.spacing : 1.0;
+  // Along the surface's contour: no point is a silhouette point then.
+  const bool contour = p.silhouettes && p.contours && points.surface;
+  // The rim's tangent occluders stand up to their radius in front of it.
+  auto contour_of = [&] {
+    return contour_disks(*points.surface, camera, viewport, p.silhouette_width, p.scale_all * h,
+                         p.silhouette_colour, object);
+  };
   if (!p.make_disks) {
     ViewDisks out;
     out.silhouette_width = static_cast<float>(p.silhouette_width);
@@ -810,11 +822,13 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
     u.ambient = static_cast<float>(p.ambient);
     u.alpha = p.object_colour.a;
     u.scale = Shader(p, true).entries(kUnmadeLevels);
+    if (contour) out.silhouettes = contour_of();
     return out;
   }
   PointClasses classes;
   classify_points(points, camera, p, classes);
   ViewDisks out = disks_of(classes, points, camera, p, object);
+  if (contour) out.silhouettes = contour_of();
   classes = {};
   const float occluder_radius = static_cast<float>(p.scale_all * h);
   if (!p.silhouette_visibility) return out;

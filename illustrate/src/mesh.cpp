@@ -1,5 +1,6 @@
 #include "fabrica/illustrate/mesh.h"
 
+#include <cmath>
 #include <glm/geometric.hpp>
 
 namespace fabrica {
@@ -17,6 +18,23 @@ Bounds Mesh::bounds() const {
   Bounds b;
   for (const auto& v : vertices) b.add(v);
   return b;
+}
+
+std::shared_ptr<const SampledSurface> sampled_surface(Mesh mesh) {
+  auto s = std::make_shared<SampledSurface>();
+  std::vector<glm::dvec3> sum(mesh.vertices.size(), glm::dvec3(0));
+  for (const auto& t : mesh.triangles) {
+    const glm::dvec3 p(mesh.vertices[t[0]]), q(mesh.vertices[t[1]]), r(mesh.vertices[t[2]]);
+    const glm::dvec3 n = glm::cross(q - p, r - p);  // twice the area, along the normal
+    for (std::uint32_t v : t) sum[v] += n;
+  }
+  s->normals.resize(sum.size());
+  for (std::size_t k = 0; k < sum.size(); ++k) {
+    const double l = glm::length(sum[k]);
+    s->normals[k] = l > 0 && std::isfinite(l) ? glm::vec3(sum[k] / l) : glm::vec3(0, 0, 1);
+  }
+  s->mesh = std::move(mesh);
+  return s;
 }
 
 }  // namespace fabrica

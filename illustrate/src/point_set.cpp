@@ -1,5 +1,7 @@
 #include "fabrica/illustrate/point_set.h"
 
+#include "fabrica/illustrate/mesh.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -28,6 +30,7 @@ PointSet PointSet::clone() const {
   p.spacing = spacing;
   p.closed = closed;
   p.provenance = provenance;
+  p.surface = surface;
   return p;
 }
 
@@ -39,6 +42,21 @@ Bounds PointSet::bounds() const {
 
 void PointSet::append(const PointSet& other) {
   if (other.empty()) return;
+  if (empty()) {
+    surface = other.surface;
+  } else if (surface && other.surface) {
+    auto joined = std::make_shared<SampledSurface>(*surface);
+    const auto base = static_cast<std::uint32_t>(joined->mesh.vertices.size());
+    const Mesh& m = other.surface->mesh;
+    joined->mesh.vertices.insert(joined->mesh.vertices.end(), m.vertices.begin(), m.vertices.end());
+    joined->normals.insert(joined->normals.end(), other.surface->normals.begin(),
+                           other.surface->normals.end());
+    for (auto t : m.triangles)
+      joined->mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    surface = std::move(joined);
+  } else {
+    surface = nullptr;
+  }
   closed = empty() ? other.closed : closed && other.closed;
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());
   normals.insert(normals.end(), other.normals.begin(), other.normals.end());
@@ -109,6 +127,7 @@ PointSet thinned(const PointSet& p, std::size_t at_most) {
   }
   out.spacing = static_cast<float>(std::max({own, cell, std::sqrt(reach2)}));
   out.closed = p.closed;
+  out.surface = p.surface;
   out.provenance = p.provenance;
   std::ostringstream line;
   line << "thinned from " << p.size() << " to " << out.size() << " points, one a " << cell

@@ -180,19 +180,12 @@ TEST(SmoothPhantomRender, HalftoneDotsAreNotALattice) {
   EXPECT_GT(voxel_peak, 20);  // the measure sees a lattice
 }
 
-// The 1 mm sphere's contour against the exact circle: all of it inked within 2 px, and the ink
-// within 2 px of it. The goal for the second is 0.95; today 0.932: the silhouette disks sit 0.1
-// spacing out along their normals (1 px here) and the line runs from 1.5 px inside to 3 px
-// outside.
-TEST(SmoothPhantomRender, ContourFollowsTheExactCircle) {
-  const test::SmoothPhantom sp = test::smooth_sphere({1, 1, 1});
-  const Mesh mesh = smooth_surface(mask_of(sp.phantom), sp.phantom.grid);
-  const Camera c = looking_along_y(kCentre, kHeight);
-  // A thin band, as the line tests of phantom_render_test.cpp draw: at 10 px a mm the default
-  // T_sil = 0.2 inks 0.8 mm inside the contour.
-  const DiskParams d = standard(0.04);
-  const Image im = render(classify(surface_samples(mesh, sp.phantom.grid), c, {kSize, kSize}, d), c,
-                          "sphere1_contour");
+struct ContourFit {
+  double recall = 0;     // of the exact circle, inked within 2 px
+  double precision = 0;  // of the ink, within 2 px of the exact circle
+};
+
+ContourFit contour_fit(const Image& im) {
   const double px = kSize / kHeight;  // pixels a mm
   std::size_t ink = 0, ink_near = 0, contour = 0, found = 0;
   for (int y = 0; y < kSize; ++y)
@@ -214,13 +207,35 @@ TEST(SmoothPhantomRender, ContourFollowsTheExactCircle) {
       }
     found += hit;
   }
-  const double recall = double(found) / contour,
-               precision = double(ink_near) / std::max<std::size_t>(1, ink);
-  RecordProperty("recall", std::to_string(recall));
-  RecordProperty("precision", std::to_string(precision));
-  std::printf("1 mm sphere contour: recall %.4f, precision %.4f\n", recall, precision);
-  EXPECT_GE(recall, 0.98);
-  EXPECT_GE(precision, 0.92);
+  return {double(found) / contour, double(ink_near) / std::max<std::size_t>(1, ink)};
+}
+
+// The 1 mm sphere's contour against the exact circle: all of it inked within 2 px, and the ink
+// within 2 px of it. The line runs along the smooth surface's contour (DiskParams::contours),
+// with the default T_sil; the paper's band of silhouette points, for comparison, even at a thin
+// T_sil = 0.04 (at 10 px a mm 0.2 inks 0.8 mm inside the contour), runs from 1.5 px inside to
+// 3 px outside: its disks sit 0.1 spacing out along their normals.
+TEST(SmoothPhantomRender, ContourFollowsTheExactCircle) {
+  const test::SmoothPhantom sp = test::smooth_sphere({1, 1, 1});
+  const Mesh mesh = smooth_surface(mask_of(sp.phantom), sp.phantom.grid);
+  const Camera c = looking_along_y(kCentre, kHeight);
+  const PointSet points = surface_samples(mesh, sp.phantom.grid);
+  ASSERT_TRUE(points.surface);
+  const ContourFit line =
+      contour_fit(render(classify(points, c, {kSize, kSize}, standard(0.2)), c, "sphere1_contour"));
+  DiskParams band = standard(0.04);
+  band.contours = false;
+  const ContourFit paper =
+      contour_fit(render(classify(points, c, {kSize, kSize}, band), c, "sphere1_band"));
+  RecordProperty("recall", std::to_string(line.recall));
+  RecordProperty("precision", std::to_string(line.precision));
+  std::printf(
+      "1 mm sphere contour: recall %.4f, precision %.4f; the paper's band (T_sil 0.04): recall "
+      "%.4f, precision %.4f\n",
+      line.recall, line.precision, paper.recall, paper.precision);
+  EXPECT_GE(line.recall, 0.98);
+  EXPECT_GE(line.precision, 0.95);
+  EXPECT_GT(line.precision, paper.precision);
 }
 
 }  // namespace

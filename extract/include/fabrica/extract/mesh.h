@@ -64,7 +64,8 @@ struct ResampleOptions {
 // the neighbours from a grid. The same seed gives the same points. Normals are interpolated from
 // the surface: each corner takes the mean of the face normals around its vertex that lie within
 // 40 degrees of its own face's, so sharp edges keep their sides' normals. `spacing` of the
-// result is the hexagonal packing distance of that many points over the area.
+// result is the hexagonal packing distance of that many points over the area; its `surface` is
+// the mesh (sampled_surface()), along whose contour classify() draws the silhouettes.
 PointSet resample(const Mesh& mesh, const ResampleOptions& options = {});
 
 // True for the extensions OpenMesh reads as meshes (.obj, .stl); a .ply or .off is a mesh when

@@ -61,6 +61,11 @@ struct DiskParams {
   // the paper's method, whose occluders are all the other points: at the outline a tangent disk
   // behind the rim can reach in front of it, and culled it no longer covers what is there.
   bool cull_back_faces = false;
+  // Points with a surface (PointSet::surface: a volume's smooth surface, a mesh): the
+  // silhouette disks lie along that surface's contour (contour_disks()), one line of the pen's
+  // width, and every point is an occluder. False, or points without one: the paper's
+  // silhouette points, |n . v| <= T_sil.
+  bool contours = true;
   double silhouette_threshold = 0.2;  // T_sil >= 0: silhouette where |n . v| <= T_sil
   double scale_all = 1.0;             // S_all > 0: occluder radius = S_all * spacing
   double scale_silhouette = 1.0;      // S_sil > 0: silhouette radius = S_sil * S_all * spacing
@@ -331,13 +336,15 @@ ViewDisks disks_of(const PointClasses& classes, const PointSet& points, const Ca
                    const DiskParams& params, int object = 0);
 
 // Splits `points` for one view: silhouette disks where |n . v| <= T_sil (v the unit vector from
-// the eye, or the view direction), occluder disks at the other points, halftone disks at the
-// occluder points with a positive halftone scale; then, with `params.silhouette_visibility`,
+// the eye, or the view direction), or along the contour of the points' surface where they have
+// one (DiskParams::contours; made even when the other disks are not), occluder disks at the
+// other points, halftone disks at the occluder points with a positive halftone scale; then,
+// with `params.silhouette_visibility`,
 // marks which silhouette disks are visible by rasterising the occluders' exact per-pixel depth
 // over `viewport`. On every core; the disks come in the order of the points.
 // With `params.make_disks` false, only the sets (classify_points()) and what glrender needs to
 // make the disks are kept, in ViewDisks::unmade, which points at `points`: they must outlive
-// the result. No visibility flags then, and `viewport` is not used.
+// the result. No visibility flags then; `viewport` sizes only the contour disks' pen.
 ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport& viewport,
                    const DiskParams& params = {}, int object = 0);
 

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "fabrica/illustrate/point_set.h"
@@ -16,5 +17,13 @@ struct Mesh {
   double area() const;                                  // mm^2
   Bounds bounds() const;
 };
+
+// A mesh with a unit normal at each vertex (the area-weighted mean of its faces'; +z where they
+// cancel): the surface a point set was sampled from (PointSet::surface).
+struct SampledSurface {
+  Mesh mesh;
+  std::vector<glm::vec3> normals;
+};
+std::shared_ptr<const SampledSurface> sampled_surface(Mesh mesh);
 
 }  // namespace fabrica

@@ -2,6 +2,7 @@
 // Oriented surface samples: the input of the point-based method.
 
 #include <glm/vec3.hpp>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -17,6 +18,8 @@ struct Bounds {
 };
 std::ostream& operator<<(std::ostream& os, const Bounds& b);
 
+struct SampledSurface;  // mesh.h
+
 // #P positions in world millimetres (RAS, see docs/coordinates.md), #P unit outward
 // normals, and the typical distance between neighbouring samples in millimetres, which
 // sizes the disks drawn at them. Move-only: copy explicitly with clone().
@@ -31,6 +34,10 @@ class PointSet {
   bool closed = false;
   // Free-text lines saying where the points came from (source file, selection, options).
   std::vector<std::string> provenance;
+  // The surface the points were sampled from, where there is one (a volume's smooth surface, a
+  // mesh): classify() draws the silhouette along its contour. Shared, never changed; null for
+  // point clouds and the voxel shell, whose silhouettes are the paper's |n . v| <= T_sil.
+  std::shared_ptr<const SampledSurface> surface;
 
   PointSet() = default;
   PointSet(PointSet&&) noexcept = default;
@@ -43,7 +50,7 @@ class PointSet {
   bool empty() const { return positions.empty(); }
   Bounds bounds() const;
   // Appends every point of `other` (spacing becomes the larger of the two; closed when both
-  // are, or when this set was empty).
+  // are, or when this set was empty; the surfaces joined when both have one, else none).
   void append(const PointSet& other);
 };
 std::ostream& operator<<(std::ostream& os, const PointSet& p);
@@ -55,7 +62,7 @@ std::ostream& operator<<(std::ostream& os, const PointSet& p);
 // spacing), so disks sized by it leave no point of `p` uncovered: larger than the kept points'
 // own share of the surface needs (1.5x at a third of the points, on a torus). Points with a
 // non-finite coordinate are left out; normals are kept where `p` has them. A clone where `p`
-// has no more than `at_most` points.
+// has no more than `at_most` points. The surface is `p`'s.
 PointSet thinned(const PointSet& p, std::size_t at_most);
 
 }  // namespace fabrica
