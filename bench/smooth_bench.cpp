@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     const auto t1 = std::chrono::steady_clock::now();
     std::vector<PointSet> sampled(meshes.size());
     ResampleOptions ro;
-    ro.spacing = std::min({v.grid.spacing.x, v.grid.spacing.y, v.grid.spacing.z});
+    ro.spacing = kSampleSpacing * std::min({v.grid.spacing.x, v.grid.spacing.y, v.grid.spacing.z});
     ro.threads = 1;  // the meshes spread over the cores, as fabrica extract does
     detail::parallel_pieces(meshes.size(), threads, [&](std::size_t k, int) {
       if (!meshes[k].triangles.empty()) sampled[k] = resample(meshes[k], ro);
