@@ -43,6 +43,8 @@ selection (one of):
 
 options:
   --labels-file FILE   label table to use instead of the one found beside the volume
+  --transform WHICH    NIfTI: auto (default: the sform where sform_code > 0, else the
+                       qform, as nibabel, FSL and ANTs), qform or sform
   --sampling METHOD    surface (default) or voxels: the 2005 paper's one-voxel shell, a
                        point a surface voxel, for comparison
   --spacing MM         surface: MM between points; voxels: at most one point per MM cube
@@ -69,6 +71,19 @@ resampled into a uniform blue-noise point set with normals interpolated from the
 (default: one per mm^2 of surface, at least 20000); --seed S picks the sample.
 )";
 
+// --transform: which of a NIfTI's transforms places the voxels.
+ReadOptions volume_options(const Args& args) {
+  ReadOptions o;
+  if (auto t = args.get("--transform")) {
+    const auto which = parse_nifti_transform(*t);
+    if (!which)
+      throw Error(FileLoc("command line"),
+                  "--transform must be auto, qform or sform, not '" + *t + "'");
+    o.transform = *which;
+  }
+  return o;
+}
+
 // `fabrica extract VOLUME --mesh`: the isosurface of the selection, as a PLY or OBJ mesh.
 int extract_isosurface(const fs::path& input, const fs::path& out, const Args& args, bool quiet) {
   const FileLoc cmd("command line");
@@ -82,13 +97,13 @@ int extract_isosurface(const fs::path& input, const fs::path& out, const Args& a
   std::string what;
   if (auto t = args.get("--threshold")) {
     auto [lo, hi] = parse_threshold(*t);
-    IntensityVolume v = read_intensity_volume(input);
+    IntensityVolume v = read_intensity_volume(input, volume_options(args));
     grid = v.grid;
     surface = smooth_surface(threshold_mask(v, lo, hi), grid);
     what = "threshold " + *t;
   } else {
     if (!args.has("--label")) throw Error(cmd, "--mesh needs --label or --threshold");
-    LabelVolume v = read_label_volume(input);
+    LabelVolume v = read_label_volume(input, volume_options(args));
     if (auto t = args.get("--labels-file")) v.table = read_label_table(*t);
     grid = v.grid;
     Selection sel;
@@ -224,6 +239,7 @@ int extract_command(int argc, char** argv) {
   args.value("--smooth-mesh");
   args.value("--seed");
   args.value("--sampling");
+  args.value("--transform");
   args.flag("--quiet", "-q");
   args.flag("--verbose", "-v");
   args.parse(argc, argv, 2);
@@ -291,7 +307,7 @@ int extract_command(int argc, char** argv) {
 
   auto t0 = std::chrono::steady_clock::now();
   ProgressBar reading("reading " + input.filename().string(), !quiet);
-  ReadOptions read_options;
+  ReadOptions read_options = volume_options(args);
   read_options.progress = [&](double f) { reading.update(f); };
   ProgressBar bar("extracting " + input.filename().string(), !quiet);
   options.progress = [&](double f) {

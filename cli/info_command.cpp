@@ -17,12 +17,17 @@ namespace fabrica::cli {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kHelp = R"(usage: fabrica info FILE [--labels-file TABLE]
+constexpr const char* kHelp =
+    R"(usage: fabrica info FILE [--labels-file TABLE] [--transform auto|qform|sform]
 
 Prints what FILE holds. Volumes (NIfTI, NRRD, MetaImage, INRIMAGE, a DICOM folder): size, spacing,
 origin, orientation, value range, and for label images every label present with its voxel
 count and name. Point sets (PLY): point count, bounds, spacing and provenance. Meshes
 (OBJ, OFF, STL, PLY with faces): vertex, face and edge counts and bounds.
+
+NIfTI: both transforms (qform, sform) and which one places the voxels: the sform where
+sform_code > 0, else the qform, else pixdim alone (nibabel's rule), or the one --transform
+names; a warning where the two disagree by more than 0.1 mm or 0.1 degree.
 )";
 
 bool is_ply(const fs::path& p) {
@@ -52,12 +57,30 @@ void print_grid(const Grid& g) {
               z(hi.y), z(hi.z));
 }
 
+void print_transform(const char* name, int code, const glm::dmat4& m) {
+  std::printf("  %s      code %d: ", name, code);
+  for (int r = 0; r < 3; ++r)
+    std::printf("%s[%g %g %g %g]", r ? " " : "", z(m[0][r]), z(m[1][r]), z(m[2][r]), z(m[3][r]));
+  std::printf("\n");
+}
+
+void print_nifti(const NiftiGeometry& n) {
+  std::printf("transform    %s%s\n", n.used.c_str(),
+              n.used == "pixdim" ? " (qform_code and sform_code 0: spacing alone)" : "");
+  print_transform("qform", n.qform_code, n.qform);
+  print_transform("sform", n.sform_code, n.sform);
+  if (n.qform_code > 0 && n.sform_code > 0)
+    std::printf("  apart      %.3g mm at the corners, %.3g degrees between axes%s\n", n.offset_mm,
+                n.angle_deg, n.disagree() ? " (they disagree)" : "");
+}
+
 }  // namespace
 
 int info_command(int argc, char** argv) {
   Args args;
   args.flag("--help", "-h");
   args.value("--labels-file");
+  args.value("--transform");
   args.parse(argc, argv, 2);
   if (args.has("--help")) {
     std::fputs(kHelp, stdout);
@@ -102,12 +125,22 @@ int info_command(int argc, char** argv) {
     return 0;
   }
 
-  ImageInfo info = read_image_info(path);
+  ReadOptions options;
+  if (auto t = args.get("--transform")) {
+    const auto which = parse_nifti_transform(*t);
+    if (!which)
+      throw Error(FileLoc("command line"),
+                  "--transform must be auto, qform or sform, not '" + *t + "'");
+    options.transform = *which;
+  }
+  ImageInfo info = read_image_info(path, options);
   std::printf("file         %s\nkind         volume, %s voxels\n", path.c_str(),
               info.component.c_str());
   print_grid(info.grid);
+  if (info.nifti) print_nifti(*info.nifti);
+  options.warning = [](const std::string&) {};  // said once, for the header
   if (info.integral) {
-    LabelVolume v = read_label_volume(path);
+    LabelVolume v = read_label_volume(path, options);
     if (auto t = args.get("--labels-file")) v.table = read_label_table(*t);
     auto counts = label_counts(v.labels);
     std::printf("value range  %d .. %d\n", counts.begin()->first, counts.rbegin()->first);
@@ -121,7 +154,7 @@ int info_command(int argc, char** argv) {
                   count * voxel_mm3, name.c_str());
     }
   } else {
-    ReadOptions lenient;
+    ReadOptions lenient = options;
     lenient.allow_nonfinite = true;
     IntensityVolume v = read_intensity_volume(path, lenient);
     double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;

@@ -19,8 +19,9 @@ packages=(
   # (anatomical meshes: femur, bones, head)
   mricron-data libcgal-demo
   # benchmark peers (bench/): VTK's discrete flying edges, as 3D Slicer uses it, and its
-  # vtkPointGaussianMapper splats, which need an X server (Xvfb, also for the window test)
-  python3-vtk9 xvfb xauth
+  # vtkPointGaussianMapper splats, which need an X server (Xvfb, also for the window test);
+  # nibabel, the NIfTI geometry tests' oracle
+  python3-vtk9 python3-nibabel xvfb xauth
   # the window test's mouse: xdotool drags in the window under Xvfb
   xdotool
 )

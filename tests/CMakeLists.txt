@@ -37,6 +37,7 @@ add_executable(fabrica_extract_tests
   extract/point_cloud_test.cpp
   extract/inr_test.cpp
   extract/smooth_surface_test.cpp
+  extract/nifti_geometry_test.cpp
   extract/surface_errors.cpp
   cli/nifti_writer.cpp
 )
@@ -59,7 +60,8 @@ endif()
 target_compile_definitions(fabrica_extract_tests PRIVATE FABRICA_AAL="${FABRICA_AAL}"
   FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}" FABRICA_CGAL_IMAGES="${FABRICA_CGAL_IMAGES}"
   FABRICA_CGAL_POINTS="${FABRICA_CGAL_POINTS}"
-  FABRICA_SLICER_SURFACE="${CMAKE_CURRENT_SOURCE_DIR}/extract/slicer_surface.py")
+  FABRICA_SLICER_SURFACE="${CMAKE_CURRENT_SOURCE_DIR}/extract/slicer_surface.py"
+  FABRICA_NIBABEL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/extract/nibabel_fixtures.py")
 fabrica_module(fabrica_extract_tests)
 gtest_discover_tests(fabrica_extract_tests DISCOVERY_TIMEOUT 60)
 
@@ -77,7 +79,8 @@ fabrica_module(fabrica_window_driver)
 target_compile_definitions(fabrica_cli_tests PRIVATE FABRICA_BIN="$<TARGET_FILE:fabrica>" FABRICA_AAL="${FABRICA_AAL}"
   FABRICA_CGAL_MESHES="${FABRICA_CGAL_MESHES}" FABRICA_CGAL_IMAGES="${FABRICA_CGAL_IMAGES}"
   FABRICA_SCENES="${PROJECT_SOURCE_DIR}/scenes"
-  FABRICA_WINDOW_DRIVER="$<TARGET_FILE:fabrica_window_driver>")
+  FABRICA_WINDOW_DRIVER="$<TARGET_FILE:fabrica_window_driver>"
+  FABRICA_NIBABEL_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/extract/nibabel_fixtures.py")
 add_dependencies(fabrica_cli_tests fabrica fabrica_window_driver)
 fabrica_module(fabrica_cli_tests)
 gtest_discover_tests(fabrica_cli_tests DISCOVERY_TIMEOUT 60)

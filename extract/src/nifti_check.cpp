@@ -88,6 +88,135 @@ std::int64_t bytes_per_voxel(std::int16_t datatype) {
 
 }  // namespace
 
+std::optional<NiftiTransforms> nifti_transforms(const std::filesystem::path& path) {
+  const auto head = read_head(path);
+  if (!head || head->two) return std::nullopt;
+  const unsigned char* h = head->bytes;
+  const bool swap = head->swap;
+  auto f = [&](std::size_t offset) { return field<float>(h, offset, swap); };
+  NiftiTransforms t;
+  t.qform_code = field<std::int16_t>(h, 252, swap);
+  t.sform_code = field<std::int16_t>(h, 254, swap);
+  const mat44 q = nifti_quatern_to_mat44(f(256), f(260), f(264), f(268), f(272), f(276), f(80),
+                                         f(84), f(88), f(76) < 0 ? -1.0f : 1.0f);
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) t.qform[c][r] = double(q.m[r][c]);  // glm: column, row
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) t.sform[c][r] = double(f(280 + 16 * r + 4 * c));
+  return t;
+}
+
+std::optional<NiftiLayout> nifti_layout(const std::filesystem::path& path) {
+  const auto head = read_head(path);
+  if (!head || head->two) return std::nullopt;
+  NiftiLayout l;
+  for (int d = 0; d < 8; ++d) l.dims[d] = field<std::int16_t>(head->bytes, 40 + 2 * d, head->swap);
+  l.datatype = field<std::int16_t>(head->bytes, 70, head->swap);
+  const float slope = field<float>(head->bytes, 112, head->swap),
+              inter = field<float>(head->bytes, 116, head->swap);
+  const bool scaled = slope != 0 && std::isfinite(slope) && !(slope == 1 && inter == 0);
+  l.integral = l.datatype != 16 && l.datatype != 64 && !scaled;
+  return l;
+}
+
+template <class Pixel>
+std::vector<Pixel> read_nifti_voxels(const std::filesystem::path& path, std::int64_t count) {
+  const auto head = read_head(path);
+  if (!head || head->two) throw Error(FileLoc(path), "not a NIfTI-1 file");
+  const unsigned char* h = head->bytes;
+  const bool swap = head->swap;
+  const std::int16_t datatype = field<std::int16_t>(h, 70, swap);
+  int width = 0;
+  switch (datatype) {
+    case 2:
+    case 256:
+      width = 1;
+      break;  // uint8, int8
+    case 4:
+    case 512:
+      width = 2;
+      break;  // int16, uint16
+    case 8:
+    case 768:
+    case 16:
+      width = 4;
+      break;  // int32, uint32, float32
+    case 1024:
+    case 1280:
+    case 64:
+      width = 8;
+      break;  // int64, uint64, float64
+    default:
+      throw Error(FileLoc(path),
+                  "NIfTI datatype " + std::to_string(datatype) + " is not a scalar Fabrica reads");
+  }
+  const float slope = field<float>(h, 112, swap), inter = field<float>(h, 116, swap);
+  const bool scaled = slope != 0 && std::isfinite(slope) && !(slope == 1 && inter == 0);
+  const float vox_offset = field<float>(h, 108, swap);
+  if (!(vox_offset >= 348 && vox_offset < 9e18f))
+    throw Error(FileLoc(path),
+                "vox_offset " + std::to_string(vox_offset) + " is not past the header");
+  GzFile file(path);
+  if (!file.f || gzseek(file.f, static_cast<z_off_t>(vox_offset), SEEK_SET) < 0)
+    throw Error(FileLoc(path), "file ends before its voxel data (truncated?)");
+  std::vector<Pixel> out(static_cast<std::size_t>(count));
+  std::vector<unsigned char> buf(std::size_t{1} << 20);  // a multiple of 8
+  std::int64_t done = 0;
+  while (done < count) {
+    const std::int64_t want =
+        std::min<std::int64_t>(std::int64_t(buf.size()) / width, count - done);
+    const int n = gzread(file.f, buf.data(), static_cast<unsigned>(want * width));
+    if (n < want * width)
+      throw Error(FileLoc(path), "voxel data ends after " +
+                                     std::to_string(done * width + std::max(n, 0)) + " of " +
+                                     std::to_string(count * width) + " bytes (truncated?)");
+    for (std::int64_t i = 0; i < want; ++i) {
+      const unsigned char* b = buf.data() + i * width;
+      double v = 0;
+      switch (datatype) {
+        case 2:
+          v = b[0];
+          break;
+        case 256:
+          v = static_cast<std::int8_t>(b[0]);
+          break;
+        case 4:
+          v = field<std::int16_t>(b, 0, swap);
+          break;
+        case 512:
+          v = field<std::uint16_t>(b, 0, swap);
+          break;
+        case 8:
+          v = field<std::int32_t>(b, 0, swap);
+          break;
+        case 768:
+          v = field<std::uint32_t>(b, 0, swap);
+          break;
+        case 16:
+          v = field<float>(b, 0, swap);
+          break;
+        case 1024:
+          v = double(field<std::int64_t>(b, 0, swap));
+          break;
+        case 1280:
+          v = double(field<std::uint64_t>(b, 0, swap));
+          break;
+        case 64:
+          v = field<double>(b, 0, swap);
+          break;
+      }
+      if (scaled) v = v * slope + inter;
+      out[static_cast<std::size_t>(done + i)] = static_cast<Pixel>(v);
+    }
+    done += want;
+  }
+  return out;
+}
+
+template std::vector<std::int32_t> read_nifti_voxels(const std::filesystem::path&, std::int64_t);
+template std::vector<float> read_nifti_voxels(const std::filesystem::path&, std::int64_t);
+template std::vector<double> read_nifti_voxels(const std::filesystem::path&, std::int64_t);
+
 void check_nifti_header(const std::filesystem::path& path) {
   const auto head = read_head(path);
   if (!head) return;

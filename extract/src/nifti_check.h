@@ -6,10 +6,40 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <glm/mat4x4.hpp>
+#include <optional>
+#include <vector>
 
 namespace fabrica::detail {
 
 enum class NonFinite { reject, count };
+
+// A single-file NIfTI-1's (.nii, .nii.gz) qform and sform codes and transforms, voxel index to
+// RAS mm (NIfTI's world is RAS): the qform from the quaternion, its offsets and pixdim as
+// niftilib builds it, the sform from srow_x, srow_y and srow_z. None for other files, a
+// NIfTI-2 file or a short header.
+struct NiftiTransforms {
+  int qform_code = 0, sform_code = 0;
+  glm::dmat4 qform{1.0}, sform{1.0};
+};
+std::optional<NiftiTransforms> nifti_transforms(const std::filesystem::path& path);
+
+// A single-file NIfTI-1's dimensions and voxel type, for the files whose header ITK 5.2 refuses
+// for its geometry alone ("only supports orthonormal direction cosines": a sheared sform, or a
+// rotated one whose float rows miss ITK's orthonormality test), which Fabrica places from the
+// header itself. None for other files.
+struct NiftiLayout {
+  std::int64_t dims[8] = {};
+  std::int16_t datatype = 0;
+  bool integral = true;  // an integer datatype, unscaled
+};
+std::optional<NiftiLayout> nifti_layout(const std::filesystem::path& path);
+
+// Such a file's voxels, `count` of them in file order, as `Pixel` (int32, float, double), scaled
+// by scl_slope and scl_inter as ITK would. Throws Error naming the file for a datatype it cannot
+// read (complex, RGB) and for data that ends early.
+template <class Pixel>
+std::vector<Pixel> read_nifti_voxels(const std::filesystem::path& path, std::int64_t count);
 
 // For a single-file NIfTI (.nii, .nii.gz), before ITK reads it: throws Error for a NIfTI-2 file
 // (ITK 5.2 reads NIfTI-1 only, and any other header as one), and when a field ITK turns into the

@@ -19,6 +19,12 @@ bool point_set_file(const std::filesystem::path& path) {
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext == ".ply" || ext == ".xyz" || ext == ".off";
 }
+// The object's `transform` (checked by the scene's reader).
+ReadOptions read_options(const ObjectSpec& o) {
+  ReadOptions r;
+  r.transform = parse_nifti_transform(o.transform).value_or(NiftiTransform::automatic);
+  return r;
+}
 }  // namespace
 
 void resolve_style(ObjectSpec& o) {
@@ -40,7 +46,7 @@ PointSet SceneVolumes::points(const ObjectSpec& o) {
   if (point_set_file(o.source)) return read_point_cloud(o.source);
   if (o.sampling == "voxels") {
     if (o.threshold) {
-      IntensityVolume v = read_intensity_volume(o.source);
+      IntensityVolume v = read_intensity_volume(o.source, read_options(o));
       return surface_points(threshold_mask(v, o.threshold->first, o.threshold->second), v.grid);
     }
     LabelVolume& v = volume(o);
@@ -68,7 +74,7 @@ Mesh SceneVolumes::surface(const ObjectSpec& o, Grid& grid) {
     }
   };
   if (o.threshold) {
-    IntensityVolume v = read_intensity_volume(o.source);
+    IntensityVolume v = read_intensity_volume(o.source, read_options(o));
     grid = v.grid;
     const std::vector<std::uint8_t> mask =
         threshold_mask(v, o.threshold->first, o.threshold->second);
@@ -87,8 +93,8 @@ LabelVolume& SceneVolumes::volume(const ObjectSpec& o) {
   if (o.labels.empty())
     throw Error(FileLoc(o.source),
                 "object \"" + o.name + "\" needs labels or a threshold to select a structure");
-  auto& v = volumes_[o.source];
-  if (!v) v = std::make_shared<LabelVolume>(read_label_volume(o.source));
+  auto& v = volumes_[{o.source, o.transform}];
+  if (!v) v = std::make_shared<LabelVolume>(read_label_volume(o.source, read_options(o)));
   return *v;
 }
 

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <glm/geometric.hpp>
 #include <iomanip>
 #include <mutex>
 #include <sstream>
@@ -83,7 +84,123 @@ struct Header {
   itk::IOComponentEnum component = itk::IOComponentEnum::UNKNOWNCOMPONENTTYPE;
   unsigned components = 1;
   itk::MetaDataDictionary dictionary;
+  std::optional<NiftiGeometry> nifti;
+  // A NIfTI whose geometry ITK 5.2 refuses: its voxels are read from the file itself.
+  bool own_nifti = false;
 };
+
+itk::IOComponentEnum nifti_component(const detail::NiftiLayout& l) {
+  using C = itk::IOComponentEnum;
+  if (!l.integral && l.datatype != 64) return C::FLOAT;
+  switch (l.datatype) {
+    case 2:
+      return C::UCHAR;
+    case 256:
+      return C::CHAR;
+    case 4:
+      return C::SHORT;
+    case 512:
+      return C::USHORT;
+    case 8:
+      return C::INT;
+    case 768:
+      return C::UINT;
+    case 1024:
+      return C::LONGLONG;
+    case 1280:
+      return C::ULONGLONG;
+    case 16:
+      return C::FLOAT;
+    case 64:
+      return C::DOUBLE;
+    default:
+      return C::UNKNOWNCOMPONENTTYPE;
+  }
+}
+
+// The grid of an affine voxel-to-RAS transform: its columns' lengths are the spacing, their
+// directions the axes (not orthogonal where the transform shears), its last column the origin.
+Grid grid_from_affine(const std::array<std::int64_t, 3>& size, const glm::dmat4& m) {
+  Grid g;
+  g.size = size;
+  for (int a = 0; a < 3; ++a) {
+    const glm::dvec3 column(m[a]);
+    g.spacing[a] = glm::length(column);
+    g.direction[a] = g.spacing[a] > 0 ? column / g.spacing[a] : column;
+  }
+  g.origin = glm::dvec3(m[3]);
+  return g;
+}
+
+// How far apart two transforms put a volume's eight corners, and the largest angle between
+// their axes.
+void compare_transforms(const std::array<std::int64_t, 3>& size, NiftiGeometry& n) {
+  n.offset_mm = 0;
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec4 ijk(c & 1 ? double(size[0] - 1) : 0.0, c & 2 ? double(size[1] - 1) : 0.0,
+                         c & 4 ? double(size[2] - 1) : 0.0, 1.0);
+    n.offset_mm = std::max(n.offset_mm, glm::length(glm::dvec3(n.qform * ijk - n.sform * ijk)));
+  }
+  n.angle_deg = 0;
+  for (int a = 0; a < 3; ++a) {
+    const glm::dvec3 q(n.qform[a]), s(n.sform[a]);
+    const double lq = glm::length(q), ls = glm::length(s);
+    if (!(lq > 0) || !(ls > 0)) continue;
+    const double cosine = std::clamp(glm::dot(q, s) / (lq * ls), -1.0, 1.0);
+    n.angle_deg = std::max(n.angle_deg, std::acos(cosine) * 180.0 / M_PI);
+  }
+}
+
+// A NIfTI's grid from the transform `options` choose (NiftiTransform), in place of ITK 5.2's,
+// which prefers the qform; warns once where both are set and disagree.
+void place_nifti(const fs::path& path, const std::array<std::int64_t, 3>& size,
+                 const ReadOptions& options, Header& h) {
+  const auto t = detail::nifti_transforms(path);
+  if (!t) return;
+  NiftiGeometry n;
+  n.qform_code = t->qform_code;
+  n.sform_code = t->sform_code;
+  n.qform = t->qform;
+  n.sform = t->sform;
+  if (n.qform_code > 0 && n.sform_code > 0) compare_transforms(size, n);
+  auto missing = [&](const char* which) {
+    return Error(FileLoc(path), std::string("transform = \"") + which + "\" asked for, but its " +
+                                    which + "_code is 0: the file has no " + which);
+  };
+  bool sform = false;
+  switch (options.transform) {
+    case NiftiTransform::qform:
+      if (n.qform_code <= 0) throw missing("qform");
+      break;
+    case NiftiTransform::sform:
+      if (n.sform_code <= 0) throw missing("sform");
+      sform = true;
+      break;
+    case NiftiTransform::automatic:
+      sform = n.sform_code > 0;
+      break;
+  }
+  if (sform || n.qform_code > 0) {
+    n.used = sform ? "sform" : "qform";
+    h.grid = grid_from_affine(size, sform ? n.sform : n.qform);
+  } else {
+    n.used = "pixdim";
+  }
+  if (n.disagree()) {
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(1) << "warning: " << path.string()
+         << ": the qform and the sform disagree by " << n.offset_mm << " mm and " << n.angle_deg
+         << " degrees; using the " << n.used
+         << (n.used == "sform" ? " (as nibabel, FSL and ANTs do; transform = \"qform\" takes the "
+                                 "other)"
+                               : " (asked for)");
+    if (options.warning)
+      options.warning(line.str());
+    else
+      std::fprintf(stderr, "%s\n", line.str().c_str());
+  }
+  h.nifti = n;
+}
 
 Grid grid_from_lps(const std::array<std::int64_t, 3>& size, const double spacing[3],
                    const double origin[3], const double direction[3][3]) {
@@ -244,7 +361,7 @@ void check_metaimage_header(const fs::path& path) {
   }
 }
 
-Header read_header(const fs::path& path) {
+Header read_header(const fs::path& path, const ReadOptions& options) {
   register_io();
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file or folder");
@@ -285,7 +402,26 @@ Header read_header(const fs::path& path) {
                     "not an image file Fabrica can read (NIfTI, NRRD, MetaImage, INRIMAGE, DICOM "
                     "folder)");
       io->SetFileName(path.string());
-      io->ReadImageInformation();
+      try {
+        io->ReadImageInformation();
+      } catch (const itk::ExceptionObject& e) {
+        // ITK 5.2 refuses a sheared sform, and a rotated one whose float rows miss its
+        // orthonormality test: Fabrica places such a file from its header (place_nifti()).
+        const auto layout = detail::nifti_layout(path);
+        if (!layout || std::string(e.GetDescription()).find("orthonormal") == std::string::npos)
+          throw;
+        const auto n = static_cast<std::size_t>(std::clamp<std::int64_t>(layout->dims[0], 1, 7));
+        for (std::size_t a = 1; a <= n; ++a) sizes.push_back(layout->dims[a]);
+        dims = n;
+        h.component = nifti_component(*layout);
+        if (h.component == itk::IOComponentEnum::UNKNOWNCOMPONENTTYPE)
+          throw Error(FileLoc(path), "NIfTI datatype " + std::to_string(layout->datatype) +
+                                         " is not a scalar Fabrica reads");
+        h.own_nifti = true;
+        io = nullptr;
+      }
+    }
+    if (io) {
       dims = io->GetNumberOfDimensions();
       for (std::size_t a = 0; a < dims; ++a)
         sizes.push_back(static_cast<std::int64_t>(io->GetDimensions(a)));
@@ -336,6 +472,7 @@ Header read_header(const fs::path& path) {
     throw Error(FileLoc(path), s.str());
   }
   h.grid = grid_from_lps(size, spacing, origin, direction);
+  if (!is_dicom_folder(path)) place_nifti(path, size, options, h);
   check_grid(path, h.grid);
   if (h.components != 1)
     throw Error(FileLoc(path), "image has " + std::to_string(h.components) +
@@ -503,27 +640,48 @@ std::int64_t max_voxels() {
   return memory / 24;
 }
 
-ImageInfo read_image_info(const fs::path& path) {
+std::optional<NiftiTransform> parse_nifti_transform(const std::string& name) {
+  if (name == "auto") return NiftiTransform::automatic;
+  if (name == "qform") return NiftiTransform::qform;
+  if (name == "sform") return NiftiTransform::sform;
+  return std::nullopt;
+}
+
+std::string to_string(NiftiTransform t) {
+  return t == NiftiTransform::qform ? "qform" : t == NiftiTransform::sform ? "sform" : "auto";
+}
+
+bool NiftiGeometry::disagree() const {
+  return qform_code > 0 && sform_code > 0 && (offset_mm > 0.1 || angle_deg > 0.1);
+}
+
+ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_info(path);
-  Header h = read_header(path);
+  Header h = read_header(path, options);
   ImageInfo info;
   info.path = path;
   info.grid = h.grid;
   info.component = component_name(h.component);
   info.components = static_cast<int>(h.components);
   info.integral = component_integral(h.component);
+  info.nifti = h.nifti;
   return info;
 }
 
 LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_labels(path, options);
-  Header h = read_header(path);
+  Header h = read_header(path, options);
   LabelVolume v;
   v.path = path;
   v.grid = h.grid;
   using C = itk::IOComponentEnum;
   const C c = h.component;
-  if (c == C::UCHAR || c == C::CHAR || c == C::USHORT || c == C::SHORT || c == C::INT) {
+  if (h.own_nifti) {
+    detail::check_nifti_size(path);
+    v.labels = detail::labels_from_values(path, v.grid,
+                                          detail::read_nifti_voxels<double>(path, v.grid.voxels()));
+    if (options.progress) options.progress(1.0);
+  } else if (c == C::UCHAR || c == C::CHAR || c == C::USHORT || c == C::SHORT || c == C::INT) {
     v.labels = read_voxels<std::int32_t>(path, v.grid, options);
   } else {
     // Wide or floating-point labels: read exactly, then check that each is an int32 value.
@@ -538,11 +696,19 @@ LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) 
 
 IntensityVolume read_intensity_volume(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_intensities(path, options);
-  Header h = read_header(path);
+  Header h = read_header(path, options);
   IntensityVolume v;
   v.path = path;
   v.grid = h.grid;
-  v.values = read_voxels<float>(path, v.grid, options, &v.nonfinite);
+  if (h.own_nifti) {
+    detail::check_nifti_size(path);
+    v.values = detail::read_nifti_voxels<float>(path, v.grid.voxels());
+    v.nonfinite = detail::check_nifti_data(
+        path, options.allow_nonfinite ? detail::NonFinite::count : detail::NonFinite::reject);
+    if (options.progress) options.progress(1.0);
+  } else {
+    v.values = read_voxels<float>(path, v.grid, options, &v.nonfinite);
+  }
   return v;
 }
 

@@ -173,8 +173,8 @@ class Reader {
 
 ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index) {
   r.only({"name", "source", "labels", "threshold", "role", "style", "shading", "color", "opacity",
-          "interest", "scale", "smooth", "sampling", "cull", "silhouette", "halftone", "shade",
-          "noise"});
+          "interest", "scale", "smooth", "sampling", "transform", "cull", "silhouette", "halftone",
+          "shade", "noise"});
   ObjectSpec o;
   o.name = r.text("name").value_or("object" + std::to_string(index + 1));
   auto source = r.text("source");
@@ -221,6 +221,7 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
   o.scale = r.number("scale", o.scale, 0, INFINITY, true);
   o.smooth = r.integer("smooth", o.smooth, 0, 1000);
   o.sampling = r.choice("sampling", o.sampling, {"surface", "voxels"});
+  o.transform = r.choice("transform", o.transform, {"auto", "qform", "sform"});
   o.cull = r.boolean("cull", o.cull);
   if (const toml::table* t = r.subtable("silhouette")) {
     Reader s(r.file(), *t, "silhouette");
@@ -286,8 +287,9 @@ bool ObjectSpec::operator==(const ObjectSpec& o) const {
          role == o.role && style == o.style && style_by_role == o.style_by_role &&
          shading == o.shading && color == o.color && opacity == o.opacity &&
          interest == o.interest && scale == o.scale && smooth == o.smooth &&
-         sampling == o.sampling && cull == o.cull && silhouette == o.silhouette &&
-         halftone == o.halftone && shade == o.shade && noise == o.noise;
+         sampling == o.sampling && transform == o.transform && cull == o.cull &&
+         silhouette == o.silhouette && halftone == o.halftone && shade == o.shade &&
+         noise == o.noise;
 }
 
 bool Scene::operator==(const Scene& o) const {
@@ -545,6 +547,7 @@ std::string save_scene(const Scene& scene) {
     t.insert("scale", o.scale);
     t.insert("smooth", o.smooth);
     t.insert("sampling", o.sampling);
+    t.insert("transform", o.transform);
     t.insert("cull", o.cull);
     t.insert("silhouette", toml::table{{"draw", o.silhouette.draw},
                                        {"threshold", o.silhouette.threshold},

@@ -578,3 +578,49 @@ TEST(ExportCli, ThePolygonsSceneExportsItsFacesAndSilhouettes) {
 
 }  // namespace
 }  // namespace fabrica::test
+
+namespace fabrica::test {
+namespace {
+
+// A NIfTI whose qform and sform disagree (tests/extract/nibabel_fixtures.py, nibabel's):
+// `fabrica info` shows both and says which it takes, warning once; extract places the points by
+// the sform, or by the qform with --transform qform.
+TEST(ExtractCli, ANiftiOfTwoTransformsIsPlacedByItsSform) {
+  const fs::path dir = temp("nibabel");
+  fs::create_directories(dir);
+  const ProcessResult made =
+      run({"/usr/bin/python3", FABRICA_NIBABEL_FIXTURES, "write", dir.string()});
+  ASSERT_EQ(made.code, 0) << made.err;
+  const std::string file = (dir / "disagree.nii.gz").string();
+  const ProcessResult info = run({FABRICA_BIN, "info", file});
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("transform    sform"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("qform      code 2"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("sform      code 4"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("(they disagree)"), std::string::npos) << info.out;
+  std::size_t warnings = 0;
+  for (std::size_t at = 0; (at = info.err.find("warning: ", at)) != std::string::npos; ++at)
+    ++warnings;
+  EXPECT_EQ(warnings, 1u) << info.err;
+  EXPECT_NE(info.err.find(file + ": the qform and the sform disagree"), std::string::npos)
+      << info.err;
+
+  const fs::path by_s = dir / "s.ply", by_q = dir / "q.ply";
+  ASSERT_EQ(run({FABRICA_BIN, "extract", file, "--label", "1", "-q", "-o", by_s.string()}).code, 0);
+  ASSERT_EQ(run({FABRICA_BIN, "extract", file, "--label", "1", "-q", "--transform", "qform", "-o",
+                 by_q.string()})
+                .code,
+            0);
+  const Bounds s = read_ply(by_s).bounds(), q = read_ply(by_q).bounds();
+  // The two transforms put the block about 100 mm apart.
+  EXPECT_GT(glm::length(glm::dvec3(s.lo) - glm::dvec3(q.lo)), 50.0);
+  const ProcessResult bad = run({FABRICA_BIN, "extract", file, "--label", "1", "--transform",
+                                 "xform", "-o", (dir / "x.ply").string()});
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("--transform must be auto, qform or sform"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "x.ply"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace fabrica::test

@@ -420,3 +420,29 @@ TEST(Colors, ParseAndFormat) {
 
 }  // namespace
 }  // namespace fabrica
+
+namespace fabrica {
+namespace {
+
+// transform: which of a NIfTI's transforms places its voxels; "auto" unless the scene says.
+TEST(Scenes, TheNiftiTransformIsAChoice) {
+  const std::string src = "[[object]]\nsource = \"" FABRICA_SCENES "/brain.toml\"\n";
+  EXPECT_EQ(parse_scene(src, "s.toml").objects.at(0).transform, "auto");
+  const Scene q = parse_scene(src + "transform = \"qform\"\n", "s.toml");
+  EXPECT_EQ(q.objects.at(0).transform, "qform");
+  EXPECT_EQ(parse_scene(save_scene(q), "s.toml"), q);
+  Scene other = q;
+  other.objects[0].transform = "sform";
+  EXPECT_FALSE(other == q);
+  try {
+    parse_scene(src + "transform = \"xform\"\n", "s.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("s.toml:3"), std::string::npos) << what;
+    EXPECT_NE(what.find("transform"), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace fabrica

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/mesh.h"
@@ -45,7 +47,8 @@ class SceneVolumes {
   LabelVolume& volume(const ObjectSpec& object);
   // The smooth surface of the object's selection in its volume, and the volume's grid.
   Mesh surface(const ObjectSpec& object, Grid& grid);
-  std::map<std::filesystem::path, std::shared_ptr<LabelVolume>> volumes_;
+  // By source and NIfTI transform.
+  std::map<std::pair<std::filesystem::path, std::string>, std::shared_ptr<LabelVolume>> volumes_;
 };
 
 }  // namespace fabrica

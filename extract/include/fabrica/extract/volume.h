@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 #include <optional>
 #include <ostream>
@@ -37,13 +38,34 @@ struct Grid {
 };
 std::ostream& operator<<(std::ostream& os, const Grid& g);
 
+// Which of a NIfTI file's transforms places its voxels: by default the sform where sform_code
+// > 0, else the qform where qform_code > 0, else pixdim alone (the rule nibabel documents, and
+// FSL, MRIcron and ANTs follow; ITK 5.2 prefers the qform). `qform` or `sform` asks for that one.
+enum class NiftiTransform { automatic, qform, sform };
+std::optional<NiftiTransform> parse_nifti_transform(const std::string& name);
+std::string to_string(NiftiTransform t);
+
+// A NIfTI-1 header's two transforms, voxel index (i, j, k, 1) to RAS mm, and which one the grid
+// took.
+struct NiftiGeometry {
+  int qform_code = 0, sform_code = 0;
+  glm::dmat4 qform{1.0}, sform{1.0};
+  std::string used;  // "sform", "qform", or "pixdim" (both codes 0: ITK's grid, pixdim alone)
+  // Where both codes are > 0: how far apart the two put the volume's corners (mm), and the
+  // largest angle between their axes (degrees).
+  double offset_mm = 0, angle_deg = 0;
+  // Both codes > 0 and the two more than 0.1 mm or 0.1 degrees apart.
+  bool disagree() const;
+};
+
 // What a file holds, read from its header only.
 struct ImageInfo {
   std::filesystem::path path;
   Grid grid;
-  std::string component;  // "uint8", "int16", "float32", ...
-  int components = 1;     // values per voxel
-  bool integral = true;   // integer component type
+  std::string component;               // "uint8", "int16", "float32", ...
+  int components = 1;                  // values per voxel
+  bool integral = true;                // integer component type
+  std::optional<NiftiGeometry> nifti;  // a NIfTI-1 file's transforms
 };
 
 // A label image: one integer per voxel (0 usually background). `table` is the label names
@@ -73,11 +95,17 @@ struct IntensityVolume {
 struct ReadOptions {
   // Intensity volumes: count NaN and infinite voxels instead of rejecting the file.
   bool allow_nonfinite = false;
+  // NIfTI: which transform places the voxels. Asking for one the file does not have (its code
+  // 0) is an error naming the file.
+  NiftiTransform transform = NiftiTransform::automatic;
+  // Called with each one-line warning (a NIfTI whose qform and sform disagree, which names the
+  // transform taken); unset, the line goes to standard error.
+  std::function<void(const std::string&)> warning;
   // Called with the fraction read so far, on the calling thread.
   std::function<void(double)> progress;
 };
 
-ImageInfo read_image_info(const std::filesystem::path& path);
+ImageInfo read_image_info(const std::filesystem::path& path, const ReadOptions& options = {});
 LabelVolume read_label_volume(const std::filesystem::path& path, const ReadOptions& options = {});
 IntensityVolume read_intensity_volume(const std::filesystem::path& path,
                                       const ReadOptions& options = {});

@@ -106,6 +106,9 @@ struct ObjectSpec {
   // (smooth_surface() in extract/), or "voxels", the 2005 paper's one-voxel shell with normals
   // from the smoothed mask gradient (surface_points()).
   std::string sampling = "surface";
+  // Which of a NIfTI volume's transforms places its voxels: "auto" (the sform where sform_code
+  // > 0, else the qform), "qform" or "sform" (extract/'s NiftiTransform).
+  std::string transform = "auto";
   // Points: leave out those facing away from the eye on a closed surface (DiskParams::
   // cull_back_faces).
   bool cull = false;

@@ -1,0 +1,85 @@
+#!/usr/bin/python3
+"""NIfTI files written by nibabel (Debian's python3-nibabel), the oracle of the NIfTI geometry
+tests, and the affine nibabel places each with (its documented rule: the sform where
+sform_code > 0, else the qform where qform_code > 0, else a default from pixdim).
+
+    nibabel_fixtures.py write DIR     writes DIR/NAME.nii.gz; prints per file
+                                      NAME QCODE SCODE, then 12 numbers: the first three rows
+                                      of the affine nibabel takes, then 12 of the qform
+    nibabel_fixtures.py centres FILE...
+                                      prints per file the lowest non-zero label and the centre
+                                      of its voxels in RAS mm, as nibabel places them
+"""
+import sys
+
+import nibabel as nib
+import numpy as np
+
+
+def rotation(axis, degrees):
+    a = np.radians(degrees)
+    c, s = np.cos(a), np.sin(a)
+    i, j = [(1, 2), (0, 2), (0, 1)][axis]
+    r = np.eye(3)
+    r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
+    return r
+
+
+def affine(rot, zooms, offset):
+    m = np.eye(4)
+    m[:3, :3] = rot @ np.diag(zooms)
+    m[:3, 3] = offset
+    return m
+
+
+def volume():
+    # A labelled block off-centre, so a wrong transform moves it.
+    data = np.zeros((20, 16, 12), dtype=np.uint8)
+    data[3:9, 4:10, 2:7] = 1
+    data[12:16, 9:14, 6:11] = 2
+    return data
+
+
+def write(folder):
+    rot = rotation(2, 30) @ rotation(0, -15)
+    placed = affine(rot, (0.8, 1.1, 2.5), (-31.5, 12.25, 40.0))
+    other = affine(rotation(1, 20) @ rot, (0.8, 1.1, 2.5), (60.0, -80.0, 5.5))
+    shear = placed.copy()
+    shear[:3, :3] = shear[:3, :3] @ np.array([[1, 0.2, 0], [0, 1, 0.1], [0, 0, 1]])
+    cases = {
+        # name: (qform, qform_code, sform, sform_code)
+        "both_agree": (placed, 1, placed, 1),
+        "disagree": (other, 2, placed, 4),
+        "sform_only": (None, 0, placed, 2),
+        "qform_only": (placed, 1, None, 0),
+        "sheared_sform": (placed, 1, shear, 2),
+        "flipped": (affine(np.diag([-1, 1, -1]) @ rot, (1.0, 1.0, 1.0), (5, 6, 7)), 1,
+                    affine(np.diag([-1, 1, -1]) @ rot, (1.0, 1.0, 1.0), (5, 6, 7)), 1),
+    }
+    for name, (q, qc, s, sc) in cases.items():
+        img = nib.Nifti1Image(volume(), None)
+        img.set_qform(q, code=qc)
+        img.set_sform(s, code=sc)
+        nib.save(img, f"{folder}/{name}.nii.gz")
+        back = nib.load(f"{folder}/{name}.nii.gz")
+        qform = back.header.get_qform()
+        print(name, qc, sc, " ".join(f"{v:.9g}" for v in back.affine[:3].ravel()),
+              " ".join(f"{v:.9g}" for v in qform[:3].ravel()))
+
+
+def centres(files):
+    for f in files:
+        img = nib.load(f)
+        data = np.asanyarray(img.dataobj)
+        labels = np.unique(data)
+        label = int(labels[labels != 0][0])
+        ijk = np.argwhere(data == label).mean(axis=0)
+        world = img.affine @ np.append(ijk, 1.0)
+        print(f, label, " ".join(f"{v:.9g}" for v in world[:3]))
+
+
+if __name__ == "__main__":
+    if sys.argv[1] == "write":
+        write(sys.argv[2])
+    else:
+        centres(sys.argv[2:])
