@@ -71,8 +71,9 @@ resampled into a uniform blue-noise point set with normals interpolated from the
 (default: one per mm^2 of surface, at least 20000); --seed S picks the sample.
 )";
 
-// --transform: which of a NIfTI's transforms places the voxels.
-ReadOptions volume_options(const Args& args) {
+}  // namespace
+
+ReadOptions volume_read_options(const Args& args) {
   ReadOptions o;
   if (auto t = args.get("--transform")) {
     const auto which = parse_nifti_transform(*t);
@@ -83,6 +84,8 @@ ReadOptions volume_options(const Args& args) {
   }
   return o;
 }
+
+namespace {
 
 // `fabrica extract VOLUME --mesh`: the isosurface of the selection, as a PLY or OBJ mesh.
 int extract_isosurface(const fs::path& input, const fs::path& out, const Args& args, bool quiet) {
@@ -97,13 +100,13 @@ int extract_isosurface(const fs::path& input, const fs::path& out, const Args& a
   std::string what;
   if (auto t = args.get("--threshold")) {
     auto [lo, hi] = parse_threshold(*t);
-    IntensityVolume v = read_intensity_volume(input, volume_options(args));
+    IntensityVolume v = read_intensity_volume(input, volume_read_options(args));
     grid = v.grid;
     surface = smooth_surface(threshold_mask(v, lo, hi), grid);
     what = "threshold " + *t;
   } else {
     if (!args.has("--label")) throw Error(cmd, "--mesh needs --label or --threshold");
-    LabelVolume v = read_label_volume(input, volume_options(args));
+    LabelVolume v = read_label_volume(input, volume_read_options(args));
     if (auto t = args.get("--labels-file")) v.table = read_label_table(*t);
     grid = v.grid;
     Selection sel;
@@ -307,7 +310,7 @@ int extract_command(int argc, char** argv) {
 
   auto t0 = std::chrono::steady_clock::now();
   ProgressBar reading("reading " + input.filename().string(), !quiet);
-  ReadOptions read_options = volume_options(args);
+  ReadOptions read_options = volume_read_options(args);
   read_options.progress = [&](double f) { reading.update(f); };
   ProgressBar bar("extracting " + input.filename().string(), !quiet);
   options.progress = [&](double f) {

@@ -20,10 +20,10 @@ namespace {
 constexpr const char* kHelp =
     R"(usage: fabrica info FILE [--labels-file TABLE] [--transform auto|qform|sform]
 
-Prints what FILE holds. Volumes (NIfTI, NRRD, MetaImage, INRIMAGE, a DICOM folder): size, spacing,
-origin, orientation, value range, and for label images every label present with its voxel
-count and name. Point sets (PLY): point count, bounds, spacing and provenance. Meshes
-(OBJ, OFF, STL, PLY with faces): vertex, face and edge counts and bounds.
+Prints what FILE holds. Volumes (NIfTI, NRRD, MetaImage, INRIMAGE, FreeSurfer MGH/MGZ, a DICOM
+folder): size, spacing, origin, orientation, value range, and for label images every label
+present with its voxel count and name. Point sets (PLY): point count, bounds, spacing and
+provenance. Meshes (OBJ, OFF, STL, PLY with faces): vertex, face and edge counts and bounds.
 
 NIfTI: both transforms (qform, sform) and which one places the voxels: the sform where
 sform_code > 0, else the qform, else pixdim alone (nibabel's rule), or the one --transform
@@ -125,14 +125,7 @@ int info_command(int argc, char** argv) {
     return 0;
   }
 
-  ReadOptions options;
-  if (auto t = args.get("--transform")) {
-    const auto which = parse_nifti_transform(*t);
-    if (!which)
-      throw Error(FileLoc("command line"),
-                  "--transform must be auto, qform or sform, not '" + *t + "'");
-    options.transform = *which;
-  }
+  ReadOptions options = volume_read_options(args);
   ImageInfo info = read_image_info(path, options);
   std::printf("file         %s\nkind         volume, %s voxels\n", path.c_str(),
               info.component.c_str());

@@ -17,6 +17,7 @@ add_library(fabrica_extract
   src/isosurface.cpp
   src/label_table.cpp
   src/mesh_io.cpp
+  src/mgh.cpp
   src/nifti_check.cpp
   src/point_cloud.cpp
   src/resample.cpp

@@ -92,7 +92,7 @@ std::string volume_stem(const fs::path& volume) {
   std::string name = volume.filename().string();
   if (name.empty()) name = volume.parent_path().filename().string();
   for (const char* ext :
-       {".seg.nrrd", ".nii.gz", ".nii", ".nrrd", ".nhdr", ".mha", ".mhd", ".gz"}) {
+       {".seg.nrrd", ".nii.gz", ".nii", ".nrrd", ".nhdr", ".mha", ".mhd", ".mgz", ".mgh", ".gz"}) {
     std::string e = ext;
     if (name.size() > e.size() && lower(name.substr(name.size() - e.size())) == e)
       return name.substr(0, name.size() - e.size());
@@ -111,6 +111,9 @@ std::optional<fs::path> find_label_table(const fs::path& volume) {
   candidates.insert(candidates.end(),
                     {stem + ".txt", file + ".txt", stem + ".label", stem + ".ctbl",
                      stem + ".label.txt", stem + "_labels.txt", stem + ".lut.txt"});
+  // FreeSurfer's volumes (aseg.mgz) take their names from its colour table, where it is beside.
+  const std::string e = lower(volume.extension().string());
+  if (e == ".mgz" || e == ".mgh") candidates.push_back("FreeSurferColorLUT.txt");
   for (const auto& c : candidates) {
     fs::path p = dir.empty() ? fs::path(c) : dir / c;
     std::error_code ec;

@@ -26,6 +26,7 @@
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/memory.h"
 #include "inr.h"
+#include "mgh.h"
 #include "nifti_check.h"
 #include "quiet_stderr.h"
 #include "voxel_values.h"
@@ -399,8 +400,8 @@ Header read_header(const fs::path& path, const ReadOptions& options) {
       io = itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
       if (!io)
         throw Error(FileLoc(path),
-                    "not an image file Fabrica can read (NIfTI, NRRD, MetaImage, INRIMAGE, DICOM "
-                    "folder)");
+                    "not an image file Fabrica can read (NIfTI, NRRD, MetaImage, INRIMAGE, MGH, "
+                    "DICOM folder)");
       io->SetFileName(path.string());
       try {
         io->ReadImageInformation();
@@ -657,6 +658,7 @@ bool NiftiGeometry::disagree() const {
 
 ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_info(path);
+  if (detail::is_mgh(path)) return detail::read_mgh_info(path);
   Header h = read_header(path, options);
   ImageInfo info;
   info.path = path;
@@ -670,6 +672,7 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
 
 LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_labels(path, options);
+  if (detail::is_mgh(path)) return detail::read_mgh_labels(path, options);
   Header h = read_header(path, options);
   LabelVolume v;
   v.path = path;
@@ -696,6 +699,7 @@ LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) 
 
 IntensityVolume read_intensity_volume(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_intensities(path, options);
+  if (detail::is_mgh(path)) return detail::read_mgh_intensities(path, options);
   Header h = read_header(path, options);
   IntensityVolume v;
   v.path = path;

@@ -6,6 +6,8 @@ sform_code > 0, else the qform where qform_code > 0, else a default from pixdim)
     nibabel_fixtures.py write DIR     writes DIR/NAME.nii.gz; prints per file
                                       NAME QCODE SCODE, then 12 numbers: the first three rows
                                       of the affine nibabel takes, then 12 of the qform
+    nibabel_fixtures.py mgh DIR       writes FreeSurfer volumes (.mgz, .mgh) and prints per file
+                                      NAME and the affine's first three rows
     nibabel_fixtures.py centres FILE...
                                       prints per file the lowest non-zero label and the centre
                                       of its voxels in RAS mm, as nibabel places them
@@ -78,8 +80,25 @@ def centres(files):
         print(f, label, " ".join(f"{v:.9g}" for v in world[:3]))
 
 
+def write_mgh(folder):
+    # FreeSurfer volumes as nibabel writes them: .mgz and .mgh, uint8, int16, int32 and float
+    # voxels, rotated, anisotropic, off-origin; one of two frames, which Fabrica refuses.
+    rot = rotation(2, -25) @ rotation(1, 10)
+    placed = affine(rot, (0.9, 1.2, 1.5), (-12.5, 30.0, -8.25))
+    for name, dtype in (("labels_u8.mgz", np.uint8), ("labels_i16.mgh", np.int16),
+                        ("labels_i32.mgz", np.int32), ("values_f32.mgz", np.float32)):
+        img = nib.MGHImage(volume().astype(dtype), placed)
+        nib.save(img, f"{folder}/{name}")
+        back = nib.load(f"{folder}/{name}")
+        print(name, " ".join(f"{v:.9g}" for v in back.affine[:3].ravel()))
+    frames = np.stack([volume(), volume()], axis=-1).astype(np.int32)
+    nib.save(nib.MGHImage(frames, placed), f"{folder}/frames.mgz")
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "write":
         write(sys.argv[2])
+    elif sys.argv[1] == "mgh":
+        write_mgh(sys.argv[2])
     else:
         centres(sys.argv[2:])

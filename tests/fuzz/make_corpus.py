@@ -160,6 +160,34 @@ put("inr", "ct.inr", b"\x02" + inr(inr_fields.format("float", 32, "pc"), ct))
 put("inr", "ct64.inr.gz", b"\x83" + gzip.compress(inr(inr_fields.format("float", 64, "sgi"),
     b"".join(struct.pack(">d", v) for v in [-1000.0] * 30 + [400.0] * 4 + [-1000.0] * 30)), mtime=0))
 
+# A NIfTI whose sform shears, which ITK 5.2 refuses and Fabrica reads itself.
+sheared = bytearray(nifti((4, 4, 4), 2, 8, labels, (1, 1, 2.5)))
+struct.pack_into("<4f", sheared, 280, 1, 0.3, 0, -2)
+struct.pack_into("<4f", sheared, 296, 0, 1, 0.2, 3)
+put("volume", "sheared.nii", b"\x00" + bytes(sheared))
+
+
+def mgh(dims, kind, data, good=True):
+    """A FreeSurfer MGH file: the 284-byte big-endian header, then the voxels."""
+    h = bytearray(284)
+    struct.pack_into(">iiiiiii", h, 0, 1, *dims, 1, kind, 0)
+    struct.pack_into(">h", h, 28, 1 if good else 0)
+    if good:
+        struct.pack_into(">3f", h, 30, 1, 1, 2.5)
+        struct.pack_into(">9f", h, 42, -1, 0, 0, 0, 0, -1, 0, 1, 0)
+        struct.pack_into(">3f", h, 78, 10, -5, 3)
+    return bytes(h) + data
+
+
+# MGH: the first byte picks .mgh (even) or .mgz (odd), labels or intensities (bit 1).
+put("mgh", "labels.mgh", b"\x00" + mgh((4, 4, 4), 0, labels))
+put("mgh", "labels.mgz", b"\x01" + gzip.compress(mgh((4, 4, 4), 1,
+    b"".join(struct.pack(">i", v) for v in labels)), mtime=0))
+put("mgh", "labels16.mgh", b"\x00" + mgh((4, 4, 4), 4, b"".join(struct.pack(">h", v) for v in labels),
+    good=False))
+put("mgh", "ct.mgz", b"\x83" + gzip.compress(mgh((4, 4, 4), 3,
+    b"".join(struct.pack(">f", v) for v in [-1000.0] * 30 + [400.0] * 4 + [-1000.0] * 30)), mtime=0))
+
 # Meshes: the first byte picks the format (0 .obj, 1 .off, 2 .ply, 3 .stl).
 put("mesh", "tetra.obj", "\x00# tetrahedron\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
     "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
