@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
+#include <set>
+#include <string>
 
 #include "args.h"
 #include "commands.h"
@@ -126,12 +128,16 @@ int info_command(int argc, char** argv) {
   }
 
   ReadOptions options = volume_read_options(args);
+  // The header and the voxels are read apart: each warning is printed once.
+  std::set<std::string> said;
+  options.warning = [&said](const std::string& line) {
+    if (said.insert(line).second) std::fprintf(stderr, "%s\n", line.c_str());
+  };
   ImageInfo info = read_image_info(path, options);
   std::printf("file         %s\nkind         volume, %s voxels\n", path.c_str(),
               info.component.c_str());
   print_grid(info.grid);
   if (info.nifti) print_nifti(*info.nifti);
-  options.warning = [](const std::string&) {};  // said once, for the header
   if (info.integral) {
     LabelVolume v = read_label_volume(path, options);
     if (auto t = args.get("--labels-file")) v.table = read_label_table(*t);

@@ -16,6 +16,7 @@ add_library(fabrica_extract
   src/inr.cpp
   src/isosurface.cpp
   src/label_table.cpp
+  src/mask_folder.cpp
   src/mesh_io.cpp
   src/mgh.cpp
   src/nifti_check.cpp

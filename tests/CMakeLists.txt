@@ -39,6 +39,7 @@ add_executable(fabrica_extract_tests
   extract/smooth_surface_test.cpp
   extract/nifti_geometry_test.cpp
   extract/mgh_test.cpp
+  extract/mask_folder_test.cpp
   extract/surface_errors.cpp
   cli/nifti_writer.cpp
 )

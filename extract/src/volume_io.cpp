@@ -26,6 +26,7 @@
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/memory.h"
 #include "inr.h"
+#include "mask_folder.h"
 #include "mgh.h"
 #include "nifti_check.h"
 #include "quiet_stderr.h"
@@ -659,6 +660,12 @@ bool NiftiGeometry::disagree() const {
 ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_info(path);
   if (detail::is_mgh(path)) return detail::read_mgh_info(path);
+  if (const auto masks = detail::mask_files(path); !masks.empty()) {
+    ImageInfo info = read_image_info(masks.front(), options);
+    info.path = path;
+    info.integral = true;
+    return info;
+  }
   Header h = read_header(path, options);
   ImageInfo info;
   info.path = path;
@@ -673,6 +680,8 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
 LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_labels(path, options);
   if (detail::is_mgh(path)) return detail::read_mgh_labels(path, options);
+  if (const auto masks = detail::mask_files(path); !masks.empty())
+    return detail::read_mask_folder(path, masks, options, &read_label_volume);
   Header h = read_header(path, options);
   LabelVolume v;
   v.path = path;
@@ -700,6 +709,10 @@ LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) 
 IntensityVolume read_intensity_volume(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_intensities(path, options);
   if (detail::is_mgh(path)) return detail::read_mgh_intensities(path, options);
+  if (!detail::mask_files(path).empty())
+    throw Error(FileLoc(path),
+                "a folder of masks holds structures, not intensities: select them "
+                "by label (their file names)");
   Header h = read_header(path, options);
   IntensityVolume v;
   v.path = path;

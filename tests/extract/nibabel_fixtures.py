@@ -8,6 +8,8 @@ sform_code > 0, else the qform where qform_code > 0, else a default from pixdim)
                                       of the affine nibabel takes, then 12 of the qform
     nibabel_fixtures.py mgh DIR       writes FreeSurfer volumes (.mgz, .mgh) and prints per file
                                       NAME and the affine's first three rows
+    nibabel_fixtures.py masks DIR     writes folders of masks: DIR/masks (liver, spleen,
+                                      kidney_left), DIR/mismatch, DIR/twolabels
     nibabel_fixtures.py centres FILE...
                                       prints per file the lowest non-zero label and the centre
                                       of its voxels in RAS mm, as nibabel places them
@@ -95,10 +97,37 @@ def write_mgh(folder):
     nib.save(nib.MGHImage(frames, placed), f"{folder}/frames.mgz")
 
 
+def write_masks(folder):
+    # A folder of masks as TotalSegmentator writes them, one structure a file on one grid (its
+    # masks are uint8 0/1); the kidney overlaps the liver by 2 x 2 x 2 voxels. Beside it, folders
+    # with a mask of another grid and a file of two labels.
+    import os
+    placed = affine(rotation(2, 15), (0.8, 0.8, 2.0), (-20.0, 10.0, 30.0))
+    blocks = {"liver": (slice(2, 9), slice(3, 9), slice(1, 6)),
+              "spleen": (slice(12, 17), slice(2, 7), slice(4, 9)),
+              "kidney_left": (slice(7, 11), slice(7, 12), slice(4, 8))}
+    for sub in ("masks", "mismatch", "twolabels"):
+        os.makedirs(f"{folder}/{sub}", exist_ok=True)
+    for name, b in blocks.items():
+        data = np.zeros((20, 16, 12), dtype=np.uint8)
+        data[b] = 1
+        nib.save(nib.Nifti1Image(data, placed), f"{folder}/masks/{name}.nii.gz")
+        nib.save(nib.Nifti1Image(data, placed), f"{folder}/mismatch/{name}.nii.gz")
+        data[b] = 3
+        data[0, 0, 0] = 4
+        nib.save(nib.Nifti1Image(data, placed), f"{folder}/twolabels/{name}.nii.gz")
+    moved = placed.copy()
+    moved[0, 3] += 1.0
+    data = np.zeros((20, 16, 12), dtype=np.uint8)
+    nib.save(nib.Nifti1Image(data, moved), f"{folder}/mismatch/zz_moved.nii.gz")
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "write":
         write(sys.argv[2])
     elif sys.argv[1] == "mgh":
         write_mgh(sys.argv[2])
+    elif sys.argv[1] == "masks":
+        write_masks(sys.argv[2])
     else:
         centres(sys.argv[2:])
