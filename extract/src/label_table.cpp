@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/strings.h"
@@ -54,9 +56,95 @@ std::string LabelTable::name_of(std::int64_t label) const {
   return it == names.end() ? std::string() : it->second;
 }
 
+namespace {
+
+// The fields of one CSV line: separated by ',', a field that holds a comma put in '"' (Slicer's
+// writer puts no '"' inside one). False for an unterminated quote.
+bool csv_fields(const std::string& line, std::vector<std::string>& out, std::size_t& bad) {
+  out.assign(1, "");
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (c == ',') {
+      out.emplace_back();
+    } else if (c == '"' && out.back().empty()) {
+      const std::size_t e = line.find('"', i + 1);
+      if (e == std::string::npos) {
+        bad = i;
+        return false;
+      }
+      out.back() = line.substr(i + 1, e - i - 1);
+      i = e;
+    } else {
+      out.back() += c;
+    }
+  }
+  for (auto& f : out) {
+    const std::size_t a = f.find_first_not_of(" \t"), b = f.find_last_not_of(" \t");
+    f = a == std::string::npos ? "" : f.substr(a, b - a + 1);
+  }
+  return true;
+}
+
+// 3D Slicer 5.6's colour table (.csv): a header naming the columns (LabelValue, Name, Color_R,
+// ..., and terminology columns), then one label a line; Name may be empty or absent.
+LabelTable read_csv_table(const fs::path& path, std::istream& in) {
+  LabelTable table;
+  table.source = path;
+  std::string line;
+  std::vector<std::string> fields;
+  std::size_t bad = 0;
+  int line_no = 0;
+  std::ptrdiff_t value_col = -1, name_col = -1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    if (!csv_fields(line, fields, bad))
+      throw Error(FileLoc(path, line_no, static_cast<int>(bad) + 1), "unterminated quoted field");
+    if (value_col < 0) {  // the header
+      for (std::size_t c = 0; c < fields.size(); ++c) {
+        if (fields[c] == "LabelValue") value_col = static_cast<std::ptrdiff_t>(c);
+        if (fields[c] == "Name") name_col = static_cast<std::ptrdiff_t>(c);
+      }
+      if (value_col < 0)
+        throw Error(FileLoc(path, line_no),
+                    "a CSV colour table's header names no LabelValue column");
+      continue;
+    }
+    if (static_cast<std::size_t>(value_col) >= fields.size())
+      throw Error(FileLoc(path, line_no), "no LabelValue field");
+    const std::string& v = fields[static_cast<std::size_t>(value_col)];
+    char* end = nullptr;
+    const long long index = std::strtoll(v.c_str(), &end, 10);
+    if (v.empty() || *end != '\0')
+      throw Error(FileLoc(path, line_no), "LabelValue '" + v.substr(0, 40) + "' is not a number");
+    if (name_col < 0 || static_cast<std::size_t>(name_col) >= fields.size() ||
+        fields[static_cast<std::size_t>(name_col)].empty())
+      continue;  // a colour without a name
+    if (table.names.count(index))
+      throw Error(FileLoc(path, line_no), "label " + std::to_string(index) + " is named twice");
+    table.names[index] = fields[static_cast<std::size_t>(name_col)];
+  }
+  if (table.names.empty()) throw Error(FileLoc(path), "label table names no labels");
+  return table;
+}
+
+}  // namespace
+
 LabelTable read_label_table(const fs::path& path) {
   std::ifstream in(path);
   if (!in) throw Error(FileLoc(path), "cannot open label table");
+  {
+    // A CSV colour table starts with its header; the other formats with a number or a comment.
+    std::string first;
+    while (std::getline(in, first) && first.find_first_not_of(" \t\r") == std::string::npos) {
+    }
+    const bool csv =
+        first.find("LabelValue") != std::string::npos && first.find(',') != std::string::npos;
+    in.clear();
+    in.seekg(0);
+    if (csv) return read_csv_table(path, in);
+  }
   LabelTable table;
   table.source = path;
   std::string line;
@@ -108,9 +196,9 @@ std::optional<fs::path> find_label_table(const fs::path& volume) {
   // "aal.nii.gz" -> "aal.nii.txt" (MRIcron), then stem-based names.
   if (file.size() > 3 && file.substr(file.size() - 3) == ".gz")
     candidates.push_back(file.substr(0, file.size() - 3) + ".txt");
-  candidates.insert(candidates.end(),
-                    {stem + ".txt", file + ".txt", stem + ".label", stem + ".ctbl",
-                     stem + ".label.txt", stem + "_labels.txt", stem + ".lut.txt"});
+  candidates.insert(candidates.end(), {stem + ".txt", file + ".txt", stem + ".label",
+                                       stem + ".ctbl", stem + ".label.txt", stem + "_labels.txt",
+                                       stem + ".lut.txt", stem + "_ColorTable.csv", stem + ".csv"});
   // FreeSurfer's volumes (aseg.mgz) take their names from its colour table, where it is beside.
   const std::string e = lower(volume.extension().string());
   if (e == ".mgz" || e == ".mgh") candidates.push_back("FreeSurferColorLUT.txt");

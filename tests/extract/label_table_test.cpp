@@ -43,6 +43,41 @@ TEST(LabelTable, ReadsSlicerColourTables) {
   EXPECT_EQ(t.find("liver"), 1);
 }
 
+// 3D Slicer 5.6's colour table, as its CSV writer writes it (slicer.readthedocs.io, "Color table
+// CSV file format"): a header naming the columns, terminology columns beside, a name that holds a
+// comma quoted, a colour without a name.
+TEST(LabelTable, ReadsSlicer56CsvColourTables) {
+  const fs::path csv =
+      write("Segmentation-label_ColorTable.csv",
+            "LabelValue,Name,Color_R,Color_G,Color_B,Color_A,Category_CodeValue\r\n"
+            "1,liver,221,130,101,255,123037004\r\n"
+            "2,\"kidney, left\",185,102,83,255,\r\n"
+            "5,,10,20,30,255,\r\n"
+            "7,spleen,157,108,162,255,\r\n");
+  auto t = read_label_table(csv);
+  EXPECT_EQ(t.find("liver"), 1);
+  EXPECT_EQ(t.find("kidney, left"), 2);
+  EXPECT_EQ(t.find("spleen"), 7);
+  EXPECT_EQ(t.names.size(), 3u);
+  EXPECT_EQ(t.name_of(5), "");
+  // The columns in another order.
+  EXPECT_EQ(
+      read_label_table(write("order.csv", "Name,Color_R,LabelValue\nbone,1,4\n")).find("bone"), 4);
+  // A bad number or no LabelValue column: file and line.
+  try {
+    read_label_table(write("badvalue.csv", "LabelValue,Name\n1,a\nx,b\n"));
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.loc().line, 3);
+    EXPECT_NE(std::string(e.what()).find("LabelValue 'x' is not a number"), std::string::npos);
+  }
+  EXPECT_THROW(read_label_table(write("nocolumn.csv", "Value,Name,LabelValueX\n1,a,2\n")), Error);
+  EXPECT_THROW(read_label_table(write("quote.csv", "LabelValue,Name\n1,\"open\n")), Error);
+  // Found beside the label map Slicer exported it with.
+  const fs::path volume = write("Segmentation-label.nrrd", "");
+  EXPECT_EQ(find_label_table(volume), csv);
+}
+
 TEST(LabelTable, SuggestsNearNames) {
   auto t = read_label_table(
       write("near.txt", "37 Hippocampus_L 1\n38 Hippocampus_R 2\n1 Precentral_L 3\n"));

@@ -67,7 +67,9 @@ TEST(MaskFolder, EachFileIsALabelNamedByItsFile) {
     ASSERT_LE(v.labels[k], 3);
     ++count[v.labels[k]];
     // Every voxel of the liver's own file is the liver's here, or the kidney's where they meet.
-    if (liver.labels[k]) EXPECT_TRUE(v.labels[k] == 2 || v.labels[k] == 1) << k;
+    if (liver.labels[k]) {
+      EXPECT_TRUE(v.labels[k] == 2 || v.labels[k] == 1) << k;
+    }
   }
   EXPECT_EQ(count[1], 4 * 5 * 4);              // kidney_left, whole: it comes first
   EXPECT_EQ(count[2], 7 * 6 * 5 - 2 * 2 * 2);  // liver, less what the kidney keeps

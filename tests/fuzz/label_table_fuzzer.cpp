@@ -1,5 +1,5 @@
-// Label tables (MRIcron, ITK-SNAP, 3D Slicer): any bytes either read to a table whose every
-// name is found again by find(), or throw one Error naming the file.
+// Label tables (MRIcron, ITK-SNAP, 3D Slicer's text and CSV): any bytes either read to a table
+// whose every name is found again by find(), or throw one Error naming the file.
 #include "fabrica/extract/label_table.h"
 #include "fabrica/illustrate/errors.h"
 #include "fuzz_support.h"

@@ -106,6 +106,8 @@ put("label_table", "snap.label", '# ITK-SNAP Label Description File\n'
     '    5   255    0    0        1  1  1    "Left kidney"\n')
 put("label_table", "slicer.ctbl", "# Color table file\n# 3 values\n0 Background 0 0 0 0\n"
     "1 liver 221 130 101 255\n2 right_kidney 185 102 83 255\n")
+put("label_table", "slicer56.csv", "LabelValue,Name,Color_R,Color_G,Color_B,Color_A\n"
+    "1,liver,221,130,101,255\n2,\"kidney, left\",185,102,83,255\n3,,1,2,3,255\n")
 
 
 # Volumes: the first byte picks the format (0 .nii, 1 .nii.gz, 2 .nrrd, 3 .mha; +4 reads as

@@ -26,12 +26,17 @@ struct LabelTable {
 // Reads a label table, detecting its format from its lines:
 // - MRIcron's atlas tables (`aal.nii.txt`): "index name [code]" per line;
 // - ITK-SNAP label description files: "index r g b a visible mesh \"name\"";
-// - 3D Slicer colour tables (.ctbl, .txt): "index name r g b a", '#' comments.
+// - 3D Slicer colour tables (.ctbl, .txt): "index name r g b a", '#' comments (FreeSurfer's
+//   FreeSurferColorLUT.txt has the same lines);
+// - 3D Slicer 5.6's CSV colour tables: a header naming the columns (LabelValue, Name, Color_R,
+//   ...), then comma-separated fields, those holding a comma quoted.
 // Throws Error naming file:line for a line that fits no format.
 LabelTable read_label_table(const std::filesystem::path& path);
 
 // The label table that sits beside a volume, if any: for `aal.nii.gz` it tries
-// `aal.nii.txt`, `aal.txt`, `aal.nii.gz.txt`, `aal.label`, `aal.ctbl`, `aal.label.txt`.
+// `aal.nii.txt`, `aal.txt`, `aal.nii.gz.txt`, `aal.label`, `aal.ctbl`, `aal.label.txt`,
+// `aal_labels.txt`, `aal.lut.txt`, `aal_ColorTable.csv` (what Slicer exports beside a label map),
+// `aal.csv`; for FreeSurfer's .mgz and .mgh also `FreeSurferColorLUT.txt`.
 std::optional<std::filesystem::path> find_label_table(const std::filesystem::path& volume);
 
 // The file name without medical-image extensions: "aal" for "aal.nii.gz" and "a.seg.nrrd".
