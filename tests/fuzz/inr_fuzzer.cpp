@@ -1,34 +1,10 @@
-// INRIMAGE volumes through CGAL's ImageIO: the first byte picks the name (.inr or .inr.gz, read
-// alike: zlib reads plain bytes as they are), labels or intensities, and whether non-finite
-// intensities are counted; the rest is the file. Any bytes either read to a volume whose voxel
-// count matches its grid, or throw one Error naming the file, within libFuzzer's memory limit
-// (Fabrica checks the header's size and the data before CGAL allocates).
-#include <cmath>
-
-#include "fabrica/extract/volume.h"
-#include "fabrica/illustrate/errors.h"
-#include "fuzz_support.h"
+// INRIMAGE volumes through CGAL's ImageIO (read_volume_input(): the first byte picks .inr or
+// .inr.gz, labels or intensities, and whether non-finite intensities are counted; the rest is
+// the file), within libFuzzer's memory limit: Fabrica checks the header's size and the data
+// before CGAL allocates.
 #include "volume_checks.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  using namespace fabrica;
-  if (size < 1) return 0;
-  const auto path = fuzz::input_file(data[0] % 2 ? "volume.inr.gz" : "volume.inr",
-                                     fuzz::as_text(data + 1, size - 1));
-  fuzz::check_image_info(path);
-  try {
-    if ((data[0] / 2) % 2 == 0) {
-      const LabelVolume v = read_label_volume(path);
-      FABRICA_FUZZ_CHECK(std::int64_t(v.labels.size()) == v.grid.voxels(), "label count");
-    } else {
-      ReadOptions o;
-      o.allow_nonfinite = data[0] >= 128;
-      const IntensityVolume v = read_intensity_volume(path, o);
-      FABRICA_FUZZ_CHECK(std::int64_t(v.values.size()) == v.grid.voxels(), "value count");
-      for (float x : v.values) FABRICA_FUZZ_CHECK(std::isfinite(x), "a value not finite");
-    }
-  } catch (const Error& e) {
-    fuzz::expect_error(e, path);
-  }
+  fabrica::fuzz::read_volume_input(data, size, "volume.inr", "volume.inr.gz");
   return 0;
 }
