@@ -54,7 +54,8 @@ struct MghHeader {
   std::string component;
 };
 
-// Reads and checks the header; leaves `in` at the first voxel.
+// Reads and checks the header, and the size it claims against the file's; leaves `in` at the
+// first voxel.
 MghHeader read_header(const fs::path& path, gzFile in) {
   unsigned char h[kDataOffset];
   const int got = gzread(in, h, sizeof h);
@@ -124,6 +125,15 @@ MghHeader read_header(const fs::path& path, gzFile in) {
   }
   if (std::abs(glm::determinant(mdc)) < 1e-6)
     throw Error(FileLoc(path), "MGH direction cosines are singular");
+  // What the data can be: zlib inflates at most 1032:1. Checked here, before the caller
+  // allocates for the voxels.
+  std::error_code ec;
+  const auto file_size = static_cast<long double>(fs::file_size(path, ec));
+  if (!ec && voxels * m.bytes > file_size * 1032.0L)
+    throw Error(FileLoc(path),
+                "header and voxel data need " +
+                    std::to_string(static_cast<long long>(voxels * m.bytes) + kDataOffset) +
+                    " bytes, more than the file can hold (truncated?)");
   Grid& g = m.grid;
   g.size = {dims[0], dims[1], dims[2]};
   g.spacing = delta;
@@ -141,17 +151,11 @@ Gz open(const fs::path& path) {
   return in;
 }
 
-// Hands each voxel's value to `store(index, value)`, in file order. The compressed size bounds
-// what the data can be before anything is allocated (zlib inflates at most 1032:1).
+// Hands each voxel's value to `store(index, value)`, in file order.
 template <class Store>
 void read_values(const fs::path& path, gzFile in, const MghHeader& m, const ReadOptions& options,
                  Store&& store) {
   const std::int64_t n = m.grid.voxels(), bytes = n * m.bytes;
-  std::error_code ec;
-  const auto file_size = static_cast<long double>(fs::file_size(path, ec));
-  if (!ec && static_cast<long double>(bytes) > file_size * 1032.0L)
-    throw Error(FileLoc(path), "header and voxel data need " + std::to_string(bytes + kDataOffset) +
-                                   " bytes, more than the file can hold (truncated?)");
   std::vector<unsigned char> buf(std::size_t{1} << 20);  // a multiple of 4
   std::int64_t done = 0;
   while (done < n) {

@@ -128,6 +128,22 @@ TEST(Mgh, FramesAndDamageAreRefusedNamingTheFile) {
   std::string type = bytes;
   type[23] = 7;
   EXPECT_NE(variant("type.mgh", type).find("voxel type 7"), std::string::npos);
+  // A header claiming far more voxels than the file holds: refused from the header alone,
+  // before anything is allocated for them.
+  std::string huge = bytes.substr(0, 284 + 64);
+  for (int a = 0; a < 3; ++a) {  // 200 x 200 x 200 int16 voxels: 16 MB in 348 bytes
+    huge[4 + 4 * a] = huge[5 + 4 * a] = huge[6 + 4 * a] = 0;
+    huge[7 + 4 * a] = static_cast<char>(200);
+  }
+  try {
+    const fs::path p = w.dir / "huge.mgh";
+    std::ofstream(p, std::ios::binary) << huge;
+    read_image_info(p);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the file can hold"), std::string::npos)
+        << e.what();
+  }
   // A .mgz whose gzip stream ends early.
   std::string packed;
   {
