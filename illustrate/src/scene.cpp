@@ -207,6 +207,10 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
     } else {
       throw r.error("threshold", "must be a number or [lo, hi]");
     }
+    // NaN passes every comparison above; the volume would be blamed for selecting nothing.
+    if (std::isnan(o.threshold->first) || std::isnan(o.threshold->second) ||
+        std::isinf(o.threshold->first))
+      throw r.error("threshold", "needs a finite lo (and a hi that is not NaN)");
     if (!o.labels.empty()) throw r.error("threshold", "give labels or threshold, not both");
   }
   o.role = r.choice("role", "", {"focus", "context", "container"});
@@ -388,6 +392,8 @@ Scene parse_scene(const std::string& text, const fs::path& path) {
       throw r.error("eye", "give a view or an eye, not both");
     if (auto v = r.vec3("target")) scene.camera.target = *v;
     if (auto v = r.vec3("up")) scene.camera.up = *v;
+    if (scene.camera.eye && glm::length(scene.camera.target - *scene.camera.eye) < 1e-9)
+      throw r.error("eye", "is the target: the camera needs a line from the eye to look along");
     if (scene.camera.eye &&
         glm::length(glm::cross(scene.camera.target - *scene.camera.eye, scene.camera.up)) < 1e-9)
       throw r.error("up", "must not be parallel to the line from eye to target");
