@@ -537,7 +537,10 @@ OffscreenRenderer::OffscreenRenderer(int width, int height, bool layers)
 
 OffscreenRenderer::~OffscreenRenderer() {
   if (s_->display == EGL_NO_DISPLAY) return;
-  s_->drawer.reset();  // its GL objects, while the context is current
+  // Its GL objects, with its own context current (a renderer made after it made its own so).
+  if (s_->context != EGL_NO_CONTEXT)
+    eglMakeCurrent(s_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, s_->context);
+  s_->drawer.reset();
   if (s_->context != EGL_NO_CONTEXT) {
     eglMakeCurrent(s_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(s_->display, s_->context);
@@ -1144,10 +1147,22 @@ std::string renderer_name() {
   return r ? reinterpret_cast<const char*>(r) : "unknown";
 }
 
-std::string OffscreenRenderer::renderer() const { return renderer_name(); }
+void OffscreenRenderer::make_current() const {
+  // Each renderer draws in its own context: with two alive, the one made last was current, and
+  // the other's draws went to it, among its buffers.
+  if (eglGetCurrentContext() != s_->context &&
+      !eglMakeCurrent(s_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, s_->context))
+    throw Error(FileLoc("glrender"), egl_error("eglMakeCurrent"));
+}
+
+std::string OffscreenRenderer::renderer() const {
+  make_current();
+  return renderer_name();
+}
 
 Image OffscreenRenderer::render(const std::vector<ViewDisks>& layers, const Camera& camera,
                                 const glm::vec4& background, const Region& region) {
+  make_current();
   s_->drawer->draw(layers, camera, background, region);
   return s_->drawer->read();
 }

@@ -224,6 +224,26 @@ TEST_F(Offscreen, BuffersKeptFromFrameToFrameLeaveNothingBehind) {
   EXPECT_NE(first.rgba, alone.rgba);
 }
 
+// Two renderers alive at once each draw in their own context: the one made first still draws
+// its own frames, among its own buffers, after the second has drawn (it used to draw into the
+// second's context, its kept buffers' sizes wrong there: an OpenGL error, or another picture).
+TEST_F(Offscreen, TwoRenderersEachDrawInTheirOwnContext) {
+  Camera c = ortho_along_y();
+  DiskParams p;
+  p.object_colour = {0.8f, 0.3f, 0.2f, 1};
+  const std::vector<ViewDisks> large = {
+      classify(test::fibonacci_sphere({-8, 0, 0}, 10, 30000), c, {kSize, kSize}, p)};
+  const std::vector<ViewDisks> small = {
+      classify(test::fibonacci_sphere({3, 0, -2}, 12, 2000), c, {kSize, kSize}, p)};
+  const Image first = renderer_->render(large, c, {1, 1, 1, 1});
+  OffscreenRenderer other(kSize, kSize);
+  const Image alone = other.render(small, c, {1, 1, 1, 1});
+  EXPECT_EQ(renderer_->render(large, c, {1, 1, 1, 1}).rgba, first.rgba);
+  EXPECT_EQ(other.render(small, c, {1, 1, 1, 1}).rgba, alone.rgba);
+  EXPECT_EQ(renderer_->render(small, c, {1, 1, 1, 1}).rgba, alone.rgba);
+  EXPECT_NE(first.rgba, alone.rgba);
+}
+
 // Tiles, each with its part of the frustum, add up to the image one framebuffer gives: the same
 // sphere in one piece and in 3 x 3 tiles of 150 px (the last ones overhanging the edge), in
 // orthographic and in perspective.

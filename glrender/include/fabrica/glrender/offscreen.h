@@ -65,6 +65,7 @@ class OffscreenRenderer {
   std::string renderer() const;
 
  private:
+  void make_current() const;  // its own context, if another renderer made its own current
   struct State;
   std::unique_ptr<State> s_;
 };
