@@ -509,6 +509,7 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
   }
 
   Mesh m;
+  m.smooth = true;
   m.vertices.reserve(nv);
   for (const auto& p : pos) {
     glm::dvec3 q;

@@ -880,7 +880,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
   double lo = std::numeric_limits<double>::infinity(), hi = 0;
   const glm::dvec3 f = camera.forward();
   for (const auto& l : layers)
-    for (const auto* set : {&l.occluders, &l.silhouettes, &l.halftone})
+    for (const auto* set : {&l.occluders, &l.silhouettes, &l.halftone, &l.polygons.contour})
       for (const Disk& d : *set) {
         const double z = glm::dot(glm::dvec3(d.centre) - camera.eye, f);
         lo = std::min(lo, z - d.radius);
@@ -968,13 +968,16 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
   glBindVertexArray(vao);
   const ViewDisks* current = nullptr;
   uploads = 0;
-  auto draw = [&](Pass which, GLenum depth_func) {
+  // A pass of the current layer's disks, or of `made` (a polygon layer's contour) in its place.
+  auto draw = [&](Pass which, GLenum depth_func, const std::vector<Disk>* made = nullptr) {
     const PointDisks& u = current->unmade;
     const bool outline = which == Pass::silhouette;
-    const std::vector<Disk>& disks = outline                   ? current->silhouettes
+    const std::vector<Disk>& disks = made                      ? *made
+                                     : outline                 ? current->silhouettes
                                      : which == Pass::halftone ? current->halftone
                                                                : current->occluders;
-    const std::size_t count = outline                   ? current->silhouette_count()
+    const std::size_t count = made                      ? made->size()
+                              : outline                 ? current->silhouette_count()
                               : which == Pass::halftone ? current->halftone_count()
                                                         : current->occluder_count();
     if (count == 0) return;
@@ -992,7 +995,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     const GLenum mode = outline ? GL_TRIANGLE_STRIP : GL_TRIANGLES;
     const GLsizei vertices = outline ? 4 : 3;
     // Contour silhouettes are made disks beside unmade occluders (DiskParams::contours).
-    if (u.empty() || (outline && !current->silhouettes.empty())) {
+    if (made || u.empty() || (outline && !current->silhouettes.empty())) {
       glUniform1i(uu[0], 0);
       glUniform1f(uu[1], 0.0f);
       glUniform1i(uu[2], 0);
@@ -1059,6 +1062,11 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
       draw_faces(g, g.object);
       glDepthFunc(GL_LEQUAL);
       draw_edges(g, g.object, l.silhouette_width * float(region.pen_scale));
+      if (!g.contour.empty()) {
+        glUseProgram(silhouette);
+        glUniform1f(su[3], l.silhouette_width * float(region.pen_scale));
+        draw(Pass::silhouette, GL_LEQUAL, &g.contour);
+      }
       draw(Pass::halftone, GL_LEQUAL);
       if (blend) glDisablei(GL_BLEND, 0);
       continue;

@@ -5,7 +5,13 @@
 #include <glm/geometric.hpp>
 #include <limits>
 
+#include "fabrica/illustrate/contours.h"
+
 namespace fabrica {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
 
 std::vector<glm::vec3> vertex_normals(const Mesh& mesh) {
   std::vector<glm::dvec3> sum(mesh.vertices.size(), glm::dvec3(0));
@@ -303,14 +309,16 @@ DiskRaster rasterise(const Mesh& mesh, const Camera& camera, const Viewport& vie
   return out;
 }
 
-std::vector<Segment> visible_edges(const Mesh& mesh,
-                                   const std::vector<std::array<std::uint32_t, 2>>& edges,
-                                   const std::vector<std::array<std::int32_t, 2>>& faces_of,
-                                   const DiskRaster& raster, const Camera& camera) {
+namespace {
+
+// visible_edges() of segments, each on up to two faces (-1 for none).
+std::vector<Segment> visible_segments(const std::vector<Segment>& segments,
+                                      const std::vector<std::array<std::int32_t, 2>>& faces_of,
+                                      const DiskRaster& raster, const Camera& camera) {
   std::vector<Segment> out;
   const Viewport& vp = raster.viewport;
-  for (std::size_t e = 0; e < edges.size(); ++e) {
-    const glm::dvec3 p(mesh.vertices[edges[e][0]]), q(mesh.vertices[edges[e][1]]);
+  for (std::size_t e = 0; e < segments.size(); ++e) {
+    const glm::dvec3 p(segments[e].a), q(segments[e].b);
     double ax = 0, ay = 0, ad = 0, bx = 0, by = 0, bd = 0;
     if (!project(camera, vp, p, ax, ay, ad) || !project(camera, vp, q, bx, by, bd)) continue;
     const int steps = std::clamp(int(std::ceil(2 * std::hypot(bx - ax, by - ay))), 1, 1 << 16);
@@ -351,6 +359,18 @@ std::vector<Segment> visible_edges(const Mesh& mesh,
     close(steps);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<Segment> visible_edges(const Mesh& mesh,
+                                   const std::vector<std::array<std::uint32_t, 2>>& edges,
+                                   const std::vector<std::array<std::int32_t, 2>>& faces_of,
+                                   const DiskRaster& raster, const Camera& camera) {
+  std::vector<Segment> segments(edges.size());
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    segments[e] = {mesh.vertices[edges[e][0]], mesh.vertices[edges[e][1]]};
+  return visible_segments(segments, faces_of, raster, camera);
 }
 
 ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewport,
@@ -414,12 +434,50 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
   if (!p.silhouettes) return out;            // no edges: glrender's second pass draws nothing
   const EdgeTable table = edge_table(mesh);  // one table for both
   g.adjacency = triangle_adjacency(mesh, table);
+  // A smooth surface's (Mesh::smooth) silhouette is the contour of its vertex normals, and its
+  // own edges only on one face. Other meshes keep the paper's edges: the faces are drawn flat,
+  // and on a coarse mesh the contour runs inside the facets' outline.
+  const bool contours = p.contours && mesh.smooth;
+  MeshContour contour;
+  if (contours) {
+    // Only a boundary's quads (or a non-manifold edge's) are drawn: the others have their own
+    // first vertex across them.
+    for (std::size_t i = 0; i < table.ends.size(); ++i) {
+      if (table.first[i + 1] - table.first[i] != 2) continue;
+      for (std::uint32_t j = table.first[i]; j < table.first[i + 1]; ++j) {
+        const auto x = static_cast<std::size_t>(table.faces[j]);
+        const auto& t = mesh.triangles[x];
+        for (int e = 0; e < 3; ++e)
+          if (std::min(t[e], t[(e + 1) % 3]) == table.ends[i][0] &&
+              std::max(t[e], t[(e + 1) % 3]) == table.ends[i][1])
+            g.adjacency[x][2 * e + 1] = t[e];
+      }
+    }
+    double length = 0;  // the mean edge length: the contour disks' least lift
+    for (const auto& [a, b] : table.ends)
+      length += glm::length(glm::dvec3(mesh.vertices[a]) - glm::dvec3(mesh.vertices[b]));
+    length /= double(std::max<std::size_t>(1, table.ends.size()));
+    contour = mesh_contour(mesh, g.normals, camera, viewport, p.silhouette_width, length,
+                           p.silhouette_colour, object);
+    g.contour = std::move(contour.disks);
+  }
   if (!exact_edges) return out;
   std::vector<std::array<std::uint32_t, 2>> edges;
   std::vector<std::array<std::int32_t, 2>> faces_of;
   silhouette_edges(table, front, edges, faces_of);
-  g.silhouette_edges = edges.size();
+  if (contours) {  // the boundary edges only
+    std::size_t kept = 0;
+    for (std::size_t e = 0; e < edges.size(); ++e)
+      if (faces_of[e][1] < 0) edges[kept] = edges[e], faces_of[kept++] = faces_of[e];
+    edges.resize(kept);
+    faces_of.resize(kept);
+  }
+  g.silhouette_edges = edges.size() + contour.segments.size();
   g.visible_edges = visible_edges(mesh, edges, faces_of, raster, camera);
+  std::vector<std::array<std::int32_t, 2>> on(contour.faces.size());
+  for (std::size_t k = 0; k < on.size(); ++k) on[k] = {contour.faces[k], -1};
+  const std::vector<Segment> seen = visible_segments(contour.segments, on, raster, camera);
+  g.visible_edges.insert(g.visible_edges.end(), seen.begin(), seen.end());
   return out;
 }
 

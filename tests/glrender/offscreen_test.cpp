@@ -583,7 +583,8 @@ TEST(Unmade, DisksDrawAsTheMadeOnes) {
 
   // A polygon object, made disks and unmade ones in one frame, against the same made.
   const Camera c = camera(false);
-  const Mesh ball = test::icosphere(3, 8, {14, -20, 14});
+  Mesh ball = test::icosphere(3, 8, {14, -20, 14});
+  ball.smooth = true;  // drawn with its contour (Polygons::contour), made disks among unmade
   DiskParams p = params(cases[1]), unmade_p = p;
   unmade_p.make_disks = false;
   const std::vector<ViewDisks> made = {classify(ball, c, {kSize, kSize}, p, 2),

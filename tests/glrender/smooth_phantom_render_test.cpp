@@ -238,5 +238,42 @@ TEST(SmoothPhantomRender, ContourFollowsTheExactCircle) {
   EXPECT_GT(line.precision, paper.precision);
 }
 
+// The same sphere drawn as polygons: the surface's contour (Polygons::contour, from its vertex
+// normals) against the exact circle, and the paper's edges between front and back faces, which
+// follow the mesh's crinkles (within its cells) for comparison. The exporters' lines
+// (Polygons::visible_edges) are the contour's visible pieces: on the circle too.
+TEST(SmoothPhantomRender, PolygonContourFollowsTheExactCircle) {
+  const test::SmoothPhantom sp = test::smooth_sphere({1, 1, 1});
+  const Mesh mesh = smooth_surface(mask_of(sp.phantom), sp.phantom.grid);
+  ASSERT_TRUE(mesh.smooth);
+  const Camera c = looking_along_y(kCentre, kHeight);
+  const ViewDisks v = classify(mesh, c, {kSize, kSize}, standard(0.2));
+  ASSERT_FALSE(v.polygons.contour.empty());
+  const ContourFit line = contour_fit(render(v, c, "sphere1_polygon_contour"));
+  DiskParams edges = standard(0.2);
+  edges.contours = false;
+  const ViewDisks e = classify(mesh, c, {kSize, kSize}, edges);
+  EXPECT_TRUE(e.polygons.contour.empty());
+  const ContourFit paper = contour_fit(render(e, c, "sphere1_polygon_edges"));
+  // The exporters' segments: every point of them within 2 px of the circle.
+  const double px = kHeight / kSize;
+  double worst = 0, length = 0;
+  for (const Segment& s : v.polygons.visible_edges)
+    for (double t : {0.0, 0.5, 1.0}) {
+      const glm::dvec3 q = glm::dvec3(s.a) + t * (glm::dvec3(s.b) - glm::dvec3(s.a)) - kCentre;
+      worst = std::max(worst, std::abs(std::hypot(q.x, q.z) - kRadius) / px);
+      if (t == 0) length += std::hypot(s.b.x - s.a.x, s.b.z - s.a.z);  // on screen, in mm
+    }
+  std::printf(
+      "1 mm sphere as polygons: contour recall %.4f, precision %.4f; the paper's edges: recall "
+      "%.4f, precision %.4f; exported lines %.1f mm (the circle %.1f), at most %.2f px off\n",
+      line.recall, line.precision, paper.recall, paper.precision, length,
+      2 * 3.14159265358979 * kRadius, worst);
+  EXPECT_GE(line.recall, 0.98);
+  EXPECT_GE(line.precision, 0.95);
+  EXPECT_LE(worst, 2.0);
+  EXPECT_NEAR(length, 2 * 3.14159265358979 * kRadius, 0.02 * 2 * 3.14159265358979 * kRadius);
+}
+
 }  // namespace
 }  // namespace fabrica::gl

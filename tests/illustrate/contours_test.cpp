@@ -48,6 +48,44 @@ void expect_closed_loops(const std::vector<Segment>& segments) {
   for (const auto& [p, n] : ends) EXPECT_EQ(n, 2) << std::get<0>(p) << " " << std::get<1>(p);
 }
 
+// A contour curve shorter than kShortestContour mean edges is left out: beside the large
+// sphere, a bump-sized sphere's loop (5 mm round, under the 8 mm that six mean edges make) goes,
+// a small sphere's (12.6 mm) stays, whole.
+TEST(Contours, CurvesShorterThanSixEdgesAreLeftOut) {
+  SampledSurface s = exact_sphere(4);
+  auto add = [&](double r, const glm::dvec3& centre) {
+    const Mesh m = test::icosphere(2, r, centre);
+    const auto base = static_cast<std::uint32_t>(s.mesh.vertices.size());
+    for (const auto& v : m.vertices) {
+      s.mesh.vertices.push_back(v);
+      s.normals.push_back(glm::vec3(glm::normalize(glm::dvec3(v) - centre)));
+    }
+    for (const auto& t : m.triangles)
+      s.mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  };
+  const glm::dvec3 tiny = kCentre + glm::dvec3(30, 0, 0), small = kCentre + glm::dvec3(-30, 0, 0);
+  add(0.8, tiny);
+  add(2.0, small);
+  double edges = 0;
+  for (const auto& t : s.mesh.triangles)
+    for (int k = 0; k < 3; ++k)
+      edges += glm::length(glm::dvec3(s.mesh.vertices[t[k]]) -
+                           glm::dvec3(s.mesh.vertices[t[(k + 1) % 3]]));
+  edges /= 3.0 * s.mesh.triangles.size();
+  ASSERT_GT(kShortestContour * edges, 2 * 3.14159265 * 0.8);
+  ASSERT_LT(kShortestContour * edges, 2 * 3.14159265 * 2.0);
+  const Camera c = camera_at(kCentre + glm::dvec3(0.3, -100, 0.2), Projection::orthographic);
+  double on_tiny = 0, on_small = 0, on_large = 0;
+  for (const Segment& seg : contour_segments(s, c)) {
+    const glm::dvec3 m = 0.5 * (glm::dvec3(seg.a) + glm::dvec3(seg.b));
+    const double l = glm::length(glm::dvec3(seg.b - seg.a));
+    (glm::length(m - tiny) < 2 ? on_tiny : glm::length(m - small) < 3 ? on_small : on_large) += l;
+  }
+  EXPECT_EQ(on_tiny, 0);
+  EXPECT_NEAR(on_small, 2 * 3.14159265 * 2.0, 0.1 * 2 * 3.14159265 * 2.0);
+  EXPECT_NEAR(on_large, 2 * 3.14159265 * kRadius, 0.02 * 2 * 3.14159265 * kRadius);
+}
+
 TEST(Contours, OrthographicSphereContourIsItsGreatCircle) {
   const SampledSurface s = exact_sphere(5);
   const Camera c = camera_at(kCentre + glm::dvec3(0.3, -100, 0.2), Projection::orthographic);

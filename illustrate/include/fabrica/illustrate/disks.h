@@ -64,7 +64,9 @@ struct DiskParams {
   // Points with a surface (PointSet::surface: a volume's smooth surface, a mesh): the
   // silhouette disks lie along that surface's contour (contour_disks()), one line of the pen's
   // width, and every point is an occluder. False, or points without one: the paper's
-  // silhouette points, |n . v| <= T_sil.
+  // silhouette points, |n . v| <= T_sil. Polygons of a smooth surface (Mesh::smooth): the
+  // silhouette is its contour (Polygons::contour) and its boundary edges, not the paper's
+  // front/back edges, which zigzag along its crinkles; other meshes keep those.
   bool contours = true;
   double silhouette_threshold = 0.2;  // T_sil >= 0: silhouette where |n . v| <= T_sil
   double scale_all = 1.0;             // S_all > 0: occluder radius = S_all * spacing
@@ -142,9 +144,15 @@ struct Polygons {
   // boundary edge (an open mesh's rim, on one triangle only) stands the triangle's own third
   // vertex. glrender's silhouette pass draws a back face's edge where the face across it faces
   // the eye, and every boundary edge.
+  // With Polygons::contour, an edge on two faces has its own first vertex across it, so it is
+  // never drawn: the contour is the silhouette.
   std::vector<std::array<std::uint32_t, 6>> adjacency;
+  // DiskParams::contours and a smooth surface (Mesh::smooth): its contour (mesh_contour(), from
+  // the vertex normals) as silhouette disks, which glrender draws with the pen over the faces.
+  std::vector<Disk> contour;
   // Object-space silhouettes for this view: the edges between a front- and a back-facing
-  // triangle, and the boundary edges, cut to their visible parts (visible_edges()).
+  // triangle (with `contour`, its segments instead), and the boundary edges, cut to their
+  // visible parts (visible_edges()).
   // `silhouette_edges` counts the edges before the cut.
   std::vector<Segment> visible_edges;
   std::size_t silhouette_edges = 0;

@@ -14,7 +14,11 @@ namespace fabrica {
 struct Mesh {
   std::vector<glm::vec3> vertices;
   std::vector<std::array<std::uint32_t, 3>> triangles;  // counter-clockwise seen from outside
-  double area() const;                                  // mm^2
+  // A volume's smooth surface (smooth_surface()): every edge is smooth, however far apart its
+  // faces' normals (the mesh crinkles within its cells), so a polygon-style view draws its
+  // contour from the vertex normals alone and none of its edges.
+  bool smooth = false;
+  double area() const;  // mm^2
   Bounds bounds() const;
 };
 
