@@ -257,6 +257,10 @@ int extract_command(int argc, char** argv) {
   const auto out_arg = args.get("--output");
   if (!out_arg) throw Error(cmd, "missing -o OUT");
   const fs::path out = *out_arg;
+  if (out.empty()) throw Error(cmd, "-o is empty: give the output's file name");
+  std::vector<fs::path> inputs = {input};
+  if (const auto table = args.get("--labels-file")) inputs.emplace_back(*table);
+  check_not_an_input(out, inputs);
   const bool quiet = args.has("--quiet"), verbose = args.has("--verbose") && !quiet;
   if (is_mesh_file(input)) return extract_mesh(input, out, args, quiet);
   if (args.has("--mesh")) return extract_isosurface(input, out, args, quiet);

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
 #include "fabrica/illustrate/memory.h"
 #include "inr.h"
 #include "quiet_stderr.h"
@@ -199,8 +200,7 @@ void check_data(const fs::path& path, gzFile in, const InrHeader& h) {
 }
 
 InrHeader check(const fs::path& path, bool data) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error(FileLoc(path), "no such file");
+  check_input_file(path);
   Gz in(gzopen(path.c_str(), "rb"));
   if (!in) throw Error(FileLoc(path), std::string("cannot open: ") + std::strerror(errno));
   InrHeader h = read_header(path, in.get());

@@ -1,4 +1,5 @@
 #include "fabrica/extract/label_table.h"
+#include "fabrica/illustrate/files.h"
 
 #include <algorithm>
 #include <cctype>
@@ -132,6 +133,7 @@ LabelTable read_csv_table(const fs::path& path, std::istream& in) {
 }  // namespace
 
 LabelTable read_label_table(const fs::path& path) {
+  check_input_file(path);
   std::ifstream in(path);
   if (!in) throw Error(FileLoc(path), "cannot open label table");
   {

@@ -28,6 +28,7 @@
 
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
 #include "fabrica/illustrate/ply.h"
 
 namespace fabrica {
@@ -323,8 +324,7 @@ using Poly = OpenMesh::PolyMesh_ArrayKernelT<>;
 // The file as an OpenMesh polygon mesh, after Fabrica's checks: OFF read by Fabrica and built by
 // OpenMesh's importer, the other formats read by OpenMesh once their checks pass.
 void load_poly(const fs::path& path, Poly& mesh) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file");
+  check_input_file(path);
   // OpenMesh reports problems on its own streams; Fabrica reports one line of its own.
   omerr().disable();
   omlog().disable();
@@ -375,8 +375,7 @@ bool is_mesh_file(const fs::path& path) {
 }
 
 std::vector<glm::dvec3> read_off_vertices(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file");
+  check_input_file(path);
   const OffData off = read_off(path);
   std::vector<glm::dvec3> out;
   out.reserve(off.vertices.size());

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
 #include "fabrica/illustrate/memory.h"
 #include "voxel_values.h"
 
@@ -144,8 +145,7 @@ MghHeader read_header(const fs::path& path, gzFile in) {
 }
 
 Gz open(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file or folder");
+  check_input_file(path);
   Gz in(gzopen(path.c_str(), "rb"));
   if (!in) throw Error(FileLoc(path), "cannot open the file");
   return in;

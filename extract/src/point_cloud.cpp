@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "fabrica/extract/point_cloud.h"
+#include "fabrica/illustrate/files.h"
 
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
@@ -109,9 +110,8 @@ PointSet read_point_cloud(const std::filesystem::path& path, NormalEstimate* est
   std::string ext = path.extension().string();
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   PointSet p;
+  check_input_file(path);
   if (ext == ".xyz") {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw Error(FileLoc(path), "no such file");
     std::vector<PointWithNormal> pts;
     // CGAL's reader says what is wrong on std::cerr ("Error line 2 of file (expected point
     // coordinates)"): taken into Fabrica's one line instead.

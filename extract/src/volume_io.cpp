@@ -24,6 +24,7 @@
 
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
 #include "fabrica/illustrate/memory.h"
 #include "inr.h"
 #include "mask_folder.h"
@@ -365,8 +366,7 @@ void check_metaimage_header(const fs::path& path) {
 
 Header read_header(const fs::path& path, const ReadOptions& options) {
   register_io();
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error(FileLoc(path), "no such file or folder");
+  check_input_file(path, /*folder=*/true);
   Header h;
   std::size_t dims = 0;
   std::vector<std::int64_t> sizes;

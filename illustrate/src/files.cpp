@@ -45,12 +45,58 @@ void check_destination_folder(const fs::path& dest) {
     throw Error(FileLoc(dest), "cannot write: " + dir.string() + " is not a folder");
 }
 
+// What a file that is not a regular one is, for a message.
+std::string kind_of(fs::file_type t) {
+  switch (t) {
+    case fs::file_type::directory:
+      return "a folder";
+    case fs::file_type::fifo:
+      return "a FIFO (named pipe)";
+    case fs::file_type::character:
+      return "a character device";
+    case fs::file_type::block:
+      return "a block device";
+    case fs::file_type::socket:
+      return "a socket";
+    default:
+      return "not a regular file";
+  }
+}
+
 }  // namespace
+
+void check_input_file(const fs::path& path, bool folder) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);  // links followed
+  if (st.type() == fs::file_type::not_found || (ec && !fs::exists(st)))
+    throw Error(FileLoc(path), folder ? "no such file or folder" : "no such file");
+  if (st.type() == fs::file_type::regular) return;
+  if (folder && st.type() == fs::file_type::directory) return;
+  const std::string kind = kind_of(st.type());
+  throw Error(FileLoc(path),
+              "cannot read: " + (kind.rfind("not ", 0) == 0 ? kind : "is " + kind) +
+                  (folder || st.type() == fs::file_type::directory ? "" : ", not a regular file"));
+}
+
+void check_not_an_input(const fs::path& output, const std::vector<fs::path>& inputs) {
+  std::error_code ec;
+  if (!fs::exists(output, ec)) return;
+  for (const fs::path& in : inputs)
+    if (fs::equivalent(output, in, ec) && !ec)
+      throw Error(FileLoc(output), "cannot write: it is the input " + in.string());
+}
 
 AtomicFile::AtomicFile(fs::path destination) : dest_(std::move(destination)) {
   if (dest_.filename().empty()) throw Error(FileLoc(dest_), "cannot write: not a file name");
   std::error_code ec;
   if (fs::is_directory(dest_, ec)) throw Error(FileLoc(dest_), "cannot write: is a folder");
+  // Written through a link to a file, so the link stays; never over a device or a FIFO.
+  if (fs::is_symlink(fs::symlink_status(dest_, ec)) && fs::exists(dest_, ec))
+    if (fs::path target = fs::canonical(dest_, ec); !ec) dest_ = target;
+  if (const fs::file_status st = fs::status(dest_, ec);
+      fs::exists(st) && st.type() != fs::file_type::regular)
+    throw Error(FileLoc(dest_), "cannot write: is " + kind_of(st.type()) +
+                                    ", which would be replaced by a regular file");
   check_destination_folder(dest_);
   tmp_ = temporary_beside(dest_);
   out_.open(tmp_, std::ios::binary | std::ios::trunc);

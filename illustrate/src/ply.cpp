@@ -181,6 +181,7 @@ namespace {
 // read_ply(), or with `structure_only` check_ply(): every element read and checked against the
 // header, no vertex taken.
 PointSet read_elements(const std::filesystem::path& path, bool structure_only) {
+  check_input_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(FileLoc(path), std::string("cannot open: ") + std::strerror(errno));
   PointSet result;

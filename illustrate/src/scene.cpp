@@ -485,6 +485,7 @@ void apply_interest(Scene& scene, const Nesting& nested) {
 }
 
 Scene load_scene(const fs::path& path) {
+  check_input_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(FileLoc(path), "cannot open scene file");
   std::stringstream s;

@@ -1,5 +1,6 @@
 // `fabrica extract` and `fabrica info` end to end, on the AAL atlas.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 
@@ -58,6 +59,37 @@ TEST(ExtractCli, ByNameAndByNumberWriteTheSameFile) {
   EXPECT_NE(pa.provenance.at(1).find("labels 37"), std::string::npos);
   fs::remove(a);
   fs::remove(b);
+}
+
+// An output that is the input is refused before any work, and the input stays as it was; a
+// FIFO as an input or a scene is refused at once instead of blocking for ever.
+TEST(ExtractCli, NeitherTheInputNorAFifoIsTakenAsItIsNot) {
+  const fs::path d = temp("same");
+  fs::create_directories(d);
+  const fs::path copy = d / "aal.nii.gz";
+  fs::copy_file(FABRICA_AAL, copy);
+  const auto size = fs::file_size(copy);
+  ProcessResult r =
+      run({FABRICA_BIN, "extract", copy.string(), "--label", "Hippocampus_L", "-o", copy.string()});
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("cannot write: it is the input"), std::string::npos) << r.err;
+  EXPECT_EQ(fs::file_size(copy), size);
+  r = run({FABRICA_BIN, "extract", copy.string(), "--label", "Hippocampus_L", "-o", ""});
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("-o is empty"), std::string::npos) << r.err;
+  ASSERT_EQ(::mkfifo((d / "pipe.nii.gz").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo((d / "pipe.toml").c_str(), 0600), 0);
+  r = run({FABRICA_BIN, "extract", (d / "pipe.nii.gz").string(), "--label", "1", "-o",
+           (d / "out.ply").string()});
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("pipe.nii.gz: cannot read: is a FIFO"), std::string::npos) << r.err;
+  r = run({FABRICA_BIN, "render", (d / "pipe.toml").string(), "-o", (d / "out.png").string()},
+          kGlChildEnv);
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("pipe.toml: cannot read: is a FIFO"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "out.ply"));
+  EXPECT_FALSE(fs::exists(d / "out.png"));
+  fs::remove_all(d);
 }
 
 TEST(ExtractCli, AllLabelsWritesOneFileNamedAfterEachLabel) {

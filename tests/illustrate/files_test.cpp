@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <sstream>
 
@@ -46,6 +49,77 @@ TEST(AtomicFile, AnUncommittedFileLeavesTheOldOneAndNoTemporary) {
 TEST(AtomicFile, AnUnwritableDestinationFailsAtOnce) {
   EXPECT_THROW(AtomicFile("/nonexistent-fabrica/out.ply"), Error);
   EXPECT_THROW(AtomicFile("/etc/hostname/out.ply"), Error);
+}
+
+// The message of what `fn` throws (empty if it throws nothing).
+template <class Fn>
+std::string error_of(Fn&& fn) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Files, InputsMustBeRegularFiles) {
+  fs::path d = fresh_dir("inputs");
+  std::ofstream(d / "a.ply") << "ply";
+  ASSERT_EQ(::mkfifo((d / "pipe.nii").c_str(), 0600), 0);
+  fs::create_symlink("/dev/zero", d / "zero.obj");
+  EXPECT_EQ(error_of([&] { check_input_file(d / "a.ply"); }), "");
+  EXPECT_NE(error_of([&] { check_input_file(d / "pipe.nii"); }).find("is a FIFO"),
+            std::string::npos);
+  const std::string zero = error_of([&] { check_input_file(d / "zero.obj"); });
+  EXPECT_NE(zero.find("zero.obj"), std::string::npos) << zero;
+  EXPECT_NE(zero.find("is a character device, not a regular file"), std::string::npos) << zero;
+  EXPECT_NE(error_of([&] { check_input_file(d); }).find("is a folder"), std::string::npos);
+  EXPECT_EQ(error_of([&] { check_input_file(d, /*folder=*/true); }), "");
+  EXPECT_NE(error_of([&] { check_input_file(d / "none.ply"); }).find("no such file"),
+            std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(Files, AnOutputThatIsAnInputIsRefused) {
+  fs::path d = fresh_dir("same");
+  std::ofstream(d / "in.nii") << "voxels";
+  fs::create_symlink(d / "in.nii", d / "link.nii");
+  fs::create_hard_link(d / "in.nii", d / "hard.nii");
+  for (const char* out : {"in.nii", "link.nii", "hard.nii"}) {
+    const std::string e = error_of([&] { check_not_an_input(d / out, {d / "in.nii"}); });
+    EXPECT_NE(e.find("cannot write: it is the input"), std::string::npos) << out << ": " << e;
+  }
+  std::ofstream(d / "other.nii") << "other";
+  EXPECT_EQ(error_of([&] { check_not_an_input(d / "other.nii", {d / "in.nii"}); }), "");
+  EXPECT_EQ(error_of([&] { check_not_an_input(d / "new.ply", {d / "in.nii"}); }), "");
+  fs::remove_all(d);
+}
+
+TEST(AtomicFile, ADeviceOrAFifoIsNotReplaced) {
+  fs::path d = fresh_dir("special");
+  ASSERT_EQ(::mkfifo((d / "pipe.png").c_str(), 0600), 0);
+  EXPECT_NE(error_of([&] { AtomicFile f(d / "pipe.png"); }).find("is a FIFO"), std::string::npos);
+  EXPECT_TRUE(fs::is_fifo(d / "pipe.png"));
+  fs::create_symlink("/dev/null", d / "null.png");
+  EXPECT_NE(error_of([&] { AtomicFile f(d / "null.png"); }).find("is a character device"),
+            std::string::npos);
+  EXPECT_TRUE(fs::is_symlink(d / "null.png"));
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  fs::remove_all(d);
+}
+
+TEST(AtomicFile, ALinkToAFileIsWrittenThrough) {
+  fs::path d = fresh_dir("link");
+  std::ofstream(d / "real.txt") << "old";
+  fs::create_symlink(d / "real.txt", d / "out.txt");
+  {
+    AtomicFile f(d / "out.txt");
+    f.stream() << "new";
+    f.commit();
+  }
+  EXPECT_TRUE(fs::is_symlink(d / "out.txt"));
+  EXPECT_EQ(slurp(d / "real.txt"), "new");
+  fs::remove_all(d);
 }
 
 TEST(AtomicFolder, CommitMovesFilesInAndKeepsOthers) {

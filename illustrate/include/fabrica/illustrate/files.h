@@ -10,7 +10,9 @@
 namespace fabrica {
 
 // One output file. The temporary file is created by the constructor (so an unwritable
-// destination fails before any work is done) and removed if commit() is never reached.
+// destination fails before any work is done) and removed if commit() is never reached. A
+// destination that is a symbolic link to a file is written through (the file replaced, the link
+// kept); one that is a device, a FIFO or a socket is refused, not replaced by a regular file.
 class AtomicFile {
  public:
   explicit AtomicFile(std::filesystem::path destination);
@@ -50,6 +52,17 @@ class AtomicFolder {
   std::filesystem::path dest_, tmp_;
   bool done_ = false;
 };
+
+// Inputs are read only from regular files: a FIFO would block for ever and a device such as
+// /dev/zero never ends. Throws Error naming `path` when it does not exist ("no such file"), or
+// is a folder (unless `folder` is true, for a DICOM series or a folder of masks), a FIFO, a
+// device, a socket or anything else but a regular file. Symbolic links are followed.
+void check_input_file(const std::filesystem::path& path, bool folder = false);
+
+// Refuses to write `output` where it would replace one of `inputs` (the same file by any path,
+// links included): Error naming the output, before any work.
+void check_not_an_input(const std::filesystem::path& output,
+                        const std::vector<std::filesystem::path>& inputs);
 
 // A file name made safe from a label or structure name: letters, digits, '-', '_' and '.'
 // kept, every other run of characters becomes '_'; never empty, never "." or "..".
