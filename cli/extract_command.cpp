@@ -119,7 +119,11 @@ int extract_isosurface(const fs::path& input, const fs::path& out, const Args& a
   const long smoothing = args.integer("--smooth-mesh", 0);
   if (smoothing < 0 || smoothing > 1000) throw Error(cmd, "--smooth-mesh must be in 0 .. 1000");
   const Mesh m = smoothing > 0 ? smooth_mesh(surface, static_cast<int>(smoothing)) : surface;
-  write_mesh(m, out);
+  if (const std::size_t left_out = write_mesh(m, out))
+    std::fprintf(stderr,
+                 "fabrica: warning: %s: %zu triangles left out, each on an edge that already had "
+                 "two (the file holds %zu)\n",
+                 out.c_str(), left_out, m.triangles.size() - left_out);
   if (!quiet)
     std::printf("%s: %s -> %s (%zu vertices, %zu triangles, %.0f mm^2, %.2f s)\n", input.c_str(),
                 what.c_str(), out.c_str(), m.vertices.size(), m.triangles.size(), m.area(),

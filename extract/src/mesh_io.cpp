@@ -469,35 +469,31 @@ Mesh read_mesh(const fs::path& path, MeshRepairs* repairs) {
   return m;
 }
 
-void write_mesh(const Mesh& mesh, const fs::path& path) {
+std::size_t write_mesh(const Mesh& mesh, const fs::path& path) {
   const std::string ext = extension(path);
   if (ext != ".ply" && ext != ".obj")
     throw Error(FileLoc(path), "a mesh is written as .ply or .obj");
+  // OpenMesh reports a face it cannot attach on its own stream (counted here); so do its writers.
+  omerr().disable();
+  omout().disable();
+  omlog().disable();
   using Tri = OpenMesh::PolyMesh_ArrayKernelT<>;
   Tri out;
   std::vector<Tri::VertexHandle> v;
   v.reserve(mesh.vertices.size());
   for (const auto& p : mesh.vertices) v.push_back(out.add_vertex(Tri::Point(p.x, p.y, p.z)));
-  for (const auto& t : mesh.triangles) out.add_face(v[t[0]], v[t[1]], v[t[2]]);
-  // OpenMesh chooses the format by the extension: the temporary name keeps it.
-  const fs::path tmp = path.parent_path() /
-                       ("." + path.stem().string() + ".tmp-" + std::to_string(::getpid()) + ext);
+  std::size_t left_out = 0;
+  for (const auto& t : mesh.triangles)
+    left_out += !out.add_face(v[t[0]], v[t[1]], v[t[2]]).is_valid();
+  // Through an AtomicFile's stream: a write that fails (a full disk) is an error, not a file cut
+  // short, and the old file stays.
+  AtomicFile file(path);
   OpenMesh::IO::Options options;
   if (ext == ".ply") options += OpenMesh::IO::Options::Binary;
-  omerr().disable();
-  omout().disable();  // its writers announce themselves
-  omlog().disable();
-  if (!OpenMesh::IO::write_mesh(out, tmp.string(), options)) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
+  if (!OpenMesh::IO::write_mesh(out, file.stream(), ext, options))
     throw Error(FileLoc(path), "cannot write");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error(FileLoc(path), "cannot write: " + ec.message());
-  }
+  file.commit();
+  return left_out;
 }
 
 Mesh smooth_mesh(const Mesh& mesh, int iterations) {

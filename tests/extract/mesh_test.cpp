@@ -430,6 +430,24 @@ TEST(Isosurface, WrittenAsPlyAndObjReadsBack) {
   }
 }
 
+// Four faces on one edge (as a smooth surface of real data has at a few saddles): OpenMesh
+// cannot attach the later two. They are left out, counted, and nothing is said on stderr
+// (OpenMesh used to print "complex edge" there); the file reads back.
+TEST(WriteMesh, FacesOnAnEdgeOfMoreThanTwoAreCounted) {
+  Mesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  m.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}, {1, 0, 5}};
+  for (const char* ext : {".ply", ".obj"}) {
+    const fs::path f = temp(std::string("fan") + ext);
+    ::testing::internal::CaptureStderr();
+    EXPECT_EQ(write_mesh(m, f), 2u) << ext;
+    EXPECT_EQ(::testing::internal::GetCapturedStderr(), "") << ext;
+    const Mesh back = read_mesh(f);
+    EXPECT_EQ(back.triangles.size(), 2u) << ext;
+    fs::remove(f);
+  }
+}
+
 TEST(Isosurface, SmoothingBringsTheSurfaceCloserToTheSphere) {
   const test::Phantom p = test::sphere(18);
   const Mesh m = isosurface(std::vector<std::uint8_t>(p.labels.begin(), p.labels.end()), p.grid);

@@ -46,9 +46,11 @@ Mesh isosurface(const std::vector<std::uint8_t>& mask, const Grid& grid);
 // normal, C1): the terraces of a voxel isosurface fade. Vertices and triangles keep their order.
 Mesh smooth_mesh(const Mesh& mesh, int iterations);
 
-// Writes a mesh as PLY (binary) or OBJ, by the path's extension, through OpenMesh, atomically.
-// Throws Error.
-void write_mesh(const Mesh& mesh, const std::filesystem::path& path);
+// Writes a mesh as PLY (binary) or OBJ, by the path's extension, through OpenMesh, atomically
+// (a failed write, a full disk, is an Error and leaves the old file). A face on an edge that
+// already has two is left out (OpenMesh's half-edges, and read_mesh(), hold two faces an edge
+// at most): returns how many were. Throws Error.
+std::size_t write_mesh(const Mesh& mesh, const std::filesystem::path& path);
 
 struct ResampleOptions {
   double spacing = 0;      // mm between neighbouring points; 0: from `points`
