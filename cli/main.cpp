@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/interrupt.h"
 
 namespace {
 
@@ -26,11 +27,9 @@ Run 'fabrica <command> --help' for a command's options.
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fputs(kUsage, stderr);
-    return 2;
-  }
+namespace {
+
+int run(int argc, char** argv) {
   const std::string command = argv[1];
   try {
     if (command == "info") return fabrica::cli::info_command(argc, argv);
@@ -49,13 +48,29 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fabrica: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;
   } catch (const fabrica::Error& e) {
+    fabrica::wait_if_interrupted();  // the interruption's own line, not this one
     std::fprintf(stderr, "fabrica: %s\n", e.what());
     return 1;
   } catch (const std::bad_alloc&) {
+    fabrica::wait_if_interrupted();
     std::fprintf(stderr, "fabrica: out of memory\n");
     return 1;
   } catch (const std::exception& e) {
+    fabrica::wait_if_interrupted();
     std::fprintf(stderr, "fabrica: %s\n", fabrica::one_line(e.what()).c_str());
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  fabrica::handle_interruptions();  // before any other thread starts
+  const int code = run(argc, argv);
+  fabrica::wait_if_interrupted();
+  return code;
 }

@@ -17,6 +17,7 @@
 #include "fabrica/exporters/process.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
+#include "fabrica/illustrate/interrupt.h"
 
 #ifndef FABRICA_BLENDER_ADDON_SOURCE
 #define FABRICA_BLENDER_ADDON_SOURCE ""
@@ -296,6 +297,7 @@ RenderResult render(const fs::path& dir, const fs::path& image, const RenderOpti
     else if (line.rfind("fabrica: imported", 0) == 0)
       options.progress("importing", 1.0);
   });
+  const RegisteredTemporary rendering(rendered), saving(saved);  // removed if interrupted
   ProcessOutput r = run_process(argv, dir, progress, {"PYTHONDONTWRITEBYTECODE=1"});
   RenderResult result;
   result.output = std::move(r.output);

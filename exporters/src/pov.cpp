@@ -16,6 +16,7 @@
 #include "fabrica/exporters/process.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
+#include "fabrica/illustrate/interrupt.h"
 
 namespace fabrica::pov {
 namespace fs = std::filesystem;
@@ -581,6 +582,7 @@ RenderResult render(const fs::path& dir, const fs::path& image, const RenderOpti
   });
   // POVINI: POV-Ray's defaults come from Fabrica's scene.ini, never from a povray.ini that
   // happens to lie in the folder.
+  const RegisteredTemporary rendering(dir / tmp);  // removed if Fabrica is interrupted
   ProcessOutput r = run_process({povray->string(), "scene.ini", "+O" + tmp}, dir, progress,
                                 {"POVINI=" + fs::absolute(dir / "scene.ini").string()});
   const fs::path rendered = dir / tmp;

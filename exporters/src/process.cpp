@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/interrupt.h"
 
 extern char** environ;
 
@@ -75,15 +76,29 @@ ProcessOutput run_process(const std::vector<std::string>& args, const fs::path& 
   failed = failed ? failed : posix_spawn_file_actions_addclosefrom_np(&actions, 3);
   // glibc 2.29+: the child changes folder before it runs the program.
   failed = failed ? failed : posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
+  // The child starts with the signals Fabrica blocks for its own handling (interrupt.h)
+  // unblocked and at their defaults, so that it can be interrupted.
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  sigset_t defaults;
+  sigemptyset(&defaults);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&defaults, sig);
+  failed = failed ? failed : posix_spawnattr_setsigmask(&attributes, &child_signal_mask());
+  failed = failed ? failed : posix_spawnattr_setsigdefault(&attributes, &defaults);
+  failed = failed ? failed
+                  : posix_spawnattr_setflags(&attributes,
+                                             POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   pid_t pid = 0;
   const int spawned =
-      failed ? failed : posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
+      failed ? failed : posix_spawn(&pid, argv[0], &actions, &attributes, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attributes);
   ::close(fds[1]);
   if (spawned != 0) {
     ::close(fds[0]);
     throw Error(where, std::string("cannot start: ") + std::strerror(spawned));
   }
+  const RegisteredChild registered(pid);  // ended with Fabrica on an interruption
   ProcessOutput result;
   int read_error = 0;
   try {

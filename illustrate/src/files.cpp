@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/interrupt.h"
 
 namespace fabrica {
 namespace fs = std::filesystem;
@@ -99,6 +100,7 @@ AtomicFile::AtomicFile(fs::path destination) : dest_(std::move(destination)) {
                                     ", which would be replaced by a regular file");
   check_destination_folder(dest_);
   tmp_ = temporary_beside(dest_);
+  registered_ = std::make_unique<RegisteredTemporary>(tmp_);
   out_.open(tmp_, std::ios::binary | std::ios::trunc);
   if (!out_) throw Error(FileLoc(dest_), std::string("cannot write: ") + std::strerror(errno));
 }
@@ -130,6 +132,7 @@ AtomicFolder::AtomicFolder(fs::path destination) : dest_(std::move(destination))
     throw Error(FileLoc(dest_), "cannot write: exists and is not a folder");
   check_destination_folder(dest_);
   tmp_ = temporary_beside(dest_);
+  registered_ = std::make_unique<RegisteredTemporary>(tmp_);
   if (!fs::create_directory(tmp_, ec) || ec)
     throw Error(FileLoc(dest_),
                 "cannot write: " + (ec ? ec.message() : std::string("cannot create folder")));

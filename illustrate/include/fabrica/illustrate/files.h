@@ -1,13 +1,17 @@
 #pragma once
 // Outputs that appear whole or not at all: everything is written under a temporary name
 // beside the destination and renamed into place on commit(), so a failure never leaves a
-// half-written file or clobbers a good one.
+// half-written file or clobbers a good one. The temporaries are registered (interrupt.h): an
+// interrupted process removes them too.
 
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <vector>
 
 namespace fabrica {
+
+class RegisteredTemporary;  // interrupt.h
 
 // One output file. The temporary file is created by the constructor (so an unwritable
 // destination fails before any work is done) and removed if commit() is never reached. A
@@ -27,6 +31,7 @@ class AtomicFile {
 
  private:
   std::filesystem::path dest_, tmp_;
+  std::unique_ptr<RegisteredTemporary> registered_;  // removed on an interruption
   std::ofstream out_;
   bool done_ = false;
 };
@@ -50,6 +55,7 @@ class AtomicFolder {
 
  private:
   std::filesystem::path dest_, tmp_;
+  std::unique_ptr<RegisteredTemporary> registered_;  // removed on an interruption
   bool done_ = false;
 };
 
