@@ -20,6 +20,10 @@ namespace fabrica {
 namespace fs = std::filesystem;
 namespace {
 
+// The largest S_all and S_sil, and the widest pen (pixels): beyond them a disk covers the page
+// (a scale of 3e38 was taken, and drew a blank picture).
+constexpr double kMostScale = 100, kMostPen = 1000;
+
 std::string number_text(double v) {
   std::ostringstream s;
   s << v;
@@ -222,7 +226,7 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
   o.color = r.color("color", o.color);
   o.opacity = r.number("opacity", o.opacity, 0, 1);
   if (r.node("interest")) o.interest = r.number("interest", 1, 0, 1, true);
-  o.scale = r.number("scale", o.scale, 0, INFINITY, true);
+  o.scale = r.number("scale", o.scale, 0, kMostScale, true);
   o.smooth = r.integer("smooth", o.smooth, 0, 1000);
   o.sampling = r.choice("sampling", o.sampling, {"surface", "voxels"});
   o.transform = r.choice("transform", o.transform, {"auto", "qform", "sform"});
@@ -232,8 +236,8 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
     s.only({"draw", "threshold", "scale", "width", "color"});
     o.silhouette.draw = s.boolean("draw", o.silhouette.draw);
     o.silhouette.threshold = s.number("threshold", o.silhouette.threshold, 0, 1);
-    o.silhouette.scale = s.number("scale", o.silhouette.scale, 0, INFINITY, true);
-    o.silhouette.width = s.number("width", o.silhouette.width, 0, INFINITY, true);
+    o.silhouette.scale = s.number("scale", o.silhouette.scale, 0, kMostScale, true);
+    o.silhouette.width = s.number("width", o.silhouette.width, 0, kMostPen, true);
     o.silhouette.color = s.color("color", o.silhouette.color);
   }
   if (const toml::table* t = r.subtable("halftone")) {
@@ -336,7 +340,58 @@ std::string format_color(const glm::vec4& c) {
   return buf;
 }
 
+namespace {
+
+// A scene's keys of at most this many dotted parts, and arrays and inline tables nested at most
+// this deep: toml++ parses both by recursion, and 40,000 of either overflowed the stack.
+constexpr int kTomlDepth = 64;
+
+// Refuses text past kTomlDepth before toml++ sees it, scanning outside strings and comments: the
+// dots on a line that are not a number's (between two digits), and the depth of the brackets of
+// values (a [table] header's own are not).
+void check_toml_depth(const std::string& text, const fs::path& path) {
+  const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  int line = 1, depth = 0, dots = 0;
+  bool header = false, line_start = true;
+  std::size_t line_begin = 0;
+  auto fail = [&](std::size_t i, const std::string& what) {
+    throw Error(FileLoc(path, line, static_cast<int>(i - line_begin) + 1), what);
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line, line_begin = i + 1, dots = 0, header = false, line_start = true;
+      continue;
+    }
+    if (c == ' ' || c == '\t' || c == '\r') continue;
+    if (line_start) header = depth == 0 && c == '[', line_start = false;
+    if (c == '#') {  // a comment, to the end of the line
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    if (c == '"' || c == '\'') {  // a string, basic or literal, on one line or in three quotes
+      const std::string end(text.compare(i, 3, std::string(3, c)) == 0 ? 3 : 1, c);
+      for (i += end.size(); i < text.size() && text.compare(i, end.size(), end) != 0; ++i) {
+        if (text[i] == '\n') ++line, line_begin = i + 1;
+        if (c == '"' && text[i] == '\\') ++i;  // an escaped character
+      }
+      i += end.size() - 1;
+      continue;
+    }
+    if (c == '.' && !(i > 0 && digit(text[i - 1]) && i + 1 < text.size() && digit(text[i + 1])) &&
+        ++dots >= kTomlDepth)
+      fail(i, "a key of more than " + std::to_string(kTomlDepth) + " dotted parts");
+    if (header) continue;
+    if ((c == '[' || c == '{') && ++depth > kTomlDepth)
+      fail(i, "arrays or inline tables nested more than " + std::to_string(kTomlDepth) + " deep");
+    if ((c == ']' || c == '}') && depth > 0) --depth;
+  }
+}
+
+}  // namespace
+
 Scene parse_scene(const std::string& text, const fs::path& path) {
+  check_toml_depth(text, path);
   toml::table root;
   try {
     root = toml::parse(text, path.string());

@@ -126,6 +126,34 @@ TEST_F(SceneTest, TunedParametersAndTheCameraAreWrittenBackToTheFile) {
   EXPECT_DOUBLE_EQ(again.objects[0].silhouette.threshold, 0.35);
 }
 
+// toml++ parses dotted keys and nested arrays by recursion: 40,000 of either overflowed the
+// stack. Past 64 the scene is refused at the place, before toml++ sees it; numbers, dates and
+// strings with dots in them are not keys.
+TEST_F(SceneTest, KeysAndNestingPastSixtyFourAreRefused) {
+  std::string dotted = "a";
+  for (int k = 0; k < 40000; ++k) dotted += ".b";
+  EXPECT_EQ(error_of("[output]\n" + dotted + " = 1\n"),
+            scene_path() + ":2:128: a key of more than 64 dotted parts");
+  EXPECT_EQ(error_of("[" + dotted + "]\n"),
+            scene_path() + ":1:129: a key of more than 64 dotted parts");
+  const std::string nested = "[output]\nwidth = " + std::string(40000, '[') + "\n";
+  EXPECT_EQ(error_of(nested),
+            scene_path() + ":2:73: arrays or inline tables nested more than 64 deep");
+  std::string fine = "[[object]]\nsource = \"data/atlas.nii.gz\"\nname = \"";
+  fine += std::string(100, '.') + "\"\nopacity = 0.5\n# " + std::string(100, '.') + "\n";
+  EXPECT_EQ(parse(fine).objects.at(0).opacity, 0.5);
+  EXPECT_NE(error_of(fine + "a.b.c = 1\n").find("unknown key"), std::string::npos);
+}
+
+TEST_F(SceneTest, ScalesAndPensThatCoverThePageAreRefused) {
+  const std::string base = "[[object]]\nsource = \"data/atlas.nii.gz\"\n";
+  EXPECT_EQ(error_of(base + "scale = 3e38\n"),
+            scene_path() + ":3:9: \"scale\": must be in (0, 100], got 3e+38");
+  EXPECT_EQ(error_of(base + "silhouette = { width = 5000 }\n"),
+            scene_path() + ":3:24: \"width\": must be in (0, 1000], got 5000");
+  EXPECT_EQ(parse(base + "scale = 100\n").objects.at(0).scale, 100);
+}
+
 TEST_F(SceneTest, ErrorsNameFileLineColumnAndKey) {
   std::string base = "[[object]]\nsource = \"data/atlas.nii.gz\"\n";
   EXPECT_EQ(error_of(base + "silhouette = { threshold = 1.5 }\n"),
@@ -142,7 +170,7 @@ TEST_F(SceneTest, ErrorsNameFileLineColumnAndKey) {
       error_of(base + "color = \"red\"\n"),
       scene_path() + ":3:9: \"color\": must be a colour \"#rrggbb\" or \"#rrggbbaa\", got \"red\"");
   EXPECT_EQ(error_of(base + "scale = 0\n"),
-            scene_path() + ":3:9: \"scale\": must be in (0, inf), got 0");
+            scene_path() + ":3:9: \"scale\": must be in (0, 100], got 0");
   EXPECT_EQ(error_of("[output]\nwidth = 0\n" + base),
             scene_path() + ":2:9: \"width\": must be in [1, 65536], got 0");
   EXPECT_EQ(error_of("[camera]\nview = \"lateral\"\n" + base),
