@@ -5,10 +5,12 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <glm/geometric.hpp>
 #include <iomanip>
+#include <map>
 #include <mutex>
 #include <sstream>
 
@@ -312,7 +314,70 @@ bool safe_slice_pattern(std::string_view value, std::string& why) {
 // MetaIO reads the same fields: a key of at most 64 letters, digits and '_', '=' or ':', and a
 // value without control characters (UTF-8 passes), not empty, of at most 255 bytes. Blank lines
 // pass.
+// Whether the data a MetaImage's header declares is there (checked from its fields, before ITK
+// allocates for it): raw data must be whole, and compressed data can at most be the deflate
+// format's 1032 times its size, and as long as CompressedDataSize says. ITK reads a short raw
+// file or a cut zlib stream as zeros without a word. `at` is where LOCAL data begins; a
+// detached file (ElementDataFile NAME) is checked the same way, beside the header.
+void check_metaimage_data(const fs::path& path, int line,
+                          const std::map<std::string, std::string>& fields,
+                          const std::string& data_file, std::uintmax_t at) {
+  if (data_file == "LIST" || data_file.find('%') != std::string::npos) return;  // slices
+  auto field = [&](const char* k) {
+    const auto it = fields.find(k);
+    return it == fields.end() ? std::string() : it->second;
+  };
+  static const std::map<std::string, int> kBytes = {
+      {"MET_CHAR", 1},      {"MET_UCHAR", 1},      {"MET_SHORT", 2}, {"MET_USHORT", 2},
+      {"MET_INT", 4},       {"MET_UINT", 4},       {"MET_LONG", 4},  {"MET_ULONG", 4},
+      {"MET_LONG_LONG", 8}, {"MET_ULONG_LONG", 8}, {"MET_FLOAT", 4}, {"MET_DOUBLE", 8}};
+  const auto type = kBytes.find(field("ElementType"));
+  if (type == kBytes.end()) return;  // ITK says what is wrong with it
+  long double bytes = type->second;
+  {
+    std::istringstream dims(field("DimSize"));
+    long double d = 0;
+    int axes = 0;
+    while (dims >> d) bytes *= d, ++axes;
+    // Larger than memory: read_header() says so, with the count.
+    if (axes == 0 || !(bytes > 0) || bytes / type->second > max_voxels()) return;
+    const std::string channels = field("ElementNumberOfChannels");
+    if (!channels.empty()) bytes *= std::max(1.0L, std::strtold(channels.c_str(), nullptr));
+  }
+  if (const std::string skip = field("HeaderSize"); !skip.empty() && skip != "-1")
+    at += static_cast<std::uintmax_t>(std::max(0.0L, std::strtold(skip.c_str(), nullptr)));
+  fs::path data = path;
+  if (data_file != "LOCAL") {
+    data = fs::path(data_file).is_absolute() ? fs::path(data_file) : path.parent_path() / data_file;
+    at = 0;
+  }
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(data, ec);
+  if (ec) return;  // ITK names the missing file
+  const long double held = size > at ? static_cast<long double>(size - at) : 0.0L;
+  const std::string compressed = field("CompressedData");
+  auto count = [](long double v) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(0) << v;
+    return s.str();
+  };
+  const FileLoc where(data_file == "LOCAL" ? FileLoc(path, line) : FileLoc(data));
+  if (compressed == "True" || compressed == "true") {
+    const std::string declared = field("CompressedDataSize");
+    if (!declared.empty() && std::strtold(declared.c_str(), nullptr) > held)
+      throw Error(where, "the compressed data is cut short: " + count(held) + " bytes of the " +
+                             declared + " CompressedDataSize declares");
+    if (bytes > 1032 * held)
+      throw Error(where, "the header declares " + count(bytes) + " bytes of voxels, more than " +
+                             count(held) + " compressed bytes can hold");
+  } else if (bytes > held) {
+    throw Error(where, "the data is cut short: " + count(held) + " bytes of the " + count(bytes) +
+                           " the header declares");
+  }
+}
+
 void check_metaimage_header(const fs::path& path) {
+  std::map<std::string, std::string> fields;  // the header's, up to ElementDataFile
   std::string e = path.extension().string();
   for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (e != ".mha" && e != ".mhd") return;
@@ -359,7 +424,11 @@ void check_metaimage_header(const fs::path& path) {
       std::string why;
       if (value.find('%') != std::string::npos && !safe_slice_pattern(value, why))
         throw Error(FileLoc(path, n), "ElementDataFile holds " + why + ": " + value.substr(0, 60));
-      return;  // the header's last field: the data (or a list of files) follows
+      // The header's last field: the data (or a list of files) follows.
+      check_metaimage_data(path, n, fields, value, static_cast<std::uintmax_t>(in.tellg()));
+      return;
+    } else {
+      fields[key] = value;
     }
   }
 }
@@ -452,6 +521,12 @@ Header read_header(const fs::path& path, const ReadOptions& options) {
     s << sizes.size() << "D image (";
     for (std::size_t a = 0; a < sizes.size(); ++a) s << (a ? " x " : "") << sizes[a];
     s << "); Fabrica needs a 3D volume";
+    throw Error(FileLoc(path), s.str());
+  }
+  if (sizes.size() == 3 && std::count(sizes.begin(), sizes.end(), 1) >= 2) {
+    std::ostringstream s;
+    s << "image of " << sizes[0] << " x " << sizes[1] << " x " << sizes[2]
+      << " voxels, one voxel thick along two axes or all three; Fabrica needs a 3D volume";
     throw Error(FileLoc(path), s.str());
   }
   if (sizes.size() < 3 || std::count(sizes.begin(), sizes.end(), 1) > 0) {

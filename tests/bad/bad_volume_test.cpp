@@ -113,6 +113,17 @@ TEST_F(BadInput, TwoDimensionalImage) {
   expect_rejected({f.string(), "--label", "1"}, {"flat.nii", "2D image"});
 }
 
+// One voxel, or a line of voxels, is not called 2D.
+TEST_F(BadInput, OneVoxelOrALineOfThem) {
+  fs::path f = dir_ / "voxel.nii";
+  write_nifti(f, {{1, 1, 1}, 2, std::string(1, '\1')});
+  expect_rejected({f.string(), "--label", "1"},
+                  {"voxel.nii", "image of 1 x 1 x 1 voxels, one voxel thick along two axes"});
+  fs::path g = dir_ / "line.nii";
+  write_nifti(g, {{5, 1, 1}, 2, std::string(5, '\1')});
+  expect_rejected({g.string(), "--label", "1"}, {"line.nii", "image of 5 x 1 x 1 voxels"});
+}
+
 TEST_F(BadInput, FourDimensionalImage) {
   fs::path f = dir_ / "time.nii";
   write_nifti(f, {{4, 4, 4, 3}, 2, std::string(192, '\1')});

@@ -6,6 +6,7 @@ import gzip
 import os
 import shutil
 import struct
+import zlib
 
 here = os.path.dirname(os.path.abspath(__file__))
 root = os.path.join(here, "inputs")
@@ -70,6 +71,16 @@ cube = bytes([0] * 21 + [1, 1] + [0] * 41)
 put("nan-pixdim.nii", nifti((4, 4, 4), 2, 8, cube, (1, float("nan"), 1)))
 put("huge.mha", "ObjectType = Image\nNDims = 3\nDimSize = 100000 100000 100000\nElementType = MET_UCHAR\n"
     "ElementDataFile = LOCAL\n".encode() + cube)
+# Data cut short: raw (half the voxels) and zlib (half the stream CompressedDataSize declares).
+# ITK reads both as zeros without a word.
+ball = bytes((1 if (x - 4) ** 2 + (y - 4) ** 2 + (z - 4) ** 2 < 9 else 0)
+             for z in range(8) for y in range(8) for x in range(8))
+put("raw-cut-short.mha", "ObjectType = Image\nNDims = 3\nDimSize = 8 8 8\nElementType = MET_UCHAR\n"
+    "ElementDataFile = LOCAL\n".encode() + ball[:256])
+packed = zlib.compress(ball)
+put("zlib-cut-short.mha", ("ObjectType = Image\nNDims = 3\nDimSize = 8 8 8\nElementType = MET_UCHAR\n"
+                           "CompressedData = True\nCompressedDataSize = %d\n"
+                           "ElementDataFile = LOCAL\n" % len(packed)).encode() + packed[:len(packed) // 2])
 # MetaIO (ITK 5.2) aborts on a key of more than 254 characters and loops for ever on a slice
 # pattern's step of 0: both refused before ITK reads the header.
 put("long-key.mha", ("ObjectType = Image\nNDims = 3\n" + "K" * 260 + " = 1\nDimSize = 4 4 4\n"
