@@ -975,45 +975,57 @@ class NearestPoint {
   std::vector<std::uint32_t> start_, order_;
 };
 
-bool encloses_with(const PointSet& outer, const NearestPoint& search, const PointSet& inner) {
+bool encloses_with(const PointSet& outer, const Bounds& o, const NearestPoint& search,
+                   const PointSet& inner, const Bounds& i) {
   if (outer.empty() || inner.empty() || &outer == &inner) return false;
   if (outer.normals.size() != outer.size()) return false;
-  const Bounds o = outer.bounds(), i = inner.bounds();
   const float grow = outer.spacing;
   if (!glm::all(glm::greaterThanEqual(i.lo, o.lo - grow)) ||
       !glm::all(glm::lessThanEqual(i.hi, o.hi + grow)))
     return false;
   const std::size_t inner_step = std::max<std::size_t>(1, inner.size() / 256);
+  const std::size_t samples = (inner.size() + inner_step - 1) / inner_step;
+  // Three in four: atlas structures from another template poke out of a brain mask here and
+  // there (scenes/container.toml: 86 to 97% of the deep structures' points lie inside ch2bet's);
+  // a ball in a torus's hole has none behind the torus. The samples stop once the answer is
+  // known: as many behind as it takes, or more not behind than it allows.
+  const double needed = 0.75 * double(samples);
   std::size_t tried = 0, behind = 0;
   for (std::size_t k = 0; k < inner.size(); k += inner_step) {
     const glm::vec3 p = inner.positions[k];
     const std::size_t near = search.nearest(p);
     ++tried;
     behind += glm::dot(p - outer.positions[near], outer.normals[near]) < 0;
+    if (double(behind) >= needed) return true;
+    if (double(behind + samples - tried) < needed) return false;
   }
-  // Three in four: atlas structures from another template poke out of a brain mask here and
-  // there (scenes/container.toml: 86 to 97% of the deep structures' points lie inside ch2bet's);
-  // a ball in a torus's hole has none behind the torus.
-  return tried > 0 && behind >= 0.75 * double(tried);
+  return false;
 }
 
 }  // namespace
 
 bool encloses(const PointSet& outer, const PointSet& inner) {
   if (outer.empty() || inner.empty() || &outer == &inner) return false;
-  return encloses_with(outer, NearestPoint(outer), inner);
+  return encloses_with(outer, outer.bounds(), NearestPoint(outer), inner, inner.bounds());
 }
 
 Nesting nesting(const std::vector<PointSet>& points) {
   const std::size_t n = points.size();
   Nesting nested(n, std::vector<bool>(n, false));
+  std::vector<Bounds> bounds(n);
+  for (std::size_t a = 0; a < n; ++a) bounds[a] = points[a].bounds();
+  // Each outer's search, then the pairs, both spread over the cores (a row of bytes an inner:
+  // vector<bool>'s bits are not a thread's own).
   std::vector<std::unique_ptr<NearestPoint>> search(n);
+  detail::parallel_pieces(
+      n, 0, [&](std::size_t b, int) { search[b] = std::make_unique<NearestPoint>(points[b]); });
+  std::vector<std::vector<std::uint8_t>> rows(n, std::vector<std::uint8_t>(n, 0));
+  detail::parallel_pieces(n, 0, [&](std::size_t a, int) {
+    for (std::size_t b = 0; b < n; ++b)
+      rows[a][b] = a != b && encloses_with(points[b], bounds[b], *search[b], points[a], bounds[a]);
+  });
   for (std::size_t a = 0; a < n; ++a)
-    for (std::size_t b = 0; b < n; ++b) {
-      if (a == b) continue;
-      if (!search[b]) search[b] = std::make_unique<NearestPoint>(points[b]);
-      nested[a][b] = encloses_with(points[b], *search[b], points[a]);
-    }
+    for (std::size_t b = 0; b < n; ++b) nested[a][b] = rows[a][b] != 0;
   return nested;
 }
 
