@@ -131,7 +131,10 @@ AtomicFolder::AtomicFolder(fs::path destination) : dest_(std::move(destination))
   if (fs::exists(dest_, ec) && !fs::is_directory(dest_, ec))
     throw Error(FileLoc(dest_), "cannot write: exists and is not a folder");
   check_destination_folder(dest_);
-  tmp_ = temporary_beside(dest_);
+  // Into an existing folder the files are staged inside it, on its file system: beside it, a
+  // folder that is a mount point could not take them ("Invalid cross-device link").
+  tmp_ = fs::is_directory(dest_, ec) ? temporary_beside(dest_ / dest_.filename())
+                                     : temporary_beside(dest_);
   registered_ = std::make_unique<RegisteredTemporary>(tmp_);
   if (!fs::create_directory(tmp_, ec) || ec)
     throw Error(FileLoc(dest_),

@@ -141,6 +141,30 @@ TEST(AtomicFolder, CommitMovesFilesInAndKeepsOthers) {
   fs::remove_all(d);
 }
 
+// Into an existing folder (a mount point, perhaps) the files are staged inside it, so that
+// they are renamed within one file system; nothing of the staging is left.
+TEST(AtomicFolder, AnExistingFolderIsStagedInsideIt) {
+  fs::path d = fresh_dir("staged");
+  fs::create_directories(d / "out");
+  {
+    AtomicFolder f(d / "out");
+    EXPECT_EQ(f.staging_path("a.txt").parent_path().parent_path(), d / "out");
+    std::ofstream(f.staging_path("a.txt")) << "a";
+    f.commit();
+  }
+  EXPECT_EQ(slurp(d / "out" / "a.txt"), "a");
+  EXPECT_EQ(std::distance(fs::directory_iterator(d / "out"), fs::directory_iterator()), 1);
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 1);
+  {
+    AtomicFolder f(d / "new");  // a new folder: staged beside it, renamed whole
+    EXPECT_EQ(f.staging_path("b.txt").parent_path().parent_path(), d);
+    std::ofstream(f.staging_path("b.txt")) << "b";
+    f.commit();
+  }
+  EXPECT_EQ(slurp(d / "new" / "b.txt"), "b");
+  fs::remove_all(d);
+}
+
 TEST(Files, SafeFileNames) {
   EXPECT_EQ(safe_file_name("Hippocampus_L"), "Hippocampus_L");
   EXPECT_EQ(safe_file_name("Left kidney"), "Left_kidney");

@@ -36,7 +36,8 @@ class AtomicFile {
   bool done_ = false;
 };
 
-// A folder of outputs: files are written into a temporary folder beside the destination;
+// A folder of outputs: files are written into a temporary folder beside the destination (inside
+// it, when it exists: on its file system, which may be another than its parent's);
 // commit() moves them into the destination folder (created if needed), replacing files of
 // the same name and leaving other files there alone. A new folder appears whole; into an
 // existing one the files move one by one, `last` (the file that names the others) last, so an
