@@ -344,13 +344,14 @@ void check_metaimage_data(const fs::path& path, int line,
     const std::string channels = field("ElementNumberOfChannels");
     if (!channels.empty()) bytes *= std::max(1.0L, std::strtold(channels.c_str(), nullptr));
   }
-  if (const std::string skip = field("HeaderSize"); !skip.empty() && skip != "-1")
-    at += static_cast<std::uintmax_t>(std::max(0.0L, std::strtold(skip.c_str(), nullptr)));
   fs::path data = path;
   if (data_file != "LOCAL") {
     data = fs::path(data_file).is_absolute() ? fs::path(data_file) : path.parent_path() / data_file;
+    check_input_file(data);  // a FIFO or a device named as the data would be read for ever
     at = 0;
   }
+  if (const std::string skip = field("HeaderSize"); !skip.empty() && skip != "-1")
+    at += static_cast<std::uintmax_t>(std::clamp(std::strtold(skip.c_str(), nullptr), 0.0L, 1e18L));
   std::error_code ec;
   const std::uintmax_t size = fs::file_size(data, ec);
   if (ec) return;  // ITK names the missing file
@@ -374,6 +375,121 @@ void check_metaimage_data(const fs::path& path, int line,
     throw Error(where, "the data is cut short: " + count(held) + " bytes of the " + count(bytes) +
                            " the header declares");
   }
+}
+
+// The same for an NRRD file (.nrrd, or a detached .nhdr): its sizes, type and encoding against
+// the data that follows the header's blank line, or its "data file". Text and bzip2 data, skips
+// and lists of data files are left to ITK.
+void check_nrrd_data(const fs::path& path) {
+  std::string e = path.extension().string();
+  for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (e != ".nrrd" && e != ".nhdr") return;
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("NRRD", 0) != 0) return;  // ITK says what is wrong
+  std::map<std::string, std::string> fields;
+  int n = 1, data_line = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) break;  // the header ends; attached data follows
+    if (line[0] == '#' || line.size() > 4096) continue;
+    const auto colon = line.find(": ");
+    if (colon == std::string::npos) continue;  // a key:=value pair, or not NRRD: ITK's business
+    std::string key = line.substr(0, colon);
+    for (auto& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (key == "datafile") key = "data file";
+    if (key == "data file") data_line = n;
+    fields[key] = line.substr(colon + 2);
+  }
+  auto field = [&](const char* k) {
+    const auto it = fields.find(k);
+    return it == fields.end() ? std::string() : it->second;
+  };
+  if (!field("byte skip").empty() || !field("line skip").empty()) return;
+  static const std::map<std::string, int> kBytes = {{"signed char", 1},
+                                                    {"int8", 1},
+                                                    {"int8_t", 1},
+                                                    {"uchar", 1},
+                                                    {"unsigned char", 1},
+                                                    {"uint8", 1},
+                                                    {"uint8_t", 1},
+                                                    {"short", 2},
+                                                    {"short int", 2},
+                                                    {"signed short", 2},
+                                                    {"signed short int", 2},
+                                                    {"int16", 2},
+                                                    {"int16_t", 2},
+                                                    {"ushort", 2},
+                                                    {"unsigned short", 2},
+                                                    {"unsigned short int", 2},
+                                                    {"uint16", 2},
+                                                    {"uint16_t", 2},
+                                                    {"int", 4},
+                                                    {"signed int", 4},
+                                                    {"int32", 4},
+                                                    {"int32_t", 4},
+                                                    {"uint", 4},
+                                                    {"unsigned int", 4},
+                                                    {"uint32", 4},
+                                                    {"uint32_t", 4},
+                                                    {"longlong", 8},
+                                                    {"long long", 8},
+                                                    {"long long int", 8},
+                                                    {"int64", 8},
+                                                    {"int64_t", 8},
+                                                    {"ulonglong", 8},
+                                                    {"unsigned long long", 8},
+                                                    {"uint64", 8},
+                                                    {"uint64_t", 8},
+                                                    {"float", 4},
+                                                    {"double", 8}};
+  const auto type = kBytes.find(field("type"));
+  if (type == kBytes.end()) return;
+  long double bytes = type->second;
+  {
+    std::istringstream sizes(field("sizes"));
+    long double d = 0;
+    int axes = 0;
+    while (sizes >> d) bytes *= d, ++axes;
+    if (axes == 0 || !(bytes > 0) || bytes / type->second > max_voxels()) return;
+  }
+  const std::string encoding = field("encoding");
+  const bool gzip = encoding == "gz" || encoding == "gzip";
+  if (encoding == "hex")
+    bytes *= 2;
+  else if (encoding != "raw" && !gzip)
+    return;
+  fs::path data = path;
+  std::uintmax_t at = 0;
+  const std::string file = field("data file");
+  if (!file.empty()) {
+    if (file.find(' ') != std::string::npos || file == "LIST" ||
+        file.find('%') != std::string::npos)
+      return;  // a list or a pattern of files
+    data = fs::path(file).is_absolute() ? fs::path(file) : path.parent_path() / file;
+    check_input_file(data);
+  } else {
+    const auto pos = in.tellg();
+    if (pos < 0) return;
+    at = static_cast<std::uintmax_t>(pos);
+  }
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(data, ec);
+  if (ec) return;
+  const long double held = size > at ? static_cast<long double>(size - at) : 0.0L;
+  auto count = [](long double v) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(0) << v;
+    return s.str();
+  };
+  const FileLoc where = file.empty() ? FileLoc(path) : FileLoc(path, data_line);
+  if (gzip && bytes > 1032 * held)
+    throw Error(where, "the header declares " + count(bytes) + " bytes of voxels, more than " +
+                           count(held) + " gzip-compressed bytes can hold");
+  if (!gzip && bytes > held)
+    throw Error(where, "the data is cut short: " + count(held) + " bytes of the " + count(bytes) +
+                           " the header declares");
 }
 
 void check_metaimage_header(const fs::path& path) {
@@ -443,6 +559,7 @@ Header read_header(const fs::path& path, const ReadOptions& options) {
          direction[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   detail::check_nifti_header(path);
   check_metaimage_header(path);
+  check_nrrd_data(path);
   if (!is_dicom_folder(path)) refuse_single_dicom_file(path);
   try {
     QuietStderr quiet;

@@ -113,6 +113,15 @@ TEST_F(BadInput, TwoDimensionalImage) {
   expect_rejected({f.string(), "--label", "1"}, {"flat.nii", "2D image"});
 }
 
+// A detached MetaImage whose data file is a device is refused, not read for ever.
+TEST_F(BadInput, MetaImageDataThatIsADevice) {
+  fs::path f = dir_ / "zero.mhd";
+  std::ofstream(f) << "ObjectType = Image\nNDims = 3\nDimSize = 8 8 8\nElementType = MET_UCHAR\n"
+                      "ElementDataFile = /dev/zero\n";
+  expect_rejected({f.string(), "--label", "1"},
+                  {"/dev/zero", "cannot read: is a character device, not a regular file"});
+}
+
 // One voxel, or a line of voxels, is not called 2D.
 TEST_F(BadInput, OneVoxelOrALineOfThem) {
   fs::path f = dir_ / "voxel.nii";

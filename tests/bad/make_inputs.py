@@ -81,6 +81,11 @@ packed = zlib.compress(ball)
 put("zlib-cut-short.mha", ("ObjectType = Image\nNDims = 3\nDimSize = 8 8 8\nElementType = MET_UCHAR\n"
                            "CompressedData = True\nCompressedDataSize = %d\n"
                            "ElementDataFile = LOCAL\n" % len(packed)).encode() + packed[:len(packed) // 2])
+# NRRD: raw data cut short, and a gzip stream of a few bytes declaring 600^3 voxels.
+put("raw-cut-short.nrrd", b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n\n"
+    + ball[:256])
+put("claims-too-much.nrrd", b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 600 600 600\n"
+    b"encoding: gzip\n\n" + gzip.compress(bytes(4096), mtime=0))
 # MetaIO (ITK 5.2) aborts on a key of more than 254 characters and loops for ever on a slice
 # pattern's step of 0: both refused before ITK reads the header.
 put("long-key.mha", ("ObjectType = Image\nNDims = 3\n" + "K" * 260 + " = 1\nDimSize = 4 4 4\n"
