@@ -314,6 +314,23 @@ bool safe_slice_pattern(std::string_view value, std::string& why) {
 // MetaIO reads the same fields: a key of at most 64 letters, digits and '_', '=' or ':', and a
 // value without control characters (UTF-8 passes), not empty, of at most 255 bytes. Blank lines
 // pass.
+// A count of bytes as a whole number, for a message.
+std::string whole(long double v) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(0) << v;
+  return s.str();
+}
+
+// A header's detached data file, if it exists, must be a regular file: a FIFO or a device would
+// be read for ever, or as zeros. The error names the header and the line that names the file
+// (a missing one ITK reports, naming the header too).
+void check_data_file(const fs::path& header, int line, const fs::path& data) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(data, ec);
+  if (!fs::exists(st) || st.type() == fs::file_type::regular) return;
+  throw Error(FileLoc(header, line), "its data file " + data.string() + " is not a regular file");
+}
+
 // Whether the data a MetaImage's header declares is there (checked from its fields, before ITK
 // allocates for it): raw data must be whole, and compressed data can at most be the deflate
 // format's 1032 times its size, and as long as CompressedDataSize says. ITK reads a short raw
@@ -347,7 +364,7 @@ void check_metaimage_data(const fs::path& path, int line,
   fs::path data = path;
   if (data_file != "LOCAL") {
     data = fs::path(data_file).is_absolute() ? fs::path(data_file) : path.parent_path() / data_file;
-    check_input_file(data);  // a FIFO or a device named as the data would be read for ever
+    check_data_file(path, line, data);
     at = 0;
   }
   if (const std::string skip = field("HeaderSize"); !skip.empty() && skip != "-1")
@@ -357,23 +374,20 @@ void check_metaimage_data(const fs::path& path, int line,
   if (ec) return;  // ITK names the missing file
   const long double held = size > at ? static_cast<long double>(size - at) : 0.0L;
   const std::string compressed = field("CompressedData");
-  auto count = [](long double v) {
-    std::ostringstream s;
-    s << std::fixed << std::setprecision(0) << v;
-    return s.str();
-  };
-  const FileLoc where(data_file == "LOCAL" ? FileLoc(path, line) : FileLoc(data));
+  // Named at the header's line; a detached file by its name too.
+  const FileLoc where(path, line);
+  const std::string in = data_file == "LOCAL" ? "" : " (in " + data.string() + ")";
   if (compressed == "True" || compressed == "true") {
     const std::string declared = field("CompressedDataSize");
     if (!declared.empty() && std::strtold(declared.c_str(), nullptr) > held)
-      throw Error(where, "the compressed data is cut short: " + count(held) + " bytes of the " +
-                             declared + " CompressedDataSize declares");
+      throw Error(where, "the compressed data is cut short: " + whole(held) + " bytes of the " +
+                             declared + " CompressedDataSize declares" + in);
     if (bytes > 1032 * held)
-      throw Error(where, "the header declares " + count(bytes) + " bytes of voxels, more than " +
-                             count(held) + " compressed bytes can hold");
+      throw Error(where, "the header declares " + whole(bytes) + " bytes of voxels, more than " +
+                             whole(held) + " compressed bytes can hold" + in);
   } else if (bytes > held) {
-    throw Error(where, "the data is cut short: " + count(held) + " bytes of the " + count(bytes) +
-                           " the header declares");
+    throw Error(where, "the data is cut short: " + whole(held) + " bytes of the " + whole(bytes) +
+                           " the header declares" + in);
   }
 }
 
@@ -468,7 +482,7 @@ void check_nrrd_data(const fs::path& path) {
         file.find('%') != std::string::npos)
       return;  // a list or a pattern of files
     data = fs::path(file).is_absolute() ? fs::path(file) : path.parent_path() / file;
-    check_input_file(data);
+    check_data_file(path, data_line, data);
   } else {
     const auto pos = in.tellg();
     if (pos < 0) return;
@@ -478,17 +492,12 @@ void check_nrrd_data(const fs::path& path) {
   const std::uintmax_t size = fs::file_size(data, ec);
   if (ec) return;
   const long double held = size > at ? static_cast<long double>(size - at) : 0.0L;
-  auto count = [](long double v) {
-    std::ostringstream s;
-    s << std::fixed << std::setprecision(0) << v;
-    return s.str();
-  };
   const FileLoc where = file.empty() ? FileLoc(path) : FileLoc(path, data_line);
   if (gzip && bytes > 1032 * held)
-    throw Error(where, "the header declares " + count(bytes) + " bytes of voxels, more than " +
-                           count(held) + " gzip-compressed bytes can hold");
+    throw Error(where, "the header declares " + whole(bytes) + " bytes of voxels, more than " +
+                           whole(held) + " gzip-compressed bytes can hold");
   if (!gzip && bytes > held)
-    throw Error(where, "the data is cut short: " + count(held) + " bytes of the " + count(bytes) +
+    throw Error(where, "the data is cut short: " + whole(held) + " bytes of the " + whole(bytes) +
                            " the header declares");
 }
 

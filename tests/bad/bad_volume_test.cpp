@@ -119,7 +119,7 @@ TEST_F(BadInput, MetaImageDataThatIsADevice) {
   std::ofstream(f) << "ObjectType = Image\nNDims = 3\nDimSize = 8 8 8\nElementType = MET_UCHAR\n"
                       "ElementDataFile = /dev/zero\n";
   expect_rejected({f.string(), "--label", "1"},
-                  {"/dev/zero", "cannot read: is a character device, not a regular file"});
+                  {"zero.mhd:5:", "its data file /dev/zero is not a regular file"});
 }
 
 // One voxel, or a line of voxels, is not called 2D.
