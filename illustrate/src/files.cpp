@@ -1,6 +1,7 @@
 #include "fabrica/illustrate/files.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -114,6 +115,7 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::commit() {
+  const CommitSection section;  // not cut short by an interruption
   out_.flush();
   bool ok = static_cast<bool>(out_);
   out_.close();
@@ -131,6 +133,18 @@ AtomicFolder::AtomicFolder(fs::path destination) : dest_(std::move(destination))
   if (fs::exists(dest_, ec) && !fs::is_directory(dest_, ec))
     throw Error(FileLoc(dest_), "cannot write: exists and is not a folder");
   check_destination_folder(dest_);
+  // One writer at a time into an existing folder: two exports at once mixed their files (a
+  // scene.pov with includes from the other run). The lock lasts as long as this object.
+  if (fs::is_directory(dest_, ec)) {
+    lock_fd_ = ::open(dest_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (lock_fd_ >= 0 && ::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int e = errno;
+      ::close(lock_fd_);
+      lock_fd_ = -1;
+      if (e == EWOULDBLOCK)
+        throw Error(FileLoc(dest_), "cannot write: another process is writing into this folder");
+    }
+  }
   // Into an existing folder the files are staged inside it, on its file system: beside it, a
   // folder that is a mount point could not take them ("Invalid cross-device link").
   tmp_ = fs::is_directory(dest_, ec) ? temporary_beside(dest_ / dest_.filename())
@@ -146,9 +160,11 @@ AtomicFolder::~AtomicFolder() {
     std::error_code ec;
     fs::remove_all(tmp_, ec);
   }
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // and with it the lock
 }
 
 void AtomicFolder::commit(const std::string& last) {
+  const CommitSection section;  // not cut short by an interruption: never half the files
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(tmp_)) sync_file(entry.path());
   if (!fs::exists(dest_, ec)) {

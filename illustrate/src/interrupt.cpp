@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <csignal>
 #include <cstring>
 #include <mutex>
@@ -24,7 +25,9 @@ struct Registry {
   std::multiset<fs::path> temporaries;
   std::multiset<pid_t> children;
   bool ending = false;  // set by the signal thread: nothing is registered or removed after it
-  int stderr_fd = 2;    // a copy of stderr as it was: a reader may have pointed fd 2 elsewhere
+  int committing = 0;   // CommitSections under way, which the signal thread lets finish
+  std::condition_variable committed;
+  int stderr_fd = 2;  // a copy of stderr as it was: a reader may have pointed fd 2 elsewhere
 };
 
 Registry& registry() {
@@ -60,8 +63,11 @@ const char* signal_name(int sig) {
   std::vector<fs::path> temporaries;
   std::vector<pid_t> children;
   {
-    std::lock_guard<std::mutex> lock(r.mutex);
+    std::unique_lock<std::mutex> lock(r.mutex);
     r.ending = true;
+    // An output being moved into place is finished first (renames: quick), so that a folder
+    // never holds half of one run's files and half of another's.
+    r.committed.wait_for(lock, std::chrono::seconds(10), [&] { return r.committing == 0; });
     temporaries.assign(r.temporaries.begin(), r.temporaries.end());
     children.assign(r.children.begin(), r.children.end());
   }
@@ -116,6 +122,21 @@ void wait_if_interrupted() {
 }
 
 const sigset_t& child_signal_mask() { return saved_mask(); }
+
+CommitSection::CommitSection() {
+  Registry& r = registry();
+  std::unique_lock<std::mutex> lock(r.mutex);
+  // After an interruption no output is moved into place: wait for the end.
+  while (r.ending) r.committed.wait(lock);
+  ++r.committing;
+}
+
+CommitSection::~CommitSection() {
+  Registry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  --r.committing;
+  r.committed.notify_all();
+}
 
 RegisteredTemporary::RegisteredTemporary(fs::path path) : path_(std::move(path)) {
   Registry& r = registry();

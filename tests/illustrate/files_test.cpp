@@ -1,13 +1,18 @@
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
+#include "fabrica/illustrate/interrupt.h"
 
 namespace fabrica {
 namespace {
@@ -162,6 +167,47 @@ TEST(AtomicFolder, AnExistingFolderIsStagedInsideIt) {
     f.commit();
   }
   EXPECT_EQ(slurp(d / "new" / "b.txt"), "b");
+  fs::remove_all(d);
+}
+
+// Two writers into one folder at once mixed their files: the second is refused while the
+// first lives, and may write once it is gone.
+TEST(AtomicFolder, ASecondWriterIntoOneFolderIsRefused) {
+  fs::path d = fresh_dir("locked");
+  fs::create_directories(d / "out");
+  {
+    AtomicFolder first(d / "out");
+    EXPECT_NE(error_of([&] {
+                AtomicFolder second(d / "out");
+              }).find("cannot write: another process is writing into this folder"),
+              std::string::npos);
+  }
+  EXPECT_EQ(error_of([&] { AtomicFolder again(d / "out"); }), "");
+  fs::remove_all(d);
+}
+
+// An interruption during a commit waits for it to end: in a child that handles interruptions,
+// a SIGTERM sent from inside a CommitSection ends the process only after the section.
+TEST(Interruptions, ACommitUnderWayIsFinishedFirst) {
+  fs::path d = fresh_dir("commit");
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    handle_interruptions();
+    {
+      const CommitSection section;
+      ::kill(::getpid(), SIGTERM);
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      std::ofstream(d / "committed") << "yes";
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(20));
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
+  EXPECT_TRUE(fs::exists(d / "committed"));
   fs::remove_all(d);
 }
 

@@ -41,7 +41,8 @@ class AtomicFile {
 // commit() moves them into the destination folder (created if needed), replacing files of
 // the same name and leaving other files there alone. A new folder appears whole; into an
 // existing one the files move one by one, `last` (the file that names the others) last, so an
-// interrupted commit never leaves that file pointing at files that did not arrive.
+// interrupted commit never leaves that file pointing at files that did not arrive. An existing
+// destination is locked (flock) while the object lives: a second writer is refused at once.
 class AtomicFolder {
  public:
   explicit AtomicFolder(std::filesystem::path destination);
@@ -57,6 +58,7 @@ class AtomicFolder {
  private:
   std::filesystem::path dest_, tmp_;
   std::unique_ptr<RegisteredTemporary> registered_;  // removed on an interruption
+  int lock_fd_ = -1;  // an existing destination's, flock()ed while this lives
   bool done_ = false;
 };
 

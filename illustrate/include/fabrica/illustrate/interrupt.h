@@ -36,6 +36,17 @@ class RegisteredTemporary {
   std::filesystem::path path_;
 };
 
+// While one lives, an output is being moved into place (AtomicFile's and AtomicFolder's
+// commit()): an interruption waits for it to end (10 s at most) before it removes anything, and
+// once an interruption has begun, none starts.
+class CommitSection {
+ public:
+  CommitSection();
+  ~CommitSection();
+  CommitSection(const CommitSection&) = delete;
+  CommitSection& operator=(const CommitSection&) = delete;
+};
+
 // A child process, while the object lives.
 class RegisteredChild {
  public:
