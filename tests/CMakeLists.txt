@@ -71,6 +71,7 @@ find_package(PNG REQUIRED)
 add_executable(fabrica_cli_tests
   cli/nifti_writer.cpp
   cli/extract_cli_test.cpp
+  cli/full_disk_cli_test.cpp
   cli/interrupt_cli_test.cpp
   cli/view_cli_test.cpp
   exporters/images.cpp

@@ -33,8 +33,9 @@ static_assert(std::endian::native == std::endian::little, "the .npy files are wr
 // spaces to a multiple of 64 bytes, then the C-ordered little-endian data: float32 ('<f4') or,
 // for vertex indices, int32 ('<i4').
 template <typename T>
-std::size_t write_npy(const fs::path& path, const std::vector<T>& data, std::size_t rows,
-                      int columns) {
+// Writes `path` (a staging file); errors name `named`, the file the user will see.
+std::size_t write_npy(const fs::path& path, const fs::path& named, const std::vector<T>& data,
+                      std::size_t rows, int columns) {
   static_assert(sizeof(T) == 4);
   const char* descr = std::is_floating_point_v<T> ? "<f4" : "<i4";
   std::string header = std::string("{'descr': '") + descr +
@@ -44,7 +45,7 @@ std::size_t write_npy(const fs::path& path, const std::vector<T>& data, std::siz
   header.append(64 - (fixed + header.size() + 1) % 64, ' ');
   header.push_back('\n');
   std::ofstream out(path, std::ios::binary);
-  if (!out) throw Error(FileLoc(path), "cannot write");
+  if (!out) throw Error(FileLoc(named), "cannot write");
   const unsigned char head[10] = {0x93,
                                   'N',
                                   'U',
@@ -60,7 +61,7 @@ std::size_t write_npy(const fs::path& path, const std::vector<T>& data, std::siz
   out.write(reinterpret_cast<const char*>(data.data()),
             static_cast<std::streamsize>(data.size() * sizeof(T)));
   out.close();
-  if (!out) throw Error(FileLoc(path), "write failed (disk full?)");
+  if (!out) throw Error(FileLoc(named), "write failed (disk full?)");
   return fixed + header.size() + data.size() * sizeof(T);
 }
 
@@ -160,7 +161,7 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
       nlohmann::ordered_json files;
       auto put = [&](const char* what, const std::vector<float>& data, int columns) {
         const std::string file = stem + "-" + exporters::kPassName[p] + "-" + what + ".npy";
-        summary.bytes += write_npy(folder.staging_path(file), data, a.count, columns);
+        summary.bytes += write_npy(folder.staging_path(file), dir / file, data, a.count, columns);
         summary.files.push_back(file);
         files[what] = file;
       };
@@ -197,7 +198,7 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
       }
       auto put = [&](const std::string& what, const auto& data, std::size_t rows, int columns) {
         const std::string file = stem + "-" + what + ".npy";
-        summary.bytes += write_npy(folder.staging_path(file), data, rows, columns);
+        summary.bytes += write_npy(folder.staging_path(file), dir / file, data, rows, columns);
         summary.files.push_back(file);
         return file;
       };

@@ -29,8 +29,9 @@ using exporters::slug;
 // (1M disks must export in well under a second).
 class Writer {
  public:
-  explicit Writer(const fs::path& path) : path_(path), out_(path, std::ios::binary) {
-    if (!out_) throw Error(FileLoc(path), "cannot write");
+  // Writes `path` (a staging file); errors name `named`, the file the user will see.
+  Writer(const fs::path& path, const fs::path& named) : path_(named), out_(path, std::ios::binary) {
+    if (!out_) throw Error(FileLoc(named), "cannot write");
     buf_.reserve(kFlush + 4096);
   }
   Writer& operator<<(std::string_view s) {
@@ -426,7 +427,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
   auto pixel_mm = [&](const glm::dvec3& p) { return pixel.at(p); };
 
   for (std::size_t n = 0; n < layers.size(); ++n) {
-    Writer w(folder.staging_path(includes[n]));
+    Writer w(folder.staging_path(includes[n]), folder.destination() / includes[n]);
     w << "// Fabrica: the disks of object " << n << " ("
       << comment_text(n < o.names.size() ? o.names[n] : "") << "), included by scene.pov.\n";
     const double half_pen = 0.5 * layers[n].silhouette_width;
@@ -486,7 +487,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
   }
 
   {
-    Writer w(folder.staging_path("scene.pov"));
+    Writer w(folder.staging_path("scene.pov"), folder.destination() / "scene.pov");
     w << "// Fabrica: a POV-Ray 3.7 scene of " << comment_text(o.title) << "\n"
       << "// Render it with:  povray scene.ini   (" << o.width << " x " << o.height
       << ", anti-aliased; docs/export-pov.md)\n"
@@ -547,7 +548,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
     summary.bytes += w.close();
   }
   {
-    Writer w(folder.staging_path("scene.ini"));
+    Writer w(folder.staging_path("scene.ini"), folder.destination() / "scene.ini");
     w << "; Fabrica: POV-Ray settings for scene.pov. Render with:  povray scene.ini\n"
       << "Input_File_Name=scene.pov\nOutput_File_Name=scene.png\nOutput_File_Type=N8\n"
       << "Output_Alpha=on\nFile_Gamma=2.2\nWidth=" << o.width << "\nHeight=" << o.height << "\n"
