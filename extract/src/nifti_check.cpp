@@ -237,14 +237,19 @@ void check_nifti_header(const std::filesystem::path& path) {
   const std::vector<Run> runs = {{8, 76, "pixdim"}, {6, 256, "quatern/qoffset"}, {12, 280, "srow"}};
   for (const Run& r : runs)
     for (std::size_t k = 0; k < r.count; ++k) {
-      const double v = double(field<float>(h, r.offset + 4 * k, swap));
-      if (!std::isfinite(v) || std::abs(v) > 1e12)
-        throw Error(FileLoc(path),
-                    std::string("header field ") + r.name + "[" + std::to_string(k) + "] is " +
-                        (std::isnan(v)      ? "NaN"
-                         : std::isfinite(v) ? "out of range (" + std::to_string(v) + ")"
-                                            : "infinite") +
-                        ": the image has no geometry");
+      const float f = field<float>(h, r.offset + 4 * k, swap);
+      const double v = double(f);
+      // Subnormal values too: ITK's SVD of the orientation (netlib's ssvdc) looped for ever on
+      // an srow holding one (a fuzzer's input, kept as a regression).
+      if (!std::isfinite(v) || std::abs(v) > 1e12 || std::fpclassify(f) == FP_SUBNORMAL)
+        throw Error(
+            FileLoc(path),
+            std::string("header field ") + r.name + "[" + std::to_string(k) + "] is " +
+                (std::isnan(v)                        ? "NaN"
+                 : std::fpclassify(f) == FP_SUBNORMAL ? "subnormal (" + std::to_string(v) + ")"
+                 : std::isfinite(v)                   ? "out of range (" + std::to_string(v) + ")"
+                                                      : "infinite") +
+                ": the image has no geometry");
     }
 }
 
