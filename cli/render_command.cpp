@@ -21,8 +21,8 @@ constexpr const char* kHelp = R"(usage: fabrica render SCENE.toml -o OUT.png|OUT
 Renders a scene (docs/scene-format.md) with Fabrica's OpenGL renderer, offscreen: the
 2005 paper's occluder, silhouette and halftone disks, hidden silhouettes removed.
 PNG: 8-bit sRGB with its DPI. EXR: multi-layer for compositing (RGBA, Z, object.id,
-coverage.occluder, coverage.silhouette, coverage.halftone). Images larger than 4096
-pixels a side are drawn in tiles, up to 65536 (an A3 page at 600 dpi is 7016 x 9921).
+coverage.occluder, coverage.silhouette, coverage.halftone). Large images are drawn in
+tiles, up to 65536 pixels a side (an A3 page at 600 dpi is 7016 x 9921).
 
 options:
   --width W, --height H   image size in pixels (default: the scene's [output])

@@ -372,7 +372,7 @@ TEST(RenderCli, AnExrHasEveryLayerAsOpenExrsOwnToolReadsIt) {
   fs::remove(exr);
 }
 
-// Larger than one 4096-pixel tile: drawn in tiles, every pixel filled.
+// Larger than one tile (gl::kTileSize): drawn in tiles, every pixel filled.
 TEST(RenderCli, APrintSizeIsDrawnInTiles) {
   fs::path png = temp("tall.png");
   ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "--width", "300",

@@ -70,9 +70,10 @@ class OffscreenRenderer {
   std::unique_ptr<State> s_;
 };
 
-// The largest tile render_image() draws at once, and the largest image it draws: an A0 page at
-// 600 dpi is 19866 x 28087.
-inline constexpr int kTileSize = 4096;
+// The largest tile render_image() draws at once, in renderer pixels, and the largest image it
+// draws: an A0 page at 600 dpi is 19866 x 28087. Tiles of 2048 (1024 picture pixels at the
+// print supersampling) take half the memory of 4096 and draw a page faster (BENCHMARKS.md).
+inline constexpr int kTileSize = 2048;
 inline constexpr int kMaxImageSide = 65536;
 
 // The most supersampling render_image() does: 4 x 4 renderer pixels a picture pixel.
@@ -83,7 +84,7 @@ inline constexpr int kPrintSupersample = 2;
 // The memory an image of width x height takes, in bytes, from render_image() through write_png()
 // (RGBA, 4 bytes a pixel) or write_exr() (layers: 16 bytes a pixel, and 14 more while the EXR's
 // half-float channels are written), and one tile's read-back (supersampled: k x k times larger).
-double image_memory(int width, int height, bool layers, int tile = 4096, int supersample = 1);
+double image_memory(int width, int height, bool layers, int tile = kTileSize, int supersample = 1);
 
 // Renders an image of any size up to kMaxImageSide a side: in one piece when it fits in a tile,
 // otherwise tile by tile, each with its own part of the view's frustum, so the pixels are those
