@@ -1,5 +1,8 @@
 // fabrica: segmented scans and anatomical meshes to textbook-style illustrations.
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <new>
@@ -28,6 +31,29 @@ Run 'fabrica <command> --help' for a command's options.
 }  // namespace
 
 namespace {
+
+// llvmpipe zero-fills each new framebuffer (a print render's are 100-300 MB), a page fault a
+// 4 KiB page. glibc asks for transparent huge pages for malloc's large blocks only when told so
+// at start-up, so `render` starts itself again once with that tunable added; a user's own
+// GLIBC_TUNABLES setting of it is kept. If the exec fails, it runs on as it is.
+void ask_for_huge_pages(char** argv) {
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+  constexpr const char* kTunable = "glibc.malloc.hugetlb";
+  const char* found = std::getenv("GLIBC_TUNABLES");
+  if (found && std::strstr(found, kTunable)) return;
+  const bool had = found != nullptr;
+  const std::string before = had ? found : "";
+  const std::string value = (before.empty() ? "" : before + ":") + kTunable + "=1";
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  if (had)
+    setenv("GLIBC_TUNABLES", before.c_str(), 1);
+  else
+    unsetenv("GLIBC_TUNABLES");
+#else
+  (void)argv;
+#endif
+}
 
 int run(int argc, char** argv) {
   const std::string command = argv[1];
@@ -69,6 +95,7 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, stderr);
     return 2;
   }
+  if (std::strcmp(argv[1], "render") == 0) ask_for_huge_pages(argv);
   fabrica::handle_interruptions();  // before any other thread starts
   const int code = run(argc, argv);
   fabrica::wait_if_interrupted();

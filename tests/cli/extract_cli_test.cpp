@@ -385,6 +385,31 @@ TEST(RenderCli, APrintSizeIsDrawnInTiles) {
   fs::remove(png);
 }
 
+// `render` asks glibc for transparent huge pages (cli/main.cpp): llvmpipe's zero-filled
+// framebuffers then fault a 2 MiB page at a time. A user's own setting of the tunable is kept.
+TEST(RenderCli, FramebuffersAreGivenHugePagesUnlessTheUserSaysNo) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "the sanitizer's allocator has no such tunable";
+#endif
+  std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string modes;
+  std::getline(thp, modes);
+  if (modes.empty() || modes.find("[never]") != std::string::npos)
+    GTEST_SKIP() << "transparent huge pages are off on this machine: " << modes;
+  fs::path png = temp("huge.png");
+  auto faults = [&](std::vector<std::string> env) {
+    env.push_back(kGlChildEnv.front());
+    ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "--width", "1200",
+                           "--height", "900", "-q", "-o", png.string()},
+                          env);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return r.minor_faults;
+  };
+  const long asked = faults({}), refused = faults({"GLIBC_TUNABLES=glibc.malloc.hugetlb=0"});
+  EXPECT_LT(2 * asked, refused) << asked << " page faults asked, " << refused << " refused";
+  fs::remove(png);
+}
+
 TEST(RenderCli, AnUnknownOutputTypeIsRefusedBeforeAnyWork) {
   fs::path out = temp("brain.tif");
   ProcessResult r = run({FABRICA_BIN, "render", FABRICA_SCENES "/brain.toml", "-o", out.string()});

@@ -21,6 +21,7 @@ void write_nifti(const std::filesystem::path& path, const NiftiSpec& spec);
 struct ProcessResult {
   int code = -1;
   std::string out, err;
+  long minor_faults = 0;  // the child's page faults served without I/O (getrusage's ru_minflt)
 };
 // Runs the program with these arguments (argv, no shell), stdin closed, in this process's
 // environment with `extra_env` ("NAME=value" entries) added or replacing its own.
