@@ -12,6 +12,7 @@
 #include <glm/matrix.hpp>
 #include <limits>
 #include <numeric>
+#include <unordered_map>
 
 #include "fabrica/extract/mesh.h"
 #include "fabrica/illustrate/errors.h"
@@ -46,59 +47,94 @@ int edge_between(int a, int b) {
   return -1;
 }
 
-// For each of the 256 inside/outside patterns of a cell's corners, which piece of surface each
-// edge with a sign change belongs to (-1 for the others), and how many pieces there are. Two
-// sign changes on one face are one piece; on a face whose inside corners sit diagonally, each
-// inside corner's two edges make a piece (the inside is 6-connected, the outside 18-connected).
+// A cell's pieces of surface: which piece each edge with a sign change belongs to (-1 for the
+// others), and how many there are.
+struct Pieces {
+  std::array<std::int8_t, 12> piece{};
+  std::uint8_t count = 0;
+};
+
+// The pieces of a cell whose corners inside are the bits of p. Two sign changes on one face are
+// one piece; on a face whose inside corners sit diagonally, each inside corner's two edges make
+// a piece (the inside is 6-connected, the outside 18-connected), unless the face's bit is set in
+// `joined`: then each outside corner's two edges do (the inside is joined across that face).
 // Both cells of a face decide alike, so every mesh edge has two triangles and the surface is
 // closed and manifold at its edges.
+Pieces pieces_of(int p, unsigned joined) {
+  std::array<int, 12> parent;
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int e) {
+    while (parent[e] != e) e = parent[e] = parent[parent[e]];
+    return e;
+  };
+  auto unite = [&](int a, int b) { parent[find(a)] = find(b); };
+  auto in = [&](int c) { return (p >> c) & 1; };
+  for (int k = 0; k < 6; ++k) {
+    const auto& f = kFaces[k];
+    std::array<int, 4> e;
+    std::array<bool, 4> change;
+    int changes = 0;
+    for (int i = 0; i < 4; ++i) {
+      e[i] = edge_between(f[i], f[(i + 1) % 4]);
+      change[i] = in(f[i]) != in(f[(i + 1) % 4]);
+      changes += change[i];
+    }
+    if (changes == 2) {
+      int a = -1;
+      for (int i = 0; i < 4; ++i)
+        if (change[i]) {
+          if (a < 0)
+            a = e[i];
+          else
+            unite(a, e[i]);
+        }
+    } else if (changes == 4) {
+      const int cut_off = (joined >> k & 1) ? 0 : 1;  // which corners' edges make the pieces
+      for (int i = 0; i < 4; ++i)
+        if (in(f[i]) == cut_off) unite(e[(i + 3) % 4], e[i]);
+    }
+  }
+  Pieces out;
+  std::array<int, 12> id;
+  id.fill(-1);
+  for (int e = 0; e < 12; ++e) {
+    out.piece[e] = -1;
+    if (in(kEdges[e][0]) == in(kEdges[e][1])) continue;
+    const int r = find(e);
+    if (id[r] < 0) id[r] = out.count++;
+    out.piece[e] = static_cast<std::int8_t>(id[r]);
+  }
+  return out;
+}
+
+// The faces (a bit each, kFaces' order) whose sign changes all belong to one of these pieces:
+// faces whose inside corners sit diagonally, their two pieces there joined through the cell's
+// other corners. Where both cells of a face do so, the face's two pieces of surface would meet
+// the same two vertices, and the edge between them have four triangles.
+unsigned faces_joined(int p, const Pieces& pieces) {
+  unsigned out = 0;
+  for (int k = 0; k < 6; ++k) {
+    const auto& f = kFaces[k];
+    int changes = 0;
+    std::array<int, 4> piece;
+    for (int i = 0; i < 4; ++i) {
+      changes += ((p >> f[i]) & 1) != ((p >> f[(i + 1) % 4]) & 1);
+      piece[i] = pieces.piece[edge_between(f[i], f[(i + 1) % 4])];
+    }
+    if (changes == 4 && piece[0] == piece[1] && piece[1] == piece[2] && piece[2] == piece[3])
+      out |= 1u << k;
+  }
+  return out;
+}
+
+// Every pattern's pieces with no face joined, and the faces that then join.
 struct PieceTable {
-  std::array<std::array<std::int8_t, 12>, 256> piece{};
-  std::array<std::uint8_t, 256> pieces{};
+  std::array<Pieces, 256> entry;
+  std::array<std::uint8_t, 256> joined{};
   PieceTable() {
     for (int p = 0; p < 256; ++p) {
-      std::array<int, 12> parent;
-      std::iota(parent.begin(), parent.end(), 0);
-      auto find = [&](int e) {
-        while (parent[e] != e) e = parent[e] = parent[parent[e]];
-        return e;
-      };
-      auto unite = [&](int a, int b) { parent[find(a)] = find(b); };
-      auto in = [&](int c) { return (p >> c) & 1; };
-      for (const auto& f : kFaces) {
-        std::array<int, 4> e;
-        std::array<bool, 4> change;
-        int changes = 0;
-        for (int i = 0; i < 4; ++i) {
-          e[i] = edge_between(f[i], f[(i + 1) % 4]);
-          change[i] = in(f[i]) != in(f[(i + 1) % 4]);
-          changes += change[i];
-        }
-        if (changes == 2) {
-          int a = -1;
-          for (int i = 0; i < 4; ++i)
-            if (change[i]) {
-              if (a < 0)
-                a = e[i];
-              else
-                unite(a, e[i]);
-            }
-        } else if (changes == 4) {
-          for (int i = 0; i < 4; ++i)
-            if (in(f[i])) unite(e[(i + 3) % 4], e[i]);
-        }
-      }
-      std::array<int, 12> id;
-      id.fill(-1);
-      int n = 0;
-      for (int e = 0; e < 12; ++e) {
-        piece[p][e] = -1;
-        if (in(kEdges[e][0]) == in(kEdges[e][1])) continue;
-        const int r = find(e);
-        if (id[r] < 0) id[r] = n++;
-        piece[p][e] = static_cast<std::int8_t>(id[r]);
-      }
-      pieces[p] = static_cast<std::uint8_t>(n);
+      entry[p] = pieces_of(p, 0);
+      joined[p] = static_cast<std::uint8_t>(faces_joined(p, entry[p]));
     }
   }
 };
@@ -289,23 +325,76 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
     return std::clamp(std::isfinite(t) ? t : 0.5, 0.02, 0.98);
   };
 
+  std::vector<std::uint8_t> pat(static_cast<std::size_t>(cells) + 1, 0);
+  for (int z = 0; z + 1 < nz; ++z)
+    for (int y = 0; y + 1 < ny; ++y)
+      for (int x = 0; x + 1 < nx; ++x)
+        pat[cell_at(x, y, z)] = static_cast<std::uint8_t>(pattern(x, y, z));
+  // Faces whose inside corners sit diagonally and that both their cells join (see
+  // faces_joined()) are joined across instead: each cell's pieces there then cut off its outside
+  // corners, two pieces a cell, and the face's two pieces of surface meet four vertices.
+  // Rare (2 faces in the Colin 27 brain); a joined face can make another face of its cells
+  // joined, so they are looked for again round each one joined, each face joined once at most.
+  std::unordered_map<std::int64_t, std::uint8_t> joined_faces;  // cell -> faces (bits)
+  std::unordered_map<std::int64_t, Pieces> changed;             // the pieces of their cells
+  auto pieces_at = [&](std::int64_t c) -> const Pieces& {
+    if (!changed.empty())
+      if (auto it = changed.find(c); it != changed.end()) return it->second;
+    return table.entry[pat[c]];
+  };
+  auto joined_at = [&](std::int64_t c) -> unsigned {
+    if (!changed.empty())
+      if (auto it = changed.find(c); it != changed.end()) return faces_joined(pat[c], it->second);
+    return table.joined[pat[c]];
+  };
+  {
+    // Face k of a cell is face k ^ 1 of the cell next to it across axis k / 2.
+    auto neighbour = [&](int x, int y, int z, int k, std::array<int, 3>& n) {
+      n = {x, y, z};
+      n[k / 2] += (k & 1) ? 1 : -1;
+      return n[k / 2] >= 0 && n[k / 2] + 1 < b.size[k / 2];
+    };
+    std::vector<std::array<int, 3>> work;
+    for (int z = 0; z + 1 < nz; ++z)
+      for (int y = 0; y + 1 < ny; ++y)
+        for (int x = 0; x + 1 < nx; ++x)
+          if (table.joined[pat[cell_at(x, y, z)]] != 0) work.push_back({x, y, z});
+    for (std::size_t w = 0; w < work.size(); ++w) {
+      const auto [x, y, z] = work[w];
+      const std::int64_t c = cell_at(x, y, z);
+      const unsigned here = joined_at(c);
+      for (int k = 0; k < 6; ++k) {
+        std::array<int, 3> n;
+        if (!(here >> k & 1) || !neighbour(x, y, z, k, n)) continue;
+        const std::int64_t cn = cell_at(n[0], n[1], n[2]);
+        if (!(joined_at(cn) >> (k ^ 1) & 1)) continue;
+        if ((joined_faces[c] >> k & 1) || (joined_faces[cn] >> (k ^ 1) & 1)) continue;
+        joined_faces[c] |= std::uint8_t(1u << k);
+        joined_faces[cn] |= std::uint8_t(1u << (k ^ 1));
+        changed[c] = pieces_of(pat[c], joined_faces[c]);
+        changed[cn] = pieces_of(pat[cn], joined_faces[cn]);
+        work.push_back({x, y, z});
+        work.push_back(n);
+      }
+    }
+  }
+
   // Vertices: one per piece of surface in each cell, at the mean of its sign changes.
   std::vector<std::int32_t> first(static_cast<std::size_t>(cells) + 1, -1);
-  std::vector<std::uint8_t> pat(static_cast<std::size_t>(cells) + 1, 0);
   std::vector<glm::dvec3> pos;
   std::vector<std::array<int, 3>> home;  // the cell each vertex stays in
   for (int z = 0; z + 1 < nz; ++z)
     for (int y = 0; y + 1 < ny; ++y)
       for (int x = 0; x + 1 < nx; ++x) {
-        const int p = pattern(x, y, z);
-        pat[cell_at(x, y, z)] = static_cast<std::uint8_t>(p);
+        const int p = pat[cell_at(x, y, z)];
         if (p == 0 || p == 255) continue;
-        const int n = table.pieces[p];
+        const Pieces& pieces = pieces_at(cell_at(x, y, z));
+        const int n = pieces.count;
         first[cell_at(x, y, z)] = static_cast<std::int32_t>(pos.size());
         std::array<glm::dvec3, 4> sum{};
         std::array<int, 4> count{};
         for (int e = 0; e < 12; ++e) {
-          const int piece = table.piece[p][e];
+          const int piece = pieces.piece[e];
           if (piece < 0) continue;
           const int c0 = kEdges[e][0], c1 = kEdges[e][1];
           const int axis = (c0 ^ c1) == 1 ? 0 : (c0 ^ c1) == 2 ? 1 : 2;
@@ -347,9 +436,8 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
             // The edge in cell c runs from corner (du, dv along u, v; 0 along a) up along a.
             const int c0 = (du[k] << u) | (dv[k] << v);
             const int e = edge_between(c0, c0 | (1 << a));
-            const int p = pat[cell_at(c[0], c[1], c[2])];
-            quad[k] =
-                static_cast<std::uint32_t>(first[cell_at(c[0], c[1], c[2])] + table.piece[p][e]);
+            const std::int64_t cell = cell_at(c[0], c[1], c[2]);
+            quad[k] = static_cast<std::uint32_t>(first[cell] + pieces_at(cell).piece[e]);
           }
           if (!here) std::swap(quad[1], quad[3]);
           quads.push_back(quad);

@@ -173,6 +173,43 @@ TEST(SmoothSurface, IsClosedAndManifoldOnTouchingAndDiagonalVoxels) {
   EXPECT_GT(test::enclosed_volume(mesh), 0);
 }
 
+// Every mesh edge with exactly one triangle each way (closed, manifold at its edges).
+void expect_manifold_edges(const Mesh& mesh) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++edges[{t[k], t[(k + 1) % 3]}];
+  for (const auto& [e, n] : edges) {
+    EXPECT_EQ(n, 1) << e.first << "-" << e.second;
+    EXPECT_EQ(edges.count({e.second, e.first}), 1u) << e.first << "-" << e.second;
+  }
+}
+
+// A face whose inside voxels sit diagonally, between two cells that each join them through
+// their other corners: a 2 x 2 x 3 block whose middle layer lacks two diagonal voxels (the Colin
+// 27 brain has two such faces at threshold 20). One vertex a cell gave the face's two pieces of
+// surface the same two vertices, and the edge between them four triangles.
+TEST(SmoothSurface, IsManifoldWhereBothCellsOfADiagonalFaceJoinIt) {
+  for (int axis = 0; axis < 3; ++axis)
+    for (int flip = 0; flip < 2; ++flip) {
+      Grid g;
+      g.size = {8, 8, 8};
+      std::vector<std::uint8_t> m(512, 0);
+      for (int k = 1; k <= 3; ++k)
+        for (int j = 2; j <= 3; ++j)
+          for (int i = 2; i <= 3; ++i) {
+            if (k == 2 && ((i + j) % 2 == flip)) continue;
+            std::array<int, 3> v{};
+            v[axis] = k + 1, v[(axis + 1) % 3] = i, v[(axis + 2) % 3] = j;
+            m[v[0] + 8 * (v[1] + 8 * v[2])] = 1;
+          }
+      SCOPED_TRACE("axis " + std::to_string(axis) + ", flip " + std::to_string(flip));
+      const Mesh mesh = smooth_surface(m, g);
+      expect_manifold_edges(mesh);
+      EXPECT_EQ(test::wrong_side_voxels(mesh, m, g), 0);
+      EXPECT_GT(test::enclosed_volume(mesh), 1.0);  // the 1 x 1 x 2 mm its voxel centres span
+    }
+}
+
 TEST(SmoothSurface, AStructureTwoVoxelsThinSurvives) {
   // A plate two voxels thick, tilted: smoothed, it still encloses every one of its voxels.
   Grid g;
