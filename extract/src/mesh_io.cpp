@@ -24,6 +24,7 @@
 #include <map>
 #include <regex>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 #include "fabrica/extract/mesh.h"
@@ -398,6 +399,26 @@ MeshInfo read_mesh_info(const fs::path& path) {
   return info;
 }
 
+namespace {
+
+// Whether the file's header (PLY) or its first comment lines (OBJ) hold kSmoothMark.
+bool marked_smooth(const fs::path& path) {
+  const std::string ext = extension(path);
+  if (ext != ".ply" && ext != ".obj") return false;
+  std::ifstream in(path, std::ios::binary);
+  const std::string ply = std::string("comment ") + kSmoothMark,
+                    obj = std::string("# ") + kSmoothMark;
+  std::string line;
+  for (int n = 0; n < 64 && std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line == (ext == ".ply" ? ply : obj)) return true;
+    if (ext == ".ply" ? line == "end_header" : !line.empty() && line[0] != '#') return false;
+  }
+  return false;
+}
+
+}  // namespace
+
 Mesh read_mesh(const fs::path& path, MeshRepairs* repairs) {
   Poly in;
   load_poly(path, in);
@@ -465,6 +486,7 @@ Mesh read_mesh(const fs::path& path, MeshRepairs* repairs) {
                                        std::to_string(a) + "-" + std::to_string(b) + ")");
     }
   for (auto u : used) r.unused_vertices += !u;
+  m.smooth = marked_smooth(path);
   if (repairs) *repairs = r;
   return m;
 }
@@ -490,8 +512,27 @@ std::size_t write_mesh(const Mesh& mesh, const fs::path& path) {
   AtomicFile file(path);
   OpenMesh::IO::Options options;
   if (ext == ".ply") options += OpenMesh::IO::Options::Binary;
-  if (!OpenMesh::IO::write_mesh(out, file.stream(), ext, options))
-    throw Error(FileLoc(path), "cannot write");
+  if (!mesh.smooth) {
+    if (!OpenMesh::IO::write_mesh(out, file.stream(), ext, options))
+      throw Error(FileLoc(path), "cannot write");
+  } else {
+    // A smooth surface says so in the file (kSmoothMark), which OpenMesh's writers cannot: its
+    // text goes after the PLY header's format line, or before the OBJ's first line.
+    std::ostringstream text;
+    if (!OpenMesh::IO::write_mesh(out, text, ext, options))
+      throw Error(FileLoc(path), "cannot write");
+    const std::string s = std::move(text).str();
+    std::size_t at = 0;
+    if (ext == ".ply") {
+      const std::size_t format = s.find("\nformat ");
+      at = format == std::string::npos ? std::string::npos : s.find('\n', format + 1);
+      if (at == std::string::npos) throw Error(FileLoc(path), "cannot write: no PLY format line");
+      ++at;
+    }
+    file.stream() << std::string_view(s).substr(0, at) << (ext == ".ply" ? "comment " : "# ")
+                  << kSmoothMark << '\n'
+                  << std::string_view(s).substr(at);
+  }
   file.commit();
   return left_out;
 }

@@ -430,6 +430,34 @@ TEST(Isosurface, WrittenAsPlyAndObjReadsBack) {
   }
 }
 
+// A smooth surface keeps Mesh::smooth through its file (a PLY header's comment, an OBJ's first
+// comment line), so that a scene drawing the file draws its contour; another mesh does not.
+TEST(WriteMesh, ASmoothSurfaceReadsBackSmooth) {
+  const test::Phantom p = test::sphere(8);
+  Mesh m = isosurface(std::vector<std::uint8_t>(p.labels.begin(), p.labels.end()), p.grid);
+  for (bool smooth : {true, false})
+    for (const char* ext : {".ply", ".obj"}) {
+      m.smooth = smooth;
+      const fs::path f = temp(std::string("marked") + ext);
+      write_mesh(m, f);
+      const Mesh back = read_mesh(f);
+      EXPECT_EQ(back.smooth, smooth) << ext;
+      EXPECT_EQ(back.triangles.size(), m.triangles.size()) << ext;
+      EXPECT_NEAR(back.area(), m.area(), 1e-3 * m.area()) << ext;
+      std::ifstream in(f, std::ios::binary);
+      std::string first, second;
+      std::getline(in, first);
+      std::getline(in, second);
+      if (std::string(ext) == ".ply") {
+        EXPECT_EQ(first, "ply");
+        EXPECT_EQ(second.rfind("format binary_little_endian 1.0", 0), 0u) << second;
+      } else {
+        EXPECT_EQ(first == std::string("# ") + kSmoothMark, smooth) << first;
+      }
+      fs::remove(f);
+    }
+}
+
 // Four faces on one edge (as a smooth surface of real data has at a few saddles): OpenMesh
 // cannot attach the later two. They are left out, counted, and nothing is said on stderr
 // (OpenMesh used to print "complex edge" there); the file reads back.

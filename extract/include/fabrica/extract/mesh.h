@@ -34,7 +34,8 @@ struct MeshRepairs {
 // A triangle mesh in the file's coordinates (taken as millimetres), through OpenMesh; polygons
 // are fanned into triangles, triangles of no area and repeated triangles removed (and counted in
 // `repairs`). Throws Error naming the file: unreadable, no faces, a non-finite coordinate, a
-// face index out of range, or nothing left after the repairs.
+// face index out of range, or nothing left after the repairs. Mesh::smooth where write_mesh()
+// marked the file so.
 Mesh read_mesh(const std::filesystem::path& path, MeshRepairs* repairs = nullptr);
 
 // The isosurface of a binary mask (non-zero inside) on `grid`, in world millimetres: ITK's
@@ -49,7 +50,10 @@ Mesh smooth_mesh(const Mesh& mesh, int iterations);
 // Writes a mesh as PLY (binary) or OBJ, by the path's extension, through OpenMesh, atomically
 // (a failed write, a full disk, is an Error and leaves the old file). A face on an edge that
 // already has two is left out (OpenMesh's half-edges, and read_mesh(), hold two faces an edge
-// at most): returns how many were. Throws Error.
+// at most): returns how many were. A smooth surface (Mesh::smooth) is marked so in the file, a
+// PLY header's comment or an OBJ's first comment line holding kSmoothMark, and read_mesh() reads
+// it back so. Throws Error.
+inline constexpr const char* kSmoothMark = "fabrica: smooth surface, drawn with its contour";
 std::size_t write_mesh(const Mesh& mesh, const std::filesystem::path& path);
 
 struct ResampleOptions {
