@@ -520,4 +520,13 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
   return out;
 }
 
+void add_dot_sites(Mesh& mesh, std::uint64_t seed) {
+  ResampleOptions o;
+  o.points = std::max<std::size_t>(mesh.triangles.size(), 1);
+  o.seed = seed;
+  PointSet sites = resample(mesh, o);
+  mesh.dot_sites = std::move(sites.positions);
+  mesh.dot_normals = std::move(sites.normals);
+}
+
 }  // namespace fabrica

@@ -103,6 +103,7 @@ SceneVolumes::Geometry SceneVolumes::geometry(ObjectSpec& o) {
   Geometry g;
   if (o.style == "polygons") {
     g.mesh = mesh(o);
+    add_dot_sites(g.mesh);
     g.points = mesh_points(g.mesh);
   } else {
     g.points = points(o);

@@ -401,35 +401,47 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
   DiskRaster raster;  // for the halftone disks' outline cut and the edges' visibility
   if (p.halftone || exact_edges) raster = rasterise(mesh, camera, visibility_viewport(viewport));
   const std::vector<float> inside = p.halftone ? distance_inside(raster) : std::vector<float>();
-  if (p.halftone)
+  // A dot of the shading's size at c (normal n) for a surface whose dots are `spacing` apart,
+  // lifted toward the eye so that no point of its rim is behind the surface's plane.
+  auto dot_at = [&](const glm::dvec3& c, const glm::dvec3& n, double spacing) {
+    const double noise = p.noise_amount > 0 ? 1 + p.noise_amount * (2 * turbulence(c, p) - 1) : 1;
+    double r = halftone_scale(glm::dot(n, light), p) * std::max(noise, 0.0) * p.scale_all * spacing;
+    if (!(r > 0)) return;
+    const glm::dvec3 v = camera.view_direction(c);  // unit, from the eye
+    const double cos_tilt = std::abs(glm::dot(n, v));
+    const double tan_tilt =
+        std::sqrt(std::max(0.0, 1 - cos_tilt * cos_tilt)) / std::max(cos_tilt, 1e-9);
+    // No dot reaches past the object's outline: where the midpoint lies nearer the outline
+    // than the disk's radius, on screen, the radius is cut to that distance.
+    double px = 0, py = 0, depth = 0;
+    if (!project(camera, raster.viewport, c, px, py, depth)) return;
+    const int i = std::clamp(int(std::floor(px)), 0, raster.viewport.width - 1);
+    const int j = std::clamp(int(std::floor(py)), 0, raster.viewport.height - 1);
+    const double room = inside[static_cast<std::size_t>(j) * raster.viewport.width + i] *
+                        pixel_mm(camera, raster.viewport, depth);
+    r = std::min(r, room);
+    if (!(r > 0)) return;
+    const double lift = r * std::min(tan_tilt, 3.0) + p.silhouette_shift * spacing;
+    out.halftone.push_back({glm::vec3(c - v * lift), glm::vec3(-v), static_cast<float>(r),
+                            p.halftone_colour, Pass::halftone, object});
+  };
+  if (p.halftone && !mesh.dot_sites.empty()) {
+    // Blue-noise sites, one a triangle on average: each dot as large as a centroid's on a
+    // triangle of the mean area, so the tone is the same.
+    const double spacing =
+        midpoint_spacing(mesh.area() / double(std::max<std::size_t>(mesh.triangles.size(), 1)));
+    for (std::size_t k = 0; k < mesh.dot_sites.size(); ++k) {
+      const glm::dvec3 c(mesh.dot_sites[k]), n(mesh.dot_normals[k]);
+      if (glm::dot(n, camera.view_direction(c)) < 0) dot_at(c, n, spacing);  // facing the eye
+    }
+  } else if (p.halftone) {
     for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
       if (!front[k]) continue;
-      const auto& t = mesh.triangles[k];
       double area = 0;
-      const glm::dvec3 n = face_normal(mesh, t, &area), c = centroid(mesh, t);
-      const double noise = p.noise_amount > 0 ? 1 + p.noise_amount * (2 * turbulence(c, p) - 1) : 1;
-      const double spacing = midpoint_spacing(area);
-      double r =
-          halftone_scale(glm::dot(n, light), p) * std::max(noise, 0.0) * p.scale_all * spacing;
-      if (!(r > 0)) continue;
-      const glm::dvec3 v = camera.view_direction(c);  // unit, from the eye
-      const double cos_tilt = std::abs(glm::dot(n, v));
-      const double tan_tilt =
-          std::sqrt(std::max(0.0, 1 - cos_tilt * cos_tilt)) / std::max(cos_tilt, 1e-9);
-      // No dot reaches past the object's outline: where the midpoint lies nearer the outline
-      // than the disk's radius, on screen, the radius is cut to that distance.
-      double px = 0, py = 0, depth = 0;
-      if (!project(camera, raster.viewport, c, px, py, depth)) continue;
-      const int i = std::clamp(int(std::floor(px)), 0, raster.viewport.width - 1);
-      const int j = std::clamp(int(std::floor(py)), 0, raster.viewport.height - 1);
-      const double room = inside[static_cast<std::size_t>(j) * raster.viewport.width + i] *
-                          pixel_mm(camera, raster.viewport, depth);
-      r = std::min(r, room);
-      if (!(r > 0)) continue;
-      const double lift = r * std::min(tan_tilt, 3.0) + p.silhouette_shift * spacing;
-      out.halftone.push_back({glm::vec3(c - v * lift), glm::vec3(-v), static_cast<float>(r),
-                              p.halftone_colour, Pass::halftone, object});
+      const glm::dvec3 n = face_normal(mesh, mesh.triangles[k], &area);
+      dot_at(centroid(mesh, mesh.triangles[k]), n, midpoint_spacing(area));
     }
+  }
 
   if (!p.silhouettes) return out;            // no edges: glrender's second pass draws nothing
   const EdgeTable table = edge_table(mesh);  // one table for both

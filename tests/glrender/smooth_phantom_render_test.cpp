@@ -10,6 +10,7 @@
 #include <glm/geometric.hpp>
 
 #include "../extract/phantoms.h"
+#include "fabrica/extract/mesh.h"
 #include "fabrica/extract/smooth_surface.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/polygons.h"
@@ -178,6 +179,41 @@ TEST(SmoothPhantomRender, HalftoneDotsAreNotALattice) {
               peak, surface.size(), voxel_peak, voxels.size());
   EXPECT_LE(peak, 20);
   EXPECT_GT(voxel_peak, 20);  // the measure sees a lattice
+}
+
+// The same for the sphere's smooth surface drawn as polygons: dots at blue-noise sites on it
+// (add_dot_sites()), where one at each triangle's centroid put them on the voxel lattice.
+TEST(SmoothPhantomRender, PolygonHalftoneDotsAreNotALattice) {
+  const test::SmoothPhantom sp = test::smooth_sphere({1, 1, 1});
+  Mesh mesh = smooth_surface(mask_of(sp.phantom), sp.phantom.grid);
+  const Camera c = looking_along_y(kCentre, kHeight);
+  DiskParams d;
+  d.halftone = true;
+  d.halftone_area = 2.0;  // dots everywhere
+  d.silhouettes = false;
+  auto dots = [&](const Mesh& m) {
+    const ViewDisks v = classify(m, c, {kSize, kSize}, d);
+    std::vector<glm::dvec2> x;
+    for (const auto& disk : v.halftone) {
+      const glm::dvec3 q = glm::dvec3(disk.centre) - kCentre;
+      if (std::hypot(q.x, q.z) < 25) x.emplace_back(q.x, q.z);
+    }
+    return x;
+  };
+  const double area = M_PI * 25 * 25;
+  const std::vector<glm::dvec2> centroids = dots(mesh);
+  add_dot_sites(mesh);
+  ASSERT_EQ(mesh.dot_sites.size(), mesh.triangles.size());
+  const std::vector<glm::dvec2> sites = dots(mesh);
+  // As many dots either way (one a triangle), so the tone is the same.
+  EXPECT_NEAR(double(sites.size()) / double(centroids.size()), 1.0, 0.05);
+  const double peak = structure_factor_peak(sites, area);
+  const double centroid_peak = structure_factor_peak(centroids, area);
+  std::printf(
+      "polygon halftone dots: structure-factor peak %.1f (%zu dots); centroids %.1f (%zu)\n", peak,
+      sites.size(), centroid_peak, centroids.size());
+  EXPECT_LE(peak, 20);
+  EXPECT_GT(centroid_peak, 20);  // the measure sees the lattice of the triangles' centroids
 }
 
 struct ContourFit {

@@ -74,6 +74,11 @@ struct ResampleOptions {
 // the mesh (sampled_surface()), along whose contour classify() draws the silhouettes.
 PointSet resample(const Mesh& mesh, const ResampleOptions& options = {});
 
+// Gives the mesh its halftone dots' sites (Mesh::dot_sites): resample()'s blue noise, as many
+// points as triangles, so that polygon-style halftone is stippled, not a screen on the mesh's
+// own pattern (on a volume's surface, the voxel lattice).
+void add_dot_sites(Mesh& mesh, std::uint64_t seed = 0);
+
 // True for the extensions OpenMesh reads as meshes (.obj, .stl); a .ply or .off is a mesh when
 // its header declares faces (an unreadable .off too, so that read_mesh() says what is wrong).
 bool is_mesh_file(const std::filesystem::path& path);

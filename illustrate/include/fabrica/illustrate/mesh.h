@@ -18,6 +18,10 @@ struct Mesh {
   // faces' normals (the mesh crinkles within its cells), so a polygon-style view draws its
   // contour from the vertex normals alone and none of its edges.
   bool smooth = false;
+  // Where polygon-style halftone puts its dots: blue-noise sites on the surface with their unit
+  // normals, one a triangle on average (add_dot_sites() in extract/mesh.h). Empty: one dot at
+  // each triangle's centroid, which on a volume's surface sit on the voxel lattice.
+  std::vector<glm::vec3> dot_sites, dot_normals;
   double area() const;  // mm^2
   Bounds bounds() const;
 };
