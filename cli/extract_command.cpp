@@ -328,6 +328,7 @@ int extract_command(int argc, char** argv) {
 
   std::vector<Output> outputs;
   Grid grid;
+  std::optional<LabelTable> table;  // the labels' names and colours
   if (threshold) {
     auto [lo, hi] = parse_threshold(*threshold);
     IntensityVolume v = read_intensity_volume(input, read_options);
@@ -346,6 +347,7 @@ int extract_command(int argc, char** argv) {
     LabelVolume v = read_label_volume(input, read_options);
     if (auto t = args.get("--labels-file")) v.table = read_label_table(*t);
     grid = v.grid;
+    table = v.table;
     double read_s = seconds_since(t0);
     Selection sel;
     sel.labels = args.all("--label");
@@ -401,7 +403,11 @@ int extract_command(int argc, char** argv) {
         "frame RAS mm", (voxels ? "normals " : "sampling ") + method.str(), "version 0.1.0"};
     if (o.points.empty())
       throw Error(FileLoc(input), "structure " + o.structure.name + " has no surface points");
-    const std::string bytes = ply_bytes(o.points);
+    // The structure's colour in the label table (its first label's), where the table has one.
+    const std::array<std::uint8_t, 3>* colour = table && !o.structure.labels.empty()
+                                                    ? table->colour_of(o.structure.labels.front())
+                                                    : nullptr;
+    const std::string bytes = ply_bytes(o.points, colour);
     if (file) {
       file->stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     } else {

@@ -147,10 +147,16 @@ int info_command(int argc, char** argv) {
                 v.table ? v.table->source.c_str() : "(none found beside the volume)");
     std::printf("labels       %zu non-zero labels present\n", counts.size() - counts.count(0));
     const double voxel_mm3 = info.grid.spacing.x * info.grid.spacing.y * info.grid.spacing.z;
+    const bool colours = v.table && !v.table->colours.empty();
     for (const auto& [label, count] : counts) {
       std::string name = v.table ? v.table->name_of(label) : "";
-      std::printf("  %8d  %12lld voxels  %12.1f mm3  %s\n", label, (long long)count,
-                  count * voxel_mm3, name.c_str());
+      char colour[16] = "";
+      if (const auto* rgb = colours ? v.table->colour_of(label) : nullptr)
+        std::snprintf(colour, sizeof colour, "  #%02x%02x%02x", (*rgb)[0], (*rgb)[1], (*rgb)[2]);
+      else if (colours)
+        std::snprintf(colour, sizeof colour, "  %7s", "");
+      std::printf("  %8d  %12lld voxels  %12.1f mm3%s  %s\n", label, (long long)count,
+                  count * voxel_mm3, colour, name.c_str());
     }
   } else {
     ReadOptions lenient = options;

@@ -297,7 +297,7 @@ LabelVolume read_inr_labels(const fs::path& path, const ReadOptions& options) {
     v.labels = labels_from_values(path, v.grid, read_voxels<double>(path, h));
   }
   if (options.progress) options.progress(1.0);
-  if (auto table = find_label_table(path)) v.table = read_label_table(*table);
+  v.table = label_table_beside(path);
   return v;
 }
 

@@ -57,7 +57,23 @@ std::string LabelTable::name_of(std::int64_t label) const {
   return it == names.end() ? std::string() : it->second;
 }
 
+const std::array<std::uint8_t, 3>* LabelTable::colour_of(std::int64_t label) const {
+  auto it = colours.find(label);
+  return it == colours.end() ? nullptr : &it->second;
+}
+
 namespace {
+
+// A colour component: a whole number 0-255.
+std::uint8_t colour_value(const std::string& text, const fs::path& path, int line_no,
+                          const std::string& what) {
+  char* end = nullptr;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || v < 0 || v > 255)
+    throw Error(FileLoc(path, line_no),
+                what + " '" + text.substr(0, 40) + "' is not a colour value from 0 to 255");
+  return static_cast<std::uint8_t>(v);
+}
 
 // The fields of one CSV line: separated by ',', a field that holds a comma put in '"' (Slicer's
 // writer puts no '"' inside one). False for an unterminated quote.
@@ -96,6 +112,7 @@ LabelTable read_csv_table(const fs::path& path, std::istream& in) {
   std::size_t bad = 0;
   int line_no = 0;
   std::ptrdiff_t value_col = -1, name_col = -1;
+  std::array<std::ptrdiff_t, 3> colour_col{-1, -1, -1};
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -106,6 +123,8 @@ LabelTable read_csv_table(const fs::path& path, std::istream& in) {
       for (std::size_t c = 0; c < fields.size(); ++c) {
         if (fields[c] == "LabelValue") value_col = static_cast<std::ptrdiff_t>(c);
         if (fields[c] == "Name") name_col = static_cast<std::ptrdiff_t>(c);
+        for (int k = 0; k < 3; ++k)
+          if (fields[c] == std::string("Color_") + "RGB"[k]) colour_col[k] = std::ptrdiff_t(c);
       }
       if (value_col < 0)
         throw Error(FileLoc(path, line_no),
@@ -122,6 +141,15 @@ LabelTable read_csv_table(const fs::path& path, std::istream& in) {
     if (name_col < 0 || static_cast<std::size_t>(name_col) >= fields.size() ||
         fields[static_cast<std::size_t>(name_col)].empty())
       continue;  // a colour without a name
+    if (colour_col[0] >= 0 && colour_col[1] >= 0 && colour_col[2] >= 0) {
+      std::array<std::uint8_t, 3> rgb{};
+      for (int k = 0; k < 3; ++k) {
+        const auto c = static_cast<std::size_t>(colour_col[k]);
+        const std::string f = c < fields.size() ? fields[c] : "";
+        rgb[k] = colour_value(f, path, line_no, std::string("Color_") + "RGB"[k]);
+      }
+      table.colours[index] = rgb;
+    }
     if (table.names.count(index))
       throw Error(FileLoc(path, line_no), "label " + std::to_string(index) + " is named twice");
     table.names[index] = fields[static_cast<std::size_t>(name_col)];
@@ -161,20 +189,60 @@ LabelTable read_label_table(const fs::path& path) {
     if (!(ls >> index))
       throw Error(FileLoc(path, line_no, static_cast<int>(first) + 1), "expected a label number");
     std::string name;
+    std::vector<std::string> numbers;  // the fields beside the name
     std::size_t q = line.find('"');
     if (q != std::string::npos) {  // ITK-SNAP: index r g b a visible mesh "name"
       std::size_t e = line.find('"', q + 1);
       if (e == std::string::npos)
         throw Error(FileLoc(path, line_no, static_cast<int>(q) + 1), "unterminated label name");
       name = line.substr(q + 1, e - q - 1);
+      std::istringstream before(line.substr(0, q));
+      std::string f;
+      before >> f;  // the index
+      while (before >> f) numbers.push_back(f);
     } else if (!(ls >> name)) {  // MRIcron "index name code", Slicer "index name r g b a"
       throw Error(FileLoc(path, line_no), "expected a label name after the number");
+    } else {
+      std::string f;
+      while (ls >> f) numbers.push_back(f);
     }
     if (table.names.count(index))
       throw Error(FileLoc(path, line_no), "label " + std::to_string(index) + " is named twice");
     table.names[index] = name;
+    // ITK-SNAP and Slicer give r g b a (and more); MRIcron's one code is no colour.
+    if (numbers.size() >= 4) {
+      std::array<std::uint8_t, 3> rgb{};
+      for (int k = 0; k < 3; ++k)
+        rgb[k] = colour_value(numbers[k], path, line_no, std::string(1, "rgb"[k]));
+      table.colours[index] = rgb;
+    }
   }
   if (table.names.empty()) throw Error(FileLoc(path), "label table names no labels");
+  return table;
+}
+
+std::optional<LabelTable> label_table_beside(const fs::path& volume) {
+  const auto found = find_label_table(volume);
+  if (!found) return std::nullopt;
+  LabelTable table = read_label_table(*found);
+  if (!table.colours.empty()) return table;
+  const std::string file = volume.filename().string();
+  std::vector<fs::path> luts;
+  if (file.size() > 3 && lower(file.substr(file.size() - 3)) == ".gz")
+    luts.push_back(volume.parent_path() / (file.substr(0, file.size() - 3) + ".lut"));
+  luts.push_back(volume.parent_path() / (volume_stem(volume) + ".lut"));
+  for (const auto& lut : luts) {
+    std::error_code ec;
+    if (!fs::is_regular_file(lut, ec) || fs::file_size(lut, ec) != 768) continue;
+    std::ifstream in(lut, std::ios::binary);
+    std::array<char, 768> bytes{};
+    if (!in.read(bytes.data(), bytes.size())) continue;
+    for (const auto& [label, name] : table.names)
+      if (label >= 0 && label < 256)
+        for (int k = 0; k < 3; ++k)
+          table.colours[label][k] = static_cast<std::uint8_t>(bytes[256 * k + label]);
+    break;
+  }
   return table;
 }
 

@@ -223,7 +223,7 @@ LabelVolume read_mgh_labels(const fs::path& path, const ReadOptions& options) {
                                      "--threshold");
     v.labels[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(x);
   });
-  if (auto table = find_label_table(path)) v.table = read_label_table(*table);
+  v.table = label_table_beside(path);
   return v;
 }
 

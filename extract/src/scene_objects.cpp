@@ -109,6 +109,25 @@ SceneVolumes::Geometry SceneVolumes::geometry(ObjectSpec& o) {
     g.points = points(o);
   }
   if (g.points.empty()) throw Error(FileLoc(o.source), "object \"" + o.name + "\" has no points");
+  if (o.color_from_labels && !o.threshold && !o.labels.empty() && !is_mesh_file(o.source) &&
+      !point_set_file(o.source)) {
+    // The first label's colour in the volume's table, by number or by name as resolve() takes
+    // them; none there, the object keeps its colour.
+    const LabelVolume& v = volume(o);
+    const std::string& first = o.labels.front();
+    std::optional<std::int64_t> label;
+    if (!first.empty() && first.find_first_not_of("-0123456789") == std::string::npos) {
+      try {
+        label = std::stoll(first);
+      } catch (const std::exception&) {
+      }
+    } else if (v.table) {
+      label = v.table->find(first);
+    }
+    if (label && v.table)
+      if (const auto* rgb = v.table->colour_of(*label))
+        o.color = glm::vec4((*rgb)[0] / 255.0f, (*rgb)[1] / 255.0f, (*rgb)[2] / 255.0f, o.color.a);
+  }
   return g;
 }
 

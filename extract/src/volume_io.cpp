@@ -823,10 +823,24 @@ std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDat
     if (!itk::ExposeMetaData<std::string>(dict, prefix + "Name", name)) break;
     if (!itk::ExposeMetaData<std::string>(dict, prefix + "LabelValue", value))
       value = std::to_string(n + 1);
+    std::int64_t label = 0;
     try {
-      table.names[std::stoll(value)] = name;
+      label = std::stoll(value);
     } catch (const std::exception&) {
       throw Error(FileLoc(path), prefix + "LabelValue is not a number: '" + value + "'");
+    }
+    table.names[label] = name;
+    // SegmentN_Color: "r g b", each 0 to 1.
+    std::string colour;
+    if (itk::ExposeMetaData<std::string>(dict, prefix + "Color", colour)) {
+      std::istringstream in(colour);
+      std::array<double, 3> rgb{};
+      if (!(in >> rgb[0] >> rgb[1] >> rgb[2]) ||
+          std::any_of(rgb.begin(), rgb.end(), [](double c) { return !(c >= 0 && c <= 1); }))
+        throw Error(FileLoc(path), prefix + "Color is not three numbers from 0 to 1: '" +
+                                       colour.substr(0, 40) + "'");
+      for (int k = 0; k < 3; ++k)
+        table.colours[label][k] = static_cast<std::uint8_t>(std::lround(rgb[k] * 255));
     }
   }
   if (table.names.empty()) return std::nullopt;
@@ -901,9 +915,7 @@ LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) 
     v.labels = detail::labels_from_values(path, v.grid, read_voxels<double>(path, v.grid, options));
   }
   v.table = segment_names(path, h.dictionary);
-  if (!v.table) {
-    if (auto table_path = find_label_table(path)) v.table = read_label_table(*table_path);
-  }
+  if (!v.table) v.table = label_table_beside(path);
   return v;
 }
 

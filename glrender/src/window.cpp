@@ -297,7 +297,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
       ImGui::PushID(static_cast<int>(n));
       if (ImGui::CollapsingHeader(o.name.c_str(), n == 0 ? ImGuiTreeNodeFlags_DefaultOpen : 0)) {
         bool changed = ImGui::Checkbox("visible", &visible[n]);
-        changed |= ImGui::ColorEdit3("colour", &o.color.r);
+        if (ImGui::ColorEdit3("colour", &o.color.r)) changed = true, o.color_from_labels = false;
         changed |= ImGui::ColorEdit3("line", &o.silhouette.color.r);
         changed |= slider("opacity", &o.opacity, 0, 1);
         changed |= ImGui::Checkbox("silhouette", &o.silhouette.draw);

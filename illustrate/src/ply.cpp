@@ -136,7 +136,7 @@ double decode(const unsigned char* p, Type t, bool swap) {
 
 }  // namespace
 
-std::string ply_bytes(const PointSet& points) {
+std::string ply_bytes(const PointSet& points, const std::array<std::uint8_t, 3>* colour) {
   if (points.normals.size() != points.positions.size())
     throw Error(FileLoc(), "point set has " + std::to_string(points.positions.size()) +
                                " positions but " + std::to_string(points.normals.size()) +
@@ -155,16 +155,19 @@ std::string ply_bytes(const PointSet& points) {
   if (points.closed) h << "comment " << kClosedComment << "\n";
   h << "element vertex " << points.size() << "\n";
   for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) h << "property float " << p << "\n";
+  if (colour)
+    for (const char* p : {"red", "green", "blue"}) h << "property uchar " << p << "\n";
   h << "end_header\n";
   std::string out = h.str();
-  std::size_t header = out.size();
-  out.resize(header + points.size() * 6 * sizeof(float));
+  const std::size_t header = out.size(), record = 6 * sizeof(float) + (colour ? 3 : 0);
+  out.resize(header + points.size() * record);
   char* dst = out.data() + header;
   for (std::size_t i = 0; i < points.size(); ++i) {
     float v[6] = {points.positions[i].x, points.positions[i].y, points.positions[i].z,
                   points.normals[i].x,   points.normals[i].y,   points.normals[i].z};
     std::memcpy(dst, v, sizeof v);
-    dst += sizeof v;
+    if (colour) std::memcpy(dst + sizeof v, colour->data(), 3);
+    dst += record;
   }
   return out;
 }

@@ -223,7 +223,19 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
   o.style = r.choice("style", o.style, {"points", "polygons"});
   o.shading =
       r.choice("shading", o.shading, {"standard", "halftone", "cool-warm", "discrete", "none"});
-  o.color = r.color("color", o.color);
+  // No role and no colour: the label table's, where it has one; a role's colour is the method's.
+  o.color_from_labels = o.role.empty();
+  if (auto c = r.text("color")) {
+    o.color_from_labels = *c == "labels";
+    if (!o.color_from_labels) {
+      auto parsed = parse_color(*c);
+      if (!parsed)
+        throw r.error("color",
+                      "must be a colour \"#rrggbb\" or \"#rrggbbaa\", or \"labels\", got \"" +
+                          c->substr(0, 40) + "\"");
+      o.color = *parsed;
+    }
+  }
   o.opacity = r.number("opacity", o.opacity, 0, 1);
   if (r.node("interest")) o.interest = r.number("interest", 1, 0, 1, true);
   o.scale = r.number("scale", o.scale, 0, kMostScale, true);
@@ -293,8 +305,8 @@ void apply_role(ObjectSpec& o) {
 bool ObjectSpec::operator==(const ObjectSpec& o) const {
   return name == o.name && source == o.source && labels == o.labels && threshold == o.threshold &&
          role == o.role && style == o.style && style_by_role == o.style_by_role &&
-         shading == o.shading && color == o.color && opacity == o.opacity &&
-         interest == o.interest && scale == o.scale && smooth == o.smooth &&
+         shading == o.shading && color == o.color && color_from_labels == o.color_from_labels &&
+         opacity == o.opacity && interest == o.interest && scale == o.scale && smooth == o.smooth &&
          sampling == o.sampling && transform == o.transform && cull == o.cull &&
          silhouette == o.silhouette && halftone == o.halftone && shade == o.shade &&
          noise == o.noise;
@@ -603,7 +615,7 @@ std::string save_scene(const Scene& scene) {
     if (!o.role.empty()) t.insert("role", o.role);
     if (!o.style_by_role) t.insert("style", o.style);
     t.insert("shading", o.shading);
-    t.insert("color", format_color(o.color));
+    t.insert("color", o.color_from_labels ? std::string("labels") : format_color(o.color));
     t.insert("opacity", o.opacity);
     if (o.interest) t.insert("interest", *o.interest);
     t.insert("scale", o.scale);

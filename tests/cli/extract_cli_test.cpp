@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <glm/geometric.hpp>
+#include <iterator>
 #include <sstream>
 
 #include "../exporters/images.h"
@@ -108,6 +109,26 @@ TEST(ExtractCli, AllLabelsWritesOneFileNamedAfterEachLabel) {
                 .code,
             0);
   EXPECT_EQ(h.positions, read_ply(one).positions);
+  // Each file has its label's colour on every vertex (PLY red, green, blue after the normal),
+  // the one `fabrica info` lists: MRIcron's aal.nii.lut, a left and right pair alike.
+  auto colour_of = [](const fs::path& ply) {
+    std::ifstream in(ply, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t end = bytes.find("end_header\n");
+    EXPECT_NE(bytes.find("property uchar red\nproperty uchar green\nproperty uchar blue\n"),
+              std::string::npos)
+        << ply;
+    char hex[8] = "";
+    if (end == std::string::npos || bytes.size() < end + 11 + 27) return std::string();
+    const auto* rgb = reinterpret_cast<const unsigned char*>(bytes.data() + end + 11 + 24);
+    std::snprintf(hex, sizeof hex, "#%02x%02x%02x", rgb[0], rgb[1], rgb[2]);
+    return std::string(hex);
+  };
+  const std::string left = colour_of(dir / "Hippocampus_L.ply");
+  EXPECT_EQ(left, colour_of(dir / "Hippocampus_R.ply"));
+  EXPECT_NE(left, colour_of(dir / "Precentral_L.ply"));
+  ProcessResult info = run({FABRICA_BIN, "info", FABRICA_AAL});
+  EXPECT_NE(info.out.find(left + "  Hippocampus_L\n"), std::string::npos) << left << info.out;
   fs::remove_all(dir);
   fs::remove(one);
 }

@@ -1,6 +1,7 @@
 // Real data: the AAL atlas from Debian's mricron-data, with its label names.
 #include <gtest/gtest.h>
 
+#include "fabrica/extract/scene_objects.h"
 #include "fabrica/extract/selection.h"
 #include "fabrica/extract/surface.h"
 #include "fabrica/extract/volume.h"
@@ -155,6 +156,34 @@ TEST_F(Aal, AnteriorAndSuperiorStructuresLieAtLargerYAndZ) {
   // RAS: +y anterior (frontal before occipital), +z superior (parietal above cerebellum).
   EXPECT_GT(centroid(select({"Frontal_Sup_L"})).y, centroid(select({"Occipital_Sup_L"})).y + 50);
   EXPECT_GT(centroid(select({"Parietal_Sup_L"})).z, centroid(select({"Cerebelum_8_L"})).z + 60);
+}
+
+// AAL's colours come from MRIcron's aal.nii.lut beside it (the .txt table has none): an object
+// with no colour of its own takes its first label's; one with a colour keeps it.
+TEST(AalColours, AnObjectWithoutAColourTakesItsLabelsFromTheLut) {
+  const auto table = label_table_beside(FABRICA_AAL);
+  ASSERT_TRUE(table);
+  EXPECT_EQ(table->colours.size(), table->names.size());
+  // MRIcron colours each left and right pair alike; not every label alike.
+  EXPECT_EQ(*table->colour_of(*table->find("Hippocampus_L")),
+            *table->colour_of(*table->find("Hippocampus_R")));
+  EXPECT_NE(*table->colour_of(*table->find("Hippocampus_L")),
+            *table->colour_of(*table->find("Frontal_Mid_L")));
+  SceneVolumes volumes;
+  ObjectSpec o;
+  o.name = "hippocampi";
+  o.source = FABRICA_AAL;
+  o.labels = {"Hippocampus_R", "Hippocampus_L"};
+  o.color_from_labels = true;
+  o.color.a = 0.5f;
+  volumes.geometry(o);
+  const auto& rgb = *table->colour_of(*table->find("Hippocampus_R"));
+  EXPECT_EQ(o.color, glm::vec4(rgb[0] / 255.0f, rgb[1] / 255.0f, rgb[2] / 255.0f, 0.5f));
+  ObjectSpec kept = o;
+  kept.color_from_labels = false;
+  kept.color = {0.1f, 0.2f, 0.3f, 1};
+  volumes.geometry(kept);
+  EXPECT_EQ(kept.color, glm::vec4(0.1f, 0.2f, 0.3f, 1));
 }
 
 }  // namespace

@@ -25,6 +25,67 @@ TEST(LabelTable, ReadsMricronAtlasTables) {
   EXPECT_EQ(t.find("hippocampus_l"), 37);
   EXPECT_EQ(t.find("Hippocampus"), std::nullopt);
   EXPECT_EQ(t.name_of(2), "Precentral_R");
+  EXPECT_TRUE(t.colours.empty());  // the third field is a code, not a colour
+}
+
+using Rgb = std::array<std::uint8_t, 3>;
+
+// Colours as each table gives them (0-255): ITK-SNAP's r g b before the quoted name, Slicer's
+// and FreeSurfer's r g b a after the name, Slicer 5.6's Color_R, Color_G, Color_B columns.
+TEST(LabelTable, ReadsEachTablesColours) {
+  auto snap = read_label_table(write("snapc.label",
+                                     "    0     0    0    0        0  0  0    \"Clear Label\"\n"
+                                     "    5   255   10    3        1  1  1    \"Left kidney\"\n"));
+  ASSERT_NE(snap.colour_of(5), nullptr);
+  EXPECT_EQ(*snap.colour_of(5), (Rgb{255, 10, 3}));
+  auto slicer = read_label_table(
+      write("slicerc.ctbl", "# Color table file\n0 Background 0 0 0 0\n1 liver 221 130 101 255\n"));
+  ASSERT_NE(slicer.colour_of(1), nullptr);
+  EXPECT_EQ(*slicer.colour_of(1), (Rgb{221, 130, 101}));
+  auto csv = read_label_table(write("colours.csv",
+                                    "LabelValue,Name,Color_R,Color_G,Color_B,Color_A\r\n"
+                                    "1,liver,221,130,101,255\r\n7,spleen,157,108,162,255\r\n"));
+  ASSERT_NE(csv.colour_of(7), nullptr);
+  EXPECT_EQ(*csv.colour_of(7), (Rgb{157, 108, 162}));
+  EXPECT_EQ(csv.colour_of(2), nullptr);
+  // A colour out of 0-255 or not a number: the file and line.
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
+           {"big.ctbl", "1 liver 221 300 101 255\n"},
+           {"word.csv", "LabelValue,Name,Color_R,Color_G,Color_B\n1,liver,221,x,101\n"}}) {
+    try {
+      read_label_table(write(name, text));
+      ADD_FAILURE() << name;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("is not a colour value from 0 to 255"),
+                std::string::npos)
+          << e.what();
+      EXPECT_GT(e.loc().line, 0) << name;
+    }
+  }
+}
+
+// MRIcron's atlases keep their colours in a binary LUT beside the volume (`aal.nii.lut`: 256
+// reds, 256 greens, 256 blues): taken where the table beside has none; a file of another size
+// is no such table.
+TEST(LabelTable, MricronLutBesideGivesTheColours) {
+  const fs::path dir = fs::temp_directory_path() / ("fabrica_lut_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "atlas.nii.gz") << "";
+  std::ofstream(dir / "atlas.nii.txt") << "1 First 2001\n37 Second 4101\n";
+  std::string lut(768, '\0');
+  for (int k = 0; k < 3; ++k) lut[256 * k + 37] = static_cast<char>(10 + 100 * k);
+  lut[1] = static_cast<char>(200);
+  std::ofstream(dir / "atlas.nii.lut", std::ios::binary) << lut;
+  auto t = label_table_beside(dir / "atlas.nii.gz");
+  ASSERT_TRUE(t);
+  ASSERT_NE(t->colour_of(37), nullptr);
+  EXPECT_EQ(*t->colour_of(37), (Rgb{10, 110, 210}));
+  EXPECT_EQ(*t->colour_of(1), (Rgb{200, 0, 0}));
+  std::ofstream(dir / "atlas.nii.lut", std::ios::binary) << lut << "x";  // 769 bytes
+  t = label_table_beside(dir / "atlas.nii.gz");
+  ASSERT_TRUE(t);
+  EXPECT_TRUE(t->colours.empty());
+  fs::remove_all(dir);
 }
 
 TEST(LabelTable, ReadsItkSnapLabelFiles) {

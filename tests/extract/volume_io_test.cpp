@@ -93,10 +93,17 @@ TEST(VolumeIo, SlicerSegNrrdNamesItsSegments) {
   for (auto& l : s.labels) l *= 3;
   fs::path file = temp_dir("seg") / "liver.seg.nrrd";
   itk_write(s.labels, s.grid, file,
-            {{"Segment0_Name", "liver"}, {"Segment0_LabelValue", "3"}, {"Segment0_Layer", "0"}});
+            {{"Segment0_Name", "liver"},
+             {"Segment0_LabelValue", "3"},
+             {"Segment0_Layer", "0"},
+             {"Segment0_Color", "0.866667 0.509804 0.396078"}});
   LabelVolume v = read_label_volume(file);
   ASSERT_TRUE(v.table);
   EXPECT_EQ(v.table->find("liver"), 3);
+  ASSERT_NE(v.table->colour_of(3), nullptr);  // Slicer writes 0-1: 221 130 101
+  EXPECT_EQ(*v.table->colour_of(3), (std::array<std::uint8_t, 3>{221, 130, 101}));
+  itk_write(s.labels, s.grid, file, {{"Segment0_Name", "liver"}, {"Segment0_Color", "0.5 2 0"}});
+  EXPECT_THROW(read_label_volume(file), Error);
   fs::remove_all(file.parent_path());
 }
 

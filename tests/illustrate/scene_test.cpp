@@ -166,9 +166,10 @@ TEST_F(SceneTest, ErrorsNameFileLineColumnAndKey) {
             scene_path() + ":3:21: \"area\": must be in [0, 2], got 2.5");
   EXPECT_EQ(error_of(base + "opacity = -0.1\n"),
             scene_path() + ":3:11: \"opacity\": must be in [0, 1], got -0.1");
-  EXPECT_EQ(
-      error_of(base + "color = \"red\"\n"),
-      scene_path() + ":3:9: \"color\": must be a colour \"#rrggbb\" or \"#rrggbbaa\", got \"red\"");
+  EXPECT_EQ(error_of(base + "color = \"red\"\n"),
+            scene_path() +
+                ":3:9: \"color\": must be a colour \"#rrggbb\" or \"#rrggbbaa\", or \"labels\", "
+                "got \"red\"");
   EXPECT_EQ(error_of(base + "scale = 0\n"),
             scene_path() + ":3:9: \"scale\": must be in (0, 100], got 0");
   EXPECT_EQ(error_of("[output]\nwidth = 0\n" + base),
@@ -469,6 +470,30 @@ TEST(Scenes, TheNiftiTransformIsAChoice) {
     const std::string what = e.what();
     EXPECT_NE(what.find("s.toml:3"), std::string::npos) << what;
     EXPECT_NE(what.find("transform"), std::string::npos) << what;
+  }
+}
+
+// The label table's colour: `color = "labels"`, and the default for an object with no role and
+// no colour; a role's colour or the scene's own is kept. It survives a save.
+TEST(Scenes, AnObjectMayTakeItsLabelsColour) {
+  const std::string src = "[[object]]\nsource = \"" FABRICA_SCENES "/brain.toml\"\n";
+  EXPECT_TRUE(parse_scene(src, "s.toml").objects.at(0).color_from_labels);
+  EXPECT_FALSE(
+      parse_scene(src + "color = \"#102030\"\n", "s.toml").objects.at(0).color_from_labels);
+  EXPECT_FALSE(parse_scene(src + "role = \"focus\"\n", "s.toml").objects.at(0).color_from_labels);
+  const Scene labels = parse_scene(src + "role = \"focus\"\ncolor = \"labels\"\n", "s.toml");
+  EXPECT_TRUE(labels.objects.at(0).color_from_labels);
+  EXPECT_EQ(parse_scene(save_scene(labels), "s.toml"), labels);
+  Scene other = labels;
+  other.objects[0].color_from_labels = false;
+  EXPECT_FALSE(other == labels);
+  try {
+    parse_scene(src + "color = \"label\"\n", "s.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("s.toml:3"), std::string::npos) << what;
+    EXPECT_NE(what.find("or \"labels\""), std::string::npos) << what;
   }
 }
 

@@ -36,7 +36,9 @@ class SceneVolumes {
   Mesh mesh(const ObjectSpec& object);
   // The object as it is drawn, its style resolved first (resolve_style()): polygons, the mesh
   // and its vertices as points (mesh_points(), for framing and nesting); points, no mesh and
-  // the points. Throws as points() and mesh() do, and for an object with no points.
+  // the points. An object that takes its colour from the labels (ObjectSpec::color_from_labels)
+  // gets its first label's colour from the volume's table, where it has one. Throws as
+  // points() and mesh() do, and for an object with no points.
   struct Geometry {
     Mesh mesh;
     PointSet points;

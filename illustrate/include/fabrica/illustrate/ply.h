@@ -10,6 +10,8 @@
 // Read: ascii or binary (either endianness) PLY whose vertex element has x, y, z and
 // optionally nx, ny, nz, in any numeric type; other elements and properties are skipped.
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -19,8 +21,9 @@ namespace fabrica {
 
 // Writes atomically (temporary name, then rename). Throws Error.
 void write_ply(const PointSet& points, const std::filesystem::path& path);
-// The exact bytes write_ply would write.
-std::string ply_bytes(const PointSet& points);
+// The exact bytes write_ply would write; with `colour`, every vertex has it too (uchar red,
+// green, blue after the normal, as MeshLab, CloudCompare and Blender read them).
+std::string ply_bytes(const PointSet& points, const std::array<std::uint8_t, 3>* colour = nullptr);
 
 // Throws Error naming the file and the header line or vertex that is wrong. Normals that
 // are missing are left empty; spacing without a fabrica comment is 0.

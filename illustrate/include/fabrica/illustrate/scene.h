@@ -93,6 +93,10 @@ struct ObjectSpec {
   bool style_by_role = false;
   std::string shading = "halftone";  // standard | halftone | cool-warm | discrete | none
   glm::vec4 color{0.8f, 0.8f, 0.8f, 1};
+  // The colour is the label table's for the object's first label, where the table has one
+  // (`color = "labels"`, and the default for an object with no role and no colour): `color`
+  // above until the volume is read (SceneVolumes::geometry() in extract/ sets it).
+  bool color_from_labels = false;
   double opacity = 1.0;  // [0, 1]
   // Degree of interest (doi) in (0, 1], or none: scales the opacity by the interest relative to
   // the most interesting object at the same nesting level when the scene is drawn
