@@ -59,13 +59,14 @@ int main(int argc, char** argv) try {
   const Camera camera = frame(scene.camera.view.value_or(AnatomicalView::left), points,
                               double(w) / h, scene.camera.projection, scene.camera.fov_deg);
   const Nesting nested = nesting(points);
-  apply_interest(scene, nested);
+  const std::vector<double> opacity = interest_opacities(scene, nested);
   std::vector<ViewDisks> layers;
   const std::vector<std::size_t> order = drawing_order(scene, nested);
   for (std::size_t n : order)
-    layers.push_back(classify_object(
-        points[n], meshes[n], camera, {w, h},
-        disk_params(scene.objects[n], world_light(scene.light, camera)), static_cast<int>(n)));
+    layers.push_back(
+        classify_object(points[n], meshes[n], camera, {w, h},
+                        disk_params(scene.objects[n], world_light(scene.light, camera), opacity[n]),
+                        static_cast<int>(n)));
   gl::OffscreenRenderer renderer(w, h);
   auto time = [&](const std::vector<ViewDisks>& l) {
     renderer.render(l, camera, scene.output.background);  // warm-up

@@ -84,10 +84,11 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
   }
   v.light = world_light(scene.light, camera);
   v.nested = nesting(v.points);
-  apply_interest(scene, v.nested);  // opacities from the degrees of interest, level by level
+  // Opacities from the degrees of interest, level by level; the scene keeps its own.
+  const std::vector<double> opacity = interest_opacities(scene, v.nested);
   v.order = drawing_order(scene, v.nested);
   for (std::size_t n : v.order) {
-    DiskParams p = disk_params(scene.objects[n], v.light);
+    DiskParams p = disk_params(scene.objects[n], v.light, opacity[n]);
     p.make_disks = make_disks;
     v.layers.push_back(
         classify_object(v.points[n], v.meshes[n], camera, viewport, p, static_cast<int>(n)));
@@ -96,16 +97,17 @@ PreparedView prepare_view(const std::string& scene_path, const Args& args, int m
 }
 
 void print_layers(const PreparedView& v) {
+  const std::vector<double> opacity = interest_opacities(v.scene, v.nested);
   for (std::size_t n = 0; n < v.layers.size(); ++n) {
     const std::size_t k = v.order[n];
     std::string inside;
     for (std::size_t j = 0; j < v.scene.objects.size(); ++j)
       if (k < v.nested.size() && j < v.nested[k].size() && v.nested[k][j])
         inside += (inside.empty() ? "  inside " : ", ") + v.scene.objects[j].name;
-    if (v.scene.objects[k].interest) {  // the opacity apply_interest() gave it
+    if (v.scene.objects[k].interest) {  // the opacity drawn, from the interest
       char buf[80];
-      std::snprintf(buf, sizeof buf, "  opacity %.3g from interest %.3g",
-                    v.scene.objects[k].opacity, *v.scene.objects[k].interest);
+      std::snprintf(buf, sizeof buf, "  opacity %.3g from interest %.3g", opacity[k],
+                    *v.scene.objects[k].interest);
       inside += buf;
     }
     const Polygons& g = v.layers[n].polygons;

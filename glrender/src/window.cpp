@@ -170,9 +170,10 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
   auto classify_all = [&](int w, int h, const Camera& c, const std::vector<PointSet>& from) {
     std::vector<ViewDisks> out;
     const auto light = world_light(scene.light, c);
+    const std::vector<double> opacity = interest_opacities(scene, nested);
     for (std::size_t n : drawing_order(scene, nested))
       if (visible[n]) {
-        DiskParams p = disk_params(scene.objects[n], light);
+        DiskParams p = disk_params(scene.objects[n], light, opacity[n]);
         // What only the exporters need: glrender draws its own edges and depth-tests lines.
         p.object_space_edges = false;
         p.silhouette_visibility = false;

@@ -532,12 +532,12 @@ std::vector<std::size_t> drawing_order(const Scene& scene, const Nesting& nested
         if (scene.objects[k].name == name) order.push_back(k);
     if (order.size() == scene.objects.size()) return order;
   }
-  std::vector<double> opacity;
-  for (const auto& o : scene.objects) opacity.push_back(o.opacity * o.color.a);
+  std::vector<double> opacity = interest_opacities(scene, nested);
+  for (std::size_t k = 0; k < opacity.size(); ++k) opacity[k] *= scene.objects[k].color.a;
   return composition_order(opacity, nested);
 }
 
-void apply_interest(Scene& scene, const Nesting& nested) {
+std::vector<double> interest_opacities(const Scene& scene, const Nesting& nested) {
   const std::size_t n = scene.objects.size();
   std::vector<std::size_t> depth(n, 0);
   for (std::size_t i = 0; i < n && i < nested.size(); ++i)
@@ -546,9 +546,12 @@ void apply_interest(Scene& scene, const Nesting& nested) {
   for (std::size_t i = 0; i < n; ++i)
     if (const auto& d = scene.objects[i].interest)
       highest[depth[i]] = std::max(highest[depth[i]], *d);
-  for (std::size_t i = 0; i < n; ++i)
-    if (const auto& d = scene.objects[i].interest)
-      scene.objects[i].opacity *= *d / highest[depth[i]];
+  std::vector<double> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out[i] = scene.objects[i].opacity;
+    if (const auto& d = scene.objects[i].interest) out[i] *= *d / highest[depth[i]];
+  }
+  return out;
 }
 
 Scene load_scene(const fs::path& path) {
@@ -653,7 +656,8 @@ std::string save_scene(const Scene& scene) {
   return s.str();
 }
 
-DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& light) {
+DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& light,
+                       std::optional<double> opacity) {
   DiskParams p;
   p.silhouettes = o.silhouette.draw;
   p.cull_back_faces = o.cull;
@@ -663,7 +667,7 @@ DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& lig
   p.silhouette_width = o.silhouette.width;
   p.silhouette_colour = o.silhouette.color;
   p.object_colour = o.color;
-  p.object_colour.a *= static_cast<float>(o.opacity);
+  p.object_colour.a *= static_cast<float>(opacity.value_or(o.opacity));
   p.halftone = o.shading == "halftone";
   p.shading = o.shading == "standard"    ? Shading::standard
               : o.shading == "cool-warm" ? Shading::cool_warm

@@ -263,23 +263,28 @@ TEST_F(SceneTest, InterestSetsOpacitiesLevelByLevel) {
   const Nesting nested = nesting(points);
   ASSERT_TRUE(nested[1][0] && nested[2][0] && nested[3][2] && nested[3][0]);
   ASSERT_FALSE(nested[1][2] || nested[2][1] || nested[3][1]);
-  Scene drawn = s;
-  apply_interest(drawn, nested);
-  EXPECT_DOUBLE_EQ(drawn.objects[0].opacity, 0.25);       // no interest: as it was
-  EXPECT_DOUBLE_EQ(drawn.objects[1].opacity, 1.0);        // the most interesting of its level
-  EXPECT_DOUBLE_EQ(drawn.objects[2].opacity, 0.9 * 0.4);  // 0.4 of the heart's interest
-  EXPECT_DOUBLE_EQ(drawn.objects[3].opacity, 0.8);        // alone at its level
+  const Scene before = s;
+  const std::vector<double> drawn = interest_opacities(s, nested);
+  EXPECT_DOUBLE_EQ(drawn[0], 0.25);       // no interest: as it was
+  EXPECT_DOUBLE_EQ(drawn[1], 1.0);        // the most interesting of its level
+  EXPECT_DOUBLE_EQ(drawn[2], 0.9 * 0.4);  // 0.4 of the heart's interest
+  EXPECT_DOUBLE_EQ(drawn[3], 0.8);        // alone at its level
+  // The scene keeps the opacities it was given: saved after drawing, and drawn again, nothing
+  // compounds (apply_interest() multiplied them in place: 0.36, then 0.144 after a save).
+  EXPECT_EQ(s, before);
+  EXPECT_EQ(interest_opacities(parse_scene(save_scene(s), dir_ / "s.toml"), nested), drawn);
+  EXPECT_DOUBLE_EQ(disk_params(s.objects[2], std::nullopt, drawn[2]).object_colour.a,
+                   float(0.9 * 0.4 * s.objects[2].color.a));
   // Drawn opaque first, then the translucent ones in to out: the core, the lung, the skin.
-  EXPECT_EQ(drawing_order(drawn, nested), (std::vector<std::size_t>{1, 3, 2, 0}));
+  EXPECT_EQ(drawing_order(s, nested), (std::vector<std::size_t>{1, 3, 2, 0}));
   // Were the heart inside the lung, the lung would be alone at its level and keep its opacity,
   // and the core would share the heart's level (both inside the skin and the lung).
   Nesting heart_in_lung = nested;
   heart_in_lung[1][2] = true;
-  Scene apart = s;
-  apply_interest(apart, heart_in_lung);
-  EXPECT_DOUBLE_EQ(apart.objects[1].opacity, 1.0);
-  EXPECT_DOUBLE_EQ(apart.objects[2].opacity, 0.9);
-  EXPECT_DOUBLE_EQ(apart.objects[3].opacity, 0.8 * 0.1);
+  const std::vector<double> apart = interest_opacities(s, heart_in_lung);
+  EXPECT_DOUBLE_EQ(apart[1], 1.0);
+  EXPECT_DOUBLE_EQ(apart[2], 0.9);
+  EXPECT_DOUBLE_EQ(apart[3], 0.8 * 0.1);
 }
 
 TEST_F(SceneTest, StringsFromTheSceneStayStringsWhenSaved) {

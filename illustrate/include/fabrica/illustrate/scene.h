@@ -100,7 +100,7 @@ struct ObjectSpec {
   double opacity = 1.0;  // [0, 1]
   // Degree of interest (doi) in (0, 1], or none: scales the opacity by the interest relative to
   // the most interesting object at the same nesting level when the scene is drawn
-  // (apply_interest()).
+  // (interest_opacities()); the scene keeps the opacity it was given.
   std::optional<double> interest;
   double scale = 1.0;  // S_all > 0
   // Further steps of Laplace smoothing (smooth_mesh()) on a volume's smooth surface drawn as
@@ -142,18 +142,19 @@ std::ostream& operator<<(std::ostream& os, const Scene& s);
 Scene load_scene(const std::filesystem::path& path);
 
 // The order to draw the scene's objects in: the scene's `order` when it gives one, else
-// composition_order() of the objects' opacities (opacity times colour alpha) and `nested`.
+// composition_order() of the objects' opacities as drawn (interest_opacities() times colour
+// alpha) and `nested`.
 std::vector<std::size_t> drawing_order(const Scene& scene, const Nesting& nested);
 
 // The 2006 paper's degree of interest (Section 2.3: "objects that lie within the same nesting
 // level from the viewer are given transparencies inversely proportional to their degree of
-// interest"). Objects at the same nesting level are those enclosed by as many objects (`nested`
-// as nesting() gives it, in scene order). Each object with an `interest` has its opacity
-// multiplied by its interest over the highest interest among the objects of its level that
-// have one: the most interesting keeps its opacity, the others grow more transparent as their
-// interest falls. Objects without an interest are left as they are. Call it once, before
-// drawing_order() and disk_params().
-void apply_interest(Scene& scene, const Nesting& nested);
+// interest"): each object's opacity as drawn. Objects at the same nesting level are those
+// enclosed by as many objects (`nested` as nesting() gives it, in scene order). An object with
+// an `interest` has its opacity times its interest over the highest interest among the objects
+// of its level that have one: the most interesting keeps its opacity, the others grow more
+// transparent as their interest falls. Objects without an interest keep theirs. The scene is
+// not changed, so a scene saved after drawing keeps the opacities it was given.
+std::vector<double> interest_opacities(const Scene& scene, const Nesting& nested);
 
 // Width and height in mm of A5, A4, A3, A2, letter or legal, portrait, or with "-landscape"
 // appended; nullopt for another name.
@@ -173,7 +174,9 @@ void apply_role(ObjectSpec& object);
 
 // The method's parameters for one scene object (its colours, T_sil, S_all, S_sil, pen width,
 // halftone and opacity), with `light` (world, toward the light; absent: the default light).
-DiskParams disk_params(const ObjectSpec& object, const std::optional<glm::dvec3>& light = {});
+// `opacity`, where given, is the one drawn (interest_opacities()) in place of the object's own.
+DiskParams disk_params(const ObjectSpec& object, const std::optional<glm::dvec3>& light = {},
+                       std::optional<double> opacity = {});
 // The scene's light as a world direction for this camera (LightSpec is in camera space);
 // nullopt for the default light.
 std::optional<glm::dvec3> world_light(const LightSpec& light, const Camera& camera);
