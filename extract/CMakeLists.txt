@@ -1,6 +1,7 @@
 # extract/: inputs to geometry in world millimetres. The only module that sees ITK and
 # OpenMesh; their headers stay in src/volume_io.cpp and src/mesh_io.cpp.
 find_package(ZLIB REQUIRED)
+find_package(LibXml2 REQUIRED)  # the label tables in NIfTI header extensions (src/label_table.cpp)
 find_package(OpenMesh REQUIRED)
 # CGAL (Debian's libcgal-dev, header-only) in src/point_cloud.cpp and src/inr.cpp (its ImageIO,
 # with zlib); src/resample.cpp's sampler and grid are Fabrica's own (BENCHMARKS.md).
@@ -31,7 +32,7 @@ add_library(fabrica_extract
 )
 add_library(fabrica::extract ALIAS fabrica_extract)
 target_include_directories(fabrica_extract PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} OpenMeshCore OpenMeshTools CGAL::CGAL CGAL::Eigen3_support ZLIB::ZLIB Threads::Threads)
+target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} OpenMeshCore OpenMeshTools CGAL::CGAL CGAL::Eigen3_support ZLIB::ZLIB LibXml2::LibXml2 Threads::Threads)
 target_include_directories(fabrica_extract SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 fabrica_module(fabrica_extract)
 if(FABRICA_FUZZ)

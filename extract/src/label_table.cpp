@@ -1,10 +1,15 @@
 #include "fabrica/extract/label_table.h"
+
+#include <libxml/parser.h>
+#include <libxml/tree.h>
 #include "fabrica/illustrate/files.h"
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -218,6 +223,81 @@ LabelTable read_label_table(const fs::path& path) {
     }
   }
   if (table.names.empty()) throw Error(FileLoc(path), "label table names no labels");
+  return table;
+}
+
+std::optional<LabelTable> caret_label_table(const std::string& xml, const fs::path& source) {
+  if (xml.find("LabelTable") == std::string::npos) return std::nullopt;
+  if (xml.size() > (std::size_t{64} << 20))
+    throw Error(FileLoc(source), "header extension's label table is too large");
+  // No network, no entities substituted, no DTD loaded: the text is the file's, not a reference.
+  std::unique_ptr<xmlDoc, void (*)(xmlDoc*)> doc(
+      xmlReadMemory(xml.data(), static_cast<int>(xml.size()), nullptr, nullptr,
+                    XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING),
+      xmlFreeDoc);
+  if (!doc) {
+    const xmlError* e = xmlGetLastError();
+    std::string why = e && e->message ? one_line(e->message) : "not well-formed";
+    throw Error(FileLoc(source), "header extension's label table is not XML: " + why);
+  }
+  auto attribute = [](xmlNode* n, const char* name) -> std::optional<std::string> {
+    xmlChar* v = xmlGetProp(n, reinterpret_cast<const xmlChar*>(name));
+    if (!v) return std::nullopt;
+    std::string s(reinterpret_cast<const char*>(v));
+    xmlFree(v);
+    return s;
+  };
+  LabelTable table;
+  table.source = source;
+  bool found = false;
+  // Every <Label> inside a <LabelTable>, depth first (a few levels deep in a CaretExtension).
+  std::vector<xmlNode*> stack{xmlDocGetRootElement(doc.get())};
+  while (!stack.empty()) {
+    xmlNode* n = stack.back();
+    stack.pop_back();
+    if (!n) continue;
+    for (xmlNode* c = n->children; c; c = c->next)
+      if (c->type == XML_ELEMENT_NODE) stack.push_back(c);
+    if (n->type != XML_ELEMENT_NODE) continue;
+    const std::string name = reinterpret_cast<const char*>(n->name);
+    if (name == "LabelTable") found = true;
+    if (name != "Label" || !n->parent ||
+        std::string(reinterpret_cast<const char*>(n->parent->name)) != "LabelTable")
+      continue;
+    const auto key = attribute(n, "Key");
+    char* end = nullptr;
+    const long long label = key ? std::strtoll(key->c_str(), &end, 10) : 0;
+    if (!key || key->empty() || *end != '\0')
+      throw Error(FileLoc(source), "header extension's label table: a Label's Key '" +
+                                       key.value_or("").substr(0, 40) + "' is not a whole number");
+    xmlChar* text = xmlNodeGetContent(n);
+    std::string label_name = text ? reinterpret_cast<const char*>(text) : "";
+    if (text) xmlFree(text);
+    const std::size_t a = label_name.find_first_not_of(" \t\r\n"),
+                      b = label_name.find_last_not_of(" \t\r\n");
+    label_name = a == std::string::npos ? "" : label_name.substr(a, b - a + 1);
+    if (label_name.empty()) continue;
+    if (table.names.count(label))
+      throw Error(FileLoc(source),
+                  "header extension's label table names label " + std::to_string(label) + " twice");
+    table.names[label] = label_name;
+    const auto r = attribute(n, "Red"), g = attribute(n, "Green"), bl = attribute(n, "Blue");
+    if (r && g && bl) {
+      std::array<std::uint8_t, 3> rgb{};
+      const std::string* parts[3] = {&*r, &*g, &*bl};
+      for (int k = 0; k < 3; ++k) {
+        char* e = nullptr;
+        const double v = std::strtod(parts[k]->c_str(), &e);
+        if (parts[k]->empty() || *e != '\0' || !(v >= 0 && v <= 1))
+          throw Error(FileLoc(source), "header extension's label table: label " +
+                                           std::to_string(label) + "'s colour '" +
+                                           parts[k]->substr(0, 40) + "' is not from 0 to 1");
+        rgb[k] = static_cast<std::uint8_t>(std::lround(v * 255));
+      }
+      table.colours[label] = rgb;
+    }
+  }
+  if (!found || table.names.empty()) return std::nullopt;
   return table;
 }
 

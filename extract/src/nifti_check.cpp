@@ -88,6 +88,44 @@ std::int64_t bytes_per_voxel(std::int16_t datatype) {
 
 }  // namespace
 
+std::vector<std::pair<int, std::string>> nifti_extensions(const std::filesystem::path& path) {
+  std::vector<std::pair<int, std::string>> out;
+  const auto head = read_head(path);
+  if (!head || head->two) return out;
+  const unsigned char* h = head->bytes;
+  const bool swap = head->swap;
+  // The extender's first byte says whether extensions follow the header.
+  if (h[348] == 0) return out;
+  const float vox_offset = field<float>(h, 108, swap);
+  if (!(vox_offset >= 352 && vox_offset < 9e18f)) return out;  // ITK judges the file
+  constexpr std::int64_t kMost = std::int64_t{64} << 20;
+  const std::int64_t end = static_cast<std::int64_t>(vox_offset);
+  if (end - 352 > kMost)
+    throw Error(FileLoc(path), "header extensions of " + std::to_string(end - 352) +
+                                   " bytes (vox_offset): more than Fabrica reads (64 MiB)");
+  GzFile file(path);
+  if (!file.f || gzseek(file.f, 352, SEEK_SET) < 0) return out;
+  std::string bytes(static_cast<std::size_t>(end - 352), '\0');
+  const int got = gzread(file.f, bytes.data(), static_cast<unsigned>(bytes.size()));
+  if (got < 0 || std::size_t(got) < bytes.size())
+    throw Error(FileLoc(path), "file ends within its header extensions (truncated?)");
+  // Each: esize (a multiple of 16, header of 8 bytes included), ecode, then its data.
+  for (std::size_t at = 0; at + 8 <= bytes.size();) {
+    const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + at);
+    const std::int32_t size = field<std::int32_t>(p, 0, swap),
+                       code = field<std::int32_t>(p, 4, swap);
+    if (size < 16 || size % 16 != 0 || std::size_t(size) > bytes.size() - at)
+      throw Error(FileLoc(path), "header extension at byte " + std::to_string(352 + at) +
+                                     " has size " + std::to_string(size) +
+                                     ", not a multiple of 16 that fits before the voxels");
+    std::string data = bytes.substr(at + 8, std::size_t(size) - 8);
+    while (!data.empty() && data.back() == '\0') data.pop_back();
+    out.emplace_back(code, std::move(data));
+    at += std::size_t(size);
+  }
+  return out;
+}
+
 std::optional<NiftiTransforms> nifti_transforms(const std::filesystem::path& path) {
   const auto head = read_head(path);
   if (!head || head->two) return std::nullopt;

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <glm/mat4x4.hpp>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace fabrica::detail {
@@ -40,6 +42,12 @@ std::optional<NiftiLayout> nifti_layout(const std::filesystem::path& path);
 // read (complex, RGB) and for data that ends early.
 template <class Pixel>
 std::vector<Pixel> read_nifti_voxels(const std::filesystem::path& path, std::int64_t count);
+
+// A single-file NIfTI-1's header extensions (after the 348-byte header, before vox_offset): each
+// one's code and its data. Empty for other files and a header without extensions. Throws Error
+// naming the file for an extension that does not fit before the voxels, or more than 64 MiB
+// of them.
+std::vector<std::pair<int, std::string>> nifti_extensions(const std::filesystem::path& path);
 
 // For a single-file NIfTI (.nii, .nii.gz), before ITK reads it: throws Error for a NIfTI-2 file
 // (ITK 5.2 reads NIfTI-1 only, and any other header as one), and when a field ITK turns into the

@@ -915,6 +915,9 @@ LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) 
     v.labels = detail::labels_from_values(path, v.grid, read_voxels<double>(path, v.grid, options));
   }
   v.table = segment_names(path, h.dictionary);
+  // A multi-label NIfTI's own names (TotalSegmentator's header extension), else a table beside.
+  for (const auto& [code, data] : detail::nifti_extensions(path))
+    if (!v.table && (code == 0 || code == 30)) v.table = caret_label_table(data, path);
   if (!v.table) v.table = label_table_beside(path);
   return v;
 }

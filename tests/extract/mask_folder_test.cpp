@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -94,6 +95,46 @@ TEST(MaskFolder, OtherGridsAndLabelMapsAreRefusedNamingTheFile) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("a folder of masks"), std::string::npos) << e.what();
   }
+}
+
+// TotalSegmentator's multi-label file (--ml) names its labels, with colours, in a NIfTI header
+// extension (code 0: a CaretExtension's LabelTable, as nibabel_fixtures.py multilabel writes it
+// the way TotalSegmentator's add_label_map_to_nifti() does; Connectome Workbench's code 30 alike).
+// Those names come before a table beside; an extension of another kind leaves the table beside.
+TEST(MultiLabelNifti, NamesAndColoursComeFromTheHeaderExtension) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("fabrica_ml_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const test::ProcessResult r =
+      test::run({"/usr/bin/python3", FABRICA_NIBABEL_FIXTURES, "multilabel", dir.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  using Rgb = std::array<std::uint8_t, 3>;
+  const LabelVolume ts = read_label_volume(dir / "ts.nii.gz");
+  ASSERT_TRUE(ts.table);
+  EXPECT_EQ(ts.table->source, dir / "ts.nii.gz");
+  EXPECT_EQ(ts.table->find("spleen"), 1);
+  EXPECT_EQ(ts.table->find("kidney_right"), 2);
+  EXPECT_EQ(ts.table->find("liver & gallbladder"), 5);
+  ASSERT_NE(ts.table->colour_of(5), nullptr);
+  EXPECT_EQ(*ts.table->colour_of(5), (Rgb{255, 128, 0}));
+  EXPECT_EQ(*ts.table->colour_of(2), (Rgb{0, 255, 0}));
+  const LabelVolume caret = read_label_volume(dir / "caret.nii");
+  ASSERT_TRUE(caret.table);
+  EXPECT_EQ(caret.table->find("kidney_right"), 2);
+  EXPECT_EQ(caret.table->names.size(), 2u);
+  const LabelVolume other = read_label_volume(dir / "other.nii.gz");
+  ASSERT_TRUE(other.table);
+  EXPECT_EQ(other.table->find("beside_five"), 5);
+  const std::string bad_xml = error_of(dir / "badxml.nii.gz");
+  EXPECT_EQ(
+      bad_xml.rfind(
+          (dir / "badxml.nii.gz").string() + ": header extension's label table is not XML", 0),
+      0u)
+      << bad_xml;
+  EXPECT_EQ(bad_xml.find('\n'), std::string::npos) << bad_xml;
+  const std::string bad_key = error_of(dir / "badkey.nii.gz");
+  EXPECT_NE(bad_key.find("a Label's Key 'two' is not a whole number"), std::string::npos)
+      << bad_key;
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -10,6 +10,11 @@ sform_code > 0, else the qform where qform_code > 0, else a default from pixdim)
                                       NAME and the affine's first three rows
     nibabel_fixtures.py masks DIR     writes folders of masks: DIR/masks (liver, spleen,
                                       kidney_left), DIR/mismatch, DIR/twolabels
+    nibabel_fixtures.py multilabel DIR  writes multi-label files with their names and colours in a
+                                      header extension, as TotalSegmentator does: DIR/ts.nii.gz
+                                      (code 0), DIR/caret.nii (code 30), DIR/badxml.nii.gz,
+                                      DIR/badkey.nii.gz, and DIR/other.nii.gz (an extension
+                                      that is no label table, a table beside)
     nibabel_fixtures.py centres FILE...
                                       prints per file the lowest non-zero label and the centre
                                       of its voxels in RAS mm, as nibabel places them
@@ -122,6 +127,42 @@ def write_masks(folder):
     nib.save(nib.Nifti1Image(data, moved), f"{folder}/mismatch/zz_moved.nii.gz")
 
 
+def label_xml(labels):
+    # TotalSegmentator's nifti_ext_header.add_label_map_to_nifti() writes this XML (a CaretExtension
+    # as Connectome Workbench reads it): colours 0 to 1, each name in CDATA.
+    body = "".join(f'<Label Key="{k}" Red="{r / 255}" Green="{g / 255}" Blue="{b / 255}" Alpha="1">'
+                   f"<![CDATA[{name}]]></Label>\n" for k, name, (r, g, b) in labels)
+    return ('<?xml version="1.0" encoding="UTF-8"?> <CaretExtension>  <Date><![CDATA[2013-07-14T05:45:09]]>'
+            '</Date>   <VolumeInformation Index="0">   <LabelTable>\n' + body +
+            '\n  </LabelTable>  <StudyMetaDataLinkSet>  </StudyMetaDataLinkSet>  <VolumeType>'
+            '<![CDATA[Label]]></VolumeType>   </VolumeInformation></CaretExtension>\n              ')
+
+
+def write_multilabel(folder):
+    import os
+    os.makedirs(folder, exist_ok=True)
+    placed = affine(rotation(2, 10), (1.5, 1.5, 3.0), (-30.0, 12.0, 40.0))
+    data = np.zeros((20, 16, 12), dtype=np.uint8)
+    data[2:9, 3:9, 1:6] = 1
+    data[12:17, 2:7, 4:9] = 2
+    data[7:11, 10:14, 4:8] = 5
+    labels = [(1, "spleen", (255, 0, 0)), (2, "kidney_right", (0, 255, 0)),
+              (5, "liver & gallbladder", (255, 128, 0))]
+
+    def save(name, xml, code=0):
+        img = nib.Nifti1Image(data, placed)
+        img.header.extensions.append(nib.nifti1.Nifti1Extension(code, xml.encode("utf-8")))
+        nib.save(img, f"{folder}/{name}")
+
+    save("ts.nii.gz", label_xml(labels))
+    save("caret.nii", label_xml(labels[:2]), 30)
+    save("badxml.nii.gz", label_xml(labels).replace("</LabelTable>", "</Label"))
+    save("badkey.nii.gz", label_xml(labels).replace('Key="2"', 'Key="two"'))
+    save("other.nii.gz", "<AFNI_attributes><LabelTableless/></AFNI_attributes>", 4)
+    with open(f"{folder}/other.nii.txt", "w") as f:
+        f.write("1 beside_one 1\n2 beside_two 2\n5 beside_five 5\n")
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "write":
         write(sys.argv[2])
@@ -129,5 +170,7 @@ if __name__ == "__main__":
         write_mgh(sys.argv[2])
     elif sys.argv[1] == "masks":
         write_masks(sys.argv[2])
+    elif sys.argv[1] == "multilabel":
+        write_multilabel(sys.argv[2])
     else:
         centres(sys.argv[2:])

@@ -168,6 +168,19 @@ struct.pack_into("<4f", sheared, 280, 1, 0.3, 0, -2)
 struct.pack_into("<4f", sheared, 296, 0, 1, 0.2, 3)
 put("volume", "sheared.nii", b"\x00" + bytes(sheared))
 
+# A multi-label NIfTI naming its labels in a header extension, as TotalSegmentator does (code 0,
+# a CaretExtension's LabelTable), the voxels after it.
+xml = (b'<?xml version="1.0" encoding="UTF-8"?><CaretExtension><VolumeInformation Index="0">'
+       b'<LabelTable><Label Key="1" Red="1" Green="0" Blue="0" Alpha="1"><![CDATA[spleen]]></Label>'
+       b'<Label Key="2" Red="0" Green="0.5" Blue="1" Alpha="1"><![CDATA[liver]]></Label>'
+       b'</LabelTable></VolumeInformation></CaretExtension>')
+xml += b"\0" * ((-len(xml) - 8) % 16)
+extended = bytearray(nifti((4, 4, 4), 2, 8, b""))
+extended[348] = 1  # extensions follow
+extended += struct.pack("<ii", len(xml) + 8, 0) + xml
+struct.pack_into("<f", extended, 108, len(extended))  # vox_offset: after the extension
+put("volume", "labels-extension.nii", b"\x00" + bytes(extended) + labels)
+
 
 def mgh(dims, kind, data, good=True):
     """A FreeSurfer MGH file: the 284-byte big-endian header, then the voxels."""

@@ -51,6 +51,14 @@ std::optional<std::filesystem::path> find_label_table(const std::filesystem::pat
 // where no table is beside.
 std::optional<LabelTable> label_table_beside(const std::filesystem::path& volume);
 
+// The label table in a NIfTI header extension's XML, as TotalSegmentator writes its multi-label
+// files and Connectome Workbench its label volumes (a CaretExtension's LabelTable: <Label
+// Key="1" Red="1" Green="0" Blue="0" Alpha="1">spleen</Label>, the colours 0 to 1). nullopt for
+// XML that holds no LabelTable; Error naming `source` for XML that does not parse, a Key that
+// is not a whole number, a colour outside 0 to 1, or a label named twice.
+std::optional<LabelTable> caret_label_table(const std::string& xml,
+                                            const std::filesystem::path& source);
+
 // The file name without medical-image extensions: "aal" for "aal.nii.gz" and "a.seg.nrrd".
 std::string volume_stem(const std::filesystem::path& volume);
 
