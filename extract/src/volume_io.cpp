@@ -779,9 +779,13 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid, const Rea
       image = reader->GetOutput();
     } else {
       // The ImageIO straight into our own buffer: ITK's reader pipeline would allocate,
-      // convert and copy the volume twice more.
+      // convert and copy the volume twice more. A single-file NIfTI through Fabrica's own
+      // reader, streamed into that buffer: ITK 5.2's NiftiImageIO reads the whole volume into
+      // a buffer of its own first and copies it out, twice the memory at its peak.
       detail::check_nifti_size(path);
-      std::vector<Pixel> out = read_through_io<Pixel>(path, grid);
+      std::vector<Pixel> out = detail::nifti_layout(path)
+                                   ? detail::read_nifti_voxels<Pixel>(path, grid.voxels())
+                                   : read_through_io<Pixel>(path, grid);
       // ITK 5.2 hides short NIfTI data and NaN voxels; see nifti_check.h.
       const std::int64_t bad = detail::check_nifti_data(path, mode);
       if (nonfinite) *nonfinite = bad;

@@ -214,6 +214,35 @@ TEST(ExtractCli, ThresholdSelectsIntensities) {
   fs::remove(out);
 }
 
+// A float NIfTI is read once into Fabrica's own buffer: ITK 5.2's NiftiImageIO read the whole
+// volume into a buffer of its own and copied it out, twice the memory at its peak (a 1000^3
+// float .nii.gz took 15 GB). 256^3 floats are 64 MiB; the process holds them once, beside what
+// a tiny volume's process takes.
+TEST(InfoCli, AFloatNiftiIsHeldOnce) {
+  auto volume = [](const fs::path& p, std::int64_t n) {
+    NiftiSpec s;
+    s.dims = {n, n, n};
+    s.datatype = 16;
+    std::vector<float> v(std::size_t(n * n * n), 0.0f);
+    for (std::int64_t k = n / 4; k < 3 * n / 4; ++k) v[std::size_t((k * n + k) * n + k)] = 500;
+    s.data.assign(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float));
+    write_nifti(p, s);
+  };
+  const fs::path small = temp("small.nii"), big = temp("big.nii");
+  volume(small, 8);
+  volume(big, 256);
+  const ProcessResult a = run({FABRICA_BIN, "info", small.string()});
+  const ProcessResult b = run({FABRICA_BIN, "info", big.string()});
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.out.find("value range  0 .. 500"), std::string::npos) << b.out;
+  const double data_kb = 256.0 * 256 * 256 * 4 / 1024;
+  EXPECT_LT(double(b.peak_kb - a.peak_kb), 1.3 * data_kb)
+      << b.peak_kb << " KB for 256^3 floats, " << a.peak_kb << " KB for 8^3";
+  fs::remove(small);
+  fs::remove(big);
+}
+
 TEST(InfoCli, NamesLabelsWithCounts) {
   ProcessResult r = run({FABRICA_BIN, "info", FABRICA_AAL});
   ASSERT_EQ(r.code, 0) << r.err;

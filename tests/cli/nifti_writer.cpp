@@ -81,6 +81,7 @@ ProcessResult run(const std::vector<std::string>& args, const std::vector<std::s
     struct rusage usage {};
     ::wait4(pid, &status, 0, &usage);
     r.minor_faults = usage.ru_minflt;
+    r.peak_kb = usage.ru_maxrss;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }
   posix_spawn_file_actions_destroy(&actions);

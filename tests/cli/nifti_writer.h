@@ -22,6 +22,7 @@ struct ProcessResult {
   int code = -1;
   std::string out, err;
   long minor_faults = 0;  // the child's page faults served without I/O (getrusage's ru_minflt)
+  long peak_kb = 0;       // the child's peak resident memory (ru_maxrss)
 };
 // Runs the program with these arguments (argv, no shell), stdin closed, in this process's
 // environment with `extra_env` ("NAME=value" entries) added or replacing its own.
