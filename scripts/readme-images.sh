@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Draws the README's pictures of single scenes and the gallery (docs/images/) from scenes/ with
-# build/fabrica, trimmed and scaled with ImageMagick's convert (Debian's imagemagick). The
-# comparisons (surface-vs-voxels, thick-slices, glrender-vs-*) and the window's picture are
-# made as their captions in the README say.
+# Draws the README's pictures of single scenes, the gallery and the renderers side by side
+# (docs/images/) from scenes/ with build/fabrica, POV-Ray and Blender, trimmed and scaled with
+# ImageMagick's convert (Debian's imagemagick). `--no-exports` leaves out the POV-Ray and Blender
+# renders (a minute or two). The comparisons of surfaces (surface-vs-voxels, thick-slices) and
+# the window's picture are made as their captions in the README say.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v convert >/dev/null || { echo "readme-images.sh: needs ImageMagick's convert" >&2; exit 1; }
@@ -32,3 +33,20 @@ for style in halftone standard cool-warm toon discrete-cool-warm noise; do
 done
 convert "${rows[@]}" -append -strip "$out/gallery.png"
 echo "wrote $out/brain.png, styles.png, container.png, liver.png, polygons.png and gallery.png"
+
+[ "${1:-}" = --no-exports ] && exit 0
+# scenes/brain.toml at 1200 x 900 by glrender and by each exporter's renderer, the same crop of
+# each (glrender's subject trimmed), side by side at 560 pixels high.
+build/fabrica render scenes/brain.toml -o "$tmp/glrender.png" --width 1200 --height 900 -q
+build/fabrica export pov scenes/brain.toml -o "$tmp/pov" --width 1200 --height 900 \
+  --render "$tmp/povray.png" -q
+build/fabrica export blender scenes/brain.toml -o "$tmp/blender" --width 1200 --height 900 \
+  --render "$tmp/cycles.png" -q
+crop=$(convert "$tmp/glrender.png" -trim -format '%wx%h%O' info:)
+for r in glrender povray cycles; do
+  convert "$tmp/$r.png" -background white -flatten -crop "$crop" +repage -resize x560 \
+    -bordercolor white -border 10 "$tmp/c-$r.png"
+done
+convert "$tmp/c-glrender.png" "$tmp/c-povray.png" +append -strip "$out/glrender-vs-povray.png"
+convert "$tmp/c-glrender.png" "$tmp/c-cycles.png" +append -strip "$out/glrender-vs-blender.png"
+echo "wrote $out/glrender-vs-povray.png and glrender-vs-blender.png"

@@ -9,9 +9,11 @@
 #include <cstdio>
 #include <cstring>
 #include <iomanip>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "fabrica/illustrate/errors.h"
@@ -76,6 +78,48 @@ std::optional<Head> read_head(const std::filesystem::path& path) {
     head.swap = size != 348 && swapped(size) == 348;
   head.gz = ends(".gz");
   return head;
+}
+
+// scl_slope and scl_inter as ITK 5.2 applies them: niftilib zeroes a non-finite one, ITK takes a
+// slope within double's epsilon of 0 as 1, and rescales only where NiftiImageIO::MustRescale()
+// says so (then its pixels are float, not the file's integers).
+struct Rescale {
+  bool on = false;
+  double slope = 1, inter = 0;
+};
+Rescale itk_rescale(const unsigned char* h, bool swap) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
+  Rescale r;
+  r.slope = finite(field<float>(h, 112, swap));
+  r.inter = finite(field<float>(h, 116, swap));
+  if (std::abs(r.slope) < eps) r.slope = 1;
+  r.on = std::abs(r.slope) > eps && (std::abs(r.slope - 1) > eps || std::abs(r.inter) > eps);
+  return r;
+}
+
+// A voxel's value as Pixel, never past its range: an integer type takes only a whole value it
+// can hold (Error naming the file otherwise), float takes +-inf beyond its range.
+template <class Pixel>
+Pixel as_pixel(double v, const std::filesystem::path& path) {
+  if constexpr (std::is_integral_v<Pixel>) {
+    if (!(v >= double(std::numeric_limits<Pixel>::min()) &&
+          v <= double(std::numeric_limits<Pixel>::max()) && v == std::floor(v)))
+      throw Error(
+          FileLoc(path), "voxel value " +
+                             [v] {
+                               std::ostringstream text;
+                               text << v;
+                               return text.str();
+                             }() +
+                             " (after scl_slope and scl_inter) is not a whole number within a " +
+                             std::to_string(8 * sizeof(Pixel)) + "-bit label's range");
+    return static_cast<Pixel>(v);
+  } else {
+    if (std::isnan(v) || std::abs(v) <= double(std::numeric_limits<Pixel>::max()))
+      return static_cast<Pixel>(v);
+    return v > 0 ? std::numeric_limits<Pixel>::infinity() : -std::numeric_limits<Pixel>::infinity();
+  }
 }
 
 // Bytes a voxel takes as ITK's niftilib counts them: by the datatype code (bitpix is not used),
@@ -150,10 +194,7 @@ std::optional<NiftiLayout> nifti_layout(const std::filesystem::path& path) {
   NiftiLayout l;
   for (int d = 0; d < 8; ++d) l.dims[d] = field<std::int16_t>(head->bytes, 40 + 2 * d, head->swap);
   l.datatype = field<std::int16_t>(head->bytes, 70, head->swap);
-  const float slope = field<float>(head->bytes, 112, head->swap),
-              inter = field<float>(head->bytes, 116, head->swap);
-  const bool scaled = slope != 0 && std::isfinite(slope) && !(slope == 1 && inter == 0);
-  l.integral = l.datatype != 16 && l.datatype != 64 && !scaled;
+  l.integral = l.datatype != 16 && l.datatype != 64 && !itk_rescale(head->bytes, head->swap).on;
   return l;
 }
 
@@ -188,8 +229,7 @@ std::vector<Pixel> read_nifti_voxels(const std::filesystem::path& path, std::int
       throw Error(FileLoc(path),
                   "NIfTI datatype " + std::to_string(datatype) + " is not a scalar Fabrica reads");
   }
-  const float slope = field<float>(h, 112, swap), inter = field<float>(h, 116, swap);
-  const bool scaled = slope != 0 && std::isfinite(slope) && !(slope == 1 && inter == 0);
+  const Rescale rescale = itk_rescale(h, swap);
   const float vox_offset = field<float>(h, 108, swap);
   if (!(vox_offset >= 348 && vox_offset < 9e18f))
     throw Error(FileLoc(path),
@@ -243,8 +283,8 @@ std::vector<Pixel> read_nifti_voxels(const std::filesystem::path& path, std::int
           v = field<double>(b, 0, swap);
           break;
       }
-      if (scaled) v = v * slope + inter;
-      out[static_cast<std::size_t>(done + i)] = static_cast<Pixel>(v);
+      if (rescale.on) v = v * rescale.slope + rescale.inter;
+      out[static_cast<std::size_t>(done + i)] = as_pixel<Pixel>(v, path);
     }
     done += want;
   }
