@@ -153,26 +153,6 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Phantoms, SmoothSurface, ::testing::ValuesIn(kCases), case_name);
 
-TEST(SmoothSurface, IsClosedAndManifoldOnTouchingAndDiagonalVoxels) {
-  // Voxels meeting only along an edge or at a corner, and a one-voxel post: every mesh edge has
-  // exactly two triangles, in opposite directions.
-  Grid g;
-  g.size = {8, 8, 8};
-  std::vector<std::uint8_t> m(512, 0);
-  auto set = [&](int i, int j, int k) { m[i + 8 * (j + 8 * k)] = 1; };
-  set(2, 2, 2), set(3, 3, 2), set(3, 3, 3), set(4, 4, 4), set(5, 2, 5), set(5, 2, 6);
-  const Mesh mesh = smooth_surface(m, g);
-  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
-  for (const auto& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) ++edges[{t[k], t[(k + 1) % 3]}];
-  for (const auto& [e, n] : edges) {
-    EXPECT_EQ(n, 1) << e.first << "-" << e.second;
-    EXPECT_EQ(edges.count({e.second, e.first}), 1u) << e.first << "-" << e.second;
-  }
-  EXPECT_EQ(test::wrong_side_voxels(mesh, m, g), 0);
-  EXPECT_GT(test::enclosed_volume(mesh), 0);
-}
-
 // Every mesh edge with exactly one triangle each way (closed, manifold at its edges).
 void expect_manifold_edges(const Mesh& mesh) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
@@ -182,6 +162,20 @@ void expect_manifold_edges(const Mesh& mesh) {
     EXPECT_EQ(n, 1) << e.first << "-" << e.second;
     EXPECT_EQ(edges.count({e.second, e.first}), 1u) << e.first << "-" << e.second;
   }
+}
+
+TEST(SmoothSurface, IsClosedAndManifoldOnTouchingAndDiagonalVoxels) {
+  // Voxels meeting only along an edge or at a corner, and a one-voxel post: every mesh edge has
+  // exactly two triangles, in opposite directions.
+  Grid g;
+  g.size = {8, 8, 8};
+  std::vector<std::uint8_t> m(512, 0);
+  auto set = [&](int i, int j, int k) { m[i + 8 * (j + 8 * k)] = 1; };
+  set(2, 2, 2), set(3, 3, 2), set(3, 3, 3), set(4, 4, 4), set(5, 2, 5), set(5, 2, 6);
+  const Mesh mesh = smooth_surface(m, g);
+  expect_manifold_edges(mesh);
+  EXPECT_EQ(test::wrong_side_voxels(mesh, m, g), 0);
+  EXPECT_GT(test::enclosed_volume(mesh), 0);
 }
 
 // A face whose inside voxels sit diagonally, between two cells that each join them through

@@ -146,6 +146,16 @@ double structure_factor_peak(const std::vector<glm::dvec2>& x, double area) {
   return peak;
 }
 
+// The halftone dots within 25 mm of the sphere's centre on screen, in the view's (x, z) plane.
+std::vector<glm::dvec2> central_dots(const ViewDisks& v) {
+  std::vector<glm::dvec2> x;
+  for (const auto& disk : v.halftone) {
+    const glm::dvec3 q = glm::dvec3(disk.centre) - kCentre;
+    if (std::hypot(q.x, q.z) < 25) x.emplace_back(q.x, q.z);
+  }
+  return x;
+}
+
 // Halftone dots of the 1 mm sphere facing the eye (within 25 mm of the centre on screen, where
 // the surface is within 39 degrees of facing it): blue noise, not the voxel lattice.
 TEST(SmoothPhantomRender, HalftoneDotsAreNotALattice) {
@@ -155,15 +165,7 @@ TEST(SmoothPhantomRender, HalftoneDotsAreNotALattice) {
   DiskParams d;
   d.halftone = true;
   d.halftone_area = 2.0;  // dots everywhere
-  auto dots = [&](const PointSet& p) {
-    const ViewDisks v = classify(p, c, {kSize, kSize}, d);
-    std::vector<glm::dvec2> x;
-    for (const auto& disk : v.halftone) {
-      const glm::dvec3 q = glm::dvec3(disk.centre) - kCentre;
-      if (std::hypot(q.x, q.z) < 25) x.emplace_back(q.x, q.z);
-    }
-    return x;
-  };
+  auto dots = [&](const PointSet& p) { return central_dots(classify(p, c, {kSize, kSize}, d)); };
   const std::vector<glm::dvec2> surface = dots(surface_samples(mesh, sp.phantom.grid));
   ASSERT_GT(surface.size(), 1000u);
   const double area = M_PI * 25 * 25;
@@ -191,15 +193,7 @@ TEST(SmoothPhantomRender, PolygonHalftoneDotsAreNotALattice) {
   d.halftone = true;
   d.halftone_area = 2.0;  // dots everywhere
   d.silhouettes = false;
-  auto dots = [&](const Mesh& m) {
-    const ViewDisks v = classify(m, c, {kSize, kSize}, d);
-    std::vector<glm::dvec2> x;
-    for (const auto& disk : v.halftone) {
-      const glm::dvec3 q = glm::dvec3(disk.centre) - kCentre;
-      if (std::hypot(q.x, q.z) < 25) x.emplace_back(q.x, q.z);
-    }
-    return x;
-  };
+  auto dots = [&](const Mesh& m) { return central_dots(classify(m, c, {kSize, kSize}, d)); };
   const double area = M_PI * 25 * 25;
   const std::vector<glm::dvec2> centroids = dots(mesh);
   add_dot_sites(mesh);
