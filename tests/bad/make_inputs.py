@@ -2,6 +2,7 @@
 """Writes tests/bad/inputs/: one small broken file per failure mode of cases.toml. Run from
 anywhere; rewrites the folder. Scenes are written by hand in cases.toml's comments' spirit: each
 holds one mistake."""
+import bz2
 import gzip
 import os
 import shutil
@@ -86,6 +87,12 @@ put("raw-cut-short.nrrd", b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 8 8 8\ne
     + ball[:256])
 put("claims-too-much.nrrd", b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 600 600 600\n"
     b"encoding: gzip\n\n" + gzip.compress(bytes(4096), mtime=0))
+# NRRD text data cut short (ITK's NrrdIO counts the values), and bzip2 data (which ITK 5.2's
+# NrrdIO cannot decode at all): both refused when the voxels are read.
+put("text-cut-short.nrrd", b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 8 8 8\nencoding: text\n\n"
+    + b" ".join(b"%d" % v for v in ball[:256]) + b"\n")
+put("bzip2.nrrd", b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 8 8 8\nencoding: bzip2\n\n"
+    + bz2.compress(ball))
 # MetaIO (ITK 5.2) aborts on a key of more than 254 characters and loops for ever on a slice
 # pattern's step of 0: both refused before ITK reads the header.
 put("long-key.mha", ("ObjectType = Image\nNDims = 3\n" + "K" * 260 + " = 1\nDimSize = 4 4 4\n"
