@@ -12,6 +12,7 @@
 #include "fabrica/illustrate/polygons.h"
 
 namespace fabrica {
+namespace fs = std::filesystem;
 namespace {
 // A PLY or OFF without faces or an XYZ file (is_mesh_file() is asked first).
 bool point_set_file(const std::filesystem::path& path) {
@@ -93,7 +94,12 @@ LabelVolume& SceneVolumes::volume(const ObjectSpec& o) {
   if (o.labels.empty())
     throw Error(FileLoc(o.source),
                 "object \"" + o.name + "\" needs labels or a threshold to select a structure");
-  auto& v = volumes_[{o.source, o.transform}];
+  // One read per volume however the scene spells its path ("masks/" and "masks", a link).
+  std::error_code ec;
+  fs::path key = fs::weakly_canonical(o.source, ec);
+  if (ec) key = o.source.lexically_normal();
+  if (!key.has_filename()) key = key.parent_path();
+  auto& v = volumes_[{key, o.transform}];
   if (!v) v = std::make_shared<LabelVolume>(read_label_volume(o.source, read_options(o)));
   return *v;
 }

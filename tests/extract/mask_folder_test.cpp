@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "../cli/nifti_writer.h"
+#include "fabrica/extract/scene_objects.h"
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
 
@@ -95,6 +96,21 @@ TEST(MaskFolder, OtherGridsAndLabelMapsAreRefusedNamingTheFile) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("a folder of masks"), std::string::npos) << e.what();
   }
+}
+
+// A scene naming the folder two ways ("masks/" and "masks", as people type it) reads it once.
+TEST(MaskFolder, ASceneReadsTheFolderOnceHoweverItIsSpelt) {
+  SceneVolumes volumes;
+  for (const std::string& spelling :
+       {(folders() / "masks").string() + "/", (folders() / "masks").string(),
+        (folders() / "masks" / "." / "").string()}) {
+    ObjectSpec o;
+    o.name = "liver";
+    o.source = spelling;
+    o.labels = {"liver"};
+    EXPECT_FALSE(volumes.geometry(o).points.empty()) << spelling;
+  }
+  EXPECT_EQ(volumes.volumes_read(), 1u);
 }
 
 // TotalSegmentator's multi-label file (--ml) names its labels, with colours, in a NIfTI header

@@ -44,6 +44,8 @@ class SceneVolumes {
     PointSet points;
   };
   Geometry geometry(ObjectSpec& object);
+  // How many label volumes have been read (each once, by its canonical path).
+  std::size_t volumes_read() const { return volumes_.size(); }
 
  private:
   LabelVolume& volume(const ObjectSpec& object);
