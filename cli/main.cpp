@@ -1,4 +1,6 @@
 // fabrica: segmented scans and anatomical meshes to textbook-style illustrations.
+#include <sys/auxv.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -35,9 +37,17 @@ namespace {
 // llvmpipe zero-fills each new framebuffer (a print render's are 100-300 MB), a page fault a
 // 4 KiB page. glibc asks for transparent huge pages for malloc's large blocks only when told so
 // at start-up, so `render` starts itself again once with that tunable added; a user's own
-// GLIBC_TUNABLES setting of it is kept. If the exec fails, it runs on as it is.
+// GLIBC_TUNABLES setting of it is kept. If the exec fails, it runs on as it is; so it does
+// where /proc/self/exe is not the program the kernel started (under Valgrind it is Valgrind's
+// tool, which refuses to be run directly).
 void ask_for_huge_pages(char** argv) {
 #if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+  const char* started = reinterpret_cast<const char*>(getauxval(AT_EXECFN));
+  struct stat self = {};
+  struct stat program = {};
+  if (!started || ::stat("/proc/self/exe", &self) != 0 || ::stat(started, &program) != 0 ||
+      self.st_dev != program.st_dev || self.st_ino != program.st_ino)
+    return;
   constexpr const char* kTunable = "glibc.malloc.hugetlb";
   const char* found = std::getenv("GLIBC_TUNABLES");
   if (found && std::strstr(found, kTunable)) return;
