@@ -302,6 +302,23 @@ std::string edge_texture(std::size_t layer) {
   return "Fabrica_" + std::to_string(layer) + "_edges";
 }
 
+// Whether two points read back the same from `digits` decimals (POV-Ray refuses a cylinder whose
+// ends are one point).
+bool same_when_written(const glm::dvec3& a, const glm::dvec3& b, int digits) {
+  for (int k = 0; k < 3; ++k) {
+    double back[2];
+    const double v[2] = {a[k], b[k]};
+    for (int i = 0; i < 2; ++i) {
+      char t[64];
+      const auto r = std::to_chars(t, t + sizeof t, v[i], std::chars_format::fixed, digits);
+      back[i] = v[i];
+      if (r.ec == std::errc()) std::from_chars(t, r.ptr, back[i]);
+    }
+    if (back[0] != back[1]) return false;
+  }
+  return true;
+}
+
 // A polygon layer: its faces as one mesh2, then its visible silhouette edges as cylinders of the
 // line's width in millimetres at their depth, with a sphere at each end so that the pieces join.
 // An opaque mesh's vertices carry their colours (POV-Ray blends them across each face, as
@@ -363,7 +380,7 @@ void write_polygons(Writer& w, const Polygons& g, const std::vector<std::uint8_t
     const double r = width * pixel.at(0.5 * (a + b));
     if (!(r > 0)) continue;
     if (written == 0) w << "// silhouette: the visible parts of the silhouette edges\nunion {\n";
-    if (glm::length(b - a) > 1e-6 * r) {
+    if (glm::length(b - a) > 1e-6 * r && !same_when_written(a, b, 4)) {
       w << "cylinder{";
       w.vec(a, 4) << ',';
       w.vec(b, 4) << ',';
