@@ -88,6 +88,7 @@ class Drawer {
   std::vector<GLint> edge_uniform;  // view_proj, view, viewport, half_width, colour, object
   const Polygons* uploaded = nullptr;
   GLint view_proj_loc = -1, view_loc = -1;
+  GLint bias_loc = -1, eye_loc = -1, forward_loc = -1, perspective_loc = -1;  // halftone bias
   std::vector<GLint> silhouette_uniform;  // view, proj, viewport, width, perspective
   GLint max_viewport[2] = {0, 0};
 };

@@ -111,6 +111,12 @@ void write(vec4 colour, uint pass_index, float eye_depth, uint id) {
 constexpr const char* kVertex = R"(invariant gl_Position;
 uniform mat4 view_proj;
 uniform mat4 view;
+// Halftone disks: each corner moved `bias` mm toward the eye along its ray (DiskParams::
+// halftone_bias), from `eye` (perspective) or against `forward`.
+uniform float bias;
+uniform vec3 eye;
+uniform vec3 forward;
+uniform int perspective;
 sample out vec2 local;
 sample out float eye_depth;
 flat out vec4 tint;
@@ -130,6 +136,7 @@ void main() {
   id = uint(object + 1);
   pass_index = pass;
   vec3 corner = disk_centre() + disk_radius() * (c.x * a + c.y * b);
+  if (bias != 0.0) corner -= bias * (perspective != 0 ? normalize(corner - eye) : forward);
   eye_depth = -(view * vec4(corner, 1.0)).z;
   gl_Position = view_proj * vec4(corner, 1.0);  // invariant: the same depth in both passes
 }
@@ -574,6 +581,10 @@ Drawer::Drawer(int width, int height, bool layers)
   program = link(kVertexHead, kVertex, kFragment);
   view_proj_loc = glGetUniformLocation(program, "view_proj");
   view_loc = glGetUniformLocation(program, "view");
+  bias_loc = glGetUniformLocation(program, "bias");
+  eye_loc = glGetUniformLocation(program, "eye");
+  forward_loc = glGetUniformLocation(program, "forward");
+  perspective_loc = glGetUniformLocation(program, "perspective");
   silhouette = link(kVertexHead, kSilhouetteVertex, kSilhouetteFragment);
   faces = link("", kFaceVertex, kFaceFragment);
   edges = link("", kEdgeVertex, kEdgeFragment, kEdgeGeometry);
@@ -965,6 +976,13 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
   glUseProgram(program);
   glUniformMatrix4fv(view_proj_loc, 1, GL_FALSE, glm::value_ptr(view_proj));
   glUniformMatrix4fv(view_loc, 1, GL_FALSE, glm::value_ptr(view));
+  {
+    const glm::vec3 e(camera.eye), f(camera.forward());
+    glUniform3fv(eye_loc, 1, &e.x);
+    glUniform3fv(forward_loc, 1, &f.x);
+    glUniform1i(perspective_loc, camera.projection == Projection::perspective);
+    glUniform1f(bias_loc, 0.0f);
+  }
   glBindVertexArray(vao);
   const ViewDisks* current = nullptr;
   uploads = 0;
@@ -999,6 +1017,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
       glUniform1i(uu[0], 0);
       glUniform1f(uu[1], 0.0f);
       glUniform1i(uu[2], 0);
+      if (!outline) glUniform1f(bias_loc, 0.0f);  // a made disk's centre has it
       glBindVertexArray(vao);
       glBindVertexBuffer(0, pooled(disks.data(), disks.size() * sizeof(Disk)), 0, sizeof(Disk));
     } else {
@@ -1007,6 +1026,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
       glBindVertexArray(point_vao);
       glUniform1i(uu[0], which == Pass::halftone ? 2 : 1);
       glUniform1f(uu[1], which == Pass::occluder ? 0.0f : u.shift);
+      if (!outline) glUniform1f(bias_loc, which == Pass::halftone ? u.bias : 0.0f);
       glUniform1i(uu[2], which == Pass::occluder ? 1 + static_cast<int>(u.shading) : 0);
       glUniform1i(uu[3], !u.classes.tone.empty());
       glUniform3fv(uu[4], 1, &u.light.x);

@@ -781,8 +781,10 @@ ViewDisks disks_of(const PointClasses& cls, const PointSet& points, const Camera
       if (f != 1) colour = modulated(colour, f);
       *occ++ = {glm::vec3(x), glm::vec3(nrm), occluder_radius, colour, Pass::occluder, object};
       if (s == PointClasses::occluder_halftone)
-        // Off the occluder's plane, as the silhouettes are: coplanar disks would z-fight.
-        *ht++ = {glm::vec3(x + nrm * (p.silhouette_shift * h)),
+        // Off the occluder's plane, as the silhouettes are: coplanar disks would z-fight; and
+        // toward the eye, in front of the neighbours' occluders.
+        *ht++ = {glm::vec3(x + nrm * (p.silhouette_shift * h) -
+                           camera.view_direction(x) * (p.halftone_bias * h)),
                  glm::vec3(nrm),
                  cls.halftone[q],
                  p.halftone_colour,
@@ -814,6 +816,7 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
     u.occluder_radius = static_cast<float>(p.scale_all * h);
     u.silhouette_radius = static_cast<float>(p.scale_silhouette * p.scale_all * h);
     u.shift = static_cast<float>(p.silhouette_shift * h);
+    u.bias = static_cast<float>(p.halftone_bias * h);
     u.silhouette_colour = p.silhouette_colour;
     u.halftone_colour = p.halftone_colour;
     u.light = glm::vec3(light_direction(p, camera));

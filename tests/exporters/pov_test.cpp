@@ -351,9 +351,18 @@ TEST(PovExport, ATranslucentPointObjectShowsItsNearestSurfaceOnce) {
   EXPECT_GT(test::count(surface), a.size() / 10);
   EXPECT_GE(object, 0.98);
   // What is left is the anti-aliasing of halftone dots smaller than a pixel, which the surface
-  // mask cannot tell from the surface (measured 6.7; 38.6 with the discs, before the ink's
-  // neighbours were left out of the mask).
-  EXPECT_LE(diff, 7.0);
+  // mask cannot tell from the surface (measured 7.4; 6.7 before the halftone disks' depth bias,
+  // which draws in glrender the parts of dots that neighbouring occluders, tilted with the
+  // voxel sphere's facets, cut off; 38.6 with the discs, before the ink's neighbours were left
+  // out of the mask).
+  EXPECT_LE(diff, 7.5);
+  // Over the whole sphere, its dots too: measured 10.6 (14.3 before the depth bias, where glrender
+  // lost those parts of dots and POV-Ray, whose dots lie on a sheet, did not).
+  std::vector<std::uint8_t> both(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) both[k] = a[k] || b[k];
+  const double whole = test::mean_difference(p.gl, p.pov, both);
+  RecordProperty("object_mean_difference", std::to_string(whole));
+  EXPECT_LE(whole, 12.0);
   // The sphere's commonest colour, its surface between the dots, is the object's colour over
   // white once, in both pictures.
   auto commonest = [&](const test::Rgba& im) {

@@ -304,8 +304,9 @@ TEST(Disks, ClassifiedOnEveryCoreAsByOnePlainLoop) {
         }
         occ.push_back({glm::vec3(x), glm::vec3(n), float(h), colour, Pass::occluder, 3});
         if (const double scale = halftone_scale(l, p) * std::max(f, 0.0); scale > 0)
-          ht.push_back({glm::vec3(x + n * (p.silhouette_shift * h)), glm::vec3(n), float(scale * h),
-                        p.halftone_colour, Pass::halftone, 3});
+          ht.push_back({glm::vec3(x + n * (p.silhouette_shift * h) -
+                                  c.view_direction(x) * (p.halftone_bias * h)),
+                        glm::vec3(n), float(scale * h), p.halftone_colour, Pass::halftone, 3});
       }
       auto same = [](const std::vector<Disk>& a, const std::vector<Disk>& b) {
         if (a.size() != b.size()) return false;

@@ -72,6 +72,10 @@ struct DiskParams {
   double scale_all = 1.0;             // S_all > 0: occluder radius = S_all * spacing
   double scale_silhouette = 1.0;      // S_sil > 0: silhouette radius = S_sil * S_all * spacing
   double silhouette_shift = 0.1;      // silhouettes move this many spacings along their normals
+  // Halftone disks, shifted as silhouettes, also move this many spacings toward the eye along
+  // their rays (a depth bias that leaves them where they were on screen): a neighbour's
+  // occluder, tilted with the surface's crinkles at grazing angles, does not cut them.
+  double halftone_bias = 0.5;
   // Pixels > 0: the least width a silhouette disk covers on screen. A disk seen edge-on
   // projects to a segment of no width; renderers widen each disk's ellipse by this much so that
   // the line stays continuous at any zoom.
@@ -194,6 +198,7 @@ struct PointDisks {
   PointClasses classes;
   float occluder_radius = 0, silhouette_radius = 0;  // mm
   float shift = 0;  // mm along the normal: where the silhouette and halftone disks sit
+  float bias = 0;   // mm toward the eye the halftone disks' corners then move (halftone_bias)
   glm::vec4 silhouette_colour{0, 0, 0, 1}, halftone_colour{0, 0, 0, 1};
   glm::vec3 light{0, 0, 1};  // unit, toward the light
   // An occluder's colour, as shaded_colour() gives it at L = n . l (in float): under `shading`;
