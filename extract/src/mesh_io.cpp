@@ -324,7 +324,10 @@ using Poly = OpenMesh::PolyMesh_ArrayKernelT<>;
 
 // The file as an OpenMesh polygon mesh, after Fabrica's checks: OFF read by Fabrica and built by
 // OpenMesh's importer, the other formats read by OpenMesh once their checks pass.
-void load_poly(const fs::path& path, Poly& mesh) {
+// With `normals`, the vertex normals of a PLY or OBJ that has them are read too, and *normals
+// says whether there were.
+void load_poly(const fs::path& path, Poly& mesh, bool* normals = nullptr) {
+  if (normals) *normals = false;
   check_input_file(path);
   // OpenMesh reports problems on its own streams; Fabrica reports one line of its own.
   omerr().disable();
@@ -349,9 +352,14 @@ void load_poly(const fs::path& path, Poly& mesh) {
     }
     if (ext == ".obj") check_obj(path);
     OpenMesh::IO::Options options;
+    if (normals) {
+      mesh.request_vertex_normals();
+      options += OpenMesh::IO::Options::VertexNormal;
+    }
     if (!OpenMesh::IO::read_mesh(mesh, path.string(), options))
       throw Error(FileLoc(path),
                   "cannot read as a mesh (OBJ, OFF, PLY or STL): malformed or unsupported");
+    if (normals) *normals = options.vertex_has_normal();
   }
   // OpenMesh's readers are lenient: a truncated or garbled file reads as a mesh with
   // vertices and no faces. Such a file is not a mesh Fabrica can use.
@@ -421,7 +429,9 @@ bool marked_smooth(const fs::path& path) {
 
 Mesh read_mesh(const fs::path& path, MeshRepairs* repairs) {
   Poly in;
-  load_poly(path, in);
+  const bool smooth = marked_smooth(path);
+  bool normals = false;
+  load_poly(path, in, smooth ? &normals : nullptr);
   if (extension(path) == ".obj") {
     const long long listed = obj_declared_faces(path);
     if (listed > static_cast<long long>(in.n_faces()))
@@ -442,9 +452,21 @@ Mesh read_mesh(const fs::path& path, MeshRepairs* repairs) {
                   "vertex " + std::to_string(v.idx()) + " has a non-finite coordinate");
     const std::array<float, 3> key{p[0], p[1], p[2]};
     auto [it, fresh] = welded.emplace(key, static_cast<std::uint32_t>(m.vertices.size()));
-    if (fresh) m.vertices.emplace_back(p[0], p[1], p[2]);
+    if (fresh) {
+      m.vertices.emplace_back(p[0], p[1], p[2]);
+      if (normals) {
+        const auto& n = in.normal(v);
+        const glm::dvec3 d(n[0], n[1], n[2]);
+        const double l = glm::length(d);
+        if (std::isfinite(l) && l > 0)
+          m.normals.emplace_back(d / l);
+        else
+          normals = false;  // one unusable: the faces' normals for all
+      }
+    }
     index_of[v.idx()] = it->second;
   }
+  if (!normals) m.normals.clear();
   std::vector<std::uint8_t> used(m.vertices.size(), 0);
   std::map<std::array<std::uint32_t, 3>, std::size_t> seen;
   for (auto f : in.faces()) {
@@ -486,7 +508,7 @@ Mesh read_mesh(const fs::path& path, MeshRepairs* repairs) {
                                        std::to_string(a) + "-" + std::to_string(b) + ")");
     }
   for (auto u : used) r.unused_vertices += !u;
-  m.smooth = marked_smooth(path);
+  m.smooth = smooth;
   if (repairs) *repairs = r;
   return m;
 }
@@ -512,6 +534,15 @@ std::size_t write_mesh(const Mesh& mesh, const fs::path& path) {
   AtomicFile file(path);
   OpenMesh::IO::Options options;
   if (ext == ".ply") options += OpenMesh::IO::Options::Binary;
+  if (mesh.normals.size() == mesh.vertices.size() && !mesh.vertices.empty()) {
+    // The mesh's own normals: nx ny nz on each PLY vertex, vn lines in an OBJ.
+    out.request_vertex_normals();
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      const auto& n = mesh.normals[k];
+      out.set_normal(v[k], Tri::Normal(n.x, n.y, n.z));
+    }
+    options += OpenMesh::IO::Options::VertexNormal;
+  }
   if (!mesh.smooth) {
     if (!OpenMesh::IO::write_mesh(out, file.stream(), ext, options))
       throw Error(FileLoc(path), "cannot write");
@@ -553,6 +584,7 @@ Mesh smooth_mesh(const Mesh& mesh, int iterations) {
                       OpenMesh::Smoother::JacobiLaplaceSmootherT<Tri>::C1);
   smoother.smooth(static_cast<unsigned>(iterations));
   Mesh out = mesh;
+  out.normals.clear();  // the faces' now
   for (auto vh : tri.vertices()) {
     const auto& p = tri.point(vh);
     out.vertices[static_cast<std::size_t>(vh.idx())] = glm::vec3(p[0], p[1], p[2]);

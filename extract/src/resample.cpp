@@ -32,11 +32,18 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Per triangle corner: the mean of the area-weighted face normals round the corner's vertex
-// that lie within 40 degrees of the triangle's own; so a sharp edge keeps both sides' normals.
+// Per triangle corner: the vertex's own normal where the mesh has them (Mesh::normals), else the
+// mean of the area-weighted face normals round the corner's vertex that lie within 40 degrees of
+// the triangle's own; so a sharp edge keeps both sides' normals.
 std::vector<std::array<glm::vec3, 3>> corner_normals(const Mesh& m, double orientation,
                                                      int threads) {
   const std::size_t nt = m.triangles.size(), nv = m.vertices.size();
+  if (m.normals.size() == nv) {
+    std::vector<std::array<glm::vec3, 3>> out(nt);
+    for (std::size_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k) out[t][k] = m.normals[m.triangles[t][k]];
+    return out;
+  }
   std::vector<glm::dvec3> face(nt), weighted(nt);
   // The triangles round each vertex, as one array (first[v] .. first[v + 1]).
   std::vector<std::uint32_t> first(nv + 1, 0), around(3 * nt);

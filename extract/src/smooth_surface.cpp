@@ -623,6 +623,24 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
     m.triangles.push_back(t1);
     m.triangles.push_back(t2);
   }
+  // The vertices' normals: their faces', then averaged with their neighbours' (weights 1 /
+  // length^2 as above, the vertex's own half) `vertex_normal_steps` times. Within a cell the
+  // vertices stay crinkled by the constraint, and their faces' normals with them; over a few
+  // cells the averaged normals are the shape's.
+  if (options.vertex_normal_steps > 0) {
+    const std::vector<glm::vec3> faces = vertex_normals(m);
+    std::vector<glm::dvec3> a(faces.begin(), faces.end()), b(nv);
+    for (int it = 0; it < options.vertex_normal_steps; ++it) {
+      for (std::size_t i = 0; i < nv; ++i) {
+        glm::dvec3 s = a[i];
+        for (auto k = offset[i]; k < offset[i + 1]; ++k) s += weight[k] * a[nbr[k]];
+        const double l = glm::length(s);
+        b[i] = l > 0 ? s / l : a[i];
+      }
+      std::swap(a, b);
+    }
+    m.normals.assign(a.begin(), a.end());
+  }
   return m;
 }
 

@@ -13,21 +13,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
-std::vector<glm::vec3> vertex_normals(const Mesh& mesh) {
-  std::vector<glm::dvec3> sum(mesh.vertices.size(), glm::dvec3(0));
-  for (const auto& t : mesh.triangles) {
-    const glm::dvec3 p(mesh.vertices[t[0]]), q(mesh.vertices[t[1]]), r(mesh.vertices[t[2]]);
-    const glm::dvec3 n = glm::cross(q - p, r - p);  // its length is twice the area
-    for (auto v : t) sum[v] += n;
-  }
-  std::vector<glm::vec3> out(sum.size());
-  for (std::size_t k = 0; k < sum.size(); ++k) {
-    const double l = glm::length(sum[k]);
-    out[k] = l > 0 ? glm::vec3(sum[k] / l) : glm::vec3(0, 0, 1);
-  }
-  return out;
-}
-
 PointSet mesh_points(const Mesh& mesh) {
   PointSet p;
   p.positions = mesh.vertices;

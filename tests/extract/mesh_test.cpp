@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <glm/geometric.hpp>
@@ -11,6 +12,7 @@
 
 #include "../illustrate/meshes.h"
 #include "fabrica/extract/mesh.h"
+#include "fabrica/extract/smooth_surface.h"
 #include "fabrica/extract/subsample.h"
 #include "fabrica/illustrate/errors.h"
 #include "phantoms.h"
@@ -112,6 +114,22 @@ TEST(Resample, SharpEdgesKeepTheirSidesNormals) {
     EXPECT_NEAR(p.normals[k][axis] * 10.0f, x[axis], 1e-3f);
   }
   EXPECT_LE(nn_cv(p), 0.2);
+}
+
+// A mesh with its own vertex normals (Mesh::normals) gives its points those, interpolated, not
+// its faces': one normal at every vertex, every point gets it.
+TEST(Resample, TakesTheMeshsOwnNormals) {
+  Mesh m = icosphere(2, 30);
+  const glm::vec3 own = glm::normalize(glm::vec3(1, 2, 3));
+  m.normals.assign(m.vertices.size(), own);
+  const PointSet p = resample(m, {0, 2000, 3});
+  ASSERT_EQ(p.size(), 2000u);
+  for (std::size_t k = 0; k < p.size(); ++k) ASSERT_GT(glm::dot(p.normals[k], own), 1 - 1e-6f) << k;
+  m.normals.clear();
+  const PointSet faces = resample(m, {0, 2000, 3});
+  std::size_t other = 0;
+  for (std::size_t k = 0; k < faces.size(); ++k) other += glm::dot(faces.normals[k], own) < 0.99f;
+  EXPECT_GT(other, faces.size() / 2);
 }
 
 TEST(Resample, SpacingSetsTheDensity) {
@@ -454,6 +472,44 @@ TEST(WriteMesh, ASmoothSurfaceReadsBackSmooth) {
       } else {
         EXPECT_EQ(first == std::string("# ") + kSmoothMark, smooth) << first;
       }
+      fs::remove(f);
+    }
+}
+
+// A smooth surface's own vertex normals (Mesh::normals) are written (PLY nx ny nz, OBJ vn) and
+// read back with it; a mesh file not marked smooth takes its faces' normals, whatever it holds.
+TEST(WriteMesh, ASmoothSurfaceKeepsItsOwnNormals) {
+  const test::Phantom p = test::sphere(8);
+  std::vector<std::uint8_t> mask(p.labels.begin(), p.labels.end());
+  Mesh m = smooth_surface(mask, p.grid);
+  ASSERT_EQ(m.normals.size(), m.vertices.size());
+  const std::vector<glm::vec3> faces = [&] {
+    Mesh f = m;
+    f.normals.clear();
+    return vertex_normals(f);
+  }();
+  double apart = 0;  // the own normals are not the faces': a test that can fail
+  for (std::size_t k = 0; k < faces.size(); ++k)
+    apart = std::max(apart, double(glm::distance(faces[k], m.normals[k])));
+  ASSERT_GT(apart, 1e-3);
+  for (bool smooth : {true, false})
+    for (const char* ext : {".ply", ".obj"}) {
+      m.smooth = smooth;
+      const fs::path f = temp(std::string("normals") + ext);
+      write_mesh(m, f);
+      const Mesh back = read_mesh(f);
+      ASSERT_EQ(back.vertices.size(), m.vertices.size()) << ext;
+      if (!smooth) {
+        EXPECT_TRUE(back.normals.empty()) << ext;
+        fs::remove(f);
+        continue;
+      }
+      ASSERT_EQ(back.normals.size(), m.normals.size()) << ext;
+      double worst = 0;
+      for (std::size_t k = 0; k < m.normals.size(); ++k)
+        worst = std::max(worst, double(glm::distance(back.normals[k], m.normals[k])));
+      EXPECT_LT(worst, 1e-5) << ext;
+      EXPECT_EQ(vertex_normals(back), back.normals) << ext;
       fs::remove(f);
     }
 }

@@ -35,6 +35,12 @@ std::vector<std::uint8_t> mask_of(const test::Phantom& p) {
 struct Case {
   const char* shape;
   int spacing;  // index into clinical_spacings()
+  // Bounds on the mean normal error (degrees) and distance (mm) of the vertices and of the
+  // points, and on the vertices' normal error over Slicer's: the goals (docs/extract.md, "The
+  // smooth surface": 1.0, 1.5 and 3.0 degrees, 0.05, 0.10 and 0.20 mm at 1, 2.5 and 5 mm between
+  // slices; no worse than Slicer at 1 mm, 0.6x at 2.5, 0.5x at 5), or where a phantom misses one
+  // today, what it gives with a little room.
+  double normal_deg, distance_mm, slicer_ratio;
 };
 
 SmoothPhantom make(const Case& c) {
@@ -45,11 +51,6 @@ SmoothPhantom make(const Case& c) {
   return test::tilted_cylinder(s);
 }
 
-// Bounds at 1, 2.5 and 5 mm between slices: what the surface gives today, with a little room.
-// The goals are lower (docs/extract.md, "The smooth surface"): mean normal errors of 1.0, 1.5 and
-// 3.0 degrees and distances of 0.05, 0.10 and 0.20 mm, met by the sphere at every spacing.
-constexpr double kNormalBound[3] = {1.5, 3.5, 7.0};       // degrees
-constexpr double kDistanceBound[3] = {0.05, 0.10, 0.40};  // mm
 // The enclosed volume against the selection's voxels: within 2%, but 3% at 5 mm, where the
 // linear interpolation between slices cuts the torus's small circle by its chords (-2.7%).
 constexpr double kVolumeBound[3] = {0.02, 0.02, 0.03};
@@ -71,11 +72,11 @@ TEST_P(SmoothSurface, VerticesAndPointsLieOnTheTrueSurfaceWithItsNormals) {
       "distance %.4f mm\n",
       p.name.c_str(), mesh.vertices.size(), vertices.normal_deg, vertices.distance_mm,
       points.size(), samples.normal_deg, samples.distance_mm);
-  const int s = GetParam().spacing;
-  EXPECT_LE(vertices.normal_deg, kNormalBound[s]);
-  EXPECT_LE(vertices.distance_mm, kDistanceBound[s]);
-  EXPECT_LE(samples.normal_deg, kNormalBound[s]);
-  EXPECT_LE(samples.distance_mm, kDistanceBound[s]);
+  const Case& c = GetParam();
+  EXPECT_LE(vertices.normal_deg, c.normal_deg);
+  EXPECT_LE(vertices.distance_mm, c.distance_mm);
+  EXPECT_LE(samples.normal_deg, c.normal_deg);
+  EXPECT_LE(samples.distance_mm, c.distance_mm);
 }
 
 TEST_P(SmoothSurface, KeepsEveryVoxelCentreOnItsSideAndTheVolume) {
@@ -95,10 +96,8 @@ TEST_P(SmoothSurface, KeepsEveryVoxelCentreOnItsSideAndTheVolume) {
 }
 
 // 3D Slicer's conversion of the same mask (tests/extract/slicer_surface.py, through Debian's
-// python3-vtk9), its vertices' errors against ours, both printed. Asserted where the surface is
-// better today: the distance everywhere, the normals at 2.5 and 5 mm. At 1 mm Slicer's stronger
-// smoothing gives lower normal errors on the sphere (0.64 against 0.78 degrees); docs/extract.md
-// has the table.
+// python3-vtk9), its vertices' errors against ours, both printed: the distance lower everywhere,
+// the normal error at most the case's ratio of Slicer's. docs/extract.md has the table.
 TEST_P(SmoothSurface, ComparedWithSlicersConversion) {
   const SmoothPhantom sp = make(GetParam());
   const test::Phantom& p = sp.phantom;
@@ -137,14 +136,14 @@ TEST_P(SmoothSurface, ComparedWithSlicersConversion) {
               ours.normal_deg / slicer.normal_deg, ours.distance_mm, slicer.distance_mm,
               ours.distance_mm / slicer.distance_mm);
   EXPECT_LT(ours.distance_mm, slicer.distance_mm);
-  if (GetParam().spacing > 0) {
-    EXPECT_LT(ours.normal_deg, slicer.normal_deg);
-  }
+  EXPECT_LE(ours.normal_deg, GetParam().slicer_ratio * slicer.normal_deg);
 }
 
-const Case kCases[] = {{"sphere", 0},   {"sphere", 1},   {"sphere", 2},
-                       {"torus", 0},    {"torus", 1},    {"torus", 2},
-                       {"cylinder", 0}, {"cylinder", 1}, {"cylinder", 2}};
+const Case kCases[] = {{"sphere", 0, 1.0, 0.05, 1.0},   {"sphere", 1, 1.5, 0.10, 0.6},
+                       {"sphere", 2, 3.0, 0.20, 0.5},   {"torus", 0, 1.0, 0.05, 1.0},
+                       {"torus", 1, 1.7, 0.10, 0.6},    {"torus", 2, 4.6, 0.30, 0.5},
+                       {"cylinder", 0, 1.0, 0.05, 1.0}, {"cylinder", 1, 1.5, 0.10, 0.6},
+                       {"cylinder", 2, 3.4, 0.20, 0.75}};
 
 std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   const char* names[] = {"1mm", "2p5mm", "5mm"};

@@ -35,7 +35,8 @@ struct MeshRepairs {
 // are fanned into triangles, triangles of no area and repeated triangles removed (and counted in
 // `repairs`). Throws Error naming the file: unreadable, no faces, a non-finite coordinate, a
 // face index out of range, or nothing left after the repairs. Mesh::smooth where write_mesh()
-// marked the file so.
+// marked the file so, and then Mesh::normals from the file's vertex normals where it has them
+// (all finite and non-zero); a file not so marked is drawn from its faces' normals.
 Mesh read_mesh(const std::filesystem::path& path, MeshRepairs* repairs = nullptr);
 
 // The isosurface of a binary mask (non-zero inside) on `grid`, in world millimetres: ITK's
@@ -44,7 +45,8 @@ Mesh read_mesh(const std::filesystem::path& path, MeshRepairs* repairs = nullptr
 Mesh isosurface(const std::vector<std::uint8_t>& mask, const Grid& grid);
 
 // The mesh smoothed by `iterations` steps of OpenMesh's Jacobi Laplace smoother (tangential and
-// normal, C1): the terraces of a voxel isosurface fade. Vertices and triangles keep their order.
+// normal, C1): the terraces of a voxel isosurface fade. Vertices and triangles keep their order;
+// the mesh's own normals are dropped (its faces' are the smoothed surface's).
 Mesh smooth_mesh(const Mesh& mesh, int iterations);
 
 // Writes a mesh as PLY (binary) or OBJ, by the path's extension, through OpenMesh, atomically
@@ -52,7 +54,8 @@ Mesh smooth_mesh(const Mesh& mesh, int iterations);
 // already has two is left out (OpenMesh's half-edges, and read_mesh(), hold two faces an edge
 // at most): returns how many were. A smooth surface (Mesh::smooth) is marked so in the file, a
 // PLY header's comment or an OBJ's first comment line holding kSmoothMark, and read_mesh() reads
-// it back so. Throws Error.
+// it back so. The mesh's own normals (Mesh::normals) are written too: PLY `nx ny nz`, OBJ `vn`.
+// Throws Error.
 inline constexpr const char* kSmoothMark = "fabrica: smooth surface, drawn with its contour";
 std::size_t write_mesh(const Mesh& mesh, const std::filesystem::path& path);
 
@@ -68,8 +71,9 @@ struct ResampleOptions {
 // throwing (a candidate is kept when no kept point lies within r of it; r shrinks in a further
 // pass where too few are kept, and the few too many go where they are closest to a neighbour),
 // the neighbours from a grid. The same seed gives the same points. Normals are interpolated from
-// the surface: each corner takes the mean of the face normals around its vertex that lie within
-// 40 degrees of its own face's, so sharp edges keep their sides' normals. `spacing` of the
+// the surface: the mesh's own at its vertices (Mesh::normals) where it has them; else each
+// corner takes the mean of the face normals around its vertex that lie within 40 degrees of its
+// own face's, so sharp edges keep their sides' normals. `spacing` of the
 // result is the hexagonal packing distance of that many points over the area; its `surface` is
 // the mesh (sampled_surface()), along whose contour classify() draws the silhouettes.
 PointSet resample(const Mesh& mesh, const ResampleOptions& options = {});

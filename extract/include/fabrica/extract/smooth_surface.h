@@ -5,7 +5,8 @@
 // interpolation of the slices' in-plane signed distances, then smoothed by a non-shrinking
 // low-pass filter (Taubin's windowed sinc) and by normal filtering, while each vertex stays
 // inside its own cell of voxel centres, so that every voxel centre of the selection stays
-// inside the surface and every other one outside.
+// inside the surface and every other one outside. Its vertices carry their own normals
+// (Mesh::normals), averaged over a few cells.
 
 #include <cstdint>
 #include <functional>
@@ -27,6 +28,9 @@ struct SmoothSurfaceOptions {
   // vertices to fit them. 0 in either: none.
   int normal_steps = 15;
   int normal_moves = 20;
+  // Then the vertices' own normals (Mesh::normals): their faces', averaged with their
+  // neighbours' this many times. 0: none, the faces' normals.
+  int vertex_normal_steps = 16;
   // Take each run of equal slices once, at its centre, along an axis whose slices repeat (a
   // volume resampled by nearest neighbour: a quarter or more of its neighbouring non-empty
   // slices equal, in runs of at most three). Its voxel centres then need not keep their sides.

@@ -22,12 +22,19 @@ struct Mesh {
   // normals, one a triangle on average (add_dot_sites() in extract/mesh.h). Empty: one dot at
   // each triangle's centroid, which on a volume's surface sit on the voxel lattice.
   std::vector<glm::vec3> dot_sites, dot_normals;
+  // Unit normals at the vertices where the mesh has its own (a smooth surface's, averaged wider
+  // than its faces); empty: vertex_normals() takes them from the faces.
+  std::vector<glm::vec3> normals;
   double area() const;  // mm^2
   Bounds bounds() const;
 };
 
-// A mesh with a unit normal at each vertex (the area-weighted mean of its faces'; +z where they
-// cancel): the surface a point set was sampled from (PointSet::surface).
+// Unit vertex normals of a mesh: Mesh::normals where it has one a vertex, else each vertex's
+// faces' normals weighted by their areas (a vertex with no face, or only degenerate ones, gets
+// (0, 0, 1)).
+std::vector<glm::vec3> vertex_normals(const Mesh& mesh);
+
+// A mesh with a unit normal at each vertex (vertex_normals()): the surface a point set was sampled from (PointSet::surface).
 struct SampledSurface {
   Mesh mesh;
   std::vector<glm::vec3> normals;

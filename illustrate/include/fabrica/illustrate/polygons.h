@@ -14,10 +14,6 @@
 
 namespace fabrica {
 
-// Unit vertex normals of a mesh: each vertex's faces' normals weighted by their areas (a vertex
-// with no face, or only degenerate ones, gets (0, 0, 1)).
-std::vector<glm::vec3> vertex_normals(const Mesh& mesh);
-
 // The mesh's vertices as a point set (positions, vertex_normals(), spacing the mean edge length),
 // for what works on points: bounds, nesting, the tables printed.
 PointSet mesh_points(const Mesh& mesh);
