@@ -2,8 +2,8 @@
 # Draws the README's pictures of single scenes, the gallery and the renderers side by side
 # (docs/images/) from scenes/ with build/fabrica, POV-Ray and Blender, trimmed and scaled with
 # ImageMagick's convert (Debian's imagemagick). `--no-exports` leaves out the POV-Ray and Blender
-# renders (a minute or two). The comparisons of surfaces (surface-vs-voxels, thick-slices) and
-# the window's picture are made as their captions in the README say.
+# renders (a minute or two). The comparisons of surfaces (surface-vs-voxels, thick-slices) are
+# made as their captions in the README say.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v convert >/dev/null || { echo "readme-images.sh: needs ImageMagick's convert" >&2; exit 1; }
@@ -32,7 +32,12 @@ for style in halftone standard cool-warm toon discrete-cool-warm noise; do
   fi
 done
 convert "${rows[@]}" -append -strip "$out/gallery.png"
-echo "wrote $out/brain.png, styles.png, container.png, liver.png, polygons.png and gallery.png"
+# The window (fabrica view) on scenes/container.toml, in a virtual X display (Debian's xvfb).
+xvfb-run -a -s "-screen 0 1400x900x24" build/fabrica view scenes/container.toml \
+  --width 1280 --height 800 --screenshot "$tmp/view.png" -q
+convert "$tmp/view.png" -strip "$out/view.png"
+echo "wrote $out/brain.png, styles.png, container.png, liver.png, polygons.png, gallery.png" \
+  "and view.png"
 
 [ "${1:-}" = --no-exports ] && exit 0
 # scenes/brain.toml at 1200 x 900 by glrender and by each exporter's renderer, the same crop of
