@@ -88,13 +88,20 @@ void check_not_an_input(const fs::path& output, const std::vector<fs::path>& inp
       throw Error(FileLoc(output), "cannot write: it is the input " + in.string());
 }
 
-AtomicFile::AtomicFile(fs::path destination) : dest_(std::move(destination)) {
+AtomicFile::AtomicFile(fs::path destination) : dest_(destination) {
   if (dest_.filename().empty()) throw Error(FileLoc(dest_), "cannot write: not a file name");
   std::error_code ec;
   if (fs::is_directory(dest_, ec)) throw Error(FileLoc(dest_), "cannot write: is a folder");
-  // Written through a link to a file, so the link stays; never over a device or a FIFO.
-  if (fs::is_symlink(fs::symlink_status(dest_, ec)) && fs::exists(dest_, ec))
-    if (fs::path target = fs::canonical(dest_, ec); !ec) dest_ = target;
+  // Written through a link to a file, so the link stays, also where the file it names is not
+  // there yet (links followed to the end, at most 40 as the kernel does); never over a device
+  // or a FIFO.
+  for (int links = 0; fs::is_symlink(fs::symlink_status(dest_, ec)); ++links) {
+    if (links == 40) throw Error(FileLoc(destination), "cannot write: too many levels of links");
+    const fs::path target = fs::read_symlink(dest_, ec);
+    if (ec) throw Error(FileLoc(destination), "cannot write: " + ec.message());
+    dest_ = target.is_absolute() ? target : dest_.parent_path() / target;
+  }
+  if (dest_.filename().empty()) throw Error(FileLoc(destination), "cannot write: not a file name");
   if (const fs::file_status st = fs::status(dest_, ec);
       fs::exists(st) && st.type() != fs::file_type::regular)
     throw Error(FileLoc(dest_), "cannot write: is " + kind_of(st.type()) +

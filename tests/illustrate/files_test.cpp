@@ -127,6 +127,29 @@ TEST(AtomicFile, ALinkToAFileIsWrittenThrough) {
   fs::remove_all(d);
 }
 
+// A link whose file is not there yet (a relative one, through a second link): the file is made
+// where the links lead, and the links stay. A loop of links is refused in one line.
+TEST(AtomicFile, ALinkToAMissingFileMakesIt) {
+  fs::path d = fresh_dir("dangling");
+  fs::create_directories(d / "real");
+  fs::create_symlink("real/new.txt", d / "first.txt");
+  fs::create_symlink("first.txt", d / "out.txt");
+  {
+    AtomicFile f(d / "out.txt");
+    f.stream() << "new";
+    f.commit();
+  }
+  EXPECT_TRUE(fs::is_symlink(d / "out.txt"));
+  EXPECT_TRUE(fs::is_symlink(d / "first.txt"));
+  EXPECT_EQ(slurp(d / "real" / "new.txt"), "new");
+  fs::create_symlink("loop_b.txt", d / "loop_a.txt");
+  fs::create_symlink("loop_a.txt", d / "loop_b.txt");
+  EXPECT_NE(error_of([&] { AtomicFile f(d / "loop_a.txt"); }).find("too many levels of links"),
+            std::string::npos);
+  EXPECT_TRUE(fs::is_symlink(d / "loop_a.txt"));
+  fs::remove_all(d);
+}
+
 TEST(AtomicFolder, CommitMovesFilesInAndKeepsOthers) {
   fs::path d = fresh_dir("folder");
   std::ofstream(d / "keep.txt") << "k";
