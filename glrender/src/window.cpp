@@ -280,7 +280,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
     if (!ortho) dirty |= slider("field of view", &camera.fov_deg, 5, 90, "%.0f deg");
 
     ImGui::Separator();
-    ImGui::TextUnformatted("Light (camera space: x right, y up, z toward you)");
+    ImGui::TextWrapped("Light (camera space: x right, y up, z toward you)");
     if (ImGui::Checkbox("default: upper left, behind the viewer", &default_light)) dirty = true;
     if (!default_light) {
       bool moved = slider("x", &light_dir.x, -1, 1);
