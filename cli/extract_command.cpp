@@ -112,9 +112,11 @@ int extract_isosurface(const fs::path& input, const fs::path& out, const Args& a
     Selection sel;
     sel.labels = args.all("--label");
     LabelSets sets;
-    auto structures = resolve(sel, v, label_counts(v.labels), sets);
+    auto structures = resolve(sel, v, label_counts(v), sets);
     what = structures.at(0).name;
-    surface = std::move(smooth_surfaces(v.labels, grid, sets)[0]);
+    std::vector<std::int32_t> storage;
+    surface =
+        std::move(smooth_surfaces(labels_for(v, structures.at(0).labels, storage), grid, sets)[0]);
   }
   const long smoothing = args.integer("--smooth-mesh", 0);
   if (smoothing < 0 || smoothing > 1000) throw Error(cmd, "--smooth-mesh must be in 0 .. 1000");
@@ -352,12 +354,23 @@ int extract_command(int argc, char** argv) {
     Selection sel;
     sel.labels = args.all("--label");
     sel.all_labels = all;
-    auto counts = label_counts(v.labels);
+    auto counts = label_counts(v);
     LabelSets sets;
     auto structures = resolve(sel, v, counts, sets);
     auto t1 = std::chrono::steady_clock::now();
     std::vector<PointSet> points;
-    if (voxels) {
+    if (!v.layers.empty()) {
+      // Segments that overlap, one at a time, each from its own label map.
+      for (const Structure& s : structures) {
+        LabelSets one;
+        for (std::int32_t l : s.labels) one.add(l, 0);
+        std::vector<std::int32_t> storage;
+        const auto& labels = labels_for(v, s.labels, storage);
+        points.push_back(voxels ? std::move(surface_points(labels, v.grid, one, options)[0])
+                                : samples(smooth_surfaces(labels, v.grid, one)[0], v.grid, spacing,
+                                          seed, options.threads));
+      }
+    } else if (voxels) {
       points = surface_points(v.labels, v.grid, sets, options);
     } else {
       SmoothSurfaceOptions so;

@@ -141,7 +141,11 @@ int info_command(int argc, char** argv) {
   if (info.integral) {
     LabelVolume v = read_label_volume(path, options);
     if (auto t = args.get("--labels-file")) v.table = read_label_table(*t);
-    auto counts = label_counts(v.labels);
+    auto counts = label_counts(v);
+    if (!v.layers.empty())
+      std::printf(
+          "layers       %zu (overlapping segments; layer k's value v is label k * %d + v)\n",
+          v.layers.size(), kLayerStride);
     std::printf("value range  %d .. %d\n", counts.begin()->first, counts.rbegin()->first);
     std::printf("label table  %s\n",
                 v.table ? v.table->source.c_str() : "(none found beside the volume)");

@@ -54,8 +54,10 @@ PointSet SceneVolumes::points(const ObjectSpec& o) {
     Selection sel;
     sel.labels = o.labels;
     LabelSets sets;
-    resolve(sel, v, label_counts(v.labels), sets);
-    return std::move(surface_points(v.labels, v.grid, sets)[0]);
+    const auto structures = resolve(sel, v, label_counts(v), sets);
+    std::vector<std::int32_t> storage;
+    return std::move(
+        surface_points(labels_for(v, structures.at(0).labels, storage), v.grid, sets)[0]);
   }
   Grid grid;
   const Mesh mesh = surface(o, grid);
@@ -85,9 +87,11 @@ Mesh SceneVolumes::surface(const ObjectSpec& o, Grid& grid) {
   Selection sel;
   sel.labels = o.labels;
   LabelSets sets;
-  resolve(sel, v, label_counts(v.labels), sets);
+  const auto structures = resolve(sel, v, label_counts(v), sets);
   grid = v.grid;
-  return named([&] { return std::move(smooth_surfaces(v.labels, grid, sets)[0]); });
+  std::vector<std::int32_t> storage;
+  const auto& labels = labels_for(v, structures.at(0).labels, storage);
+  return named([&] { return std::move(smooth_surfaces(labels, grid, sets)[0]); });
 }
 
 LabelVolume& SceneVolumes::volume(const ObjectSpec& o) {

@@ -1,10 +1,12 @@
 #include "fabrica/extract/selection.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
 
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/memory.h"
 #include "voxel_values.h"
 
 namespace fabrica {
@@ -30,6 +32,33 @@ std::map<std::int32_t, std::int64_t> label_counts(const std::vector<std::int32_t
     n = m;
   }
   return counts;
+}
+
+std::map<std::int32_t, std::int64_t> label_counts(const LabelVolume& volume) {
+  if (volume.layers.empty()) return label_counts(volume.labels);
+  std::map<std::int32_t, std::int64_t> counts;
+  for (const auto& layer : volume.layers)
+    for (const auto& [label, count] : label_counts(layer))
+      if (label != 0) counts[label] += count;
+  // Background: the voxels in no segment at all.
+  if (const auto none = std::count(volume.labels.begin(), volume.labels.end(), 0))
+    counts[0] = static_cast<std::int64_t>(none);
+  return counts;
+}
+
+const std::vector<std::int32_t>& labels_for(const LabelVolume& volume,
+                                            const std::vector<std::int32_t>& labels,
+                                            std::vector<std::int32_t>& storage) {
+  if (volume.layers.empty()) return volume.labels;
+  storage = detail::huge_vector<std::int32_t>(volume.labels.size());
+  std::fill(storage.begin(), storage.end(), 0);
+  for (const auto& layer : volume.layers)
+    for (std::int32_t label : labels) {
+      if (label == 0) continue;
+      for (std::size_t v = 0; v < layer.size(); ++v)
+        if (layer[v] == label && storage[v] == 0) storage[v] = label;
+    }
+  return storage;
 }
 
 std::vector<Structure> resolve(const Selection& selection, const LabelVolume& volume,

@@ -92,7 +92,16 @@ struct Header {
   std::optional<NiftiGeometry> nifti;
   // A NIfTI whose geometry ITK 5.2 refuses: its voxels are read from the file itself.
   bool own_nifti = false;
+  // A layered segmentation: an integer 4D .seg.nrrd whose list axis ITK reads as `components`
+  // values a voxel, one a layer, its segments placed by SegmentN_Layer.
+  bool layered = false;
 };
+
+// Whether a header's dictionary is a 3D Slicer segmentation's with layers (SegmentN_Layer).
+bool has_segment_layers(const itk::MetaDataDictionary& dict) {
+  std::string layer;
+  return itk::ExposeMetaData<std::string>(dict, "Segment0_Layer", layer);
+}
 
 itk::IOComponentEnum nifti_component(const detail::NiftiLayout& l) {
   using C = itk::IOComponentEnum;
@@ -665,8 +674,12 @@ Header read_header(const fs::path& path, const ReadOptions& options) {
   std::array<std::int64_t, 3> size{sizes[0], sizes[1], sizes[2]};
   for (auto s : size)
     if (s <= 0) throw Error(FileLoc(path), "image has an empty axis");
-  // Multiply in long double: a corrupt header must not overflow the check itself.
-  long double voxels = static_cast<long double>(size[0]) * size[1] * size[2];
+  h.layered =
+      h.components > 1 && component_integral(h.component) && has_segment_layers(h.dictionary);
+  // Multiply in long double: a corrupt header must not overflow the check itself (a layered
+  // segmentation holds a label map a layer).
+  long double voxels = static_cast<long double>(size[0]) * size[1] * size[2] *
+                       (h.layered ? static_cast<long double>(h.components) : 1.0L);
   if (voxels > static_cast<long double>(max_voxels())) {
     std::ostringstream s;
     s << "header claims " << size[0] << " x " << size[1] << " x " << size[2] << " = " << std::fixed
@@ -677,9 +690,12 @@ Header read_header(const fs::path& path, const ReadOptions& options) {
   h.grid = grid_from_lps(size, spacing, origin, direction);
   if (!is_dicom_folder(path)) place_nifti(path, size, options, h);
   check_grid(path, h.grid);
-  if (h.components != 1)
+  if (h.components != 1 && !h.layered)
     throw Error(FileLoc(path), "image has " + std::to_string(h.components) +
                                    " components per voxel; Fabrica needs a scalar volume");
+  if (h.layered && h.components >= static_cast<unsigned>(INT32_MAX / kLayerStride))
+    throw Error(FileLoc(path), "a segmentation of " + std::to_string(h.components) +
+                                   " layers, more than Fabrica numbers");
   return h;
 }
 
@@ -692,7 +708,8 @@ void convert(const void* src, Pixel* dst, std::size_t n) {
 
 // Reads a file's voxels with its ImageIO, in file order (what ImageFileReader gives too).
 template <class Pixel>
-std::vector<Pixel> read_through_io(const fs::path& path, const Grid& grid) {
+std::vector<Pixel> read_through_io(const fs::path& path, const Grid& grid,
+                                   unsigned components = 1) {
   itk::ImageIOBase::Pointer io =
       itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
   if (!io) throw Error(FileLoc(path), "not an image file Fabrica can read");
@@ -704,8 +721,9 @@ std::vector<Pixel> read_through_io(const fs::path& path, const Grid& grid) {
     region.SetSize(a, io->GetDimensions(a));
   }
   io->SetIORegion(region);
-  const std::size_t n = static_cast<std::size_t>(grid.voxels());
-  if (static_cast<std::size_t>(io->GetImageSizeInPixels()) != n || io->GetNumberOfComponents() != 1)
+  const std::size_t voxels = static_cast<std::size_t>(grid.voxels()), n = voxels * components;
+  if (static_cast<std::size_t>(io->GetImageSizeInPixels()) != voxels ||
+      io->GetNumberOfComponents() != components)
     throw Error(FileLoc(path), "voxel data does not match the header's size");
   std::vector<Pixel> out = detail::huge_vector<Pixel>(n);
   using C = itk::IOComponentEnum;
@@ -817,8 +835,10 @@ std::vector<Pixel> read_voxels(const fs::path& path, const Grid& grid, const Rea
   return std::vector<Pixel>(data, data + grid.voxels());
 }
 
-// 3D Slicer's .seg.nrrd names its segments in the header: SegmentN_Name, SegmentN_LabelValue.
-std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDataDictionary& dict) {
+// 3D Slicer's .seg.nrrd names its segments in the header: SegmentN_Name, SegmentN_LabelValue,
+// and in a layered file SegmentN_Layer, its label then layer * kLayerStride + value.
+std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDataDictionary& dict,
+                                        unsigned layers = 0) {
   LabelTable table;
   table.source = path;
   for (int n = 0;; ++n) {
@@ -832,6 +852,27 @@ std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDat
       label = std::stoll(value);
     } catch (const std::exception&) {
       throw Error(FileLoc(path), prefix + "LabelValue is not a number: '" + value + "'");
+    }
+    if (layers > 0) {
+      std::string text;
+      long long layer = 0;
+      if (itk::ExposeMetaData<std::string>(dict, prefix + "Layer", text)) {
+        try {
+          std::size_t used = 0;
+          layer = std::stoll(text, &used);
+          if (used != text.size()) layer = -1;
+        } catch (const std::exception&) {
+          layer = -1;
+        }
+      }
+      if (layer < 0 || layer >= static_cast<long long>(layers))
+        throw Error(FileLoc(path), prefix + "Layer is not one of the file's " +
+                                       std::to_string(layers) + " layers: '" + text.substr(0, 40) +
+                                       "'");
+      if (label <= 0 || label >= kLayerStride)
+        throw Error(FileLoc(path), prefix + "LabelValue " + value + " is not in 1 .. " +
+                                       std::to_string(kLayerStride - 1) + " in a layered file");
+      label += layer * kLayerStride;
     }
     table.names[label] = name;
     // SegmentN_Color: "r g b", each 0 to 1.
@@ -849,6 +890,45 @@ std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDat
   }
   if (table.names.empty()) return std::nullopt;
   return table;
+}
+
+// A layered segmentation's label maps, one a layer (the file's list axis, which ITK reads as
+// the components of a voxel), layer k's value v numbered k * kLayerStride + v.
+std::vector<std::vector<std::int32_t>> read_layers(const fs::path& path, const Grid& grid,
+                                                   const Header& h) {
+  using C = itk::IOComponentEnum;
+  const C c = h.component;
+  if (!(c == C::UCHAR || c == C::CHAR || c == C::USHORT || c == C::SHORT || c == C::INT))
+    throw Error(FileLoc(path), "a layered segmentation of " + component_name(c) +
+                                   " voxels; Fabrica reads 8, 16 "
+                                   "and 32-bit integer layers");
+  std::vector<std::int32_t> raw;
+  try {
+    QuietStderr quiet;
+    raw = read_through_io<std::int32_t>(path, grid, h.components);
+  } catch (const itk::ExceptionObject& e) {
+    throw Error(FileLoc(path),
+                "cannot read voxels (file truncated or corrupt?): " + one_line(e.GetDescription()));
+  } catch (const std::bad_alloc&) {
+    throw Error(FileLoc(path), "out of memory reading " + std::to_string(grid.voxels()) +
+                                   " voxels of " + std::to_string(h.components) + " layers");
+  }
+  const std::size_t n = static_cast<std::size_t>(grid.voxels()), layers = h.components;
+  std::vector<std::vector<std::int32_t>> out(layers);
+  for (std::size_t k = 0; k < layers; ++k) {
+    out[k] = detail::huge_vector<std::int32_t>(n);
+    const std::int32_t base = static_cast<std::int32_t>(k) * kLayerStride;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t value = raw[i * layers + k];
+      if (value < 0 || value >= kLayerStride)
+        throw Error(FileLoc(path),
+                    "value " + std::to_string(value) + " in layer " + std::to_string(k) +
+                        " at voxel " + detail::voxel_string(grid, static_cast<std::int64_t>(i)) +
+                        " is not a segment's (0 .. " + std::to_string(kLayerStride - 1) + ")");
+      out[k][i] = value ? base + value : 0;
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -891,6 +971,7 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
   info.grid = h.grid;
   info.component = component_name(h.component);
   info.components = static_cast<int>(h.components);
+  info.layers = h.layered ? static_cast<int>(h.components) : 0;
   info.integral = component_integral(h.component);
   info.nifti = h.nifti;
   return info;
@@ -912,13 +993,22 @@ LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) 
     v.labels = detail::labels_from_values(path, v.grid,
                                           detail::read_nifti_voxels<double>(path, v.grid.voxels()));
     if (options.progress) options.progress(1.0);
+  } else if (h.layered) {
+    v.layers = read_layers(path, v.grid, h);
+    // Each voxel's first segment, the lowest layer's.
+    v.labels = detail::huge_vector<std::int32_t>(static_cast<std::size_t>(v.grid.voxels()));
+    std::fill(v.labels.begin(), v.labels.end(), 0);
+    for (auto k = v.layers.size(); k-- > 0;)
+      for (std::size_t i = 0; i < v.labels.size(); ++i)
+        if (v.layers[k][i]) v.labels[i] = v.layers[k][i];
+    if (options.progress) options.progress(1.0);
   } else if (c == C::UCHAR || c == C::CHAR || c == C::USHORT || c == C::SHORT || c == C::INT) {
     v.labels = read_voxels<std::int32_t>(path, v.grid, options);
   } else {
     // Wide or floating-point labels: read exactly, then check that each is an int32 value.
     v.labels = detail::labels_from_values(path, v.grid, read_voxels<double>(path, v.grid, options));
   }
-  v.table = segment_names(path, h.dictionary);
+  v.table = segment_names(path, h.dictionary, h.layered ? h.components : 0);
   // A multi-label NIfTI's own names (TotalSegmentator's header extension), else a table beside.
   for (const auto& [code, data] : detail::nifti_extensions(path))
     if (!v.table && (code == 0 || code == 30)) v.table = caret_label_table(data, path);
@@ -934,6 +1024,10 @@ IntensityVolume read_intensity_volume(const fs::path& path, const ReadOptions& o
                 "a folder of masks holds structures, not intensities: select them "
                 "by label (their file names)");
   Header h = read_header(path, options);
+  if (h.layered)
+    throw Error(FileLoc(path), "a layered segmentation (" + std::to_string(h.components) +
+                                   " layers) holds segments, not intensities: select them by "
+                                   "label");
   IntensityVolume v;
   v.path = path;
   v.grid = h.grid;

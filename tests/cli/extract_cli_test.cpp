@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "../exporters/images.h"
+#include "../extract/layered_seg.h"
 #include "fabrica/illustrate/ply.h"
 #include "nifti_writer.h"
 
@@ -130,6 +131,39 @@ TEST(ExtractCli, AllLabelsWritesOneFileNamedAfterEachLabel) {
   ProcessResult info = run({FABRICA_BIN, "info", FABRICA_AAL});
   EXPECT_NE(info.out.find(left + "  Hippocampus_L\n"), std::string::npos) << left << info.out;
   fs::remove_all(dir);
+  fs::remove(one);
+}
+
+// A layered .seg.nrrd (3D Slicer's, a tumour inside its liver): --all-labels writes a file a
+// segment, the tumour's as `--label tumour` gives it and inside the liver's bounds, and `info`
+// lists the layers.
+TEST(ExtractCli, ALayeredSegmentationGivesEachSegmentWhole) {
+  const fs::path dir = temp("layered"), file = temp("abdomen.seg.nrrd");
+  write_layered(file);
+  ProcessResult r =
+      run({FABRICA_BIN, "extract", file.string(), "--all-labels", "-q", "-o", dir.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* name : {"liver.ply", "tumour.ply", "vessel.ply"})
+    EXPECT_TRUE(fs::exists(dir / name)) << name;
+  const PointSet liver = read_ply(dir / "liver.ply"), tumour = read_ply(dir / "tumour.ply");
+  ASSERT_GT(tumour.size(), 100u);
+  const Bounds a = liver.bounds(), b = tumour.bounds();
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(b.lo[k], a.lo[k]);
+    EXPECT_LT(b.hi[k], a.hi[k]);
+  }
+  const fs::path one = temp("tumour.ply");
+  ASSERT_EQ(
+      run({FABRICA_BIN, "extract", file.string(), "--label", "tumour", "-q", "-o", one.string()})
+          .code,
+      0);
+  EXPECT_EQ(read_ply(one).positions, tumour.positions);
+  ProcessResult info = run({FABRICA_BIN, "info", file.string()});
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("layers       2"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("65537"), std::string::npos) << info.out;
+  fs::remove_all(dir);
+  fs::remove(file);
   fs::remove(one);
 }
 

@@ -1,13 +1,17 @@
 // Reading volumes through ITK: geometry in RAS millimetres, every format, DICOM series.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "fabrica/extract/scene_objects.h"
+#include "fabrica/extract/selection.h"
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
 #include "itk_support.h"
+#include "layered_seg.h"
 #include "phantoms.h"
 
 namespace fabrica::test {
@@ -105,6 +109,73 @@ TEST(VolumeIo, SlicerSegNrrdNamesItsSegments) {
   itk_write(s.labels, s.grid, file, {{"Segment0_Name", "liver"}, {"Segment0_Color", "0.5 2 0"}});
   EXPECT_THROW(read_label_volume(file), Error);
   fs::remove_all(file.parent_path());
+}
+
+TEST(VolumeIo, SlicerLayeredSegNrrdKeepsOverlappingSegmentsWhole) {
+  const fs::path dir = temp_dir("layered"), file = dir / "abdomen.seg.nrrd";
+  const test::Layered m = test::write_layered(file);
+  const LabelVolume v = read_label_volume(file);
+  ASSERT_EQ(v.layers.size(), 2u);
+  ASSERT_TRUE(v.table);
+  const std::int64_t liver = *v.table->find("liver"), tumour = *v.table->find("tumour"),
+                     vessel = *v.table->find("vessel");
+  EXPECT_EQ(liver, 1);
+  EXPECT_EQ(vessel, 2);
+  EXPECT_EQ(tumour, kLayerStride + 1);
+  ASSERT_NE(v.table->colour_of(liver), nullptr);
+  EXPECT_EQ(*v.table->colour_of(liver), (std::array<std::uint8_t, 3>{221, 130, 101}));
+  const ImageInfo info = read_image_info(file);
+  EXPECT_EQ(info.layers, 2);
+  EXPECT_EQ(info.grid.size, (std::array<std::int64_t, 3>{24, 24, 24}));
+  // Each segment whole, the tumour's voxels in the liver's too.
+  auto count = [](const std::vector<std::uint8_t>& mask) {
+    return static_cast<std::int64_t>(std::count(mask.begin(), mask.end(), 1));
+  };
+  const auto counts = label_counts(v);
+  EXPECT_EQ(counts.at(1), count(m.liver));
+  EXPECT_EQ(counts.at(kLayerStride + 1), count(m.tumour));
+  EXPECT_EQ(counts.at(2), count(m.vessel));
+  ASSERT_GT(count(m.tumour), 50);
+  for (const auto& [label, mask] : std::vector<std::pair<std::int32_t, std::vector<std::uint8_t>>>{
+           {1, m.liver}, {kLayerStride + 1, m.tumour}, {2, m.vessel}}) {
+    std::vector<std::int32_t> storage;
+    const auto& labels = labels_for(v, {label}, storage);
+    ASSERT_EQ(labels.size(), mask.size());
+    for (std::size_t k = 0; k < mask.size(); ++k)
+      ASSERT_EQ(labels[k] == label, mask[k] == 1) << label << " at voxel " << k;
+  }
+  // The combined map: each voxel's first segment, the liver where the tumour is too.
+  for (std::size_t k = 0; k < m.liver.size(); ++k)
+    ASSERT_EQ(v.labels[k], m.liver[k] ? 1 : m.vessel[k] ? 2 : 0) << k;
+  // A scene's liver and its tumour, each whole, from one read: the tumour's points inside the
+  // liver's bounds.
+  SceneVolumes volumes;
+  ObjectSpec liver_object, tumour_object;
+  liver_object.source = tumour_object.source = file;
+  liver_object.labels = {"liver"};
+  tumour_object.labels = {"tumour"};
+  const PointSet a = volumes.geometry(liver_object).points,
+                 b = volumes.geometry(tumour_object).points;
+  ASSERT_GT(b.size(), 100u);
+  EXPECT_GT(a.size(), 5 * b.size());
+  const Bounds la = a.bounds(), lb = b.bounds();
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(lb.lo[k], la.lo[k]);
+    EXPECT_LT(lb.hi[k], la.hi[k]);
+  }
+  EXPECT_EQ(volumes.volumes_read(), 1u);
+  // Segments, not intensities; a layer the file has not; a value past the numbering.
+  EXPECT_THROW(read_intensity_volume(file), Error);
+  test::write_layered(file, "2");
+  try {
+    read_label_volume(file);
+    ADD_FAILURE() << "a segment in layer 2 of 2 was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("Segment1_Layer is not one of the file's 2 layers"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 // MetaImage headers pass a strict line check before ITK 5.2's MetaIO sees them (which aborts,

@@ -134,6 +134,12 @@ put("volume", "labels.nii", b"\x00" + nifti((4, 4, 4), 2, 8, labels, (1, 1, 2.5)
 put("volume", "labels.nii.gz", b"\x01" + gzip.compress(nifti((4, 4, 4), 2, 8, labels), mtime=0))
 put("volume", "labels.nrrd", b"\x02" + b"NRRD0004\ntype: uint8\ndimension: 3\nspace: left-posterior-superior\n"
     b"sizes: 4 4 4\nspace directions: (1,0,0) (0,1,0) (0,0,2)\nencoding: raw\nspace origin: (0,0,0)\n\n" + labels)
+# A layered segmentation, as 3D Slicer writes overlapping segments: two layers a voxel.
+layered = bytes(b for pair in zip(labels, reversed(labels)) for b in pair)
+put("volume", "layered.nrrd", b"\x02" + b"NRRD0004\ntype: uint8\ndimension: 4\nspace: left-posterior-superior\n"
+    b"sizes: 2 4 4 4\nspace directions: none (1,0,0) (0,1,0) (0,0,2)\nkinds: list domain domain domain\n"
+    b"encoding: raw\nspace origin: (0,0,0)\nSegment0_LabelValue:=1\nSegment0_Layer:=0\nSegment0_Name:=a\n"
+    b"Segment1_LabelValue:=2\nSegment1_Layer:=1\nSegment1_Name:=b\n\n" + layered)
 put("volume", "labels.mha", b"\x03" + b"ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementSpacing = 1 1 1\n"
     b"ElementType = MET_UCHAR\nElementDataFile = LOCAL\n" + labels)
 ct = b"".join(struct.pack("<f", v) for v in [-1000.0] * 30 + [400.0] * 4 + [-1000.0] * 30)

@@ -28,6 +28,16 @@ struct Selection {
 
 // Voxel counts of every label value present, in increasing label order.
 std::map<std::int32_t, std::int64_t> label_counts(const std::vector<std::int32_t>& labels);
+// The same over a volume: over every layer of a layered segmentation (a segment inside another
+// keeps all its voxels), else label_counts(volume.labels).
+std::map<std::int32_t, std::int64_t> label_counts(const LabelVolume& volume);
+
+// The label map to extract the union of `labels` from: volume.labels itself, or for a layered
+// segmentation each voxel's first of `labels` in any layer (0 where it has none), built in
+// `storage`; so segments that overlap each keep all their voxels.
+const std::vector<std::int32_t>& labels_for(const LabelVolume& volume,
+                                            const std::vector<std::int32_t>& labels,
+                                            std::vector<std::int32_t>& storage);
 
 // The structures a selection names in a volume, and the LabelSets that extract them (set n
 // is structure n). Throws Error for an unknown label name (listing near names), a label

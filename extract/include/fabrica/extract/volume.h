@@ -64,6 +64,7 @@ struct ImageInfo {
   Grid grid;
   std::string component;               // "uint8", "int16", "float32", ...
   int components = 1;                  // values per voxel
+  int layers = 0;                      // a layered segmentation's (LabelVolume::layers)
   bool integral = true;                // integer component type
   std::optional<NiftiGeometry> nifti;  // a NIfTI-1 file's transforms
 };
@@ -75,7 +76,13 @@ struct LabelVolume {
   Grid grid;
   std::vector<std::int32_t> labels;
   std::optional<LabelTable> table;
+  // A layered segmentation (3D Slicer's .seg.nrrd where segments overlap: one layer a 4D file's
+  // list axis): each layer's labels, layer k's value v numbered k * kLayerStride + v, as the
+  // table names them; `labels` then holds each voxel's first segment, the lowest layer's. Empty
+  // for every other volume. labels_for() (selection.h) gives a selection's own label map.
+  std::vector<std::vector<std::int32_t>> layers;
 };
+inline constexpr std::int32_t kLayerStride = 65536;
 
 // A scalar image (CT Hounsfield units, MRI intensities).
 struct IntensityVolume {
