@@ -301,13 +301,37 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
     if (!thick[axis]) return 0.5;
     const SliceDistances& sd = slices[axis];
     const float dp = sd.d[p], dq = sd.d[q];
-    // Past the last slice that has the selection, the surface closes over it as a dome, height
-    // h (1 - (1 - u / r)^2) at depth u inside the last slice's contour, r the slice's deepest
-    // distance: level with the side where the contour is (u = 0), and as steep there as the side
-    // runs from the slice before, r / (2 dr) of the gap with dr how much deeper that one is (half
-    // the gap where it is not), at most the whole gap.
+    // Past the last slice that has the selection, the surface closes over it as a dome. At depth
+    // u inside the last slice's contour, r the slice's deepest distance: where the deepest
+    // distances shrink toward the gap as a round end's do (below), the height at which a round
+    // end's would be r - u; else h (1 - (1 - u / r)^2), level with the side where the contour is
+    // (u = 0) and as steep there as the side runs from the slice before, r / (2 dr) of the gap
+    // with dr how much deeper that one is (half the gap where it is not), at most the whole gap.
     auto dome = [&](std::int64_t v, int last, int before) {
       const double u = sd.d[v], r = sd.deepest[last];
+      // Where the squares of the deepest distances of the last three slices fit a parabola in
+      // the slice, q(t), that falls to (r - u)^2 within the gap, the surface there is where it
+      // does: what a sphere, an ellipsoid or a round tube gives exactly (their half-widths'
+      // squares are quadratic along any axis).
+      const int before2 = last + 2 * (before - last);
+      if (before >= 0 && before < b.size[axis] && before2 >= 0 && before2 < b.size[axis] &&
+          sd.deepest[before] > 0 && sd.deepest[before2] > 0 && r > 0) {
+        const double q0 = r * r, q1 = double(sd.deepest[before]) * sd.deepest[before],
+                     q2 = double(sd.deepest[before2]) * sd.deepest[before2];
+        // q(t) = q0 + b1 t + c t^2 through q(-1) = q1 and q(-2) = q2.
+        const double c = 0.5 * (q2 - q0) - (q1 - q0), b1 = c - (q1 - q0);
+        const double left = std::clamp(r - u, 0.0, r), k = q0 - left * left;
+        double t = -1;  // the least root of c t^2 + b1 t + k in t >= 0
+        if (std::abs(c) < 1e-12) {
+          if (b1 < 0) t = -k / b1;
+        } else if (const double disc = b1 * b1 - 4 * c * k; disc >= 0) {
+          const double root = std::sqrt(disc), t1 = (-b1 - root) / (2 * c),
+                       t2 = (-b1 + root) / (2 * c);
+          t = std::min(t1, t2) >= 0 ? std::min(t1, t2) : std::max(t1, t2);
+        }
+        if (t >= 0) return std::min(t, 0.98);
+      }
+      // Else the parabola in the depth.
       const std::int64_t w = v + (before - last) * stride[axis];
       double h = 0.5;
       if (before >= 0 && before < b.size[axis] && sd.d[w] > u + 1e-6)

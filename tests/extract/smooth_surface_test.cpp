@@ -141,9 +141,9 @@ TEST_P(SmoothSurface, ComparedWithSlicersConversion) {
 
 const Case kCases[] = {{"sphere", 0, 1.0, 0.05, 1.0},   {"sphere", 1, 1.5, 0.10, 0.6},
                        {"sphere", 2, 3.0, 0.20, 0.5},   {"torus", 0, 1.0, 0.05, 1.0},
-                       {"torus", 1, 1.7, 0.10, 0.6},    {"torus", 2, 4.6, 0.30, 0.5},
+                       {"torus", 1, 1.65, 0.10, 0.6},   {"torus", 2, 3.6, 0.20, 0.5},
                        {"cylinder", 0, 1.0, 0.05, 1.0}, {"cylinder", 1, 1.5, 0.10, 0.6},
-                       {"cylinder", 2, 3.4, 0.20, 0.75}};
+                       {"cylinder", 2, 3.0, 0.20, 0.5}};
 
 std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   const char* names[] = {"1mm", "2p5mm", "5mm"};
