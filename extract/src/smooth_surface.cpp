@@ -318,18 +318,21 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
           sd.deepest[before] > 0 && sd.deepest[before2] > 0 && r > 0) {
         const double q0 = r * r, q1 = double(sd.deepest[before]) * sd.deepest[before],
                      q2 = double(sd.deepest[before2]) * sd.deepest[before2];
-        // q(t) = q0 + b1 t + c t^2 through q(-1) = q1 and q(-2) = q2.
+        // q(t) = q0 + b1 t + c t^2 through q(-1) = q1 and q(-2) = q2: taken where it falls
+        // toward the gap (b1 < 0) and reaches 0 within it, where the structure must end.
         const double c = 0.5 * (q2 - q0) - (q1 - q0), b1 = c - (q1 - q0);
-        const double left = std::clamp(r - u, 0.0, r), k = q0 - left * left;
-        double t = -1;  // the least root of c t^2 + b1 t + k in t >= 0
-        if (std::abs(c) < 1e-12) {
-          if (b1 < 0) t = -k / b1;
-        } else if (const double disc = b1 * b1 - 4 * c * k; disc >= 0) {
-          const double root = std::sqrt(disc), t1 = (-b1 - root) / (2 * c),
-                       t2 = (-b1 + root) / (2 * c);
-          t = std::min(t1, t2) >= 0 ? std::min(t1, t2) : std::max(t1, t2);
+        // The least root t >= 0 of c t^2 + b1 t + k, k >= 0, b1 < 0 (-1: none), in the form
+        // that keeps its digits where c is small.
+        auto least_root = [&](double k) {
+          const double disc = b1 * b1 - 4 * c * k;
+          return disc >= 0 ? 2 * k / (-b1 + std::sqrt(disc)) : -1.0;
+        };
+        const double end = b1 < 0 ? least_root(q0) : -1;
+        if (end >= 0 && end <= 1) {
+          const double left = std::clamp(r - u, 0.0, r);
+          const double t = least_root(q0 - left * left);
+          if (t >= 0) return std::min(t, 0.98);
         }
-        if (t >= 0) return std::min(t, 0.98);
       }
       // Else the parabola in the depth.
       const std::int64_t w = v + (before - last) * stride[axis];

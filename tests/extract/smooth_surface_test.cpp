@@ -163,6 +163,30 @@ void expect_manifold_edges(const Mesh& mesh) {
   }
 }
 
+// A structure that is widest at its last slice (a hemisphere of radius 12 mm, its flat face up,
+// on 0.7 x 0.7 x 5 mm voxels) does not end as a round end: its deepest distances grow toward the
+// gap. It closes over its last slice as the parabola in the depth does, at most half the gap up;
+// read as a round end, it rose to 0.98 of the gap, a wall and a flat lid.
+TEST(SmoothSurface, AnEndWidestAtItsLastSliceClosesWithinHalfTheGap) {
+  Grid g;
+  g.size = {44, 44, 12};
+  g.spacing = {0.7, 0.7, 5};
+  const int last = 8;
+  std::vector<std::uint8_t> m(static_cast<std::size_t>(g.voxels()), 0);
+  for (int k = 0; k <= last; ++k)
+    for (int j = 0; j < 44; ++j)
+      for (int i = 0; i < 44; ++i) {
+        const double x = (i - 21.5) * 0.7, y = (j - 21.5) * 0.7, z = (k - last) * 5.0;
+        m[i + 44 * (j + 44 * static_cast<std::size_t>(k))] = x * x + y * y + z * z <= 144;
+      }
+  const Mesh mesh = smooth_surface(m, g);
+  double top = -1e9;
+  for (const auto& v : mesh.vertices) top = std::max(top, double(v.z));
+  EXPECT_LE(top, (last + 0.5) * 5.0 + 0.05);
+  EXPECT_GT(top, last * 5.0);
+  EXPECT_EQ(test::wrong_side_voxels(mesh, m, g), 0);
+}
+
 TEST(SmoothSurface, IsClosedAndManifoldOnTouchingAndDiagonalVoxels) {
   // Voxels meeting only along an edge or at a corner, and a one-voxel post: every mesh edge has
   // exactly two triangles, in opposite directions.
