@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -360,15 +361,38 @@ int extract_command(int argc, char** argv) {
     auto t1 = std::chrono::steady_clock::now();
     std::vector<PointSet> points;
     if (!v.layers.empty()) {
-      // Segments that overlap, one at a time, each from its own label map.
-      for (const Structure& s : structures) {
-        LabelSets one;
-        for (std::int32_t l : s.labels) one.add(l, 0);
+      // Segments that overlap: each layer's together, from the layer's own map; a structure of
+      // segments in several layers from its own (labels_for()).
+      points.resize(structures.size());
+      std::map<std::int64_t, std::vector<std::size_t>> groups;  // by layer; < 0: one structure
+      for (std::size_t n = 0; n < structures.size(); ++n) {
+        const auto& ls = structures[n].labels;
+        const std::int32_t layer = ls.front() / kLayerStride;
+        const bool one = std::all_of(ls.begin(), ls.end(),
+                                     [&](std::int32_t l) { return l / kLayerStride == layer; });
+        groups[one ? layer : -1 - static_cast<std::int64_t>(n)].push_back(n);
+      }
+      for (const auto& [layer, members] : groups) {
+        LabelSets group;
+        for (std::size_t m = 0; m < members.size(); ++m)
+          for (std::int32_t l : structures[members[m]].labels) group.add(l, static_cast<int>(m));
         std::vector<std::int32_t> storage;
-        const auto& labels = labels_for(v, s.labels, storage);
-        points.push_back(voxels ? std::move(surface_points(labels, v.grid, one, options)[0])
-                                : samples(smooth_surfaces(labels, v.grid, one)[0], v.grid, spacing,
-                                          seed, options.threads));
+        const std::vector<std::int32_t>& labels =
+            layer >= 0 ? v.layers[static_cast<std::size_t>(layer)]
+                       : labels_for(v, structures[members.front()].labels, storage);
+        std::vector<PointSet> got;
+        if (voxels) {
+          got = surface_points(labels, v.grid, group, options);
+        } else {
+          SmoothSurfaceOptions so;
+          so.threads = options.threads;
+          const std::vector<Mesh> meshes = smooth_surfaces(labels, v.grid, group, so);
+          got.resize(meshes.size());
+          detail::parallel_pieces(meshes.size(), options.threads, [&](std::size_t k, int) {
+            got[k] = samples(meshes[k], v.grid, spacing, seed, meshes.size() > 1 ? 1 : 0);
+          });
+        }
+        for (std::size_t m = 0; m < members.size(); ++m) points[members[m]] = std::move(got[m]);
       }
     } else if (voxels) {
       points = surface_points(v.labels, v.grid, sets, options);

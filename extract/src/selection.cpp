@@ -50,14 +50,22 @@ const std::vector<std::int32_t>& labels_for(const LabelVolume& volume,
                                             const std::vector<std::int32_t>& labels,
                                             std::vector<std::int32_t>& storage) {
   if (volume.layers.empty()) return volume.labels;
+  // All of them in one layer: that layer is their map.
+  auto layer_of = [](std::int32_t label) { return label / kLayerStride; };
+  if (!labels.empty() && std::all_of(labels.begin(), labels.end(), [&](std::int32_t l) {
+        return l > 0 && layer_of(l) == layer_of(labels.front()) &&
+               static_cast<std::size_t>(layer_of(l)) < volume.layers.size();
+      }))
+    return volume.layers[static_cast<std::size_t>(layer_of(labels.front()))];
+  std::vector<std::int32_t> wanted(labels.begin(), labels.end());
+  std::sort(wanted.begin(), wanted.end());
   storage = detail::huge_vector<std::int32_t>(volume.labels.size());
   std::fill(storage.begin(), storage.end(), 0);
   for (const auto& layer : volume.layers)
-    for (std::int32_t label : labels) {
-      if (label == 0) continue;
-      for (std::size_t v = 0; v < layer.size(); ++v)
-        if (layer[v] == label && storage[v] == 0) storage[v] = label;
-    }
+    for (std::size_t v = 0; v < layer.size(); ++v)
+      if (layer[v] != 0 && storage[v] == 0 &&
+          std::binary_search(wanted.begin(), wanted.end(), layer[v]))
+        storage[v] = layer[v];
   return storage;
 }
 

@@ -677,9 +677,9 @@ Header read_header(const fs::path& path, const ReadOptions& options) {
   h.layered =
       h.components > 1 && component_integral(h.component) && has_segment_layers(h.dictionary);
   // Multiply in long double: a corrupt header must not overflow the check itself (a layered
-  // segmentation holds a label map a layer).
+  // segmentation holds a label map a layer, and while it is split into them, two).
   long double voxels = static_cast<long double>(size[0]) * size[1] * size[2] *
-                       (h.layered ? static_cast<long double>(h.components) : 1.0L);
+                       (h.layered ? 2.0L * h.components : 1.0L);
   if (voxels > static_cast<long double>(max_voxels())) {
     std::ostringstream s;
     s << "header claims " << size[0] << " x " << size[1] << " x " << size[2] << " = " << std::fixed
@@ -855,7 +855,7 @@ std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDat
     }
     if (layers > 0) {
       std::string text;
-      long long layer = 0;
+      long long layer = -1;  // a segment of a layered file must say its layer
       if (itk::ExposeMetaData<std::string>(dict, prefix + "Layer", text)) {
         try {
           std::size_t used = 0;
@@ -865,6 +865,9 @@ std::optional<LabelTable> segment_names(const fs::path& path, const itk::MetaDat
           layer = -1;
         }
       }
+      if (text.empty())
+        throw Error(FileLoc(path),
+                    prefix + "Layer is missing in a file of " + std::to_string(layers) + " layers");
       if (layer < 0 || layer >= static_cast<long long>(layers))
         throw Error(FileLoc(path), prefix + "Layer is not one of the file's " +
                                        std::to_string(layers) + " layers: '" + text.substr(0, 40) +

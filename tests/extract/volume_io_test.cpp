@@ -166,14 +166,16 @@ TEST(VolumeIo, SlicerLayeredSegNrrdKeepsOverlappingSegmentsWhole) {
   EXPECT_EQ(volumes.volumes_read(), 1u);
   // Segments, not intensities; a layer the file has not; a value past the numbering.
   EXPECT_THROW(read_intensity_volume(file), Error);
-  test::write_layered(file, "2");
-  try {
-    read_label_volume(file);
-    ADD_FAILURE() << "a segment in layer 2 of 2 was read";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("Segment1_Layer is not one of the file's 2 layers"),
-              std::string::npos)
-        << e.what();
+  for (const auto& [layer, message] : std::vector<std::pair<std::string, std::string>>{
+           {"2", "Segment1_Layer is not one of the file's 2 layers"},
+           {"", "Segment1_Layer is missing in a file of 2 layers"}}) {
+    test::write_layered(file, layer);
+    try {
+      read_label_volume(file);
+      ADD_FAILURE() << "a segment with layer '" << layer << "' was read";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
   }
   fs::remove_all(dir);
 }

@@ -32,9 +32,10 @@ std::map<std::int32_t, std::int64_t> label_counts(const std::vector<std::int32_t
 // keeps all its voxels), else label_counts(volume.labels).
 std::map<std::int32_t, std::int64_t> label_counts(const LabelVolume& volume);
 
-// The label map to extract the union of `labels` from: volume.labels itself, or for a layered
-// segmentation each voxel's first of `labels` in any layer (0 where it has none), built in
-// `storage`; so segments that overlap each keep all their voxels.
+// The label map to extract the union of `labels` from: volume.labels itself; for a layered
+// segmentation the layer that holds them all, or else each voxel's first of `labels` in any
+// layer (0 where it has none), built in `storage`; so segments that overlap each keep all their
+// voxels.
 const std::vector<std::int32_t>& labels_for(const LabelVolume& volume,
                                             const std::vector<std::int32_t>& labels,
                                             std::vector<std::int32_t>& storage);
