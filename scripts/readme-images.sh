@@ -7,6 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v convert >/dev/null || { echo "readme-images.sh: needs ImageMagick's convert" >&2; exit 1; }
+command -v xvfb-run >/dev/null || { echo "readme-images.sh: needs xvfb-run (Debian's xvfb)" >&2; exit 1; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 out=docs/images

@@ -517,7 +517,15 @@ PointSet resample(const Mesh& m, const ResampleOptions& o) {
         const auto& cn = corners[f.face];
         const float u = f.u * (1 / 65535.0f), v = f.v * (1 / 65535.0f);
         out.positions[i] = {p.x, p.y, p.z};
-        out.normals[i] = glm::normalize((1 - u - v) * cn[0] + u * cn[1] + v * cn[2]);
+        const glm::vec3 n = (1 - u - v) * cn[0] + u * cn[1] + v * cn[2];
+        if (glm::length(n) > 1e-6f) {
+          out.normals[i] = glm::normalize(n);
+        } else {  // the mesh's own normals cancel here: the face's, outward
+          const auto& tri = m.triangles[f.face];
+          const glm::vec3 a = m.vertices[tri[0]], b = m.vertices[tri[1]], c = m.vertices[tri[2]];
+          const glm::vec3 g = float(volume < 0 ? -1 : 1) * glm::cross(b - a, c - a);
+          out.normals[i] = glm::length(g) > 0 ? glm::normalize(g) : glm::vec3(0, 0, 1);
+        }
         ++i;
       }
   });

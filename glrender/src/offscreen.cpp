@@ -904,9 +904,11 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     const double reach = std::abs(u.shift) + std::max(u.occluder_radius, u.silhouette_radius);
     for (std::size_t q = 0; q < set.size(); ++q) {
       if (set[q] == PointClasses::hidden) continue;
-      const double r = set[q] == PointClasses::occluder_halftone
-                           ? std::max(reach, double(std::abs(u.shift) + u.classes.halftone[q]))
-                           : reach;
+      // A halftone disk's corners also move u.bias toward the eye.
+      const double r =
+          set[q] == PointClasses::occluder_halftone
+              ? std::max(reach, double(std::abs(u.shift) + u.bias + u.classes.halftone[q]))
+              : reach;
       const double z = glm::dot(glm::dvec3(u.points->positions[q]) - camera.eye, f);
       lo = std::min(lo, z - r);
       hi = std::max(hi, z + r);

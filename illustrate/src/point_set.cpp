@@ -48,6 +48,12 @@ void PointSet::append(const PointSet& other) {
     auto joined = std::make_shared<SampledSurface>(*surface);
     const auto base = static_cast<std::uint32_t>(joined->mesh.vertices.size());
     const Mesh& m = other.surface->mesh;
+    // The meshes' own normals where both have them; else the faces' for all.
+    if (joined->mesh.normals.size() == joined->mesh.vertices.size() &&
+        m.normals.size() == m.vertices.size())
+      joined->mesh.normals.insert(joined->mesh.normals.end(), m.normals.begin(), m.normals.end());
+    else
+      joined->mesh.normals.clear();
     joined->mesh.vertices.insert(joined->mesh.vertices.end(), m.vertices.begin(), m.vertices.end());
     joined->normals.insert(joined->normals.end(), other.surface->normals.begin(),
                            other.surface->normals.end());

@@ -241,6 +241,24 @@ TEST(Contours, PointSetsKeepAndJoinTheirSurfaces) {
   PointSet bare = test::fibonacci_sphere(kCentre, kRadius, 50);
   joined.append(bare);
   EXPECT_FALSE(joined.surface);  // part of it has none
+  // The meshes' own normals (Mesh::normals) join where both have them, else none.
+  auto own = [](int levels, float z) {
+    SampledSurface s = exact_sphere(levels);
+    s.mesh.normals.assign(s.mesh.vertices.size(), glm::vec3(0, 0, z));
+    return std::make_shared<SampledSurface>(s);
+  };
+  a.surface = own(1, 1);
+  b.surface = own(2, -1);
+  PointSet both = a.clone();
+  both.append(b);
+  const Mesh& j = both.surface->mesh;
+  ASSERT_EQ(j.normals.size(), j.vertices.size());
+  EXPECT_EQ(j.normals.front(), glm::vec3(0, 0, 1));
+  EXPECT_EQ(j.normals.back(), glm::vec3(0, 0, -1));
+  b.surface = std::make_shared<SampledSurface>(exact_sphere(2));
+  PointSet one = a.clone();
+  one.append(b);
+  EXPECT_TRUE(one.surface->mesh.normals.empty());
 }
 
 // An octahedron's vertex normals are its axes, by symmetry; a vertex on no face gets +z.
