@@ -235,13 +235,16 @@ IntensityVolume read_mgh_intensities(const fs::path& path, const ReadOptions& op
   v.grid = m.grid;
   v.values = huge_vector<float>(static_cast<std::size_t>(v.grid.voxels()));
   read_values(path, in.get(), m, options, [&](std::int64_t k, double x) {
-    if (!std::isfinite(x)) {
+    // Finite as a float too: a scaled value past its range is as infinite as one stored so.
+    const float f = static_cast<float>(x);
+    if (!std::isfinite(f)) {
       if (!options.allow_nonfinite)
         throw Error(FileLoc(path), std::string(std::isnan(x) ? "NaN" : "infinite") +
                                        " intensity at voxel " + voxel_string(v.grid, k));
       ++v.nonfinite;
     }
-    v.values[static_cast<std::size_t>(k)] = static_cast<float>(x);
+    // Counted ones read as 0, as ITK gives them for the other formats (volume.h).
+    v.values[static_cast<std::size_t>(k)] = std::isfinite(f) ? f : 0.0f;
   });
   return v;
 }
