@@ -53,6 +53,7 @@ PointSet SceneVolumes::points(const ObjectSpec& o) {
     LabelVolume& v = volume(o);
     Selection sel;
     sel.labels = o.labels;
+    sel.where = o.label_locations;
     LabelSets sets;
     const auto structures = resolve(sel, v, label_counts(v), sets);
     std::vector<std::int32_t> storage;
@@ -86,6 +87,7 @@ Mesh SceneVolumes::surface(const ObjectSpec& o, Grid& grid) {
   LabelVolume& v = volume(o);
   Selection sel;
   sel.labels = o.labels;
+  sel.where = o.label_locations;
   LabelSets sets;
   const auto structures = resolve(sel, v, label_counts(v), sets);
   grid = v.grid;

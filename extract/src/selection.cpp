@@ -92,17 +92,22 @@ std::vector<Structure> resolve(const Selection& selection, const LabelVolume& vo
   if (selection.labels.empty())
     throw Error(where, "no structure selected: give --label, --all-labels or --threshold");
   Structure s;
-  for (const std::string& text : selection.labels) {
+  for (std::size_t n = 0; n < selection.labels.size(); ++n) {
+    const std::string& text = selection.labels[n];
+    // A label written in a scene is blamed where it is written, and the volume named.
+    const bool written = n < selection.where.size() && !selection.where[n].file.empty();
+    const FileLoc at = written ? selection.where[n] : where;
+    const std::string in = written ? " in " + volume.path.string() : "";
     std::int32_t label = 0;
     if (auto v = as_integer(text)) {
       if (*v < std::numeric_limits<std::int32_t>::min() ||
           *v > std::numeric_limits<std::int32_t>::max())
-        throw Error(where, "label " + text + " is out of range");
+        throw Error(at, "label " + text + " is out of range" + in);
       label = static_cast<std::int32_t>(*v);
     } else {
       if (!volume.table)
-        throw Error(where, "label '" + text +
-                               "' is a name, but no label table was found beside the volume");
+        throw Error(at, "label '" + text +
+                            "' is a name, but no label table was found beside the volume" + in);
       auto found = volume.table->find(text);
       if (!found) {
         std::string msg = "no label named '" + text + "' in " + volume.table->source.string();
@@ -112,16 +117,16 @@ std::vector<Structure> resolve(const Selection& selection, const LabelVolume& vo
           for (std::size_t n = 0; n < near.size(); ++n) msg += (n ? ", " : "") + near[n];
           msg += "?";
         }
-        throw Error(where, msg);
+        throw Error(at, msg);
       }
       label = static_cast<std::int32_t>(*found);
     }
     auto it = counts.find(label);
     if (it == counts.end() || it->second == 0)
-      throw Error(where,
+      throw Error(at,
                   "selection matches nothing: label " + std::to_string(label) +
                       (name_of(label).rfind("label_", 0) == 0 ? "" : " (" + name_of(label) + ")") +
-                      " has no voxels");
+                      " has no voxels" + in);
     if (sets.set_of(label) >= 0) continue;
     sets.add(label, 0);
     s.labels.push_back(label);

@@ -197,6 +197,8 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
         o.labels.push_back(std::to_string(*e.value<std::int64_t>()));
       else
         throw r.error(e.source(), "\"labels\": each label must be a name or a number");
+      o.label_locations.emplace_back(r.file(), static_cast<int>(e.source().begin.line),
+                                     static_cast<int>(e.source().begin.column));
     }
     if (o.labels.empty()) throw r.error("labels", "must name at least one label");
   }

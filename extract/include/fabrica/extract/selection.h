@@ -10,6 +10,7 @@
 
 #include "fabrica/extract/surface.h"
 #include "fabrica/extract/volume.h"
+#include "fabrica/illustrate/errors.h"
 
 namespace fabrica {
 
@@ -24,6 +25,10 @@ struct Structure {
 struct Selection {
   std::vector<std::string> labels;  // numbers or names from the label table; their union
   bool all_labels = false;          // one structure per non-zero label present
+  // Where each label was written (a scene's line and column; ObjectSpec::label_locations): a
+  // label that names nothing is blamed there, the volume named in the message. Empty: the
+  // volume.
+  std::vector<FileLoc> where;
 };
 
 // Voxel counts of every label value present, in increasing label order.

@@ -15,6 +15,7 @@
 
 #include "fabrica/illustrate/camera.h"
 #include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/errors.h"
 
 namespace fabrica {
 
@@ -121,6 +122,9 @@ struct ObjectSpec {
   ShadeSpec shade;
   NoiseSpec noise;
   int line = 0;  // where the object's table starts in the file
+  // Where each of `labels` is written in the scene file, for messages (a misspelt label is the
+  // scene's line and column, not the volume's); not compared.
+  std::vector<FileLoc> label_locations;
   bool operator==(const ObjectSpec& o) const;
 };
 
