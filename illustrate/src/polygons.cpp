@@ -9,10 +9,6 @@
 
 namespace fabrica {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
-
 PointSet mesh_points(const Mesh& mesh) {
   PointSet p;
   p.positions = mesh.vertices;

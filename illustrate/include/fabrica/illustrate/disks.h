@@ -92,7 +92,7 @@ struct DiskParams {
   // Gooch's cool and warm colours (sRGB-encoded), to which alpha x and beta x the object colour
   // are added (Gooch et al. 1998: 0.2 and 0.6), and the weight of that cool-to-warm scale in
   // the blend with the toned scale, black to the object colour.
-  glm::vec4 cool{0, 0, 0.667f, 1}, warm{0.667f, 0.667f, 0, 1};
+  glm::vec4 cool{0, 0, 170 / 255.0f, 1}, warm{170 / 255.0f, 170 / 255.0f, 0, 1};  // as the scene's
   double gooch_alpha = 0.2, gooch_beta = 0.6, blend = 0.5;
   // Perlin-noise modulation (2006 paper): turbulent 3D noise of features `noise_scale` mm across,
   // fixed to the model, scales each occluder's colour and each halftone disk's radius by
