@@ -56,6 +56,11 @@ class Drawer {
   void draw_faces(const Polygons& g, int object);
   void draw_edges(const Polygons& g, int object, float width);
   void upload(const Polygons& g);
+  // Sets the stencil's kInsideClip bit where the triangles of `s` face the eye of `camera` by
+  // its normals (ViewDisks::clip).
+  void draw_mask(const SampledSurface& s, const glm::mat4& view_proj, const Camera& camera);
+  GLuint mask = 0, mask_vao = 0;
+  std::vector<GLint> mask_uniform;  // view_proj, eye, forward, perspective
   GLuint program = 0, silhouette = 0, vao = 0;
   struct DiskBuffer {
     GLuint name = 0;

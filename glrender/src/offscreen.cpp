@@ -15,6 +15,7 @@
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/limits.h"
+#include "fabrica/illustrate/mesh.h"
 
 namespace fabrica::gl {
 namespace {
@@ -354,6 +355,30 @@ void main() {
 }
 )";
 
+// The surface a point layer's disks are clipped to (ViewDisks::clip), into the stencil: where
+// its triangles face the eye by their vertices' normals, interpolated as the contour's n . v is
+// (contours.h), so that the clip's edge is the contour's line, not the crinkled triangles' own.
+constexpr const char* kMaskVertex = R"(#version 450 core
+invariant gl_Position;
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+uniform mat4 view_proj;
+uniform vec3 eye;
+uniform vec3 forward;
+uniform bool perspective;
+out float facing;
+void main() {
+  facing = dot(normal, perspective ? normalize(position - eye) : forward);
+  gl_Position = view_proj * vec4(position, 1.0);
+}
+)";
+
+constexpr const char* kMaskFragment = R"(in float facing;
+void main() {
+  if (facing > 0.0) discard;
+}
+)";
+
 constexpr const char* kFaceFragment = R"(in float l;
 in float t;
 in float eye_depth;
@@ -588,6 +613,9 @@ Drawer::Drawer(int width, int height, bool layers)
   silhouette = link(kVertexHead, kSilhouetteVertex, kSilhouetteFragment);
   faces = link("", kFaceVertex, kFaceFragment);
   edges = link("", kEdgeVertex, kEdgeFragment, kEdgeGeometry);
+  mask = link("", kMaskVertex, kMaskFragment);
+  for (const char* name : {"view_proj", "eye", "forward", "perspective"})
+    mask_uniform.push_back(glGetUniformLocation(mask, name));
   for (const char* name : {"view_proj", "view", "scale", "object"})
     face_uniform.push_back(glGetUniformLocation(faces, name));
   for (const char* name : {"view_proj", "view", "viewport", "half_width", "colour", "object"})
@@ -658,8 +686,49 @@ Drawer::Drawer(int width, int height, bool layers)
     glEnableVertexAttribArray(a);
   }
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh_buffers[3]);
+  // A clip surface: positions from binding 0, normals from binding 1, triangles from the
+  // element buffer bound with them.
+  glGenVertexArrays(1, &mask_vao);
+  glBindVertexArray(mask_vao);
+  for (GLuint a = 0; a < 2; ++a) {
+    glVertexAttribFormat(a, 3, GL_FLOAT, GL_FALSE, 0);
+    glVertexAttribBinding(a, a);
+    glEnableVertexAttribArray(a);
+  }
   glBindVertexArray(vao);
   scale_texture = scale_texture_1d();
+}
+
+void Drawer::draw_mask(const SampledSurface& s, const glm::mat4& view_proj, const Camera& camera) {
+  const Mesh& m = s.mesh;
+  if (m.triangles.empty() || s.normals.size() != m.vertices.size()) return;
+  glUseProgram(mask);
+  glUniformMatrix4fv(mask_uniform[0], 1, GL_FALSE, glm::value_ptr(view_proj));
+  const glm::vec3 e(camera.eye), f(camera.forward());
+  glUniform3fv(mask_uniform[1], 1, &e.x);
+  glUniform3fv(mask_uniform[2], 1, &f.x);
+  glUniform1i(mask_uniform[3], camera.projection == Projection::perspective);
+  glBindVertexArray(mask_vao);
+  glBindVertexBuffer(0, pooled(m.vertices.data(), m.vertices.size() * sizeof(glm::vec3)), 0,
+                     sizeof(glm::vec3));
+  glBindVertexBuffer(1, pooled(s.normals.data(), s.normals.size() * sizeof(glm::vec3)), 0,
+                     sizeof(glm::vec3));
+  const GLuint triangles = pooled(m.triangles.data(), m.triangles.size() * sizeof(m.triangles[0]));
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, triangles);
+  // Its whole coverage, however near or far: depth neither tested, clipped nor written.
+  glDisable(GL_DEPTH_TEST);
+  glEnable(GL_DEPTH_CLAMP);
+  glDisable(GL_SAMPLE_SHADING);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(3 * m.triangles.size()), GL_UNSIGNED_INT,
+                 nullptr);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glEnable(GL_SAMPLE_SHADING);
+  glDisable(GL_DEPTH_CLAMP);
+  glEnable(GL_DEPTH_TEST);
+  glBindVertexArray(vao);
 }
 
 GLuint Drawer::pooled(const void* data, std::size_t bytes) {
@@ -820,6 +889,8 @@ Drawer::~Drawer() {
   glDeleteTextures(1, &point_scale_texture);
   glDeleteProgram(faces);
   glDeleteProgram(edges);
+  glDeleteProgram(mask);
+  glDeleteVertexArrays(1, &mask_vao);
   glDeleteBuffers(5, mesh_buffers);
   glDeleteVertexArrays(1, &mesh_vao);
   glDeleteTextures(1, &scale_texture);
@@ -881,6 +952,9 @@ void Drawer::make_framebuffers() {
 }
 
 constexpr GLint kNoStencil = 0;
+// The stencil bit of a point layer's clip surface (draw_mask()); the bits below it count a
+// translucent layer's blends.
+constexpr GLint kInsideClip = 0x80;
 
 void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
                   const glm::vec4& background, const Region& region_in) {
@@ -1096,10 +1170,36 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     glUseProgram(silhouette);
     glUniform1f(su[3], l.silhouette_width * float(region.pen_scale));
     if (!l.unmade.empty()) upload(l.unmade);
+    // Occluder and halftone disks only where the layer's surface covers (ViewDisks::clip): the
+    // stencil's kInsideClip bit. Its silhouettes, the contour's pen, reach past it.
+    const bool clip = l.clip != nullptr;
+    if (clip || translucent(l)) {
+      glStencilMask(0xff);
+      glClearBufferiv(GL_STENCIL, 0, &kNoStencil);
+    }
+    if (clip) {
+      glEnable(GL_STENCIL_TEST);
+      glStencilFunc(GL_ALWAYS, kInsideClip, 0xff);
+      glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+      draw_mask(*l.clip, view_proj, camera);
+    }
+    auto clipped = [&](bool on) {
+      if (!clip || !on) {
+        glDisable(GL_STENCIL_TEST);
+        return;
+      }
+      glEnable(GL_STENCIL_TEST);
+      glStencilFunc(GL_EQUAL, kInsideClip, kInsideClip);
+      glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+    };
     if (!translucent(l)) {
+      clipped(true);
       draw(Pass::occluder, GL_LESS);
+      clipped(false);
       draw(Pass::silhouette, GL_LEQUAL);
+      clipped(true);
       draw(Pass::halftone, GL_LEQUAL);
+      clipped(false);
       continue;
     }
     // A translucent object shows its nearest surface once per sample: the occluders' depth
@@ -1108,6 +1208,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     // shows through it. Blending is on the colour only; the layers keep the nearest sample's.
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    clipped(true);
     draw(Pass::occluder, GL_LESS);
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
@@ -1116,14 +1217,16 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     // Once a sample: where overlapping disks of the surface tie with the nearest depth (facing
     // the eye, their planes meet within the depth's precision), only the first blends. Without
     // this a translucent sphere showed a darker ring round its middle, blended twice or more.
-    glClearBufferiv(GL_STENCIL, 0, &kNoStencil);
+    // The stencil's low bits count the blends, from 0 (inside the clip: kInsideClip).
     glEnable(GL_STENCIL_TEST);
-    glStencilFunc(GL_EQUAL, 0, 0xff);
+    glStencilFunc(GL_EQUAL, clip ? kInsideClip : 0, 0xff);
     glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
     draw(Pass::occluder, GL_LEQUAL);
-    glDisable(GL_STENCIL_TEST);
+    clipped(false);
     draw(Pass::silhouette, GL_LEQUAL);
+    clipped(true);
     draw(Pass::halftone, GL_LEQUAL);
+    clipped(false);
     glDisablei(GL_BLEND, 0);
   }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);

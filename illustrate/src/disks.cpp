@@ -825,13 +825,19 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
     u.ambient = static_cast<float>(p.ambient);
     u.alpha = p.object_colour.a;
     u.scale = Shader(p, true).entries(kUnmadeLevels);
-    if (contour) out.silhouettes = contour_of();
+    if (contour) {
+      out.silhouettes = contour_of();
+      out.clip = points.surface;
+    }
     return out;
   }
   PointClasses classes;
   classify_points(points, camera, p, classes);
   ViewDisks out = disks_of(classes, points, camera, p, object);
-  if (contour) out.silhouettes = contour_of();
+  if (contour) {
+    out.silhouettes = contour_of();
+    out.clip = points.surface;
+  }
   classes = {};
   const float occluder_radius = static_cast<float>(p.scale_all * h);
   if (!p.silhouette_visibility) return out;

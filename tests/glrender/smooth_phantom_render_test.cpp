@@ -305,5 +305,53 @@ TEST(SmoothPhantomRender, PolygonContourFollowsTheExactCircle) {
   EXPECT_NEAR(length, 2 * 3.14159265358979 * kRadius, 0.02 * 2 * 3.14159265358979 * kRadius);
 }
 
+// A voxel cube seen across a corner, as points: its outline bends sharply at the cube's rounded
+// edges, where the occluder disks tangent to the surface reached past the contour's line (the
+// object's colour on the background beyond the surface, in slivers). glrender clips them to the
+// surface's projection (ViewDisks::clip): no pixel of the object's colour more than a pixel outside
+// the triangles' own coverage (illustrate's raster of the mesh, not glrender's).
+TEST(SmoothPhantomRender, OccludersStayInsideTheSurfacesOutline) {
+  Grid grid;
+  grid.size = {40, 40, 40};
+  grid.origin = {-19.5, -19.5, -19.5};
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(grid.voxels()), 0);
+  for (int k = 8; k < 32; ++k)
+    for (int j = 8; j < 32; ++j)
+      for (int i = 8; i < 32; ++i) mask[(std::size_t(k) * 40 + j) * 40 + i] = 1;
+  const Mesh mesh = smooth_surface(mask, grid);
+  const PointSet points = surface_samples(mesh, grid);
+  ASSERT_TRUE(points.surface);
+  Camera c;
+  c.eye = glm::dvec3(1000, 620, 810);
+  c.target = {0, 0, 0};
+  c.up = {0, 0, 1};
+  c.projection = Projection::orthographic;
+  c.height_mm = 50;
+  DiskParams d = standard(0.2);
+  d.object_colour = {0.9f, 0.1f, 0.1f, 1};
+  const ViewDisks v = classify(points, c, {kSize, kSize}, d);
+  ASSERT_TRUE(v.clip);
+  const Image im = render(v, c, "cube_outline");
+  const DiskRaster cover = rasterise(mesh, c, {kSize, kSize});
+  auto covered = [&](int x, int y) {
+    for (int j = std::max(0, y - 1); j <= std::min(kSize - 1, y + 1); ++j)
+      for (int i = std::max(0, x - 1); i <= std::min(kSize - 1, x + 1); ++i)
+        if (cover.index[std::size_t(j) * kSize + i] >= 0) return true;
+    return false;
+  };
+  std::size_t outside = 0, object = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const auto* p = im.pixel(x, y);
+      if (p[0] < p[1] + 60) continue;  // white background, black ink: the object is red
+      ++object;
+      outside += !covered(x, y);
+    }
+  std::printf("cube seen across a corner: %zu object pixels, %zu beyond its outline\n", object,
+              outside);
+  EXPECT_GT(object, 100000u);
+  EXPECT_EQ(outside, 0u);
+}
+
 }  // namespace
 }  // namespace fabrica::gl

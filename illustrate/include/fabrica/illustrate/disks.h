@@ -230,6 +230,11 @@ struct ViewDisks {
   // With DiskParams::make_disks false, a point object's disks as its points' sets (the three
   // disk vectors are then empty).
   PointDisks unmade;
+  // The surface a point object's points were sampled from, where its silhouettes are that
+  // surface's contour (DiskParams::contours): glrender draws the occluder and halftone disks only
+  // inside its projection, so that tangent disks at a sharp bend of the outline do not reach
+  // past the contour's line. Null: not clipped (the exporters do not clip).
+  std::shared_ptr<const SampledSurface> clip;
   std::size_t visible_silhouettes() const;
   // The disks of each set, made or not.
   std::size_t occluder_count() const;
