@@ -173,7 +173,7 @@ struct DiskMaker {
     // four times it), the whole pen shows where the rim does.
     const double half_pen = 0.5 * pen_px * std::max(pixel, 0.0);
     const double need = p.curvature > 0 ? std::sqrt(2 * half_pen / p.curvature) : 4 * lift;
-    const glm::dvec3 centre = mid - std::clamp(need, lift, 4 * lift) * v;
+    const glm::dvec3 centre = mid - std::clamp(need, 2 * lift, 4 * lift) * v;
     out.push_back({glm::vec3(centre), glm::vec3(nrm), static_cast<float>(0.5 * length), colour,
                    Pass::silhouette, object});
   }

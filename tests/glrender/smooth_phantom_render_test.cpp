@@ -309,7 +309,8 @@ TEST(SmoothPhantomRender, PolygonContourFollowsTheExactCircle) {
 // edges, where the occluder disks tangent to the surface reached past the contour's line (the
 // object's colour on the background beyond the surface, in slivers). glrender clips them to the
 // surface's projection (ViewDisks::clip): no pixel of the object's colour more than a pixel outside
-// the triangles' own coverage (illustrate's raster of the mesh, not glrender's).
+// the triangles' own coverage (illustrate's raster of the mesh, not glrender's). And the line runs
+// along it: lifted one disk radius, the tangent disks hid it in dashes along the edges.
 TEST(SmoothPhantomRender, OccludersStayInsideTheSurfacesOutline) {
   Grid grid;
   grid.size = {40, 40, 40};
@@ -347,10 +348,31 @@ TEST(SmoothPhantomRender, OccludersStayInsideTheSurfacesOutline) {
       ++object;
       outside += !covered(x, y);
     }
-  std::printf("cube seen across a corner: %zu object pixels, %zu beyond its outline\n", object,
-              outside);
+  // And the line along the whole outline: ink within 2 px of every pixel of the coverage's edge.
+  auto inked_near = [&](int x, int y) {
+    for (int j = std::max(0, y - 2); j <= std::min(kSize - 1, y + 2); ++j)
+      for (int i = std::max(0, x - 2); i <= std::min(kSize - 1, x + 2); ++i)
+        if (const auto* p = im.pixel(i, j); std::max({p[0], p[1], p[2]}) < 90) return true;
+    return false;
+  };
+  std::size_t edge = 0, inked = 0;
+  for (int y = 1; y + 1 < kSize; ++y)
+    for (int x = 1; x + 1 < kSize; ++x) {
+      auto in = [&](int i, int j) { return cover.index[std::size_t(j) * kSize + i] >= 0; };
+      if (!in(x, y) || (in(x - 1, y) && in(x + 1, y) && in(x, y - 1) && in(x, y + 1))) continue;
+      ++edge;
+      inked += inked_near(x, y);
+    }
+  const double recall = double(inked) / double(std::max<std::size_t>(edge, 1));
+  std::printf(
+      "cube seen across a corner: %zu object pixels, %zu beyond its outline; outline inked %.4f\n",
+      object, outside, recall);
   EXPECT_GT(object, 100000u);
   EXPECT_EQ(outside, 0u);
+  // 0.807 with the line lifted one disk radius; what is left is at the cube's corners, where the
+  // vertex normals (averaged over a few cells) round the corner inside the triangles' own sharper
+  // one, and the contour runs over the surface's front, hidden.
+  EXPECT_GE(recall, 0.85);
 }
 
 }  // namespace

@@ -144,10 +144,10 @@ TEST(Contours, DisksAreEdgeOnAndLiftedAsThePenNeeds) {
     // On the ray from the eye through the segment's midpoint, lifted toward the eye by
     // sqrt(2 R d) for d half the pen (pixels of the viewport at the midpoint's depth), R the
     // sphere's radius (that of the icosphere's n . v gradient within a few per cent), between
-    // `lift` and 4 `lift`.
+    // 2 `lift` and 4 `lift`.
     const double pixel =
         2 * std::tan(glm::radians(c.fov_deg) / 2) * glm::dot(mid - eye, c.forward()) / 200;
-    const double need = std::clamp(std::sqrt(2 * kRadius * 0.5 * pen * pixel), lift, 4 * lift);
+    const double need = std::clamp(std::sqrt(2 * kRadius * 0.5 * pen * pixel), 2 * lift, 4 * lift);
     const glm::dvec3 centre(d.centre);
     EXPECT_NEAR(glm::length(glm::cross(glm::normalize(centre - eye), to)), 0.0, 1e-5);
     EXPECT_NEAR(glm::length(mid - eye) - glm::length(centre - eye), need, 0.05 * need);
@@ -156,8 +156,8 @@ TEST(Contours, DisksAreEdgeOnAndLiftedAsThePenNeeds) {
     EXPECT_EQ(d.pass, Pass::silhouette);
     EXPECT_EQ(d.object, 4);
   }
-  // Orthographic: the pixel is the visible height over the rows; a small lift is raised to
-  // what the pen needs, a large one capped at 4 lift.
+  // Orthographic: the pixel is the visible height over the rows; what the pen needs, at least
+  // 2 lift and at most 4 lift.
   Camera o = c;
   o.projection = Projection::orthographic;
   const std::vector<Segment> across = contour_segments(s, o);
@@ -166,7 +166,7 @@ TEST(Contours, DisksAreEdgeOnAndLiftedAsThePenNeeds) {
   for (const double l : {0.01, need / 4 * 1.5, need})
     EXPECT_NEAR(glm::dot(mid - glm::dvec3(contour_disks(s, o, viewport, pen, l, ink)[0].centre),
                          o.forward()),
-                std::clamp(need, l, 4 * l), 0.05 * need)
+                std::clamp(need, 2 * l, 4 * l), 0.05 * need)
         << l;
 }
 

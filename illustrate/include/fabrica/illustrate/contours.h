@@ -31,9 +31,10 @@ std::vector<Segment> contour_segments(const SampledSurface& surface, const Camer
 // pen (`pen_px` pixels of `viewport`) is centred on the contour; its inner half lies over the
 // surface's own front, which near a rim of radius R stands sqrt(2 R d) nearer the eye at d
 // inside it. The disk is lifted that far for d = half the pen (R from the gradient of n . v
-// over the triangle), at least `lift` mm, which the tangent occluder disks that reach past the
-// rim need, and at most 4 `lift`, so that a contour hidden behind a nearby surface stays
-// hidden. Drawn with the pen, the disks of a curve join into one line.
+// over the triangle), at least 2 `lift` mm (the tangent occluder disks reach past the rim by up to
+// `lift`, their radius, and at one `lift` hid the line in dashes along a cube's rounded edges),
+// and at most 4 `lift`, so that a contour hidden behind a nearby surface stays hidden. Drawn with
+// the pen, the disks of a curve join into one line.
 std::vector<Disk> contour_disks(const SampledSurface& surface, const Camera& camera,
                                 const Viewport& viewport, double pen_px, double lift,
                                 const glm::vec4& colour, int object = 0);
