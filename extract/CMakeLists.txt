@@ -8,11 +8,14 @@ find_package(OpenMesh REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(Eigen3 3.1 REQUIRED)  # CGAL's jet fitting (src/point_cloud.cpp)
 include(CGAL_Eigen3_support)
+# DCMTK's dcmseg (Debian's libdcmtk-dev): DICOM SEG, in src/dicom_seg.cpp alone.
+find_package(DCMTK REQUIRED CONFIG)
 # ITKNIFTI: ITK's niftilib itself, for its datatype sizes in src/nifti_check.cpp.
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKNIFTI ITKIONRRD
   ITKIOMeta ITKIOGDCM ITKMesh)
 
 add_library(fabrica_extract
+  src/dicom_seg.cpp
   src/grid.cpp
   src/inr.cpp
   src/isosurface.cpp
@@ -32,7 +35,7 @@ add_library(fabrica_extract
 )
 add_library(fabrica::extract ALIAS fabrica_extract)
 target_include_directories(fabrica_extract PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} OpenMeshCore OpenMeshTools CGAL::CGAL CGAL::Eigen3_support ZLIB::ZLIB LibXml2::LibXml2 Threads::Threads)
+target_link_libraries(fabrica_extract PUBLIC fabrica::illustrate PRIVATE ${ITK_LIBRARIES} DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod DCMTK::dcmdata DCMTK::oflog DCMTK::ofstd OpenMeshCore OpenMeshTools CGAL::CGAL CGAL::Eigen3_support ZLIB::ZLIB LibXml2::LibXml2 Threads::Threads)
 target_include_directories(fabrica_extract SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 fabrica_module(fabrica_extract)
 if(FABRICA_FUZZ)

@@ -14,7 +14,7 @@ seconds=${FUZZ_SECONDS:-60}
 if [ "${CI:-}" = true ]; then seed=${FUZZ_SEED:-1}; else seed=${FUZZ_SEED:-0}; fi
 dir=build-fuzz
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(scene ply label_table volume inr mgh mesh point_cloud export)
+[ ${#targets[@]} -gt 0 ] || targets=(scene ply label_table volume inr mgh dicom_seg mesh point_cloud export)
 
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \

@@ -7,7 +7,7 @@ packages=(
   # toolchain; clang and its runtime for the libFuzzer targets (scripts/fuzz.sh)
   cmake ninja-build g++ pkg-config clang-format clang libclang-rt-14-dev
   # libraries
-  libinsighttoolkit5-dev libgdcm-tools libopenmesh-dev zlib1g-dev libglm-dev libtomlplusplus-dev libgtest-dev
+  libinsighttoolkit5-dev libdcmtk-dev libgdcm-tools libopenmesh-dev zlib1g-dev libglm-dev libtomlplusplus-dev libgtest-dev
   libepoxy-dev libegl-dev libgl-dev libpng-dev libegl-mesa0 libgl1-mesa-dri libopenexr-dev
   libglfw3-dev libimgui-dev libcgal-dev libeigen3-dev nlohmann-json3-dev libcairo2-dev libxml2-dev
   # the tests' outside readers: OpenEXR's exrheader, file(1), librsvg's rsvg-convert, poppler's

@@ -40,12 +40,17 @@ add_executable(fabrica_extract_tests
   extract/nifti_geometry_test.cpp
   extract/mgh_test.cpp
   extract/mask_folder_test.cpp
+  extract/dicom_seg_test.cpp
+  extract/dicom_seg_writer.cpp
   extract/surface_errors.cpp
   cli/nifti_writer.cpp
 )
 target_include_directories(fabrica_extract_tests SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 find_package(ZLIB REQUIRED)  # inr_test.cpp writes and reads gzipped INRIMAGE files itself
+# DCMTK's dcmseg writes the DICOM SEG tests' files (extract/dicom_seg_writer.cpp).
+find_package(DCMTK REQUIRED CONFIG)
 target_link_libraries(fabrica_extract_tests PRIVATE fabrica::extract ${ITK_LIBRARIES} ZLIB::ZLIB
+  DCMTK::dcmseg DCMTK::dcmfg DCMTK::dcmiod DCMTK::dcmdata DCMTK::oflog DCMTK::ofstd
   GTest::gtest_main)
 # CGAL's demo data (Debian's libcgal-demo) holds anatomical meshes in a tarball: the ones the
 # tests use are unpacked into the build tree when it is configured.

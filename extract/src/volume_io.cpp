@@ -24,6 +24,7 @@
 #include <itkNiftiImageIOFactory.h>
 #include <itkNrrdImageIOFactory.h>
 
+#include "dicom_seg.h"
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
@@ -962,6 +963,11 @@ bool NiftiGeometry::disagree() const {
 ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_info(path);
   if (detail::is_mgh(path)) return detail::read_mgh_info(path);
+  if (const auto seg = detail::dicom_seg(path)) {
+    ImageInfo info = detail::read_dicom_seg_info(*seg);
+    info.path = path;
+    return info;
+  }
   if (const auto masks = detail::mask_files(path); !masks.empty()) {
     ImageInfo info = read_image_info(masks.front(), options);
     info.path = path;
@@ -983,6 +989,8 @@ ImageInfo read_image_info(const fs::path& path, const ReadOptions& options) {
 LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_labels(path, options);
   if (detail::is_mgh(path)) return detail::read_mgh_labels(path, options);
+  // A DICOM SEG, or a folder holding one beside the series it segments: the SEG's segments.
+  if (const auto seg = detail::dicom_seg(path)) return detail::read_dicom_seg_labels(*seg, options);
   if (const auto masks = detail::mask_files(path); !masks.empty())
     return detail::read_mask_folder(path, masks, options, &read_label_volume);
   Header h = read_header(path, options);
@@ -1022,6 +1030,10 @@ LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) 
 IntensityVolume read_intensity_volume(const fs::path& path, const ReadOptions& options) {
   if (detail::is_inr(path)) return detail::read_inr_intensities(path, options);
   if (detail::is_mgh(path)) return detail::read_mgh_intensities(path, options);
+  // A folder holding a SEG and its series gives the series' intensities; the SEG alone has none.
+  std::error_code ec;
+  if (!fs::is_directory(path, ec) && detail::dicom_seg(path))
+    throw Error(FileLoc(path), "a DICOM SEG holds segments, not intensities: select them by label");
   if (!detail::mask_files(path).empty())
     throw Error(FileLoc(path),
                 "a folder of masks holds structures, not intensities: select them "
