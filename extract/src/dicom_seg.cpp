@@ -7,6 +7,7 @@
 #include <dcmtk/config/osconfig.h>  // first, as DCMTK asks
 #include <dcmtk/dcmdata/dcdeftag.h>
 #include <dcmtk/dcmdata/dcfilefo.h>
+#include <dcmtk/dcmdata/dcrledrg.h>
 #include <dcmtk/dcmdata/dcuid.h>
 #include <dcmtk/dcmfg/fginterface.h>
 #include <dcmtk/dcmfg/fgpixmsr.h>
@@ -81,6 +82,10 @@ struct Seg {
   Grid grid;
   std::size_t frames = 0, segments = 0;
   Uint16 most = 0;  // a fractional SEG's Maximum Fractional Value
+  // The frames' pixels, uncompressed, as the file holds them (in `file`): bits packed across
+  // frames for a binary SEG, a byte a pixel for a fractional one.
+  const Uint8* pixels = nullptr;
+  std::size_t pixel_bytes = 0;
   // Per frame: its slice (k) and its segment number.
   std::vector<std::int64_t> slice;
   std::vector<Uint16> segment;
@@ -109,28 +114,36 @@ Seg open_seg(const fs::path& path) {
   Uint16 rows = 0, cols = 0;
   if (dataset.findAndGetUint16(DCM_Rows, rows).bad()) rows = 0;
   if (dataset.findAndGetUint16(DCM_Columns, cols).bad()) cols = 0;
-  // The frames' size against the pixel data there is, before dcmseg allocates them.
+  // The frames' size against the machine and against the pixel data there is, before DCMTK
+  // decodes or dcmseg allocates them.
+  Sint32 frames = 0;
+  if (dataset.findAndGetSint32(DCM_NumberOfFrames, frames).bad() || frames < 0) frames = 0;
   {
-    Sint32 frames = 0;
     OFString type;
-    DcmElement* pixels = nullptr;
-    if (dataset.findAndGetSint32(DCM_NumberOfFrames, frames).bad()) frames = 0;
     dataset.findAndGetOFString(DCM_SegmentationType, type);
-    const long double bits = static_cast<long double>(rows) * cols * std::max<Sint32>(frames, 0) *
-                             (type == "FRACTIONAL" ? 8 : 1);
-    const long double have = dataset.findAndGetElement(DCM_PixelData, pixels).good() && pixels
-                                 ? 8.0L * pixels->getLength()
-                                 : 0.0L;
-    if (bits > have)
-      throw Error(FileLoc(path), std::to_string(frames) + " frames of " + std::to_string(cols) +
-                                     " x " + std::to_string(rows) + " pixels, more than its " +
-                                     std::to_string(static_cast<long long>(have / 8)) +
-                                     " bytes of pixel data");
-    if (static_cast<long double>(rows) * cols * std::max<Sint32>(frames, 0) >
-        static_cast<long double>(max_voxels()))
+    const long double voxels = static_cast<long double>(rows) * cols * frames;
+    if (voxels > static_cast<long double>(max_voxels()))
       throw Error(FileLoc(path), "a SEG of " + std::to_string(frames) + " frames of " +
                                      std::to_string(cols) + " x " + std::to_string(rows) +
                                      " pixels, more than this machine's memory allows");
+    // Compressed pixel data (RLE, as some writers send it) decoded in place; what DCMTK has no
+    // decoder for is refused.
+    static std::once_flag rle;
+    std::call_once(rle, [] { DcmRLEDecoderRegistration::registerCodecs(); });
+    if (dataset.chooseRepresentation(EXS_LittleEndianExplicit, nullptr).bad())
+      throw Error(FileLoc(path), "pixel data compressed in a way DCMTK cannot decode here");
+    DcmElement* pixels = nullptr;
+    Uint8* bytes = nullptr;
+    if (dataset.findAndGetElement(DCM_PixelData, pixels).bad() || !pixels ||
+        pixels->getUint8Array(bytes).bad() || !bytes)
+      throw Error(FileLoc(path), "a SEG with no Pixel Data");
+    s.pixels = bytes;
+    s.pixel_bytes = pixels->getLength();
+    const long double bits = voxels * (type == "FRACTIONAL" ? 8 : 1);
+    if (bits > 8.0L * s.pixel_bytes)
+      throw Error(FileLoc(path), std::to_string(frames) + " frames of " + std::to_string(cols) +
+                                     " x " + std::to_string(rows) + " pixels, more than its " +
+                                     std::to_string(s.pixel_bytes) + " bytes of pixel data");
   }
   DcmSegmentation* raw = nullptr;
   loaded = DcmSegmentation::loadDataset(dataset, raw);
@@ -144,6 +157,9 @@ Seg open_seg(const fs::path& path) {
   s.segments = seg.getNumberOfSegments();
   if (rows == 0 || cols == 0) throw Error(FileLoc(path), "a SEG of frames with no pixels");
   if (s.frames == 0) throw Error(FileLoc(path), "a SEG with no frames");
+  if (s.frames > static_cast<std::size_t>(frames))
+    throw Error(FileLoc(path), "functional groups for " + std::to_string(s.frames) +
+                                   " frames, but Number of Frames " + std::to_string(frames));
   if (s.segments == 0) throw Error(FileLoc(path), "a SEG with no segments");
   FGInterface& fgs = seg.getFunctionalGroups();
 
@@ -297,24 +313,17 @@ LabelVolume read_dicom_seg_labels(const fs::path& path, const ReadOptions& optio
   std::vector<std::vector<std::size_t>> frames_of(s.segments + 1);
   for (std::size_t f = 0; f < s.frames; ++f) frames_of[s.segment[f]].push_back(f);
   std::vector<std::uint8_t> inside(plane);
+  // Frame f's pixels from the file's pixel data (its size checked in open_seg()), not through
+  // dcmseg's own frames, which a Number of Frames smaller than its functional groups leaves
+  // short.
   auto frame_mask = [&](std::size_t f) {
-    const DcmIODTypes::Frame* frame = seg.getFrame(f);
-    if (!frame || !frame->pixData)
-      throw Error(FileLoc(path), "frame " + std::to_string(f + 1) + " has no pixel data");
     if (fractional) {
-      if (frame->length < plane)
-        throw Error(FileLoc(path), "frame " + std::to_string(f + 1) + " holds " +
-                                       std::to_string(frame->length) + " bytes, not " +
-                                       std::to_string(plane));
-      for (std::size_t p = 0; p < plane; ++p) inside[p] = 2 * frame->pixData[p] >= most;
-    } else if (frame->length >= plane) {
-      for (std::size_t p = 0; p < plane; ++p) inside[p] = frame->pixData[p] != 0;
+      const Uint8* at = s.pixels + f * plane;
+      for (std::size_t p = 0; p < plane; ++p) inside[p] = 2u * at[p] >= most;
     } else {
-      if (frame->length < (plane + 7) / 8)
-        throw Error(FileLoc(path), "frame " + std::to_string(f + 1) + " holds " +
-                                       std::to_string(frame->length) + " bytes, not the " +
-                                       std::to_string((plane + 7) / 8) + " of its bits");
-      for (std::size_t p = 0; p < plane; ++p) inside[p] = (frame->pixData[p / 8] >> (p % 8)) & 1;
+      const std::size_t first = f * plane;
+      for (std::size_t p = 0; p < plane; ++p)
+        inside[p] = (s.pixels[(first + p) / 8] >> ((first + p) % 8)) & 1;
     }
   };
   for (std::size_t n = 1; n <= s.segments; ++n) {

@@ -216,6 +216,16 @@ TEST(DicomSeg, MalformedSegsAreRefusedNamingTheFile) {
   e = refusal(dir / "between.dcm");
   EXPECT_NE(e.find("not a whole number of the 2.5"), std::string::npos) << e;
 
+  // Fewer frames than the functional groups list (dcmseg then holds none: the fuzzer's SEGV).
+  spec = phantom_seg();
+  spec.number_of_frames = 2;
+  test::write_dicom_seg(dir / "few.dcm", spec);
+  e = refusal(dir / "few.dcm");
+  EXPECT_NE(e.find((dir / "few.dcm").string() + ": functional groups for " +
+                   std::to_string(spec.frames.size()) + " frames, but Number of Frames 2"),
+            std::string::npos)
+      << e;
+
   // Cut short: DCMTK's own message, after the file's name.
   {
     test::write_dicom_seg(dir / "whole.dcm", phantom_seg());

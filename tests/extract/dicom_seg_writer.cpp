@@ -131,6 +131,10 @@ void write_dicom_seg(const std::filesystem::path& path, const SegSpec& spec) {
     for (unsigned long k = 0; k < frames->card(); ++k)
       delete frames->getItem(k)->remove(DCM_PlanePositionSequence);
   }
+  if (spec.number_of_frames >= 0)
+    check(file.getDataset()->putAndInsertOFStringArray(
+              DCM_NumberOfFrames, std::to_string(spec.number_of_frames).c_str()),
+          "NumberOfFrames");
   check(file.saveFile(path.c_str(), EXS_LittleEndianExplicit), "saveFile");
 }
 

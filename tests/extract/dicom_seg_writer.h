@@ -32,6 +32,8 @@ struct SegSpec {
   bool fractional = false;  // occupancy, Maximum Fractional Value 255
   // Malformed variants: the per-frame Plane Position (Patient) left out of every frame.
   bool drop_positions = false;
+  // and Number of Frames set to this where it is 0 or more (dcmseg writes the frames' count).
+  int number_of_frames = -1;
 };
 
 // Writes `spec` to `path`; throws std::runtime_error with DCMTK's message if it cannot.
