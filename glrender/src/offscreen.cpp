@@ -1138,6 +1138,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     glColorMask(on, on, on, on);
     for (int n = 1; n < attachments; ++n) glColorMaski(n, on, on, on, on);
   };
+  int clip_id = 0;  // the next opaque clip's stencil value; 0: the stencil needs clearing
   for (const auto& l : layers) {
     current = &l;
     if (const Polygons& g = l.polygons; !g.empty()) {
@@ -1172,14 +1173,21 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     if (!l.unmade.empty()) upload(l.unmade);
     // Occluder and halftone disks only where the layer's surface covers (ViewDisks::clip): the
     // stencil's kInsideClip bit. Its silhouettes, the contour's pen, reach past it.
+    // An opaque layer's clip is its own stencil value (1 to 255, the stencil cleared once when
+    // they run out); a translucent one's is the kInsideClip bit over its blend count.
     const bool clip = l.clip != nullptr;
-    if (clip || translucent(l)) {
+    const bool blend = translucent(l);
+    GLint inside = kInsideClip;
+    if (blend || (clip && clip_id == 0)) {
       glStencilMask(0xff);
       glClearBufferiv(GL_STENCIL, 0, &kNoStencil);
+      clip_id = blend ? 0 : 1;
     }
     if (clip) {
+      if (!blend) inside = clip_id++;
+      if (clip_id > 255) clip_id = 0;
       glEnable(GL_STENCIL_TEST);
-      glStencilFunc(GL_ALWAYS, kInsideClip, 0xff);
+      glStencilFunc(GL_ALWAYS, inside, 0xff);
       glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
       draw_mask(*l.clip, view_proj, camera);
     }
@@ -1189,7 +1197,7 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
         return;
       }
       glEnable(GL_STENCIL_TEST);
-      glStencilFunc(GL_EQUAL, kInsideClip, kInsideClip);
+      glStencilFunc(GL_EQUAL, inside, blend ? kInsideClip : 0xff);
       glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
     };
     if (!translucent(l)) {
