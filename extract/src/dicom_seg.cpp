@@ -188,9 +188,20 @@ Seg open_seg(const fs::path& path) {
         s.segment[f] > s.segments)
       throw Error(FileLoc(path), frame + " names no segment of the " + std::to_string(s.segments) +
                                      " (Segment Identification)");
-    if (!(std::isfinite(sr) && std::isfinite(sc) && sr > 0 && sc > 0 && sr < 1e4 && sc < 1e4))
+    if (!(std::isfinite(sr) && std::isfinite(sc) && sr >= 1e-4 && sc >= 1e-4 && sr < 1e4 &&
+          sc < 1e4))
       throw Error(FileLoc(path),
                   frame + " has a pixel spacing of " + mm(sr) + " x " + mm(sc) + " mm");
+    const auto finite = [](const glm::dvec3& v, double bound) {
+      return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) &&
+             glm::length(v) < bound;
+    };
+    if (!finite(position[f], 1e7))
+      throw Error(FileLoc(path), frame +
+                                     "'s Plane Position (Patient) is not a finite position "
+                                     "within 10 km");
+    if (!finite(r, 2) || !finite(c, 2))
+      throw Error(FileLoc(path), frame + "'s orientation is not finite");
     const double lr = glm::length(r), lc = glm::length(c);
     if (!(std::abs(lr - 1) < 1e-3 && std::abs(lc - 1) < 1e-3 && std::abs(glm::dot(r, c)) < 1e-3))
       throw Error(FileLoc(path), frame + "'s orientation is not two unit vectors at right angles");
@@ -227,7 +238,10 @@ Seg open_seg(const fs::path& path) {
     if (planes[k] - planes[k - 1] > 1e-4 && (gap == 0 || planes[k] - planes[k - 1] < gap))
       gap = planes[k] - planes[k - 1];
   const double step = between > 0 && std::isfinite(between) ? between : gap > 0 ? gap : 1.0;
-  if (!(step < 1e4)) throw Error(FileLoc(path), "frames " + mm(step) + " mm apart");
+  if (!(step >= 1e-4 && step < 1e4)) throw Error(FileLoc(path), "slices " + mm(step) + " mm apart");
+  if (!((hi - lo) / step < 1e6))
+    throw Error(FileLoc(path), "frames " + mm(hi - lo) + " mm apart, " + mm(step) +
+                                   " mm between slices: more slices than Fabrica reads");
   for (std::size_t f = 0; f < s.frames; ++f) {
     const double k = (along[f] - lo) / step;
     if (std::abs(k - std::round(k)) > 0.01)
