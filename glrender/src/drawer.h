@@ -56,8 +56,8 @@ class Drawer {
   void draw_faces(const Polygons& g, int object);
   void draw_edges(const Polygons& g, int object, float width);
   void upload(const Polygons& g);
-  // Sets the stencil's kInsideClip bit where the triangles of `s` face the eye of `camera` by
-  // its normals (ViewDisks::clip).
+  // Draws the triangles of `s` where they face the eye of `camera` by its normals
+  // (ViewDisks::clip) into the stencil only, under the stencil state the caller set.
   void draw_mask(const SampledSurface& s, const glm::mat4& view_proj, const Camera& camera);
   GLuint mask = 0, mask_vao = 0;
   std::vector<GLint> mask_uniform;  // view_proj, eye, forward, perspective

@@ -952,8 +952,8 @@ void Drawer::make_framebuffers() {
 }
 
 constexpr GLint kNoStencil = 0;
-// The stencil bit of a point layer's clip surface (draw_mask()); the bits below it count a
-// translucent layer's blends.
+// A translucent point layer's clip bit in the stencil (draw_mask()); the bits below it count its
+// blends. Opaque layers' clips take the values 1 to 255 instead.
 constexpr GLint kInsideClip = 0x80;
 
 void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
@@ -1171,10 +1171,10 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     glUseProgram(silhouette);
     glUniform1f(su[3], l.silhouette_width * float(region.pen_scale));
     if (!l.unmade.empty()) upload(l.unmade);
-    // Occluder and halftone disks only where the layer's surface covers (ViewDisks::clip): the
-    // stencil's kInsideClip bit. Its silhouettes, the contour's pen, reach past it.
-    // An opaque layer's clip is its own stencil value (1 to 255, the stencil cleared once when
-    // they run out); a translucent one's is the kInsideClip bit over its blend count.
+    // Occluder and halftone disks only where the layer's surface faces the eye (ViewDisks::clip,
+    // draw_mask()); its silhouettes, the contour's pen, reach past it. An opaque layer's clip is
+    // its own stencil value (1 to 255, the stencil cleared once when they run out); a translucent
+    // one's is the kInsideClip bit over its blend count.
     const bool clip = l.clip != nullptr;
     const bool blend = translucent(l);
     GLint inside = kInsideClip;
