@@ -11,9 +11,20 @@ import zlib
 
 here = os.path.dirname(os.path.abspath(__file__))
 root = os.path.join(here, "inputs")
+# The broken DICOM SEGs (seg-*.dcm) were written with DCMTK's dcmseg by
+# tests/extract/dicom_seg_writer.cpp, as DicomSeg.MalformedSegsAreRefusedNamingTheFile makes them;
+# Python here has no DICOM writer, so they are kept.
+kept = {}
 if os.path.isdir(root):
+    for name in os.listdir(root):
+        if name.startswith("seg-") and name.endswith(".dcm"):
+            with open(os.path.join(root, name), "rb") as f:
+                kept[name] = f.read()
     shutil.rmtree(root)
 os.makedirs(root)
+for name, data in kept.items():
+    with open(os.path.join(root, name), "wb") as f:
+        f.write(data)
 
 
 def put(name, data):
