@@ -35,6 +35,7 @@
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
 #include "fabrica/illustrate/memory.h"
+#include "voxel_values.h"
 
 namespace fabrica::detail {
 namespace fs = std::filesystem;
@@ -389,11 +390,7 @@ LabelVolume read_dicom_seg_labels(const fs::path& path, const ReadOptions& optio
   for (std::size_t k = 0; k < layers.size(); ++k)
     for (auto& x : layers[k])
       if (x) x += static_cast<std::int32_t>(k * kLayerStride);
-  v.labels = huge_vector<std::int32_t>(voxels);
-  std::fill(v.labels.begin(), v.labels.end(), 0);
-  for (auto k = layers.size(); k-- > 0;)
-    for (std::size_t i = 0; i < voxels; ++i)
-      if (layers[k][i]) v.labels[i] = layers[k][i];
+  v.labels = lowest_layer_labels(layers, voxels);
   v.layers = std::move(layers);
   v.table = std::move(table);
   return v;

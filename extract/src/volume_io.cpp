@@ -1006,12 +1006,7 @@ LabelVolume read_label_volume(const fs::path& path, const ReadOptions& options) 
     if (options.progress) options.progress(1.0);
   } else if (h.layered) {
     v.layers = read_layers(path, v.grid, h);
-    // Each voxel's first segment, the lowest layer's.
-    v.labels = detail::huge_vector<std::int32_t>(static_cast<std::size_t>(v.grid.voxels()));
-    std::fill(v.labels.begin(), v.labels.end(), 0);
-    for (auto k = v.layers.size(); k-- > 0;)
-      for (std::size_t i = 0; i < v.labels.size(); ++i)
-        if (v.layers[k][i]) v.labels[i] = v.layers[k][i];
+    v.labels = detail::lowest_layer_labels(v.layers, static_cast<std::size_t>(v.grid.voxels()));
     if (options.progress) options.progress(1.0);
   } else if (c == C::UCHAR || c == C::CHAR || c == C::USHORT || c == C::SHORT || c == C::INT) {
     v.labels = read_voxels<std::int32_t>(path, v.grid, options);

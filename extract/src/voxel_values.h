@@ -1,6 +1,7 @@
 #pragma once
 // Private to extract/: how a voxel is named in a message, and the check that values read
 // exactly (wide integers, floats) are labels. Shared by the ITK and INRIMAGE readers.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -9,6 +10,7 @@
 
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/memory.h"
 
 namespace fabrica::detail {
 
@@ -35,6 +37,18 @@ inline std::vector<std::int32_t> labels_from_values(const std::filesystem::path&
                       " is not a label (an integer); for an intensity image use --threshold");
     labels[n] = static_cast<std::int32_t>(x);
   }
+  return labels;
+}
+
+// A layered segmentation's labels (LabelVolume::labels): each voxel's first segment, the lowest
+// layer's, 0 where no layer has one. Shared by the .seg.nrrd and DICOM SEG readers.
+inline std::vector<std::int32_t> lowest_layer_labels(
+    const std::vector<std::vector<std::int32_t>>& layers, std::size_t voxels) {
+  std::vector<std::int32_t> labels = huge_vector<std::int32_t>(voxels);
+  std::fill(labels.begin(), labels.end(), 0);
+  for (auto k = layers.size(); k-- > 0;)
+    for (std::size_t i = 0; i < voxels; ++i)
+      if (layers[k][i]) labels[i] = layers[k][i];
   return labels;
 }
 
