@@ -116,6 +116,7 @@ add_executable(fabrica_glrender_tests glrender/offscreen_test.cpp glrender/phant
 find_package(OpenEXR CONFIG REQUIRED)
 target_link_libraries(fabrica_glrender_tests PRIVATE fabrica::glrender fabrica::extract OpenEXR::OpenEXR
   GTest::gtest_main)
+target_compile_definitions(fabrica_glrender_tests PRIVATE FABRICA_AAL="${FABRICA_AAL}")
 fabrica_module(fabrica_glrender_tests)
 # Mesa's EGL and llvmpipe keep allocations for the life of the process, made from JIT-compiled
 # code that no LeakSanitizer suppression can name: leak checking is off for this binary only

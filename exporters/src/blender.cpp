@@ -175,9 +175,11 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
       summary.disks += a.count;
     }
     obj["passes"] = std::move(passes);
-    if (const Polygons& g = l.polygons; !g.empty()) {
-      // The faces (positions, sRGB colours per vertex, triangles) and the visible silhouette
-      // pieces (ends, the line's width in mm at their middles).
+    // The faces (positions, sRGB colours per vertex, triangles) of a polygon object, or of a
+    // point object's underlay; a polygon object's visible silhouette pieces (ends, the line's
+    // width in mm at their middles).
+    const Polygons& g = l.polygons.empty() ? l.underlay : l.polygons;
+    if (!g.empty()) {
       std::vector<float> position, colour, a, b, pen;
       std::vector<std::int32_t> triangles;
       for (std::size_t k = 0; k < g.positions.size(); ++k) {
@@ -210,16 +212,18 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
                          {"colour", put("faces-colour", colour, v, 4)},
                          {"triangles", put("faces-triangles", triangles, t, 3)}};
       obj["faces"] = std::move(faces);
-      nlohmann::ordered_json edges;
-      edges["count"] = e;
-      edges["colour"] = rgba(g.silhouette_colour);
-      if (e > 0)
-        edges["arrays"] = {{"a", put("edges-a", a, e, 3)},
-                           {"b", put("edges-b", b, e, 3)},
-                           {"pen", put("edges-pen", pen, e, 1)}};
-      obj["edges"] = std::move(edges);
       summary.triangles += t;
-      summary.edges += e;
+      if (!l.polygons.empty()) {
+        nlohmann::ordered_json edges;
+        edges["count"] = e;
+        edges["colour"] = rgba(g.silhouette_colour);
+        if (e > 0)
+          edges["arrays"] = {{"a", put("edges-a", a, e, 3)},
+                             {"b", put("edges-b", b, e, 3)},
+                             {"pen", put("edges-pen", pen, e, 1)}};
+        obj["edges"] = std::move(edges);
+        summary.edges += e;
+      }
     }
     objects.push_back(std::move(obj));
   }

@@ -486,6 +486,11 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
       }
       w << "texture { " << g.texture << " }\n}\n";
     }
+    if (const Polygons& u = layers[n].underlay; !u.empty()) {
+      w << "// underlay: the surface under the disks, behind them along the rays\n";
+      write_polygons(w, u, nullptr, edge_texture(n), 0, pixel);
+      summary.triangles += u.triangles.size();
+    }
     if (!layers[n].polygons.empty()) {
       const Polygons& g = layers[n].polygons;
       std::vector<std::uint8_t> shown;

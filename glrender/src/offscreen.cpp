@@ -1203,6 +1203,14 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     if (!translucent(l)) {
       clipped(true);
       draw(Pass::occluder, GL_LESS);
+      // The surface under the disks, in their colours, after them: behind them, it is drawn only
+      // in their gaps (the depth test rejects the rest before shading).
+      if (!l.underlay.empty()) {
+        glDisable(GL_STENCIL_TEST);
+        glDepthFunc(GL_LESS);
+        draw_faces(l.underlay, l.underlay.object);
+        glBindVertexArray(vao);
+      }
       clipped(false);
       draw(Pass::silhouette, GL_LEQUAL);
       clipped(true);

@@ -1,6 +1,7 @@
 #include "fabrica/illustrate/disks.h"
 
 #include "fabrica/illustrate/contours.h"
+#include "fabrica/illustrate/polygons.h"
 
 #include <algorithm>
 #include <array>
@@ -828,6 +829,8 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
     if (contour) {
       out.silhouettes = contour_of();
       out.clip = points.surface;
+      if (p.object_colour.a >= 1)
+        out.underlay = underlay_of(*points.surface, camera, p, object, u.occluder_radius);
     }
     return out;
   }
@@ -837,6 +840,8 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
   if (contour) {
     out.silhouettes = contour_of();
     out.clip = points.surface;
+    if (p.object_colour.a >= 1)
+      out.underlay = underlay_of(*points.surface, camera, p, object, p.scale_all * h);
   }
   classes = {};
   const float occluder_radius = static_cast<float>(p.scale_all * h);

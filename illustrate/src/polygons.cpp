@@ -4,6 +4,7 @@
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <limits>
+#include <unordered_map>
 
 #include "fabrica/illustrate/contours.h"
 
@@ -352,6 +353,81 @@ std::vector<Segment> visible_edges(const Mesh& mesh,
   for (std::size_t e = 0; e < edges.size(); ++e)
     segments[e] = {mesh.vertices[edges[e][0]], mesh.vertices[edges[e][1]]};
   return visible_segments(segments, faces_of, raster, camera);
+}
+
+Polygons underlay_of(const SampledSurface& s, const Camera& camera, const DiskParams& p, int object,
+                     double behind) {
+  Polygons g;
+  const Mesh& m = s.mesh;
+  if (s.normals.size() != m.vertices.size()) return g;
+  const std::size_t nv = m.vertices.size();
+  // n . v at each vertex, v the unit ray from the eye: facing where it is below 0.
+  std::vector<double> facing(nv);
+  for (std::size_t k = 0; k < nv; ++k) {
+    const glm::dvec3 x(m.vertices[k]);
+    facing[k] = glm::dot(glm::dvec3(s.normals[k]), camera.view_direction(x));
+  }
+  // Output vertices: the mesh's that are used (index + 1 in `kept`, 0 for not yet), and points
+  // on the edges where n . v = 0, one an edge (keyed by its ends).
+  std::vector<std::uint32_t> kept(nv, 0);
+  std::unordered_map<std::uint64_t, std::uint32_t> cut;
+  std::vector<glm::dvec3> normal;
+  auto add = [&](const glm::dvec3& x, const glm::dvec3& n) {
+    g.positions.push_back(glm::vec3(x));
+    normal.push_back(n);
+    return static_cast<std::uint32_t>(g.positions.size() - 1);
+  };
+  auto vertex = [&](std::uint32_t a) {
+    if (!kept[a]) kept[a] = add(glm::dvec3(m.vertices[a]), glm::dvec3(s.normals[a])) + 1;
+    return kept[a] - 1;
+  };
+  auto crossing = [&](std::uint32_t a, std::uint32_t b) {
+    const std::uint64_t key = std::uint64_t(std::min(a, b)) << 32 | std::max(a, b);
+    if (auto it = cut.find(key); it != cut.end()) return it->second;
+    const double t = facing[a] / (facing[a] - facing[b]);
+    const glm::dvec3 x = glm::mix(glm::dvec3(m.vertices[a]), glm::dvec3(m.vertices[b]), t);
+    const glm::dvec3 n = glm::mix(glm::dvec3(s.normals[a]), glm::dvec3(s.normals[b]), t);
+    return cut[key] = add(x, n);
+  };
+  // Only near the contour: a disk of radius S_all h seen at n . v covers an ellipse S_all h |n . v|
+  // across, and its neighbours lie about h from it, so from |n . v| = 1 / (2 S_all) on they
+  // overlap; the band reaches a fifth farther.
+  const double band = std::min(1.0, 0.6 / std::max(p.scale_all, 1e-6));
+  for (const auto& t : m.triangles) {
+    if (std::max({facing[t[0]], facing[t[1]], facing[t[2]]}) < -band) continue;
+    // The facing part of the triangle, a polygon of up to four corners (Sutherland-Hodgman
+    // against n . v < 0), fanned from its first corner.
+    std::array<std::uint32_t, 4> poly{};
+    int corners = 0;
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t a = t[e], b = t[(e + 1) % 3];
+      const bool in_a = facing[a] < 0, in_b = facing[b] < 0;
+      if (in_a) poly[corners++] = vertex(a);
+      if (in_a != in_b && corners < 4) poly[corners++] = crossing(a, b);
+    }
+    for (int k = 1; k + 1 < corners; ++k) g.triangles.push_back({poly[0], poly[k], poly[k + 1]});
+  }
+  const glm::dvec3 light = light_direction(p, camera);
+  g.normals.resize(g.positions.size());
+  g.diffuse.resize(g.positions.size());
+  g.tone.assign(g.positions.size(), 1.0f);
+  for (std::size_t k = 0; k < g.positions.size(); ++k) {
+    const glm::dvec3 x(g.positions[k]);
+    const double l = glm::length(normal[k]);
+    const glm::dvec3 n = l > 0 ? normal[k] / l : glm::dvec3(0, 0, 1);
+    g.normals[k] = glm::vec3(n);
+    g.diffuse[k] = static_cast<float>(glm::dot(n, light));
+    if (p.noise_amount > 0)
+      g.tone[k] =
+          static_cast<float>(std::max(0.0, 1 + p.noise_amount * (2 * turbulence(x, p) - 1)));
+    g.positions[k] = glm::vec3(x + camera.view_direction(x) * behind);
+  }
+  g.scale.resize(kScaleEntries);
+  for (int i = 0; i < kScaleEntries; ++i)
+    g.scale[i] = shaded_colour(-1 + 2.0 * i / (kScaleEntries - 1), p);
+  g.silhouette_colour = p.silhouette_colour;
+  g.object = object;
+  return g;
 }
 
 ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewport,

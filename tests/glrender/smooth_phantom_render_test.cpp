@@ -11,7 +11,9 @@
 
 #include "../extract/phantoms.h"
 #include "fabrica/extract/mesh.h"
+#include "fabrica/extract/selection.h"
 #include "fabrica/extract/smooth_surface.h"
+#include "fabrica/extract/volume.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/polygons.h"
 #include "phantom_images.h"
@@ -373,6 +375,67 @@ TEST(SmoothPhantomRender, OccludersStayInsideTheSurfacesOutline) {
   // vertex normals (averaged over a few cells) round the corner inside the triangles' own sharper
   // one, and the contour runs over the surface's front, hidden.
   EXPECT_GE(recall, 0.85);
+}
+
+// Where the disks of an opaque point object leave a gap between them (seen at a grazing angle,
+// where the surface is crinkled within its cells and the disks follow its smoothed normals), the
+// surface under them shows (ViewDisks::underlay), not the background. AAL's left hippocampus
+// seen from the left, as scenes/brain.toml shows it, had white notches along its edges: no
+// background pixel where the nearest triangle (illustrate's raster of the mesh) faces the eye
+// by its corners' normals, two pixels in from such triangles' edge, now; without the underlay,
+// the same picture has them.
+TEST(SmoothPhantomRender, NoGapBetweenTheDisksShowsWhatIsBehind) {
+  const LabelVolume aal = read_label_volume(FABRICA_AAL);
+  Selection sel;
+  sel.labels = {"Hippocampus_L"};
+  LabelSets sets;
+  resolve(sel, aal, label_counts(aal.labels), sets);
+  std::vector<PointSet> objects;
+  const Mesh mesh = std::move(smooth_surfaces(aal.labels, aal.grid, sets)[0]);
+  objects.push_back(surface_samples(mesh, aal.grid));
+  const PointSet& points = objects[0];
+  ASSERT_TRUE(points.surface);
+  const Camera c = frame(AnatomicalView::left, objects, 1.0);
+  DiskParams d = standard(0.2);
+  d.object_colour = {0.9f, 0.1f, 0.1f, 1};
+  ViewDisks v = classify(points, c, {kSize, kSize}, d);
+  ASSERT_FALSE(v.underlay.empty());
+  // Where the nearest triangle faces the eye by the normals of all its corners, as the clip and
+  // the contour take them (beyond the contour's line the disks are clipped away).
+  const SampledSurface& s = *points.surface;
+  const DiskRaster cover = rasterise(s.mesh, c, {kSize, kSize});
+  auto faces_eye = [&](std::int32_t t) {
+    if (t < 0) return false;
+    for (const auto k : s.mesh.triangles[std::size_t(t)])
+      if (glm::dot(glm::dvec3(s.normals[k]), c.view_direction(glm::dvec3(s.mesh.vertices[k]))) >= 0)
+        return false;
+    return true;
+  };
+  auto inside = [&](int x, int y) {
+    for (int j = y - 2; j <= y + 2; ++j)
+      for (int i = x - 2; i <= x + 2; ++i)
+        if (i < 0 || j < 0 || i >= kSize || j >= kSize ||
+            !faces_eye(cover.index[std::size_t(j) * kSize + i]))
+          return false;
+    return true;
+  };
+  auto gaps = [&](const Image& im) {
+    std::size_t n = 0;
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x)
+        if (const auto* q = im.pixel(x, y); q[0] > 250 && q[1] > 250 && q[2] > 250)
+          n += inside(x, y);
+    return n;
+  };
+  const std::size_t with = gaps(render(v, c, "hippocampus_underlay"));
+  v.underlay = {};
+  const std::size_t without = gaps(render(v, c, "hippocampus_no_underlay"));
+  std::printf(
+      "left hippocampus: background pixels inside its surface: %zu with the underlay, %zu "
+      "without\n",
+      with, without);
+  EXPECT_EQ(with, 0u);
+  EXPECT_GT(without, 0u);  // the picture has what the underlay is for
 }
 
 }  // namespace

@@ -34,7 +34,8 @@ struct Mesh {
 // (0, 0, 1)).
 std::vector<glm::vec3> vertex_normals(const Mesh& mesh);
 
-// A mesh with a unit normal at each vertex (vertex_normals()): the surface a point set was sampled from (PointSet::surface).
+// A mesh with a unit normal at each vertex (vertex_normals()): the surface a point set was sampled
+// from (PointSet::surface).
 struct SampledSurface {
   Mesh mesh;
   std::vector<glm::vec3> normals;

@@ -38,6 +38,16 @@ std::vector<std::uint8_t> front_facing(const Mesh& mesh, const Camera& camera);
 ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewport,
                    const DiskParams& params = {}, int object = 0);
 
+// ViewDisks::underlay of a point object sampled from `surface`: the part of its triangles that
+// faces the eye by the vertex normals interpolated across them (as glrender's clip and the
+// contour take them: the triangles cut where n . v = 0), in the band near the contour where the
+// disks, seen obliquely, can leave gaps (a corner with |n . v| < 0.6 / S_all, the disks' radius
+// over the points' spacing; inside it they overlap), each vertex moved `behind` mm away from
+// the eye along its ray (its projection unchanged; the object's own disks, tangent to the
+// surface, stay in front of it), shaded as classify(mesh) shades faces with the surface's own
+// vertex normals. No edges, no halftone disks.
+Polygons underlay_of(const SampledSurface& surface, const Camera& camera, const DiskParams& params,
+                     int object, double behind);
 // The nearest triangle at each pixel of a viewport, as rasterise() gives it for disks: the depth
 // along the view direction where the ray through the pixel's centre meets it (perspective-correct;
 // infinity where none does) and its index (-1 where none). Rows top first.
