@@ -503,6 +503,18 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     const std::string name =
         n < o.names.size() && !o.names[n].empty() ? o.names[n] : "object " + std::to_string(n);
     const double r_occ = l.occluders.empty() ? 0.0 : double(l.occluders.front().radius);
+    // An opaque point object's surface under its disks (ViewDisks::underlay): laid first, its
+    // occluders over it.
+    if (const Polygons& u = l.underlay; !u.empty() && !translucent[n]) {
+      Group g;
+      g.name = printable_utf8(name) + " / underlay";
+      g.id = exporters::layer_stem(n, name) + "-underlay";
+      const Mesh mesh = exporters::mesh_of(u);
+      g.faces =
+          visible_faces(u, mesh, camera, view, rasterise(mesh, camera, raster), summary.culled);
+      summary.faces += g.faces.size();
+      if (!g.faces.empty()) groups.push_back(std::move(g));
+    }
     const std::vector<Disk>* sets[3] = {&l.occluders, &l.silhouettes, &l.halftone};
     for (int p = 0; p < 3; ++p) {
       Group g;
@@ -720,16 +732,25 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     } else {
       for (const Ellipse& e : g.ellipses) ellipses.push_back(&e);
     }
-    // Faces: each filled, and stroked a pixel wide in its own colour so that neighbours
-    // meet without the hairline gaps of two anti-aliased edges.
+    // Faces: filled, and stroked a pixel wide in their own colour so that neighbours meet
+    // without the hairline gaps of two anti-aliased edges. Each run of faces of one colour (in
+    // the back-to-front order) is one path, every triangle wound one way so that the non-zero
+    // rule fills their union: one shape a run, not two a face (a flat-shaded object's faces are
+    // one run).
     cairo_set_line_width(cr, 1.0);
-    for (const Group::Face& f : g.faces) {
-      cairo_set_source_rgba(cr, f.colour.r, f.colour.g, f.colour.b,
-                            g.opaque_fill ? 1.0 : f.colour.a);
-      cairo_move_to(cr, f.p[0].x, f.p[0].y);
-      cairo_line_to(cr, f.p[1].x, f.p[1].y);
-      cairo_line_to(cr, f.p[2].x, f.p[2].y);
-      cairo_close_path(cr);
+    cairo_set_fill_rule(cr, CAIRO_FILL_RULE_WINDING);
+    for (std::size_t k = 0; k < g.faces.size();) {
+      const glm::vec4 c = g.faces[k].colour;
+      cairo_set_source_rgba(cr, c.r, c.g, c.b, g.opaque_fill ? 1.0 : c.a);
+      for (; k < g.faces.size() && g.faces[k].colour == c; ++k) {
+        const Group::Face& f = g.faces[k];
+        const glm::dvec2 a = f.p[1] - f.p[0], b = f.p[2] - f.p[0];
+        const int second = a.x * b.y - a.y * b.x < 0 ? 2 : 1;
+        cairo_move_to(cr, f.p[0].x, f.p[0].y);
+        cairo_line_to(cr, f.p[second].x, f.p[second].y);
+        cairo_line_to(cr, f.p[3 - second].x, f.p[3 - second].y);
+        cairo_close_path(cr);
+      }
       cairo_fill_preserve(cr);
       cairo_stroke(cr);
     }

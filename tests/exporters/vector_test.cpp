@@ -195,7 +195,9 @@ TEST(VectorExport, BrainSceneThroughTheCommandLine) {
   fabrica({"render", scene.string(), "-q", "-o", (dir / "gl.png").string()});
   const test::ProcessResult svg =
       fabrica({"export", "svg", scene.string(), "-o", (dir / "brain.svg").string()});
-  EXPECT_NE(svg.out.find("in 12 groups"), std::string::npos) << svg.out;
+  // Each of the four objects: its underlay (the surface under its disks), occluders,
+  // silhouettes and halftone.
+  EXPECT_NE(svg.out.find("in 16 groups"), std::string::npos) << svg.out;
   fabrica({"export", "pdf", scene.string(), "-q", "-o", (dir / "brain.pdf").string()});
 
   const test::ProcessResult lint =
@@ -209,7 +211,7 @@ TEST(VectorExport, BrainSceneThroughTheCommandLine) {
   std::stringstream text;
   text << std::ifstream(dir / "brain.svg").rdbuf();
   for (const auto& o : load_scene(scene).objects)
-    for (const char* pass : {"occluder", "silhouette", "halftone"}) {
+    for (const char* pass : {"underlay", "occluder", "silhouette", "halftone"}) {
       const std::string label = "inkscape:label=\"" + o.name + " / " + pass + "\"";
       EXPECT_NE(text.str().find(label), std::string::npos) << label;
     }

@@ -237,9 +237,9 @@ struct ViewDisks {
   std::shared_ptr<const SampledSurface> clip;
   // An opaque point object's surface under its disks (underlay_of(), polygons.h): where the
   // disks leave a gap (seen at a grazing angle, where the surface is crinkled within its cells),
-  // the surface shows in the occluders' colours, not what lies behind it. glrender, POV-Ray and
-  // Blender draw its faces behind the disks (the SVG and PDF not yet); it has no edges and no
-  // halftone. Empty with no clip, and for a translucent object.
+  // the surface shows in the occluders' colours, not what lies behind it. glrender and the
+  // exporters draw its faces behind the disks; it has no edges and no halftone. Empty with no
+  // clip, and for a translucent object.
   Polygons underlay;
   std::size_t visible_silhouettes() const;
   // The disks of each set, made or not.
