@@ -355,6 +355,28 @@ std::vector<Segment> visible_edges(const Mesh& mesh,
   return visible_segments(segments, faces_of, raster, camera);
 }
 
+namespace {
+
+// A polygon layer's shading from its positions and normals: the diffuse term and the noise's
+// tone at each vertex, the object's shading scale, its silhouette colour and index.
+void shade_faces(Polygons& g, const glm::dvec3& light, const DiskParams& p, int object) {
+  g.diffuse.resize(g.positions.size());
+  g.tone.assign(g.positions.size(), 1.0f);
+  for (std::size_t k = 0; k < g.positions.size(); ++k) {
+    g.diffuse[k] = static_cast<float>(glm::dot(glm::dvec3(g.normals[k]), light));
+    if (p.noise_amount > 0)
+      g.tone[k] = static_cast<float>(
+          std::max(0.0, 1 + p.noise_amount * (2 * turbulence(glm::dvec3(g.positions[k]), p) - 1)));
+  }
+  g.scale.resize(kScaleEntries);
+  for (int i = 0; i < kScaleEntries; ++i)
+    g.scale[i] = shaded_colour(-1 + 2.0 * i / (kScaleEntries - 1), p);
+  g.silhouette_colour = p.silhouette_colour;
+  g.object = object;
+}
+
+}  // namespace
+
 Polygons underlay_of(const SampledSurface& s, const Camera& camera, const DiskParams& p, int object,
                      double behind) {
   Polygons g;
@@ -407,26 +429,13 @@ Polygons underlay_of(const SampledSurface& s, const Camera& camera, const DiskPa
     }
     for (int k = 1; k + 1 < corners; ++k) g.triangles.push_back({poly[0], poly[k], poly[k + 1]});
   }
-  const glm::dvec3 light = light_direction(p, camera);
   g.normals.resize(g.positions.size());
-  g.diffuse.resize(g.positions.size());
-  g.tone.assign(g.positions.size(), 1.0f);
   for (std::size_t k = 0; k < g.positions.size(); ++k) {
-    const glm::dvec3 x(g.positions[k]);
     const double l = glm::length(normal[k]);
-    const glm::dvec3 n = l > 0 ? normal[k] / l : glm::dvec3(0, 0, 1);
-    g.normals[k] = glm::vec3(n);
-    g.diffuse[k] = static_cast<float>(glm::dot(n, light));
-    if (p.noise_amount > 0)
-      g.tone[k] =
-          static_cast<float>(std::max(0.0, 1 + p.noise_amount * (2 * turbulence(x, p) - 1)));
-    g.positions[k] = glm::vec3(x + camera.view_direction(x) * behind);
+    g.normals[k] = glm::vec3(l > 0 ? normal[k] / l : glm::dvec3(0, 0, 1));
   }
-  g.scale.resize(kScaleEntries);
-  for (int i = 0; i < kScaleEntries; ++i)
-    g.scale[i] = shaded_colour(-1 + 2.0 * i / (kScaleEntries - 1), p);
-  g.silhouette_colour = p.silhouette_colour;
-  g.object = object;
+  shade_faces(g, light_direction(p, camera), p, object);
+  for (auto& x : g.positions) x += glm::vec3(camera.view_direction(glm::dvec3(x)) * behind);
   return g;
 }
 
@@ -439,19 +448,7 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
   g.positions = mesh.vertices;
   g.normals = vertex_normals(mesh);
   g.triangles = mesh.triangles;
-  g.diffuse.resize(g.positions.size());
-  g.tone.assign(g.positions.size(), 1.0f);
-  for (std::size_t k = 0; k < g.positions.size(); ++k) {
-    g.diffuse[k] = static_cast<float>(glm::dot(glm::dvec3(g.normals[k]), light));
-    if (p.noise_amount > 0)
-      g.tone[k] = static_cast<float>(
-          std::max(0.0, 1 + p.noise_amount * (2 * turbulence(glm::dvec3(g.positions[k]), p) - 1)));
-  }
-  g.scale.resize(kScaleEntries);
-  for (int i = 0; i < kScaleEntries; ++i)
-    g.scale[i] = shaded_colour(-1 + 2.0 * i / (kScaleEntries - 1), p);
-  g.silhouette_colour = p.silhouette_colour;
-  g.object = object;
+  shade_faces(g, light, p, object);
 
   const std::vector<std::uint8_t> front = front_facing(mesh, camera);
   const bool exact_edges = p.silhouettes && p.object_space_edges;
