@@ -92,7 +92,10 @@ struct Group {
   // Where a silhouette or halftone group's disks are hidden (shown_pixels()): the outlines of
   // those pixels (mask_outlines(), in the view's pixels), which the group is clipped out of.
   std::vector<std::vector<glm::dvec2>> clip;
-  int clip_layer = -1;       // the layer whose disks these are, where they are clipped
+  int clip_layer = -1;  // the layer whose disks these are, where they are clipped
+  // A point layer's occluders and halftone: also clipped to where its surface faces the eye
+  // (ViewDisks::clip, as glrender's stencil clips them), so that no disk reaches past the line.
+  int surface_layer = -1;
   double hidden_within = 0;  // hidden(): an occluder's radius, the layer's
   int phase = 0;             // the groups are laid on the page by phase, then as made (see write())
   std::size_t items() const { return ellipses.size() + faces.size() + segments.size(); }
@@ -574,6 +577,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
       std::stable_sort(g.ellipses.begin(), g.ellipses.end(),
                        [](const Ellipse& a, const Ellipse& b) { return a.depth > b.depth; });
       if (p > 0) g.clip_layer = static_cast<int>(n);
+      if (p != 1 && l.clip) g.surface_layer = static_cast<int>(n);
       summary.ellipses += g.ellipses.size();
       groups.push_back(std::move(g));
     }
@@ -631,6 +635,18 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
         own_front[n] = std::move(own);
       }
   }
+  // Each clipped surface's outside on the clip's raster: 1 where its facing part is not. The
+  // surfaces one a core.
+  std::map<std::size_t, std::vector<std::uint8_t>> outside;
+  for (const Group& g : groups)
+    if (g.surface_layer >= 0) outside[std::size_t(g.surface_layer)];
+  std::vector<std::pair<const std::size_t, std::vector<std::uint8_t>>*> surfaces;
+  for (auto& entry : outside) surfaces.push_back(&entry);
+  detail::parallel_pieces(surfaces.size(), 0, [&](std::size_t k, int) {
+    std::vector<std::uint8_t>& out = surfaces[k]->second;
+    out = coverage(facing_part(*layers[surfaces[k]->first].clip, camera).mesh, camera, clip_raster);
+    for (auto& v : out) v = !v;
+  });
   std::vector<std::uint8_t> all_hidden(groups.size(), 0);
   std::vector<std::size_t> left_out(groups.size(), 0);  // disks hidden wherever they cover
   detail::parallel_pieces(clipped.size(), 0, [&](std::size_t q, int) {
@@ -659,6 +675,11 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
       shown = shown_pixels(disks, camera, clip_raster, in_front, pen);
     }
     g.ellipses.resize(kept);
+    if (g.surface_layer >= 0) {  // hidden, too, outside the surface's facing part
+      const std::vector<std::uint8_t>& out = outside.at(std::size_t(g.surface_layer));
+      for (std::size_t p = 0; p < shown.size(); ++p)
+        if (out[p] && shown[p] == 2) shown[p] = 1;
+    }
     // Covered somewhere and shown nowhere: all of it hidden. (Covered nowhere: a disk whose
     // bounding square reaches behind a perspective eye, drawn as it is.)
     const bool covered = std::find(shown.begin(), shown.end(), 1) != shown.end();
@@ -667,6 +688,32 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     else
       g.clip = mask_outlines(shown, 1, clip_raster, to_view, to_view_y);
   });
+  // An occluder group clipped to its surface alone: the page less the surface's outside, within
+  // the box of the group's ellipses (outside it there is nothing to clip; the outlines of a
+  // box, not of the page).
+  for (Group& g : groups) {
+    if (g.surface_layer < 0 || g.clip_layer >= 0 || g.ellipses.empty()) continue;
+    glm::dvec2 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+    for (const Ellipse& e : g.ellipses) {
+      const glm::dvec2 r = glm::abs(e.ja) + glm::abs(e.jb);
+      lo = glm::min(lo, e.c - r), hi = glm::max(hi, e.c + r);
+    }
+    // In the clip raster's pixels, a pixel to spare each side.
+    const int x0 = std::clamp(int(std::floor(lo.x / to_view)) - 1, 0, clip_raster.width);
+    const int y0 = std::clamp(int(std::floor(lo.y / to_view_y)) - 1, 0, clip_raster.height);
+    const int x1 = std::clamp(int(std::ceil(hi.x / to_view)) + 1, x0, clip_raster.width);
+    const int y1 = std::clamp(int(std::ceil(hi.y / to_view_y)) + 1, y0, clip_raster.height);
+    const Viewport box{x1 - x0, y1 - y0};
+    if (box.width == 0 || box.height == 0) continue;
+    const std::vector<std::uint8_t>& out = outside.at(std::size_t(g.surface_layer));
+    std::vector<std::uint8_t> part(std::size_t(box.width) * box.height);
+    for (int y = 0; y < box.height; ++y)
+      std::copy_n(out.begin() + std::ptrdiff_t(std::size_t(y0 + y) * clip_raster.width + x0),
+                  box.width, part.begin() + std::ptrdiff_t(std::size_t(y) * box.width));
+    g.clip = mask_outlines(part, 1, box, to_view, to_view_y);
+    for (auto& loop : g.clip)
+      for (auto& q : loop) q += glm::dvec2(x0 * to_view, y0 * to_view_y);
+  }
   std::vector<Group> kept;
   for (std::size_t k = 0; k < groups.size(); ++k) {
     summary.culled += left_out[k];

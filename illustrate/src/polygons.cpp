@@ -251,13 +251,15 @@ void silhouette_edges(const Mesh& mesh, const std::vector<std::uint8_t>& front,
   silhouette_edges(edge_table(mesh), front, edges, faces_of);
 }
 
-DiskRaster rasterise(const Mesh& mesh, const Camera& camera, const Viewport& viewport) {
-  DiskRaster out;
-  out.viewport = viewport;
+namespace {
+
+// Calls covered(cell, k, l0, l1, l2, a, b, c) for each pixel centre of `viewport` that triangle k
+// of `mesh` covers: l0..l2 its screen-space barycentric coordinates, a, b and c the corners in
+// pixels with their depths.
+template <class Covered>
+void scan_triangles(const Mesh& mesh, const Camera& camera, const Viewport& viewport,
+                    Covered&& covered) {
   const int w = viewport.width, h = viewport.height;
-  out.depth.assign(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity());
-  out.index.assign(out.depth.size(), -1);
-  const bool perspective = camera.projection == Projection::perspective;
   std::vector<glm::dvec3> px(mesh.vertices.size());  // x, y in pixels, depth
   std::vector<std::uint8_t> ok(mesh.vertices.size());
   for (std::size_t k = 0; k < mesh.vertices.size(); ++k)
@@ -280,14 +282,40 @@ DiskRaster rasterise(const Mesh& mesh, const Camera& camera, const Viewport& vie
         const double l1 = ((c.x - x) * (a.y - y) - (c.y - y) * (a.x - x)) / area;
         const double l2 = 1 - l0 - l1;
         if (l0 < 0 || l1 < 0 || l2 < 0) continue;
-        // Depth is linear on screen in orthographic views, its reciprocal in perspective ones.
-        const double d =
-            perspective ? 1 / (l0 / a.z + l1 / b.z + l2 / c.z) : l0 * a.z + l1 * b.z + l2 * c.z;
-        const std::size_t cell = static_cast<std::size_t>(j) * w + i;
-        if (d > 0 && d < out.depth[cell])
-          out.depth[cell] = static_cast<float>(d), out.index[cell] = static_cast<std::int32_t>(k);
+        covered(static_cast<std::size_t>(j) * w + i, k, l0, l1, l2, a, b, c);
       }
   }
+}
+
+}  // namespace
+
+DiskRaster rasterise(const Mesh& mesh, const Camera& camera, const Viewport& viewport) {
+  DiskRaster out;
+  out.viewport = viewport;
+  out.depth.assign(static_cast<std::size_t>(viewport.width) * viewport.height,
+                   std::numeric_limits<float>::infinity());
+  out.index.assign(out.depth.size(), -1);
+  const bool perspective = camera.projection == Projection::perspective;
+  scan_triangles(mesh, camera, viewport,
+                 [&](std::size_t cell, std::size_t k, double l0, double l1, double l2,
+                     const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+                   // Depth is linear on screen in orthographic views, its reciprocal in
+                   // perspective ones.
+                   const double d = perspective ? 1 / (l0 / a.z + l1 / b.z + l2 / c.z)
+                                                : l0 * a.z + l1 * b.z + l2 * c.z;
+                   if (d > 0 && d < out.depth[cell])
+                     out.depth[cell] = static_cast<float>(d),
+                     out.index[cell] = static_cast<std::int32_t>(k);
+                 });
+  return out;
+}
+
+std::vector<std::uint8_t> coverage(const Mesh& mesh, const Camera& camera,
+                                   const Viewport& viewport) {
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(viewport.width) * viewport.height, 0);
+  scan_triangles(mesh, camera, viewport,
+                 [&](std::size_t cell, std::size_t, double, double, double, const glm::dvec3&,
+                     const glm::dvec3&, const glm::dvec3&) { out[cell] = 1; });
   return out;
 }
 
@@ -377,11 +405,10 @@ void shade_faces(Polygons& g, const glm::dvec3& light, const DiskParams& p, int 
 
 }  // namespace
 
-Polygons underlay_of(const SampledSurface& s, const Camera& camera, const DiskParams& p, int object,
-                     double behind) {
-  Polygons g;
+FacingPart facing_part(const SampledSurface& s, const Camera& camera, double band) {
+  FacingPart out;
   const Mesh& m = s.mesh;
-  if (s.normals.size() != m.vertices.size()) return g;
+  if (s.normals.size() != m.vertices.size()) return out;
   const std::size_t nv = m.vertices.size();
   // n . v at each vertex, v the unit ray from the eye: facing where it is below 0.
   std::vector<double> facing(nv);
@@ -395,9 +422,9 @@ Polygons underlay_of(const SampledSurface& s, const Camera& camera, const DiskPa
   std::unordered_map<std::uint64_t, std::uint32_t> cut;
   std::vector<glm::dvec3> normal;
   auto add = [&](const glm::dvec3& x, const glm::dvec3& n) {
-    g.positions.push_back(glm::vec3(x));
+    out.mesh.vertices.push_back(glm::vec3(x));
     normal.push_back(n);
-    return static_cast<std::uint32_t>(g.positions.size() - 1);
+    return static_cast<std::uint32_t>(out.mesh.vertices.size() - 1);
   };
   auto vertex = [&](std::uint32_t a) {
     if (!kept[a]) kept[a] = add(glm::dvec3(m.vertices[a]), glm::dvec3(s.normals[a])) + 1;
@@ -411,10 +438,6 @@ Polygons underlay_of(const SampledSurface& s, const Camera& camera, const DiskPa
     const glm::dvec3 n = glm::mix(glm::dvec3(s.normals[a]), glm::dvec3(s.normals[b]), t);
     return cut[key] = add(x, n);
   };
-  // Only near the contour: a disk of radius S_all h seen at n . v covers an ellipse S_all h |n . v|
-  // across, and its neighbours lie about h from it, so from |n . v| = 1 / (2 S_all) on they
-  // overlap; the band reaches a fifth farther.
-  const double band = std::min(1.0, 0.6 / std::max(p.scale_all, 1e-6));
   for (const auto& t : m.triangles) {
     if (std::max({facing[t[0]], facing[t[1]], facing[t[2]]}) < -band) continue;
     // The facing part of the triangle, a polygon of up to four corners (Sutherland-Hodgman
@@ -427,13 +450,27 @@ Polygons underlay_of(const SampledSurface& s, const Camera& camera, const DiskPa
       if (in_a) poly[corners++] = vertex(a);
       if (in_a != in_b && corners < 4) poly[corners++] = crossing(a, b);
     }
-    for (int k = 1; k + 1 < corners; ++k) g.triangles.push_back({poly[0], poly[k], poly[k + 1]});
+    for (int k = 1; k + 1 < corners; ++k)
+      out.mesh.triangles.push_back({poly[0], poly[k], poly[k + 1]});
   }
-  g.normals.resize(g.positions.size());
-  for (std::size_t k = 0; k < g.positions.size(); ++k) {
+  out.normals.resize(normal.size());
+  for (std::size_t k = 0; k < normal.size(); ++k) {
     const double l = glm::length(normal[k]);
-    g.normals[k] = glm::vec3(l > 0 ? normal[k] / l : glm::dvec3(0, 0, 1));
+    out.normals[k] = glm::vec3(l > 0 ? normal[k] / l : glm::dvec3(0, 0, 1));
   }
+  return out;
+}
+
+Polygons underlay_of(const SampledSurface& s, const Camera& camera, const DiskParams& p, int object,
+                     double behind) {
+  // Only near the contour: a disk of radius S_all h seen at n . v covers an ellipse S_all h |n . v|
+  // across, and its neighbours lie about h from it, so from |n . v| = 1 / (2 S_all) on they
+  // overlap; the band reaches a fifth farther.
+  FacingPart part = facing_part(s, camera, std::min(1.0, 0.6 / std::max(p.scale_all, 1e-6)));
+  Polygons g;
+  g.positions = std::move(part.mesh.vertices);
+  g.triangles = std::move(part.mesh.triangles);
+  g.normals = std::move(part.normals);
   shade_faces(g, light_direction(p, camera), p, object);
   for (auto& x : g.positions) x += glm::vec3(camera.view_direction(glm::dvec3(x)) * behind);
   return g;

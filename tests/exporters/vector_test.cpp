@@ -16,8 +16,10 @@
 #include "fabrica/exporters/pov.h"
 #include "fabrica/exporters/process.h"
 #include "fabrica/exporters/vector.h"
+#include "fabrica/extract/smooth_surface.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/polygons.h"
 #include "fabrica/illustrate/scene.h"
 #include "images.h"
 
@@ -139,6 +141,62 @@ TEST(VectorExport, SphereMatchesGlrender) {
     EXPECT_GE(object, 0.98);
     test::expect_flat_colours_agree(p.gl, *im);  // the scene's colours, exactly
   }
+}
+
+// A voxel cube seen across a corner, as points from its smooth surface: the occluder disks
+// tangent to the surface at its rounded edges reach past the contour's line, and glrender
+// clips them to where the surface faces the eye (ViewDisks::clip). So do the SVG and the PDF:
+// no pixel of the object's colour more than a pixel outside the triangles' own coverage
+// (illustrate's raster of the mesh); without the clip (the layer's `clip` left out) there are.
+TEST(VectorExport, DisksStayInsideTheSurfacesOutline) {
+  Grid grid;
+  grid.size = {40, 40, 40};
+  grid.origin = {-19.5, -19.5, -19.5};
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(grid.voxels()), 0);
+  for (int k = 8; k < 32; ++k)
+    for (int j = 8; j < 32; ++j)
+      for (int i = 8; i < 32; ++i) mask[(std::size_t(k) * 40 + j) * 40 + i] = 1;
+  const Mesh mesh = smooth_surface(mask, grid);
+  const PointSet points = surface_samples(mesh, grid);
+  Camera c;
+  c.eye = glm::dvec3(1000, 620, 810);
+  c.target = {0, 0, 0};
+  c.up = {0, 0, 1};
+  c.projection = Projection::orthographic;
+  c.height_mm = 50;
+  constexpr int kSize = 600;
+  DiskParams d;
+  d.object_colour = {0.9f, 0.1f, 0.1f, 1};
+  d.halftone = false;
+  std::vector<ViewDisks> layers;
+  layers.push_back(classify(points, c, {kSize, kSize}, d));
+  ASSERT_TRUE(layers[0].clip);
+  const DiskRaster cover = rasterise(mesh, c, {kSize, kSize});
+  auto outside = [&](const test::Rgba& im) {
+    std::size_t n = 0;
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x) {
+        const std::uint8_t* q = im.at(x, y);
+        if (q[0] < q[1] + 60) continue;  // white background, black ink: the object is red
+        bool near = false;
+        for (int j = std::max(0, y - 1); j <= std::min(kSize - 1, y + 1) && !near; ++j)
+          for (int i = std::max(0, x - 1); i <= std::min(kSize - 1, x + 1) && !near; ++i)
+            near = cover.index[std::size_t(j) * kSize + i] >= 0;
+        n += !near;
+      }
+    return n;
+  };
+  const Result clipped = draw_all(layers, c, kSize, kSize, "cube_clipped");
+  layers[0].clip = nullptr;
+  const Result whole = draw_all(layers, c, kSize, kSize, "cube_whole");
+  std::printf(
+      "cube across a corner: object pixels beyond its outline: SVG %zu, PDF %zu clipped; "
+      "%zu, %zu whole; glrender %zu\n",
+      outside(clipped.svg), outside(clipped.pdf), outside(whole.svg), outside(whole.pdf),
+      outside(clipped.gl));
+  EXPECT_EQ(outside(clipped.svg), 0u);
+  EXPECT_EQ(outside(clipped.pdf), 0u);
+  EXPECT_GT(outside(whole.svg), 100u);
 }
 
 // A polygon object: its faces back to front, its silhouette pieces as strokes, the halftone

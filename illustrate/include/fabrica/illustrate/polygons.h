@@ -38,6 +38,15 @@ std::vector<std::uint8_t> front_facing(const Mesh& mesh, const Camera& camera);
 ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewport,
                    const DiskParams& params = {}, int object = 0);
 
+// The part of a sampled surface's triangles that faces the eye by the vertex normals
+// interpolated across them (as glrender's clip and the contour take them): each triangle cut
+// where n . v = 0, those whose corners all have n . v < -band left out (band 1: none). The cuts'
+// normals are interpolated; a triangle cut to four corners is two.
+struct FacingPart {
+  Mesh mesh;
+  std::vector<glm::vec3> normals;  // unit, at mesh.vertices
+};
+FacingPart facing_part(const SampledSurface& surface, const Camera& camera, double band = 1);
 // ViewDisks::underlay of a point object sampled from `surface`: the part of its triangles that
 // faces the eye by the vertex normals interpolated across them (as glrender's clip and the
 // contour take them: the triangles cut where n . v = 0), in the band near the contour where the
@@ -52,6 +61,10 @@ Polygons underlay_of(const SampledSurface& surface, const Camera& camera, const 
 // along the view direction where the ray through the pixel's centre meets it (perspective-correct;
 // infinity where none does) and its index (-1 where none). Rows top first.
 DiskRaster rasterise(const Mesh& mesh, const Camera& camera, const Viewport& viewport);
+// Only which pixels a triangle covers, as rasterise() finds them (1 covered, 0 not), at a byte a
+// pixel and without the depths: for a mask at print sizes.
+std::vector<std::uint8_t> coverage(const Mesh& mesh, const Camera& camera,
+                                   const Viewport& viewport);
 
 // For each pixel of a raster, the distance in pixels to the nearest pixel no triangle covers
 // (the raster's border counts as uncovered): 0 outside the object, growing inward. An exact
