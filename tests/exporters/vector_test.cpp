@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "../cli/nifti_writer.h"
+#include "../extract/phantoms.h"
 #include "../illustrate/sphere_points.h"
 #include "compare.h"
 #include "fabrica/exporters/blender.h"
@@ -149,21 +150,10 @@ TEST(VectorExport, SphereMatchesGlrender) {
 // no pixel of the object's colour more than a pixel outside the triangles' own coverage
 // (illustrate's raster of the mesh); without the clip (the layer's `clip` left out) there are.
 TEST(VectorExport, DisksStayInsideTheSurfacesOutline) {
-  Grid grid;
-  grid.size = {40, 40, 40};
-  grid.origin = {-19.5, -19.5, -19.5};
-  std::vector<std::uint8_t> mask(static_cast<std::size_t>(grid.voxels()), 0);
-  for (int k = 8; k < 32; ++k)
-    for (int j = 8; j < 32; ++j)
-      for (int i = 8; i < 32; ++i) mask[(std::size_t(k) * 40 + j) * 40 + i] = 1;
-  const Mesh mesh = smooth_surface(mask, grid);
-  const PointSet points = surface_samples(mesh, grid);
-  Camera c;
-  c.eye = glm::dvec3(1000, 620, 810);
-  c.target = {0, 0, 0};
-  c.up = {0, 0, 1};
-  c.projection = Projection::orthographic;
-  c.height_mm = 50;
+  const test::CubeAcrossACorner cube = test::cube_across_a_corner();
+  const Mesh mesh = smooth_surface(cube.mask, cube.grid);
+  const PointSet points = surface_samples(mesh, cube.grid);
+  const Camera& c = cube.camera;
   constexpr int kSize = 600;
   DiskParams d;
   d.object_colour = {0.9f, 0.1f, 0.1f, 1};

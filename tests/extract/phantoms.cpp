@@ -202,4 +202,20 @@ std::vector<Phantom> all_phantoms() {
   return v;
 }
 
+CubeAcrossACorner cube_across_a_corner() {
+  CubeAcrossACorner c;
+  c.grid.size = {40, 40, 40};
+  c.grid.origin = {-19.5, -19.5, -19.5};
+  c.mask.assign(static_cast<std::size_t>(c.grid.voxels()), 0);
+  for (int k = 8; k < 32; ++k)
+    for (int j = 8; j < 32; ++j)
+      for (int i = 8; i < 32; ++i) c.mask[(std::size_t(k) * 40 + j) * 40 + i] = 1;
+  c.camera.eye = glm::dvec3(1000, 620, 810);
+  c.camera.target = {0, 0, 0};
+  c.camera.up = {0, 0, 1};
+  c.camera.projection = Projection::orthographic;
+  c.camera.height_mm = 50;
+  return c;
+}
+
 }  // namespace fabrica::test

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fabrica/extract/volume.h"
+#include "fabrica/illustrate/camera.h"
 
 namespace fabrica::test {
 
@@ -40,6 +41,16 @@ SmoothPhantom smooth_torus(glm::dvec3 spacing);
 SmoothPhantom tilted_cylinder(glm::dvec3 spacing);
 // The three spacings, in the order above.
 std::vector<glm::dvec3> clinical_spacings();
+
+// A cube of 24 voxels a side (1 mm) in a 40^3 grid centred on the origin, as a mask, and an
+// orthographic camera 50 mm high seeing it across a corner: its outline bends sharply at the
+// cube's rounded edges, where tangent disks reach past the contour.
+struct CubeAcrossACorner {
+  Grid grid;
+  std::vector<std::uint8_t> mask;
+  Camera camera;
+};
+CubeAcrossACorner cube_across_a_corner();
 
 // Every phantom above, with the spacings the tests use.
 std::vector<Phantom> all_phantoms();

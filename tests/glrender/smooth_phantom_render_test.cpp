@@ -314,22 +314,11 @@ TEST(SmoothPhantomRender, PolygonContourFollowsTheExactCircle) {
 // the triangles' own coverage (illustrate's raster of the mesh, not glrender's). And the line runs
 // along it: lifted one disk radius, the tangent disks hid it in dashes along the edges.
 TEST(SmoothPhantomRender, OccludersStayInsideTheSurfacesOutline) {
-  Grid grid;
-  grid.size = {40, 40, 40};
-  grid.origin = {-19.5, -19.5, -19.5};
-  std::vector<std::uint8_t> mask(static_cast<std::size_t>(grid.voxels()), 0);
-  for (int k = 8; k < 32; ++k)
-    for (int j = 8; j < 32; ++j)
-      for (int i = 8; i < 32; ++i) mask[(std::size_t(k) * 40 + j) * 40 + i] = 1;
-  const Mesh mesh = smooth_surface(mask, grid);
-  const PointSet points = surface_samples(mesh, grid);
+  const test::CubeAcrossACorner cube = test::cube_across_a_corner();
+  const Mesh mesh = smooth_surface(cube.mask, cube.grid);
+  const PointSet points = surface_samples(mesh, cube.grid);
   ASSERT_TRUE(points.surface);
-  Camera c;
-  c.eye = glm::dvec3(1000, 620, 810);
-  c.target = {0, 0, 0};
-  c.up = {0, 0, 1};
-  c.projection = Projection::orthographic;
-  c.height_mm = 50;
+  const Camera& c = cube.camera;
   DiskParams d = standard(0.2);
   d.object_colour = {0.9f, 0.1f, 0.1f, 1};
   const ViewDisks v = classify(points, c, {kSize, kSize}, d);
