@@ -531,25 +531,32 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
       sum += c[i];
     }
     for (auto& ci : c) ci /= sum;
-    std::vector<glm::dvec3> prev = pos, cur(nv), next(nv);
-    auto half_step = [&](const std::vector<glm::dvec3>& x, std::vector<glm::dvec3>& y) {
-      for (std::size_t i = 0; i < nv; ++i) {
-        glm::dvec3 lap(0);
-        for (auto k = offset[i]; k < offset[i + 1]; ++k) lap += weight[k] * (x[nbr[k]] - x[i]);
-        y[i] = x[i] + 0.5 * lap;
-      }
+    // In floats (index space, a few hundred voxels at most: 3e-5 of a voxel), each term in one
+    // pass: x_k = 2 (I - D/2) x_{k-1} - x_{k-2} = x_{k-1} + (mean - x_{k-1}) + (x_{k-1} - x_{k-2})
+    // written over x_{k-2}, which only its own vertex reads.
+    std::vector<glm::vec3> prev(nv), cur(nv), acc(nv);
+    std::vector<float> w(weight.begin(), weight.end());
+    auto mean = [&](const std::vector<glm::vec3>& x, std::size_t i) {
+      glm::vec3 m(0);
+      for (auto k = offset[i]; k < offset[i + 1]; ++k) m += w[k] * x[nbr[k]];
+      return offset[i] == offset[i + 1] ? x[i] : m;
     };
-    half_step(prev, cur);
-    for (std::size_t i = 0; i < nv; ++i) pos[i] = c[0] * prev[i] + c[1] * cur[i];
-    for (int k = 2; k <= n; ++k) {
-      half_step(cur, next);
-      for (std::size_t i = 0; i < nv; ++i) {
-        const glm::dvec3 x = 2.0 * next[i] - prev[i];
-        prev[i] = cur[i];
-        cur[i] = x;
-        pos[i] += c[k] * x;
-      }
+    for (std::size_t i = 0; i < nv; ++i) prev[i] = glm::vec3(pos[i]);
+    const float c0 = float(c[0]), c1 = float(c[1]);
+    for (std::size_t i = 0; i < nv; ++i) {
+      cur[i] = 0.5f * (prev[i] + mean(prev, i));
+      acc[i] = c0 * prev[i] + c1 * cur[i];
     }
+    for (int k = 2; k <= n; ++k) {
+      const float ck = float(c[k]);
+      for (std::size_t i = 0; i < nv; ++i) {
+        const glm::vec3 x = cur[i] + mean(cur, i) - prev[i];
+        prev[i] = x;
+        acc[i] += ck * x;
+      }
+      std::swap(prev, cur);
+    }
+    for (std::size_t i = 0; i < nv; ++i) pos[i] = glm::dvec3(acc[i]);
   }
   for (std::size_t i = 0; i < nv; ++i)
     for (int a = 0; a < 3; ++a)
@@ -574,53 +581,52 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
       for (std::size_t f = 0; f < nq; ++f)
         for (auto v : quads[f]) vfaces[fill[v]++] = static_cast<std::uint32_t>(f);
     }
-    std::vector<glm::dvec3> fn(nq), vn(nv);
-    // World positions for the geometry; moves mapped back to index space.
-    const glm::dmat3 back = glm::inverse(to_mm);
-    std::vector<glm::dvec3> w(nv);
-    for (std::size_t i = 0; i < nv; ++i) w[i] = to_mm * pos[i];
+    // In floats, in mm relative to the box (positions a few hundred mm at most); moves mapped
+    // back to index space to hold each vertex in its cell.
+    const glm::mat3 to_w(to_mm), back(glm::inverse(to_mm));
+    std::vector<glm::vec3> w(nv), fn(nq), vn(nv), centre(nq);
+    std::vector<float> area(nq);
+    for (std::size_t i = 0; i < nv; ++i) w[i] = to_w * glm::vec3(pos[i]);
     for (std::size_t f = 0; f < nq; ++f) {
       const auto& q = quads[f];
-      fn[f] = 0.5 * glm::cross(w[q[2]] - w[q[0]], w[q[3]] - w[q[1]]);  // area-weighted
+      const glm::vec3 g = 0.5f * glm::cross(w[q[2]] - w[q[0]], w[q[3]] - w[q[1]]);
+      area[f] = glm::length(g);
+      fn[f] = area[f] > 0 ? g / area[f] : glm::vec3(0);
     }
     for (int it = 0; it < spread; ++it) {
       for (std::size_t i = 0; i < nv; ++i) {
-        glm::dvec3 sum(0);
-        for (auto k = vstart[i]; k < vstart[i + 1]; ++k) sum += fn[vfaces[k]];
+        glm::vec3 sum(0);
+        for (auto k = vstart[i]; k < vstart[i + 1]; ++k) sum += area[vfaces[k]] * fn[vfaces[k]];
         vn[i] = sum;
       }
       for (std::size_t f = 0; f < nq; ++f) {
         const auto& q = quads[f];
-        const glm::dvec3 sum = vn[q[0]] + vn[q[1]] + vn[q[2]] + vn[q[3]];
-        const double l = glm::length(sum);
-        fn[f] = l > 0 ? sum / l * glm::length(fn[f]) : fn[f];
+        const glm::vec3 sum = vn[q[0]] + vn[q[1]] + vn[q[2]] + vn[q[3]];
+        const float l2 = glm::dot(sum, sum);
+        if (l2 > 0 && area[f] > 0) fn[f] = sum / std::sqrt(l2);
       }
     }
-    for (auto& n : fn) {
-      const double l = glm::length(n);
-      if (l > 0) n /= l;
-    }
+    // Each vertex's cell, a hundredth in from its faces, in index space.
     for (int it = 0; it < moves; ++it) {
-      std::vector<glm::dvec3> c(nq);
       for (std::size_t f = 0; f < nq; ++f) {
         const auto& q = quads[f];
-        c[f] = 0.25 * (w[q[0]] + w[q[1]] + w[q[2]] + w[q[3]]);
+        centre[f] = 0.25f * (w[q[0]] + w[q[1]] + w[q[2]] + w[q[3]]);
       }
       for (std::size_t i = 0; i < nv; ++i) {
-        glm::dvec3 d(0);
         const auto deg = vstart[i + 1] - vstart[i];
+        if (!deg) continue;
+        glm::vec3 d(0);
         for (auto k = vstart[i]; k < vstart[i + 1]; ++k) {
           const auto f = vfaces[k];
-          d += fn[f] * glm::dot(fn[f], c[f] - w[i]);
+          d += fn[f] * glm::dot(fn[f], centre[f] - w[i]);
         }
-        if (deg) w[i] += d / double(deg);
-        glm::dvec3 u = back * w[i];
-        for (int a = 0; a < 3; ++a)
-          u[a] = std::clamp(u[a], home[i][a] + margin, home[i][a] + 1 - margin);
-        w[i] = to_mm * u;
+        glm::vec3 u = back * (w[i] + d / float(deg));
+        const glm::vec3 lo = glm::vec3(home[i][0], home[i][1], home[i][2]) + float(margin);
+        u = glm::clamp(u, lo, lo + float(1 - 2 * margin));
+        w[i] = to_w * u;
       }
     }
-    for (std::size_t i = 0; i < nv; ++i) pos[i] = back * w[i];
+    for (std::size_t i = 0; i < nv; ++i) pos[i] = glm::dvec3(back * w[i]);
   }
 
   Mesh m;
@@ -655,18 +661,18 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
   // vertices stay crinkled by the constraint, and their faces' normals with them; over a few
   // cells the averaged normals are the shape's.
   if (options.vertex_normal_steps > 0) {
-    const std::vector<glm::vec3> faces = vertex_normals(m);
-    std::vector<glm::dvec3> a(faces.begin(), faces.end()), b(nv);
+    std::vector<glm::vec3> a = vertex_normals(m), b(nv);
+    const std::vector<float> wf(weight.begin(), weight.end());
     for (int it = 0; it < options.vertex_normal_steps; ++it) {
       for (std::size_t i = 0; i < nv; ++i) {
-        glm::dvec3 s = a[i];
-        for (auto k = offset[i]; k < offset[i + 1]; ++k) s += weight[k] * a[nbr[k]];
-        const double l = glm::length(s);
-        b[i] = l > 0 ? s / l : a[i];
+        glm::vec3 s = a[i];
+        for (auto k = offset[i]; k < offset[i + 1]; ++k) s += wf[k] * a[nbr[k]];
+        const float l2 = glm::dot(s, s);
+        b[i] = l2 > 0 ? s / std::sqrt(l2) : a[i];
       }
       std::swap(a, b);
     }
-    m.normals.assign(a.begin(), a.end());
+    m.normals = std::move(a);
   }
   return m;
 }
