@@ -769,12 +769,20 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     std::vector<const Ellipse*> ellipses;
     if (g.pen && o.merge_silhouettes) {
       cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
-      for (const Line& line : silhouette_lines(g.ellipses, g.pen_px, ellipses)) {
-        cairo_set_source_rgba(cr, line.colour.r, line.colour.g, line.colour.b, line.colour.a);
-        cairo_set_line_width(cr, line.width);
-        line_path(cr, line.points);
+      // Each run of lines of one colour and width is one stroked path of many pieces: one
+      // element in the file rather than one a line (whose style took half the bytes), and
+      // where two lines cross, their union is drawn once.
+      const std::vector<Line> lines = silhouette_lines(g.ellipses, g.pen_px, ellipses);
+      for (std::size_t k = 0; k < lines.size();) {
+        const Line& first = lines[k];
+        cairo_set_source_rgba(cr, first.colour.r, first.colour.g, first.colour.b, first.colour.a);
+        cairo_set_line_width(cr, first.width);
+        for (; k < lines.size() && lines[k].colour == first.colour && lines[k].width == first.width;
+             ++k) {
+          line_path(cr, lines[k].points);
+          ++summary.lines;
+        }
         cairo_stroke(cr);
-        ++summary.lines;
       }
     } else {
       for (const Ellipse& e : g.ellipses) ellipses.push_back(&e);
