@@ -1,5 +1,6 @@
 #include "fabrica/illustrate/mesh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
 
@@ -36,9 +37,50 @@ std::vector<glm::vec3> vertex_normals(const Mesh& mesh) {
   return out;
 }
 
+std::vector<glm::vec3> outline_normals(const Mesh& mesh, int steps) {
+  const std::size_t nv = mesh.vertices.size();
+  Mesh faces_only;
+  faces_only.vertices = mesh.vertices;
+  faces_only.triangles = mesh.triangles;
+  std::vector<glm::vec3> a = vertex_normals(faces_only);
+  if (steps <= 0 || nv == 0) return a;
+  // Each vertex's neighbours along its triangles' edges: an inner edge is in two triangles and
+  // so listed twice, which weighs every neighbour alike.
+  std::vector<std::uint32_t> first(nv + 1, 0);
+  for (const auto& t : mesh.triangles)
+    for (auto v : t) first[v + 1] += 2;
+  for (std::size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  std::vector<std::uint32_t> nbr(first[nv]), at(first.begin(), first.end() - 1);
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      nbr[at[t[k]]++] = t[(k + 1) % 3];
+      nbr[at[t[k]]++] = t[(k + 2) % 3];
+    }
+  std::vector<float> weight(nbr.size());
+  for (std::size_t v = 0; v < nv; ++v) {
+    float sum = 0;
+    for (auto k = first[v]; k < first[v + 1]; ++k) {
+      const glm::vec3 d = mesh.vertices[nbr[k]] - mesh.vertices[v];
+      sum += weight[k] = 1.0f / std::max(glm::dot(d, d), 1e-12f);
+    }
+    for (auto k = first[v]; k < first[v + 1]; ++k) weight[k] /= sum;
+  }
+  std::vector<glm::vec3> b(nv);
+  for (int it = 0; it < steps; ++it) {
+    for (std::size_t v = 0; v < nv; ++v) {
+      glm::vec3 s = a[v];
+      for (auto k = first[v]; k < first[v + 1]; ++k) s += weight[k] * a[nbr[k]];
+      const float l2 = glm::dot(s, s);
+      b[v] = l2 > 0 ? s / std::sqrt(l2) : a[v];
+    }
+    std::swap(a, b);
+  }
+  return a;
+}
+
 std::shared_ptr<const SampledSurface> sampled_surface(Mesh mesh) {
   auto s = std::make_shared<SampledSurface>();
-  s->normals = vertex_normals(mesh);
+  s->normals = mesh.smooth ? outline_normals(mesh) : vertex_normals(mesh);
   s->mesh = std::move(mesh);
   return s;
 }

@@ -410,6 +410,9 @@ FacingPart facing_part(const SampledSurface& s, const Camera& camera, double ban
   const Mesh& m = s.mesh;
   if (s.normals.size() != m.vertices.size()) return out;
   const std::size_t nv = m.vertices.size();
+  // The cuts' normals interpolate the mesh's own where it has them (a smooth surface's, which
+  // shade), the surface's where not.
+  const std::vector<glm::vec3>& shade = m.normals.size() == nv ? m.normals : s.normals;
   // n . v at each vertex, v the unit ray from the eye: facing where it is below 0.
   std::vector<double> facing(nv);
   for (std::size_t k = 0; k < nv; ++k) {
@@ -427,7 +430,7 @@ FacingPart facing_part(const SampledSurface& s, const Camera& camera, double ban
     return static_cast<std::uint32_t>(out.mesh.vertices.size() - 1);
   };
   auto vertex = [&](std::uint32_t a) {
-    if (!kept[a]) kept[a] = add(glm::dvec3(m.vertices[a]), glm::dvec3(s.normals[a])) + 1;
+    if (!kept[a]) kept[a] = add(glm::dvec3(m.vertices[a]), glm::dvec3(shade[a])) + 1;
     return kept[a] - 1;
   };
   auto crossing = [&](std::uint32_t a, std::uint32_t b) {
@@ -435,7 +438,7 @@ FacingPart facing_part(const SampledSurface& s, const Camera& camera, double ban
     if (auto it = cut.find(key); it != cut.end()) return it->second;
     const double t = facing[a] / (facing[a] - facing[b]);
     const glm::dvec3 x = glm::mix(glm::dvec3(m.vertices[a]), glm::dvec3(m.vertices[b]), t);
-    const glm::dvec3 n = glm::mix(glm::dvec3(s.normals[a]), glm::dvec3(s.normals[b]), t);
+    const glm::dvec3 n = glm::mix(glm::dvec3(shade[a]), glm::dvec3(shade[b]), t);
     return cut[key] = add(x, n);
   };
   for (const auto& t : m.triangles) {
@@ -560,8 +563,8 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
     for (const auto& [a, b] : table.ends)
       length += glm::length(glm::dvec3(mesh.vertices[a]) - glm::dvec3(mesh.vertices[b]));
     length /= double(std::max<std::size_t>(1, table.ends.size()));
-    contour = mesh_contour(mesh, g.normals, camera, viewport, p.silhouette_width, length,
-                           p.silhouette_colour, object);
+    contour = mesh_contour(mesh, outline_normals(mesh), camera, viewport, p.silhouette_width,
+                           length, p.silhouette_colour, object);
     g.contour = std::move(contour.disks);
   }
   if (!exact_edges) return out;

@@ -360,10 +360,11 @@ TEST(SmoothPhantomRender, OccludersStayInsideTheSurfacesOutline) {
       object, outside, recall);
   EXPECT_GT(object, 100000u);
   EXPECT_EQ(outside, 0u);
-  // 0.807 with the line lifted one disk radius; what is left is at the cube's corners, where the
-  // vertex normals (averaged over a few cells) round the corner inside the triangles' own sharper
-  // one, and the contour runs over the surface's front, hidden.
-  EXPECT_GE(recall, 0.85);
+  // 0.807 with the line lifted one disk radius, 0.868 at two; 0.979 with the outline's own
+  // normals (outline_normals()): the mesh's normals, averaged over a few cells, rounded the
+  // corners inside the triangles' own sharper ones, where the contour ran over the surface's
+  // front, hidden.
+  EXPECT_GE(recall, 0.96);
 }
 
 // Where the disks of an opaque point object leave a gap between them (seen at a grazing angle,
@@ -425,6 +426,74 @@ TEST(SmoothPhantomRender, NoGapBetweenTheDisksShowsWhatIsBehind) {
       with, without);
   EXPECT_EQ(with, 0u);
   EXPECT_GT(without, 0u);  // the picture has what the underlay is for
+}
+
+// The line runs all round an object's outline. AAL's left hippocampus seen from the left, as
+// points and as polygons, in one flat colour: the share of its outline's pixels (object beside
+// background) with ink within two pixels. The contour of the surface's own normals (Mesh::normals,
+// averaged over several cells) lies behind the outline where the surface is held in its cells
+// (its thin anterior end, the flattened rims) and went hidden there; the points drawn along it
+// are the comparison. The outline's normals (outline_normals()) keep to the surface's faces.
+TEST(SmoothPhantomRender, TheOutlineIsInkedAllRound) {
+  const LabelVolume aal = read_label_volume(FABRICA_AAL);
+  Selection sel;
+  sel.labels = {"Hippocampus_L"};
+  LabelSets sets;
+  resolve(sel, aal, label_counts(aal.labels), sets);
+  const Mesh mesh = std::move(smooth_surfaces(aal.labels, aal.grid, sets)[0]);
+  std::vector<PointSet> objects;
+  objects.push_back(surface_samples(mesh, aal.grid));
+  const PointSet& points = objects[0];
+  ASSERT_TRUE(points.surface);
+  ASSERT_TRUE(mesh.smooth);
+  const Camera c = frame(AnatomicalView::left, objects, 1.0);
+  DiskParams d = standard(0.2);
+  d.shading = Shading::flat;
+  d.object_colour = {0.9f, 0.1f, 0.1f, 1};
+  auto inked = [&](const Image& im) {
+    auto background = [&](int x, int y) {
+      const auto* q = im.pixel(x, y);
+      return q[0] > 250 && q[1] > 250 && q[2] > 250;
+    };
+    auto ink = [&](int x, int y) {
+      const auto* q = im.pixel(x, y);
+      return std::max({q[0], q[1], q[2]}) < 150;  // half a line over the red or the white
+    };
+    std::size_t outline = 0, covered = 0;
+    for (int y = 3; y < kSize - 3; ++y)
+      for (int x = 3; x < kSize - 3; ++x) {
+        if (background(x, y)) continue;
+        if (!background(x - 1, y) && !background(x + 1, y) && !background(x, y - 1) &&
+            !background(x, y + 1))
+          continue;
+        ++outline;
+        bool near = false;
+        for (int j = y - 2; j <= y + 2 && !near; ++j)
+          for (int i = x - 2; i <= x + 2 && !near; ++i) near = ink(i, j);
+        covered += near;
+      }
+    EXPECT_GT(outline, 1000u);
+    return double(covered) / double(std::max<std::size_t>(outline, 1));
+  };
+  const double as_points =
+      inked(render(classify(points, c, {kSize, kSize}, d), c, "hippocampus_outline_points"));
+  const double as_polygons =
+      inked(render(classify(mesh, c, {kSize, kSize}, d), c, "hippocampus_outline_polygons"));
+  PointSet own = points.clone();
+  auto surface = std::make_shared<SampledSurface>(*points.surface);
+  surface->normals = vertex_normals(surface->mesh);  // the mesh's own, Mesh::normals
+  own.surface = surface;
+  const double own_normals =
+      inked(render(classify(own, c, {kSize, kSize}, d), c, "hippocampus_outline_own_normals"));
+  std::printf(
+      "left hippocampus: outline inked %.4f as points, %.4f as polygons; %.4f along the "
+      "contour of the mesh's own normals\n",
+      as_points, as_polygons, own_normals);
+  // Measured 0.968 and 0.984 (the rest: slivers of a part seen edge-on past a line that its own
+  // nearer disks hide in dashes), against 0.793.
+  EXPECT_GE(as_points, 0.96);
+  EXPECT_GE(as_polygons, 0.975);
+  EXPECT_LT(own_normals, 0.85);  // what the outline's normals are for
 }
 
 }  // namespace

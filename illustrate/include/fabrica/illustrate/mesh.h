@@ -34,8 +34,19 @@ struct Mesh {
 // (0, 0, 1)).
 std::vector<glm::vec3> vertex_normals(const Mesh& mesh);
 
-// A mesh with a unit normal at each vertex (vertex_normals()): the surface a point set was sampled
-// from (PointSet::surface).
+// Unit vertex normals that keep to the mesh's own shape: each vertex's faces' normals weighted
+// by their areas, averaged with its neighbours' (weights 1 / length^2, the vertex's own half)
+// kOutlineNormalSteps times. A smooth surface's own normals (Mesh::normals) are averaged over
+// several cells, and where the surface is held in its cells (a structure a voxel or two thin,
+// the flattened rim of a thin part) they turn away from its faces: the n . v = 0 they give lay
+// behind the surface's outline there, hidden, and the outline went without its line.
+inline constexpr int kOutlineNormalSteps = 2;
+std::vector<glm::vec3> outline_normals(const Mesh& mesh, int steps = kOutlineNormalSteps);
+
+// A mesh with a unit normal at each vertex: the surface a point set was sampled from
+// (PointSet::surface), along whose n . v = 0 the contour is drawn and the disks are clipped.
+// `normals` are outline_normals() for a smooth surface (Mesh::smooth), whose own normals shade,
+// and vertex_normals() for any other mesh.
 struct SampledSurface {
   Mesh mesh;
   std::vector<glm::vec3> normals;

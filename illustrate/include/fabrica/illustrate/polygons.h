@@ -40,8 +40,9 @@ ViewDisks classify(const Mesh& mesh, const Camera& camera, const Viewport& viewp
 
 // The part of a sampled surface's triangles that faces the eye by the vertex normals
 // interpolated across them (as glrender's clip and the contour take them): each triangle cut
-// where n . v = 0, those whose corners all have n . v < -band left out (band 1: none). The cuts'
-// normals are interpolated; a triangle cut to four corners is two.
+// where n . v = 0, those whose corners all have n . v < -band left out (band 1: none). Its
+// normals, which shade it, are the mesh's own (Mesh::normals) where it has them, else the
+// surface's, interpolated at the cuts; a triangle cut to four corners is two.
 struct FacingPart {
   Mesh mesh;
   std::vector<glm::vec3> normals;  // unit, at mesh.vertices
