@@ -661,17 +661,9 @@ Mesh surface_of(const Box& b, const Grid& grid, const glm::dvec3& spacing,
   // vertices stay crinkled by the constraint, and their faces' normals with them; over a few
   // cells the averaged normals are the shape's.
   if (options.vertex_normal_steps > 0) {
-    std::vector<glm::vec3> a = vertex_normals(m), b(nv);
-    const std::vector<float> wf(weight.begin(), weight.end());
-    for (int it = 0; it < options.vertex_normal_steps; ++it) {
-      for (std::size_t i = 0; i < nv; ++i) {
-        glm::vec3 s = a[i];
-        for (auto k = offset[i]; k < offset[i + 1]; ++k) s += wf[k] * a[nbr[k]];
-        const float l2 = glm::dot(s, s);
-        b[i] = l2 > 0 ? s / std::sqrt(l2) : a[i];
-      }
-      std::swap(a, b);
-    }
+    std::vector<glm::vec3> a = vertex_normals(m);
+    average_normals(a, offset, nbr, std::vector<float>(weight.begin(), weight.end()),
+                    options.vertex_normal_steps);
     m.normals = std::move(a);
   }
   return m;

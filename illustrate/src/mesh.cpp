@@ -65,17 +65,23 @@ std::vector<glm::vec3> outline_normals(const Mesh& mesh, int steps) {
     }
     for (auto k = first[v]; k < first[v + 1]; ++k) weight[k] /= sum;
   }
-  std::vector<glm::vec3> b(nv);
-  for (int it = 0; it < steps; ++it) {
-    for (std::size_t v = 0; v < nv; ++v) {
-      glm::vec3 s = a[v];
-      for (auto k = first[v]; k < first[v + 1]; ++k) s += weight[k] * a[nbr[k]];
-      const float l2 = glm::dot(s, s);
-      b[v] = l2 > 0 ? s / std::sqrt(l2) : a[v];
-    }
-    std::swap(a, b);
-  }
+  average_normals(a, first, nbr, weight, steps);
   return a;
+}
+
+void average_normals(std::vector<glm::vec3>& normals, const std::vector<std::uint32_t>& first,
+                     const std::vector<std::uint32_t>& neighbours, const std::vector<float>& weight,
+                     int steps) {
+  std::vector<glm::vec3> next(normals.size());
+  for (int it = 0; it < steps; ++it) {
+    for (std::size_t v = 0; v < normals.size(); ++v) {
+      glm::vec3 s = normals[v];
+      for (auto k = first[v]; k < first[v + 1]; ++k) s += weight[k] * normals[neighbours[k]];
+      const float l2 = glm::dot(s, s);
+      next[v] = l2 > 0 ? s / std::sqrt(l2) : normals[v];
+    }
+    std::swap(normals, next);
+  }
 }
 
 std::shared_ptr<const SampledSurface> sampled_surface(Mesh mesh) {

@@ -367,6 +367,26 @@ TEST(SmoothPhantomRender, OccludersStayInsideTheSurfacesOutline) {
   EXPECT_GE(recall, 0.96);
 }
 
+// AAL's left hippocampus: its smooth surface, its points, and the camera from the left that
+// frames them, as scenes/brain.toml shows it.
+struct LeftHippocampus {
+  Mesh mesh;
+  std::vector<PointSet> objects;  // one: the points
+  Camera camera;
+};
+LeftHippocampus left_hippocampus() {
+  const LabelVolume aal = read_label_volume(FABRICA_AAL);
+  Selection sel;
+  sel.labels = {"Hippocampus_L"};
+  LabelSets sets;
+  resolve(sel, aal, label_counts(aal.labels), sets);
+  LeftHippocampus h;
+  h.mesh = std::move(smooth_surfaces(aal.labels, aal.grid, sets)[0]);
+  h.objects.push_back(surface_samples(h.mesh, aal.grid));
+  h.camera = frame(AnatomicalView::left, h.objects, 1.0);
+  return h;
+}
+
 // Where the disks of an opaque point object leave a gap between them (seen at a grazing angle,
 // where the surface is crinkled within its cells and the disks follow its smoothed normals), the
 // surface under them shows (ViewDisks::underlay), not the background. AAL's left hippocampus
@@ -375,17 +395,10 @@ TEST(SmoothPhantomRender, OccludersStayInsideTheSurfacesOutline) {
 // by its corners' normals, two pixels in from such triangles' edge, now; without the underlay,
 // the same picture has them.
 TEST(SmoothPhantomRender, NoGapBetweenTheDisksShowsWhatIsBehind) {
-  const LabelVolume aal = read_label_volume(FABRICA_AAL);
-  Selection sel;
-  sel.labels = {"Hippocampus_L"};
-  LabelSets sets;
-  resolve(sel, aal, label_counts(aal.labels), sets);
-  std::vector<PointSet> objects;
-  const Mesh mesh = std::move(smooth_surfaces(aal.labels, aal.grid, sets)[0]);
-  objects.push_back(surface_samples(mesh, aal.grid));
-  const PointSet& points = objects[0];
+  const LeftHippocampus h = left_hippocampus();
+  const PointSet& points = h.objects[0];
   ASSERT_TRUE(points.surface);
-  const Camera c = frame(AnatomicalView::left, objects, 1.0);
+  const Camera& c = h.camera;
   DiskParams d = standard(0.2);
   d.object_colour = {0.9f, 0.1f, 0.1f, 1};
   ViewDisks v = classify(points, c, {kSize, kSize}, d);
@@ -435,18 +448,12 @@ TEST(SmoothPhantomRender, NoGapBetweenTheDisksShowsWhatIsBehind) {
 // (its thin anterior end, the flattened rims) and went hidden there; the points drawn along it
 // are the comparison. The outline's normals (outline_normals()) keep to the surface's faces.
 TEST(SmoothPhantomRender, TheOutlineIsInkedAllRound) {
-  const LabelVolume aal = read_label_volume(FABRICA_AAL);
-  Selection sel;
-  sel.labels = {"Hippocampus_L"};
-  LabelSets sets;
-  resolve(sel, aal, label_counts(aal.labels), sets);
-  const Mesh mesh = std::move(smooth_surfaces(aal.labels, aal.grid, sets)[0]);
-  std::vector<PointSet> objects;
-  objects.push_back(surface_samples(mesh, aal.grid));
-  const PointSet& points = objects[0];
+  const LeftHippocampus h = left_hippocampus();
+  const Mesh& mesh = h.mesh;
+  const PointSet& points = h.objects[0];
   ASSERT_TRUE(points.surface);
   ASSERT_TRUE(mesh.smooth);
-  const Camera c = frame(AnatomicalView::left, objects, 1.0);
+  const Camera& c = h.camera;
   DiskParams d = standard(0.2);
   d.shading = Shading::flat;
   d.object_colour = {0.9f, 0.1f, 0.1f, 1};

@@ -41,6 +41,12 @@ std::vector<glm::vec3> vertex_normals(const Mesh& mesh);
 // the flattened rim of a thin part) they turn away from its faces: the n . v = 0 they give lay
 // behind the surface's outline there, hidden, and the outline went without its line.
 inline constexpr int kOutlineNormalSteps = 2;
+// Unit `normals` averaged `steps` times with their neighbours': vertex v's are
+// neighbours[first[v] .. first[v + 1]), weighted by `weight` (summing to 1 a vertex), its own
+// normal weighing as much as they all.
+void average_normals(std::vector<glm::vec3>& normals, const std::vector<std::uint32_t>& first,
+                     const std::vector<std::uint32_t>& neighbours, const std::vector<float>& weight,
+                     int steps);
 std::vector<glm::vec3> outline_normals(const Mesh& mesh, int steps = kOutlineNormalSteps);
 
 // A mesh with a unit normal at each vertex: the surface a point set was sampled from
