@@ -130,13 +130,23 @@ void main() {
   const vec2 kCorners[3] = vec2[3](vec2(0.0, 2.0), vec2(-1.7320508, -1.0), vec2(1.7320508, -1.0));
   vec2 c = kCorners[gl_VertexID];
   vec3 n = normalize(disk_normal());
+  vec3 centre = disk_centre();
+  float r = disk_radius();
+  if (unmade == 2) {  // a halftone dot: round, facing the eye (illustrate's halftone_dot())
+    vec3 ray = perspective != 0 ? normalize(disk_centre() - eye) : forward;
+    float cn = min(1.0, abs(dot(n, ray)));
+    float tan_tilt = sqrt(max(0.0, 1.0 - cn * cn)) / max(cn, 1e-9);
+    r *= sqrt(cn);
+    centre -= ray * (r * min(tan_tilt, 3.0));
+    n = -ray;
+  }
   vec3 a = normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
   vec3 b = cross(n, a);
   local = c;
   tint = disk_colour();
   id = uint(object + 1);
   pass_index = pass;
-  vec3 corner = disk_centre() + disk_radius() * (c.x * a + c.y * b);
+  vec3 corner = centre + r * (c.x * a + c.y * b);
   if (bias != 0.0) corner -= bias * (perspective != 0 ? normalize(corner - eye) : forward);
   eye_depth = -(view * vec4(corner, 1.0)).z;
   gl_Position = view_proj * vec4(corner, 1.0);  // invariant: the same depth in both passes
@@ -978,10 +988,11 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     const double reach = std::abs(u.shift) + std::max(u.occluder_radius, u.silhouette_radius);
     for (std::size_t q = 0; q < set.size(); ++q) {
       if (set[q] == PointClasses::hidden) continue;
-      // A halftone disk's corners also move u.bias toward the eye.
+      // A halftone dot's corners also move u.bias toward the eye, and its centre up to three
+      // radii (halftone_dot()).
       const double r =
           set[q] == PointClasses::occluder_halftone
-              ? std::max(reach, double(std::abs(u.shift) + u.bias + u.classes.halftone[q]))
+              ? std::max(reach, double(std::abs(u.shift) + u.bias + 4 * u.classes.halftone[q]))
               : reach;
       const double z = glm::dot(glm::dvec3(u.points->positions[q]) - camera.eye, f);
       lo = std::min(lo, z - r);

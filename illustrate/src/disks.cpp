@@ -672,9 +672,10 @@ std::array<std::size_t, 4> classify_piece(const PointSet& points, std::size_t be
         f = 1 + p.noise_amount * (2 * turbulence(glm::dvec3(xf), p) - 1);
         tone[q] = f;
       }
-      // Along the contour, the band that would have been silhouette points has no halftone: its
-      // dots, seen nearly edge-on, drew a black seam inside the line.
-      if (radius && !(contour && std::abs(nv) <= threshold)) {
+      // Along the contour too: the dots are round and shrink with |n . v| (halftone_dot()), so
+      // the tone runs on to the line. (Drawn in the surface's plane, the band that would have
+      // been silhouette points had none: its dots, seen edge-on, drew a black seam inside it.)
+      if (radius) {
         double scale = halftone_scale(glm::dot(nrm, light), p);
         if constexpr (kNoisy) scale *= std::max(f, 0.0);
         radius[q] = static_cast<float>(scale * h);
@@ -729,6 +730,16 @@ void classify_points(const PointSet& points, const Camera& camera, const DiskPar
   out.culled = total[PointClasses::hidden];
 }
 
+HalftoneDot halftone_dot(const glm::dvec3& normal, const glm::dvec3& ray, float radius) {
+  const double c = std::min(1.0, std::abs(glm::dot(normal, ray)));
+  const double tan_tilt = std::sqrt(std::max(0.0, 1 - c * c)) / std::max(c, 1e-9);
+  HalftoneDot dot;
+  dot.normal = glm::vec3(-ray);
+  dot.radius = static_cast<float>(radius * std::sqrt(c));
+  dot.lift = dot.radius * std::min(tan_tilt, 3.0);
+  return dot;
+}
+
 ViewDisks disks_of(const PointClasses& cls, const PointSet& points, const Camera& camera,
                    const DiskParams& p, int object) {
   ViewDisks out;
@@ -781,16 +792,19 @@ ViewDisks disks_of(const PointClasses& cls, const PointSet& points, const Camera
       glm::vec4 colour = shade(glm::dot(nrm, light));
       if (f != 1) colour = modulated(colour, f);
       *occ++ = {glm::vec3(x), glm::vec3(nrm), occluder_radius, colour, Pass::occluder, object};
-      if (s == PointClasses::occluder_halftone)
-        // Off the occluder's plane, as the silhouettes are: coplanar disks would z-fight; and
-        // toward the eye, in front of the neighbours' occluders.
+      if (s == PointClasses::occluder_halftone) {
+        // A round dot facing the eye, as a pen stipples (halftone_dot()); off the occluder's
+        // plane, as the silhouettes are, and toward the eye, in front of the neighbours'
+        // occluders.
+        const HalftoneDot dot = halftone_dot(nrm, camera.view_direction(x), cls.halftone[q]);
         *ht++ = {glm::vec3(x + nrm * (p.silhouette_shift * h) -
-                           camera.view_direction(x) * (p.halftone_bias * h)),
-                 glm::vec3(nrm),
-                 cls.halftone[q],
+                           camera.view_direction(x) * (p.halftone_bias * h + dot.lift)),
+                 dot.normal,
+                 dot.radius,
                  p.halftone_colour,
                  Pass::halftone,
                  object};
+      }
     }
   });
   return out;

@@ -83,14 +83,27 @@ TEST(Disks, HalftoneGrowsWithDarknessAndVanishesWhereLit) {
   p.halftone_intensity = 0.8;
   p.halftone_exponent = 2.0;
   p.light = glm::dvec3(0, -1, 0);
-  ViewDisks v = classify(s, looking_along_y(Projection::orthographic), {200, 200}, p);
+  const Camera c = looking_along_y(Projection::orthographic);
+  ViewDisks v = classify(s, c, {200, 200}, p);
   ASSERT_FALSE(v.halftone.empty());
-  for (const Disk& d : v.halftone) {
-    const double lit = glm::dot(glm::dvec3(d.normal), glm::dvec3(0, -1, 0));
-    EXPECT_LE(d.radius, 0.8 * s.spacing + 1e-6);
+  // The points' halftone radii (the paper's), and their dots in the same order (halftone_dot()).
+  PointClasses cls;
+  classify_points(s, c, p, cls);
+  std::size_t dot = 0;
+  for (std::size_t q = 0; q < s.size(); ++q) {
+    if (cls.set[q] != PointClasses::occluder_halftone) continue;
+    const glm::dvec3 n(s.normals[q]);
+    const double lit = glm::dot(n, glm::dvec3(0, -1, 0)), r = cls.halftone[q];
+    EXPECT_LE(r, 0.8 * s.spacing + 1e-6);
     EXPECT_LT(lit, 0.5);  // none where A_shd - L <= 0
-    EXPECT_NEAR(d.radius, 0.8 * std::pow((0.5 - lit) / 1.5, 2.0) * s.spacing, 1e-4);
+    EXPECT_NEAR(r, 0.8 * std::pow((0.5 - lit) / 1.5, 2.0) * s.spacing, 1e-4);
+    ASSERT_LT(dot, v.halftone.size());
+    const Disk& d = v.halftone[dot++];
+    const glm::dvec3 ray = c.view_direction(glm::dvec3(s.positions[q]));
+    EXPECT_NEAR(glm::dot(glm::dvec3(d.normal), -ray), 1.0, 1e-6);  // facing the eye
+    EXPECT_NEAR(d.radius, r * std::sqrt(std::abs(glm::dot(n, ray))), 1e-5);
   }
+  EXPECT_EQ(dot, v.halftone.size());
   EXPECT_DOUBLE_EQ(halftone_scale(0.5, p), 0.0);
   EXPECT_DOUBLE_EQ(halftone_scale(0.7, p), 0.0);
   EXPECT_DOUBLE_EQ(halftone_scale(-1.0, p), 0.8);  // the darkest point gets I_shd
@@ -98,6 +111,25 @@ TEST(Disks, HalftoneGrowsWithDarknessAndVanishesWhereLit) {
   p.halftone = false;
   EXPECT_TRUE(
       classify(s, looking_along_y(Projection::orthographic), {200, 200}, p).halftone.empty());
+}
+
+// A halftone dot is round on screen and as large as the paper's disk in the surface's plane
+// would project: facing the eye, its radius the disk's times sqrt(|n . v|), lifted toward the
+// eye so that its rim stays in front of the surface's plane, by three radii at most.
+TEST(Disks, AHalftoneDotFacesTheEyeWithTheObliqueDisksArea) {
+  const glm::dvec3 ray = glm::normalize(glm::dvec3(0.2, 1, -0.1));
+  for (double degrees : {0.0, 30.0, 60.0, 80.0, 89.0}) {
+    // A normal at `degrees` from -ray.
+    const glm::dvec3 side = glm::normalize(glm::cross(ray, glm::dvec3(0, 0, 1)));
+    const double a = degrees * 3.14159265358979 / 180;
+    const glm::dvec3 n = -ray * std::cos(a) + side * std::sin(a);
+    const HalftoneDot d = halftone_dot(n, ray, 2.0f);
+    EXPECT_NEAR(glm::dot(glm::dvec3(d.normal), -ray), 1.0, 1e-6) << degrees;
+    // The oblique disk projects to an ellipse of area pi r^2 cos(a); the dot to a circle.
+    EXPECT_NEAR(d.radius * d.radius, 4.0 * std::cos(a), 1e-5) << degrees;
+    // Its rim, d.radius from the centre on screen, is tan(a) d.radius nearer on the plane.
+    EXPECT_NEAR(d.lift, d.radius * std::min(std::tan(a), 3.0), 1e-5) << degrees;
+  }
 }
 
 // The 2006 paper's styles, on a sphere lit from the viewer's side (-y).
@@ -254,8 +286,13 @@ TEST(Disks, HalftoneAreaTwoCoversTheModelAndZeroOnlyTheSideAwayFromTheLight) {
   p.halftone_area = 0.0;
   ViewDisks away = classify(s, looking_along_y(Projection::orthographic), {200, 200}, p);
   ASSERT_FALSE(away.halftone.empty());
-  for (const Disk& d : away.halftone)
-    EXPECT_LT(glm::dot(glm::dvec3(d.normal), glm::dvec3(0, -1, 0)), 0.0);
+  PointClasses cls;
+  classify_points(s, looking_along_y(Projection::orthographic), p, cls);
+  for (std::size_t q = 0; q < s.size(); ++q) {
+    if (cls.set[q] == PointClasses::occluder_halftone) {
+      EXPECT_LT(glm::dot(glm::dvec3(s.normals[q]), glm::dvec3(0, -1, 0)), 0.0);
+    }
+  }
   // Darkness grows monotonically as the diffuse term falls.
   for (double l = 1.0; l > -1.0; l -= 0.05)
     EXPECT_LE(halftone_scale(l, p), halftone_scale(l - 0.05, p));
@@ -303,10 +340,12 @@ TEST(Disks, ClassifiedOnEveryCoreAsByOnePlainLoop) {
                     float(srgb(lin(colour.b) * f)), colour.a};
         }
         occ.push_back({glm::vec3(x), glm::vec3(n), float(h), colour, Pass::occluder, 3});
-        if (const double scale = halftone_scale(l, p) * std::max(f, 0.0); scale > 0)
+        if (const double scale = halftone_scale(l, p) * std::max(f, 0.0); scale > 0) {
+          const HalftoneDot dot = halftone_dot(n, c.view_direction(x), float(scale * h));
           ht.push_back({glm::vec3(x + n * (p.silhouette_shift * h) -
-                                  c.view_direction(x) * (p.halftone_bias * h)),
-                        glm::vec3(n), float(scale * h), p.halftone_colour, Pass::halftone, 3});
+                                  c.view_direction(x) * (p.halftone_bias * h + dot.lift)),
+                        dot.normal, dot.radius, p.halftone_colour, Pass::halftone, 3});
+        }
       }
       auto same = [](const std::vector<Disk>& a, const std::vector<Disk>& b) {
         if (a.size() != b.size()) return false;

@@ -354,6 +354,19 @@ Viewport visibility_viewport(const Viewport& viewport);
 void classify_points(const PointSet& points, const Camera& camera, const DiskParams& params,
                      PointClasses& out);
 
+// A point's halftone dot: round on screen, facing the eye (a pen's stipple, not the paper's disk
+// in the surface's plane, which seen obliquely drew slivers that merged into smears), of the
+// oriented disk's projected area: `radius` (the halftone scale times the spacing) times
+// sqrt(|n . v|), v the unit `ray` from the eye. So the tone holds where the points crowd on
+// screen toward the contour. `lift` mm toward the eye keeps its rim in front of the surface's
+// plane (at most three radii: it may not rise over a nearer surface's outline).
+struct HalftoneDot {
+  glm::vec3 normal;
+  float radius = 0;
+  double lift = 0;
+};
+HalftoneDot halftone_dot(const glm::dvec3& normal, const glm::dvec3& ray, float radius);
+
 // The disks of `classes` (classify_points() of `points` under `params`), in the order of the
 // points, on every core (classify() without the silhouette visibility).
 ViewDisks disks_of(const PointClasses& classes, const PointSet& points, const Camera& camera,
