@@ -40,7 +40,7 @@ for variant in svg pdf svg-merged pdf-merged; do
     cat "$dir/t.txt" >>"$dir/wall.txt"
   done
   line=$(head -1 "$dir/exp.txt")
-  ellipses=$(echo "$line" | sed -E 's/.* ([0-9]+) disks in .*/\1/')
+  ellipses=$(echo "$line" | sed -E 's/.* ([0-9]+) disks[ ,].*/\1/')
   culled=$(echo "$line" | sed -E 's/.*\(([0-9]+) hidden left out.*/\1/')
   mb=$(echo "$line" | sed -E 's/.*mm, ([0-9.]+) MB, .*/\1/')
   exp_s=$(sed -E 's/.*MB, ([0-9.]+) s\).*/\1/' "$dir/exp.txt" | median)
