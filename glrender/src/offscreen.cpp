@@ -133,7 +133,7 @@ void main() {
   vec3 centre = disk_centre();
   float r = disk_radius();
   if (unmade == 2) {  // a halftone dot: round, facing the eye (illustrate's halftone_dot())
-    vec3 ray = perspective != 0 ? normalize(disk_centre() - eye) : forward;
+    vec3 ray = perspective != 0 ? normalize(centre - eye) : forward;
     float cn = min(1.0, abs(dot(n, ray)));
     float tan_tilt = sqrt(max(0.0, 1.0 - cn * cn)) / max(cn, 1e-9);
     r *= sqrt(cn);

@@ -21,8 +21,10 @@ Bounds Mesh::bounds() const {
   return b;
 }
 
-std::vector<glm::vec3> vertex_normals(const Mesh& mesh) {
-  if (mesh.normals.size() == mesh.vertices.size()) return mesh.normals;
+namespace {
+
+// Each vertex's faces' normals weighted by their areas, whatever normals the mesh has.
+std::vector<glm::vec3> area_weighted_normals(const Mesh& mesh) {
   std::vector<glm::dvec3> sum(mesh.vertices.size(), glm::dvec3(0));
   for (const auto& t : mesh.triangles) {
     const glm::dvec3 p(mesh.vertices[t[0]]), q(mesh.vertices[t[1]]), r(mesh.vertices[t[2]]);
@@ -37,12 +39,16 @@ std::vector<glm::vec3> vertex_normals(const Mesh& mesh) {
   return out;
 }
 
+}  // namespace
+
+std::vector<glm::vec3> vertex_normals(const Mesh& mesh) {
+  if (mesh.normals.size() == mesh.vertices.size()) return mesh.normals;
+  return area_weighted_normals(mesh);
+}
+
 std::vector<glm::vec3> outline_normals(const Mesh& mesh, int steps) {
   const std::size_t nv = mesh.vertices.size();
-  Mesh faces_only;
-  faces_only.vertices = mesh.vertices;
-  faces_only.triangles = mesh.triangles;
-  std::vector<glm::vec3> a = vertex_normals(faces_only);
+  std::vector<glm::vec3> a = area_weighted_normals(mesh);
   if (steps <= 0 || nv == 0) return a;
   // Each vertex's neighbours along its triangles' edges: an inner edge is in two triangles and
   // so listed twice, which weighs every neighbour alike.
