@@ -16,6 +16,7 @@
 #include "fabrica/extract/scene_objects.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/frame.h"
 #include "fabrica/illustrate/polygons.h"
 #include "fabrica/illustrate/scene.h"
 
@@ -48,25 +49,14 @@ int main(int argc, char** argv) try {
       h = v;
   }
   Scene scene = load_scene(argv[1]);
-  SceneVolumes volumes;
-  std::vector<PointSet> points;
-  std::vector<Mesh> meshes;
-  for (auto& o : scene.objects) {
-    SceneVolumes::Geometry g = volumes.geometry(o);
-    meshes.push_back(std::move(g.mesh));
-    points.push_back(std::move(g.points));
-  }
-  const Camera camera = frame(scene.camera.view.value_or(AnatomicalView::left), points,
-                              double(w) / h, scene.camera.projection, scene.camera.fov_deg);
-  const Nesting nested = nesting(points);
-  const std::vector<double> opacity = interest_opacities(scene, nested);
-  std::vector<ViewDisks> layers;
-  const std::vector<std::size_t> order = drawing_order(scene, nested);
-  for (std::size_t n : order)
-    layers.push_back(
-        classify_object(points[n], meshes[n], camera, {w, h},
-                        disk_params(scene.objects[n], world_light(scene.light, camera), opacity[n]),
-                        static_cast<int>(n)));
+  SceneGeometry g = scene_geometry(scene);
+  const std::vector<PointSet>& points = g.points;
+  const std::vector<Mesh>& meshes = g.meshes;
+  const Camera camera = scene_camera(scene, points, double(w) / h);
+  const Frame f = classify_scene(scene, resolve(scene, points, std::move(g.label_colours)), points,
+                                 meshes, camera, {w, h});
+  const std::vector<ViewDisks>& layers = f.layers;
+  const std::vector<std::size_t>& order = f.order;
   gl::OffscreenRenderer renderer(w, h);
   auto time = [&](const std::vector<ViewDisks>& l) {
     renderer.render(l, camera, scene.output.background);  // warm-up
@@ -85,7 +75,8 @@ int main(int argc, char** argv) try {
     const ViewDisks& l = layers[k];
     const double ms = time({l});
     alone += ms;
-    const ObjectSpec& o = scene.objects[order[k]];
+    ObjectSpec o = scene.objects[order[k]];
+    resolve_style(o);  // the style it is drawn in
     char what[64];
     if (l.polygons.empty())
       std::snprintf(what, sizeof what, "%zu disks",

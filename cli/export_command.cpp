@@ -76,20 +76,20 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 void export_pov(const PreparedView& v, const fs::path& dir, const std::optional<fs::path>& image,
                 bool quiet) {
   pov::SceneOptions options;
-  options.width = v.width;
-  options.height = v.height;
+  options.width = v.frame.viewport.width;
+  options.height = v.frame.viewport.height;
   options.background = v.scene.output.background;
-  options.names = v.layer_names();
-  options.light = v.light;
+  options.names = v.frame.layer_names();
+  options.light = v.frame.light;
   options.title = v.scene.file.filename().string();
   const auto t1 = std::chrono::steady_clock::now();
-  const pov::ExportSummary summary = pov::write_scene(v.layers, v.camera, options, dir);
+  const pov::ExportSummary summary = pov::write_scene(v.frame.layers, v.frame.camera, options, dir);
   if (!quiet) {
     std::string polygons = polygon_counts(summary.triangles, summary.edges);
     if (summary.sheet_quads)
       polygons += ", " + std::to_string(summary.sheet_quads) + " nearest-surface quads";
     std::printf("%s: %zu object%s, %zu discs%s -> %s (%zu files, %.1f MB, %.2f s)\n",
-                v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s",
+                v.scene.file.c_str(), v.frame.layers.size(), v.frame.layers.size() == 1 ? "" : "s",
                 summary.disks, polygons.c_str(), (dir / "scene.pov").c_str(), summary.files.size(),
                 summary.bytes / 1e6, seconds_since(t1));
     print_layers(v);
@@ -110,30 +110,31 @@ void export_pov(const PreparedView& v, const fs::path& dir, const std::optional<
   rendering.finish();
   for (const auto& w : r.warnings) std::fprintf(stderr, "fabrica: povray: %s\n", w.c_str());
   if (!quiet)
-    std::printf("POV-Ray: %d x %d -> %s (%.2f s)\n", v.width, v.height, image->c_str(),
-                seconds_since(t2));
+    std::printf("POV-Ray: %d x %d -> %s (%.2f s)\n", v.frame.viewport.width,
+                v.frame.viewport.height, image->c_str(), seconds_since(t2));
 }
 
 void export_vector(const PreparedView& v, const fs::path& file, vector::Format format, bool merge,
                    bool quiet) {
   vector::PageOptions options;
-  options.width = v.width;
-  options.height = v.height;
+  options.width = v.frame.viewport.width;
+  options.height = v.frame.viewport.height;
   options.dpi = v.scene.output.dpi;
   options.background = v.scene.output.background;
-  options.names = v.layer_names();
+  options.names = v.frame.layer_names();
   options.title = v.scene.file.filename().string();
   options.merge_silhouettes = merge;
   const auto t1 = std::chrono::steady_clock::now();
-  const vector::VectorSummary s = vector::write(v.layers, v.camera, options, file, format);
+  const vector::VectorSummary s =
+      vector::write(v.frame.layers, v.frame.camera, options, file, format);
   if (!quiet) {
     const std::string lines =
         merge ? "; silhouettes as " + std::to_string(s.lines) + " lines" : std::string();
     std::printf(
         "%s: %zu object%s, %zu disks%s in %zu groups (%zu hidden left out%s) -> %s "
         "(%.0f x %.0f mm, %.1f MB, %.2f s)\n",
-        v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s", s.ellipses,
-        polygon_counts(s.faces, s.segments).c_str(), s.groups, s.culled, lines.c_str(),
+        v.scene.file.c_str(), v.frame.layers.size(), v.frame.layers.size() == 1 ? "" : "s",
+        s.ellipses, polygon_counts(s.faces, s.segments).c_str(), s.groups, s.culled, lines.c_str(),
         file.c_str(), s.width_pt / 72 * 25.4, s.height_pt / 72 * 25.4, s.bytes / 1e6,
         seconds_since(t1));
     print_layers(v);
@@ -144,18 +145,19 @@ void export_blender(const PreparedView& v, const fs::path& dir,
                     const std::optional<fs::path>& image, const blender::RenderOptions& render,
                     bool quiet) {
   blender::BundleOptions options;
-  options.width = v.width;
-  options.height = v.height;
+  options.width = v.frame.viewport.width;
+  options.height = v.frame.viewport.height;
   options.background = v.scene.output.background;
-  options.light = v.light;
+  options.light = v.frame.light;
   options.title = v.scene.file.filename().string();
-  for (std::size_t k : v.order)
+  for (std::size_t k : v.frame.order)
     options.layers.push_back({v.scene.objects[k].name, v.scene.objects[k].role, int(k)});
   const auto t1 = std::chrono::steady_clock::now();
-  const blender::BundleSummary summary = blender::write_bundle(v.layers, v.camera, options, dir);
+  const blender::BundleSummary summary =
+      blender::write_bundle(v.frame.layers, v.frame.camera, options, dir);
   if (!quiet) {
     std::printf("%s: %zu object%s, %zu disks%s -> %s (%zu files, %.1f MB, %.2f s)\n",
-                v.scene.file.c_str(), v.layers.size(), v.layers.size() == 1 ? "" : "s",
+                v.scene.file.c_str(), v.frame.layers.size(), v.frame.layers.size() == 1 ? "" : "s",
                 summary.disks, polygon_counts(summary.triangles, summary.edges).c_str(),
                 (dir / "manifest.json").c_str(), summary.files.size(), summary.bytes / 1e6,
                 seconds_since(t1));
@@ -177,8 +179,8 @@ void export_blender(const PreparedView& v, const fs::path& dir,
   rendering.finish();
   for (const auto& w : r.warnings) std::fprintf(stderr, "fabrica: blender: %s\n", w.c_str());
   if (!quiet)
-    std::printf("Blender (Cycles, %d samples): %d x %d -> %s (%.2f s)\n", ro.samples, v.width,
-                v.height, image->c_str(), seconds_since(t2));
+    std::printf("Blender (Cycles, %d samples): %d x %d -> %s (%.2f s)\n", ro.samples,
+                v.frame.viewport.width, v.frame.viewport.height, image->c_str(), seconds_since(t2));
 }
 
 }  // namespace

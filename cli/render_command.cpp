@@ -98,18 +98,19 @@ int render_command(int argc, char** argv) {
   if (!(dpi > 0)) dpi = scene.output.dpi;
   ProgressBar drawing("rendering", !quiet);
   gl::Image image = gl::render_image(
-      v.layers, v.camera, scene.output.background, v.width, v.height,
-      [&](double f) { drawing.update(f); }, gl::kTileSize, exr, supersample);
+      v.frame.layers, v.frame.camera, v.frame.background, v.frame.viewport.width,
+      v.frame.viewport.height, [&](double f) { drawing.update(f); }, gl::kTileSize, exr,
+      supersample);
   drawing.finish();
   if (exr) {
-    gl::write_exr(image, out_path, v.names(), dpi);
+    gl::write_exr(image, out_path, v.frame.names, dpi);
   } else {
     gl::write_png(image, out_path, dpi);
   }
   if (!quiet) {
     std::printf("%s: %zu object%s, %d x %d -> %s (%s, %.2f s)\n", scene.file.c_str(),
-                scene.objects.size(), scene.objects.size() == 1 ? "" : "s", v.width, v.height,
-                out_path.c_str(), image.renderer.c_str(),
+                scene.objects.size(), scene.objects.size() == 1 ? "" : "s", v.frame.viewport.width,
+                v.frame.viewport.height, out_path.c_str(), image.renderer.c_str(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     print_layers(v);
   }

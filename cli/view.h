@@ -1,6 +1,6 @@
 #pragma once
-// What `fabrica render` and `fabrica export` share: a scene loaded, its objects' points
-// extracted, the camera framed and the per-view disk sets classified for one image size.
+// What `fabrica render`, `export` and `view` share: a scene loaded, its objects' points
+// extracted, and its Frame (frame.h) for one image size.
 
 #include <functional>
 #include <glm/vec3.hpp>
@@ -10,6 +10,7 @@
 
 #include "args.h"
 #include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/frame.h"
 #include "fabrica/illustrate/mesh.h"
 #include "fabrica/illustrate/point_set.h"
 #include "fabrica/illustrate/scene.h"
@@ -18,18 +19,10 @@ namespace fabrica::cli {
 
 struct PreparedView {
   Scene scene;
-  int width = 0, height = 0;  // pixels
-  Camera camera;
-  std::optional<glm::dvec3> light;  // world, toward the light; absent: the default light
-  std::vector<PointSet> points;     // one per scene object (a polygon object's: its vertices)
-  std::vector<Mesh> meshes;         // one per scene object: a polygon object's mesh, else empty
-  // One per scene object, in the order they are drawn (composition_order()): layer n shows
-  // scene object order[n]; its disks carry that object's index.
-  std::vector<ViewDisks> layers;
-  std::vector<std::size_t> order;
-  Nesting nested;  // which scene object lies inside which (nesting()), scene indices
-  std::vector<std::string> names() const;        // the objects' names, in the scene's order
-  std::vector<std::string> layer_names() const;  // the same, in the layers' order
+  std::vector<PointSet> points;  // one per scene object (a polygon object's: its vertices)
+  std::vector<Mesh> meshes;      // one per scene object: a polygon object's mesh, else empty
+  Resolved resolved;             // nesting, opacities and order (resolve())
+  Frame frame;                   // the view: camera, image size, light and layers
 };
 
 // Declares --width, --height and --view.

@@ -60,7 +60,8 @@ int view_command(int argc, char** argv) {
   gl::check_display();  // before the extraction, which takes a while
   // The window classifies each view itself: nothing here but the table needs the disks.
   PreparedView v = prepare_view(args.positional()[0], args, 16384, quiet, {}, /*make_disks=*/false);
-  const gl::WindowStats stats = gl::run_window(v.scene, v.points, v.meshes, v.camera, o);
+  const gl::WindowStats stats =
+      gl::run_window(v.scene, v.points, v.meshes, v.resolved, v.frame.camera, o);
   if (!quiet && !o.screenshot.empty()) {
     const int full = stats.disk_draws - stats.preview_draws;
     std::printf(

@@ -6,6 +6,7 @@ add_library(fabrica_illustrate
   src/disks.cpp
   src/errors.cpp
   src/files.cpp
+  src/frame.cpp
   src/interrupt.cpp
   src/limits.cpp
   src/mesh.cpp

@@ -9,6 +9,7 @@ add_executable(fabrica_illustrate_tests
   illustrate/contours_test.cpp
   illustrate/disks_test.cpp
   illustrate/files_test.cpp
+  illustrate/frame_test.cpp
   illustrate/limits_test.cpp
   illustrate/polygons_test.cpp
   illustrate/ply_test.cpp
@@ -110,7 +111,7 @@ add_test(NAME PlyReadByVtk
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/ply_read_by_vtk.py $<TARGET_FILE:fabrica> ${FABRICA_AAL})
 
 add_executable(fabrica_glrender_tests glrender/offscreen_test.cpp glrender/phantom_render_test.cpp
-  glrender/smooth_phantom_render_test.cpp
+  glrender/smooth_phantom_render_test.cpp glrender/frame_render_test.cpp
   glrender/transparency_test.cpp glrender/polygon_render_test.cpp
   glrender/exr_test.cpp extract/phantoms.cpp)
 find_package(OpenEXR CONFIG REQUIRED)

@@ -110,7 +110,8 @@ LabelVolume& SceneVolumes::volume(const ObjectSpec& o) {
   return *v;
 }
 
-SceneVolumes::Geometry SceneVolumes::geometry(ObjectSpec& o) {
+SceneVolumes::Geometry SceneVolumes::geometry(const ObjectSpec& spec) {
+  ObjectSpec o = spec;
   resolve_style(o);
   Geometry g;
   if (o.style == "polygons") {
@@ -138,7 +139,7 @@ SceneVolumes::Geometry SceneVolumes::geometry(ObjectSpec& o) {
     }
     if (label && v.table)
       if (const auto* rgb = v.table->colour_of(*label))
-        o.color = glm::vec4((*rgb)[0] / 255.0f, (*rgb)[1] / 255.0f, (*rgb)[2] / 255.0f, o.color.a);
+        g.label_colour = glm::vec3((*rgb)[0], (*rgb)[1], (*rgb)[2]) / 255.0f;
   }
   return g;
 }
@@ -152,6 +153,19 @@ Mesh SceneVolumes::mesh(const ObjectSpec& o) {
   Grid grid;
   const Mesh m = surface(o, grid);
   return o.smooth > 0 ? smooth_mesh(m, o.smooth) : m;
+}
+
+SceneGeometry scene_geometry(const Scene& scene, const std::function<void(double)>& progress) {
+  SceneVolumes volumes;
+  SceneGeometry out;
+  for (std::size_t n = 0; n < scene.objects.size(); ++n) {
+    SceneVolumes::Geometry g = volumes.geometry(scene.objects[n]);
+    out.meshes.push_back(std::move(g.mesh));
+    out.points.push_back(std::move(g.points));
+    out.label_colours.push_back(g.label_colour);
+    if (progress) progress(double(n + 1) / scene.objects.size());
+  }
+  return out;
 }
 
 }  // namespace fabrica

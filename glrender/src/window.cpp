@@ -20,6 +20,7 @@
 #include "drawer.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/frame.h"
 #include "fabrica/illustrate/polygons.h"
 
 namespace fabrica::gl {
@@ -113,8 +114,8 @@ bool slider(const char* label, double* v, double lo, double hi, const char* form
 void check_display() { GlfwSession glfw; }
 
 WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
-                       const std::vector<Mesh>& meshes, const Camera& first,
-                       const WindowOptions& options) {
+                       const std::vector<Mesh>& meshes, const Resolved& resolved,
+                       const Camera& first, const WindowOptions& options) {
   if (points.size() != scene.objects.size() || meshes.size() != points.size())
     throw Error(FileLoc(scene.file), "one point set and one mesh per object are needed");
   GlfwSession glfw;
@@ -154,8 +155,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
   glfwGetFramebufferSize(window.get(), &fb_w, &fb_h);
   // A named view (or the default) is framed beside the panel; an explicit eye is kept.
   if (!scene.camera.eye && fb_w > 0 && fb_h > 0)
-    camera = frame(scene.camera.view.value_or(AnatomicalView::left), points,
-                   double(free_width(fb_w, 1.0f)) / fb_h, first.projection, first.fov_deg);
+    camera = scene_camera(scene, points, double(free_width(fb_w, 1.0f)) / fb_h);
   auto drawer = std::make_unique<Drawer>(std::max(fb_w, 1), std::max(fb_h, 1), false);
   std::vector<ViewDisks> layers(points.size());
   std::unique_ptr<bool[]> visible(new bool[points.size()]);
@@ -166,21 +166,16 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
   std::string snap_path = "snapshot.png", status;
   double classify_ms = 0, draw_ms = 0;
 
-  const Nesting nested = nesting(points);  // the geometry does not change; opacities may
+  // The geometry does not change, so neither do the nesting and the label colours; the panel
+  // may change the interests, opacities and order, so the rest is resolved again each time.
   auto classify_all = [&](int w, int h, const Camera& c, const std::vector<PointSet>& from) {
-    std::vector<ViewDisks> out;
-    const auto light = world_light(scene.light, c);
-    const std::vector<double> opacity = interest_opacities(scene, nested);
-    for (std::size_t n : drawing_order(scene, nested))
-      if (visible[n]) {
-        DiskParams p = disk_params(scene.objects[n], light, opacity[n]);
-        // What only the exporters need: glrender draws its own edges and depth-tests lines.
-        p.object_space_edges = false;
-        p.silhouette_visibility = false;
-        p.make_disks = false;  // glrender makes them from the points
-        out.push_back(classify_object(from[n], meshes[n], c, {w, h}, p, static_cast<int>(n)));
-      }
-    return out;
+    FrameOptions o;
+    o.make_disks = false;  // glrender makes them from the points
+    o.exporter_flags = false;
+    o.shown.assign(visible.get(), visible.get() + points.size());
+    return classify_scene(scene, resolve(scene, resolved.nested, resolved.label_colours), from,
+                          meshes, c, {w, h}, o)
+        .layers;
   };
 
   // Previews while the view moves (WindowOptions::preview_ms): the point objects thinned to

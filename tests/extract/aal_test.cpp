@@ -7,6 +7,7 @@
 #include "fabrica/extract/volume.h"
 #include "fabrica/illustrate/disks.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/frame.h"
 
 namespace fabrica::test {
 namespace {
@@ -176,14 +177,18 @@ TEST(AalColours, AnObjectWithoutAColourTakesItsLabelsFromTheLut) {
   o.labels = {"Hippocampus_R", "Hippocampus_L"};
   o.color_from_labels = true;
   o.color.a = 0.5f;
-  volumes.geometry(o);
+  const ObjectSpec before = o;
+  const std::optional<glm::vec3> label = volumes.geometry(o).label_colour;
+  EXPECT_EQ(o, before);  // the spec as the scene gave it, for the window's Save
   const auto& rgb = *table->colour_of(*table->find("Hippocampus_R"));
-  EXPECT_EQ(o.color, glm::vec4(rgb[0] / 255.0f, rgb[1] / 255.0f, rgb[2] / 255.0f, 0.5f));
+  ASSERT_TRUE(label);
+  EXPECT_EQ(drawn_object(o, label).color,
+            glm::vec4(rgb[0] / 255.0f, rgb[1] / 255.0f, rgb[2] / 255.0f, 0.5f));
   ObjectSpec kept = o;
   kept.color_from_labels = false;
   kept.color = {0.1f, 0.2f, 0.3f, 1};
-  volumes.geometry(kept);
-  EXPECT_EQ(kept.color, glm::vec4(0.1f, 0.2f, 0.3f, 1));
+  EXPECT_EQ(drawn_object(kept, volumes.geometry(kept).label_colour).color,
+            glm::vec4(0.1f, 0.2f, 0.3f, 1));
 }
 
 }  // namespace

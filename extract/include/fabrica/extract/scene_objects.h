@@ -6,12 +6,16 @@
 // surface.
 
 #include <filesystem>
+#include <functional>
+#include <glm/vec3.hpp>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
 #include "fabrica/extract/volume.h"
+#include "fabrica/illustrate/frame.h"
 #include "fabrica/illustrate/mesh.h"
 #include "fabrica/illustrate/point_set.h"
 #include "fabrica/illustrate/scene.h"
@@ -34,16 +38,18 @@ class SceneVolumes {
   // `object.smooth` further steps of smooth_mesh() where it asks for them.
   // Throws Error naming the source for a point set, which has no faces, and as points() does.
   Mesh mesh(const ObjectSpec& object);
-  // The object as it is drawn, its style resolved first (resolve_style()): polygons, the mesh
-  // and its vertices as points (mesh_points(), for framing and nesting); points, no mesh and
-  // the points. An object that takes its colour from the labels (ObjectSpec::color_from_labels)
-  // gets its first label's colour from the volume's table, where it has one. Throws as
-  // points() and mesh() do, and for an object with no points.
+  // The object as it is drawn, in the style resolve_style() gives it (the spec is not changed):
+  // polygons, the mesh and its vertices as points (mesh_points(), for framing and nesting);
+  // points, no mesh and the points. An object that takes its colour from the labels
+  // (ObjectSpec::color_from_labels) has its first label's colour in the volume's table as
+  // `label_colour`, where the table has one (drawn_object() applies it). Throws as points() and
+  // mesh() do, and for an object with no points.
   struct Geometry {
     Mesh mesh;
     PointSet points;
+    std::optional<glm::vec3> label_colour;  // in [0, 1]
   };
-  Geometry geometry(ObjectSpec& object);
+  Geometry geometry(const ObjectSpec& object);
   // How many label volumes have been read (each once, by its canonical path).
   std::size_t volumes_read() const { return volumes_.size(); }
 
@@ -54,5 +60,15 @@ class SceneVolumes {
   // By source and NIfTI transform.
   std::map<std::pair<std::filesystem::path, std::string>, std::shared_ptr<LabelVolume>> volumes_;
 };
+
+// Every object's geometry (SceneVolumes::geometry()), in the scene's order, each volume read
+// once; `progress`, where given, is told the share done after each object. What resolve() and
+// classify_scene() (frame.h) take. Throws as geometry() does.
+struct SceneGeometry {
+  std::vector<PointSet> points;
+  std::vector<Mesh> meshes;
+  LabelColours label_colours;
+};
+SceneGeometry scene_geometry(const Scene& scene, const std::function<void(double)>& progress = {});
 
 }  // namespace fabrica

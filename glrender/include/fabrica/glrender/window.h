@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fabrica/illustrate/camera.h"
+#include "fabrica/illustrate/frame.h"
 #include "fabrica/illustrate/mesh.h"
 #include "fabrica/illustrate/point_set.h"
 #include "fabrica/illustrate/scene.h"
@@ -53,7 +54,7 @@ struct WindowStats {
 };
 
 WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
-                       const std::vector<Mesh>& meshes, const Camera& camera,
-                       const WindowOptions& options = {});
+                       const std::vector<Mesh>& meshes, const Resolved& resolved,
+                       const Camera& camera, const WindowOptions& options = {});
 
 }  // namespace fabrica::gl
