@@ -117,7 +117,7 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
   for (std::size_t n = 0; n < layers.size(); ++n) {
     const ViewDisks& l = layers[n];
     const LayerInfo info = n < o.layers.size() ? o.layers[n] : LayerInfo{};
-    const bool translucent = exporters::translucent_layer(l);
+    const bool translucent = fabrica::translucent(l);
     Arrays arrays[3];
     for (const Disk& d : l.occluders) arrays[0].add(d);
     for (std::size_t k = 0; k < l.silhouettes.size(); ++k)

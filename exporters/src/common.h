@@ -10,6 +10,7 @@
 #include "fabrica/illustrate/camera.h"
 #include "fabrica/illustrate/disks.h"
 #include "fabrica/illustrate/errors.h"
+#include "fabrica/illustrate/files.h"
 #include "fabrica/illustrate/polygons.h"
 
 namespace fabrica::exporters {
@@ -24,17 +25,6 @@ inline void require_made_disks(const std::vector<ViewDisks>& layers, const FileL
       throw Error(where,
                   "a layer's disks were left unmade (DiskParams::make_disks false), which only "
                   "glrender draws; classify it with make_disks to export it");
-}
-
-// A layer glrender blends: an occluder or halftone disk, or a polygon object's faces, with
-// alpha below one.
-inline bool translucent_layer(const ViewDisks& l) {
-  if (!l.polygons.empty() && !l.polygons.scale.empty() && l.polygons.scale.front().a < 1.0f)
-    return true;
-  for (const auto* set : {&l.occluders, &l.halftone})
-    for (const Disk& d : *set)
-      if (d.colour.a < 1.0f) return true;
-  return false;
 }
 
 // Whether silhouette disk `n` of `l` is exported. Behind an opaque surface a renderer that hides
@@ -130,29 +120,13 @@ inline std::vector<std::uint8_t> shown_disks(const std::vector<Disk>& disks,
   return shown;
 }
 
-// A name as part of a file name: letters, digits, '-' and '_', other runs '_', at most 40
-// characters, never empty.
-inline std::string slug(const std::string& name) {
-  std::string s;
-  for (char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '-' || c == '_';
-    if (ok)
-      s.push_back(c);
-    else if (!s.empty() && s.back() != '_')
-      s.push_back('_');
-    if (s.size() >= 40) break;
-  }
-  while (!s.empty() && s.back() == '_') s.pop_back();
-  return s.empty() ? "object" : s;
-}
-
 // The stem the exporters name a layer's files and groups with: its number in drawing order, two
 // digits at least, and its name's slug ("03-hippocampus").
 inline std::string layer_stem(std::size_t layer, const std::string& name) {
   std::string n = std::to_string(layer);
   if (n.size() < 2) n.insert(0, 2 - n.size(), '0');
-  return n + "-" + slug(name);
+  // The name as part of a file name: letters, digits, '-' and '_', at most 40 characters.
+  return n + "-" + safe_file_name(name, /*dots=*/false, 40, "object");
 }
 
 }  // namespace fabrica::exporters

@@ -23,7 +23,6 @@ namespace fs = std::filesystem;
 namespace {
 
 using exporters::kPassName;
-using exporters::slug;
 
 // Text out fast: numbers through to_chars into one buffer, flushed to the file in large pieces
 // (1M disks must export in well under a second).
@@ -149,7 +148,7 @@ struct Group {
 std::vector<Group> groups_of(const ViewDisks& l, int layer, const Camera& camera,
                              const DiskRaster* nearest) {
   std::map<std::pair<int, std::uint32_t>, std::vector<const Disk*>> by;
-  const bool translucent = exporters::translucent_layer(l);
+  const bool translucent = fabrica::translucent(l);
   std::vector<std::uint8_t> halftone(l.halftone.size(), 1);
   if (nearest)
     halftone = exporters::shown_disks(l.halftone, l.occluders, camera, *nearest);
@@ -424,7 +423,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
   std::vector<std::optional<DiskRaster>> nearest(layers.size());
   for (std::size_t n = 0; n < layers.size(); ++n) {
     const ViewDisks& l = layers[n];
-    if (exporters::translucent_layer(l) && l.polygons.empty() && !l.occluders.empty()) {
+    if (fabrica::translucent(l) && l.polygons.empty() && !l.occluders.empty()) {
       std::vector<const Disk*> own;
       for (const Disk& d : l.occluders) own.push_back(&d);
       nearest[n] = rasterise(own, camera, visibility_viewport({o.width, o.height}));
@@ -494,7 +493,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
     if (!layers[n].polygons.empty()) {
       const Polygons& g = layers[n].polygons;
       std::vector<std::uint8_t> shown;
-      const bool translucent = exporters::translucent_layer(layers[n]);
+      const bool translucent = fabrica::translucent(layers[n]);
       if (translucent) {
         const Mesh mesh = exporters::mesh_of(g);
         shown = exporters::shown_faces(

@@ -443,7 +443,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   std::vector<std::size_t> hiding_layer;  // the layer of each
   std::vector<bool> translucent(layers.size());
   for (std::size_t n = 0; n < layers.size(); ++n) {
-    translucent[n] = exporters::translucent_layer(layers[n]);
+    translucent[n] = fabrica::translucent(layers[n]);
     if (translucent[n]) continue;
     for (const auto* set : {&layers[n].occluders, &layers[n].halftone})
       for (const Disk& d : *set) hiding.push_back(&d), hiding_layer.push_back(n);

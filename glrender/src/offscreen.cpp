@@ -470,15 +470,6 @@ uniform int object;
 void main() { write(colour, 1u, eye_depth, uint(object + 1)); }
 )";
 
-// A layer drawn blended: an occluder disk, or the polygons' colour, with alpha below one.
-bool translucent(const ViewDisks& l) {
-  if (!l.polygons.empty()) return !l.polygons.scale.empty() && l.polygons.scale[0].a < 1.0f;
-  if (!l.unmade.empty()) return l.unmade.alpha < 1.0f;
-  for (const Disk& d : l.occluders)
-    if (d.colour.a < 1.0f) return true;
-  return false;
-}
-
 std::string egl_error(const char* what) {
   std::ostringstream s;
   s << what << " failed (EGL error 0x" << std::hex << eglGetError() << ")";

@@ -39,6 +39,14 @@ std::size_t ViewDisks::halftone_count() const {
   return unmade.empty() ? halftone.size() : unmade.classes.halftones;
 }
 
+bool translucent(const ViewDisks& l) {
+  if (!l.polygons.empty()) return !l.polygons.scale.empty() && l.polygons.scale[0].a < 1.0f;
+  if (!l.unmade.empty()) return l.unmade.alpha < 1.0f;
+  for (const Disk& d : l.occluders)
+    if (d.colour.a < 1.0f) return true;
+  return false;
+}
+
 namespace {
 double to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
 double to_srgb(double c) {

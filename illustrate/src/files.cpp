@@ -191,11 +191,14 @@ void AtomicFolder::commit(const std::string& last) {
   done_ = true;
 }
 
-std::string safe_file_name(const std::string& name) {
+std::string safe_file_name(const std::string& name, bool dots, std::size_t longest,
+                           const std::string& empty) {
   std::string out;
   bool pending = false;
   for (unsigned char c : name) {
-    if (std::isalnum(c) || c == '-' || c == '_' || c == '.') {
+    const bool ascii_alnum =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
+    if (ascii_alnum || c == '-' || c == '_' || (dots && c == '.')) {
       if (pending && !out.empty()) out += '_';
       pending = false;
       out += static_cast<char>(c);
@@ -203,7 +206,12 @@ std::string safe_file_name(const std::string& name) {
       pending = true;
     }
   }
-  if (out.empty() || out.front() == '.') out.insert(out.begin(), '_');
+  if (out.size() > longest) {
+    out.resize(longest);
+    while (!out.empty() && out.back() == '_') out.pop_back();
+  }
+  if (out.empty()) return empty;
+  if (out.front() == '.') out.insert(out.begin(), '_');
   return out;
 }
 

@@ -64,6 +64,23 @@ TEST(Disks, NoSilhouettesWhenTheyAreNotDrawn) {
   EXPECT_EQ(v.visible_silhouettes(), 0u);
 }
 
+// One rule for glrender and the exporters: the object's opacity, whichever way its layer is
+// made; translucent halftone dots alone do not make an opaque surface blended.
+TEST(Disks, ALayerIsTranslucentWhenItsObjectsOpacityIsBelowOne) {
+  const PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 2000);
+  const Camera c = looking_along_y(Projection::orthographic);
+  DiskParams p;
+  EXPECT_FALSE(translucent(classify(s, c, {200, 200}, p)));
+  p.halftone_colour.a = 0.5f;
+  EXPECT_FALSE(translucent(classify(s, c, {200, 200}, p)));
+  p.object_colour.a = 0.5f;
+  EXPECT_TRUE(translucent(classify(s, c, {200, 200}, p)));
+  p.make_disks = false;
+  EXPECT_TRUE(translucent(classify(s, c, {200, 200}, p)));
+  p.object_colour.a = 1;
+  EXPECT_FALSE(translucent(classify(s, c, {200, 200}, p)));
+}
+
 TEST(Disks, RadiiFollowTheSpacingAndTheScales) {
   PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 5000);
   DiskParams p;

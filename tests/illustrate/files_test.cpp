@@ -240,6 +240,13 @@ TEST(Files, SafeFileNames) {
   EXPECT_EQ(safe_file_name("../../etc/passwd"), "_.._.._etc_passwd");
   EXPECT_EQ(safe_file_name(".."), "_..");
   EXPECT_EQ(safe_file_name(""), "_");
+  EXPECT_EQ(safe_file_name("Kidney \xc3\xa9"), "Kidney");  // ASCII only, whatever the locale
+  // As the exporters name a layer's files: no dots, at most 40 characters, "object" for none.
+  EXPECT_EQ(safe_file_name("../../etc/passwd", false, 40, "object"), "etc_passwd");
+  EXPECT_EQ(safe_file_name("\"; system(1)", false, 40, "object"), "system_1");
+  EXPECT_EQ(safe_file_name("...", false, 40, "object"), "object");
+  EXPECT_EQ(safe_file_name(std::string(39, 'a') + " b", false, 40, "object"), std::string(39, 'a'));
+  EXPECT_EQ(safe_file_name(std::string(50, 'a'), false, 40, "object"), std::string(40, 'a'));
 }
 
 TEST(Errors, MessagesAreOneLineWithTheLocation) {

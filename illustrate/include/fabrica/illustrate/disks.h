@@ -248,6 +248,11 @@ struct ViewDisks {
   std::size_t halftone_count() const;
 };
 
+// Whether a layer is drawn blended: its object's opacity is below one, which its polygon faces'
+// colours, its unmade points' alpha or its occluder disks' colours carry. glrender and every
+// exporter decide by this one rule.
+bool translucent(const ViewDisks& layer);
+
 // The unit vector toward the light of `params`: params.light, else default_light(camera).
 glm::dvec3 light_direction(const DiskParams& params, const Camera& camera);
 

@@ -73,8 +73,10 @@ void check_input_file(const std::filesystem::path& path, bool folder = false);
 void check_not_an_input(const std::filesystem::path& output,
                         const std::vector<std::filesystem::path>& inputs);
 
-// A file name made safe from a label or structure name: letters, digits, '-', '_' and '.'
-// kept, every other run of characters becomes '_'; never empty, never "." or "..".
-std::string safe_file_name(const std::string& name);
+// A file name made safe from a label or structure name: letters, digits, '-', '_' and (with
+// `dots`) '.' kept, every other run of characters becomes '_' (none at either end); at most
+// `longest` characters; never empty, never "." or "..". What is left of nothing is `empty`.
+std::string safe_file_name(const std::string& name, bool dots = true,
+                           std::size_t longest = std::string::npos, const std::string& empty = "_");
 
 }  // namespace fabrica
