@@ -73,17 +73,18 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+// The scene file's name and print resolution.
+exporters::ExportOptions export_options(const PreparedView& v) {
+  exporters::ExportOptions o;
+  o.title = v.scene.file.filename().string();
+  o.dpi = v.scene.output.dpi;
+  return o;
+}
+
 void export_pov(const PreparedView& v, const fs::path& dir, const std::optional<fs::path>& image,
                 bool quiet) {
-  pov::SceneOptions options;
-  options.width = v.frame.viewport.width;
-  options.height = v.frame.viewport.height;
-  options.background = v.scene.output.background;
-  options.names = v.frame.layer_names();
-  options.light = v.frame.light;
-  options.title = v.scene.file.filename().string();
   const auto t1 = std::chrono::steady_clock::now();
-  const pov::ExportSummary summary = pov::write_scene(v.frame.layers, v.frame.camera, options, dir);
+  const pov::ExportSummary summary = pov::write_scene(v.frame, export_options(v), dir);
   if (!quiet) {
     std::string polygons = polygon_counts(summary.triangles, summary.edges);
     if (summary.sheet_quads)
@@ -116,17 +117,10 @@ void export_pov(const PreparedView& v, const fs::path& dir, const std::optional<
 
 void export_vector(const PreparedView& v, const fs::path& file, vector::Format format, bool merge,
                    bool quiet) {
-  vector::PageOptions options;
-  options.width = v.frame.viewport.width;
-  options.height = v.frame.viewport.height;
-  options.dpi = v.scene.output.dpi;
-  options.background = v.scene.output.background;
-  options.names = v.frame.layer_names();
-  options.title = v.scene.file.filename().string();
+  exporters::ExportOptions options = export_options(v);
   options.merge_silhouettes = merge;
   const auto t1 = std::chrono::steady_clock::now();
-  const vector::VectorSummary s =
-      vector::write(v.frame.layers, v.frame.camera, options, file, format);
+  const vector::VectorSummary s = vector::write(v.frame, options, file, format);
   if (!quiet) {
     const std::string lines =
         merge ? "; silhouettes as " + std::to_string(s.lines) + " lines" : std::string();
@@ -144,17 +138,8 @@ void export_vector(const PreparedView& v, const fs::path& file, vector::Format f
 void export_blender(const PreparedView& v, const fs::path& dir,
                     const std::optional<fs::path>& image, const blender::RenderOptions& render,
                     bool quiet) {
-  blender::BundleOptions options;
-  options.width = v.frame.viewport.width;
-  options.height = v.frame.viewport.height;
-  options.background = v.scene.output.background;
-  options.light = v.frame.light;
-  options.title = v.scene.file.filename().string();
-  for (std::size_t k : v.frame.order)
-    options.layers.push_back({v.scene.objects[k].name, v.scene.objects[k].role, int(k)});
   const auto t1 = std::chrono::steady_clock::now();
-  const blender::BundleSummary summary =
-      blender::write_bundle(v.frame.layers, v.frame.camera, options, dir);
+  const blender::BundleSummary summary = blender::write_bundle(v.frame, export_options(v), dir);
   if (!quiet) {
     std::printf("%s: %zu object%s, %zu disks%s -> %s (%zu files, %.1f MB, %.2f s)\n",
                 v.scene.file.c_str(), v.frame.layers.size(), v.frame.layers.size() == 1 ? "" : "s",

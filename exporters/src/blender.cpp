@@ -84,15 +84,17 @@ struct Arrays {
 
 }  // namespace
 
-BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& camera,
-                           const BundleOptions& o, const fs::path& dir) {
-  if (o.width < 1 || o.height < 1)
+BundleSummary write_bundle(const Frame& f, const exporters::ExportOptions& o, const fs::path& dir) {
+  const std::vector<ViewDisks>& layers = f.layers;
+  const Camera& camera = f.camera;
+  const int width = f.viewport.width, height = f.viewport.height;
+  if (width < 1 || height < 1)
     throw Error(FileLoc(dir), "image size must be at least 1 x 1 pixels");
   exporters::require_made_disks(layers, FileLoc(dir));
   AtomicFolder folder(dir);
   BundleSummary summary;
   summary.files.push_back("manifest.json");
-  const exporters::PixelSize pixel(camera, o.height);
+  const exporters::PixelSize pixel(camera, height);
   const bool perspective = camera.projection == Projection::perspective;
 
   nlohmann::ordered_json m;
@@ -101,7 +103,7 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
   m["title"] = o.title;
   m["units"] = "mm";
   m["coordinates"] = "RAS";
-  m["image"] = {{"width", o.width}, {"height", o.height}, {"background", rgba(o.background)}};
+  m["image"] = {{"width", width}, {"height", height}, {"background", rgba(f.background)}};
   m["camera"] = {{"projection", perspective ? "perspective" : "orthographic"},
                  {"eye", vec(camera.eye)},
                  {"target", vec(camera.target)},
@@ -110,13 +112,14 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
                  {"up", vec(camera.image_up())},
                  {"fov_deg", camera.fov_deg},
                  {"height_mm", camera.height_mm}};
-  m["light"] = {{"direction", vec(glm::normalize(o.light.value_or(default_light(camera))))}};
+  m["light"] = {{"direction", vec(glm::normalize(f.light.value_or(default_light(camera))))}};
   m["colours"] = "sRGB-encoded RGBA, alpha straight";
   auto objects = nlohmann::ordered_json::array();
   glm::dvec3 lo(1e300), hi(-1e300);
+  const std::vector<std::string> names = f.layer_names();
   for (std::size_t n = 0; n < layers.size(); ++n) {
     const ViewDisks& l = layers[n];
-    const LayerInfo info = n < o.layers.size() ? o.layers[n] : LayerInfo{};
+    const std::string name = n < names.size() ? names[n] : std::string();
     const bool translucent = fabrica::translucent(l);
     Arrays arrays[3];
     for (const Disk& d : l.occluders) arrays[0].add(d);
@@ -139,11 +142,11 @@ BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& c
         arrays[1].pen_depth.push_back(static_cast<float>(pen * sin_t / (1.0 + cos_t)));
       }
     for (const Disk& d : l.halftone) arrays[2].add(d);
-    const std::string stem = exporters::layer_stem(n, info.name);
+    const std::string stem = exporters::layer_stem(n, name);
     nlohmann::ordered_json obj;
-    obj["name"] = info.name;
-    obj["role"] = info.role;
-    obj["object"] = info.object;
+    obj["name"] = name;
+    obj["role"] = f.layer_role(n);
+    obj["object"] = n < f.order.size() ? static_cast<int>(f.order[n]) : 0;
     obj["translucent"] = translucent;
     obj["silhouette_width_px"] = l.silhouette_width;
     auto passes = nlohmann::ordered_json::array();

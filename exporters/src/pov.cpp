@@ -409,9 +409,12 @@ std::string comment_text(const std::string& text) {
   return s;
 }
 
-ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& camera,
-                          const SceneOptions& o, const fs::path& dir) {
-  if (o.width < 1 || o.height < 1)
+ExportSummary write_scene(const Frame& f, const exporters::ExportOptions& o, const fs::path& dir) {
+  const std::vector<ViewDisks>& layers = f.layers;
+  const Camera& camera = f.camera;
+  const int width = f.viewport.width, height = f.viewport.height;
+  const std::vector<std::string> names = f.layer_names();
+  if (width < 1 || height < 1)
     throw Error(FileLoc(dir), "image size must be at least 1 x 1 pixels");
   exporters::require_made_disks(layers, FileLoc(dir));
   AtomicFolder folder(dir);
@@ -426,26 +429,26 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
     if (fabrica::translucent(l) && l.polygons.empty() && !l.occluders.empty()) {
       std::vector<const Disk*> own;
       for (const Disk& d : l.occluders) own.push_back(&d);
-      nearest[n] = rasterise(own, camera, visibility_viewport({o.width, o.height}));
+      nearest[n] = rasterise(own, camera, visibility_viewport({width, height}));
     }
     groups.push_back(
         groups_of(l, static_cast<int>(n), camera, nearest[n] ? &*nearest[n] : nullptr));
-    includes.push_back(exporters::layer_stem(n, n < o.names.size() ? o.names[n] : "") + ".inc");
+    includes.push_back(exporters::layer_stem(n, n < names.size() ? names[n] : "") + ".inc");
     summary.files.push_back(includes.back());
   }
 
   // The pen: half the line's width in pixels, as millimetres at a depth.
-  const double aspect = double(o.width) / o.height;
+  const double aspect = double(width) / height;
   const bool perspective = camera.projection == Projection::perspective;
   const double tan_half = std::tan(camera.fov_deg * M_PI / 360.0);
   const glm::dvec3 forward = camera.forward();
-  const exporters::PixelSize pixel(camera, o.height);
+  const exporters::PixelSize pixel(camera, height);
   auto pixel_mm = [&](const glm::dvec3& p) { return pixel.at(p); };
 
   for (std::size_t n = 0; n < layers.size(); ++n) {
     Writer w(folder.staging_path(includes[n]), folder.destination() / includes[n]);
     w << "// Fabrica: the disks of object " << n << " ("
-      << comment_text(n < o.names.size() ? o.names[n] : "") << "), included by scene.pov.\n";
+      << comment_text(n < names.size() ? names[n] : "") << "), included by scene.pov.\n";
     const double half_pen = 0.5 * layers[n].silhouette_width;
     if (nearest[n]) {
       const Sheet sheet = nearest_sheet(layers[n].occluders, *nearest[n], camera);
@@ -497,7 +500,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
       if (translucent) {
         const Mesh mesh = exporters::mesh_of(g);
         shown = exporters::shown_faces(
-            mesh, camera, rasterise(mesh, camera, visibility_viewport({o.width, o.height})));
+            mesh, camera, rasterise(mesh, camera, visibility_viewport({width, height})));
       }
       write_polygons(w, g, translucent ? &shown : nullptr, edge_texture(n),
                      layers[n].silhouette_width, pixel);
@@ -510,13 +513,13 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
   {
     Writer w(folder.staging_path("scene.pov"), folder.destination() / "scene.pov");
     w << "// Fabrica: a POV-Ray 3.7 scene of " << comment_text(o.title) << "\n"
-      << "// Render it with:  povray scene.ini   (" << o.width << " x " << o.height
+      << "// Render it with:  povray scene.ini   (" << width << " x " << height
       << ", anti-aliased; docs/export-pov.md)\n"
       << "#version 3.7;\n"
       << "// Colours are sRGB-encoded values and are mixed as such, as glrender mixes them: the\n"
       << "// working gamma is the file's, so anti-aliased edges and thin lines match its picture.\n"
       << "global_settings { assumed_gamma 2.2 }\n\n";
-    const glm::vec4 bg = o.background;
+    const glm::vec4 bg = f.background;
     w << "background { rgbt <";
     w.num(bg.r, 4) << ',';
     w.num(bg.g, 4) << ',';
@@ -533,7 +536,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
     const double up_len = perspective ? 2.0 * tan_half : camera.height_mm;
     w.exact(camera.right() * (up_len * aspect)) << "\n  up ";
     w.exact(camera.image_up() * up_len) << "\n}\n";
-    const glm::dvec3 light = o.light.value_or(default_light(camera));
+    const glm::dvec3 light = f.light.value_or(default_light(camera));
     const double far = 1e5;
     w << "// The light of the view (the flat textures below ignore it; styles that shade use it).\n"
       << "light_source { ";
@@ -556,7 +559,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
     w << '\n';
     for (std::size_t n = 0; n < layers.size(); ++n) {
       const ViewDisks& l = layers[n];
-      w << "// object " << n << ": " << comment_text(n < o.names.size() ? o.names[n] : "") << " (";
+      w << "// object " << n << ": " << comment_text(n < names.size() ? names[n] : "") << " (";
       if (l.polygons.empty())
         w << l.occluders.size() << " occluders, " << l.visible_silhouettes()
           << " visible silhouettes, ";
@@ -572,7 +575,7 @@ ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& ca
     Writer w(folder.staging_path("scene.ini"), folder.destination() / "scene.ini");
     w << "; Fabrica: POV-Ray settings for scene.pov. Render with:  povray scene.ini\n"
       << "Input_File_Name=scene.pov\nOutput_File_Name=scene.png\nOutput_File_Type=N8\n"
-      << "Output_Alpha=on\nFile_Gamma=2.2\nWidth=" << o.width << "\nHeight=" << o.height << "\n"
+      << "Output_Alpha=on\nFile_Gamma=2.2\nWidth=" << width << "\nHeight=" << height << "\n"
       << "Antialias=on\nSampling_Method=2\nAntialias_Threshold=0.1\nAntialias_Depth=4\n"
       << "Jitter=off\nDisplay=off\nPause_When_Done=off\n";
     summary.bytes += w.close();

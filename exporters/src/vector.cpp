@@ -427,14 +427,18 @@ std::string named_svg(const std::string& svg, const std::vector<Group>& groups,
 
 }  // namespace
 
-VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
-                    const PageOptions& o, const fs::path& path, Format format) {
-  if (o.width < 1 || o.height < 1)
+VectorSummary write(const Frame& f, const exporters::ExportOptions& o, const fs::path& path,
+                    Format format) {
+  const std::vector<ViewDisks>& layers = f.layers;
+  const Camera& camera = f.camera;
+  const int width = f.viewport.width, height = f.viewport.height;
+  const std::vector<std::string> names = f.layer_names();
+  if (width < 1 || height < 1)
     throw Error(FileLoc(path), "page size must be at least 1 x 1 pixels");
   if (!(o.dpi > 0)) throw Error(FileLoc(path), "dpi must be positive");
   exporters::require_made_disks(layers, FileLoc(path));
   AtomicFile out(path);
-  const Viewport view{o.width, o.height};
+  const Viewport view{width, height};
   // Hidden is decided per disk on classify()'s raster (kVisibilityRaster a side at most): a finer
   // one only costs time at print sizes (4096 took 1.8 s for scenes/brain.toml on A4).
   const Viewport raster = visibility_viewport(view);
@@ -504,7 +508,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   for (const std::size_t n : order) {
     const ViewDisks& l = layers[n];
     const std::string name =
-        n < o.names.size() && !o.names[n].empty() ? o.names[n] : "object " + std::to_string(n);
+        n < names.size() && !names[n].empty() ? names[n] : "object " + std::to_string(n);
     const double r_occ = l.occluders.empty() ? 0.0 : double(l.occluders.front().radius);
     // An opaque point object's surface under its disks (ViewDisks::underlay): laid first, its
     // occluders over it.
@@ -740,8 +744,8 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
 
   // Points: the page is the view at `dpi`; drawing is in the view's pixels.
   const double scale = 72.0 / o.dpi;
-  summary.width_pt = o.width * scale;
-  summary.height_pt = o.height * scale;
+  summary.width_pt = width * scale;
+  summary.height_pt = height * scale;
   std::string bytes;
   cairo_surface_t* surface =
       format == Format::svg
@@ -758,9 +762,9 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
   }
   cairo_t* cr = cairo_create(surface);
   cairo_scale(cr, scale, scale);
-  if (o.background.a > 0) {
-    cairo_set_source_rgba(cr, o.background.r, o.background.g, o.background.b, o.background.a);
-    cairo_rectangle(cr, 0, 0, o.width, o.height);
+  if (f.background.a > 0) {
+    cairo_set_source_rgba(cr, f.background.r, f.background.g, f.background.b, f.background.a);
+    cairo_rectangle(cr, 0, 0, width, height);
     cairo_fill(cr);
   }
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
@@ -836,7 +840,7 @@ VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
     // a clip of its own for every shape drawn under one).
     cairo_save(cr);
     if (!g.clip.empty()) {
-      cairo_rectangle(cr, 0, 0, o.width, o.height);
+      cairo_rectangle(cr, 0, 0, width, height);
       // Each outline the other way round from the page's rectangle (the hidden pixels were on
       // its right), so that the non-zero rule gives what the even-odd one does: cairo's SVG
       // puts the rule on the clipped group, where SVG readers do not take it for the clip.

@@ -58,6 +58,22 @@ std::vector<std::string> Frame::layer_names() const {
   return out;
 }
 
+const std::string& Frame::layer_role(std::size_t n) const {
+  static const std::string none;
+  return n < order.size() && order[n] < roles.size() ? roles[order[n]] : none;
+}
+
+Frame make_frame(std::vector<ViewDisks> layers, const Camera& camera, const Viewport& viewport,
+                 std::vector<std::string> names) {
+  Frame f;
+  f.camera = camera;
+  f.viewport = viewport;
+  f.names = std::move(names);
+  for (std::size_t n = 0; n < layers.size(); ++n) f.order.push_back(n);
+  f.layers = std::move(layers);
+  return f;
+}
+
 Frame classify_scene(const Scene& scene, const Resolved& resolved,
                      const std::vector<PointSet>& points, const std::vector<Mesh>& meshes,
                      const Camera& camera, const Viewport& viewport, const FrameOptions& options) {
@@ -69,7 +85,10 @@ Frame classify_scene(const Scene& scene, const Resolved& resolved,
   f.viewport = viewport;
   f.background = scene.output.background;
   f.light = world_light(scene.light, camera);
-  for (const ObjectSpec& o : scene.objects) f.names.push_back(o.name);
+  for (const ObjectSpec& o : scene.objects) {
+    f.names.push_back(o.name);
+    f.roles.push_back(o.role);
+  }
   for (std::size_t k : resolved.order) {
     if (k < options.shown.size() && !options.shown[k]) continue;
     const std::optional<glm::vec3> none;

@@ -68,13 +68,11 @@ Pictures render_both(const std::vector<ViewDisks>& layers, const Camera& camera,
   gl::write_png(gl::render_image(layers, camera, glm::vec4(1), w, h, {}, gl::kTileSize, false,
                                  gl::kPrintSupersample),
                 dir / "gl.png");
-  blender::BundleOptions o;
-  o.width = w;
-  o.height = h;
+  std::vector<std::string> names;
+  for (std::size_t n = 0; n < layers.size(); ++n) names.push_back("object " + std::to_string(n));
+  exporters::ExportOptions o;
   o.title = name;
-  for (std::size_t n = 0; n < layers.size(); ++n)
-    o.layers.push_back({"object " + std::to_string(n), "", int(n)});
-  blender::write_bundle(layers, camera, o, dir / "bundle");
+  blender::write_bundle(make_frame(layers, camera, {w, h}, names), o, dir / "bundle");
   Pictures p;
   p.result = blender::render(dir / "bundle", dir / "blender.png", options());
   p.gl = test::read_png(dir / "gl.png");
@@ -252,11 +250,9 @@ TEST(BlenderExport, ImportMakesOneDiskPerExportedDiskWithNoComplaint) {
   std::vector<ViewDisks> layers = {classify(sphere, c, {w, h}, opaque, 0),
                                    classify(ellipsoid, c, {w, h}, glass, 1)};
   const fs::path dir = temp("counts");
-  blender::BundleOptions o;
-  o.width = w;
-  o.height = h;
-  o.layers = {{"sphere", "focus", 0}, {"ellipsoid", "container", 1}};
-  const blender::BundleSummary summary = blender::write_bundle(layers, c, o, dir);
+  Frame f = make_frame(layers, c, {w, h}, {"sphere", "ellipsoid"});
+  f.roles = {"focus", "container"};
+  const blender::BundleSummary summary = blender::write_bundle(f, {}, dir);
   // What the bundle should hold: every disk of the opaque sphere, only the visible silhouettes
   // of the translucent ellipsoid.
   const std::size_t sil1 = layers[1].visible_silhouettes();
@@ -299,12 +295,11 @@ TEST(BlenderExport, HostileNamesStayData) {
   const std::string evil1 = "x\"); __import__('os').system('touch " + sentinel.string() + "') #";
   const std::string evil2 = "'''\nimport os; open('" + sentinel.string() + "', 'w') \\\"";
   const ViewDisks l = test::two_disks();
-  blender::BundleOptions bo;
-  bo.width = 64;
-  bo.height = 48;
-  bo.layers = {{evil1, "", 0}, {evil2, "context", 1}};
+  Frame f = make_frame({l, l}, orthographic_along_y(40), {64, 48}, {evil1, evil2});
+  f.roles = {"", "context"};
+  exporters::ExportOptions bo;
   bo.title = evil1;
-  const auto summary = blender::write_bundle({l, l}, orthographic_along_y(40), bo, dir);
+  const auto summary = blender::write_bundle(f, bo, dir);
   for (const auto& f : summary.files)
     EXPECT_EQ(f.find_first_of("/'\"\n() "), std::string::npos) << f;
   const test::ProcessResult r = import_only(dir);
@@ -337,9 +332,9 @@ TEST(BlenderExport, PackagedAddOnInstallsAndImports) {
     o.centre.x = float(k);
     l.occluders.push_back(o);
   }
-  blender::BundleOptions bo;
-  bo.layers = {{"liver", "focus", 0}};
-  blender::write_bundle({l}, orthographic_along_y(40), bo, dir / "bundle");
+  Frame f = make_frame({l}, orthographic_along_y(40), {}, {"liver"});
+  f.roles = {"focus"};
+  blender::write_bundle(f, {}, dir / "bundle");
   // The paths reach Blender as arguments; the expression is a constant.
   const std::string script =
       "import sys, bpy\n"
@@ -386,9 +381,7 @@ TEST(BlenderExport, BadBundlesAreOneClearLine) {
   o.radius = 1;
   l.occluders = {o, o};
   const fs::path dir = temp("bad");
-  blender::BundleOptions bo;
-  bo.layers = {{"liver", "", 0}};
-  blender::write_bundle({l}, orthographic_along_y(10), bo, dir);
+  blender::write_bundle(make_frame({l}, orthographic_along_y(10), {}, {"liver"}), {}, dir);
   auto fails_with = [&](const std::string& needle) {
     try {
       blender::render(dir, dir / "out.png", options());
@@ -426,7 +419,7 @@ TEST(BlenderExport, MissingBlenderIsOneClearLine) {
   o.radius = 1;
   l.occluders = {o};
   const fs::path dir = temp("missing");
-  blender::write_bundle({l}, orthographic_along_y(10), {}, dir);
+  blender::write_bundle(make_frame({l}, orthographic_along_y(10), {}), {}, dir);
   blender::RenderOptions ro = options();
   ro.blender = "fabrica-no-such-blender";
   try {
@@ -449,9 +442,7 @@ TEST(BlenderExport, ArraysAreNpyFiles) {
     l.occluders.push_back(o);
   }
   const fs::path dir = temp("npy");
-  blender::BundleOptions bo;
-  bo.layers = {{"a", "", 0}};
-  blender::write_bundle({l}, orthographic_along_y(10), bo, dir);
+  blender::write_bundle(make_frame({l}, orthographic_along_y(10), {}, {"a"}), {}, dir);
   std::ifstream in(dir / "00-a-occluder-centre.npy", std::ios::binary);
   std::string head(10, '\0');
   in.read(head.data(), 10);
@@ -489,11 +480,8 @@ TEST(BlenderExport, PenDepthMakesTheCylinderAsWideAsGlrendersPen) {
     l.silhouettes.push_back(d);
   }
   const fs::path dir = temp("pen_depth");
-  blender::BundleOptions bo;
-  bo.layers = {{"a", "", 0}};
-  bo.width = 100;
-  bo.height = 100;
-  blender::write_bundle({l}, orthographic_along_y(10), bo, dir);  // 0.1 mm a pixel
+  // 0.1 mm a pixel
+  blender::write_bundle(make_frame({l}, orthographic_along_y(10), {100, 100}, {"a"}), {}, dir);
   auto read = [&](const std::string& name) {
     std::ifstream in(dir / name, std::ios::binary);
     std::string head(10, '\0');

@@ -50,12 +50,9 @@ Pictures render_both(const std::vector<ViewDisks>& layers, const Camera& camera,
   gl::write_png(gl::render_image(layers, camera, white, w, h, {}, gl::kTileSize, false,
                                  gl::kPrintSupersample),
                 dir / "gl.png");
-  pov::SceneOptions o;
-  o.width = w;
-  o.height = h;
-  o.names = names;
+  exporters::ExportOptions o;
   o.title = name;
-  pov::write_scene(layers, camera, o, dir / "pov");
+  pov::write_scene(make_frame(layers, camera, {w, h}, names), o, dir / "pov");
   Pictures p;
   p.povray = pov::render(dir / "pov", dir / "pov.png");
   p.gl = test::read_png(dir / "gl.png");
@@ -434,12 +431,10 @@ TEST(PovExport, HostileNamesCannotInjectCode) {
                            sentinel.string() + "\") \\\" #end";
   const ViewDisks l = test::two_disks();
   const Camera c = orthographic_along_y(40);
-  pov::SceneOptions so;
-  so.width = 64;
-  so.height = 48;
-  so.names = {evil, "../../etc/passwd"};
+  exporters::ExportOptions so;
   so.title = evil;
-  const auto summary = pov::write_scene({l, l}, c, so, dir);
+  const auto summary =
+      pov::write_scene(make_frame({l, l}, c, {64, 48}, {evil, "../../etc/passwd"}), so, dir);
   // Every directive in every file is one Fabrica writes, and no name's text escapes a comment.
   // The directives Fabrica writes: #version, #declare of its own textures, #include of its own
   // files (a two-digit number, then letters, digits, '-' and '_').
@@ -489,9 +484,7 @@ TEST(PovExport, PovrayErrorsNameTheFileAndLine) {
   o.radius = 1;
   l.occluders = {o, o};
   const fs::path dir = temp("broken");
-  pov::SceneOptions so;
-  so.names = {"liver"};
-  pov::write_scene({l}, orthographic_along_y(10), so, dir);
+  pov::write_scene(make_frame({l}, orthographic_along_y(10), {}, {"liver"}), {}, dir);
   { std::ofstream(dir / "00-liver.inc", std::ios::app) << "disc { <0,0,0>, oops_undeclared }\n"; }
   int lines = 0;
   {
@@ -515,7 +508,7 @@ TEST(PovExport, PovrayErrorsNameTheFileAndLine) {
 TEST(PovExport, MissingPovrayIsOneClearLine) {
   ViewDisks l;
   const fs::path dir = temp("nopov");
-  pov::write_scene({l}, orthographic_along_y(10), {}, dir);
+  pov::write_scene(make_frame({l}, orthographic_along_y(10), {}), {}, dir);
   pov::RenderOptions ro;
   ro.povray = "/nonexistent/povray";
   try {
@@ -536,7 +529,8 @@ TEST(PovExport, AFailedExportKeepsTheOldScene) {
   const fs::path dir = temp("keep");
   fs::create_directories(dir / "scene.ini");
   { std::ofstream(dir / "scene.pov") << "// the user's own\n"; }
-  EXPECT_THROW(pov::write_scene({ViewDisks{}}, orthographic_along_y(10), {}, dir), Error);
+  EXPECT_THROW(pov::write_scene(make_frame({ViewDisks{}}, orthographic_along_y(10), {}), {}, dir),
+               Error);
   std::ifstream in(dir / "scene.pov");
   std::string first;
   std::getline(in, first);
@@ -564,10 +558,8 @@ TEST(PovExport, EmptyLayersAndSingleDisksParseWithoutWarnings) {
   ViewDisks no_pen = one;
   no_pen.silhouette_width = 0;
   const fs::path dir = temp("small");
-  pov::SceneOptions so;
-  so.width = 64;
-  so.height = 48;
-  pov::write_scene({ViewDisks{}, one, no_pen}, orthographic_along_y(20), so, dir);
+  pov::write_scene(make_frame({ViewDisks{}, one, no_pen}, orthographic_along_y(20), {64, 48}), {},
+                   dir);
   const pov::RenderResult r = pov::render(dir, dir / "out.png");
   EXPECT_TRUE(r.warnings.empty()) << joined(r.warnings);
   EXPECT_EQ(test::read_png(dir / "out.png").width, 64);

@@ -93,14 +93,12 @@ Result draw_all(const std::vector<ViewDisks>& layers, const Camera& camera, int 
   gl::write_png(gl::render_image(layers, camera, glm::vec4(1), w, h, {}, gl::kTileSize, false,
                                  gl::kPrintSupersample),
                 dir / "gl.png");
-  vector::PageOptions o;
-  o.width = w;
-  o.height = h;
+  exporters::ExportOptions o;
   o.dpi = 96;
-  o.names = {"object"};
+  const Frame f = make_frame(layers, camera, {w, h}, {"object"});
   Result r;
-  r.summary = vector::write(layers, camera, o, dir / "v.svg", vector::Format::svg);
-  vector::write(layers, camera, o, dir / "v.pdf", vector::Format::pdf);
+  r.summary = vector::write(f, o, dir / "v.svg", vector::Format::svg);
+  vector::write(f, o, dir / "v.pdf", vector::Format::pdf);
   r.gl = test::read_png(dir / "gl.png");
   r.svg = rasterise(dir / "v.svg", w, h, o.dpi);
   r.pdf = rasterise(dir / "v.pdf", w, h, o.dpi);
@@ -383,11 +381,7 @@ TEST(VectorExport, EveryExporterRefusesUnmadeDisks) {
   const Camera c = orthographic_along_y(40);
   const std::vector<ViewDisks> layers = {classify(s, c, {64, 48}, p)};
   ASSERT_FALSE(layers[0].unmade.empty());
-  vector::PageOptions po;
-  po.width = 64;
-  po.height = 48;
-  pov::SceneOptions so;
-  blender::BundleOptions bo;
+  const Frame f = make_frame(layers, c, {64, 48});
   auto refused = [&](auto&& write, const fs::path& out) {
     try {
       write();
@@ -399,11 +393,10 @@ TEST(VectorExport, EveryExporterRefusesUnmadeDisks) {
     }
     return false;
   };
-  EXPECT_TRUE(refused([&] { vector::write(layers, c, po, dir / "u.svg", vector::Format::svg); },
-                      dir / "u.svg"));
-  EXPECT_TRUE(refused([&] { pov::write_scene(layers, c, so, dir / "pov"); }, dir / "pov"));
   EXPECT_TRUE(
-      refused([&] { blender::write_bundle(layers, c, bo, dir / "bundle"); }, dir / "bundle"));
+      refused([&] { vector::write(f, {}, dir / "u.svg", vector::Format::svg); }, dir / "u.svg"));
+  EXPECT_TRUE(refused([&] { pov::write_scene(f, {}, dir / "pov"); }, dir / "pov"));
+  EXPECT_TRUE(refused([&] { blender::write_bundle(f, {}, dir / "bundle"); }, dir / "bundle"));
   fs::remove_all(dir);
 }
 
@@ -413,13 +406,11 @@ TEST(VectorExport, HostileNamesStayText) {
   const fs::path dir = temp("evil");
   const std::string evil = "x\"/><script>alert(1)</script><g a=\"]]>&amp;<!--";
   const ViewDisks l = test::two_disks();
-  vector::PageOptions po;
-  po.width = 64;
-  po.height = 48;
-  po.names = {evil};
+  exporters::ExportOptions po;
   po.title = evil;
-  vector::write({l}, orthographic_along_y(40), po, dir / "e.svg", vector::Format::svg);
-  vector::write({l}, orthographic_along_y(40), po, dir / "e.pdf", vector::Format::pdf);
+  const Frame f = make_frame({l}, orthographic_along_y(40), {64, 48}, {evil});
+  vector::write(f, po, dir / "e.svg", vector::Format::svg);
+  vector::write(f, po, dir / "e.pdf", vector::Format::pdf);
   const test::ProcessResult lint =
       test::run({tool("xmllint"), "--noout", (dir / "e.svg").string()});
   EXPECT_EQ(lint.code, 0) << lint.err;

@@ -75,12 +75,11 @@ void check_pov(const std::vector<std::string>& names, const std::string& title) 
   const fs::path dir = fuzz::work_dir() / "pov", ref = fuzz::work_dir() / "pov-ref";
   fs::remove_all(dir);
   fs::remove_all(ref);
-  pov::SceneOptions o;
-  o.width = 64, o.height = 48;
-  o.names = names, o.title = title;
-  pov::write_scene(layers(), Camera{}, o, dir);
-  o.names = {"a", "b"}, o.title = "t";
-  pov::write_scene(layers(), Camera{}, o, ref);
+  exporters::ExportOptions o;
+  o.title = title;
+  pov::write_scene(make_frame(layers(), Camera{}, {64, 48}, names), o, dir);
+  o.title = "t";
+  pov::write_scene(make_frame(layers(), Camera{}, {64, 48}, {"a", "b"}), o, ref);
   const auto got = files_in(dir), want = files_in(ref);
   FABRICA_FUZZ_CHECK(got.size() == want.size(), "POV-Ray files");
   for (std::size_t k = 0; k < got.size(); ++k) {
@@ -105,11 +104,11 @@ void check_pov(const std::vector<std::string>& names, const std::string& title) 
 void check_blender(const std::vector<std::string>& names, const std::string& title) {
   const fs::path dir = fuzz::work_dir() / "blender";
   fs::remove_all(dir);
-  blender::BundleOptions o;
-  o.width = 64, o.height = 48;
-  o.layers = {{names[0], "focus", 0}, {names[1], "container", 1}};
+  Frame f = make_frame(layers(), Camera{}, {64, 48}, {names[0], names[1]});
+  f.roles = {"focus", "container"};
+  exporters::ExportOptions o;
   o.title = title;
-  blender::write_bundle(layers(), Camera{}, o, dir);
+  blender::write_bundle(f, o, dir);
   std::ifstream in(dir / "manifest.json");
   nlohmann::json m;
   try {
@@ -143,10 +142,9 @@ std::string label_of(xmlNodePtr n) {
 
 void check_svg(const std::vector<std::string>& names, const std::string& title) {
   const fs::path file = fuzz::work_dir() / "page.svg";
-  vector::PageOptions o;
-  o.width = 64, o.height = 48;
-  o.names = names, o.title = title;
-  vector::write(layers(), Camera{}, o, file, vector::Format::svg);
+  exporters::ExportOptions o;
+  o.title = title;
+  vector::write(make_frame(layers(), Camera{}, {64, 48}, names), o, file, vector::Format::svg);
   std::unique_ptr<xmlDoc, void (*)(xmlDocPtr)> doc(
       xmlReadFile(file.c_str(), nullptr, XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING),
       xmlFreeDoc);
@@ -163,7 +161,7 @@ void check_svg(const std::vector<std::string>& names, const std::string& title) 
   FABRICA_FUZZ_CHECK(first.rfind(want + " / ", 0) == 0, first);
   // PDF: the title goes into the document's metadata.
   const fs::path pdf = fuzz::work_dir() / "page.pdf";
-  vector::write(layers(), Camera{}, o, pdf, vector::Format::pdf);
+  vector::write(make_frame(layers(), Camera{}, {64, 48}, names), o, pdf, vector::Format::pdf);
   std::ifstream in(pdf, std::ios::binary);
   std::string magic(5, '\0');
   in.read(magic.data(), 5);

@@ -13,28 +13,16 @@
 #include <string>
 #include <vector>
 
+#include "fabrica/exporters/options.h"
 #include "fabrica/illustrate/camera.h"
 #include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/frame.h"
 
 namespace fabrica::blender {
 
 // The manifest's "format" and "version": the add-on refuses a bundle of another version.
 inline constexpr const char* kFormat = "fabrica-blender-bundle";
 inline constexpr int kVersion = 2;  // 2: polygon objects
-
-struct LayerInfo {
-  std::string name;  // any text: the add-on reads it as data, never as code
-  std::string role;  // "", "focus", "context" or "container"
-  int object = 0;    // the object's index in the scene
-};
-
-struct BundleOptions {
-  int width = 800, height = 600;     // the image the view is framed for, in pixels
-  glm::vec4 background{1, 1, 1, 1};  // sRGB-encoded RGBA, as scenes give colours
-  std::vector<LayerInfo> layers;     // one per layer, in the layers' (drawing) order
-  std::optional<glm::dvec3> light;   // unit, toward the light; default_light(camera) if absent
-  std::string title;                 // the scene file's name
-};
 
 struct BundleSummary {
   std::size_t disks = 0;           // disks written, all passes
@@ -54,8 +42,8 @@ struct BundleSummary {
 // visible silhouette pieces, NN-name-edges-{a,b,pen}.npy: the ends, E x 3, and the line's width
 // in mm at each, E: silhouette_width pixels, what glrender's line shows beyond the outline).
 // Written through an AtomicFolder, manifest.json last. Throws Error.
-BundleSummary write_bundle(const std::vector<ViewDisks>& layers, const Camera& camera,
-                           const BundleOptions& options, const std::filesystem::path& dir);
+BundleSummary write_bundle(const Frame& frame, const exporters::ExportOptions& options,
+                           const std::filesystem::path& dir);
 
 struct RenderOptions {
   std::string blender = "blender";             // a name looked up on $PATH, or a path

@@ -12,18 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "fabrica/exporters/options.h"
 #include "fabrica/illustrate/camera.h"
 #include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/frame.h"
 
 namespace fabrica::pov {
-
-struct SceneOptions {
-  int width = 800, height = 600;     // the image the view is framed for, in pixels
-  glm::vec4 background{1, 1, 1, 1};  // sRGB-encoded RGBA, as scenes give colours
-  std::vector<std::string> names;    // one per layer (object); shown in comments only
-  std::optional<glm::dvec3> light;   // unit, toward the light; default_light(camera) if absent
-  std::string title;                 // the scene file, for the header comment
-};
 
 struct ExportSummary {
   std::size_t disks = 0;           // discs written (each silhouette disc with its pen torus)
@@ -45,8 +39,8 @@ struct ExportSummary {
 // pixels at their depth, the width glrender's line shows beyond the outline. Names never
 // reach POV-Ray code: identifiers are Fabrica's own, file names
 // and comments keep letters, digits and a few safe marks. Throws Error.
-ExportSummary write_scene(const std::vector<ViewDisks>& layers, const Camera& camera,
-                          const SceneOptions& options, const std::filesystem::path& dir);
+ExportSummary write_scene(const Frame& frame, const exporters::ExportOptions& options,
+                          const std::filesystem::path& dir);
 
 struct RenderOptions {
   std::string povray = "povray";  // a name looked up on $PATH, or a path

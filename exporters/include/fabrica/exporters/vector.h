@@ -9,23 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "fabrica/exporters/options.h"
 #include "fabrica/illustrate/camera.h"
 #include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/frame.h"
 
 namespace fabrica::vector {
 
 enum class Format { svg, pdf };
-
-struct PageOptions {
-  int width = 800, height = 600;     // the view's size in pixels: its framing and line widths
-  double dpi = 300;                  // the page is width / dpi by height / dpi inches
-  glm::vec4 background{1, 1, 1, 1};  // sRGB-encoded RGBA; alpha 0 leaves the page clear
-  std::vector<std::string> names;    // one per layer (object), naming its groups
-  std::string title;
-  // Each object's silhouette disks chained into stroked, smoothed lines (one path each, the
-  // line's width that of the disks it passes), not drawn as ellipses one by one.
-  bool merge_silhouettes = false;
-};
 
 struct VectorSummary {
   std::size_t ellipses = 0;  // disks written
@@ -58,7 +49,7 @@ struct VectorSummary {
 // to front, each filled with the mean of its vertices' colours), its silhouette (its visible
 // silhouette pieces stroked silhouette_width pixels wide, round ends) and its halftone disks;
 // its opaque faces hide the disks of other objects as occluders do. Throws Error.
-VectorSummary write(const std::vector<ViewDisks>& layers, const Camera& camera,
-                    const PageOptions& options, const std::filesystem::path& path, Format format);
+VectorSummary write(const Frame& frame, const exporters::ExportOptions& options,
+                    const std::filesystem::path& path, Format format);
 
 }  // namespace fabrica::vector

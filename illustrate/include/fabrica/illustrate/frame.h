@@ -64,21 +64,29 @@ struct FrameOptions {
   std::vector<char> shown;
 };
 
-// One view of a scene, what every backend takes: the camera and image size, the background,
-// the light (world, toward it; absent: the default light), the objects' names in the scene's
-// order, and the layers in drawing order. Layer n shows scene object order[n] (Resolved::order,
-// less the objects not shown) and its disks carry that object's index.
+// One view of a scene, what glrender and every exporter take: the camera and image size, the
+// background (sRGB-encoded RGBA, as scenes give colours), the light (world, toward it; absent:
+// the default light), the objects' names and roles ("", focus, context, container) in the
+// scene's order, and the layers in drawing order. Layer n shows scene object order[n]
+// (Resolved::order, less the objects not shown) and its disks carry that object's index.
 struct Frame {
   Camera camera;
   Viewport viewport;
   glm::vec4 background{1, 1, 1, 1};
   std::optional<glm::dvec3> light;
-  std::vector<std::string> names;
+  std::vector<std::string> names, roles;
   std::vector<std::size_t> order;
   std::vector<ViewDisks> layers;
-  // names[order[n]] for each layer n.
+  // names[order[n]] for each layer n ("" where it has none).
   std::vector<std::string> layer_names() const;
+  // roles[order[n]] for layer n, "" where it has none.
+  const std::string& layer_role(std::size_t n) const;
 };
+
+// A frame of layers made without a scene (tests, benches, tools): layer n is object n, named
+// names[n] where given, no role, a white background and the default light.
+Frame make_frame(std::vector<ViewDisks> layers, const Camera& camera, const Viewport& viewport,
+                 std::vector<std::string> names = {});
 
 // The scene's objects (`points` and `meshes`, one of each per object; a polygon object's mesh,
 // else an empty one) classified for `camera` on `viewport`: the disk_params() of each

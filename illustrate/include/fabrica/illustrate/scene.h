@@ -21,7 +21,7 @@ namespace fabrica {
 
 struct OutputSpec {
   int width = 2400, height = 1800;   // pixels
-  glm::vec4 background{1, 1, 1, 1};  // linear RGBA from "#rrggbb[aa]"
+  glm::vec4 background{1, 1, 1, 1};  // sRGB-encoded RGBA from "#rrggbb[aa]"
   double dpi = 300;                  // recorded in the image: the print size it is meant for
   // A paper size ("A4", "A3-landscape", "letter"; see paper_size_mm) that set width and height
   // from dpi; empty when the scene gave width and height.
