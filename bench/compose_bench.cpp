@@ -83,8 +83,8 @@ int main(int argc, char** argv) try {
                     l.occluders.size() + l.silhouettes.size() + l.halftone.size());
     else
       std::snprintf(what, sizeof what, "%zu triangles", l.polygons.triangles.size());
-    std::printf("  %-16s %-9s %-9s %16s %8.1f ms alone\n", o.name.c_str(), o.style.c_str(),
-                o.shading.c_str(), what, ms);
+    std::printf("  %-16s %-9s %-9s %16s %8.1f ms alone\n", o.name.c_str(),
+                to_string(o.style).c_str(), to_string(o.shading).c_str(), what, ms);
   }
   std::printf("together %.1f ms, sum alone %.1f ms, ratio %.2f\n", together, alone,
               together / alone);

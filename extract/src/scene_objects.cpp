@@ -29,9 +29,9 @@ ReadOptions read_options(const ObjectSpec& o) {
 }  // namespace
 
 void resolve_style(ObjectSpec& o) {
-  if (o.style_by_role && o.style == "polygons" && !is_mesh_file(o.source) &&
+  if (o.style_by_role && o.style == Style::polygons && !is_mesh_file(o.source) &&
       point_set_file(o.source))
-    o.style = "points";
+    o.style = Style::points;
   o.style_by_role = false;
 }
 
@@ -45,7 +45,7 @@ PointSet SceneVolumes::points(const ObjectSpec& o) {
     }
   }
   if (point_set_file(o.source)) return read_point_cloud(o.source);
-  if (o.sampling == "voxels") {
+  if (o.sampling == Sampling::voxels) {
     if (o.threshold) {
       IntensityVolume v = read_intensity_volume(o.source, read_options(o));
       return surface_points(threshold_mask(v, o.threshold->first, o.threshold->second), v.grid);
@@ -114,7 +114,7 @@ SceneVolumes::Geometry SceneVolumes::geometry(const ObjectSpec& spec) {
   ObjectSpec o = spec;
   resolve_style(o);
   Geometry g;
-  if (o.style == "polygons") {
+  if (o.style == Style::polygons) {
     g.mesh = mesh(o);
     add_dot_sites(g.mesh);
     g.points = mesh_points(g.mesh);

@@ -302,24 +302,33 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
         changed |= slider("S_all", &o.scale, 0.2, 4);
         changed |= slider("S_sil", &o.silhouette.scale, 0.2, 4);
         changed |= slider("line width px", &o.silhouette.width, 0.1, 10, "%.1f");
-        static const char* kShadings[] = {"none", "standard", "halftone", "cool-warm", "discrete"};
+        static const SceneShading kShadings[] = {SceneShading::none, SceneShading::standard,
+                                                 SceneShading::halftone, SceneShading::cool_warm,
+                                                 SceneShading::discrete};
+        static const std::string kWords[] = {to_string(kShadings[0]), to_string(kShadings[1]),
+                                             to_string(kShadings[2]), to_string(kShadings[3]),
+                                             to_string(kShadings[4])};
+        static const char* const kNames[] = {kWords[0].c_str(), kWords[1].c_str(),
+                                             kWords[2].c_str(), kWords[3].c_str(),
+                                             kWords[4].c_str()};
         int shading = 0;
         for (int k = 0; k < 5; ++k)
           if (o.shading == kShadings[k]) shading = k;
-        if (ImGui::Combo("shading", &shading, kShadings, 5)) {
+        if (ImGui::Combo("shading", &shading, kNames, 5)) {
           o.shading = kShadings[shading];
           changed = true;
         }
-        if (o.shading == "cool-warm" || o.shading == "discrete") {
-          int levels = o.shade.levels.value_or(o.shading == "discrete" ? 3 : 32);
-          if (ImGui::SliderInt("levels", &levels, 2, o.shading == "discrete" ? 8 : 64)) {
+        const bool discrete = o.shading == SceneShading::discrete;
+        if (o.shading == SceneShading::cool_warm || discrete) {
+          int levels = o.shade.levels.value_or(discrete ? 3 : 32);
+          if (ImGui::SliderInt("levels", &levels, 2, discrete ? 8 : 64)) {
             o.shade.levels = levels;
             changed = true;
           }
         }
-        if (o.shading == "standard" || o.shading == "discrete")
+        if (o.shading == SceneShading::standard || discrete)
           changed |= slider("ambient", &o.shade.ambient, 0, 1);
-        if (o.shading == "cool-warm") {
+        if (o.shading == SceneShading::cool_warm) {
           changed |= ImGui::ColorEdit3("cool", &o.shade.cool.r);
           changed |= ImGui::ColorEdit3("warm", &o.shade.warm.r);
           changed |= slider("blend", &o.shade.blend, 0, 1);
@@ -329,7 +338,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
           changed |= slider("noise mm", &o.noise.scale, 0.5, 50, "%.1f");
           changed |= ImGui::SliderInt("seed", &o.noise.seed, 0, 100);
         }
-        if (o.shading == "halftone") {
+        if (o.shading == SceneShading::halftone) {
           changed |= slider("I_shd", &o.halftone.intensity, 0, 2);
           changed |= slider("A_shd", &o.halftone.area, 0, 2);
           changed |= slider("n", &o.halftone.exponent, 0.1, 4);

@@ -87,7 +87,7 @@ Frame classify_scene(const Scene& scene, const Resolved& resolved,
   f.light = world_light(scene.light, camera);
   for (const ObjectSpec& o : scene.objects) {
     f.names.push_back(o.name);
-    f.roles.push_back(o.role);
+    f.roles.push_back(to_string(o.role));
   }
   for (std::size_t k : resolved.order) {
     if (k < options.shown.size() && !options.shown[k]) continue;

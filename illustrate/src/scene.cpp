@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <initializer_list>
 #include <map>
 #include <sstream>
+#include <utility>
 
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/files.h"
@@ -31,6 +33,36 @@ std::string number_text(double v) {
 }
 
 // Reads one table, checking every key against the ones it may hold.
+// Each enum's words in a scene file, in the order docs/scene-format.md lists them.
+template <typename E>
+constexpr std::array<std::pair<E, const char*>, 0> kWords{};
+template <>
+constexpr std::array<std::pair<Role, const char*>, 4> kWords<Role>{
+    {{Role::none, ""},
+     {Role::focus, "focus"},
+     {Role::context, "context"},
+     {Role::container, "container"}}};
+template <>
+constexpr std::array<std::pair<Style, const char*>, 2> kWords<Style>{
+    {{Style::points, "points"}, {Style::polygons, "polygons"}}};
+template <>
+constexpr std::array<std::pair<SceneShading, const char*>, 5> kWords<SceneShading>{
+    {{SceneShading::standard, "standard"},
+     {SceneShading::halftone, "halftone"},
+     {SceneShading::cool_warm, "cool-warm"},
+     {SceneShading::discrete, "discrete"},
+     {SceneShading::none, "none"}}};
+template <>
+constexpr std::array<std::pair<Sampling, const char*>, 2> kWords<Sampling>{
+    {{Sampling::surface, "surface"}, {Sampling::voxels, "voxels"}}};
+
+template <typename E>
+std::string word_of(E value) {
+  for (const auto& [v, name] : kWords<E>)
+    if (v == value) return name;
+  return "";
+}
+
 class Reader {
  public:
   Reader(const fs::path& file, const toml::table& table, std::string where)
@@ -106,6 +138,20 @@ class Reader {
     if (!n) return std::nullopt;
     if (!n->is_string()) throw error(key, "must be a string, got " + type_name(*n));
     return *n->value<std::string>();
+  }
+
+  // One of the enum's words (kWords below), or `fallback` where the key is absent.
+  template <typename E>
+  E word(const char* key, E fallback) const {
+    auto v = text(key);
+    if (!v) return fallback;
+    std::string list;
+    for (const auto& [value, name] : kWords<E>) {
+      if (*name == '\0') continue;  // Role::none: no word for it in a file
+      if (*v == name) return value;
+      list += (list.empty() ? "" : ", ") + std::string(name);
+    }
+    throw error(key, "must be one of " + list + ", got \"" + *v + "\"");
   }
 
   std::string choice(const char* key, const std::string& fallback,
@@ -219,14 +265,13 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
       throw r.error("threshold", "needs a finite lo (and a hi that is not NaN)");
     if (!o.labels.empty()) throw r.error("threshold", "give labels or threshold, not both");
   }
-  o.role = r.choice("role", "", {"focus", "context", "container"});
+  o.role = r.word("role", Role::none);
   apply_role(o);  // the role's defaults; every key below may override them
   if (r.node("style")) o.style_by_role = false;
-  o.style = r.choice("style", o.style, {"points", "polygons"});
-  o.shading =
-      r.choice("shading", o.shading, {"standard", "halftone", "cool-warm", "discrete", "none"});
+  o.style = r.word("style", o.style);
+  o.shading = r.word("shading", o.shading);
   // No role and no colour: the label table's, where it has one; a role's colour is the method's.
-  o.color_from_labels = o.role.empty();
+  o.color_from_labels = o.role == Role::none;
   if (auto c = r.text("color")) {
     o.color_from_labels = *c == "labels";
     if (!o.color_from_labels) {
@@ -242,7 +287,7 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
   if (r.node("interest")) o.interest = r.number("interest", 1, 0, 1, true);
   o.scale = r.number("scale", o.scale, 0, kMostScale, true);
   o.smooth = r.integer("smooth", o.smooth, 0, 1000);
-  o.sampling = r.choice("sampling", o.sampling, {"surface", "voxels"});
+  o.sampling = r.word("sampling", o.sampling);
   o.transform = r.choice("transform", o.transform, {"auto", "qform", "sform"});
   o.cull = r.boolean("cull", o.cull);
   if (const toml::table* t = r.subtable("silhouette")) {
@@ -282,23 +327,28 @@ ObjectSpec read_object(const Reader& r, const fs::path& base, std::size_t index)
 
 }  // namespace
 
+std::string to_string(Role role) { return word_of(role); }
+std::string to_string(Style style) { return word_of(style); }
+std::string to_string(SceneShading shading) { return word_of(shading); }
+std::string to_string(Sampling sampling) { return word_of(sampling); }
+
 void apply_role(ObjectSpec& o) {
-  if (o.role == "focus") {  // saturated warm colour, halftone, opaque, the thickest line
+  if (o.role == Role::focus) {  // saturated warm colour, halftone, opaque, the thickest line
     o.color = *parse_color("#c8321e");
-    o.shading = "halftone";
+    o.shading = SceneShading::halftone;
     o.opacity = 1;
     o.silhouette.scale = 1.5;
     o.silhouette.width = 3;
-  } else if (o.role == "context") {  // a cooler colour, cool-to-warm, outlined
+  } else if (o.role == Role::context) {  // a cooler colour, cool-to-warm, outlined
     o.color = *parse_color("#7f9fc8");
-    o.shading = "cool-warm";
+    o.shading = SceneShading::cool_warm;
     o.opacity = 1;
     o.silhouette.width = 2;
-  } else if (o.role == "container") {  // very translucent, skin-like, standard, polygons, thin
+  } else if (o.role == Role::container) {  // very translucent, skin-like, standard, polygons, thin
     o.color = *parse_color("#f0d2b4");
-    o.style = "polygons";
+    o.style = Style::polygons;
     o.style_by_role = true;
-    o.shading = "standard";
+    o.shading = SceneShading::standard;
     o.opacity = 0.25;
     o.silhouette.width = 1;
   }
@@ -617,15 +667,15 @@ std::string save_scene(const Scene& scene) {
       else
         t.insert("threshold", toml::array{o.threshold->first, o.threshold->second});
     }
-    if (!o.role.empty()) t.insert("role", o.role);
-    if (!o.style_by_role) t.insert("style", o.style);
-    t.insert("shading", o.shading);
+    if (o.role != Role::none) t.insert("role", to_string(o.role));
+    if (!o.style_by_role) t.insert("style", to_string(o.style));
+    t.insert("shading", to_string(o.shading));
     t.insert("color", o.color_from_labels ? std::string("labels") : format_color(o.color));
     t.insert("opacity", o.opacity);
     if (o.interest) t.insert("interest", *o.interest);
     t.insert("scale", o.scale);
     t.insert("smooth", o.smooth);
-    t.insert("sampling", o.sampling);
+    t.insert("sampling", to_string(o.sampling));
     t.insert("transform", o.transform);
     t.insert("cull", o.cull);
     t.insert("silhouette", toml::table{{"draw", o.silhouette.draw},
@@ -670,12 +720,12 @@ DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& lig
   p.silhouette_colour = o.silhouette.color;
   p.object_colour = o.color;
   p.object_colour.a *= static_cast<float>(opacity.value_or(o.opacity));
-  p.halftone = o.shading == "halftone";
-  p.shading = o.shading == "standard"    ? Shading::standard
-              : o.shading == "cool-warm" ? Shading::cool_warm
-              : o.shading == "discrete"  ? Shading::discrete
-                                         : Shading::flat;
-  p.levels = o.shade.levels.value_or(o.shading == "discrete" ? 3 : 32);
+  p.halftone = o.shading == SceneShading::halftone;
+  p.shading = o.shading == SceneShading::standard    ? Shading::standard
+              : o.shading == SceneShading::cool_warm ? Shading::cool_warm
+              : o.shading == SceneShading::discrete  ? Shading::discrete
+                                                     : Shading::flat;
+  p.levels = o.shade.levels.value_or(o.shading == SceneShading::discrete ? 3 : 32);
   p.ambient = o.shade.ambient;
   p.cool = o.shade.cool;
   p.warm = o.shade.warm;

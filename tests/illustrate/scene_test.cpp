@@ -78,7 +78,7 @@ TEST_F(SceneTest, ReadsEveryKeyWithPathsRelativeToTheSceneFile) {
   const ObjectSpec& h = s.objects[0];
   EXPECT_EQ(h.source, (dir_ / "data" / "atlas.nii.gz").lexically_normal());
   EXPECT_EQ(h.labels, (std::vector<std::string>{"Hippocampus_L", "38"}));
-  EXPECT_EQ(h.role, "focus");
+  EXPECT_EQ(h.role, Role::focus);
   EXPECT_DOUBLE_EQ(h.silhouette.threshold, 0.15);
   EXPECT_EQ(format_color(h.silhouette.color), "#101010");
   EXPECT_DOUBLE_EQ(h.halftone.exponent, 2);
@@ -88,9 +88,9 @@ TEST_F(SceneTest, ReadsEveryKeyWithPathsRelativeToTheSceneFile) {
   EXPECT_EQ(b.name, "object2");
   ASSERT_TRUE(b.threshold);
   EXPECT_DOUBLE_EQ(b.threshold->second, 300.5);
-  EXPECT_EQ(b.style, "polygons");
+  EXPECT_EQ(b.style, Style::polygons);
   EXPECT_DOUBLE_EQ(b.opacity, 0.25);
-  EXPECT_EQ(b.shading, "halftone");  // the default
+  EXPECT_EQ(b.shading, SceneShading::halftone);  // the default
   EXPECT_FALSE(b.cull);
 }
 
@@ -287,6 +287,35 @@ TEST_F(SceneTest, InterestSetsOpacitiesLevelByLevel) {
   EXPECT_DOUBLE_EQ(apart[3], 0.8 * 0.1);
 }
 
+// Roles, styles, shadings and samplings are enums: each written as its word and read back, and
+// a word that is none of them named with the ones there are.
+TEST_F(SceneTest, EachChoiceIsWrittenAsItsWordAndReadBack) {
+  for (SceneShading shading : {SceneShading::standard, SceneShading::halftone,
+                               SceneShading::cool_warm, SceneShading::discrete, SceneShading::none})
+    for (Role role : {Role::none, Role::focus, Role::context, Role::container})
+      for (Sampling sampling : {Sampling::surface, Sampling::voxels}) {
+        std::string text = "[[object]]\nsource = \"data/atlas.nii.gz\"\nlabels = [1]\n";
+        if (role != Role::none) text += "role = \"" + to_string(role) + "\"\n";
+        text += "shading = \"" + to_string(shading) + "\"\nsampling = \"" + to_string(sampling) +
+                "\"\nstyle = \"polygons\"\n";
+        const Scene s = parse(text);
+        ASSERT_EQ(s.objects.size(), 1u);
+        EXPECT_EQ(s.objects[0].role, role);
+        EXPECT_EQ(s.objects[0].shading, shading);
+        EXPECT_EQ(s.objects[0].sampling, sampling);
+        EXPECT_EQ(s.objects[0].style, Style::polygons);
+        EXPECT_EQ(parse_scene(save_scene(s), dir_ / "s.toml"), s) << text;
+      }
+  EXPECT_EQ(to_string(SceneShading::cool_warm), "cool-warm");
+  EXPECT_EQ(to_string(Role::none), "");
+  EXPECT_EQ(error_of("[[object]]\nsource = \"data/atlas.nii.gz\"\nrole = \"\"\n"),
+            scene_path() + ":3:8: \"role\": must be one of focus, context, container, got \"\"");
+  EXPECT_EQ(error_of("[[object]]\nsource = \"data/atlas.nii.gz\"\nshading = \"toon\"\n"),
+            scene_path() +
+                ":3:11: \"shading\": must be one of standard, halftone, cool-warm, discrete, "
+                "none, got \"toon\"");
+}
+
 TEST_F(SceneTest, StringsFromTheSceneStayStringsWhenSaved) {
   Scene s = parse(
       "[[object]]\nname = \"a\\\"]\\n[[object]]\\nsource = 'x'\"\nsource = "
@@ -301,7 +330,7 @@ TEST(Scenes, TheDefaultSceneLoads) {
   Scene s = load_scene(FABRICA_SCENES "/brain.toml");
   ASSERT_EQ(s.objects.size(), 4u);
   EXPECT_EQ(s.objects[0].labels, (std::vector<std::string>{"Hippocampus_L", "Hippocampus_R"}));
-  EXPECT_EQ(s.objects[0].role, "focus");
+  EXPECT_EQ(s.objects[0].role, Role::focus);
   EXPECT_EQ(s.camera.view, AnatomicalView::left);
 }
 
@@ -343,12 +372,12 @@ TEST(Scenes, EachGallerySceneShowsItsStyle) {
     SCOPED_TRACE(w.file);
     const Scene s = load_scene(std::string(FABRICA_SCENES "/gallery/") + w.file + ".toml");
     ASSERT_EQ(s.objects.size(), 4u);
-    EXPECT_EQ(s.objects[0].role, "focus");
-    EXPECT_EQ(s.objects[3].role, "container");
+    EXPECT_EQ(s.objects[0].role, Role::focus);
+    EXPECT_EQ(s.objects[3].role, Role::container);
     EXPECT_LT(s.objects[3].opacity, 1.0);
     for (const std::size_t k : {1u, 2u}) {
       const DiskParams d = disk_params(s.objects[k]);
-      EXPECT_EQ(s.objects[k].role, "context");
+      EXPECT_EQ(s.objects[k].role, Role::context);
       EXPECT_EQ(d.shading, w.shading);
       EXPECT_EQ(d.halftone, w.halftone);
       if (w.shading != Shading::flat && w.shading != Shading::standard) {
@@ -390,24 +419,24 @@ TEST(Roles, SetThePapersDefaultsAndEveryOneCanBeOverridden) {
   const ObjectSpec &focus = s.objects[0], &context = s.objects[1], &container = s.objects[2],
                    &tuned = s.objects[3], &none = s.objects[4];
   EXPECT_EQ(format_color(focus.color), "#c8321e");
-  EXPECT_EQ(focus.shading, "halftone");
+  EXPECT_EQ(focus.shading, SceneShading::halftone);
   EXPECT_DOUBLE_EQ(focus.silhouette.width, 3);
   EXPECT_GT(focus.silhouette.width, context.silhouette.width);  // the thickest line
   EXPECT_GT(context.silhouette.width, container.silhouette.width);
-  EXPECT_EQ(context.shading, "cool-warm");
-  EXPECT_EQ(container.shading, "standard");
+  EXPECT_EQ(context.shading, SceneShading::cool_warm);
+  EXPECT_EQ(container.shading, SceneShading::standard);
   EXPECT_DOUBLE_EQ(container.opacity, 0.25);
-  EXPECT_EQ(container.style, "polygons");  // the role's: a point set falls back to points
+  EXPECT_EQ(container.style, Style::polygons);  // the role's: a point set falls back to points
   EXPECT_TRUE(container.style_by_role);
-  EXPECT_EQ(tuned.style, "points");  // the scene's own word
+  EXPECT_EQ(tuned.style, Style::points);  // the scene's own word
   EXPECT_FALSE(tuned.style_by_role);
-  EXPECT_EQ(focus.style, "points");
-  EXPECT_EQ(context.style, "points");
+  EXPECT_EQ(focus.style, Style::points);
+  EXPECT_EQ(context.style, Style::points);
   EXPECT_DOUBLE_EQ(tuned.opacity, 0.6);
-  EXPECT_EQ(tuned.shading, "discrete");
+  EXPECT_EQ(tuned.shading, SceneShading::discrete);
   EXPECT_EQ(format_color(tuned.color), "#123456");
-  EXPECT_DOUBLE_EQ(tuned.silhouette.width, 1);  // the role's, not overridden
-  EXPECT_EQ(none.shading, "halftone");          // no role: the plain defaults
+  EXPECT_DOUBLE_EQ(tuned.silhouette.width, 1);      // the role's, not overridden
+  EXPECT_EQ(none.shading, SceneShading::halftone);  // no role: the plain defaults
   EXPECT_EQ(format_color(none.color), "#cccccc");
   // Saved with their resolved values, they load the same; the container's style stays the role's.
   EXPECT_EQ(parse_scene(save_scene(s), "roles.toml"), s);
@@ -438,10 +467,10 @@ TEST(Scenes, TheSilhouetteCanBeLeftOut) {
 TEST(Scenes, TheContainerSceneLoadsWithItsRoles) {
   Scene s = load_scene(FABRICA_SCENES "/container.toml");
   ASSERT_EQ(s.objects.size(), 4u);
-  EXPECT_EQ(s.objects[3].role, "container");
+  EXPECT_EQ(s.objects[3].role, Role::container);
   EXPECT_DOUBLE_EQ(s.objects[3].opacity, 0.25);
   ASSERT_TRUE(s.objects[3].threshold);
-  EXPECT_EQ(s.objects[1].shading, "cool-warm");
+  EXPECT_EQ(s.objects[1].shading, SceneShading::cool_warm);
 }
 
 TEST(Colors, ParseAndFormat) {

@@ -81,22 +81,35 @@ struct NoiseSpec {
   bool operator==(const NoiseSpec&) const = default;
 };
 
+// An object's role (the 2006 paper's, Sec. 2.3), drawing style, shading and, for a volume's
+// selection, how it becomes points. A scene file writes each as to_string() gives it; parse_*()
+// reads that word back (nullopt for any other). Role::none is the empty word, no role.
+enum class Role { none, focus, context, container };
+enum class Style { points, polygons };
+enum class SceneShading { standard, halftone, cool_warm, discrete, none };
+enum class Sampling { surface, voxels };
+std::string to_string(Role role);
+std::string to_string(Style style);
+std::string to_string(SceneShading shading);
+std::string to_string(Sampling sampling);
+
 struct ObjectSpec {
   std::string name;
   std::filesystem::path source;     // absolute, resolved against the scene's folder
   std::vector<std::string> labels;  // numbers or names from the volume's label table
   std::optional<std::pair<double, double>> threshold;  // intensity [lo, hi]
-  std::string role;                                    // "", "focus", "context" or "container"
-  std::string style = "points";                        // "points" or "polygons"
+  Role role = Role::none;
+  Style style = Style::points;
   // The style is the container role's polygons, not the scene's word: a point-set source, which
   // has no faces, is then drawn as points (resolve_style() in extract/), where a `style =
   // "polygons"` the scene gives is an error. save_scene() leaves such a style to the role.
   bool style_by_role = false;
-  std::string shading = "halftone";  // standard | halftone | cool-warm | discrete | none
+  SceneShading shading = SceneShading::halftone;
   glm::vec4 color{0.8f, 0.8f, 0.8f, 1};
   // The colour is the label table's for the object's first label, where the table has one
   // (`color = "labels"`, and the default for an object with no role and no colour): `color`
-  // above until the volume is read (SceneVolumes::geometry() in extract/ sets it).
+  // above stays the scene's; drawn_object() (frame.h) takes the colour SceneVolumes::geometry()
+  // in extract/ found.
   bool color_from_labels = false;
   double opacity = 1.0;  // [0, 1]
   // Degree of interest (doi) in (0, 1], or none: scales the opacity by the interest relative to
@@ -107,10 +120,10 @@ struct ObjectSpec {
   // Further steps of Laplace smoothing (smooth_mesh()) on a volume's smooth surface drawn as
   // polygons; 0 .. 1000.
   int smooth = 0;
-  // How a volume's selection becomes points: "surface", blue noise on its smooth surface
-  // (smooth_surface() in extract/), or "voxels", the 2005 paper's one-voxel shell with normals
+  // How a volume's selection becomes points: surface, blue noise on its smooth surface
+  // (smooth_surface() in extract/), or voxels, the 2005 paper's one-voxel shell with normals
   // from the smoothed mask gradient (surface_points()).
-  std::string sampling = "surface";
+  Sampling sampling = Sampling::surface;
   // Which of a NIfTI volume's transforms places its voxels: "auto" (the sform where sform_code
   // > 0, else the qform), "qform" or "sform" (extract/'s NiftiTransform).
   std::string transform = "auto";
