@@ -36,6 +36,9 @@ void write_png(const Image& image, const std::filesystem::path& path, double dpi
   png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   const auto per_metre = static_cast<png_uint_32>(std::lround(dpi / 0.0254));
   png_set_pHYs(png, info, per_metre, per_metre, PNG_RESOLUTION_METER);
+  // Rows unfiltered: an illustration's flat colours and repeated dots deflate better raw than
+  // as differences, and libpng's adaptive choice tries all five filters on every row.
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
   png_write_info(png, info);
   for (int y = 0; y < image.height; ++y)
     png_write_row(png, const_cast<png_bytep>(image.pixel(0, y)));
