@@ -320,7 +320,7 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
         }
         const bool discrete = o.shading == SceneShading::discrete;
         if (o.shading == SceneShading::cool_warm || discrete) {
-          int levels = o.shade.levels.value_or(discrete ? 3 : 32);
+          int levels = shade_levels(o);
           if (ImGui::SliderInt("levels", &levels, 2, discrete ? 8 : 64)) {
             o.shade.levels = levels;
             changed = true;

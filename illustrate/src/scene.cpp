@@ -725,7 +725,7 @@ DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& lig
               : o.shading == SceneShading::cool_warm ? Shading::cool_warm
               : o.shading == SceneShading::discrete  ? Shading::discrete
                                                      : Shading::flat;
-  p.levels = o.shade.levels.value_or(o.shading == SceneShading::discrete ? 3 : 32);
+  p.levels = shade_levels(o);
   p.ambient = o.shade.ambient;
   p.cool = o.shade.cool;
   p.warm = o.shade.warm;
@@ -738,6 +738,10 @@ DiskParams disk_params(const ObjectSpec& o, const std::optional<glm::dvec3>& lig
   p.halftone_exponent = o.halftone.exponent;
   p.light = light;
   return p;
+}
+
+int shade_levels(const ObjectSpec& o) {
+  return o.shade.levels.value_or(o.shading == SceneShading::discrete ? 3 : kMethodDefaults.levels);
 }
 
 std::optional<glm::dvec3> world_light(const LightSpec& light, const Camera& camera) {

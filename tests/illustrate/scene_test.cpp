@@ -316,6 +316,33 @@ TEST_F(SceneTest, EachChoiceIsWrittenAsItsWordAndReadBack) {
                 "none, got \"toon\"");
 }
 
+// An object that sets nothing is drawn with the method's own defaults (DiskParams): the scene's
+// defaults are not a second copy that could drift from them.
+TEST(Scenes, AnObjectThatSetsNothingHasTheMethodsDefaults) {
+  const DiskParams want, got = disk_params(ObjectSpec{});
+  EXPECT_EQ(got.silhouettes, want.silhouettes);
+  EXPECT_EQ(got.cull_back_faces, want.cull_back_faces);
+  EXPECT_EQ(got.silhouette_threshold, want.silhouette_threshold);
+  EXPECT_EQ(got.scale_all, want.scale_all);
+  EXPECT_EQ(got.scale_silhouette, want.scale_silhouette);
+  EXPECT_EQ(got.silhouette_width, want.silhouette_width);
+  EXPECT_EQ(got.silhouette_colour, want.silhouette_colour);
+  EXPECT_EQ(got.halftone, want.halftone);
+  EXPECT_EQ(got.halftone_intensity, want.halftone_intensity);
+  EXPECT_EQ(got.halftone_area, want.halftone_area);
+  EXPECT_EQ(got.halftone_exponent, want.halftone_exponent);
+  EXPECT_EQ(got.shading, want.shading);
+  EXPECT_EQ(got.levels, want.levels);
+  EXPECT_EQ(got.ambient, want.ambient);
+  EXPECT_EQ(got.cool, want.cool);
+  EXPECT_EQ(got.warm, want.warm);
+  EXPECT_EQ(got.blend, want.blend);
+  EXPECT_EQ(got.noise_amount, want.noise_amount);
+  EXPECT_EQ(got.noise_scale, want.noise_scale);
+  EXPECT_EQ(got.noise_seed, want.noise_seed);
+  EXPECT_EQ(got.light, want.light);
+}
+
 TEST_F(SceneTest, StringsFromTheSceneStayStringsWhenSaved) {
   Scene s = parse(
       "[[object]]\nname = \"a\\\"]\\n[[object]]\\nsource = 'x'\"\nsource = "

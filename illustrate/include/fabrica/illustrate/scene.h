@@ -47,19 +47,24 @@ struct LightSpec {
   bool operator==(const LightSpec&) const = default;
 };
 
+// The method's parameters as DiskParams starts them (disks.h): every default of the specs below
+// that is one of them is taken from here, so the scene and the method cannot disagree.
+inline constexpr DiskParams kMethodDefaults{};
+
 struct SilhouetteSpec {
-  bool draw = true;        // false: no silhouette (the 2006 paper's container may go without)
-  double threshold = 0.2;  // T_sil in [0, 1]
-  double scale = 1.0;      // S_sil > 0
-  double width = 2.0;      // pixels > 0: the least width of the line on screen
-  glm::vec4 color{0, 0, 0, 1};
+  bool draw = true;  // false: no silhouette (the 2006 paper's container may go without)
+  double threshold = kMethodDefaults.silhouette_threshold;  // T_sil in [0, 1]
+  double scale = kMethodDefaults.scale_silhouette;          // S_sil > 0
+  // Pixels > 0: the least width of the line on screen.
+  double width = kMethodDefaults.silhouette_width;
+  glm::vec4 color = kMethodDefaults.silhouette_colour;
   bool operator==(const SilhouetteSpec&) const = default;
 };
 
 struct HalftoneSpec {
-  double intensity = 1.0;  // I_shd >= 0
-  double area = 1.2;       // A_shd in [0, 2]
-  double exponent = 1.0;   // n > 0
+  double intensity = kMethodDefaults.halftone_intensity;  // I_shd >= 0
+  double area = kMethodDefaults.halftone_area;            // A_shd in [0, 2]
+  double exponent = kMethodDefaults.halftone_exponent;    // n > 0
   bool operator==(const HalftoneSpec&) const = default;
 };
 
@@ -67,17 +72,18 @@ struct ShadeSpec {
   // The scale's entries: k for discrete (default 3), n for cool-warm (default 32; a few give
   // discrete cool-to-warm). Absent: the default of the object's shading.
   std::optional<int> levels;
-  double ambient = 0.2;                   // [0, 1], standard and discrete
-  glm::vec4 cool{0, 0, 170 / 255.0f, 1};  // Gooch's cool and warm colours, "#0000aa", "#aaaa00"
-  glm::vec4 warm{170 / 255.0f, 170 / 255.0f, 0, 1};
-  double blend = 0.5;  // [0, 1]: the cool-to-warm scale's weight against the toned scale
+  double ambient = kMethodDefaults.ambient;  // [0, 1], standard and discrete
+  // Gooch's cool and warm colours, "#0000aa", "#aaaa00".
+  glm::vec4 cool = kMethodDefaults.cool, warm = kMethodDefaults.warm;
+  // [0, 1]: the cool-to-warm scale's weight against the toned scale.
+  double blend = kMethodDefaults.blend;
   bool operator==(const ShadeSpec&) const = default;
 };
 
 struct NoiseSpec {
-  double amount = 0;  // [0, 1]: 0 is no noise
-  double scale = 8;   // mm > 0: the size of the noise's features
-  int seed = 0;       // >= 0
+  double amount = kMethodDefaults.noise_amount;  // [0, 1]: 0 is no noise
+  double scale = kMethodDefaults.noise_scale;    // mm > 0: the size of the noise's features
+  int seed = static_cast<int>(kMethodDefaults.noise_seed);  // >= 0
   bool operator==(const NoiseSpec&) const = default;
 };
 
@@ -116,7 +122,7 @@ struct ObjectSpec {
   // the most interesting object at the same nesting level when the scene is drawn
   // (interest_opacities()); the scene keeps the opacity it was given.
   std::optional<double> interest;
-  double scale = 1.0;  // S_all > 0
+  double scale = kMethodDefaults.scale_all;  // S_all > 0
   // Further steps of Laplace smoothing (smooth_mesh()) on a volume's smooth surface drawn as
   // polygons; 0 .. 1000.
   int smooth = 0;
@@ -129,7 +135,7 @@ struct ObjectSpec {
   std::string transform = "auto";
   // Points: leave out those facing away from the eye on a closed surface (DiskParams::
   // cull_back_faces).
-  bool cull = false;
+  bool cull = kMethodDefaults.cull_back_faces;
   SilhouetteSpec silhouette;
   HalftoneSpec halftone;
   ShadeSpec shade;
@@ -194,6 +200,9 @@ void apply_role(ObjectSpec& object);
 // `opacity`, where given, is the one drawn (interest_opacities()) in place of the object's own.
 DiskParams disk_params(const ObjectSpec& object, const std::optional<glm::dvec3>& light = {},
                        std::optional<double> opacity = {});
+// The entries of the object's shading scale: its own `levels`, else 3 for discrete shading and
+// the method's 32 (DiskParams::levels) for cool-to-warm.
+int shade_levels(const ObjectSpec& object);
 // The scene's light as a world direction for this camera (LightSpec is in camera space);
 // nullopt for the default light.
 std::optional<glm::dvec3> world_light(const LightSpec& light, const Camera& camera);
