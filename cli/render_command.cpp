@@ -98,9 +98,7 @@ int render_command(int argc, char** argv) {
   if (!(dpi > 0)) dpi = scene.output.dpi;
   ProgressBar drawing("rendering", !quiet);
   gl::Image image = gl::render_image(
-      v.frame.layers, v.frame.camera, v.frame.background, v.frame.viewport.width,
-      v.frame.viewport.height, [&](double f) { drawing.update(f); }, gl::kTileSize, exr,
-      supersample);
+      v.frame, [&](double f) { drawing.update(f); }, gl::kTileSize, exr, supersample);
   drawing.finish();
   if (exr) {
     gl::write_exr(image, out_path, v.frame.names, dpi);

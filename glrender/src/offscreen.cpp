@@ -1430,6 +1430,12 @@ double image_memory(int width, int height, bool layers, int tile, int supersampl
   return double(width) * height * per_pixel + tile_pixels * (layers ? 16 : 4);
 }
 
+Image render_image(const Frame& frame, const std::function<void(double)>& progress, int tile,
+                   bool layers, int supersample) {
+  return render_image(frame.layers, frame.camera, frame.background, frame.viewport.width,
+                      frame.viewport.height, progress, tile, layers, supersample);
+}
+
 Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
                    const glm::vec4& background, int width, int height,
                    const std::function<void(double)>& progress, int tile, bool layers,

@@ -25,7 +25,7 @@ std::vector<std::uint8_t> picture(const Scene& scene) {
   const Frame f =
       classify_scene(scene, resolve(scene, g.points, g.label_colours), g.points, g.meshes,
                      scene_camera(scene, g.points, viewport.aspect()), viewport, options);
-  return render_image(f.layers, f.camera, f.background, viewport.width, viewport.height).rgba;
+  return render_image(f).rgba;
 }
 
 TEST(SceneRoad, SavedAndOpenedFiveTimesTheSceneAndItsPictureStayAsTheFileSays) {

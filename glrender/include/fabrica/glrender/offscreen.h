@@ -13,6 +13,7 @@
 
 #include "fabrica/illustrate/camera.h"
 #include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/frame.h"
 
 namespace fabrica::gl {
 
@@ -98,6 +99,9 @@ Image render_image(const std::vector<ViewDisks>& disks, const Camera& camera,
                    const glm::vec4& background, int width, int height,
                    const std::function<void(double)>& progress = {}, int tile = kTileSize,
                    bool layers = false, int supersample = 1);
+// The same of a Frame (frame.h): its layers, camera and background at its viewport's size.
+Image render_image(const Frame& frame, const std::function<void(double)>& progress = {},
+                   int tile = kTileSize, bool layers = false, int supersample = 1);
 
 // Writes an Image with layers as a multi-layer OpenEXR file, atomically: R, G, B, A (half,
 // linear: the sRGB pixels decoded), Z (float, eye depth in mm), object.id (uint, 0 for the
