@@ -2,6 +2,7 @@
 # OpenGL, ITK, CGAL or OpenMesh.
 add_library(fabrica_illustrate
   src/camera.cpp
+  src/composition.cpp
   src/contours.cpp
   src/disks.cpp
   src/errors.cpp

@@ -6,6 +6,7 @@ set(FABRICA_AAL "/usr/share/mricron/templates/aal.nii.gz" CACHE FILEPATH "AAL at
 
 add_executable(fabrica_illustrate_tests
   illustrate/camera_test.cpp
+  illustrate/composition_test.cpp
   illustrate/contours_test.cpp
   illustrate/disks_test.cpp
   illustrate/files_test.cpp

@@ -10,6 +10,7 @@
 #include "../illustrate/meshes.h"
 #include "../illustrate/sphere_points.h"
 #include "fabrica/glrender/offscreen.h"
+#include "fabrica/illustrate/composition.h"
 #include "fabrica/illustrate/polygons.h"
 
 namespace fabrica::gl {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "fabrica/illustrate/camera.h"
+#include "fabrica/illustrate/composition.h"
 #include "fabrica/illustrate/disks.h"
 #include "fabrica/illustrate/errors.h"
 
