@@ -121,11 +121,11 @@ inline std::vector<std::uint8_t> shown_disks(const std::vector<Disk>& disks,
 }
 
 // The stem the exporters name a layer's files and groups with: its number in drawing order, two
-// digits at least, and its name's slug ("03-hippocampus").
+// digits at least, and its name made safe (safe_file_name(): no dots, at most 40 characters;
+// "03-hippocampus").
 inline std::string layer_stem(std::size_t layer, const std::string& name) {
   std::string n = std::to_string(layer);
   if (n.size() < 2) n.insert(0, 2 - n.size(), '0');
-  // The name as part of a file name: letters, digits, '-' and '_', at most 40 characters.
   return n + "-" + safe_file_name(name, /*dots=*/false, 40, "object");
 }
 

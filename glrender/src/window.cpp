@@ -153,7 +153,8 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
   Camera camera = first;
   int fb_w = 0, fb_h = 0;
   glfwGetFramebufferSize(window.get(), &fb_w, &fb_h);
-  // A named view (or the default) is framed beside the panel; an explicit eye is kept.
+  // A named view (or the default) is framed beside the panel, as scene_camera() frames it (the
+  // scene's orthographic height kept where it gives one); an explicit eye is kept.
   if (!scene.camera.eye && fb_w > 0 && fb_h > 0)
     camera = scene_camera(scene, points, double(free_width(fb_w, 1.0f)) / fb_h);
   auto drawer = std::make_unique<Drawer>(std::max(fb_w, 1), std::max(fb_h, 1), false);
@@ -293,7 +294,17 @@ WindowStats run_window(Scene& scene, const std::vector<PointSet>& points,
       ImGui::PushID(static_cast<int>(n));
       if (ImGui::CollapsingHeader(o.name.c_str(), n == 0 ? ImGuiTreeNodeFlags_DefaultOpen : 0)) {
         bool changed = ImGui::Checkbox("visible", &visible[n]);
-        if (ImGui::ColorEdit3("colour", &o.color.r)) changed = true, o.color_from_labels = false;
+        // The colour drawn (the label table's where the object takes it); edited, the object's own.
+        static const std::optional<glm::vec3> no_label;
+        glm::vec4 drawn =
+            drawn_object(o,
+                         n < resolved.label_colours.size() ? resolved.label_colours[n] : no_label)
+                .color;
+        if (ImGui::ColorEdit3("colour", &drawn.r)) {
+          o.color = drawn;
+          o.color_from_labels = false;
+          changed = true;
+        }
         changed |= ImGui::ColorEdit3("line", &o.silhouette.color.r);
         changed |= slider("opacity", &o.opacity, 0, 1);
         changed |= ImGui::Checkbox("silhouette", &o.silhouette.draw);

@@ -206,10 +206,9 @@ std::string safe_file_name(const std::string& name, bool dots, std::size_t longe
       pending = true;
     }
   }
-  if (out.size() > longest) {
-    out.resize(longest);
+  if (out.size() > longest) out.resize(longest);
+  if (!dots || out.size() == longest)
     while (!out.empty() && out.back() == '_') out.pop_back();
-  }
   if (out.empty()) return empty;
   if (out.front() == '.') out.insert(out.begin(), '_');
   return out;

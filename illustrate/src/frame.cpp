@@ -78,8 +78,10 @@ Frame classify_scene(const Scene& scene, const Resolved& resolved,
                      const std::vector<PointSet>& points, const std::vector<Mesh>& meshes,
                      const Camera& camera, const Viewport& viewport, const FrameOptions& options) {
   const std::size_t n = scene.objects.size();
-  if (points.size() != n || meshes.size() != n || resolved.opacity.size() != n)
+  if (points.size() != n || meshes.size() != n)
     throw Error(FileLoc(scene.file), "one point set and one mesh per object are needed");
+  if (resolved.opacity.size() != n)
+    throw Error(FileLoc(scene.file), "the scene was resolved with another number of objects");
   Frame f;
   f.camera = camera;
   f.viewport = viewport;

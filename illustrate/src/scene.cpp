@@ -32,7 +32,6 @@ std::string number_text(double v) {
   return s.str();
 }
 
-// Reads one table, checking every key against the ones it may hold.
 // Each enum's words in a scene file, in the order docs/scene-format.md lists them.
 template <typename E>
 constexpr std::array<std::pair<E, const char*>, 0> kWords{};
@@ -63,6 +62,7 @@ std::string word_of(E value) {
   return "";
 }
 
+// Reads one table, checking every key against the ones it may hold.
 class Reader {
  public:
   Reader(const fs::path& file, const toml::table& table, std::string where)
@@ -140,7 +140,7 @@ class Reader {
     return *n->value<std::string>();
   }
 
-  // One of the enum's words (kWords below), or `fallback` where the key is absent.
+  // One of the enum's words (kWords above), or `fallback` where the key is absent.
   template <typename E>
   E word(const char* key, E fallback) const {
     auto v = text(key);

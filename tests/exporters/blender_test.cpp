@@ -413,6 +413,34 @@ TEST(BlenderExport, BadBundlesAreOneClearLine) {
   fs::remove_all(dir);
 }
 
+// Layers drawn in another order than the scene's: each object in the manifest keeps its own
+// name, role and scene index, and its files are numbered in drawing order.
+TEST(BlenderExport, TheManifestNamesEachLayersOwnObject) {
+  ViewDisks a, b;
+  Disk o;
+  o.radius = 1;
+  a.occluders = {o};
+  o.centre.x = 5;
+  b.occluders = {o, o};
+  Frame f = make_frame({a, b}, orthographic_along_y(20), {64, 48}, {"liver", "skin"});
+  f.order = {1, 0};  // layer 0 shows scene object 1, the skin
+  f.roles = {"focus", "container"};
+  const fs::path dir = temp("order");
+  blender::write_bundle(f, {}, dir);
+  std::ifstream in(dir / "manifest.json");
+  const nlohmann::json m = nlohmann::json::parse(in);
+  ASSERT_EQ(m["objects"].size(), 2u);
+  EXPECT_EQ(m["objects"][0]["name"], "skin");
+  EXPECT_EQ(m["objects"][0]["role"], "container");
+  EXPECT_EQ(m["objects"][0]["object"], 1);
+  EXPECT_EQ(m["objects"][1]["name"], "liver");
+  EXPECT_EQ(m["objects"][1]["role"], "focus");
+  EXPECT_EQ(m["objects"][1]["object"], 0);
+  EXPECT_TRUE(fs::exists(dir / "00-skin-occluder-centre.npy"));
+  EXPECT_TRUE(fs::exists(dir / "01-liver-occluder-centre.npy"));
+  fs::remove_all(dir);
+}
+
 TEST(BlenderExport, MissingBlenderIsOneClearLine) {
   ViewDisks l;
   Disk o;

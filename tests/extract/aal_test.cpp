@@ -177,9 +177,7 @@ TEST(AalColours, AnObjectWithoutAColourTakesItsLabelsFromTheLut) {
   o.labels = {"Hippocampus_R", "Hippocampus_L"};
   o.color_from_labels = true;
   o.color.a = 0.5f;
-  const ObjectSpec before = o;
   const std::optional<glm::vec3> label = volumes.geometry(o).label_colour;
-  EXPECT_EQ(o, before);  // the spec as the scene gave it, for the window's Save
   const auto& rgb = *table->colour_of(*table->find("Hippocampus_R"));
   ASSERT_TRUE(label);
   EXPECT_EQ(drawn_object(o, label).color,

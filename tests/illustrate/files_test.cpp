@@ -245,6 +245,9 @@ TEST(Files, SafeFileNames) {
   EXPECT_EQ(safe_file_name("../../etc/passwd", false, 40, "object"), "etc_passwd");
   EXPECT_EQ(safe_file_name("\"; system(1)", false, 40, "object"), "system_1");
   EXPECT_EQ(safe_file_name("...", false, 40, "object"), "object");
+  EXPECT_EQ(safe_file_name("Hippocampus_", false, 40, "object"), "Hippocampus");
+  EXPECT_EQ(safe_file_name("___", false, 40, "object"), "object");
+  EXPECT_EQ(safe_file_name("Hippocampus_"), "Hippocampus_");  // a file name keeps its own
   EXPECT_EQ(safe_file_name(std::string(39, 'a') + " b", false, 40, "object"), std::string(39, 'a'));
   EXPECT_EQ(safe_file_name(std::string(50, 'a'), false, 40, "object"), std::string(40, 'a'));
 }

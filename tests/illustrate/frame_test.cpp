@@ -10,6 +10,7 @@
 
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/polygons.h"
+#include "meshes.h"
 #include "sphere_points.h"
 
 namespace fabrica {
@@ -69,12 +70,10 @@ TEST_F(FrameTest, ResolveGivesTheNestingTheInterestsOpacitiesAndTheOrder) {
 }
 
 TEST_F(FrameTest, EachObjectIsOneLayerInTheResolvedOrderWithItsOpacity) {
-  const Scene before = scene_;
   const Resolved r = resolve(scene_, points_);
   const Viewport viewport{400, 300};
   const Camera camera = scene_camera(scene_, points_, viewport.aspect());
   const Frame f = classify_scene(scene_, r, points_, meshes_, camera, viewport);
-  EXPECT_EQ(scene_, before);  // read, never changed: saved again, nothing compounds
   EXPECT_EQ(f.order, r.order);
   EXPECT_EQ(f.names, (std::vector<std::string>{"skin", "heart", "lung"}));
   EXPECT_EQ(f.layer_names(), (std::vector<std::string>{"heart", "lung", "skin"}));
@@ -116,10 +115,21 @@ TEST_F(FrameTest, TheOptionsLeaveOutObjectsDisksAndTheExportersFlags) {
     EXPECT_TRUE(l.silhouette_visible.empty());
   }
   EXPECT_EQ(f.layers[0].unmade.object, 2);
-  // With the exporters' flags, each silhouette disk is marked visible or not.
-  const Frame made = classify_scene(scene_, r, points_, meshes_, camera, viewport);
-  for (const ViewDisks& l : made.layers)
-    EXPECT_EQ(l.silhouette_visible.size(), l.silhouettes.size());
+  // Made without the exporters' flags (the window's): silhouette disks, none marked visible,
+  // and a polygon object (the skin as a mesh) without its object-space edges; with them, both.
+  std::vector<Mesh> meshes = meshes_;
+  meshes[0] = test::icosphere(3, 60);
+  FrameOptions window;
+  window.exporter_flags = false;
+  const Frame w = classify_scene(scene_, r, points_, meshes, camera, viewport, window);
+  const Frame e = classify_scene(scene_, r, points_, meshes, camera, viewport);
+  ASSERT_EQ(w.order, (std::vector<std::size_t>{1, 2, 0}));
+  ASSERT_FALSE(w.layers[0].silhouettes.empty());
+  EXPECT_TRUE(w.layers[0].silhouette_visible.empty());
+  EXPECT_EQ(e.layers[0].silhouette_visible.size(), e.layers[0].silhouettes.size());
+  ASSERT_FALSE(w.layers[2].polygons.empty());
+  EXPECT_TRUE(w.layers[2].polygons.visible_edges.empty());
+  EXPECT_FALSE(e.layers[2].polygons.visible_edges.empty());
 }
 
 TEST_F(FrameTest, GeometryThatIsNotOnePerObjectIsRefused) {

@@ -73,9 +73,11 @@ void check_input_file(const std::filesystem::path& path, bool folder = false);
 void check_not_an_input(const std::filesystem::path& output,
                         const std::vector<std::filesystem::path>& inputs);
 
-// A file name made safe from a label or structure name: letters, digits, '-', '_' and (with
-// `dots`) '.' kept, every other run of characters becomes '_' (none at either end); at most
-// `longest` characters; never empty, never "." or "..". What is left of nothing is `empty`.
+// A file name made safe from a label or structure name: ASCII letters, digits, '-', '_' and
+// (with `dots`) '.' kept; every other run of characters between kept ones becomes '_', at
+// either end none. Without `dots` (a part of a longer name, as the exporters' layer files)
+// trailing '_' are dropped too. At most `longest` characters; never "." or ".."; what is left
+// of nothing is `empty`.
 std::string safe_file_name(const std::string& name, bool dots = true,
                            std::size_t longest = std::string::npos, const std::string& empty = "_");
 

@@ -89,8 +89,8 @@ struct NoiseSpec {
 };
 
 // An object's role (the 2006 paper's, Sec. 2.3), drawing style, shading and, for a volume's
-// selection, how it becomes points. A scene file writes each as to_string() gives it; parse_*()
-// reads that word back (nullopt for any other). Role::none is the empty word, no role.
+// selection, how it becomes points. A scene file writes each as to_string() gives it, and the
+// scene's reader takes only those words. Role::none is the empty word: no role.
 enum class Role { none, focus, context, container };
 enum class Style { points, polygons };
 enum class SceneShading { standard, halftone, cool_warm, discrete, none };
