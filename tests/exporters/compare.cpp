@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "../illustrate/cameras.h"
 #include "fabrica/extract/surface.h"
 
 namespace fabrica::test {
@@ -109,15 +110,7 @@ PhantomView ellipsoid_view() {
   return v;
 }
 
-Camera orthographic_along_y(double height_mm) {
-  Camera c;
-  c.eye = {0, -1000, 0};
-  c.target = {0, 0, 0};
-  c.up = {0, 0, 1};
-  c.projection = Projection::orthographic;
-  c.height_mm = height_mm;
-  return c;
-}
+Camera orthographic_along_y(double height_mm) { return test::along_y(height_mm); }
 
 std::vector<std::uint8_t> drawn(const Rgba& im) {
   std::vector<std::uint8_t> m(std::size_t(im.width) * im.height);

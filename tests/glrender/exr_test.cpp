@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "../illustrate/cameras.h"
 #include "../illustrate/sphere_points.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/errors.h"
@@ -24,12 +25,7 @@ TEST(Exr, EveryLayerMatchesTheSphereItShows) {
   constexpr int kSize = 256;
   const double r = 15, height_mm = 40;
   PointSet s = test::fibonacci_sphere({0, 0, 0}, r, 30000);
-  Camera c;
-  c.eye = {0, -300, 0};
-  c.target = {0, 0, 0};
-  c.up = {0, 0, 1};
-  c.projection = Projection::orthographic;
-  c.height_mm = height_mm;
+  const Camera c = test::along_y(height_mm, 300);
   DiskParams p;
   p.object_colour = {0.5f, 0.5f, 0.5f, 1};
   p.halftone = false;

@@ -9,6 +9,7 @@
 #include <memory>
 #include <random>
 
+#include "../illustrate/cameras.h"
 #include "../illustrate/meshes.h"
 #include "../illustrate/sphere_points.h"
 #include "fabrica/glrender/offscreen.h"
@@ -21,15 +22,7 @@ namespace {
 constexpr int kSize = 400;
 constexpr double kHeightMm = 50;  // 8 pixels per millimetre
 
-Camera ortho_along_y() {
-  Camera c;
-  c.eye = {0, -300, 0};
-  c.target = {0, 0, 0};
-  c.up = {0, 0, 1};
-  c.projection = Projection::orthographic;
-  c.height_mm = kHeightMm;
-  return c;
-}
+Camera ortho_along_y() { return test::along_y(kHeightMm, 300); }
 
 DiskParams grey_with_black_ink() {
   DiskParams p;

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "../extract/phantoms.h"
+#include "../illustrate/cameras.h"
 #include "fabrica/extract/surface.h"
 #include "fabrica/glrender/offscreen.h"
 #include "phantom_images.h"
@@ -89,15 +90,7 @@ struct LineSetup {
   double t_sil = 0.04, smooth_mm = 2.0, shift = 0.1;
 };
 
-Camera looking_along_y(double height_mm) {
-  Camera c;
-  c.eye = {0, -1000, 0};
-  c.target = {0, 0, 0};
-  c.up = {0, 0, 1};
-  c.projection = Projection::orthographic;
-  c.height_mm = height_mm;
-  return c;
-}
+Camera looking_along_y(double height_mm) { return test::along_y(height_mm); }
 
 PointSet extract(const test::Phantom& p, double smooth_mm) {
   LabelSets sets;

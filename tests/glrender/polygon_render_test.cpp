@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 #include <map>
 
+#include "../illustrate/cameras.h"
 #include "../illustrate/meshes.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/polygons.h"
@@ -19,15 +20,7 @@ namespace {
 constexpr int kSize = 800;
 const Viewport kView{kSize, kSize};
 
-Camera looking_along_y(double height_mm) {
-  Camera c;
-  c.eye = {0, -1000, 0};
-  c.target = {0, 0, 0};
-  c.up = {0, 0, 1};
-  c.projection = Projection::orthographic;
-  c.height_mm = height_mm;
-  return c;
-}
+Camera looking_along_y(double height_mm) { return test::along_y(height_mm); }
 
 DiskParams plain(double width = 2) {
   DiskParams p;

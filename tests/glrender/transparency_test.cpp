@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "../illustrate/cameras.h"
 #include "../illustrate/meshes.h"
 #include "../illustrate/sphere_points.h"
 #include "fabrica/glrender/offscreen.h"
@@ -18,15 +19,7 @@ namespace {
 
 constexpr int kSize = 400;  // 8 pixels per millimetre
 
-Camera along_y() {
-  Camera c;
-  c.eye = {0, -300, 0};
-  c.target = {0, 0, 0};
-  c.up = {0, 0, 1};
-  c.projection = Projection::orthographic;
-  c.height_mm = 50;
-  return c;
-}
+Camera along_y() { return test::along_y(50, 300); }
 
 DiskParams plain(glm::vec4 colour) {
   DiskParams p;

@@ -11,22 +11,14 @@
 #include <limits>
 #include <string>
 
+#include "cameras.h"
 #include "fabrica/illustrate/disks.h"
 #include "sphere_points.h"
 
 namespace fabrica {
 namespace {
 
-Camera looking_along_y(Projection projection) {
-  Camera c;
-  c.eye = {0, -400, 0};
-  c.target = {0, 0, 0};
-  c.up = {0, 0, 1};
-  c.projection = projection;
-  c.height_mm = 80;
-  c.fov_deg = 12;
-  return c;
-}
+Camera looking_along_y(Projection projection) { return test::along_y(80, 400, projection, 12); }
 
 TEST(Disks, SilhouettesAreExactlyThePointsWithinTheThreshold) {
   PointSet s = test::fibonacci_sphere({0, 0, 0}, 20, 20000);
