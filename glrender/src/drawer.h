@@ -7,6 +7,7 @@
 #include <epoxy/gl.h>
 
 #include <functional>
+#include <glm/mat4x4.hpp>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,25 @@ class Drawer {
   void draw_faces(const Polygons& g, int object);
   void draw_edges(const Polygons& g, int object, float width);
   void upload(const Polygons& g);
+  // draw()'s steps: the frame's matrices and viewport (the tile's part of the whole image),
+  // clearing and the programs' view uniforms, one layer (polygon or point), one pass of a
+  // layer's disks (or of `made`, a polygon layer's contour, in their place), and the samples
+  // resolved into framebuffer().
+  struct FrameView {
+    glm::mat4 view_proj{1}, view{1}, projection{1};
+    int vx = 0, vy = 0, vw = 0, vh = 0;
+    float pen_scale = 1;
+  };
+  FrameView frame_view(const std::vector<ViewDisks>& layers, const Camera& camera,
+                       const Region& region) const;
+  void begin(const FrameView& v, const Camera& camera, const glm::vec4& background);
+  void draw_polygon_layer(const ViewDisks& l, float pen_scale);
+  // `clip_id`: the next opaque clip's stencil value, 0 where the stencil needs clearing.
+  void draw_point_layer(const ViewDisks& l, const FrameView& v, const Camera& camera, int& clip_id);
+  void draw_pass(const ViewDisks& l, Pass which, GLenum depth_func,
+                 const std::vector<Disk>* made = nullptr);
+  void resolve_samples();
+  void colour_mask(GLboolean on);
   // Draws the triangles of `s` where they face the eye of `camera` by its normals
   // (ViewDisks::clip) into the stencil only, under the stencil state the caller set.
   void draw_mask(const SampledSurface& s, const glm::mat4& view_proj, const Camera& camera);

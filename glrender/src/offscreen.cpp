@@ -957,13 +957,13 @@ constexpr GLint kNoStencil = 0;
 // blends. Opaque layers' clips take the values 1 to 255 instead.
 constexpr GLint kInsideClip = 0x80;
 
-void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
-                  const glm::vec4& background, const Region& region_in) {
-  Region region = region_in;
-  if (region.full_width <= 0 || region.full_height <= 0) region = {0, 0, width_, height_};
-  const double aspect = double(region.full_width) / region.full_height;
-  // Near and far planes from the disks themselves, so depth precision goes where they are.
-  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+namespace {
+
+// The nearest and farthest eye depth of anything the layers draw: their disks (an unmade
+// layer's from its points and radii), contours and polygon vertices.
+void depth_range(const std::vector<ViewDisks>& layers, const Camera& camera, double& lo,
+                 double& hi) {
+  lo = std::numeric_limits<double>::infinity(), hi = 0;
   const glm::dvec3 f = camera.forward();
   for (const auto& l : layers)
     for (const auto* set : {&l.occluders, &l.silhouettes, &l.halftone, &l.polygons.contour})
@@ -996,6 +996,16 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
       lo = std::min(lo, z);
       hi = std::max(hi, z);
     }
+}
+
+}  // namespace
+
+Drawer::FrameView Drawer::frame_view(const std::vector<ViewDisks>& layers, const Camera& camera,
+                                     const Region& region) const {
+  const double aspect = double(region.full_width) / region.full_height;
+  // Near and far planes from the disks themselves, so depth precision goes where they are.
+  double lo = 0, hi = 0;
+  depth_range(layers, camera, lo, hi);
   if (!(hi > 0)) lo = 1, hi = 2;
   const double near = std::max(lo * 0.98, hi * 1e-4), far = hi * 1.02;
   glm::dmat4 proj;
@@ -1009,13 +1019,15 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
   // An integer shift rasterises exactly as one large framebuffer would. Beyond the largest
   // viewport, the tile's part of the frustum is scaled to fill the clip square instead (equal
   // up to rounding on the disks' edges).
+  FrameView v;
   const int gl_y = region.full_height - region.y - height_;  // OpenGL rows run up
-  int vx = 0, vy = 0, vw = width_, vh = height_;
+  v.vw = width_;
+  v.vh = height_;
   if (region.full_width <= max_viewport[0] && region.full_height <= max_viewport[1]) {
-    vx = -region.x;
-    vy = -gl_y;
-    vw = region.full_width;
-    vh = region.full_height;
+    v.vx = -region.x;
+    v.vy = -gl_y;
+    v.vw = region.full_width;
+    v.vh = region.full_height;
   } else {
     const double sx = double(region.full_width) / width_, sy = double(region.full_height) / height_;
     glm::dmat4 tile(1.0);
@@ -1025,16 +1037,21 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     tile[3][1] = -(2.0 * gl_y + height_ - region.full_height) / height_;
     proj = tile * proj;
   }
-  const glm::mat4 view_proj(proj * camera.view_matrix());
-  const glm::mat4 view(camera.view_matrix()), projection(proj);
+  v.view_proj = glm::mat4(proj * camera.view_matrix());
+  v.view = glm::mat4(camera.view_matrix());
+  v.projection = glm::mat4(proj);
+  v.pen_scale = float(region.pen_scale);
+  return v;
+}
 
+void Drawer::begin(const FrameView& v, const Camera& camera, const glm::vec4& background) {
   glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
   glDisable(GL_BLEND);  // a window's panel may have left these on
   glDisable(GL_SCISSOR_TEST);
   glDisable(GL_STENCIL_TEST);
   glDisable(GL_CULL_FACE);
   glDepthMask(GL_TRUE);
-  glViewport(vx, vy, vw, vh);
+  glViewport(v.vx, v.vy, v.vw, v.vh);
   glClearBufferfv(GL_COLOR, 0, &background.r);
   if (attachments > 1) {
     const GLfloat none[4] = {0, 0, 0, 0};
@@ -1052,8 +1069,8 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
   glEnable(GL_SAMPLE_SHADING);
   glMinSampleShading(1.0f);
   glUseProgram(program);
-  glUniformMatrix4fv(view_proj_loc, 1, GL_FALSE, glm::value_ptr(view_proj));
-  glUniformMatrix4fv(view_loc, 1, GL_FALSE, glm::value_ptr(view));
+  glUniformMatrix4fv(view_proj_loc, 1, GL_FALSE, glm::value_ptr(v.view_proj));
+  glUniformMatrix4fv(view_loc, 1, GL_FALSE, glm::value_ptr(v.view));
   {
     const glm::vec3 e(camera.eye), f(camera.forward());
     glUniform3fv(eye_loc, 1, &e.x);
@@ -1062,191 +1079,192 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     glUniform1f(bias_loc, 0.0f);
   }
   glBindVertexArray(vao);
-  const ViewDisks* current = nullptr;
   uploads = 0;
-  // A pass of the current layer's disks, or of `made` (a polygon layer's contour) in its place.
-  auto draw = [&](Pass which, GLenum depth_func, const std::vector<Disk>* made = nullptr) {
-    const PointDisks& u = current->unmade;
-    const bool outline = which == Pass::silhouette;
-    const std::vector<Disk>& disks = made                      ? *made
-                                     : outline                 ? current->silhouettes
-                                     : which == Pass::halftone ? current->halftone
-                                                               : current->occluders;
-    const std::size_t count = made                      ? made->size()
-                              : outline                 ? current->silhouette_count()
-                              : which == Pass::halftone ? current->halftone_count()
-                                                        : current->occluder_count();
-    if (count == 0) return;
-    glDepthFunc(depth_func);
-    glUseProgram(outline ? silhouette : program);
-    // Occluder and halftone disks shade each sample (their round edge is cut in the shader);
-    // silhouettes once a pixel, which finds the samples its pen covers.
-    if (outline)
-      glDisable(GL_SAMPLE_SHADING);
-    else
-      glEnable(GL_SAMPLE_SHADING);
-    const GLint* uu = unmade_uniform[outline ? 1 : 0];
-    // Occluder and halftone disks: one triangle; silhouettes: a quad along the ellipse's axes
-    // (their pen reaches the corners of its bounding rectangle where the ellipse is thin).
-    const GLenum mode = outline ? GL_TRIANGLE_STRIP : GL_TRIANGLES;
-    const GLsizei vertices = outline ? 4 : 3;
-    // Contour silhouettes are made disks beside unmade occluders (DiskParams::contours).
-    if (made || u.empty() || (outline && !current->silhouettes.empty())) {
-      glUniform1i(uu[0], 0);
-      glUniform1f(uu[1], 0.0f);
-      glUniform1i(uu[2], 0);
-      if (!outline) glUniform1f(bias_loc, 0.0f);  // a made disk's centre has it
-      glBindVertexArray(vao);
-      glBindVertexBuffer(0, pooled(disks.data(), disks.size() * sizeof(Disk)), 0, sizeof(Disk));
-    } else {
-      // One instance a member of the set; what a made disk holds of its own is the same for
-      // all of a set's but the point's own, which the shader reads.
-      glBindVertexArray(point_vao);
-      glUniform1i(uu[0], which == Pass::halftone ? 2 : 1);
-      glUniform1f(uu[1], which == Pass::occluder ? 0.0f : u.shift);
-      if (!outline) glUniform1f(bias_loc, which == Pass::halftone ? u.bias : 0.0f);
-      glUniform1i(uu[2], which == Pass::occluder ? 1 + static_cast<int>(u.shading) : 0);
-      glUniform1i(uu[3], !u.classes.tone.empty());
-      glUniform3fv(uu[4], 1, &u.light.x);
-      glUniform1i(uu[5], 1);
-      glUniform3fv(uu[6], 1, &u.diffuse.x);
-      glUniform1f(uu[7], u.ambient);
-      glUniform1f(uu[8], u.alpha);
-      glVertexAttrib1f(2, outline ? u.silhouette_radius : u.occluder_radius);
-      const glm::vec4& c = outline ? u.silhouette_colour : u.halftone_colour;
-      glVertexAttrib4f(3, c.r, c.g, c.b, c.a);
-      glVertexAttribI1i(4, u.object);
-      glVertexAttribI1ui(5, static_cast<GLuint>(which));
-      draw_members(which == Pass::occluder ? 0 : outline ? 1 : 2, mode, vertices, uu[9]);
-      return;
-    }
-    glDrawArraysInstanced(mode, 0, vertices, static_cast<GLsizei>(count));
-  };
   const auto& su = silhouette_uniform;
   glUseProgram(silhouette);
-  glUniformMatrix4fv(su[0], 1, GL_FALSE, glm::value_ptr(view));
-  glUniformMatrix4fv(su[1], 1, GL_FALSE, glm::value_ptr(projection));
-  glUniform2f(su[2], float(vw), float(vh));
+  glUniformMatrix4fv(su[0], 1, GL_FALSE, glm::value_ptr(v.view));
+  glUniformMatrix4fv(su[1], 1, GL_FALSE, glm::value_ptr(v.projection));
+  glUniform2f(su[2], float(v.vw), float(v.vh));
   glUniform1i(su[4], camera.projection == Projection::perspective);
   uploaded = nullptr;
   glUseProgram(faces);
-  glUniformMatrix4fv(face_uniform[0], 1, GL_FALSE, glm::value_ptr(view_proj));
-  glUniformMatrix4fv(face_uniform[1], 1, GL_FALSE, glm::value_ptr(view));
+  glUniformMatrix4fv(face_uniform[0], 1, GL_FALSE, glm::value_ptr(v.view_proj));
+  glUniformMatrix4fv(face_uniform[1], 1, GL_FALSE, glm::value_ptr(v.view));
   glUseProgram(edges);
-  glUniformMatrix4fv(edge_uniform[0], 1, GL_FALSE, glm::value_ptr(view_proj));
-  glUniformMatrix4fv(edge_uniform[1], 1, GL_FALSE, glm::value_ptr(view));
-  glUniform2f(edge_uniform[2], float(vw), float(vh));
-  auto colour_mask = [&](GLboolean on) {
-    glColorMask(on, on, on, on);
-    for (int n = 1; n < attachments; ++n) glColorMaski(n, on, on, on, on);
-  };
-  int clip_id = 0;  // the next opaque clip's stencil value; 0: the stencil needs clearing
-  for (const auto& l : layers) {
-    current = &l;
-    if (const Polygons& g = l.polygons; !g.empty()) {
-      // The 2006 paper's two passes: front faces shaded, then the back faces' edges with
-      // LEQUAL; the halftone disks over them. Translucent: the faces' depth first, then their
-      // colour where they are the nearest surface, blended.
-      const bool blend = translucent(l);
-      if (blend) {
-        colour_mask(GL_FALSE);
-        glDepthFunc(GL_LESS);
-        draw_faces(g, g.object);
-        colour_mask(GL_TRUE);
-        glEnablei(GL_BLEND, 0);
-        glBlendFuncSeparatei(0, GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE,
-                             GL_ONE_MINUS_SRC_ALPHA);
-      }
-      glDepthFunc(blend ? GL_LEQUAL : GL_LESS);
-      draw_faces(g, g.object);
-      glDepthFunc(GL_LEQUAL);
-      draw_edges(g, g.object, l.silhouette_width * float(region.pen_scale));
-      if (!g.contour.empty()) {
-        glUseProgram(silhouette);
-        glUniform1f(su[3], l.silhouette_width * float(region.pen_scale));
-        draw(Pass::silhouette, GL_LEQUAL, &g.contour);
-      }
-      draw(Pass::halftone, GL_LEQUAL);
-      if (blend) glDisablei(GL_BLEND, 0);
-      continue;
-    }
-    glUseProgram(silhouette);
-    glUniform1f(su[3], l.silhouette_width * float(region.pen_scale));
-    if (!l.unmade.empty()) upload(l.unmade);
-    // Occluder and halftone disks only where the layer's surface faces the eye (ViewDisks::clip,
-    // draw_mask()); its silhouettes, the contour's pen, reach past it. An opaque layer's clip is
-    // its own stencil value (1 to 255, the stencil cleared once when they run out); a translucent
-    // one's is the kInsideClip bit over its blend count.
-    const bool clip = l.clip != nullptr;
-    const bool blend = translucent(l);
-    GLint inside = kInsideClip;
-    if (blend || (clip && clip_id == 0)) {
-      glStencilMask(0xff);
-      glClearBufferiv(GL_STENCIL, 0, &kNoStencil);
-      clip_id = blend ? 0 : 1;
-    }
-    if (clip) {
-      if (!blend) inside = clip_id++;
-      if (clip_id > 255) clip_id = 0;
-      glEnable(GL_STENCIL_TEST);
-      glStencilFunc(GL_ALWAYS, inside, 0xff);
-      glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
-      draw_mask(*l.clip, view_proj, camera);
-    }
-    auto clipped = [&](bool on) {
-      if (!clip || !on) {
-        glDisable(GL_STENCIL_TEST);
-        return;
-      }
-      glEnable(GL_STENCIL_TEST);
-      glStencilFunc(GL_EQUAL, inside, blend ? kInsideClip : 0xff);
-      glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
-    };
-    if (!translucent(l)) {
-      clipped(true);
-      draw(Pass::occluder, GL_LESS);
-      // The surface under the disks, in their colours, after them: behind them, it is drawn only
-      // in their gaps (the depth test rejects the rest before shading).
-      if (!l.underlay.empty()) {
-        glDisable(GL_STENCIL_TEST);
-        glDepthFunc(GL_LESS);
-        draw_faces(l.underlay, l.underlay.object);
-        glBindVertexArray(vao);
-      }
-      clipped(false);
-      draw(Pass::silhouette, GL_LEQUAL);
-      clipped(true);
-      draw(Pass::halftone, GL_LEQUAL);
-      clipped(false);
-      continue;
-    }
-    // A translucent object shows its nearest surface once per sample: the occluders' depth
-    // first, then their colour where they are that nearest surface (LEQUAL), blended over what
-    // is behind; its silhouettes and halftone after, with LEQUAL, so no hidden line of its own
-    // shows through it. Blending is on the colour only; the layers keep the nearest sample's.
-    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-    for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
-    clipped(true);
-    draw(Pass::occluder, GL_LESS);
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-    for (int n = 1; n < attachments; ++n) glColorMaski(n, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glUniformMatrix4fv(edge_uniform[0], 1, GL_FALSE, glm::value_ptr(v.view_proj));
+  glUniformMatrix4fv(edge_uniform[1], 1, GL_FALSE, glm::value_ptr(v.view));
+  glUniform2f(edge_uniform[2], float(v.vw), float(v.vh));
+}
+
+void Drawer::colour_mask(GLboolean on) {
+  glColorMask(on, on, on, on);
+  for (int n = 1; n < attachments; ++n) glColorMaski(n, on, on, on, on);
+}
+
+void Drawer::draw_pass(const ViewDisks& l, Pass which, GLenum depth_func,
+                       const std::vector<Disk>* made) {
+  const PointDisks& u = l.unmade;
+  const bool outline = which == Pass::silhouette;
+  const std::vector<Disk>& disks = made                      ? *made
+                                   : outline                 ? l.silhouettes
+                                   : which == Pass::halftone ? l.halftone
+                                                             : l.occluders;
+  const std::size_t count = made                      ? made->size()
+                            : outline                 ? l.silhouette_count()
+                            : which == Pass::halftone ? l.halftone_count()
+                                                      : l.occluder_count();
+  if (count == 0) return;
+  glDepthFunc(depth_func);
+  glUseProgram(outline ? silhouette : program);
+  // Occluder and halftone disks shade each sample (their round edge is cut in the shader);
+  // silhouettes once a pixel, which finds the samples its pen covers.
+  if (outline)
+    glDisable(GL_SAMPLE_SHADING);
+  else
+    glEnable(GL_SAMPLE_SHADING);
+  const GLint* uu = unmade_uniform[outline ? 1 : 0];
+  // Occluder and halftone disks: one triangle; silhouettes: a quad along the ellipse's axes
+  // (their pen reaches the corners of its bounding rectangle where the ellipse is thin).
+  const GLenum mode = outline ? GL_TRIANGLE_STRIP : GL_TRIANGLES;
+  const GLsizei vertices = outline ? 4 : 3;
+  // Contour silhouettes are made disks beside unmade occluders (DiskParams::contours).
+  if (made || u.empty() || (outline && !l.silhouettes.empty())) {
+    glUniform1i(uu[0], 0);
+    glUniform1f(uu[1], 0.0f);
+    glUniform1i(uu[2], 0);
+    if (!outline) glUniform1f(bias_loc, 0.0f);  // a made disk's centre has it
+    glBindVertexArray(vao);
+    glBindVertexBuffer(0, pooled(disks.data(), disks.size() * sizeof(Disk)), 0, sizeof(Disk));
+    glDrawArraysInstanced(mode, 0, vertices, static_cast<GLsizei>(count));
+    return;
+  }
+  // One instance a member of the set; what a made disk holds of its own is the same for all of
+  // a set's but the point's own, which the shader reads.
+  glBindVertexArray(point_vao);
+  glUniform1i(uu[0], which == Pass::halftone ? 2 : 1);
+  glUniform1f(uu[1], which == Pass::occluder ? 0.0f : u.shift);
+  if (!outline) glUniform1f(bias_loc, which == Pass::halftone ? u.bias : 0.0f);
+  glUniform1i(uu[2], which == Pass::occluder ? 1 + static_cast<int>(u.shading) : 0);
+  glUniform1i(uu[3], !u.classes.tone.empty());
+  glUniform3fv(uu[4], 1, &u.light.x);
+  glUniform1i(uu[5], 1);
+  glUniform3fv(uu[6], 1, &u.diffuse.x);
+  glUniform1f(uu[7], u.ambient);
+  glUniform1f(uu[8], u.alpha);
+  glVertexAttrib1f(2, outline ? u.silhouette_radius : u.occluder_radius);
+  const glm::vec4& c = outline ? u.silhouette_colour : u.halftone_colour;
+  glVertexAttrib4f(3, c.r, c.g, c.b, c.a);
+  glVertexAttribI1i(4, u.object);
+  glVertexAttribI1ui(5, static_cast<GLuint>(which));
+  draw_members(which == Pass::occluder ? 0 : outline ? 1 : 2, mode, vertices, uu[9]);
+}
+
+void Drawer::draw_polygon_layer(const ViewDisks& l, float pen_scale) {
+  // The 2006 paper's two passes: front faces shaded, then the back faces' edges with LEQUAL;
+  // the halftone disks over them. Translucent: the faces' depth first, then their colour where
+  // they are the nearest surface, blended.
+  const Polygons& g = l.polygons;
+  const bool blend = translucent(l);
+  if (blend) {
+    colour_mask(GL_FALSE);
+    glDepthFunc(GL_LESS);
+    draw_faces(g, g.object);
+    colour_mask(GL_TRUE);
     glEnablei(GL_BLEND, 0);
     glBlendFuncSeparatei(0, GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    // Once a sample: where overlapping disks of the surface tie with the nearest depth (facing
-    // the eye, their planes meet within the depth's precision), only the first blends. Without
-    // this a translucent sphere showed a darker ring round its middle, blended twice or more.
-    // The stencil's low bits count the blends, from 0 (inside the clip: kInsideClip).
-    glEnable(GL_STENCIL_TEST);
-    glStencilFunc(GL_EQUAL, clip ? kInsideClip : 0, 0xff);
-    glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
-    draw(Pass::occluder, GL_LEQUAL);
-    clipped(false);
-    draw(Pass::silhouette, GL_LEQUAL);
-    clipped(true);
-    draw(Pass::halftone, GL_LEQUAL);
-    clipped(false);
-    glDisablei(GL_BLEND, 0);
   }
+  glDepthFunc(blend ? GL_LEQUAL : GL_LESS);
+  draw_faces(g, g.object);
+  glDepthFunc(GL_LEQUAL);
+  draw_edges(g, g.object, l.silhouette_width * pen_scale);
+  if (!g.contour.empty()) {
+    glUseProgram(silhouette);
+    glUniform1f(silhouette_uniform[3], l.silhouette_width * pen_scale);
+    draw_pass(l, Pass::silhouette, GL_LEQUAL, &g.contour);
+  }
+  draw_pass(l, Pass::halftone, GL_LEQUAL);
+  if (blend) glDisablei(GL_BLEND, 0);
+}
+
+void Drawer::draw_point_layer(const ViewDisks& l, const FrameView& v, const Camera& camera,
+                              int& clip_id) {
+  glUseProgram(silhouette);
+  glUniform1f(silhouette_uniform[3], l.silhouette_width * v.pen_scale);
+  if (!l.unmade.empty()) upload(l.unmade);
+  // Occluder and halftone disks only where the layer's surface faces the eye (ViewDisks::clip,
+  // draw_mask()); its silhouettes, the contour's pen, reach past it. An opaque layer's clip is
+  // its own stencil value (1 to 255, the stencil cleared once when they run out); a translucent
+  // one's is the kInsideClip bit over its blend count.
+  const bool clip = l.clip != nullptr;
+  const bool blend = translucent(l);
+  GLint inside = kInsideClip;
+  if (blend || (clip && clip_id == 0)) {
+    glStencilMask(0xff);
+    glClearBufferiv(GL_STENCIL, 0, &kNoStencil);
+    clip_id = blend ? 0 : 1;
+  }
+  if (clip) {
+    if (!blend) inside = clip_id++;
+    if (clip_id > 255) clip_id = 0;
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_ALWAYS, inside, 0xff);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    draw_mask(*l.clip, v.view_proj, camera);
+  }
+  auto clipped = [&](bool on) {
+    if (!clip || !on) {
+      glDisable(GL_STENCIL_TEST);
+      return;
+    }
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_EQUAL, inside, blend ? kInsideClip : 0xff);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+  };
+  if (!blend) {
+    clipped(true);
+    draw_pass(l, Pass::occluder, GL_LESS);
+    // The surface under the disks, in their colours, after them: behind them, it is drawn only
+    // in their gaps (the depth test rejects the rest before shading).
+    if (!l.underlay.empty()) {
+      glDisable(GL_STENCIL_TEST);
+      glDepthFunc(GL_LESS);
+      draw_faces(l.underlay, l.underlay.object);
+      glBindVertexArray(vao);
+    }
+    clipped(false);
+    draw_pass(l, Pass::silhouette, GL_LEQUAL);
+    clipped(true);
+    draw_pass(l, Pass::halftone, GL_LEQUAL);
+    clipped(false);
+    return;
+  }
+  // A translucent object shows its nearest surface once per sample: the occluders' depth first,
+  // then their colour where they are that nearest surface (LEQUAL), blended over what is behind;
+  // its silhouettes and halftone after, with LEQUAL, so no hidden line of its own shows through
+  // it. Blending is on the colour only; the layers keep the nearest sample's.
+  colour_mask(GL_FALSE);
+  clipped(true);
+  draw_pass(l, Pass::occluder, GL_LESS);
+  colour_mask(GL_TRUE);
+  glEnablei(GL_BLEND, 0);
+  glBlendFuncSeparatei(0, GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  // Once a sample: where overlapping disks of the surface tie with the nearest depth (facing
+  // the eye, their planes meet within the depth's precision), only the first blends. Without
+  // this a translucent sphere showed a darker ring round its middle, blended twice or more.
+  // The stencil's low bits count the blends, from 0 (inside the clip: kInsideClip).
+  glEnable(GL_STENCIL_TEST);
+  glStencilFunc(GL_EQUAL, clip ? kInsideClip : 0, 0xff);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
+  draw_pass(l, Pass::occluder, GL_LEQUAL);
+  clipped(false);
+  draw_pass(l, Pass::silhouette, GL_LEQUAL);
+  clipped(true);
+  draw_pass(l, Pass::halftone, GL_LEQUAL);
+  clipped(false);
+  glDisablei(GL_BLEND, 0);
+}
+
+void Drawer::resolve_samples() {
   glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
   for (int n = 0; n < attachments; ++n) {
@@ -1259,6 +1277,22 @@ void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
     glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT,
                       GL_NEAREST);
   }
+}
+
+void Drawer::draw(const std::vector<ViewDisks>& layers, const Camera& camera,
+                  const glm::vec4& background, const Region& region_in) {
+  Region region = region_in;
+  if (region.full_width <= 0 || region.full_height <= 0) region = {0, 0, width_, height_};
+  const FrameView v = frame_view(layers, camera, region);
+  begin(v, camera, background);
+  int clip_id = 0;  // the next opaque clip's stencil value; 0: the stencil needs clearing
+  for (const auto& l : layers) {
+    if (!l.polygons.empty())
+      draw_polygon_layer(l, v.pen_scale);
+    else
+      draw_point_layer(l, v, camera, clip_id);
+  }
+  resolve_samples();
 }
 
 Image Drawer::read() const {
