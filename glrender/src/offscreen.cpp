@@ -16,154 +16,30 @@
 #include "fabrica/illustrate/errors.h"
 #include "fabrica/illustrate/limits.h"
 #include "fabrica/illustrate/mesh.h"
+#include "fabrica_shaders.h"
 
 namespace fabrica::gl {
 namespace {
 
+using namespace shaders;  // the GLSL sources, from shaders/ (embed_shaders.cmake)
+
 // What every disk program shares: the per-disk attributes (Disk's fields) and the outputs. The
 // layers are written only where the framebuffer has them: which pass covers the sample, the
 // eye depth in mm as float bits, and the object.
-constexpr const char* kVertexHead = R"(#version 450 core
-layout(location = 0) in vec3 centre;
-layout(location = 1) in vec3 normal;
-layout(location = 2) in float radius;
-layout(location = 3) in vec4 colour;
-layout(location = 4) in int object;
-layout(location = 5) in uint pass;
-// Unmade disks (ViewDisks::unmade): one instance a point of the draw's set, `point` its index
-// in the point set, whose position, normal, halftone radius and tone the shader reads from
-// storage buffers holding the points from `first_point` on (`unmade` 1, or 2 for the halftone
-// radius; 0: a made disk, from its attributes). The disk sits `shift` mm along the normal;
-// with `shade`, its colour is the occluder's under Shading `shade` - 1 at L = n . light
-// (PointDisks), its linear value times the tone (with `toned`).
-layout(location = 6) in uint point;
-layout(std430, binding = 0) readonly buffer Positions { float point_position[]; };
-layout(std430, binding = 1) readonly buffer Normals { float point_normal[]; };
-layout(std430, binding = 2) readonly buffer Radii { float point_radius[]; };
-layout(std430, binding = 3) readonly buffer Tones { float point_tone[]; };
-uniform uint first_point;
-uniform int unmade;
-uniform float shift;
-uniform int shade;
-uniform int toned;
-uniform vec3 light;
-uniform sampler1D scale;
-uniform vec3 diffuse;
-uniform float ambient;
-uniform float alpha;
-)";
+// kVertexHead: shaders/vertex_head.glsl
 
 // The disk programs' accessors of a disk's centre, normal, radius and colour, made or not (after
 // kSrgb).
-constexpr const char* kUnmade = R"(uint own() { return point - first_point; }
-vec3 disk_normal() {
-  if (unmade == 0) return normal;
-  uint i = 3u * own();
-  return vec3(point_normal[i], point_normal[i + 1u], point_normal[i + 2u]);
-}
-vec3 disk_centre() {
-  if (unmade == 0) return centre;
-  uint i = 3u * own();
-  return vec3(point_position[i], point_position[i + 1u], point_position[i + 2u]) +
-         shift * disk_normal();
-}
-float disk_radius() { return unmade == 2 ? point_radius[own()] : radius; }
-vec4 disk_colour() {
-  if (shade == 0) return colour;
-  float l = dot(disk_normal(), light);
-  vec4 c;
-  if (shade == 2) {  // 1 + Shading::standard
-    c = vec4(to_srgb(diffuse * (ambient + (1.0 - ambient) * clamp(l, 0.0, 1.0))), alpha);
-  } else {  // an entry of the scale: flat's one (1), cool-to-warm's (3) or discrete's (4)
-    int n = textureSize(scale, 0);
-    float t = shade == 4 ? clamp(l, 0.0, 1.0) : clamp(0.5 * (1.0 + l), 0.0, 1.0);
-    c = texelFetch(scale, shade == 1 ? 0 : min(n - 1, int(floor(t * float(n)))), 0);
-  }
-  float tone = toned != 0 ? point_tone[own()] : 1.0;
-  if (tone != 1.0) c.rgb = to_srgb(to_linear(c.rgb) * tone);
-  return c;
-}
-)";
+// kUnmade: shaders/unmade.glsl
 
 // The sRGB transfer functions, as illustrate's.
-constexpr const char* kSrgb = R"(vec3 to_linear(vec3 c) {
-  return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), greaterThan(c, vec3(0.04045)));
-}
-vec3 to_srgb(vec3 c) {
-  c = clamp(c, 0.0, 1.0);
-  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, greaterThan(c, vec3(0.0031308)));
-}
-)";
+// kSrgb: shaders/srgb.glsl
 
-constexpr const char* kFragmentHead = R"(#version 450 core
-layout(location = 0) out vec4 frag;
-layout(location = 1) out vec4 coverage;
-layout(location = 2) out uint depth_bits;
-layout(location = 3) out uint object_id;
-void write(vec4 colour, uint pass_index, float eye_depth, uint id) {
-  frag = colour;
-  coverage = vec4(pass_index == 0u ? 1.0 : 0.0, pass_index == 1u ? 1.0 : 0.0,
-                  pass_index == 2u ? 1.0 : 0.0, 0.0);
-  depth_bits = floatBitsToUint(eye_depth);
-  object_id = id;
-}
-)";
+// kFragmentHead: shaders/fragment_head.glsl
 
-constexpr const char* kVertex = R"(invariant gl_Position;
-uniform mat4 view_proj;
-uniform mat4 view;
-// Halftone disks: each corner moved `bias` mm toward the eye along its ray (DiskParams::
-// halftone_bias), from `eye` (perspective) or against `forward`.
-uniform float bias;
-uniform vec3 eye;
-uniform vec3 forward;
-uniform int perspective;
-sample out vec2 local;
-sample out float eye_depth;
-flat out vec4 tint;
-flat out uint id;
-flat out uint pass_index;
-void main() {
-  // A triangle in the disk's own plane, the one circumscribed about it: the rasteriser gives
-  // every sample the plane's exact depth. One triangle, not a quad of two: at a disk's few
-  // pixels llvmpipe's cost goes by the triangle (occluder pass at 1M disks 1025 -> 575 ms).
-  const vec2 kCorners[3] = vec2[3](vec2(0.0, 2.0), vec2(-1.7320508, -1.0), vec2(1.7320508, -1.0));
-  vec2 c = kCorners[gl_VertexID];
-  vec3 n = normalize(disk_normal());
-  vec3 centre = disk_centre();
-  float r = disk_radius();
-  if (unmade == 2) {  // a halftone dot: round, facing the eye (illustrate's halftone_dot())
-    vec3 ray = perspective != 0 ? normalize(centre - eye) : forward;
-    float cn = min(1.0, abs(dot(n, ray)));
-    float tan_tilt = sqrt(max(0.0, 1.0 - cn * cn)) / max(cn, 1e-9);
-    r *= sqrt(cn);
-    centre -= ray * (r * min(tan_tilt, 3.0));
-    n = -ray;
-  }
-  vec3 a = normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
-  vec3 b = cross(n, a);
-  local = c;
-  tint = disk_colour();
-  id = uint(object + 1);
-  pass_index = pass;
-  vec3 corner = centre + r * (c.x * a + c.y * b);
-  if (bias != 0.0) corner -= bias * (perspective != 0 ? normalize(corner - eye) : forward);
-  eye_depth = -(view * vec4(corner, 1.0)).z;
-  gl_Position = view_proj * vec4(corner, 1.0);  // invariant: the same depth in both passes
-}
-)";
+// kVertex: shaders/vertex.glsl
 
-constexpr const char* kFragment =
-    R"(sample in vec2 local;  // per sample: the disk's edge is anti-aliased by the multisampling
-sample in float eye_depth;
-flat in vec4 tint;
-flat in uint id;
-flat in uint pass_index;
-void main() {
-  if (dot(local, local) > 1.0) discard;
-  write(tint, pass_index, eye_depth, id);
-}
-)";
+// kFragment: shaders/fragment.glsl
 
 // Silhouette disks: the disk's projected ellipse widened by `width` pixels, so that a disk seen
 // edge-on still draws a line. The quad is laid out in screen space along the widened ellipse's
@@ -175,300 +51,33 @@ void main() {
 // surface, a covered sample can take a depth up to half a pixel's slope off its own: the
 // farthest of the samples' instead hid too much of the pens' own rims (sphere ink IoU against
 // Cycles 0.951 -> 0.944).
-constexpr const char* kSilhouetteVertex = R"(uniform mat4 view;
-uniform mat4 proj;
-uniform vec2 viewport;
-uniform float width;
-uniform int perspective;
-noperspective out vec2 local;  // pixels along the ellipse's axes
-noperspective out vec3 ray;
-flat out vec2 axes;  // the ellipse's semi-axes in pixels
-flat out vec2 centre_px;  // the ellipse's centre in pixels
-flat out vec2 axis1;      // its major axis on screen (unit)
-flat out float half_width;
-flat out vec3 c_eye;
-flat out vec3 n_eye;
-flat out float rad;
-flat out vec4 tint;
-flat out uint id;
-flat out uint pass_index;
-vec2 to_pixels(vec3 e) {
-  vec4 c = proj * vec4(e, 1.0);
-  return (c.xy / c.w * 0.5 + 0.5) * viewport;
-}
-void main() {
-  vec2 corner = vec2((gl_VertexID & 1) == 0 ? -1.0 : 1.0, (gl_VertexID & 2) == 0 ? -1.0 : 1.0);
-  vec3 n = normalize(disk_normal());
-  float disk_r = disk_radius();
-  vec3 a = normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
-  vec3 b = cross(n, a);
-  c_eye = (view * vec4(disk_centre(), 1.0)).xyz;
-  n_eye = normalize(mat3(view) * n);
-  rad = disk_r;
-  tint = disk_colour();
-  id = uint(object + 1);
-  pass_index = pass;
-  vec3 ae = mat3(view) * a * disk_r, be = mat3(view) * b * disk_r;
-  vec2 pc = to_pixels(c_eye);
-  vec2 ja = 0.5 * (to_pixels(c_eye + ae) - to_pixels(c_eye - ae));
-  vec2 jb = 0.5 * (to_pixels(c_eye + be) - to_pixels(c_eye - be));
-  // The ellipse's principal axes on screen, in pixels.
-  float sxx = ja.x * ja.x + jb.x * jb.x, sxy = ja.x * ja.y + jb.x * jb.y,
-        syy = ja.y * ja.y + jb.y * jb.y;
-  float mid = 0.5 * (sxx + syy), disc = sqrt(max(mid * mid - (sxx * syy - sxy * sxy), 0.0));
-  float l1 = mid + disc, l2 = max(mid - disc, 0.0);
-  vec2 e1 = abs(sxy) > 1e-9 * l1 ? normalize(vec2(l1 - syy, sxy))
-                                 : (sxx >= syy ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
-  vec2 e2 = vec2(-e1.y, e1.x);
-  axes = vec2(sqrt(l1), sqrt(l2));
-  centre_px = pc;
-  axis1 = e1;
-  half_width = 0.5 * width;
-  local = corner * (axes + half_width);
-  vec2 px = pc + local.x * e1 + local.y * e2;
-  vec2 ndc = px / viewport * 2.0 - 1.0;
-  if (perspective != 0)
-    ray = vec3((ndc.x + proj[2][0]) / proj[0][0], (ndc.y + proj[2][1]) / proj[1][1], -1.0);
-  else
-    ray = vec3((ndc.x - proj[3][0]) / proj[0][0], (ndc.y - proj[3][1]) / proj[1][1], 0.0);
-  vec4 cc = proj * vec4(c_eye, 1.0);
-  gl_Position = vec4(ndc, cc.z / cc.w, 1.0);
-}
-)";
+// kSilhouetteVertex: shaders/silhouette_vertex.glsl
 
-constexpr const char* kSilhouetteFragment = R"(noperspective in vec2 local;
-noperspective in vec3 ray;
-flat in vec2 axes;
-flat in vec2 centre_px;
-flat in vec2 axis1;
-flat in float half_width;
-flat in vec3 c_eye;
-flat in vec3 n_eye;
-flat in float rad;
-flat in vec4 tint;
-flat in uint id;
-flat in uint pass_index;
-uniform mat4 proj;
-uniform vec2 viewport;
-uniform int perspective;
-uniform int samples;  // the framebuffer's, at most 16
-uniform vec2 sample_offsets[16];  // their positions, from the pixel's centre
-// Distance from p (first quadrant) to the ellipse of semi-axes a >= b, zero inside, and the
-// ellipse's point nearest p: a few steps of the curvature-based iteration, and a segment where
-// the ellipse is too thin to iterate on.
-float ellipse_distance(vec2 p, float a, float b, out vec2 nearest) {
-  nearest = p;
-  if (b < 0.05) {
-    nearest = vec2(min(p.x, a), 0.0);
-    return length(vec2(max(p.x - a, 0.0), p.y));
-  }
-  if ((p.x * p.x) / (a * a) + (p.y * p.y) / (b * b) <= 1.0) return 0.0;
-  float tx = 0.70710678, ty = 0.70710678;
-  for (int i = 0; i < 4; ++i) {
-    vec2 e = vec2((a * a - b * b) * tx * tx * tx / a, (b * b - a * a) * ty * ty * ty / b);
-    vec2 r = vec2(a * tx, b * ty) - e, q = p - e;
-    vec2 t = clamp((q * (length(r) / length(q)) + e) / vec2(a, b), 0.0, 1.0);
-    t /= length(t);
-    tx = t.x;
-    ty = t.y;
-  }
-  nearest = vec2(a * tx, b * ty);
-  return distance(p, nearest);
-}
-
-// Where the eye ray through pixel position px meets the disk's plane (eye space); false when
-// the ray runs along the plane.
-bool on_plane(vec2 px, vec3 c, vec3 n, out vec3 q) {
-  vec2 ndc = px / viewport * 2.0 - 1.0;
-  vec3 o = vec3(0.0), d = vec3(0.0, 0.0, -1.0);
-  if (perspective != 0)
-    d = vec3((ndc.x + proj[2][0]) / proj[0][0], (ndc.y + proj[2][1]) / proj[1][1], -1.0);
-  else
-    o = vec3((ndc.x - proj[3][0]) / proj[0][0], (ndc.y - proj[3][1]) / proj[1][1], 0.0);
-  float den = dot(n, d);
-  if (abs(den) <= 1e-6 * length(d)) return false;
-  q = o + d * (dot(n, c - o) / den);
-  return true;
-}
-
-void main() {
-  // A pen of the line's width traced round the disk's exact footprint. Shaded once a pixel
-  // (the 1M-point frame 1.86 -> 1.24 s on llvmpipe), which covers the samples within the pen:
-  // the signed distance at each is the centre's plus the step along its gradient. Outside the ellipse
-  // that is the exact distance's; inside, the implicit function's first-order distance.
-  vec2 nearest;
-  float dist = ellipse_distance(abs(local), axes.x, axes.y, nearest);
-  if (dist > half_width + 0.75) discard;
-  vec2 g = local / max(axes * axes, vec2(1e-12));  // half the gradient of (x/a)^2 + (y/b)^2 - 1
-  float lq = length(g);
-  vec2 gradient = dist > 0.0 ? sign(local) * (abs(local) - nearest) / dist
-                  : lq > 1e-6 ? g / lq : vec2(0.0);
-  float base = dist > 0.0 ? dist : lq > 1e-6 ? 0.5 * (dot(local, g) - 1.0) / lq : -1e6;
-  int mask = 0;
-  for (int s = 0; s < samples; ++s) {
-    vec2 step = vec2(dot(sample_offsets[s], axis1), dot(sample_offsets[s], vec2(-axis1.y, axis1.x)));
-    if (base + dot(gradient, step) <= half_width) mask |= 1 << s;
-  }
-  if (mask == 0) discard;
-  gl_SampleMask[0] = mask;
-  vec3 o = perspective != 0 ? vec3(0.0) : ray;
-  vec3 d = perspective != 0 ? ray : vec3(0.0, 0.0, -1.0);
-  float den = dot(n_eye, d);
-  vec3 q;
-  bool hit = false;
-  if (abs(den) > 1e-6 * length(d)) {
-    q = o + d * (dot(n_eye, c_eye - o) / den);
-    hit = distance(q, c_eye) <= rad;
-  }
-  if (!hit) {
-    // The widening: the depth of the rim point the pen is on, as a tube round the rim would
-    // have, so the pen hides where the rim hides. Where the ellipse is thinner than the pen,
-    // the pen covers the near and the far side of the rim at once and takes the depth of the
-    // disk's point nearest the eye.
-    vec2 rim = centre_px + sign(local.x) * nearest.x * axis1 +
-               sign(local.y) * nearest.y * vec2(-axis1.y, axis1.x);
-    if (axes.y < half_width || !on_plane(rim, c_eye, n_eye, q)) {
-      vec3 toward = perspective != 0 ? -normalize(c_eye) : vec3(0.0, 0.0, 1.0);
-      vec3 t = toward - n_eye * dot(n_eye, toward);
-      float l = length(t);
-      q = l > 1e-6 ? c_eye + t * (rad / l) : c_eye;
-    } else {
-      vec3 r = q - c_eye;
-      float l = length(r);
-      if (l > rad) q = c_eye + r * (rad / l);
-    }
-  }
-  vec4 cq = proj * vec4(q, 1.0);
-  gl_FragDepth = clamp(0.5 + 0.5 * cq.z / cq.w, 0.0, 1.0);
-  write(tint, pass_index, -q.z, id);
-}
-)";
+// kSilhouetteFragment: shaders/silhouette_fragment.glsl
 
 // Polygon-style faces (the 2006 paper's first pass): per vertex the position, the diffuse term L
 // and the noise's tone; the colour is the entry of the object's shading scale nearest the
 // interpolated L, its linear value times the interpolated tone.
-constexpr const char* kFaceVertex = R"(#version 450 core
-invariant gl_Position;
-layout(location = 0) in vec3 position;
-layout(location = 1) in float diffuse;
-layout(location = 2) in float tone;
-uniform mat4 view_proj;
-uniform mat4 view;
-out float l;
-out float t;
-out float eye_depth;
-void main() {
-  l = diffuse;
-  t = tone;
-  eye_depth = -(view * vec4(position, 1.0)).z;
-  gl_Position = view_proj * vec4(position, 1.0);
-}
-)";
+// kFaceVertex: shaders/face_vertex.glsl
 
 // The surface a point layer's disks are clipped to (ViewDisks::clip), into the stencil: where
 // its triangles face the eye by their vertices' normals, interpolated as the contour's n . v is
 // (contours.h), so that the clip's edge is the contour's line, not the crinkled triangles' own.
-constexpr const char* kMaskVertex = R"(#version 450 core
-invariant gl_Position;
-layout(location = 0) in vec3 position;
-layout(location = 1) in vec3 normal;
-uniform mat4 view_proj;
-uniform vec3 eye;
-uniform vec3 forward;
-uniform bool perspective;
-out float facing;
-void main() {
-  facing = dot(normal, perspective ? normalize(position - eye) : forward);
-  gl_Position = view_proj * vec4(position, 1.0);
-}
-)";
+// kMaskVertex: shaders/mask_vertex.glsl
 
-constexpr const char* kMaskFragment = R"(in float facing;
-void main() {
-  if (facing > 0.0) discard;
-}
-)";
+// kMaskFragment: shaders/mask_fragment.glsl
 
-constexpr const char* kFaceFragment = R"(in float l;
-in float t;
-in float eye_depth;
-uniform sampler1D scale;
-uniform int object;
-void main() {
-  int n = textureSize(scale, 0);
-  vec4 c = texelFetch(scale, clamp(int(round((l + 1.0) * 0.5 * float(n - 1))), 0, n - 1), 0);
-  if (t != 1.0) c.rgb = to_srgb(to_linear(c.rgb) * t);
-  write(c, 0u, eye_depth, uint(object + 1));
-}
-)";
+// kFaceFragment: shaders/face_fragment.glsl
 
 // Polygon-style silhouettes (the paper's second pass): the back faces' edges as lines, drawn
 // with LEQUAL over the front faces' depth, so that only the edges on the outline show. Each edge
 // of a back-facing triangle becomes a screen-space quad `half_width` pixels to each side of it
 // (and past its ends), at the depth of the edge itself: its outer half shows beyond the outline.
-constexpr const char* kEdgeVertex = R"(#version 450 core
-invariant gl_Position;
-layout(location = 0) in vec3 position;
-uniform mat4 view_proj;
-uniform mat4 view;
-out float v_depth;
-void main() {
-  v_depth = -(view * vec4(position, 1.0)).z;
-  gl_Position = view_proj * vec4(position, 1.0);
-}
-)";
+// kEdgeVertex: shaders/edge_vertex.glsl
 
-constexpr const char* kEdgeGeometry = R"(#version 450 core
-layout(triangles_adjacency) in;
-layout(triangle_strip, max_vertices = 12) out;
-in float v_depth[];
-noperspective out float eye_depth;
-uniform vec2 viewport;
-uniform float half_width;
-vec3 s[6];
-void corner(vec2 px, float z, float depth) {
-  gl_Position = vec4(px / viewport * 2.0 - 1.0, z, 1.0);
-  eye_depth = depth;
-  EmitVertex();
-}
-// Twice the signed area on screen: positive counter-clockwise, facing the viewer.
-float area(int a, int b, int c) {
-  return (s[b].x - s[a].x) * (s[c].y - s[a].y) - (s[b].y - s[a].y) * (s[c].x - s[a].x);
-}
-void main() {
-  for (int i = 0; i < 6; ++i) {
-    vec4 c = gl_in[i].gl_Position;
-    if (c.w <= 0.0) return;
-    s[i] = vec3((c.xy / c.w * 0.5 + 0.5) * viewport, c.z / c.w);
-  }
-  // Vertices 0, 2, 4 are the triangle, 1, 3, 5 the vertices across its edges. The front faces
-  // were the first pass's; of a back face, only the edges toward a front face can be on the
-  // outline (the others lie behind the front faces), and those are drawn. A boundary edge has
-  // the triangle's own third vertex across it and is drawn whichever way the face looks.
-  bool back = area(0, 2, 4) <= 0.0;
-  for (int e = 0; e < 3; ++e) {
-    int i = 2 * e, j = (2 * e + 2) % 6, across = 2 * e + 1, third = (2 * e + 4) % 6;
-    bool boundary = gl_in[across].gl_Position == gl_in[third].gl_Position;
-    if (!boundary && !(back && area(j, i, across) > 0.0)) continue;
-    vec2 d = s[j].xy - s[i].xy;
-    float len = length(d);
-    d = len > 1e-6 ? d / len : vec2(1.0, 0.0);
-    vec2 n = vec2(-d.y, d.x) * half_width;
-    vec2 a = s[i].xy - d * half_width, b = s[j].xy + d * half_width;
-    corner(a + n, s[i].z, v_depth[i]);
-    corner(a - n, s[i].z, v_depth[i]);
-    corner(b + n, s[j].z, v_depth[j]);
-    corner(b - n, s[j].z, v_depth[j]);
-    EndPrimitive();
-  }
-}
-)";
+// kEdgeGeometry: shaders/edge_geometry.glsl
 
-constexpr const char* kEdgeFragment = R"(noperspective in float eye_depth;
-uniform vec4 colour;
-uniform int object;
-void main() { write(colour, 1u, eye_depth, uint(object + 1)); }
-)";
+// kEdgeFragment: shaders/edge_fragment.glsl
 
 std::string egl_error(const char* what) {
   std::ostringstream s;

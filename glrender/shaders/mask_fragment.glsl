@@ -1,0 +1,4 @@
+in float facing;
+void main() {
+  if (facing > 0.0) discard;
+}
