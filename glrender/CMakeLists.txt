@@ -11,9 +11,11 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 find_package(PNG REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)
 add_library(fabrica_glrender
+  src/drawer.cpp
   src/exr.cpp
   src/offscreen.cpp
   src/png.cpp
+  src/tiling.cpp
   src/window.cpp
 )
 add_library(fabrica::glrender ALIAS fabrica_glrender)
