@@ -15,6 +15,7 @@ add_library(fabrica_illustrate
   src/polygons.cpp
   src/ply.cpp
   src/scene.cpp
+  src/shading.cpp
   src/strings.cpp
 )
 add_library(fabrica::illustrate ALIAS fabrica_illustrate)

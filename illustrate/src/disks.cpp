@@ -2,6 +2,7 @@
 
 #include "fabrica/illustrate/contours.h"
 #include "fabrica/illustrate/polygons.h"
+#include "fabrica/illustrate/shading.h"
 
 #include <algorithm>
 #include <array>
@@ -47,21 +48,6 @@ bool translucent(const ViewDisks& l) {
   return false;
 }
 
-namespace {
-double to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
-double to_srgb(double c) {
-  c = std::clamp(c, 0.0, 1.0);
-  return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
-}
-glm::dvec3 linear(const glm::vec4& c) { return {to_linear(c.r), to_linear(c.g), to_linear(c.b)}; }
-// An sRGB colour with its linear value scaled by f.
-glm::vec4 modulated(const glm::vec4& c, double f) {
-  const glm::dvec3 l = linear(c) * f;
-  return {static_cast<float>(to_srgb(l.x)), static_cast<float>(to_srgb(l.y)),
-          static_cast<float>(to_srgb(l.z)), c.a};
-}
-}  // namespace
-
 glm::vec4 Polygons::colour(std::size_t k) const {
   if (scale.empty()) return {0, 0, 0, 1};
   const int n = static_cast<int>(scale.size());
@@ -73,103 +59,6 @@ glm::vec4 Polygons::colour(std::size_t k) const {
 glm::vec4 Polygons::face_colour(std::size_t t) const {
   const auto& v = triangles[t];
   return (colour(v[0]) + colour(v[1]) + colour(v[2])) / 3.0f;
-}
-
-namespace {
-
-// shaded_colour() for one object's parameters, with what depends on them alone done once: the
-// linear colours and, with `tabulate`, each colour of a scale of few entries (discrete and
-// cool-to-warm shading take one of `levels` colours), computed as shaded_colour() computes it.
-class Shader {
- public:
-  Shader(const DiskParams& p, bool tabulate)
-      : p_(p), n_(std::max(2, p.levels)), kd_(linear(p.object_colour)) {
-    if (p.shading == Shading::cool_warm)
-      cool_ = linear(p.cool) + p.gooch_alpha * kd_, warm_ = linear(p.warm) + p.gooch_beta * kd_;
-    if (tabulate && (p.shading == Shading::discrete || p.shading == Shading::cool_warm) &&
-        n_ <= 4096)
-      for (int k = 0; k < n_; ++k) table_.push_back(entry(k));
-  }
-  // The entries of the discrete or cool-to-warm scale (the object colour alone when flat or
-  // standard), at most `most` (when there are more, the middle one of each run of them).
-  std::vector<glm::vec4> entries(int most) const {
-    if (p_.shading == Shading::flat || p_.shading == Shading::standard) return {p_.object_colour};
-    const int n = std::min(n_, most);
-    std::vector<glm::vec4> out;
-    for (int k = 0; k < n; ++k)
-      out.push_back(n == n_ ? at(k) : entry(static_cast<int>(std::floor((k + 0.5) * n_ / n))));
-    return out;
-  }
-  glm::vec4 operator()(double diffuse) const {
-    const double lit = std::clamp(diffuse, 0.0, 1.0);
-    switch (p_.shading) {
-      case Shading::flat:
-        return p_.object_colour;
-      case Shading::standard:
-        return srgb(kd_ * (p_.ambient + (1 - p_.ambient) * lit));
-      case Shading::discrete:
-        return at(static_cast<int>(std::min(n_ - 1.0, std::floor(lit * n_))));
-      default: {
-        const double t = std::clamp((1 + diffuse) / 2, 0.0, 1.0);
-        return at(static_cast<int>(std::min(n_ - 1.0, std::floor(t * n_))));
-      }
-    }
-  }
-
- private:
-  glm::vec4 at(int k) const { return table_.empty() ? entry(k) : table_[k]; }
-  // Entry k of the discrete or the cool-to-warm scale.
-  glm::vec4 entry(int k) const {
-    const double s = double(k) / (n_ - 1);
-    if (p_.shading == Shading::discrete) return srgb(kd_ * (p_.ambient + (1 - p_.ambient) * s));
-    return srgb(p_.blend * glm::mix(cool_, warm_, s) + (1 - p_.blend) * (kd_ * s));
-  }
-  glm::vec4 srgb(const glm::dvec3& c) const {
-    return {static_cast<float>(to_srgb(c.x)), static_cast<float>(to_srgb(c.y)),
-            static_cast<float>(to_srgb(c.z)), p_.object_colour.a};
-  }
-  const DiskParams& p_;
-  int n_;
-  glm::dvec3 kd_, cool_{0}, warm_{0};
-  std::vector<glm::vec4> table_;
-};
-
-}  // namespace
-
-glm::vec4 shaded_colour(double diffuse, const DiskParams& p) { return Shader(p, false)(diffuse); }
-
-double turbulence(const glm::dvec3& x, const DiskParams& p) {
-  // The seed picks a far corner of the noise's domain (deterministically, on every platform).
-  std::uint64_t h = 0x9E3779B97F4A7C15ull * (p.noise_seed + 1);
-  auto next = [&h] {
-    h ^= h >> 31, h *= 0xBF58476D1CE4E5B9ull, h ^= h >> 29;
-    return double(h % 100000) / 10.0;
-  };
-  const glm::dvec3 offset(next(), next(), next());
-  const glm::dvec3 q = x / std::max(p.noise_scale, 1e-6) + offset;
-  double sum = 0, weight = 1, total = 0;
-  for (int octave = 0; octave < 4; ++octave, weight *= 0.5) {
-    sum += weight * std::abs(glm::perlin(q * double(1 << octave)));
-    total += weight;
-  }
-  // The mean of sum / total is 0.236 (sd 0.105, measured over 200k points): centred on 1/2, so
-  // the modulation 2t - 1 averages zero and neither darkens nor lightens the object overall.
-  return std::clamp(0.5 + (sum / total - 0.236) / 0.5, 0.0, 1.0);
-}
-
-glm::dvec3 light_direction(const DiskParams& p, const Camera& camera) {
-  return p.light ? glm::normalize(*p.light) : default_light(camera);
-}
-
-double halftone_scale(double diffuse, const DiskParams& p) {
-  const double x = p.halftone_area - diffuse;
-  // Normalised so that the darkest point (L = -1) gets I_shd: the disks never outgrow the
-  // occluders at I_shd <= 1, whatever A_shd and n.
-  if (!(x > 0)) return 0.0;
-  const double y = x / (1.0 + p.halftone_area);
-  // n = 1 (the default) without pow(), which gives y itself there (pow() had been a third of
-  // classify()'s time).
-  return p.halftone_intensity * (p.halftone_exponent == 1 ? y : std::pow(y, p.halftone_exponent));
 }
 
 namespace {
@@ -847,7 +736,7 @@ ViewDisks classify(const PointSet& points, const Camera& camera, const Viewport&
     u.diffuse = glm::vec3(linear(p.object_colour));
     u.ambient = static_cast<float>(p.ambient);
     u.alpha = p.object_colour.a;
-    u.scale = Shader(p, true).entries(kUnmadeLevels);
+    u.scale = shading_scale(p, kUnmadeLevels);
     if (contour) {
       out.silhouettes = contour_of();
       out.clip = points.surface;

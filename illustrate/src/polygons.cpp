@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "fabrica/illustrate/contours.h"
+#include "fabrica/illustrate/shading.h"
 
 namespace fabrica {
 

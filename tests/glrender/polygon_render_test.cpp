@@ -13,6 +13,7 @@
 #include "../illustrate/meshes.h"
 #include "fabrica/glrender/offscreen.h"
 #include "fabrica/illustrate/polygons.h"
+#include "fabrica/illustrate/shading.h"
 
 namespace fabrica::gl {
 namespace {

@@ -13,6 +13,7 @@
 
 #include "cameras.h"
 #include "fabrica/illustrate/disks.h"
+#include "fabrica/illustrate/shading.h"
 #include "sphere_points.h"
 
 namespace fabrica {

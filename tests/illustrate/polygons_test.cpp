@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "fabrica/illustrate/polygons.h"
+#include "fabrica/illustrate/shading.h"
 #include "meshes.h"
 
 namespace fabrica {

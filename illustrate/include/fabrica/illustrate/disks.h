@@ -253,26 +253,6 @@ struct ViewDisks {
 // exporter decide by this one rule.
 bool translucent(const ViewDisks& layer);
 
-// The unit vector toward the light of `params`: params.light, else default_light(camera).
-glm::dvec3 light_direction(const DiskParams& params, const Camera& camera);
-
-// The halftone scale of the 2006 paper, I_shd * ((A_shd - L) / (1 + A_shd))^n where
-// A_shd - L > 0, else 0, with L = n . l the unclamped diffuse term in [-1, 1]: normalised so the
-// darkest point gets I_shd. A halftone disk's radius is this scale times the occluder radius
-// (S_all * spacing); it sits at its point, shifted along the normal like a silhouette disk.
-double halftone_scale(double diffuse, const DiskParams& params);
-
-// An occluder disk's colour under `params.shading`, for L = n . l (the unclamped diffuse term in
-// [-1, 1]). Colours are sRGB-encoded in and out; the shading is computed on linear values. The
-// scales are indexed by intensity: max(0, L) for standard and discrete, (1 + L) / 2 for
-// cool-to-warm, whose entry i of n is blend x lerp(cool + alpha kd, warm + beta kd, i / (n - 1))
-// + (1 - blend) x lerp(0, kd, i / (n - 1)). Alpha is the object colour's.
-glm::vec4 shaded_colour(double diffuse, const DiskParams& params);
-
-// The turbulence in [0, 1] at a world point (four octaves of glm::perlin, absolute values,
-// centred on 1/2), for `params.noise_scale` and `params.noise_seed`.
-double turbulence(const glm::dvec3& point, const DiskParams& params);
-
 // The nearest disk at each pixel of a viewport: the depth along the view direction of the point
 // where the ray through the pixel's centre meets it (infinity where none does), and its index in
 // the disks rasterised (-1 where none). Rows top first.
